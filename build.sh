@@ -5,6 +5,7 @@
 #   ./build.sh reproduce   ... then reproduce the paper's results into results/
 #   ./build.sh test        ... then run the whole test suite
 #   ./build.sh bench       ... then run the benchmarks
+#   ./build.sh wheel       ... then write the wheel (harness + both FMUs) to dist/
 #   ./build.sh sanitize    build both FMUs with AddressSanitizer and
 #                          UndefinedBehaviorSanitizer into build/sanitize/ and
 #                          run the test suite against them (extra args: pytest's)
@@ -71,7 +72,7 @@ compile() {
 
 # pack_fmu2 BINARY OUT / pack_fmu3 BINARY OUT
 pack_fmu2() {
-    .venv/bin/python -m harness.packaging \
+    .venv/bin/python -m harness.fmu.packaging \
         --model-description fmu/modelDescription.xml \
         --binary "$1" \
         --documentation fmu/documentation/index.html \
@@ -79,7 +80,7 @@ pack_fmu2() {
         --out "$2"
 }
 pack_fmu3() {
-    .venv/bin/python -m harness.packaging \
+    .venv/bin/python -m harness.fmu.packaging \
         --model-description fmu/fmi3/modelDescription.xml \
         --binary "$1" \
         --platform x86_64-linux \
@@ -93,6 +94,19 @@ build_fmu() {
     pack_fmu2 build/linux64/ChaplyginSleigh.so "$FMU"
     compile_sources build/x86_64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" --
     pack_fmu3 build/x86_64-linux/ChaplyginSleigh.so "$FMU3"
+    # The harness's default FMUs are package data (harness/data/, shipped in the wheel).
+    for fmu in "$FMU" "$FMU3"; do
+        if ! cmp -s "$fmu" "harness/data/$(basename "$fmu")"; then
+            cp "$fmu" "harness/data/$(basename "$fmu")"
+        fi
+    done
+}
+
+# The wheel (harness + both FMUs as package data) into dist/.
+build_wheel() {
+    rm -f dist/chaplygin_sleigh-*.whl
+    .venv/bin/python -m pip wheel --quiet --no-deps --no-build-isolation -w dist . >&2
+    log "wrote $(ls dist/chaplygin_sleigh-*.whl)"
 }
 
 # ------------------------------------------------------------- sanitizers
@@ -237,11 +251,12 @@ main() {
         reproduce) setup_venv; build_fmu; shift || true; .venv/bin/sleigh reproduce "$@" ;;
         test) setup_venv; build_fmu; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
+        wheel) setup_venv; build_fmu; build_wheel ;;
         sanitize) setup_venv; build_sanitized; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
         clean) rm -rf build dist ;;
-        *) echo "usage: ./build.sh [build|reproduce|test|bench|sanitize|valgrind|fuzz [seconds]|clean]" >&2; exit 2 ;;
+        *) echo "usage: ./build.sh [build|reproduce|test|bench|wheel|sanitize|valgrind|fuzz [seconds]|clean]" >&2; exit 2 ;;
     esac
 }
 

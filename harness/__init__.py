@@ -1,1 +1,71 @@
-"""Analysis harness for the dissipative Chaplygin sleigh (Fedonyuk & Tallapragada)."""
+"""Analysis harness for the dissipative Chaplygin sleigh (Fedonyuk & Tallapragada):
+drive the FMU (FMI 2.0 or 3.0) in a closed loop with any controller, reproduce the paper.
+
+The public API, re-exported here (imported on first use, so that ``import harness`` and
+``sleigh --help`` stay fast)::
+
+    from harness import Controller, TorqueCommand, run_closed_loop, open_plant
+
+Subpackages, by concept: :mod:`harness.fmu` (the plant), :mod:`harness.analysis`
+(harmonic balance, feedforward, limit cycles), :mod:`harness.control` (controllers),
+:mod:`harness.simulation` (grids, the closed loop, the turn), :mod:`harness.sweeps`,
+:mod:`harness.paper` (figures and report), :mod:`harness.cli`.
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: public name -> module that defines it
+_EXPORTS = {
+    # errors and defaults
+    "HarnessError": "harness.errors", "InputError": "harness.errors",
+    "PlantError": "harness.errors", "SolverError": "harness.errors",
+    "OutputError": "harness.errors", "RegressionError": "harness.errors",
+    "ControllerError": "harness.errors", "ScenarioError": "harness.errors",
+    "SweepError": "harness.errors", "LimitCycleError": "harness.errors",
+    "HarmonicBalanceError": "harness.errors", "FeedforwardError": "harness.errors",
+    "SleighParameters": "harness.parameters",
+    # the plant
+    "open_plant": "harness.fmu.plant", "Plant": "harness.fmu.plant",
+    "Fmi2Plant": "harness.fmu.plant", "Fmi3Plant": "harness.fmu.plant",
+    "ForcingSpec": "harness.fmu.plant", "Tolerances": "harness.fmu.plant",
+    "default_fmu_path": "harness.fmu.plant", "OUTPUT_NAMES": "harness.fmu.plant",
+    "STATE_NAMES": "harness.fmu.plant",
+    # controllers
+    "Controller": "harness.control.base", "TorqueCommand": "harness.control.base",
+    "ZeroTorque": "harness.control.base", "SumOfControllers": "harness.control.base",
+    "SinusoidalFeedforward": "harness.control.feedforward",
+    "IntegralHeadingController": "harness.control.integral",
+    "HeadingReference": "harness.control.integral",
+    # simulation
+    "run_closed_loop": "harness.simulation.loop", "ClosedLoopRun": "harness.simulation.loop",
+    "communication_grid": "harness.simulation.grid",
+    "simulate_open_loop": "harness.simulation.open_loop",
+    "Trajectory": "harness.simulation.open_loop",
+    "TurnConfig": "harness.simulation.turn", "TurnResult": "harness.simulation.turn",
+    "run_turn": "harness.simulation.turn",
+    # analysis
+    "solve_harmonic_balance": "harness.analysis.harmonic_balance",
+    "solve_feedforward": "harness.analysis.feedforward",
+    "find_limit_cycle": "harness.analysis.limit_cycle",
+    # sweeps
+    "SweepGrid": "harness.sweeps.spec", "run_sweep": "harness.sweeps.run",
+    "closed_path_amplitudes": "harness.sweeps.closed_paths",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'harness' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

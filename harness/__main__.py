@@ -1,4 +1,4 @@
 """``python -m harness`` is the ``sleigh`` command."""
-from .cli import main
+from harness.cli.main import main
 
 raise SystemExit(main())

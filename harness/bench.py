@@ -2,7 +2,7 @@
 
 Measured side by side in one process (median of ``repeats`` runs after one warm-up):
 
-* ``turn``: the turn scenario of Section 6.2 (:func:`harness.control.run_turn`, FMU)
+* ``turn``: the turn scenario of Section 6.2 (:func:`harness.simulation.run_turn`, FMU)
   against the same closed loop (25)-(26) integrated in pure Python with
   ``scipy.integrate.solve_ivp`` (:func:`integrate_turn_scipy`).  Accuracy is matched,
   not assumed: both runs' period-mean heading is compared with a tight DOP853 solution
@@ -14,7 +14,7 @@ Measured side by side in one process (median of ``repeats`` runs after one warm-
 * ``step``: the harness's cost per communication step (the closed-loop ``run_turn``
   divided by its number of steps, and a bare ``Plant.step`` + ``outputs`` loop) against
   a bare fmpy ``FMU2Slave.doStep`` loop on the same FMU, same step, same forcing.
-* ``sweep``: :func:`harness.sweeps.benchmark_fig9` (unless ``BenchConfig.sweep`` is False).
+* ``sweep``: :func:`benchmark_fig9` (unless ``BenchConfig.sweep`` is False).
 
 SI units: seconds for wall-clock times, microseconds where the key says ``_us``.
 """
@@ -28,14 +28,18 @@ import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .control import HeadingReference, TurnConfig, run_turn
+from . import defaults
+from .control import HeadingReference, sample_interpolating_derivatives
+from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant
 from .parameters import SleighParameters
-from .plant import DEFAULT_FMU, Plant, Tolerances, sample_interpolating_derivatives
+from .simulation.turn import TurnConfig, run_turn
+from .sweeps.run import run_sweep
+from .sweeps.spec import SweepGrid
 
 __all__ = ["ScipyTurn", "integrate_turn_scipy", "BenchConfig", "run_benchmarks", "format_table"]
 
@@ -79,7 +83,7 @@ def integrate_turn_scipy(config: TurnConfig, amplitude: float, sample_times: NDA
 
     m, b, c, i_r, alpha = (params.mass, params.wheel_offset, params.damping,
                            params.rotor_inertia, params.alpha)
-    gain, period, frequency = config.ki, config.period, config.omega
+    gain, period, frequency = config.ki, config.period, config.forcing_frequency
     reference: HeadingReference = config.reference
     duration = config.duration
     cuts = {k * period for k in range(1, int(duration / period) + 1)}
@@ -134,12 +138,12 @@ class BenchConfig:
     Attributes:
         repeats: timed repetitions per measurement (median reported), >= 1.
         turn: the closed-loop scenario (amplitude fixed by :func:`run_benchmarks`).
-        sweep: also run :func:`harness.sweeps.benchmark_fig9`.
+        sweep: also run :func:`benchmark_fig9`.
         sweep_workers: worker counts passed to it.
         fmu_path: the FMU (default ``dist/ChaplyginSleigh.fmu``).
     """
 
-    repeats: int = 5
+    repeats: int = defaults.BENCH_REPEATS
     turn: TurnConfig = TurnConfig()
     sweep: bool = True
     sweep_workers: tuple[int, ...] = (1, 2)
@@ -194,7 +198,10 @@ def _bare_fmpy_loop(fmu_path: Path, amplitude: float, grid: NDArray[np.float64],
 
 
 def _plant_loop(plant: Plant, amplitude: float, grid: NDArray[np.float64]) -> Callable[[], None]:
-    """A closure stepping the harness Plant open loop: tau + derivatives set, outputs read."""
+    """A closure stepping the harness Plant open loop: tau + derivatives set, outputs read.
+
+    Deliberately not :func:`~harness.simulation.run_closed_loop`: it measures the cost of
+    the plant layer alone, beside the bare fmpy loop and the whole closed loop."""
     def feedforward(t: float) -> float:
         return amplitude * math.sin(t)
 
@@ -226,13 +233,13 @@ def _matching_tolerance(turn_config: TurnConfig, amplitude: float, grid: NDArray
 
 def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
     """Run all measurements; a JSON-ready dict (see the module docstring for the keys)."""
-    fmu_path = Path(config.fmu_path) if config.fmu_path is not None else DEFAULT_FMU
+    fmu_path = Path(config.fmu_path) if config.fmu_path is not None else default_fmu_path()
     amplitude = config.turn.resolved_amplitude()
     turn_config = replace(config.turn, amplitude=amplitude)
     tolerances = Tolerances()
     result: dict[str, Any] = {"repeats": config.repeats}
 
-    with Plant(fmu_path, tolerances=tolerances) as plant:
+    with open_plant(fmu_path, tolerances=tolerances) as plant:
         fmu_times, fmu_run = _timed(lambda: run_turn(turn_config, plant=plant), config.repeats)
         grid = fmu_run.time
         tight = integrate_turn_scipy(turn_config, amplitude, grid, method="DOP853",
@@ -285,11 +292,32 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
                       "ratio": harness_us / bare_us, "plant_ratio": plant_us / bare_us}
 
     if config.sweep:
-        from .sweeps import benchmark_fig9
-
         result["sweep"] = benchmark_fig9(workers_list=tuple(config.sweep_workers),
                                          fmu_path=fmu_path)
     return result
+
+
+def benchmark_fig9(workers_list: Sequence[int] = (1, 2), *,
+                   fmu_path: str | Path | None = None,
+                   resolution: tuple[int, int] = (41, 40)) -> dict:
+    """Wall time of the full Fig. 9 grid (A = 0:40:41, Omega = 0.5:20:40, 1640 points)
+    for each worker count (pool start-up included), points per second, and whether the
+    CSVs are identical across worker counts.  Target: the whole grid in <= 10 s on 2 cores.
+    ``resolution`` = (n_A, n_Omega) shrinks the grid (for tests)."""
+    grid = SweepGrid(tuple(np.linspace(0.0, 40.0, resolution[0])),
+                     tuple(np.linspace(0.5, 20.0, resolution[1])))
+    runs, texts = [], []
+    with tempfile.TemporaryDirectory(prefix="sleigh-bench-") as tmp:
+        for n in workers_list:
+            path = Path(tmp) / f"sweep_{n}.csv"
+            result = run_sweep(grid, path, workers=n, fmu_path=fmu_path, progress=False)
+            texts.append(path.read_text())
+            runs.append({"workers": int(n), "wall_s": result.wall_time,
+                         "points_per_second": grid.size / result.wall_time,
+                         "failed": result.failed})
+    return {"points": grid.size, "runs": runs,
+            "identical_csv": all(t == texts[0] for t in texts),
+            "target_s": 10.0}
 
 
 def format_table(result: dict[str, Any]) -> str:

@@ -11,6 +11,9 @@ import math
 import numbers
 from dataclasses import dataclass
 
+from . import defaults
+from .errors import InputError
+
 __all__ = ["SleighParameters"]
 
 
@@ -26,11 +29,11 @@ class SleighParameters:
         damping: viscous coefficient ``c`` of the longitudinal dissipation [N s/m].
     """
 
-    mass: float = 1.0
-    inertia: float = 1.0
-    rotor_inertia: float = 0.5
-    wheel_offset: float = 1.0
-    damping: float = 0.5
+    mass: float = defaults.MASS
+    inertia: float = defaults.INERTIA
+    rotor_inertia: float = defaults.ROTOR_INERTIA
+    wheel_offset: float = defaults.WHEEL_OFFSET
+    damping: float = defaults.DAMPING
 
     def __post_init__(self) -> None:
         for name in ("mass", "inertia", "rotor_inertia", "wheel_offset", "damping"):
@@ -40,12 +43,12 @@ class SleighParameters:
                 or isinstance(value, bool)
                 or not math.isfinite(value)
             ):
-                raise ValueError(f"SleighParameters.{name} must be a finite number, got {value!r}")
+                raise InputError(f"SleighParameters.{name} must be a finite number, got {value!r}")
         if self.mass <= 0.0:
-            raise ValueError(f"SleighParameters.mass must be > 0, got {self.mass!r}")
+            raise InputError(f"SleighParameters.mass must be > 0, got {self.mass!r}")
         for name in ("inertia", "rotor_inertia", "damping"):
             if getattr(self, name) < 0.0:
-                raise ValueError(f"SleighParameters.{name} must be >= 0, got {getattr(self, name)!r}")
+                raise InputError(f"SleighParameters.{name} must be >= 0, got {getattr(self, name)!r}")
 
     @property
     def alpha(self) -> float:

@@ -1,13 +1,13 @@
-"""Regression of the FMU's outputs against committed reference CSVs (``tests/regression/``).
+"""Regression of the FMU's outputs against committed reference CSVs (``harness/data/regression/``, package data).
 
-Each scenario of :data:`harness.scenarios.REGRESSION_SCENARIOS` (open loop A = 2,
+Each scenario of :data:`REGRESSION_SCENARIOS` (open loop A = 2,
 feedforward A = -1.1403, the integral-control turn; paper Figs. 2-8) is run, sampled
-coarsely, and compared signal by signal with ``tests/regression/<scenario>.csv``.
+coarsely, and compared signal by signal with ``<directory>/<scenario>.csv``.
 A sample passes when
 
     |actual - reference| <= abs + rel * |reference|
 
-with the band ``(abs, rel)`` of that signal from ``tests/regression/tolerances.json``
+with the band ``(abs, rel)`` of that signal from ``<directory>/tolerances.json``
 (a ``default`` band, optionally overridden per scenario and signal; the file documents
 why the numbers are what they are).  ``update_references`` rewrites the CSVs
 deliberately (``sleigh regression --update``).
@@ -23,29 +23,90 @@ SI units throughout (time [s], the signals' own units).
 from __future__ import annotations
 
 import csv
+from importlib import resources
 import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Mapping, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .scenarios import REGRESSION_SCENARIOS, SignalTable, run_regression_scenario
+from .errors import RegressionError, reports_os_errors
+from .simulation.open_loop import simulate_open_loop
 
 __all__ = ["RegressionError", "Band", "Deviation", "ScenarioComparison", "RegressionReport",
-           "DEFAULT_DIRECTORY", "TOLERANCE_FILE", "read_table", "write_table", "load_bands",
+           "DEFAULT_DIRECTORY", "TOLERANCE_FILE", "SignalTable", "REGRESSION_SCENARIOS",
+           "run_regression_scenario", "read_table", "write_table", "load_bands",
            "compare_tables", "check_references", "update_references"]
 
-DEFAULT_DIRECTORY = Path(__file__).resolve().parents[1] / "tests" / "regression"
+#: The committed references, shipped as package data (``harness/data/regression/``).
+DEFAULT_DIRECTORY = Path(str(resources.files("harness") / "data" / "regression"))
 TOLERANCE_FILE = "tolerances.json"
 #: Two tables' sample times must agree to this [s].
 TIME_MATCH = 1e-9
 
 
-class RegressionError(RuntimeError):
-    """A regression run that cannot be carried out (missing or malformed reference files)."""
+
+@dataclass(frozen=True, eq=False)
+class SignalTable:
+    """Named signals sampled at common times: ``time`` [s] and ``signals[name]`` (SI)."""
+
+    time: NDArray[np.float64]
+    signals: Mapping[str, NDArray[np.float64]]
+
+
+def _resample(time: NDArray[np.float64], signals: Mapping[str, NDArray[np.float64]],
+              interval: float) -> SignalTable:
+    """Keep the samples at multiples of ``interval`` [s] (which lie on the grid)."""
+    wanted = np.arange(0.0, time[-1] + 0.5 * interval, interval)
+    index = np.searchsorted(time, wanted - 1e-9 * np.maximum(1.0, wanted))
+    if np.any(index >= time.size) or np.any(np.abs(time[index] - wanted) > 1e-6):
+        raise RegressionError(f"sampling interval {interval:g} s is not on the communication grid")
+    return SignalTable(time=wanted, signals={k: np.asarray(v)[index] for k, v in signals.items()})
+
+
+def _open_loop_a2(fmu_path: str | Path | None) -> SignalTable:
+    """Paper Figs. 2-4: A = 2, Omega = 1, 50 s from rest; every 0.5 s."""
+    run = simulate_open_loop(2.0, 1.0, 50.0, 0.05, fmu_path=fmu_path)
+    return _resample(run.time, run.signals(), 0.5)
+
+
+def _feedforward_vnet02(fmu_path: str | Path | None) -> SignalTable:
+    """Paper Figs. 5-6: A from the feedforward solve for v_net = 0.2 (A = -1.1403), 100 s."""
+    from .analysis.feedforward import solve_feedforward
+
+    amplitude = solve_feedforward(0.2, 1.0).amplitude
+    run = simulate_open_loop(amplitude, 1.0, 100.0, 0.05, fmu_path=fmu_path)
+    return _resample(run.time, run.signals(), 1.0)
+
+
+def _turn(fmu_path: str | Path | None) -> SignalTable:
+    """Paper Figs. 7-8: the integral-control turn, default TurnConfig; every 1 s."""
+    from .simulation.turn import TurnConfig, run_turn
+
+    result = run_turn(TurnConfig(fmu_path=fmu_path))
+    return _resample(result.time, result.signals(), 1.0)
+
+
+#: Regression scenarios: name -> function(fmu_path) returning the coarse signal table.
+REGRESSION_SCENARIOS: Mapping[str, Callable[[str | Path | None], SignalTable]] = {
+    "open_loop_A2": _open_loop_a2,
+    "feedforward_vnet02": _feedforward_vnet02,
+    "turn": _turn,
+}
+
+
+def run_regression_scenario(name: str, fmu_path: str | Path | None = None) -> SignalTable:
+    """Run the named regression scenario (see :data:`REGRESSION_SCENARIOS`)."""
+    try:
+        runner = REGRESSION_SCENARIOS[name]
+    except KeyError:
+        known = ", ".join(REGRESSION_SCENARIOS)
+        raise RegressionError(f"unknown scenario {name!r} (known: {known})") from None
+    return runner(fmu_path)
+
 
 
 @dataclass(frozen=True)
@@ -238,6 +299,7 @@ def _scenario_names(names: Iterable[str] | None) -> list[str]:
     return chosen
 
 
+@reports_os_errors
 def check_references(names: Sequence[str] | None = None, directory: Path | None = None,
                      fmu_path: str | Path | None = None) -> RegressionReport:
     """Run the scenarios and compare each with its reference CSV."""
@@ -251,6 +313,7 @@ def check_references(names: Sequence[str] | None = None, directory: Path | None 
     return RegressionReport(tuple(comparisons))
 
 
+@reports_os_errors
 def update_references(names: Sequence[str] | None = None, directory: Path | None = None,
                       fmu_path: str | Path | None = None) -> list[Path]:
     """Run the scenarios and (re)write their reference CSVs; the written paths."""

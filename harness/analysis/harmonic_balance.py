@@ -64,8 +64,9 @@ from typing import Callable, Optional, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import validation
-from .parameters import SleighParameters
+from .. import validation
+from ..errors import HarmonicBalanceError
+from ..parameters import SleighParameters
 
 __all__ = [
     "HarmonicBalanceError",
@@ -100,10 +101,6 @@ CONTINUATION_MIN_STEP = 1e-4
 PEAK_SEARCH_POINTS = 4096
 
 
-class HarmonicBalanceError(ValueError):
-    """Invalid input to, or failure of, the harmonic balance solver."""
-
-
 # --------------------------------------------------------------------------------------
 # Solution container
 # --------------------------------------------------------------------------------------
@@ -111,14 +108,14 @@ class HarmonicBalanceError(ValueError):
 
 def _trig_series(
     t: NDArray[np.float64],
-    omega: float,
+    forcing_frequency: float,
     multiples: NDArray[np.float64],
     pairs: NDArray[np.float64],
     derivative: int = 0,
 ) -> NDArray[np.float64]:
     """Evaluate ``sum_k s_k sin(n_k Omega t) + c_k cos(n_k Omega t)`` (or its derivative)."""
-    phase = np.multiply.outer(t, multiples * omega)  # shape t.shape + (K,)
-    freq = multiples * omega
+    phase = np.multiply.outer(t, multiples * forcing_frequency)  # shape t.shape + (K,)
+    freq = multiples * forcing_frequency
     s, c = pairs[:, 0], pairs[:, 1]
     sin, cos = np.sin(phase), np.cos(phase)
     if derivative == 0:
@@ -146,7 +143,7 @@ class HarmonicBalanceSolution:
 
     Attributes:
         amplitude: torque amplitude ``A`` [N m] of ``tau = A sin(Omega t)``.
-        omega: forcing frequency ``Omega`` [rad/s].
+        forcing_frequency: forcing frequency ``Omega`` [rad/s].
         harmonics: number ``K`` of harmonic pairs.
         u_mean: mean longitudinal velocity ``u_c`` [m/s].
         u_harmonics: shape ``(K, 2)``; row ``k-1`` = ``[sin, cos]`` coefficients of ``u``
@@ -161,7 +158,7 @@ class HarmonicBalanceSolution:
     """
 
     amplitude: float
-    omega: float
+    forcing_frequency: float
     harmonics: int
     u_mean: float
     u_harmonics: NDArray[np.float64]
@@ -180,7 +177,7 @@ class HarmonicBalanceSolution:
                 )
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        for name in ("amplitude", "omega", "u_mean", "residual"):
+        for name in ("amplitude", "forcing_frequency", "u_mean", "residual"):
             object.__setattr__(self, name, float(getattr(self, name)))
 
     # -- construction helpers ---------------------------------------------------------
@@ -190,7 +187,7 @@ class HarmonicBalanceSolution:
         cls,
         coefficients: ArrayLike,
         amplitude: float,
-        omega: float,
+        forcing_frequency: float,
         iterations: int = 0,
         residual: float = math.nan,
     ) -> "HarmonicBalanceSolution":
@@ -203,7 +200,7 @@ class HarmonicBalanceSolution:
         k = (x.size - 1) // 4
         return cls(
             amplitude=amplitude,
-            omega=omega,
+            forcing_frequency=forcing_frequency,
             harmonics=k,
             u_mean=float(x[0]),
             u_harmonics=x[1 : 1 + 2 * k].reshape(k, 2),
@@ -222,7 +219,7 @@ class HarmonicBalanceSolution:
     @property
     def period(self) -> float:
         """Forcing period ``T = 2 pi / Omega`` [s]."""
-        return 2.0 * math.pi / self.omega
+        return 2.0 * math.pi / self.forcing_frequency
 
     # -- the paper's named coefficients (first pairs) -----------------------------------
 
@@ -267,14 +264,14 @@ class HarmonicBalanceSolution:
         """Longitudinal velocity ``u(t)`` [m/s] at times ``t`` [s] (array in, array out)."""
         tt = np.asarray(t, dtype=float)
         out = self.u_mean + _trig_series(
-            tt, self.omega, _u_multiples(self.harmonics), self.u_harmonics
+            tt, self.forcing_frequency, _u_multiples(self.harmonics), self.u_harmonics
         )
         return out[()]
 
     def w(self, t: ArrayLike) -> NDArray[np.float64]:
         """Angular velocity ``w(t) = dtheta/dt`` [rad/s] at times ``t`` [s]."""
         tt = np.asarray(t, dtype=float)
-        out = _trig_series(tt, self.omega, _w_multiples(self.harmonics), self.omega_harmonics)
+        out = _trig_series(tt, self.forcing_frequency, _w_multiples(self.harmonics), self.omega_harmonics)
         return out[()]
 
     def theta(self, t: ArrayLike, theta_mean: float = 0.0) -> NDArray[np.float64]:
@@ -284,10 +281,10 @@ class HarmonicBalanceSolution:
         """
         tt = np.asarray(t, dtype=float)
         mult = _w_multiples(self.harmonics)
-        freq = mult * self.omega
+        freq = mult * self.forcing_frequency
         p, q = self.omega_harmonics[:, 0], self.omega_harmonics[:, 1]
         anti = np.column_stack((q / freq, -p / freq))  # [sin, cos] coefficients of theta
-        out = theta_mean + _trig_series(tt, self.omega, mult, anti)
+        out = theta_mean + _trig_series(tt, self.forcing_frequency, mult, anti)
         return out[()]
 
 
@@ -302,7 +299,7 @@ class GalerkinGrid:
 
     Attributes:
         harmonics: ``K``.
-        omega: forcing frequency ``Omega`` [rad/s].
+        forcing_frequency: forcing frequency ``Omega`` [rad/s].
         times: ``N`` uniform samples ``t_j = j T / N`` [s].
         u_basis, u_basis_dot: ``(N, 2K+1)`` values of the ``u`` basis and its time derivative.
         w_basis, w_basis_dot: ``(N, 2K)`` values of the ``w`` basis and its time derivative.
@@ -313,7 +310,7 @@ class GalerkinGrid:
     """
 
     harmonics: int
-    omega: float
+    forcing_frequency: float
     times: NDArray[np.float64]
     u_basis: NDArray[np.float64]
     u_basis_dot: NDArray[np.float64]
@@ -336,10 +333,10 @@ class GalerkinGrid:
 
 
 def _pair_basis(
-    t: NDArray[np.float64], omega: float, multiples: NDArray[np.float64]
+    t: NDArray[np.float64], forcing_frequency: float, multiples: NDArray[np.float64]
 ) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Interleaved ``[sin, cos]`` columns, their time derivatives and zero-mean antiderivatives."""
-    freq = multiples * omega
+    freq = multiples * forcing_frequency
     phase = np.outer(t, freq)
     s, c = np.sin(phase), np.cos(phase)
     n, k = phase.shape
@@ -357,7 +354,7 @@ def minimum_grid_points(harmonics: int) -> int:
     return GRID_POINTS_PER_HARMONIC * harmonics + GRID_POINTS_EXTRA
 
 
-def build_grid(harmonics: int, omega: float, n_points: Optional[int] = None) -> GalerkinGrid:
+def build_grid(harmonics: int, forcing_frequency: float, n_points: Optional[int] = None) -> GalerkinGrid:
     """Build the Galerkin grid for ``K`` harmonics at frequency ``Omega`` [rad/s].
 
     ``n_points`` defaults to ``8K + 8``; any ``n_points >= 6K`` gives exact projections
@@ -367,11 +364,11 @@ def build_grid(harmonics: int, omega: float, n_points: Optional[int] = None) -> 
     n = minimum_grid_points(k) if n_points is None else operator.index(n_points)
     if n < 6 * k:
         raise HarmonicBalanceError(f"n_points must be >= 6K = {6 * k}, got {n}")
-    t = np.arange(n, dtype=float) * (2.0 * math.pi / (omega * n))
-    wu, wu_dot, _ = _pair_basis(t, omega, _u_multiples(k))
+    t = np.arange(n, dtype=float) * (2.0 * math.pi / (forcing_frequency * n))
+    wu, wu_dot, _ = _pair_basis(t, forcing_frequency, _u_multiples(k))
     u_basis = np.column_stack((np.ones(n), wu))
     u_basis_dot = np.column_stack((np.zeros(n), wu_dot))
-    w_basis, w_basis_dot, theta_basis = _pair_basis(t, omega, _w_multiples(k))
+    w_basis, w_basis_dot, theta_basis = _pair_basis(t, forcing_frequency, _w_multiples(k))
     u_weights = np.full(2 * k + 1, 4.0 / n)
     u_weights[0] = 2.0 / n
     u_projector = u_weights[:, None] * u_basis.T
@@ -379,12 +376,12 @@ def build_grid(harmonics: int, omega: float, n_points: Optional[int] = None) -> 
     arrays = (u_basis, u_basis_dot, w_basis, w_basis_dot, theta_basis, u_projector, w_projector)
     for arr in arrays:
         arr.setflags(write=False)
-    forcing = np.sin(omega * t)
+    forcing = np.sin(forcing_frequency * t)
     forcing.setflags(write=False)
     t.setflags(write=False)
     return GalerkinGrid(
         harmonics=k,
-        omega=float(omega),
+        forcing_frequency=float(forcing_frequency),
         times=t,
         u_basis=u_basis,
         u_basis_dot=u_basis_dot,
@@ -466,7 +463,7 @@ def _as_unknowns(coefficients: ArrayLike, harmonics: int) -> NDArray[np.float64]
 def balance_residual(
     coefficients: ArrayLike,
     amplitude: float,
-    omega: float,
+    forcing_frequency: float,
     harmonics: int = 1,
     params: SleighParameters = SleighParameters(),
 ) -> NDArray[np.float64]:
@@ -475,7 +472,7 @@ def balance_residual(
     Args:
         coefficients: unknown vector of length ``4K + 1`` (module ordering).
         amplitude: torque amplitude ``A`` [N m].
-        omega: forcing frequency ``Omega`` [rad/s].
+        forcing_frequency: forcing frequency ``Omega`` [rad/s].
         harmonics: ``K``.
         params: sleigh parameters.
 
@@ -484,21 +481,21 @@ def balance_residual(
     """
     k = _validate_harmonics(harmonics)
     x = _as_unknowns(coefficients, k)
-    grid = build_grid(k, _validate_omega(omega))
+    grid = build_grid(k, _validate_omega(forcing_frequency))
     return evaluate_balance(x, float(amplitude), grid, params, with_jacobian=False).residual
 
 
 def balance_jacobian(
     coefficients: ArrayLike,
     amplitude: float,
-    omega: float,
+    forcing_frequency: float,
     harmonics: int = 1,
     params: SleighParameters = SleighParameters(),
 ) -> NDArray[np.float64]:
     """Analytic Jacobian ``dR/dx`` (shape ``(4K+1, 4K+1)``) of :func:`balance_residual`."""
     k = _validate_harmonics(harmonics)
     x = _as_unknowns(coefficients, k)
-    grid = build_grid(k, _validate_omega(omega))
+    grid = build_grid(k, _validate_omega(forcing_frequency))
     jac = evaluate_balance(x, float(amplitude), grid, params).jacobian
     assert jac is not None
     return jac
@@ -572,8 +569,8 @@ def newton_solve(
 # --------------------------------------------------------------------------------------
 
 
-def _validate_omega(omega: object) -> float:
-    return validation.positive(omega, "omega", HarmonicBalanceError, " rad/s")
+def _validate_omega(forcing_frequency: object) -> float:
+    return validation.positive(forcing_frequency, "omega", HarmonicBalanceError, " rad/s")
 
 
 def _validate_harmonics(harmonics: object) -> int:
@@ -596,7 +593,7 @@ def _validate_params(params: object) -> SleighParameters:
 
 
 def quasi_linear_guess(
-    amplitude: float, omega: float, harmonics: int = 1, params: SleighParameters = SleighParameters()
+    amplitude: float, forcing_frequency: float, harmonics: int = 1, params: SleighParameters = SleighParameters()
 ) -> NDArray[np.float64]:
     """Describing-function initial guess (first harmonics only, higher ones zero).
 
@@ -609,16 +606,16 @@ def quasi_linear_guess(
     """
     m, b, c, alpha = params.mass, params.wheel_offset, params.damping, params.alpha
     a = float(amplitude)
-    roots = np.roots([m * m * b * b, 0.0, (alpha * omega) ** 2, -m * b * a * a / (2.0 * c)])
+    roots = np.roots([m * m * b * b, 0.0, (alpha * forcing_frequency) ** 2, -m * b * a * a / (2.0 * c)])
     real = roots[np.argmin(np.abs(roots.imag))].real if roots.size else 0.0
     gamma = m * b * real
-    den = gamma * gamma + (alpha * omega) ** 2
+    den = gamma * gamma + (alpha * forcing_frequency) ** 2
     aw = gamma * a / den
-    bw = -alpha * omega * a / den
+    bw = -alpha * forcing_frequency * a / den
     uc = m * b * (aw * aw + bw * bw) / (2.0 * c)
     f_s = m * b * aw * bw
     f_c = 0.5 * m * b * (bw * bw - aw * aw)
-    lin = np.array([[c, -2.0 * omega * m], [2.0 * omega * m, c]])
+    lin = np.array([[c, -2.0 * forcing_frequency * m], [2.0 * forcing_frequency * m, c]])
     au, bu = np.linalg.solve(lin, [f_s, f_c])
     x = np.zeros(4 * harmonics + 1)
     x[0], x[1], x[2] = uc, au, bu
@@ -681,7 +678,7 @@ def _continuation(
     total = 0
     frac = CONTINUATION_START_FRACTION
     while True:
-        res = _newton_at(frac * amplitude, quasi_linear_guess(frac * amplitude, grid.omega, k, params),
+        res = _newton_at(frac * amplitude, quasi_linear_guess(frac * amplitude, grid.forcing_frequency, k, params),
                          grid, params, tol, max_iterations)
         total += res.iterations
         if res.converged:
@@ -714,7 +711,7 @@ def _continuation(
 
 def solve_harmonic_balance(
     amplitude: float,
-    omega: float,
+    forcing_frequency: float,
     harmonics: int = 1,
     params: SleighParameters = SleighParameters(),
     initial_guess: Optional[Union[HarmonicBalanceSolution, ArrayLike]] = None,
@@ -725,7 +722,7 @@ def solve_harmonic_balance(
 
     Args:
         amplitude: torque amplitude ``A`` [N m] of ``tau = A sin(Omega t)``.
-        omega: forcing frequency ``Omega`` [rad/s], > 0.
+        forcing_frequency: forcing frequency ``Omega`` [rad/s], > 0.
         harmonics: number ``K >= 1`` of harmonic pairs.
         params: sleigh parameters (``damping > 0`` required).
         initial_guess: a :class:`HarmonicBalanceSolution` (any ``K``; padded with zeros or
@@ -742,41 +739,41 @@ def solve_harmonic_balance(
         HarmonicBalanceError: invalid input or no convergence.
     """
     a = validation.finite(amplitude, "amplitude", HarmonicBalanceError)
-    w = _validate_omega(omega)
+    frequency = _validate_omega(forcing_frequency)
     k = _validate_harmonics(harmonics)
     params = _validate_params(params)
     tol, max_iterations = _validate_solver_controls(tol, max_iterations)
     with validation.numerical_failures(HarmonicBalanceError,
-                                       f"harmonic balance (A={a:g}, Omega={w:g}, K={k})"):
-        return _solve(a, w, k, params, initial_guess, tol, max_iterations)
+                                       f"harmonic balance (A={a:g}, Omega={frequency:g}, K={k})"):
+        return _solve(a, frequency, k, params, initial_guess, tol, max_iterations)
 
 
-def _solve(a: float, w: float, k: int, params: SleighParameters,
+def _solve(a: float, frequency: float, k: int, params: SleighParameters,
            initial_guess: Optional[Union[HarmonicBalanceSolution, ArrayLike]], tol: float,
            max_iterations: int) -> HarmonicBalanceSolution:
     """:func:`solve_harmonic_balance` on validated input."""
-    grid = build_grid(k, w)
+    grid = build_grid(k, frequency)
 
     if initial_guess is not None:
         res = _newton_at(a, _coerce_guess(initial_guess, k), grid, params, tol, max_iterations)
         iterations = res.iterations
         if not res.converged:
             raise HarmonicBalanceError(
-                f"harmonic balance (A={a:g}, Omega={w:g}, K={k}) from the given guess: {res.message}"
+                f"harmonic balance (A={a:g}, Omega={frequency:g}, K={k}) from the given guess: {res.message}"
             )
     else:
-        res = _newton_at(a, quasi_linear_guess(a, w, k, params), grid, params, tol, max_iterations)
+        res = _newton_at(a, quasi_linear_guess(a, frequency, k, params), grid, params, tol, max_iterations)
         iterations = res.iterations
         if not res.converged:
             res, extra = _continuation(a, grid, params, tol, max_iterations)
             iterations += extra
             if not res.converged:
                 raise HarmonicBalanceError(
-                    f"harmonic balance (A={a:g}, Omega={w:g}, K={k}) did not converge, "
+                    f"harmonic balance (A={a:g}, Omega={frequency:g}, K={k}) did not converge, "
                     f"even with amplitude continuation: {res.message}"
                 )
     return HarmonicBalanceSolution.from_coefficients(
-        res.x, amplitude=a, omega=w, iterations=iterations, residual=res.residual
+        res.x, amplitude=a, forcing_frequency=frequency, iterations=iterations, residual=res.residual
     )
 
 
@@ -843,18 +840,18 @@ def limit_cycle_measures(u_samples: ArrayLike, w_samples: ArrayLike) -> LimitCyc
 
 
 def _half_peak_to_peak(
-    mean: float, omega: float, multiples: NDArray[np.float64], pairs: NDArray[np.float64]
+    mean: float, forcing_frequency: float, multiples: NDArray[np.float64], pairs: NDArray[np.float64]
 ) -> float:
     """Half peak-to-peak of a trigonometric series over one period (dense grid + Newton polish)."""
-    period = 2.0 * math.pi / omega
+    period = 2.0 * math.pi / forcing_frequency
     t = np.arange(PEAK_SEARCH_POINTS) * (period / PEAK_SEARCH_POINTS)
-    f = mean + _trig_series(t, omega, multiples, pairs)
+    f = mean + _trig_series(t, forcing_frequency, multiples, pairs)
     extrema = []
     for idx in (int(np.argmax(f)), int(np.argmin(f))):
         tk = float(t[idx])
         for _ in range(8):
-            d1 = float(_trig_series(np.array(tk), omega, multiples, pairs, 1))
-            d2 = float(_trig_series(np.array(tk), omega, multiples, pairs, 2))
+            d1 = float(_trig_series(np.array(tk), forcing_frequency, multiples, pairs, 1))
+            d2 = float(_trig_series(np.array(tk), forcing_frequency, multiples, pairs, 2))
             if d2 == 0.0:
                 break
             step = -d1 / d2
@@ -862,7 +859,7 @@ def _half_peak_to_peak(
             tk += step
             if abs(step) < 1e-15 * period:
                 break
-        extrema.append(mean + float(_trig_series(np.array(tk), omega, multiples, pairs)))
+        extrema.append(mean + float(_trig_series(np.array(tk), forcing_frequency, multiples, pairs)))
     fmax = max(extrema[0], float(np.max(f)))
     fmin = min(extrema[1], float(np.min(f)))
     return 0.5 * (fmax - fmin)
@@ -891,8 +888,8 @@ def measures_error(solution: HarmonicBalanceSolution, measured: LimitCycleMeasur
         cu, cw = solution.C_u, solution.C_w
     else:
         k = solution.harmonics
-        cu = _half_peak_to_peak(solution.u_mean, solution.omega, _u_multiples(k), solution.u_harmonics)
-        cw = _half_peak_to_peak(0.0, solution.omega, _w_multiples(k), solution.omega_harmonics)
+        cu = _half_peak_to_peak(solution.u_mean, solution.forcing_frequency, _u_multiples(k), solution.u_harmonics)
+        cw = _half_peak_to_peak(0.0, solution.forcing_frequency, _w_multiples(k), solution.omega_harmonics)
     return math.sqrt(
         (solution.u_mean - measured.u_mean) ** 2 + (cu - measured.u_amplitude) ** 2
         + (cw - measured.w_amplitude) ** 2

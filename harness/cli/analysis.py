@@ -4,11 +4,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .cli import finite_float, positive_float, positive_int
+from .. import defaults
+from .main import add_fmu_option, add_json_option, finite_float, positive_float, positive_int
 
 
 def _hb(args: argparse.Namespace) -> dict[str, Any]:
-    from .harmonic_balance import energy_balance, solve_harmonic_balance
+    from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
 
     sol = solve_harmonic_balance(args.amplitude, args.omega, harmonics=args.harmonics)
     result: dict[str, Any] = {
@@ -23,8 +24,8 @@ def _hb(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _feedforward(args: argparse.Namespace) -> dict[str, Any]:
-    from .feedforward import solve_feedforward
-    from .limit_cycle import find_limit_cycle
+    from ..analysis.feedforward import solve_feedforward
+    from ..analysis.limit_cycle import find_limit_cycle
 
     sol = solve_feedforward(args.vnet, args.omega, harmonics=args.harmonics,
                             sign=-1 if args.sign == "negative" else 1)
@@ -40,16 +41,16 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("hb", help="harmonic-balance limit cycle (paper Section 4, eqs. (16))")
     p.add_argument("--amplitude", type=finite_float, required=True, help="A, N m")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--harmonics", type=positive_int, default=1, help="K harmonic pairs")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    p.add_argument("--harmonics", type=positive_int, default=defaults.HARMONICS, help="K harmonic pairs")
+    add_json_option(p)
     p.set_defaults(handler=_hb)
 
     p = sub.add_parser("feedforward", help="forcing amplitude for a target v_net (Section 5)")
     p.add_argument("--vnet", type=positive_float, required=True, help="target v_net, m/s")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--harmonics", type=positive_int, default=1, help="K harmonic pairs")
+    p.add_argument("--harmonics", type=positive_int, default=defaults.HARMONICS, help="K harmonic pairs")
     p.add_argument("--sign", choices=("negative", "positive"), default="negative",
                    help="branch of A (a choice of phase; the paper's is negative)")
-    p.add_argument("--fmu", default=None, help="path of ChaplyginSleigh.fmu")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    add_fmu_option(p)
+    add_json_option(p)
     p.set_defaults(handler=_feedforward)

@@ -56,9 +56,10 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from . import validation
-from .parameters import SleighParameters
-from .plant import ForcingSpec, Plant, PlantError
+from .. import defaults, validation
+from ..errors import LimitCycleError, PlantError
+from ..fmu.plant import ForcingSpec, Plant, open_plant
+from ..parameters import SleighParameters
 
 __all__ = [
     "LimitCycleError",
@@ -73,13 +74,13 @@ __all__ = [
 ]
 
 #: Periods of the transient from rest before Newton starts (the paper's Fig. 11 uses 4 T).
-DEFAULT_TRANSIENT_PERIODS = 4
+DEFAULT_TRANSIENT_PERIODS = defaults.TRANSIENT_PERIODS
 #: Extra brute-force periods tried, in turn, when Newton fails from the previous state.
 FALLBACK_TRANSIENT_PERIODS = (28, 224, 1792)
 #: Residual target of the shooting, ``max|P(x) - x| / max(1, max|x|)``.
-DEFAULT_TOLERANCE = 1e-10
+DEFAULT_TOLERANCE = defaults.SHOOTING_TOLERANCE
 #: Uniform samples of one period used for the measures.
-DEFAULT_SAMPLES_PER_PERIOD = 256
+DEFAULT_SAMPLES_PER_PERIOD = defaults.SAMPLES_PER_PERIOD
 #: Newton iterations per attempt.
 MAX_NEWTON_ITERATIONS = 40
 #: After reaching the tolerance, keep iterating while the residual still falls by this factor
@@ -103,10 +104,6 @@ INTERPOLATION_FACTOR = 16
 RESOLVED_SPECTRUM_FRACTION = 1e-9
 
 
-class LimitCycleError(ValueError):
-    """Invalid input to the limit-cycle computation (one line naming the bad value)."""
-
-
 # -----------------------------------------------------------------------------------------
 # Results
 # -----------------------------------------------------------------------------------------
@@ -118,7 +115,7 @@ class LimitCycle:
 
     Attributes:
         amplitude: ``A`` [N m].
-        omega: forcing frequency ``Omega`` [rad/s].
+        forcing_frequency: forcing frequency ``Omega`` [rad/s].
         u0: period mean of ``u`` [m/s] (Section 7's ``u_0``, (17)'s ``u_c*``).
         C_u: half peak-to-peak of ``u`` over one period [m/s] ((17)'s ``C_u*``).
         C_w: half peak-to-peak of ``w`` over one period [rad/s] ((17)'s ``C_w*``).
@@ -145,7 +142,7 @@ class LimitCycle:
     """
 
     amplitude: float
-    omega: float
+    forcing_frequency: float
     u0: float
     C_u: float
     C_w: float
@@ -166,7 +163,7 @@ class LimitCycle:
     @property
     def period(self) -> float:
         """Forcing period ``T = 2 pi / Omega`` [s]."""
-        return 2.0 * math.pi / self.omega
+        return 2.0 * math.pi / self.forcing_frequency
 
     @property
     def multipliers_json(self) -> list[list[float]]:
@@ -212,8 +209,8 @@ def _checked_amplitude(amplitude: float) -> float:
     return validation.finite(amplitude, "amplitude", LimitCycleError)
 
 
-def _checked_omega(omega: float) -> float:
-    return validation.positive(omega, "omega", LimitCycleError, " rad/s")
+def _checked_omega(forcing_frequency: float) -> float:
+    return validation.positive(forcing_frequency, "omega", LimitCycleError, " rad/s")
 
 
 def _checked_count(value: int, name: str, minimum: int) -> int:
@@ -228,10 +225,10 @@ def _checked_count(value: int, name: str, minimum: int) -> int:
 class _PeriodMap:
     """``P(u, w)``: one forcing period through the FMU, counting the periods integrated."""
 
-    def __init__(self, plant: Plant, amplitude: float, omega: float) -> None:
+    def __init__(self, plant: Plant, amplitude: float, forcing_frequency: float) -> None:
         self.plant = plant
-        self.forcing = ForcingSpec(amplitude=amplitude, frequency=omega, phase=0.0)
-        self.period = 2.0 * math.pi / omega
+        self.forcing = ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0)
+        self.period = 2.0 * math.pi / forcing_frequency
         self.periods = 0
 
     def __call__(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -383,7 +380,7 @@ def half_peak_to_peak(periodic_samples: Sequence[float]) -> float:
     return 0.5 * (high - low)
 
 
-def sample_cycle(plant: Plant, amplitude: float, omega: float, initial_state: Sequence[float],
+def sample_cycle(plant: Plant, amplitude: float, forcing_frequency: float, initial_state: Sequence[float],
                  samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
                  periods: int = 1) -> CycleSamples:
     """Samples of ``periods`` periods from ``(u, w) = initial_state`` at forcing phase 0.
@@ -392,14 +389,14 @@ def sample_cycle(plant: Plant, amplitude: float, omega: float, initial_state: Se
     point), endpoint included; ``theta = x = y = 0`` at ``t = 0``.
     """
     amplitude = _checked_amplitude(amplitude)
-    omega = _checked_omega(omega)
+    forcing_frequency = _checked_omega(forcing_frequency)
     n = _checked_count(samples_per_period, "samples_per_period", 3)
     periods = _checked_count(periods, "periods", 1)
-    period = 2.0 * math.pi / omega
+    period = 2.0 * math.pi / forcing_frequency
     total = n * periods
     times = np.arange(total + 1, dtype=float) * (period / n)
     plant.reset(initial_state=(float(initial_state[0]), float(initial_state[1])),
-                forcing=ForcingSpec(amplitude=amplitude, frequency=omega, phase=0.0), start_time=0.0)
+                forcing=ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0), start_time=0.0)
     states = plant.sample(times, outputs=False)
     return CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
                         x=states[:, 3], y=states[:, 4])
@@ -438,14 +435,14 @@ _ZERO_MEASURES = _Measures(u0=0.0, C_u=0.0, C_w=0.0, vnet=0.0, vnet_signed=0.0, 
 _NAN_MEASURES = _Measures(*(math.nan,) * 6)
 
 
-def _hb_error(amplitude: float, omega: float, params: SleighParameters,
+def _hb_error(amplitude: float, forcing_frequency: float, params: SleighParameters,
               measures: _Measures) -> float | None:
     """Paper (17) with the K = 1 harmonic balance; None if the HB solver fails."""
     from .harmonic_balance import (HarmonicBalanceError, LimitCycleMeasures, measures_error,
                                    solve_harmonic_balance)
 
     try:
-        solution = solve_harmonic_balance(amplitude, omega, harmonics=1, params=params)
+        solution = solve_harmonic_balance(amplitude, forcing_frequency, harmonics=1, params=params)
     except HarmonicBalanceError:
         return None
     return measures_error(solution, LimitCycleMeasures(u_mean=measures.u0, u_amplitude=measures.C_u,
@@ -463,24 +460,24 @@ def _multipliers(monodromy: NDArray[np.float64]) -> tuple[complex, ...]:
     return tuple(ordered)
 
 
-def _rest_point(amplitude: float, omega: float, params: SleighParameters,
+def _rest_point(amplitude: float, forcing_frequency: float, params: SleighParameters,
                 with_hb_error: bool) -> LimitCycle:
     """A = 0: the rest point u = w = 0, exactly, with the linearisation's multipliers."""
-    period = 2.0 * math.pi / omega
+    period = 2.0 * math.pi / forcing_frequency
     decay = math.exp(-params.damping / params.mass * period)
     monodromy = ((decay, 0.0), (0.0, 1.0))
-    hb = _hb_error(amplitude, omega, params, _ZERO_MEASURES) if with_hb_error else None
-    return LimitCycle(amplitude=amplitude, omega=omega, **asdict(_ZERO_MEASURES), periods=0,
+    hb = _hb_error(amplitude, forcing_frequency, params, _ZERO_MEASURES) if with_hb_error else None
+    return LimitCycle(amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(_ZERO_MEASURES), periods=0,
                       converged=True,
                       multipliers=(complex(1.0, 0.0), complex(decay, 0.0)), max_multiplier=1.0,
                       residual=0.0, initial_state=(0.0, 0.0), hb_error=hb, newton_iterations=0,
                       monodromy=monodromy)
 
 
-def _solve_with(plant: Plant, amplitude: float, omega: float, *, transient_periods: int,
+def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, transient_periods: int,
                 tol: float, samples_per_period: int, with_hb_error: bool) -> LimitCycle:
     """Transient from rest, Newton shooting (with fallbacks), then the sampled period."""
-    period_map = _PeriodMap(plant, amplitude, omega)
+    period_map = _PeriodMap(plant, amplitude, forcing_frequency)
     iterations = 0
     best: tuple[float, NDArray[np.float64], NDArray[np.float64] | None] = (math.inf, np.zeros(2), None)
     settled = period_map.from_rest(transient_periods)
@@ -500,12 +497,12 @@ def _solve_with(plant: Plant, amplitude: float, omega: float, *, transient_perio
             if outcome.residual < best[0]:
                 best = (outcome.residual, outcome.state, monodromy)
             if largest <= 1.0 + STABILITY_SLACK:
-                samples = sample_cycle(plant, amplitude, omega, outcome.state, samples_per_period)
+                samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period)
                 period_map.periods += 1
                 measures = _measure(samples, period_map.period)
-                hb = _hb_error(amplitude, omega, plant.params, measures) if with_hb_error else None
+                hb = _hb_error(amplitude, forcing_frequency, plant.params, measures) if with_hb_error else None
                 return LimitCycle(
-                    amplitude=amplitude, omega=omega, **asdict(measures), periods=period_map.periods,
+                    amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(measures), periods=period_map.periods,
                     converged=True, multipliers=multipliers, max_multiplier=float(largest),
                     residual=outcome.residual,
                     initial_state=(float(outcome.state[0]), float(outcome.state[1])),
@@ -519,14 +516,14 @@ def _solve_with(plant: Plant, amplitude: float, omega: float, *, transient_perio
     if monodromy is not None:
         multipliers = _multipliers(monodromy)
         largest = float(max(abs(m) for m in multipliers))
-    return LimitCycle(amplitude=amplitude, omega=omega, **asdict(_NAN_MEASURES),
+    return LimitCycle(amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(_NAN_MEASURES),
                       periods=period_map.periods,
                       converged=False, multipliers=multipliers, max_multiplier=largest,
                       residual=residual, initial_state=(float(state[0]), float(state[1])),
                       hb_error=None, newton_iterations=iterations)
 
 
-def find_limit_cycle(amplitude: float, omega: float, *, fmu_path: str | Path | None = None,
+def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: str | Path | None = None,
                      plant: Plant | None = None,
                      transient_periods: int = DEFAULT_TRANSIENT_PERIODS,
                      tol: float = DEFAULT_TOLERANCE,
@@ -536,7 +533,7 @@ def find_limit_cycle(amplitude: float, omega: float, *, fmu_path: str | Path | N
 
     Args:
         amplitude: ``A`` [N m] (any sign; ``A = 0`` gives the rest point exactly).
-        omega: ``Omega`` [rad/s], > 0.
+        forcing_frequency: ``Omega`` [rad/s], > 0.
         fmu_path: the FMU to load when ``plant`` is not given (default: dist/).
         plant: a :class:`~harness.plant.Plant` to reuse (it is reset; its parameters and
             tolerances are used).  Reusing one is what makes sweeps cheap.
@@ -552,18 +549,18 @@ def find_limit_cycle(amplitude: float, omega: float, *, fmu_path: str | Path | N
         LimitCycleError: invalid input.  PlantError: the FMU cannot be loaded.
     """
     amplitude = _checked_amplitude(amplitude)
-    omega = _checked_omega(omega)
+    forcing_frequency = _checked_omega(forcing_frequency)
     transient_periods = _checked_count(transient_periods, "transient_periods", 1)
     samples_per_period = _checked_count(samples_per_period, "samples_per_period", 8)
     tol = validation.positive(tol, "tol", LimitCycleError)
     if plant is None:
-        with Plant(fmu_path) as own:
-            return find_limit_cycle(amplitude, omega, plant=own, transient_periods=transient_periods,
+        with open_plant(fmu_path) as own:
+            return find_limit_cycle(amplitude, forcing_frequency, plant=own, transient_periods=transient_periods,
                                     tol=tol, samples_per_period=samples_per_period,
                                     with_hb_error=with_hb_error)
     if amplitude == 0.0:
-        return _rest_point(amplitude, omega, plant.params, with_hb_error)
-    return _solve_with(plant, amplitude, omega, transient_periods=transient_periods, tol=tol,
+        return _rest_point(amplitude, forcing_frequency, plant.params, with_hb_error)
+    return _solve_with(plant, amplitude, forcing_frequency, transient_periods=transient_periods, tol=tol,
                        samples_per_period=samples_per_period, with_hb_error=with_hb_error)
 
 
@@ -576,14 +573,14 @@ def limit_cycle_samples(cycle: LimitCycle, *, fmu_path: str | Path | None = None
         raise LimitCycleError(
             f"the limit cycle at A = {cycle.amplitude!r}, Omega = {cycle.omega!r} did not converge")
     if plant is None:
-        with Plant(fmu_path) as own:
-            return sample_cycle(own, cycle.amplitude, cycle.omega, cycle.initial_state,
+        with open_plant(fmu_path) as own:
+            return sample_cycle(own, cycle.amplitude, cycle.forcing_frequency, cycle.initial_state,
                                 samples_per_period, periods)
-    return sample_cycle(plant, cycle.amplitude, cycle.omega, cycle.initial_state,
+    return sample_cycle(plant, cycle.amplitude, cycle.forcing_frequency, cycle.initial_state,
                         samples_per_period, periods)
 
 
-def steady_path(amplitude: float, omega: float, periods: int, *,
+def steady_path(amplitude: float, forcing_frequency: float, periods: int, *,
                 fmu_path: str | Path | None = None, plant: Plant | None = None,
                 settle_periods: int = 4, on_cycle: bool = False,
                 samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD) -> SteadyPath:
@@ -596,24 +593,24 @@ def steady_path(amplitude: float, omega: float, periods: int, *,
     at ``x = y = theta = 0``), where a zero of ``vnet_signed`` gives an exactly closed path.
     """
     amplitude = _checked_amplitude(amplitude)
-    omega = _checked_omega(omega)
+    forcing_frequency = _checked_omega(forcing_frequency)
     periods = _checked_count(periods, "periods", 1)
     settle_periods = _checked_count(settle_periods, "settle_periods", 0)
     n = _checked_count(samples_per_period, "samples_per_period", 3)
     if plant is None:
-        with Plant(fmu_path) as own:
-            return steady_path(amplitude, omega, periods, plant=own, settle_periods=settle_periods,
+        with open_plant(fmu_path) as own:
+            return steady_path(amplitude, forcing_frequency, periods, plant=own, settle_periods=settle_periods,
                                on_cycle=on_cycle, samples_per_period=n)
     if on_cycle:
-        cycle = find_limit_cycle(amplitude, omega, plant=plant, with_hb_error=False)
+        cycle = find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False)
         if not cycle.converged:
             raise LimitCycleError(
-                f"no converged limit cycle at A = {amplitude!r}, Omega = {omega!r}")
-        s = sample_cycle(plant, amplitude, omega, cycle.initial_state, n, periods)
+                f"no converged limit cycle at A = {amplitude!r}, Omega = {forcing_frequency!r}")
+        s = sample_cycle(plant, amplitude, forcing_frequency, cycle.initial_state, n, periods)
         return SteadyPath(t=s.t, x=s.x, y=s.y, theta=s.theta, u=s.u, w=s.w)
-    period = 2.0 * math.pi / omega
+    period = 2.0 * math.pi / forcing_frequency
     plant.reset(initial_state=(0.0, 0.0),
-                forcing=ForcingSpec(amplitude=amplitude, frequency=omega, phase=0.0), start_time=0.0)
+                forcing=ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0), start_time=0.0)
     for _ in range(settle_periods):
         plant.advance(period)
     start = plant.time

@@ -48,8 +48,9 @@ from .harmonic_balance import (
     quasi_linear_guess,
     solve_harmonic_balance,
 )
-from . import validation
-from .parameters import SleighParameters
+from .. import validation
+from ..errors import FeedforwardError
+from ..parameters import SleighParameters
 
 __all__ = ["FeedforwardError", "FeedforwardSolution", "predicted_vnet", "solve_feedforward"]
 
@@ -61,10 +62,6 @@ ACCEPT_FACTOR = 4.0
 #: Amplitude scan factors (relative to the small-amplitude estimate) for the fallback bracket search.
 SCAN_GROWTH = 1.25
 SCAN_MAX_STEPS = 60
-
-
-class FeedforwardError(ValueError):
-    """Invalid input to, or failure of, the feedforward amplitude solver."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,7 +105,7 @@ def predicted_vnet(
 ) -> float:
     """Net speed (23) [m/s] of a limit cycle, ``<u cos(theta)>`` with zero-mean ``theta``."""
     n = _validate_points(quadrature_points, solution.harmonics)
-    grid = build_grid(solution.harmonics, solution.omega, n)
+    grid = build_grid(solution.harmonics, solution.forcing_frequency, n)
     return _vnet_and_gradient(solution.coefficients, grid)[0]
 
 
@@ -122,7 +119,7 @@ def _mirror(y: NDArray[np.float64], n_u: int) -> NDArray[np.float64]:
 
 def solve_feedforward(
     vnet: float,
-    omega: float,
+    forcing_frequency: float,
     harmonics: int = 1,
     params: SleighParameters = SleighParameters(),
     sign: int = -1,
@@ -134,7 +131,7 @@ def solve_feedforward(
 
     Args:
         vnet: requested net speed [m/s], > 0.
-        omega: forcing frequency ``Omega`` [rad/s], > 0.
+        forcing_frequency: forcing frequency ``Omega`` [rad/s], > 0.
         harmonics: number ``K`` of harmonic pairs in the limit-cycle ansatz.
         params: sleigh parameters (``damping > 0`` and ``wheel_offset > 0`` required).
         sign: ``-1`` (paper's choice, ``A < 0``) or ``+1``.  ``A -> -A, w -> -w`` maps one
@@ -161,7 +158,7 @@ def solve_feedforward(
         FeedforwardError: invalid input or no convergence.
     """
     v = validation.positive(vnet, "vnet", FeedforwardError, " m/s")
-    w = validation.positive(omega, "omega", FeedforwardError, " rad/s")
+    frequency = validation.positive(forcing_frequency, "omega", FeedforwardError, " rad/s")
     if isinstance(sign, bool) or sign not in (-1, 1):
         raise FeedforwardError(f"sign must be -1 or +1, got {sign!r}")
     k = validation.integer(harmonics, "harmonics", FeedforwardError)
@@ -169,19 +166,19 @@ def solve_feedforward(
         raise FeedforwardError(f"params must be SleighParameters, got {type(params).__name__}")
     if params.damping <= 0.0 or params.wheel_offset <= 0.0:
         raise FeedforwardError("params.damping and params.wheel_offset must be > 0 for forward motion")
-    t = validation.positive(tol, "tol", FeedforwardError)
+    tol = validation.positive(tol, "tol", FeedforwardError)
     max_iterations = validation.integer(max_iterations, "max_iterations", FeedforwardError)
     n = _validate_points(quadrature_points, k)
 
     with validation.numerical_failures(FeedforwardError,
-                                       f"feedforward solve (vnet={v:g}, Omega={w:g}, K={k})"):
-        return _solve(v, w, k, params, sign, t, max_iterations, n)
+                                       f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k})"):
+        return _solve(v, frequency, k, params, sign, tol, max_iterations, n)
 
 
-def _solve(v: float, w: float, k: int, params: SleighParameters, sign: int, t: float,
+def _solve(v: float, frequency: float, k: int, params: SleighParameters, sign: int, tol: float,
            max_iterations: int, n: int) -> FeedforwardSolution:
     """:func:`solve_feedforward` on validated input."""
-    grid = build_grid(k, w, n)
+    grid = build_grid(k, frequency, n)
     n_u = grid.n_u
 
     def function(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], float]:
@@ -197,32 +194,32 @@ def _solve(v: float, w: float, k: int, params: SleighParameters, sign: int, t: f
         return r, jac, ev.scale
 
     m, b, c, alpha = params.mass, params.wheel_offset, params.damping, params.alpha
-    a0 = sign * math.sqrt(2.0 * c * v * ((alpha * w) ** 2 + (m * b * v) ** 2) / (m * b))
-    y0 = np.append(quasi_linear_guess(a0, w, k, params), a0)
-    res = newton_solve(function, y0, t, max_iterations)
+    a0 = sign * math.sqrt(2.0 * c * v * ((alpha * frequency) ** 2 + (m * b * v) ** 2) / (m * b))
+    y0 = np.append(quasi_linear_guess(a0, frequency, k, params), a0)
+    res = newton_solve(function, y0, tol, max_iterations)
     iterations = res.iterations
     if not (res.converged and abs(res.x[-1]) <= ACCEPT_FACTOR * abs(a0)):
-        y1 = _bracket_guess(v, a0, w, k, params, grid)
+        y1 = _bracket_guess(v, a0, frequency, k, params, grid)
         if y1 is None:
             raise FeedforwardError(
-                f"feedforward solve (vnet={v:g}, Omega={w:g}, K={k}): no amplitude reaching vnet "
+                f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k}): no amplitude reaching vnet "
                 f"found near the small-amplitude estimate |A|={abs(a0):.4g} ({res.message})"
             )
-        res = newton_solve(function, y1, t, max_iterations)
+        res = newton_solve(function, y1, tol, max_iterations)
         iterations += res.iterations
         if not res.converged:
             raise FeedforwardError(
-                f"feedforward solve (vnet={v:g}, Omega={w:g}, K={k}) did not converge: {res.message}"
+                f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k}) did not converge: {res.message}"
             )
     y = res.x
     if math.copysign(1.0, y[-1]) != sign:
         y = _mirror(y, n_u)
     x, amp = y[:-1], float(y[-1])
     value = _vnet_and_gradient(x, grid)[0]
-    base = HarmonicBalanceSolution.from_coefficients(x, amplitude=amp, omega=w)
+    base = HarmonicBalanceSolution.from_coefficients(x, amplitude=amp, forcing_frequency=frequency)
     return FeedforwardSolution(
         amplitude=amp,
-        omega=w,
+        forcing_frequency=frequency,
         harmonics=k,
         u_mean=base.u_mean,
         u_harmonics=base.u_harmonics,
@@ -237,7 +234,7 @@ def _solve(v: float, w: float, k: int, params: SleighParameters, sign: int, t: f
 def _bracket_guess(
     vnet: float,
     a0: float,
-    omega: float,
+    forcing_frequency: float,
     harmonics: int,
     params: SleighParameters,
     grid: GalerkinGrid,
@@ -248,10 +245,10 @@ def _bracket_guess(
     guess = None
     for _ in range(SCAN_MAX_STEPS):
         try:
-            sol = solve_harmonic_balance(amp, omega, harmonics, params, initial_guess=guess)
+            sol = solve_harmonic_balance(amp, forcing_frequency, harmonics, params, initial_guess=guess)
         except HarmonicBalanceError:
             try:
-                sol = solve_harmonic_balance(amp, omega, harmonics, params)
+                sol = solve_harmonic_balance(amp, forcing_frequency, harmonics, params)
             except HarmonicBalanceError:
                 return None
         x = sol.coefficients

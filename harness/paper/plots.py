@@ -5,13 +5,20 @@ paper's layout and writes it; nothing here computes physics.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
+
+
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+if TYPE_CHECKING:
+    from ..sweeps.run import SweepResult
 
 _DPI = 110
 
@@ -101,3 +108,86 @@ def figure_8(path: Path, time: np.ndarray, integral_torque: np.ndarray,
     b.plot(time, torque, lw=0.7)
     b.set(xlabel="t (s)", ylabel="$-I_r\\ddot\\phi$ (N m)", title="(b)")
     return _save(fig, path)
+
+
+def masked(result: "SweepResult", name: str) -> np.ndarray:
+    values = result.column(name)
+    converged = result.column("converged").astype(bool)
+    return np.where(converged, values, np.nan)
+
+
+def plot_sweep(result: "SweepResult", png_path: str | Path, title: str = "") -> Path | None:
+    """Fig. 9 (2-D grid: heat maps of u_0 and signed v_net with colour bars and the
+    v_net = 0 contour) or Fig. 10 (one Omega: lines over A; one A: lines over Omega).
+    Returns the PNG path, or None for a single point."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    amplitudes = np.array(result.grid.amplitudes)
+    omegas = np.array(result.grid.omegas)
+    u0, vnet = masked(result, "u0"), masked(result, "vnet")
+    failed = ~result.column("converged").astype(bool)
+    png_path = Path(png_path)
+    if amplitudes.size > 1 and omegas.size > 1:
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+        panels = ((axes[0], u0, "(a) $u_0$ (m/s)", "viridis"),
+                  (axes[1], vnet, "(b) signed $v_{net}$ (m/s)", "RdBu_r"))
+        for ax, values, label, cmap in panels:
+            norm = None
+            finite = values[np.isfinite(values)]
+            if cmap == "RdBu_r" and finite.size and finite.min() < 0.0 < finite.max():
+                norm = TwoSlopeNorm(vcenter=0.0, vmin=float(finite.min()), vmax=float(finite.max()))
+            mesh = ax.pcolormesh(omegas, amplitudes, values, shading="nearest", cmap=cmap, norm=norm)
+            fig.colorbar(mesh, ax=ax, label=label)
+            if cmap == "RdBu_r" and norm is not None:
+                # The rest point A = 0 has v_net = 0 identically; it is not a closed path.
+                moving = amplitudes != 0.0
+                if np.count_nonzero(moving) > 1:
+                    ax.contour(omegas, amplitudes[moving], values[moving], levels=[0.0],
+                               colors="k", linewidths=1.0)
+            if failed.any():
+                rows, cols = np.nonzero(failed)
+                ax.plot(omegas[cols], amplitudes[rows], "kx", ms=4, label="not converged")
+                ax.legend(loc="upper right", fontsize=8)
+            ax.set(xlabel="forcing frequency $\\Omega$ (rad/s)", ylabel="forcing amplitude A (N m)",
+                   title=label)
+    elif amplitudes.size > 1 or omegas.size > 1:
+        along_a = amplitudes.size > 1
+        x = amplitudes if along_a else omegas
+        u_line, v_line = (u0[:, 0], vnet[:, 0]) if along_a else (u0[0, :], vnet[0, :])
+        fixed = (f"$\\Omega$ = {omegas[0]:g} rad/s" if along_a else f"A = {amplitudes[0]:g} N m")
+        xlabel = "forcing amplitude A (N m)" if along_a else "forcing frequency $\\Omega$ (rad/s)"
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+        axes[0].plot(x, u_line, lw=1.2)
+        axes[0].set(xlabel=xlabel, ylabel="$u_0$ (m/s)", title=f"(a) $u_0$, {fixed}")
+        axes[1].plot(x, v_line, lw=1.2, label="signed $v_{net}$")
+        axes[1].plot(x, np.abs(v_line), lw=0.8, ls="--", label="$|v_{net}|$ (12)")
+        axes[1].axhline(0.0, color="k", lw=0.6)
+        axes[1].legend(fontsize=8)
+        axes[1].set(xlabel=xlabel, ylabel="$v_{net}$ (m/s)", title=f"(b) $v_{{net}}$, {fixed}")
+    else:
+        return None
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=110)
+    plt.close(fig)
+    return png_path
+
+
+def plot_paths(paths: Sequence[tuple[str, np.ndarray, np.ndarray]], png_path: Path, title: str) -> None:
+    n = len(paths)
+    cols = 2 if n > 1 else 1
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.4 * rows), squeeze=False)
+    for ax, (label, x, y) in zip(axes.ravel(), paths):
+        ax.plot(x, y, lw=1.0)
+        ax.plot(x[:1], y[:1], "o", ms=4, color="C3", label="start")
+        ax.set(xlabel="x (m)", ylabel="y (m)", title=label)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=8, loc="best")
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=110)
+    plt.close(fig)

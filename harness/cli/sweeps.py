@@ -14,12 +14,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .cli import finite_float, positive_float, positive_int
-from .validation import finite_or_none
+from .. import defaults
+from ..validation import finite_or_none
+from .main import add_fmu_option, add_json_option, finite_float, positive_float, positive_int
 
 
 def _limit_cycle(args: argparse.Namespace) -> dict[str, Any]:
-    from .limit_cycle import find_limit_cycle
+    from ..analysis.limit_cycle import find_limit_cycle
 
     start = time.perf_counter()
     cycle = find_limit_cycle(args.amplitude, args.omega, fmu_path=args.fmu,
@@ -45,7 +46,8 @@ def _limit_cycle(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _sweep(args: argparse.Namespace) -> dict[str, Any]:
-    from .sweeps import SweepGrid, plot_sweep, run_sweep
+    from ..paper.plots import plot_sweep
+    from ..sweeps import SweepGrid, run_sweep
 
     grid = SweepGrid.from_specs(args.amplitude, args.omega)
     out = Path(args.out)
@@ -59,7 +61,7 @@ def _sweep(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _closed_paths(args: argparse.Namespace) -> dict[str, Any]:
-    from .sweeps import closed_path_amplitudes
+    from ..sweeps import closed_path_amplitudes
 
     amplitudes = closed_path_amplitudes(args.omega, args.max_amplitude, fmu_path=args.fmu,
                                         grid_points=args.grid_points)
@@ -67,7 +69,8 @@ def _closed_paths(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _paths(args: argparse.Namespace) -> dict[str, Any]:
-    from .sweeps import figure_11, figure_12, parse_spec
+    from ..paper.figures import figure_11, figure_12
+    from ..sweeps import parse_spec
 
     amplitudes = parse_spec(args.amplitude, "amplitude SPEC")
     out = Path(args.out)
@@ -88,14 +91,14 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                        help="exact limit cycle reached from rest (Newton shooting through the FMU)")
     p.add_argument("--amplitude", type=finite_float, required=True, help="A, N m")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--transient-periods", type=positive_int, default=4,
-                   help="periods from rest before Newton (default 4)")
+    p.add_argument("--transient-periods", type=positive_int, default=defaults.TRANSIENT_PERIODS,
+                   help="periods from rest before Newton")
     p.add_argument("--details", action="store_true",
                    help="also print the signed v_net, residual, initial state and timing")
-    p.add_argument("--samples", type=positive_int, default=256,
-                   help="samples of the measured period (default 256)")
-    p.add_argument("--fmu", default=None, help="path of ChaplyginSleigh.fmu")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    p.add_argument("--samples", type=positive_int, default=defaults.SAMPLES_PER_PERIOD,
+                   help="samples of the measured period")
+    add_fmu_option(p)
+    add_json_option(p)
     p.set_defaults(handler=_limit_cycle)
 
     p = sub.add_parser("sweep", help="u_0 and signed v_net over an A x Omega grid (Figs. 9-10)")
@@ -108,22 +111,22 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on a Dask distributed cluster, e.g. tcp://HOST:PORT")
-    p.add_argument("--scheduler-timeout", type=positive_float, default=10.0,
-                   help="seconds to wait for the scheduler (default 10)")
+    p.add_argument("--scheduler-timeout", type=positive_float, default=defaults.SCHEDULER_TIMEOUT,
+                   help="seconds to wait for the scheduler")
     p.add_argument("--resume", action="store_true",
                    help="keep the rows already in DIR/sweep.csv; compute only the missing points")
-    p.add_argument("--fmu", default=None, help="path of ChaplyginSleigh.fmu")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    add_fmu_option(p)
+    add_json_option(p)
     p.set_defaults(handler=_sweep)
 
     p = sub.add_parser("closed-paths", help="amplitudes where the signed v_net vanishes (Fig. 12)")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--max-amplitude", type=positive_float, default=200.0,
-                   help="search A in (0, max], N m (default 200)")
+    p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
+                   help="search A in (0, max], N m")
     p.add_argument("--grid-points", type=positive_int, default=None,
                    help="bracketing grid points (default: one per N m, at least 40)")
-    p.add_argument("--fmu", default=None, help="path of ChaplyginSleigh.fmu")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    add_fmu_option(p)
+    add_json_option(p)
     p.set_defaults(handler=_closed_paths)
 
     p = sub.add_parser("paths", help="steady paths after 4T (Fig. 11) and closed paths (Fig. 12)")
@@ -132,10 +135,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="A values, N m: a comma list or LO:HI:N")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="writes DIR/paths.{png,csv} and DIR/closed_paths.{png,csv}")
-    p.add_argument("--periods", type=positive_int, default=10,
-                   help="periods shown after the 4T transient (default 10)")
-    p.add_argument("--max-amplitude", type=positive_float, default=200.0,
-                   help="closed paths searched in (0, max], N m (default 200)")
-    p.add_argument("--fmu", default=None, help="path of ChaplyginSleigh.fmu")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    p.add_argument("--periods", type=positive_int, default=defaults.PATH_PERIODS,
+                   help="periods shown after the 4T transient")
+    p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
+                   help="closed paths searched in (0, max], N m")
+    add_fmu_option(p)
+    add_json_option(p)
     p.set_defaults(handler=_paths)

@@ -4,9 +4,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from .. import defaults
+from .main import add_fmu_option, add_json_option
+
 
 def _reproduce(args: argparse.Namespace) -> dict[str, Any]:
-    from .report import reproduce
+    from ..paper.report import reproduce
 
     report = reproduce(args.out, fmu_path=args.fmu, include_sweeps=not args.no_sweeps,
                        quiet=args.quiet)
@@ -23,9 +26,9 @@ def _text(result: dict[str, Any]) -> str:
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("reproduce", help="reproduce the paper's Figures 2-12 and numbers")
-    p.add_argument("--out", default="results", help="output folder (default results/)")
-    p.add_argument("--fmu", default=None, help="path of ChaplyginSleigh.fmu")
+    p.add_argument("--out", default=defaults.REPRODUCE_OUT, help="output folder")
+    add_fmu_option(p)
     p.add_argument("--no-sweeps", action="store_true", help="skip Figures 9-12")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true", help="one JSON line on stdout")
+    add_json_option(p)
     p.set_defaults(handler=_reproduce, text=_text)

@@ -1,7 +1,7 @@
 """Reproduce the paper: every figure (PNG + the CSV behind it), every number
 beside the paper's value (summary.json), and an index.html showing both.
 
-Figures 2-8 come from this module; 9-12 from :mod:`harness.sweeps`.
+Figures 2-8 come from this module; 9-12 from :mod:`harness.paper.figures`.
 """
 from __future__ import annotations
 
@@ -15,11 +15,13 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .. import defaults
+from ..analysis.feedforward import solve_feedforward
+from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
+from ..errors import reports_os_errors
+from ..simulation.open_loop import Trajectory, simulate_open_loop
+from ..validation import json_default
 from . import plots
-from .feedforward import solve_feedforward
-from .harmonic_balance import energy_balance, solve_harmonic_balance
-from .scenarios import Trajectory, simulate_open_loop
-from .validation import json_default
 
 # The paper's published numbers (Sections 4-7).
 PAPER_HB = {"u_c": 0.6341, "A_u": 0.1103, "B_u": 0.1071, "A_w": 0.2069, "B_w": -0.7689}
@@ -56,10 +58,12 @@ class Report:
 SAMPLES_PER_PERIOD = 128  # so that the stroboscopic points t0 + kT are samples
 
 
-def open_loop_run(amplitude: float, omega: float, periods: int, fmu_path=None) -> Trajectory:
+def open_loop_run(amplitude: float, forcing_frequency: float, periods: int,
+                  fmu_path=None) -> Trajectory:
     """A run from rest under A sin(Omega t) (N m, rad/s), sampled every T/128."""
-    period = 2.0 * math.pi / omega
-    return simulate_open_loop(amplitude, omega, periods * period, period / SAMPLES_PER_PERIOD,
+    period = 2.0 * math.pi / forcing_frequency
+    return simulate_open_loop(amplitude, forcing_frequency, periods * period,
+                              period / SAMPLES_PER_PERIOD,
                               fmu_path=fmu_path)
 
 
@@ -81,7 +85,7 @@ def _write_csv(path: Path, columns: dict[str, np.ndarray]) -> Path:
 
 def _hb_and_open_loop(report: Report, fmu_path) -> None:
     """Section 3-4: Figs. 2, 3, 4, the HB table, e of (17)."""
-    from .limit_cycle import find_limit_cycle
+    from ..analysis.limit_cycle import find_limit_cycle
 
     out = report.out_dir
     amplitude, omega = 2.0, 1.0
@@ -128,7 +132,7 @@ def _hb_and_open_loop(report: Report, fmu_path) -> None:
 
 def _feedforward(report: Report, fmu_path) -> None:
     """Section 5: the feedforward solution, Figs. 5 and 6."""
-    from .limit_cycle import find_limit_cycle
+    from ..analysis.limit_cycle import find_limit_cycle
 
     out = report.out_dir
     omega = 1.0
@@ -162,7 +166,7 @@ def _feedforward(report: Report, fmu_path) -> None:
 
 def _turn(report: Report, fmu_path) -> None:
     """Section 6: the turn, Figs. 7 and 8."""
-    from .scenarios import TurnConfig, run_turn
+    from ..simulation.turn import TurnConfig, run_turn
 
     out = report.out_dir
     config = TurnConfig(fmu_path=fmu_path)
@@ -196,7 +200,7 @@ def _turn(report: Report, fmu_path) -> None:
 
 def _sweeps(report: Report, fmu_path) -> None:
     """Section 7: Figs. 9-12 (resolution chosen to finish in about a minute)."""
-    from . import sweeps
+    from . import figures
 
     out = report.out_dir
     captions = {
@@ -206,7 +210,7 @@ def _sweeps(report: Report, fmu_path) -> None:
         12: "Fig. 12: closed paths where v_net vanishes, Omega = 1",
     }
     for number, caption in captions.items():
-        result = getattr(sweeps, f"figure_{number}")(out, fmu_path=fmu_path)
+        result = getattr(figures, f"figure_{number}")(out, fmu_path=fmu_path)
         for key, value in result.items():
             if key in ("png", "csv"):
                 continue
@@ -256,7 +260,8 @@ def _fmt(value) -> str:
     return str(value)
 
 
-def reproduce(out_dir: str | Path = "results", fmu_path: str | Path | None = None,
+@reports_os_errors
+def reproduce(out_dir: str | Path = defaults.REPRODUCE_OUT, fmu_path: str | Path | None = None,
               include_sweeps: bool = True, quiet: bool = False) -> Report:
     """Compute every figure and number of the paper into ``out_dir``."""
     out = Path(out_dir)

@@ -1,0 +1,2 @@
+"""Analysis of the reduced dynamics: harmonic balance (Section 4), the feedforward amplitude
+(Section 5) and the exact limit cycle by Newton shooting through the FMU (Section 7)."""

@@ -1,0 +1,133 @@
+"""The ``sleigh`` command line: a thin layer over the library.
+
+Each command module exposes ``add_commands(subparsers)``; a command's handler takes the
+parsed arguments and returns a dict (printed as one JSON line with ``--json``) or None.
+Every error the library raises on purpose is a :class:`~harness.errors.HarnessError`,
+printed as one line on standard error with exit status 2, never as a traceback.
+Option defaults come from :mod:`harness.defaults`, as the library's do.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import logging
+import sys
+from typing import Any, Callable
+
+from .. import validation
+from ..errors import HarnessError, InputError
+from ..validation import finite_json, json_default
+
+COMMAND_MODULES = (
+    "harness.cli.analysis",   # hb, feedforward
+    "harness.cli.control",    # turn
+    "harness.cli.sweeps",     # limit-cycle, sweep, closed-paths, paths
+    "harness.cli.report",     # reproduce
+    "harness.cli.tools",      # regression, bench
+)
+
+
+# -- argument types: the library's validation, each naming the bad value ---------------
+
+def _argument_type(check: Callable[[object], Any], parse: Callable[[str], Any] = float,
+                   what: str = "a number") -> Callable[[str], Any]:
+    """An argparse type: ``parse`` the text, then the library's ``check`` (which raises
+    InputError); both failures become one-line argparse errors."""
+
+    def convert(text: str) -> Any:
+        try:
+            value = parse(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {what}") from None
+        try:
+            return check(value)
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
+
+    return convert
+
+
+finite_float = _argument_type(lambda v: validation.finite(v, "value", InputError))
+positive_float = _argument_type(lambda v: validation.positive(v, "value", InputError))
+non_negative_float = _argument_type(lambda v: validation.non_negative(v, "value", InputError))
+positive_int = _argument_type(lambda v: validation.integer(v, "value", InputError), int,
+                              "an integer")
+
+
+def add_fmu_option(parser: argparse.ArgumentParser) -> None:
+    """``--fmu PATH``, the same for every command that loads the FMU."""
+    parser.add_argument("--fmu", default=None, metavar="PATH",
+                        help="the FMU, FMI 2.0 or 3.0 (default: $SLEIGH_FMU, else the FMU "
+                             "packaged with the harness)")
+
+
+def add_json_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="one JSON line on stdout")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports errors in one line with exit status 2 and shows defaults."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="sleigh", description="The Chaplygin-sleigh co-simulation harness: "
+                     "the paper's analyses, the closed loop, sweeps and regression.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).add_commands(sub)
+    return parser
+
+
+def emit(result: dict[str, Any] | None, as_json: bool,
+         text: Callable[[dict[str, Any]], str] | None = None) -> None:
+    """Print a result: one JSON line, or readable text."""
+    if result is None:
+        return
+    if as_json:
+        print(json.dumps(finite_json(result), separators=(",", ":"), allow_nan=False,
+                         default=json_default))
+    elif text is not None:
+        print(text(result))
+    else:
+        width = max(len(k) for k in result)
+        for key, value in result.items():
+            print(f"{key:<{width}}  {value}")
+
+
+def _configure_logging() -> None:
+    """The library's notes (logger ``harness``) as one line each on standard error."""
+    logger = logging.getLogger("harness")
+    if not logger.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("sleigh: note: %(message)s"))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
+        logger.propagate = False
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The ``sleigh`` program (also ``python -m harness``); returns the exit status."""
+    _configure_logging()
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        result = args.handler(args)
+        emit(result, getattr(args, "json", False), getattr(args, "text", None))
+    except HarnessError as exc:
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        sys.stderr.write(f"sleigh {args.command}: error: {message}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"sleigh {args.command}: interrupted\n")
+        return 130
+    return 0

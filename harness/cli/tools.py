@@ -1,0 +1,79 @@
+"""Commands ``regression`` and ``bench``: output regression and timings."""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from .. import defaults
+from ..validation import finite_or_none
+from .main import add_fmu_option, add_json_option, emit, positive_int
+
+
+def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
+    from ..regression import check_references, update_references
+
+    directory = Path(args.dir) if args.dir is not None else None
+    if args.update:
+        written = update_references(args.scenario, directory, args.fmu)
+        return {"updated": [str(p) for p in written]}
+    report = check_references(args.scenario, directory, args.fmu)
+    result = {
+        "passed": report.passed,
+        "scenarios": {c.scenario: {"passed": c.passed,
+                                     "worst_ratio": {k: finite_or_none(v)
+                                                     for k, v in c.worst_ratio.items()}}
+                      for c in report.comparisons},
+        "failures": report.messages(),
+    }
+    if report.passed:
+        return result
+    emit(result, args.json, _regression_text)
+    for message in report.messages():
+        sys.stderr.write(f"sleigh regression: FAIL {message}\n")
+    raise SystemExit(1)
+
+
+def _regression_text(result: dict[str, Any]) -> str:
+    if "updated" in result:
+        return "\n".join(f"wrote {path}" for path in result["updated"])
+    lines = []
+    for name, entry in result["scenarios"].items():
+        ratios = {k: math.inf if v is None else v for k, v in entry["worst_ratio"].items()}
+        worst = max(ratios.items(), key=lambda kv: kv[1], default=("-", 0.0))
+        status = "ok  " if entry["passed"] else "FAIL"
+        lines.append(f"{status} {name:<22} worst signal {worst[0]} at {worst[1]:.2g}x its band")
+    return "\n".join(lines)
+
+
+def _bench(args: argparse.Namespace) -> dict[str, Any]:
+    from ..bench import BenchConfig, run_benchmarks
+
+    return run_benchmarks(BenchConfig(repeats=args.repeats, sweep=not args.no_sweep,
+                                      fmu_path=args.fmu))
+
+
+def _bench_text(result: dict[str, Any]) -> str:
+    from ..bench import format_table
+
+    return format_table(result)
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("regression", help="compare outputs with the committed references (harness/data/regression)")
+    p.add_argument("--update", action="store_true", help="rewrite the reference CSVs")
+    p.add_argument("--scenario", action="append", default=None,
+                   help="only this scenario (repeatable)")
+    p.add_argument("--dir", default=None, help="reference directory (default: the packaged references)")
+    add_fmu_option(p)
+    add_json_option(p)
+    p.set_defaults(handler=_regression, text=_regression_text)
+
+    p = sub.add_parser("bench", help="FMU vs pure-Python closed loop; harness cost per step")
+    p.add_argument("--repeats", type=positive_int, default=defaults.BENCH_REPEATS, help="timed runs (median)")
+    p.add_argument("--no-sweep", action="store_true", help="skip the Fig. 9 sweep benchmark")
+    add_fmu_option(p)
+    add_json_option(p)
+    p.set_defaults(handler=_bench, text=_bench_text)

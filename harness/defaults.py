@@ -1,0 +1,55 @@
+"""Every tunable default of the harness, in one place: the library's keyword defaults and
+the CLI's option defaults both read these names, so they cannot disagree.
+
+Units are SI; equation numbers refer to V. Fedonyuk and P. Tallapragada, "Sinusoidal
+control and limit cycle analysis of the dissipative Chaplygin sleigh".  Algorithm-internal
+constants (line-search factors, polishing rules) stay beside the algorithm they tune.
+"""
+from __future__ import annotations
+
+import math
+
+# -- the FMU ------------------------------------------------------------------------------
+#: Environment variables naming the FMI 2.0 / FMI 3.0 FMU used when no path is given.
+FMU_ENVIRONMENT_VARIABLE = "SLEIGH_FMU"
+FMU3_ENVIRONMENT_VARIABLE = "SLEIGH_FMU3"
+#: File names of the FMUs packaged as data of the ``harness`` package (``harness/data/``).
+FMU_FILE_NAME = "ChaplyginSleigh.fmu"
+FMU3_FILE_NAME = "ChaplyginSleigh-fmi3.fmu"
+#: The embedded Dormand-Prince integrator's tolerances (FMU parameters rel_tol, abs_tol).
+REL_TOL = 1e-10
+ABS_TOL = 1e-12
+
+# -- the sleigh (paper Section 2; alpha = I + I_r + m b^2 = 2.5) -----------------------------
+MASS = 1.0            # m, kg
+INERTIA = 1.0         # I, kg m^2
+ROTOR_INERTIA = 0.5   # I_r, kg m^2
+WHEEL_OFFSET = 1.0    # b, m
+DAMPING = 0.5         # c, N s/m
+
+# -- forcing and feedforward (Sections 3-5) -------------------------------------------------
+FORCING_FREQUENCY = 1.0   # Omega, rad/s
+HARMONICS = 1             # K harmonic pairs of the harmonic balance
+FEEDFORWARD_SIGN = -1     # branch of A; the paper's Section 5 uses the negative one
+TARGET_VNET = 0.2         # v_net, m/s (Section 5)
+
+# -- the turn (Section 6.2) -----------------------------------------------------------------
+KI = 0.003                  # K_I, N m/(rad s)
+TURN_TIME = 150.0           # s
+TURN_DURATION = 300.0       # s
+COMMUNICATION_STEP = 0.05   # s (see harness.control.integral for the choice)
+HEADING_BEFORE = 0.0        # rad
+HEADING_AFTER = 0.5 * math.pi  # rad
+SETTLING_FRACTION = 0.02    # settling band, fraction of the reference step
+
+# -- limit cycles and sweeps (Section 7) ----------------------------------------------------
+TRANSIENT_PERIODS = 4       # periods from rest before Newton shooting
+SAMPLES_PER_PERIOD = 256    # samples of the measured period
+SHOOTING_TOLERANCE = 1e-10  # residual max|P(x) - x| / max(1, max|x|)
+SCHEDULER_TIMEOUT = 10.0    # s to wait for a Dask scheduler
+CLOSED_PATH_MAX_AMPLITUDE = 200.0  # N m, closed paths searched in (0, max]
+PATH_PERIODS = 10           # periods of a steady path shown (Fig. 11)
+
+# -- commands -------------------------------------------------------------------------------
+REPRODUCE_OUT = "results"
+BENCH_REPEATS = 5

@@ -1,0 +1,99 @@
+"""The harness's exceptions: one base class, :class:`HarnessError`, which the CLI catches.
+
+Every message is one line naming the bad value or the failing call, so that the CLI can
+print it as is (``sleigh CMD: error: MESSAGE``, exit status 2).  The input errors also
+derive from :class:`ValueError`, so code that caught the old per-module classes as
+``ValueError`` keeps working.
+"""
+from __future__ import annotations
+
+import functools
+import os
+from typing import Callable, TypeVar
+
+__all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError",
+           "RegressionError", "HarmonicBalanceError", "FeedforwardError", "LimitCycleError",
+           "ScenarioError", "SweepError", "ControllerError", "reports_os_errors"]
+
+
+class HarnessError(Exception):
+    """Base of every error the harness raises on purpose; the message is one line."""
+
+
+class InputError(HarnessError, ValueError):
+    """An argument, option or file content that the harness refuses (the message names it)."""
+
+
+class SolverError(HarnessError, ArithmeticError):
+    """A numerical method that did not converge or overflowed for valid input."""
+
+
+class OutputError(HarnessError, OSError):
+    """A file or folder that cannot be read or written (the message names the path)."""
+
+
+class PlantError(HarnessError, RuntimeError):
+    """The FMU cannot be loaded, or one of its functions failed.
+
+    Attributes:
+        function: the FMI function that failed (e.g. ``"fmi2DoStep"``), or None when the
+            problem was found before calling the FMU (a missing file, a wrong variable).
+        status: the FMI status it returned (``"Discard"``, ``"Error"``, ``"Fatal"``), or None.
+    """
+
+    def __init__(self, message: str, function: str | None = None,
+                 status: str | None = None) -> None:
+        super().__init__(message)
+        self.function = function
+        self.status = status
+
+
+class RegressionError(HarnessError):
+    """A missing or malformed regression reference or tolerance file."""
+
+
+class ControllerError(InputError):
+    """A controller that does not follow the :class:`~harness.control.Controller` protocol
+    or returned an unusable command (non-finite torque)."""
+
+
+class HarmonicBalanceError(InputError):
+    """Invalid input to, or failure of, the harmonic-balance solve (paper Section 4)."""
+
+
+class FeedforwardError(InputError):
+    """Invalid target or unreachable v_net of the feedforward (paper Section 5)."""
+
+
+class LimitCycleError(InputError):
+    """Invalid input to the limit-cycle computation (one line naming the bad value)."""
+
+
+class ScenarioError(InputError):
+    """Invalid scenario input (bad number, inconsistent times)."""
+
+
+class SweepError(InputError):
+    """Invalid sweep input (SPEC, Omega, scheduler, CSV) or a failed sweep."""
+
+
+F = TypeVar("F", bound=Callable)
+
+
+def reports_os_errors(function: F) -> F:
+    """Decorator: an :class:`OSError` raised inside ``function`` (a folder that cannot be
+    created, a file that cannot be written) becomes an :class:`OutputError` naming the path."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except HarnessError:
+            raise
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else ""
+            reason = exc.strerror or str(exc) or type(exc).__name__
+            what = f"{os.fsdecode(where)}: " if where != "" else ""
+            raise OutputError(f"{what}{reason}") from None
+
+    return wrapper  # type: ignore[return-value]

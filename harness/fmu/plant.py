@@ -1,0 +1,561 @@
+"""The plant: one co-simulation instance of the sleigh FMU, FMI 2.0 or FMI 3.0, behind one
+interface.
+
+:func:`open_plant` reads the FMU's ``fmiVersion`` and returns an :class:`Fmi2Plant` or an
+:class:`Fmi3Plant`; both are context managers with the same methods (:meth:`Plant.reset`,
+:meth:`Plant.step`, :meth:`Plant.advance`, :meth:`Plant.sample`, :meth:`Plant.outputs`,
+:meth:`Plant.state`, :meth:`Plant.save`/:meth:`Plant.restore`/:meth:`Plant.discard`,
+:meth:`Plant.directional_derivatives`) and raise only :class:`~harness.errors.PlantError`.
+
+The harness acts as an external controller: at every communication point it sets the
+torque ``tau`` (N m).  An FMI 2.0 plant also takes its first and second time derivatives
+(``fmi2SetRealInputDerivatives``) and integrates the Taylor polynomial of the torque over
+the step.  FMI 3.0 has no input derivatives: an :class:`Fmi3Plant` holds ``tau`` over the
+step (zero-order hold, a first-order error in the step) and says so once in the
+``harness`` log.  The FMU's own forcing ``forcing_amplitude * sin(forcing_frequency * t +
+forcing_phase)`` is added to ``tau`` inside the FMU (exact at any step).
+
+fmpy 0.3.32's ``simulate_fmu(..., set_input_derivatives=True)`` fails (a fixed buffer of 9
+values), so the FMU is stepped here, one call at a time, through preallocated ctypes arrays
+and fmpy's documented per-function wrappers (``fmi2DoStep``, ``fmi3SetFloat64``, ...).
+
+Value references come from the FMU's own model description, never from a copy.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import tempfile
+import weakref
+from ctypes import byref, c_double, c_int, c_uint, c_bool
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .. import defaults
+from ..errors import PlantError
+from ..parameters import SleighParameters
+
+__all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path",
+           "ForcingSpec", "Tolerances", "STATE_NAMES", "OUTPUT_NAMES", "START_NAMES"]
+
+LOG = logging.getLogger("harness")
+
+STATE_NAMES = ("u", "omega", "theta", "x", "y", "phi", "phi_dot")
+OUTPUT_NAMES = STATE_NAMES + ("kinetic_energy", "constraint_force")
+#: Parameters set at every reset, in the order of the values Plant.reset builds.
+START_NAMES = ("m", "I", "I_r", "b", "c", "forcing_amplitude", "forcing_frequency",
+               "forcing_phase", "rel_tol", "abs_tol")
+#: Every variable the harness reads or writes (checked against the model description).
+REQUIRED_NAMES = ("tau",) + OUTPUT_NAMES + START_NAMES
+#: FMI status codes (the same numbers in FMI 2.0 and 3.0) and their names.
+STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+FIRST_FAILING_STATUS = 2  # Discard
+
+
+def default_fmu_path(fmi_version: str = "2.0") -> Path:
+    """The FMU used when no path is given: ``$SLEIGH_FMU`` (``$SLEIGH_FMU3`` for FMI 3.0),
+    else the FMU packaged as data of the ``harness`` package (``harness/data/``, copied
+    there by ``./build.sh`` and shipped inside the wheel)."""
+    variable, name = ((defaults.FMU3_ENVIRONMENT_VARIABLE, defaults.FMU3_FILE_NAME)
+                      if fmi_version.startswith("3") else
+                      (defaults.FMU_ENVIRONMENT_VARIABLE, defaults.FMU_FILE_NAME))
+    override = os.environ.get(variable)
+    if override:
+        return Path(override)
+    return Path(str(resources.files("harness") / "data" / name))
+
+
+@dataclass(frozen=True)
+class ForcingSpec:
+    """The FMU's built-in open-loop torque A sin(Omega t + phase) (N m, rad/s, rad)."""
+    amplitude: float = 0.0
+    frequency: float = defaults.FORCING_FREQUENCY
+    phase: float = 0.0
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Tolerances of the FMU's embedded Dormand-Prince integrator."""
+    rel_tol: float = defaults.REL_TOL
+    abs_tol: float = defaults.ABS_TOL
+
+
+def _fmi_version(path: Path) -> tuple[str, Any]:
+    """(fmiVersion, model description) of the FMU at ``path``, or PlantError."""
+    from fmpy import read_model_description
+
+    if not path.is_file():
+        raise PlantError(f"FMU not found: {path} (run ./build.sh to build it, or pass --fmu)")
+    try:
+        description = read_model_description(str(path))
+    except Exception as exc:  # fmpy raises bare Exceptions on bad archives and XML
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise PlantError(f"cannot read {path}: {message}") from None
+    return str(description.fmiVersion), description
+
+
+def open_plant(path: str | Path | None = None,
+               parameters: SleighParameters = SleighParameters(),
+               tolerances: Tolerances = Tolerances(), instance_name: str = "sleigh",
+               fmi_version: str | None = None) -> "Plant":
+    """Load the FMU at ``path`` (default :func:`default_fmu_path`) as a :class:`Plant` of
+    its FMI version.  Use it as a context manager (``with open_plant() as plant:``).
+
+    ``fmi_version`` ("2.0" or "3.0"), when given, is required of the FMU.
+
+    Raises:
+        PlantError: missing or unreadable FMU, another FMI version than required, a
+            variable the harness needs missing, no binary for this platform, or an
+            instantiation the FMU refuses (e.g. a changed GUID).
+    """
+    fmu_path = Path(path) if path is not None else default_fmu_path(fmi_version or "2.0")
+    version, description = _fmi_version(fmu_path)
+    if fmi_version is not None and version.split(".")[0] != fmi_version.split(".")[0]:
+        raise PlantError(f"{fmu_path} is an FMI {version} FMU; FMI {fmi_version} is required")
+    if version.startswith("2."):
+        cls: type[Plant] = Fmi2Plant
+    elif version.startswith("3."):
+        cls = Fmi3Plant
+    else:
+        raise PlantError(f"{fmu_path}: unsupported fmiVersion {version!r} (need 2.0 or 3.0)")
+    return cls(fmu_path, parameters, tolerances, instance_name, _description=description)
+
+
+class Plant:
+    """One co-simulation instance of the sleigh FMU (use :func:`open_plant`).
+
+    Instantiated once; :meth:`reset` re-initialises it (new start state, forcing, start
+    time) without reloading the library, which is what makes thousands of short runs
+    cheap.  ``time`` is the current communication point [s].
+    """
+
+    fmi_version = ""
+    #: Whether :meth:`step` passes the torque's derivatives to the FMU.
+    supports_input_derivatives = False
+
+    def __init__(self, fmu_path: str | Path | None = None,
+                 params: SleighParameters = SleighParameters(),
+                 tolerances: Tolerances = Tolerances(), instance_name: str = "sleigh",
+                 *, _description: Any = None) -> None:
+        from fmpy import extract
+
+        path = Path(fmu_path) if fmu_path is not None else default_fmu_path(self.fmi_version)
+        if _description is None:
+            version, _description = _fmi_version(path)
+            if version.split(".")[0] != self.fmi_version.split(".")[0]:
+                raise PlantError(f"{path} is an FMI {version} FMU, not FMI {self.fmi_version} "
+                                 "(use open_plant to choose by version)")
+        self.path = path
+        self.model_description = _description
+        self.params = params
+        self.tolerances = tolerances
+        if _description.coSimulation is None:
+            raise PlantError(f"{path} has no co-simulation interface")
+        self.vr = {v.name: v.valueReference for v in _description.modelVariables}
+        missing = [name for name in REQUIRED_NAMES if name not in self.vr]
+        if missing:
+            raise PlantError(f"{path} is not the sleigh FMU: no variable "
+                             + ", ".join(repr(n) for n in missing))
+        self._closed = True
+        self._failure_message: str | None = None
+        self._unzip_dir = tempfile.mkdtemp(prefix="sleigh-fmu-")
+        # Removes the unpacked FMU even if close() is never called (at exit at the latest).
+        self._cleanup = weakref.finalize(self, shutil.rmtree, self._unzip_dir, True)
+        try:
+            try:
+                extract(str(path), unzipdir=self._unzip_dir)
+            except Exception as exc:
+                raise PlantError(f"cannot unpack {path}: {exc}") from None
+            binary = self._binary_path()
+            if not binary.is_file():
+                raise PlantError(f"{path} has no binary for this platform ({binary.parent.name}/"
+                                 f"{binary.name} missing)")
+            self._instantiate(instance_name)
+        except BaseException:
+            self._cleanup()
+            raise
+        self._closed = False
+        self._state_vr = (c_uint * len(STATE_NAMES))(*[self.vr[n] for n in STATE_NAMES])
+        self._state_value = (c_double * len(STATE_NAMES))()
+        self._state_view = np.frombuffer(self._state_value, dtype=np.float64)
+        self._output_vr = (c_uint * len(OUTPUT_NAMES))(*[self.vr[n] for n in OUTPUT_NAMES])
+        self._output_value = (c_double * len(OUTPUT_NAMES))()
+        self._output_view = np.frombuffer(self._output_value, dtype=np.float64)
+        self._start_names = START_NAMES + STATE_NAMES
+        self._start_vr = (c_uint * len(self._start_names))(
+            *[self.vr[n] for n in self._start_names])
+        self._start_value = (c_double * len(self._start_names))()
+        self._tau_vr = (c_uint * 1)(self.vr["tau"])
+        self._tau_value = (c_double * 1)()
+        self.time = 0.0
+        self._initialized = False
+
+    # -- the FMI-version-specific part (subclasses) ---------------------------------------
+
+    def _binary_path(self) -> Path:
+        raise NotImplementedError
+
+    def _instantiate(self, instance_name: str) -> None:
+        raise NotImplementedError
+
+    # -- errors ---------------------------------------------------------------------------
+
+    def _log(self, status: int, message: bytes | None) -> None:
+        """The FMU's logger: keep the last discard/error message for the PlantError."""
+        if status >= FIRST_FAILING_STATUS and message:
+            self._failure_message = message.decode("utf-8", "replace").strip()
+
+    def _error(self, what: str, exc: BaseException) -> PlantError:
+        """A PlantError for a failed FMI call: the FMU's own message if it logged one."""
+        function = getattr(exc, "function", None)
+        status = getattr(exc, "status", None)
+        status_name = (STATUS_NAMES[status] if isinstance(status, int)
+                       and 0 <= status < len(STATUS_NAMES) else None)
+        message, self._failure_message = self._failure_message, None
+        detail = message or (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        return PlantError(f"{what}: {detail}", function=function, status=status_name)
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise PlantError(f"the plant of {self.path} is closed")
+
+    # -- lifecycle ------------------------------------------------------------------------
+
+    def reset(self, initial_state: Sequence[float] | None = None,
+              forcing: ForcingSpec = ForcingSpec(), start_time: float = 0.0) -> None:
+        """(Re)initialise: parameters, forcing, start time [s] and states.
+
+        ``initial_state`` is (u, omega, theta, x, y, phi, phi_dot) in SI units, or a prefix
+        of it (e.g. just (u, omega)); missing entries are 0.
+        """
+        self._check_open()
+        state = np.zeros(len(STATE_NAMES))
+        if initial_state is not None:
+            try:
+                given = np.asarray(initial_state, dtype=float).ravel()
+            except (TypeError, ValueError):
+                raise PlantError(f"initial_state must be numbers, got {initial_state!r}") from None
+            if given.size > len(STATE_NAMES):
+                raise PlantError(f"initial_state has {given.size} entries, "
+                                 f"at most {len(STATE_NAMES)}")
+            state[:given.size] = given
+        p = self.params
+        values = [p.mass, p.inertia, p.rotor_inertia, p.wheel_offset, p.damping,
+                  forcing.amplitude, forcing.frequency, forcing.phase,
+                  self.tolerances.rel_tol, self.tolerances.abs_tol] + state.tolist()
+        for k, value in enumerate(values):
+            self._start_value[k] = value
+        try:
+            if self._initialized:
+                self._reset()
+            self._initialized = True  # from here on the next reset needs fmiReset
+            self._initialize(float(start_time))
+        except Exception as exc:
+            raise self._error("the FMU rejected its start values", exc) from None
+        self.time = float(start_time)
+
+    def close(self) -> None:
+        """Terminate and free the instance and remove the unpacked FMU (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            if self._initialized:
+                try:
+                    self._terminate()
+                except Exception:  # a discarded step: freeing is all that is left to do
+                    pass
+            self._free()
+        finally:
+            self._cleanup()
+
+    def __enter__(self) -> "Plant":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- stepping -------------------------------------------------------------------------
+
+    def step(self, step_size: float, torque: float = 0.0, torque_rate: float | None = None,
+             torque_accel: float | None = None) -> None:
+        """Advance by ``step_size`` [s] with ``tau`` = torque [N m] and, when given (and the
+        FMI version has input derivatives), its first and second derivatives [N m/s,
+        N m/s^2]."""
+        self._tau_value[0] = torque
+        try:
+            self._set_torque(torque_rate, torque_accel)
+        except Exception as exc:
+            raise self._error(f"setting tau = {torque!r} at t = {self.time}", exc) from None
+        self.advance(step_size)
+
+    def advance(self, step_size: float) -> None:
+        """Advance by ``step_size`` seconds, ``tau`` left as it is (0 after :meth:`reset`:
+        only the built-in forcing acts)."""
+        try:
+            self._do_step(self.time, step_size)
+        except Exception as exc:
+            raise self._error(f"{self._do_step_name} from t = {self.time} by {step_size} failed",
+                              exc) from None
+        # Accumulate the same way the FMU does, so the next point matches it.
+        self.time = self.time + step_size
+
+    def sample(self, times: Sequence[float], outputs: bool = True) -> np.ndarray:
+        """Rows of :meth:`outputs` (or, with ``outputs=False``, :meth:`state`) now and after
+        advancing to each later entry of ``times`` [s] (``times[0]`` is the current time),
+        with no external torque (the built-in forcing only).
+
+        Shape ``(len(times), 9)`` or ``(len(times), 7)``; one doStep per interval.  This is
+        the controller-free sampling primitive; every loop with a controller is
+        :func:`harness.simulation.run_closed_loop`.
+        """
+        vr, buffer, view = ((self._output_vr, self._output_value, self._output_view)
+                            if outputs else
+                            (self._state_vr, self._state_value, self._state_view))
+        rows = np.empty((len(times), len(buffer)))
+        self._read(vr, buffer)
+        rows[0] = view
+        for k in range(1, len(times)):
+            self.advance(times[k] - self.time)
+            self._read(vr, buffer)
+            rows[k] = view
+        return rows
+
+    # -- reading --------------------------------------------------------------------------
+
+    def _read(self, vr, buffer) -> None:
+        try:
+            self._get_reals(vr, buffer)
+        except Exception as exc:
+            raise self._error(f"reading the outputs at t = {self.time}", exc) from None
+
+    def state(self) -> np.ndarray:
+        """(u, omega, theta, x, y, phi, phi_dot), SI units."""
+        self._read(self._state_vr, self._state_value)
+        return self._state_view.copy()
+
+    def outputs(self) -> np.ndarray:
+        """The states followed by kinetic_energy (J) and constraint_force (N), in the order
+        of :data:`OUTPUT_NAMES`."""
+        self._read(self._output_vr, self._output_value)
+        return self._output_view.copy()
+
+    # -- FMU state ------------------------------------------------------------------------
+
+    def save(self) -> tuple[Any, float]:
+        """An opaque FMU state (fmiGetFMUstate) and the time; pair with :meth:`restore` and
+        free with :meth:`discard`."""
+        try:
+            return (self._get_fmu_state(), self.time)
+        except Exception as exc:
+            raise self._error("saving the FMU state", exc) from None
+
+    def restore(self, saved: tuple[Any, float]) -> None:
+        state, time = saved
+        try:
+            self._set_fmu_state(state)
+        except Exception as exc:
+            raise self._error("restoring the FMU state", exc) from None
+        self.time = time
+
+    def discard(self, saved: tuple[Any, float]) -> None:
+        try:
+            self._free_fmu_state(saved[0])
+        except Exception as exc:
+            raise self._error("freeing the FMU state", exc) from None
+
+    def directional_derivatives(self, unknowns: Sequence[str], knowns: Sequence[str],
+                                seed: Sequence[float]) -> np.ndarray:
+        """d(unknowns)/d(knowns) . seed at the current point (fmiGetDirectionalDerivative)."""
+        try:
+            unknown_vrs = [self.vr[n] for n in unknowns]
+            known_vrs = [self.vr[n] for n in knowns]
+        except KeyError as exc:
+            raise PlantError(f"no variable {exc.args[0]!r} in {self.path}") from None
+        try:
+            return np.array(self._fmu.getDirectionalDerivative(unknown_vrs, known_vrs,
+                                                               list(seed)))
+        except Exception as exc:
+            raise self._error("directional derivatives", exc) from None
+
+
+class Fmi2Plant(Plant):
+    """A :class:`Plant` over FMI 2.0 co-simulation (fmpy's FMU2Slave), with input
+    derivatives of order 1 and 2."""
+
+    fmi_version = "2.0"
+    supports_input_derivatives = True
+    _do_step_name = "fmi2DoStep"
+
+    def _binary_path(self) -> Path:
+        from fmpy import platform, sharedLibraryExtension
+
+        identifier = self.model_description.coSimulation.modelIdentifier
+        return Path(self._unzip_dir) / "binaries" / platform / (identifier + sharedLibraryExtension)
+
+    def _instantiate(self, instance_name: str) -> None:
+        from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
+                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE, free)
+
+        description = self.model_description
+        try:
+            self._fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._unzip_dir,
+                                  modelIdentifier=description.coSimulation.modelIdentifier,
+                                  instanceName=instance_name)
+        except Exception as exc:
+            raise PlantError(f"cannot load the binary of {self.path}: {exc}") from None
+        # The FMU's own error message goes into the PlantError (one line) instead of
+        # fmpy's default logger printing it on stdout.  (fmpy's callback has varargs.)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(
+            lambda env, instance, status, category, message: self._log(status, message))
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self._callbacks = callbacks  # kept alive as long as the instance
+        try:
+            self._fmu.instantiate(callbacks=callbacks)
+        except Exception as exc:
+            message = self._failure_message or str(exc)
+            self._fmu.freeLibrary()
+            raise PlantError(f"{self.path}: fmi2Instantiate failed: {message}",
+                             function="fmi2Instantiate") from None
+        self._deriv_vr = (c_uint * 2)(self.vr["tau"], self.vr["tau"])
+        self._deriv_order = (c_int * 2)(1, 2)
+        self._deriv_value = (c_double * 2)()
+
+    def _reset(self) -> None:
+        self._fmu.reset()
+
+    def _initialize(self, start_time: float) -> None:
+        fmu = self._fmu
+        fmu.setupExperiment(startTime=start_time)
+        fmu.enterInitializationMode()
+        fmu.fmi2SetReal(fmu.component, self._start_vr, len(self._start_value), self._start_value)
+        fmu.exitInitializationMode()
+
+    def _set_torque(self, rate: float | None, accel: float | None) -> None:
+        fmu = self._fmu
+        fmu.fmi2SetReal(fmu.component, self._tau_vr, 1, self._tau_value)
+        if rate is not None:
+            self._deriv_value[0] = rate
+            self._deriv_value[1] = 0.0 if accel is None else accel
+            fmu.fmi2SetRealInputDerivatives(fmu.component, self._deriv_vr, 2,
+                                            self._deriv_order, self._deriv_value)
+
+    def _do_step(self, time: float, step_size: float) -> None:
+        fmu = self._fmu
+        fmu.fmi2DoStep(fmu.component, time, step_size, 1)
+
+    def _get_reals(self, vr, buffer) -> None:
+        fmu = self._fmu
+        fmu.fmi2GetReal(fmu.component, vr, len(buffer), buffer)
+
+    def _get_fmu_state(self):
+        return self._fmu.getFMUstate()
+
+    def _set_fmu_state(self, state) -> None:
+        self._fmu.setFMUstate(state)
+
+    def _free_fmu_state(self, state) -> None:
+        self._fmu.freeFMUstate(state)
+
+    def _terminate(self) -> None:
+        self._fmu.terminate()
+
+    def _free(self) -> None:
+        self._fmu.freeInstance()
+
+
+class Fmi3Plant(Plant):
+    """A :class:`Plant` over FMI 3.0 co-simulation (fmpy's FMU3Slave).
+
+    FMI 3.0 has no input derivatives: ``tau`` is held over each step (zero-order hold), and
+    the torque's rate and acceleration given to :meth:`step` are ignored (logged once)."""
+
+    fmi_version = "3.0"
+    supports_input_derivatives = False
+    _do_step_name = "fmi3DoStep"
+
+    def _binary_path(self) -> Path:
+        from fmpy import platform_tuple, sharedLibraryExtension
+
+        identifier = self.model_description.coSimulation.modelIdentifier
+        return (Path(self._unzip_dir) / "binaries" / platform_tuple
+                / (identifier + sharedLibraryExtension))
+
+    def _instantiate(self, instance_name: str) -> None:
+        from fmpy.fmi3 import FMU3Slave
+
+        description = self.model_description
+        try:
+            self._fmu = FMU3Slave(guid=description.guid, unzipDirectory=self._unzip_dir,
+                                  modelIdentifier=description.coSimulation.modelIdentifier,
+                                  instanceName=instance_name)
+        except Exception as exc:
+            raise PlantError(f"cannot load the binary of {self.path}: {exc}") from None
+        try:
+            self._fmu.instantiate(
+                logMessage=lambda env, status, category, message: self._log(status, message))
+        except Exception as exc:
+            message = self._failure_message or str(exc)
+            self._fmu.freeLibrary()
+            raise PlantError(f"{self.path}: fmi3InstantiateCoSimulation failed: {message}",
+                             function="fmi3InstantiateCoSimulation") from None
+        self._event = c_bool()
+        self._terminate_flag = c_bool()
+        self._early_return = c_bool()
+        self._last_time = c_double()
+        self._held_torque_logged = False
+
+    def _reset(self) -> None:
+        self._fmu.reset()
+
+    def _initialize(self, start_time: float) -> None:
+        fmu = self._fmu
+        fmu.enterInitializationMode(startTime=start_time)
+        count = len(self._start_value)
+        fmu.fmi3SetFloat64(fmu.component, self._start_vr, count, self._start_value, count)
+        fmu.exitInitializationMode()
+
+    def _set_torque(self, rate: float | None, accel: float | None) -> None:
+        fmu = self._fmu
+        fmu.fmi3SetFloat64(fmu.component, self._tau_vr, 1, self._tau_value, 1)
+        if not self._held_torque_logged and ((rate is not None and rate != 0.0)
+                                             or (accel is not None and accel != 0.0)):
+            self._held_torque_logged = True
+            LOG.info("FMI 3.0 has no input derivatives: tau is held over each communication "
+                     "step (zero-order hold) for %s", self.path.name)
+
+    def _do_step(self, time: float, step_size: float) -> None:
+        fmu = self._fmu
+        fmu.fmi3DoStep(fmu.component, time, step_size, True, byref(self._event),
+                       byref(self._terminate_flag), byref(self._early_return),
+                       byref(self._last_time))
+        if self._early_return.value:
+            raise PlantError(f"fmi3DoStep returned early at t = {self._last_time.value}",
+                             function="fmi3DoStep")
+
+    def _get_reals(self, vr, buffer) -> None:
+        fmu = self._fmu
+        fmu.fmi3GetFloat64(fmu.component, vr, len(buffer), buffer, len(buffer))
+
+    def _get_fmu_state(self):
+        return self._fmu.getFMUState()
+
+    def _set_fmu_state(self, state) -> None:
+        self._fmu.setFMUState(state)
+
+    def _free_fmu_state(self, state) -> None:
+        self._fmu.freeFMUState(state)
+
+    def _terminate(self) -> None:
+        self._fmu.terminate()
+
+    def _free(self) -> None:
+        self._fmu.freeInstance()

@@ -1,0 +1,209 @@
+"""The turn scenario of Section 6.2 (Figs. 7-8): the paper's feedforward plus its integral
+heading law, run through :func:`~harness.simulation.run_closed_loop`.
+
+SI units: time [s], angles [rad], torques [N m], ``K_I`` [N m/(rad s)].  The controllers
+are :class:`~harness.control.SinusoidalFeedforward` and
+:class:`~harness.control.IntegralHeadingController` (see :mod:`harness.control.integral`
+for the window integral and the choice of the 0.05 s step), summed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import defaults, validation
+from ..control import HeadingReference, IntegralHeadingController, SinusoidalFeedforward, \
+    SumOfControllers
+from ..errors import ScenarioError
+from ..fmu.plant import OUTPUT_NAMES, Plant, open_plant
+from .grid import communication_grid
+from .loop import run_closed_loop
+from .metrics import net_speed_last_period, settling_time
+
+__all__ = ["TurnConfig", "TurnResult", "run_turn"]
+
+
+@dataclass(frozen=True)
+class TurnConfig:
+    """The turn scenario of Section 6.2 (Figs. 7-8), from rest.
+
+    Attributes:
+        ki: integral gain ``K_I`` [N m/(rad s)], >= 0 (paper 0.003).
+        turn_time: switch time of theta_r [s], 0 <= turn_time < duration (paper 150).
+        duration: end time [s] (paper 300).
+        vnet: target net speed for the feedforward amplitude [m/s] (paper 0.2).
+        forcing_frequency: ``Omega`` [rad/s]; the window is T = 2 pi / Omega.
+        step: communication step [s], 0 < step <= T/8.
+        heading_before, heading_after: theta_r before/after the switch [rad] (0, pi/2).
+        amplitude: feedforward ``A`` [N m]; None solves (16)+(23) for ``vnet`` (negative branch).
+        fmu_path: the FMU, FMI 2.0 or 3.0 (default :func:`harness.fmu.default_fmu_path`).
+    """
+
+    ki: float = defaults.KI
+    turn_time: float = defaults.TURN_TIME
+    duration: float = defaults.TURN_DURATION
+    vnet: float = defaults.TARGET_VNET
+    forcing_frequency: float = defaults.FORCING_FREQUENCY
+    step: float = defaults.COMMUNICATION_STEP
+    heading_before: float = defaults.HEADING_BEFORE
+    heading_after: float = defaults.HEADING_AFTER
+    amplitude: float | None = None
+    fmu_path: str | Path | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("ki", "turn_time"):
+            validation.non_negative(getattr(self, name), name, ScenarioError)
+        for name in ("duration", "vnet", "forcing_frequency", "step"):
+            validation.positive(getattr(self, name), name, ScenarioError)
+        before = validation.finite(self.heading_before, "heading_before", ScenarioError)
+        after = validation.finite(self.heading_after, "heading_after", ScenarioError)
+        if self.amplitude is not None:
+            validation.finite(self.amplitude, "amplitude", ScenarioError)
+        if self.turn_time >= self.duration:
+            raise ScenarioError(f"turn_time ({self.turn_time:g} s) must be before the end of the "
+                                f"run (duration {self.duration:g} s)")
+        if self.step > self.period / 8.0:
+            raise ScenarioError(f"step ({self.step:g} s) must be <= T/8 = {self.period / 8.0:.4g} s "
+                                "(the window needs enough samples)")
+        if before == after:
+            raise ScenarioError("heading_before and heading_after must differ (no turn to settle)")
+
+    @property
+    def period(self) -> float:
+        """T = 2 pi / Omega [s], the window of (25)."""
+        return 2.0 * math.pi / self.forcing_frequency
+
+    @property
+    def reference(self) -> HeadingReference:
+        return HeadingReference(self.heading_before, self.heading_after, self.turn_time)
+
+    def resolved_amplitude(self) -> float:
+        """``amplitude``, or the feedforward solve (16)+(23) for ``vnet`` if it is None [N m]."""
+        if self.amplitude is not None:
+            return float(self.amplitude)
+        from ..analysis.feedforward import solve_feedforward
+
+        return solve_feedforward(self.vnet, self.forcing_frequency,
+                                 sign=defaults.FEEDFORWARD_SIGN).amplitude
+
+
+@dataclass(frozen=True, eq=False)
+class TurnResult:
+    """The closed-loop turn: sampled signals (arrays over ``time``) and summary numbers.
+
+    Signals: ``time`` [s]; ``theta``, ``theta_mean`` (trailing period mean, the
+    controller's window), ``theta_reference`` [rad]; ``u`` [m/s]; ``omega`` [rad/s];
+    ``x``, ``y`` [m]; ``phi`` [rad], ``phi_dot`` [rad/s]; ``kinetic_energy`` [J];
+    ``constraint_force`` [N]; ``integral_torque`` (T_I) and ``torque`` (total tau) [N m].
+
+    Summary:
+        amplitude: feedforward A [N m]; period: T [s].
+        heading_before_turn: theta_mean at turn_time (window just before the turn) [rad].
+        heading_final: theta_mean at the end [rad].
+        settling_time: time after turn_time [s] from which theta_mean stays within
+            2 % of the step of theta_after (linear interpolation between samples); NaN if
+            it never settles within the run.
+        vnet: net speed (12) over the last period [duration - T, duration] [m/s].
+        peak_integral_torque: max |T_I| over the whole run [N m] (the start-up transient).
+        peak_integral_torque_after_turn: max |T_I| for t >= turn_time [N m].
+        final_integral_torque: T_I at the end [N m].
+        peak_feedforward_torque: |A| [N m], for comparison.
+    """
+
+    config: TurnConfig
+    amplitude: float
+    period: float
+    time: NDArray[np.float64]
+    theta: NDArray[np.float64]
+    theta_mean: NDArray[np.float64]
+    theta_reference: NDArray[np.float64]
+    u: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    phi_dot: NDArray[np.float64]
+    kinetic_energy: NDArray[np.float64]
+    constraint_force: NDArray[np.float64]
+    integral_torque: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    heading_before_turn: float
+    heading_final: float
+    settling_time: float
+    vnet: float
+    peak_integral_torque: float
+    peak_integral_torque_after_turn: float
+    final_integral_torque: float
+
+    @property
+    def peak_feedforward_torque(self) -> float:
+        return abs(self.amplitude)
+
+    def signals(self) -> dict[str, NDArray[np.float64]]:
+        """The sampled signals by name (FMU outputs, then theta_mean, integral_torque, torque)."""
+        names = OUTPUT_NAMES + ("theta_mean", "integral_torque", "torque")
+        return {name: getattr(self, name) for name in names}
+
+    def summary(self) -> dict[str, float]:
+        """The numbers the ``sleigh turn`` command prints."""
+        return {"heading_before_turn": self.heading_before_turn,
+                "heading_final": self.heading_final, "settling_time": self.settling_time,
+                "vnet": self.vnet, "peak_integral_torque": self.peak_integral_torque}
+
+
+def run_turn(config: TurnConfig, plant: Plant | None = None) -> TurnResult:
+    """Run the turn scenario of Section 6.2 through the FMU (paper Figs. 7-8).
+
+    ``plant`` (optional) is an already loaded :class:`~harness.plant.Plant` to reuse (it is
+    reset, not closed); otherwise ``config.fmu_path`` is loaded and closed afterwards.
+
+    Raises:
+        ScenarioError: bad configuration.  PlantError: FMU missing or failing.
+        FeedforwardError: the feedforward amplitude cannot be solved.
+    """
+    if not isinstance(config, TurnConfig):
+        raise ScenarioError(f"config must be a TurnConfig, got {type(config).__name__}")
+    amplitude = config.resolved_amplitude()
+    if plant is None:
+        with open_plant(config.fmu_path) as own_plant:
+            return _run_turn_on(own_plant, config, amplitude)
+    return _run_turn_on(plant, config, amplitude)
+
+
+def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float) -> TurnResult:
+    period = config.period
+    grid = communication_grid(config.duration, config.step,
+                              breakpoints=(config.turn_time, config.turn_time + period))
+    controller = SumOfControllers([
+        SinusoidalFeedforward(amplitude, config.forcing_frequency),
+        IntegralHeadingController(config.ki, period, config.reference)])
+    # From rest, no built-in forcing: the whole torque comes through tau.
+    run = run_closed_loop(plant, controller, grid)
+    columns = run.outputs
+    integral_torque = run.observations["integral_torque"]
+    theta_mean = run.observations["theta_mean"]
+    b = plant.params.wheel_offset
+    u, w, th = columns["u"], columns["omega"], columns["theta"]
+    x_rate = u * np.cos(th) - w * b * np.sin(th)   # (4)
+    y_rate = u * np.sin(th) + w * b * np.cos(th)   # (5)
+    after = grid >= config.turn_time
+    before_index = int(np.searchsorted(grid, config.turn_time))
+    step_size = abs(config.heading_after - config.heading_before)
+    return TurnResult(
+        config=config, amplitude=amplitude, period=period, time=grid,
+        theta_mean=theta_mean, theta_reference=np.where(after, config.heading_after,
+                                                        config.heading_before),
+        integral_torque=integral_torque, torque=run.torque,
+        heading_before_turn=float(theta_mean[before_index]),
+        heading_final=float(theta_mean[-1]),
+        settling_time=settling_time(grid, theta_mean, config.turn_time, config.heading_after,
+                                    defaults.SETTLING_FRACTION * step_size),
+        vnet=net_speed_last_period(grid, columns["x"], columns["y"], x_rate, y_rate, period),
+        peak_integral_torque=float(np.max(np.abs(integral_torque))),
+        peak_integral_torque_after_turn=float(np.max(np.abs(integral_torque[after]))),
+        final_integral_torque=float(integral_torque[-1]),
+        **columns)
