@@ -20,7 +20,7 @@ from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMe
                        fmi2String, fmi2ValueReference)
 from fmpy.fmi2 import calloc, free
 
-from fmu_host import DISCARD, ERROR, OK, STATES, VR, initialize_with, make_host, status_of
+from helpers.fmu_host import DISCARD, ERROR, OK, STATES, VR, initialize_with, make_host, status_of
 
 START = {"forcing_amplitude": 2.0}
 H = 0.1

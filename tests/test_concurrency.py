@@ -19,7 +19,7 @@ from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeM
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 from fmpy.fmi3 import fmi3LogMessageCallback
 
-from conftest import FMU3_PATH
+from helpers.paths import FMU3_PATH
 
 GUID = b"{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
 N_INSTANCES, N_THREADS, N_STEPS, STEP = 64, 8, 80, 0.5

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from harness.control import (HeadingReference, HermiteHistory, IntegralHeadingController,
-                             TurnConfig, run_turn, settling_time)
-from harness.scenarios import ScenarioError, simulate_open_loop
-from reference_model import ALPHA, B, C, I_BODY, I_ROTOR, M, reference, sine
+from harness.control import HeadingReference, HermiteHistory, IntegralHeadingController
+from harness.errors import ScenarioError
+from harness.simulation import TurnConfig, run_turn, settling_time, simulate_open_loop
+from helpers.reference_model import ALPHA, B, C, I_BODY, I_ROTOR, M, reference, sine
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers.paths import ROOT  # noqa: E402
 SLEIGH = ROOT / ".venv" / "bin" / "sleigh"
 
 
@@ -166,7 +166,7 @@ def turn():
 
 def test_turn_matches_an_independent_scipy_closed_loop(turn):
     config = turn.config
-    mean_heading = _scipy_closed_loop(turn.amplitude, config.ki, config.omega, config.turn_time,
+    mean_heading = _scipy_closed_loop(turn.amplitude, config.ki, config.forcing_frequency, config.turn_time,
                                       config.duration, config.heading_after)
     expected = np.array([mean_heading(t) for t in turn.time])
     error = np.max(np.abs(turn.theta_mean - expected))
@@ -184,7 +184,7 @@ def test_turn_behaves_as_in_the_paper(turn):
     assert turn.peak_integral_torque < 0.05 * abs(turn.amplitude)
     assert abs(turn.final_integral_torque) < 1e-3
     assert turn.vnet == pytest.approx(0.2, abs=2e-3)
-    total = turn.amplitude * np.sin(turn.config.omega * turn.time) + turn.integral_torque
+    total = turn.amplitude * np.sin(turn.config.forcing_frequency * turn.time) + turn.integral_torque
     assert np.max(np.abs(turn.torque - total)) < 1e-12
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fmu_host import STATES, make_host, run_cs
-from reference_model import reference, sine
+from helpers.fmu_host import STATES, make_host, run_cs
+from helpers.reference_model import reference, sine
 
 
 def _builtin_run(unzipped, md, step, stop=50.0):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fmu_host import STATES, STATE_VRS, VR, make_host
+from helpers.fmu_host import STATES, STATE_VRS, VR, make_host
 
 KNOWNS = [VR["tau"]] + STATE_VRS
 KNOWN_NAMES = ["tau"] + STATES

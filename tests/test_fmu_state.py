@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2FMUstate
 
-from fmu_host import DISCARD, ERROR, OK, STATE_VRS, VR, make_host, status_of
+from helpers.fmu_host import DISCARD, ERROR, OK, STATE_VRS, VR, make_host, status_of
 
 OUTPUT_VRS = list(range(17))            # tau, states, derivatives, kinetic_energy, force
 PARAM_VRS = list(range(20, 30))

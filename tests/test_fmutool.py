@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import FMU3_PATH
+from helpers.paths import FMU3_PATH
 
 FMUTOOL = Path(sys.executable).with_name("fmutool")
 pytestmark = pytest.mark.skipif(not FMUTOOL.exists(), reason="fmu-manipulation-toolbox missing")

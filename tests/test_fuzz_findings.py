@@ -14,8 +14,8 @@ from ctypes import byref, c_bool, c_double, c_int
 
 import numpy as np
 
-from fmu_host import ERROR, OK, VR, make_host, status_of
-from test_fmi3 import make_host3, md3, robustness, unzipped3, fmu3_path  # noqa: F401 (fixtures)
+from helpers.fmu_host import ERROR, OK, VR, make_host, status_of
+from helpers.fmi3_host import make_host3, robustness
 
 
 def test_fmi2_step_ending_past_dbl_max_is_refused(unzipped, model_description):

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from harness.feedforward import FeedforwardError, predicted_vnet, solve_feedforward
-from harness.harmonic_balance import (
-    HarmonicBalanceError,
+from harness.analysis.feedforward import FeedforwardError, predicted_vnet, solve_feedforward
+from harness.errors import HarmonicBalanceError
+from harness.analysis.harmonic_balance import (
     HarmonicBalanceSolution,
     balance_jacobian,
     balance_residual,
@@ -183,7 +183,7 @@ def test_energy_balance_identity_for_arbitrary_coefficients():
     rng = np.random.default_rng(3)
     k, amp, om, p = 3, 2.2, 0.9, ODD_PARAMS
     x = rng.normal(size=4 * k + 1)
-    sol = HarmonicBalanceSolution.from_coefficients(x, amplitude=amp, omega=om)
+    sol = HarmonicBalanceSolution.from_coefficients(x, amplitude=amp, forcing_frequency=om)
     r = balance_residual(x, amp, om, k, p)
     assert energy_balance(sol, p) == pytest.approx(x[0] * r[0] + 0.5 * np.dot(x[1:], r[1:]), rel=1e-12)
     t = np.arange(512) * sol.period / 512
@@ -285,17 +285,17 @@ def test_feedforward_vnet_against_simulation():
 @pytest.mark.parametrize(
     "kwargs",
     [
-        dict(amplitude=2.0, omega=0.0),
-        dict(amplitude=2.0, omega=-1.0),
-        dict(amplitude=2.0, omega=float("nan")),
-        dict(amplitude=float("inf"), omega=1.0),
-        dict(amplitude=float("nan"), omega=1.0),
-        dict(amplitude=2.0, omega=1.0, harmonics=0),
-        dict(amplitude=2.0, omega=1.0, harmonics=1.5),
-        dict(amplitude=2.0, omega=1.0, harmonics=True),
-        dict(amplitude=2.0, omega=1.0, tol=0.0),
-        dict(amplitude=2.0, omega=1.0, initial_guess=[0.0, 1.0]),
-        dict(amplitude=2.0, omega=1.0, params=SleighParameters(damping=0.0)),
+        dict(amplitude=2.0, forcing_frequency=0.0),
+        dict(amplitude=2.0, forcing_frequency=-1.0),
+        dict(amplitude=2.0, forcing_frequency=float("nan")),
+        dict(amplitude=float("inf"), forcing_frequency=1.0),
+        dict(amplitude=float("nan"), forcing_frequency=1.0),
+        dict(amplitude=2.0, forcing_frequency=1.0, harmonics=0),
+        dict(amplitude=2.0, forcing_frequency=1.0, harmonics=1.5),
+        dict(amplitude=2.0, forcing_frequency=1.0, harmonics=True),
+        dict(amplitude=2.0, forcing_frequency=1.0, tol=0.0),
+        dict(amplitude=2.0, forcing_frequency=1.0, initial_guess=[0.0, 1.0]),
+        dict(amplitude=2.0, forcing_frequency=1.0, params=SleighParameters(damping=0.0)),
     ],
 )
 def test_hb_invalid_inputs(kwargs):
@@ -312,13 +312,13 @@ def test_hb_non_convergence_raises():
 @pytest.mark.parametrize(
     "kwargs",
     [
-        dict(vnet=0.0, omega=1.0),
-        dict(vnet=-0.2, omega=1.0),
-        dict(vnet=float("nan"), omega=1.0),
-        dict(vnet=0.2, omega=0.0),
-        dict(vnet=0.2, omega=float("inf")),
-        dict(vnet=0.2, omega=1.0, sign=0),
-        dict(vnet=0.2, omega=1.0, harmonics=0),
+        dict(vnet=0.0, forcing_frequency=1.0),
+        dict(vnet=-0.2, forcing_frequency=1.0),
+        dict(vnet=float("nan"), forcing_frequency=1.0),
+        dict(vnet=0.2, forcing_frequency=0.0),
+        dict(vnet=0.2, forcing_frequency=float("inf")),
+        dict(vnet=0.2, forcing_frequency=1.0, sign=0),
+        dict(vnet=0.2, forcing_frequency=1.0, harmonics=0),
     ],
 )
 def test_feedforward_invalid_inputs(kwargs):

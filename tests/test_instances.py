@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fmu_host import ERROR, VR, make_host, status_of
+from helpers.fmu_host import ERROR, VR, make_host, status_of
 
 OUTPUTS = list(range(17))
 CS_PARAMETERS = [

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fmu_host import VR, make_host
+from helpers.fmu_host import VR, make_host
 
 A, OMEGA = 2.0, 1.0
 PAPER = {"m": 1.0, "I": 1.0, "I_r": 0.5, "b": 1.0, "c": 0.5}

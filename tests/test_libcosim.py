@@ -21,7 +21,7 @@ from libcosimpy.CosimManipulator import CosimManipulator  # noqa: E402
 from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
 from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
 
-from fmu_host import STATE_VRS, VR, make_host, run_cs  # noqa: E402
+from helpers.fmu_host import STATE_VRS, VR, make_host, run_cs  # noqa: E402
 
 NS = 1_000_000_000
 
@@ -86,7 +86,7 @@ def test_open_loop_matches_fmpy(fmu_path, unzipped, model_description):
 
 
 def _turn_amplitude() -> float:
-    from harness.feedforward import solve_feedforward
+    from harness.analysis.feedforward import solve_feedforward
 
     return solve_feedforward(0.2, 1.0, sign=-1).amplitude
 
@@ -116,7 +116,7 @@ def _closed_loop(step_fn, states_fn, set_tau_fn, amplitude: float, step: float, 
 @pytest.fixture(scope="module")
 def harness_turn():
     """The harness's own fmpy run of the turn scenario (Section 6.2)."""
-    from harness.control import TurnConfig, run_turn
+    from harness.simulation import TurnConfig, run_turn
 
     return run_turn(TurnConfig())
 

@@ -11,62 +11,17 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from harness.cli import main
-from harness.limit_cycle import (LimitCycleError, find_limit_cycle, half_peak_to_peak,
+from harness.analysis.limit_cycle import (LimitCycleError, find_limit_cycle, half_peak_to_peak,
                                  limit_cycle_samples, steady_path)
-from harness.plant import Plant
-
-M, I_BODY, I_ROTOR, B, C = 1.0, 1.0, 0.5, 1.0, 0.5
-ALPHA = I_BODY + I_ROTOR + M * B**2
-
+from harness.fmu import open_plant
+from helpers.shooting import ALPHA, B, C, M, scipy_limit_cycle
 
 @pytest.fixture(scope="module")
 def plant(fmu_path):
-    with Plant(fmu_path) as p:
+    with open_plant(fmu_path) as p:
         yield p
-
-
-# -- the independent reference -------------------------------------------------------------
-
-def _rhs(t, s, amplitude, omega):
-    u, w, th = s[0], s[1], s[2]
-    tau = amplitude * math.sin(omega * t)
-    return [B * w * w - (C / M) * u, (-M * B * u * w + tau) / ALPHA, w,
-            u * math.cos(th) - w * B * math.sin(th), u * math.sin(th) + w * B * math.cos(th)]
-
-
-def _flow(state, amplitude, omega, t_end, t_eval=None):
-    sol = solve_ivp(_rhs, (0.0, t_end), state, method="DOP853", rtol=1e-12, atol=1e-14,
-                    args=(amplitude, omega), t_eval=t_eval)
-    assert sol.success, sol.message
-    return sol
-
-
-def scipy_limit_cycle(amplitude: float, omega: float) -> dict:
-    """u_0, |v_net| and signed v_net by scipy: settle 4 periods, Newton on P(x) - x."""
-    period = 2 * math.pi / omega
-
-    def period_map(x):
-        return _flow([x[0], x[1], 0, 0, 0], amplitude, omega, period).y[:2, -1]
-
-    x = _flow([0, 0, 0, 0, 0], amplitude, omega, 4 * period).y[:2, -1]
-    for _ in range(12):
-        r = period_map(x) - x
-        if np.max(np.abs(r)) < 1e-13:
-            break
-        h = 1e-6 * max(1.0, np.max(np.abs(x)))
-        jac = np.column_stack([(period_map(x + h * e) - period_map(x - h * e)) / (2 * h)
-                               for e in np.eye(2)]) - np.eye(2)
-        x = x - np.linalg.solve(jac, r)
-    n = 512
-    t = np.arange(n + 1) * (period / n)
-    s = _flow([x[0], x[1], 0, 0, 0], amplitude, omega, period, t_eval=t).y
-    heading = (np.sum(s[2, 1:-1]) + 0.5 * (s[2, 0] + s[2, -1])) / n
-    dx, dy = s[3, -1] - s[3, 0], s[4, -1] - s[4, 0]
-    return {"u0": float(np.mean(s[0, :-1])), "vnet": math.hypot(dx, dy) / period,
-            "vnet_signed": (dx * math.cos(heading) + dy * math.sin(heading)) / period}
 
 
 @pytest.mark.parametrize("amplitude, omega", [(2.0, 1.0), (25.0, 3.0), (1.0, 20.0), (-7.5, 9.0)])
@@ -155,9 +110,9 @@ def test_half_peak_to_peak_is_spectrally_accurate():
     assert half_peak_to_peak(np.zeros(16)) == 0.0
 
 
-@pytest.mark.parametrize("kwargs, word", [({"amplitude": 1.0, "omega": 0.0}, "omega"),
-                                           ({"amplitude": math.nan, "omega": 1.0}, "amplitude"),
-                                           ({"amplitude": 1.0, "omega": -2.0}, "-2.0")])
+@pytest.mark.parametrize("kwargs, word", [({"amplitude": 1.0, "forcing_frequency": 0.0}, "omega"),
+                                           ({"amplitude": math.nan, "forcing_frequency": 1.0}, "amplitude"),
+                                           ({"amplitude": 1.0, "forcing_frequency": -2.0}, "-2.0")])
 def test_bad_input_names_the_value(plant, kwargs, word):
     with pytest.raises(LimitCycleError, match=word):
         find_limit_cycle(plant=plant, **kwargs)

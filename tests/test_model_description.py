@@ -10,8 +10,8 @@ from xml.etree import ElementTree
 import fmpy
 from lxml import etree
 
-from conftest import ROOT
-from fmu_host import STATES, VR, make_host
+from helpers.paths import ROOT
+from helpers.fmu_host import STATES, VR, make_host
 
 XML = ROOT / "fmu" / "modelDescription.xml"
 

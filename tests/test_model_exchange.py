@@ -8,9 +8,9 @@ import pytest
 from fmpy import simulate_fmu
 from scipy.integrate import solve_ivp
 
-import reference_model
-from fmu_host import STATES, VR, initialize_with, make_host
-from reference_model import reference, sine
+from helpers import reference_model
+from helpers.fmu_host import STATES, VR, initialize_with, make_host
+from helpers.reference_model import reference, sine
 
 NX = len(STATES)
 

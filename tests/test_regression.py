@@ -11,9 +11,9 @@ import pytest
 
 from harness.regression import (DEFAULT_DIRECTORY, Band, check_references, compare_tables,
                                 load_bands, read_table, write_table)
-from harness.scenarios import REGRESSION_SCENARIOS, SignalTable
+from harness.regression import REGRESSION_SCENARIOS, SignalTable
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers.paths import ROOT  # noqa: E402
 SLEIGH = ROOT / ".venv" / "bin" / "sleigh"
 
 

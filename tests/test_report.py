@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from harness.report import reproduce
+from harness.paper.report import reproduce
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +54,7 @@ def test_feedforward_table_matches_the_paper(summary):
 
 def test_sweep_figures_use_the_requested_fmu(tmp_path, monkeypatch):
     """reproduce(fmu_path=...) hands the FMU to Figs. 9-12 too, not only to Figs. 2-8."""
-    from harness import report as report_module, sweeps
+    from harness.paper import figures as sweeps, report as report_module
 
     seen = {}
 

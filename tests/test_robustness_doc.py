@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from helpers.paths import ROOT
 
 
 @pytest.mark.skipif(bool(os.environ.get("SLEIGH_SANITIZED")),

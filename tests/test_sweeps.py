@@ -14,20 +14,24 @@ from pathlib import Path
 
 import pytest
 
-from harness import sweeps
+from harness.analysis.limit_cycle import find_limit_cycle
+from harness.bench import benchmark_fig9
 from harness.cli import main
-from harness.limit_cycle import find_limit_cycle
-from harness.plant import Plant
-from harness.sweeps import (CSV_HEADER, SweepError, SweepGrid, benchmark_fig9,
-                            closed_path_amplitudes, parse_spec, read_rows, run_sweep)
-from test_limit_cycle import scipy_limit_cycle
+from harness.errors import SweepError
+from harness.fmu import open_plant
+from harness.paper import figures
+from harness.sweeps import (CSV_HEADER, SweepGrid, closed_path_amplitudes, parse_spec, read_rows,
+                            run_sweep)
+from harness.sweeps import backends
+from harness.sweeps import run as sweep_run
+from helpers.shooting import scipy_limit_cycle
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers.paths import ROOT  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def plant(fmu_path):
-    with Plant(fmu_path) as p:
+    with open_plant(fmu_path) as p:
         yield p
 
 
@@ -83,7 +87,7 @@ def test_grid_points_match_independent_scipy(tmp_path):
         if row.A == 0.0:
             assert (row.u0, row.vnet, row.max_multiplier) == (0.0, 0.0, 1.0)
             continue
-        ref = scipy_limit_cycle(row.A, row.omega)
+        ref = scipy_limit_cycle(row.A, row.forcing_frequency)
         assert row.u0 == pytest.approx(ref["u0"], rel=1e-6)
         assert row.vnet == pytest.approx(ref["vnet_signed"], rel=1e-6)
         assert 0.0 < row.max_multiplier < 1.0
@@ -92,7 +96,7 @@ def test_grid_points_match_independent_scipy(tmp_path):
     assert text.count("\n") == 1 + grid.size
     # A row is exactly find_limit_cycle's value (repr round trip).
     row = result.rows[-1]
-    cycle = find_limit_cycle(row.A, row.omega, with_hb_error=False)
+    cycle = find_limit_cycle(row.A, row.forcing_frequency, with_hb_error=False)
     assert (row.u0, row.vnet, row.C_u, row.C_w, row.periods) == (
         cycle.u0, cycle.vnet_signed, cycle.C_u, cycle.C_w, cycle.periods)
 
@@ -123,14 +127,14 @@ def test_cli_closed_paths(capsys):
 
 
 def test_failed_point_is_marked_and_counted(tmp_path, monkeypatch):
-    real = sweeps.find_limit_cycle
+    real = backends.find_limit_cycle
 
     def flaky(amplitude, omega, **kwargs):
         if amplitude == 2.0:
             kwargs["tol"] = 1e-30  # unreachable: the shooting must report failure
         return real(amplitude, omega, **kwargs)
 
-    monkeypatch.setattr(sweeps, "find_limit_cycle", flaky)
+    monkeypatch.setattr(backends, "find_limit_cycle", flaky)
     grid = SweepGrid((1.0, 2.0), (1.0,))
     result = run_sweep(grid, tmp_path / "sweep.csv", workers=1, progress=False)
     assert result.summary()["failed"] == 1 and result.summary()["converged"] == 1
@@ -139,7 +143,7 @@ def test_failed_point_is_marked_and_counted(tmp_path, monkeypatch):
 
 
 def test_progress_bar_on_stderr(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(sweeps, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(sweep_run, "PROGRESS_DELAY", 0.0)
     run_sweep(SweepGrid((1.0, 2.0), (1.0,)), tmp_path / "s.csv", workers=1)
     captured = capsys.readouterr()
     assert "sweep" in captured.err and captured.out == ""
@@ -216,10 +220,10 @@ def test_resume_drops_a_truncated_line(tmp_path):
 # -- figures and the benchmark ------------------------------------------------------------------
 
 def test_figures_write_png_and_csv(tmp_path):
-    fig9 = sweeps.figure_9(tmp_path, resolution=(3, 3), workers=1)
-    fig10 = sweeps.figure_10(tmp_path, resolution=4, workers=1)
-    fig11 = sweeps.figure_11(tmp_path, amplitudes=(5.0, 20.0), periods=2)
-    fig12 = sweeps.figure_12(tmp_path, amplitudes=(16.815794530024803,), periods=1)
+    fig9 = figures.figure_9(tmp_path, resolution=(3, 3), workers=1)
+    fig10 = figures.figure_10(tmp_path, resolution=4, workers=1)
+    fig11 = figures.figure_11(tmp_path, amplitudes=(5.0, 20.0), periods=2)
+    fig12 = figures.figure_12(tmp_path, amplitudes=(16.815794530024803,), periods=1)
     for result in (fig9, fig10, fig11, fig12):
         assert Path(result["png"]).is_file() and Path(result["csv"]).is_file()
     assert fig9["points"] == 9 and fig9["failed"]["ours"] == 0

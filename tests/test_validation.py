@@ -12,15 +12,16 @@ import pytest
 
 from harness import validation
 from harness.cli import main
-from harness.control import TurnConfig
-from harness.feedforward import FeedforwardError, solve_feedforward
-from harness.harmonic_balance import HarmonicBalanceError, solve_harmonic_balance
-from harness.limit_cycle import LimitCycleError, find_limit_cycle
+from harness.analysis.feedforward import solve_feedforward
+from harness.analysis.harmonic_balance import solve_harmonic_balance
+from harness.analysis.limit_cycle import find_limit_cycle
+from harness.errors import (FeedforwardError, HarmonicBalanceError, LimitCycleError, PlantError,
+                            ScenarioError, SweepError)
+from harness.fmu import ForcingSpec, open_plant
 from harness.parameters import SleighParameters
-from harness.plant import ForcingSpec, Plant, PlantError
-from harness.scenarios import ScenarioError, simulate_open_loop
-from harness.sweeps import SweepError, SweepGrid, closed_path_amplitudes, read_rows
-from reference_model import reference, sine
+from harness.simulation import TurnConfig, simulate_open_loop
+from harness.sweeps import SweepGrid, closed_path_amplitudes, read_rows
+from helpers.reference_model import reference, sine
 
 
 class Bad(ValueError):
@@ -106,7 +107,7 @@ def test_overflow_is_a_solver_error_not_a_traceback(call, error):
 
 def test_plant_sample_is_the_step_by_step_loop_and_matches_the_reference(fmu_path):
     times = np.linspace(0.0, 10.0, 41)
-    with Plant(fmu_path) as plant:
+    with open_plant(fmu_path) as plant:
         plant.reset(forcing=ForcingSpec(amplitude=2.0))
         sampled = plant.sample(times)
         plant.reset(forcing=ForcingSpec(amplitude=2.0))
@@ -124,7 +125,7 @@ def test_plant_sample_is_the_step_by_step_loop_and_matches_the_reference(fmu_pat
 
 
 def test_plant_save_restore_continues_bit_identically(fmu_path):
-    with Plant(fmu_path) as plant:
+    with open_plant(fmu_path) as plant:
         plant.reset(forcing=ForcingSpec(amplitude=2.0))
         plant.advance(1.5)
         saved = plant.save()
@@ -138,7 +139,7 @@ def test_plant_save_restore_continues_bit_identically(fmu_path):
 
 def test_plant_directional_derivative_matches_the_equations(fmu_path):
     """d der(omega) / d tau = 1 / alpha (paper (7)); the default alpha is 2.5."""
-    with Plant(fmu_path) as plant:
+    with open_plant(fmu_path) as plant:
         plant.reset(initial_state=(0.3, -0.2))
         (value,) = plant.directional_derivatives(["der(omega)"], ["tau"], [1.0])
     assert value == pytest.approx(1.0 / SleighParameters().alpha, rel=1e-15)
@@ -147,14 +148,14 @@ def test_plant_directional_derivative_matches_the_equations(fmu_path):
 def test_plant_errors_carry_the_fmus_own_message(fmu_path, capfd):
     """SleighParameters allows I_r = 0, the FMU does not: its message, one line, nothing on
     stdout (fmpy's default logger would print it there)."""
-    with Plant(fmu_path, params=SleighParameters(rotor_inertia=0.0)) as plant:
+    with open_plant(fmu_path, parameters=SleighParameters(rotor_inertia=0.0)) as plant:
         with pytest.raises(PlantError) as info:
             plant.reset()
         assert "I_r" in str(info.value) and "\n" not in str(info.value)
         plant.params = SleighParameters()
         plant.reset()  # the instance is still usable
         plant.advance(0.1)
-    with Plant(fmu_path) as plant:
+    with open_plant(fmu_path) as plant:
         plant.reset()
         with pytest.raises(PlantError) as info:
             plant.step(0.05, torque=1e308)
@@ -181,7 +182,7 @@ def test_cli_failures_are_one_line_naming_the_value(capsys, argv, named):
 
 
 def test_cli_json_writes_non_finite_numbers_as_null(capsys, monkeypatch):
-    from harness import cli_analysis
+    from harness.cli import analysis as cli_analysis
 
     monkeypatch.setattr(cli_analysis, "_hb", lambda args: {"a": math.nan, "b": [1.0, math.inf]})
     parser_main = main(["hb", "--amplitude", "2", "--omega", "1", "--json"])

@@ -1,0 +1,11 @@
+"""Paths the tests use: the repository and the FMUs under test.
+
+SLEIGH_FMU / SLEIGH_FMU3 point the tests at other builds (./build.sh sanitize)."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+FMU_PATH = Path(os.environ.get("SLEIGH_FMU", ROOT / "dist" / "ChaplyginSleigh.fmu"))
+FMU3_PATH = Path(os.environ.get("SLEIGH_FMU3", ROOT / "dist" / "ChaplyginSleigh-fmi3.fmu"))
