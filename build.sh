@@ -105,7 +105,7 @@ build_fmu() {
 # The wheel (harness + both FMUs as package data) into dist/.
 build_wheel() {
     rm -f dist/chaplygin_sleigh-*.whl
-    .venv/bin/python -m pip wheel --quiet --no-deps --no-build-isolation -w dist . >&2
+    .venv/bin/python -m pip wheel --quiet --no-deps -w dist . >&2
     log "wrote $(ls dist/chaplygin_sleigh-*.whl)"
 }
 

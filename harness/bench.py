@@ -347,6 +347,6 @@ def format_table(result: dict[str, Any]) -> str:
     ]
     sweep = result.get("sweep")
     if sweep is not None:
-        lines += ["", "Fig. 9 sweep (harness.sweeps.benchmark_fig9)"]
+        lines += ["", "Fig. 9 sweep (harness.bench.benchmark_fig9)"]
         lines += [f"  {key}: {value}" for key, value in sweep.items()]
     return "\n".join(lines)

@@ -52,6 +52,11 @@ uniform time grid of ``N >= 6K`` points (we use ``N = 8K + 8``).  The products
 at most ``6K - 1``, for which the uniform rectangle/trapezoid rule is exact, so the
 projection (and the Jacobian, the projection of the linearised equations) is exact
 up to rounding -- no finite differences and no aliasing.
+
+Why this module is long: it is one solver -- the trigonometric basis, the Galerkin residual
+(16), its analytic Jacobian, Newton with amplitude continuation, and the measures (17)-(19)
+that read the same coefficients; splitting it would scatter one derivation across files.
+About half of its lines are docstrings with the equations.
 """
 
 from __future__ import annotations

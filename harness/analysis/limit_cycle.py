@@ -45,6 +45,10 @@ each an exact FMU communication point):
 
 ``A = 0`` is the rest point ``u = w = 0``, handled exactly: its multipliers are those
 of the linearisation, ``exp(-c T / m)`` and ``1``.
+
+Why this module is long: the period map, Newton shooting with its fallbacks, the Floquet
+multipliers and the measures of the sampled cycle (u_0, C_u, C_w, v_net) share the same
+samples and validation; splitting the measures off would only move private helpers.
 """
 from __future__ import annotations
 
@@ -535,7 +539,7 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
         amplitude: ``A`` [N m] (any sign; ``A = 0`` gives the rest point exactly).
         forcing_frequency: ``Omega`` [rad/s], > 0.
         fmu_path: the FMU to load when ``plant`` is not given (default: dist/).
-        plant: a :class:`~harness.plant.Plant` to reuse (it is reset; its parameters and
+        plant: a :class:`~harness.fmu.plant.Plant` to reuse (it is reset; its parameters and
             tolerances are used).  Reusing one is what makes sweeps cheap.
         transient_periods: periods from rest before Newton starts.
         tol: residual target ``max|P(x) - x| / max(1, max|x|)``.

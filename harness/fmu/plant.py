@@ -20,6 +20,10 @@ values), so the FMU is stepped here, one call at a time, through preallocated ct
 and fmpy's documented per-function wrappers (``fmi2DoStep``, ``fmi3SetFloat64``, ...).
 
 Value references come from the FMU's own model description, never from a copy.
+
+Why this module is long: the common Plant and its two FMI versions belong together (the
+subclasses are translation tables of a dozen small methods each); open_plant chooses
+between them, so a split would need a fourth module only to avoid an import cycle.
 """
 from __future__ import annotations
 
@@ -287,6 +291,8 @@ class Plant:
         """Advance by ``step_size`` [s] with ``tau`` = torque [N m] and, when given (and the
         FMI version has input derivatives), its first and second derivatives [N m/s,
         N m/s^2]."""
+        if self._closed:
+            self._check_open()
         self._tau_value[0] = torque
         try:
             self._set_torque(torque_rate, torque_accel)
@@ -297,6 +303,8 @@ class Plant:
     def advance(self, step_size: float) -> None:
         """Advance by ``step_size`` seconds, ``tau`` left as it is (0 after :meth:`reset`:
         only the built-in forcing acts)."""
+        if self._closed:
+            self._check_open()
         try:
             self._do_step(self.time, step_size)
         except Exception as exc:
@@ -329,6 +337,8 @@ class Plant:
     # -- reading --------------------------------------------------------------------------
 
     def _read(self, vr, buffer) -> None:
+        if self._closed:
+            self._check_open()
         try:
             self._get_reals(vr, buffer)
         except Exception as exc:
@@ -350,12 +360,14 @@ class Plant:
     def save(self) -> tuple[Any, float]:
         """An opaque FMU state (fmiGetFMUstate) and the time; pair with :meth:`restore` and
         free with :meth:`discard`."""
+        self._check_open()
         try:
             return (self._get_fmu_state(), self.time)
         except Exception as exc:
             raise self._error("saving the FMU state", exc) from None
 
     def restore(self, saved: tuple[Any, float]) -> None:
+        self._check_open()
         state, time = saved
         try:
             self._set_fmu_state(state)
@@ -364,6 +376,7 @@ class Plant:
         self.time = time
 
     def discard(self, saved: tuple[Any, float]) -> None:
+        self._check_open()
         try:
             self._free_fmu_state(saved[0])
         except Exception as exc:
@@ -372,6 +385,7 @@ class Plant:
     def directional_derivatives(self, unknowns: Sequence[str], knowns: Sequence[str],
                                 seed: Sequence[float]) -> np.ndarray:
         """d(unknowns)/d(knowns) . seed at the current point (fmiGetDirectionalDerivative)."""
+        self._check_open()
         try:
             unknown_vrs = [self.vr[n] for n in unknowns]
             known_vrs = [self.vr[n] for n in knowns]

@@ -158,7 +158,7 @@ class TurnResult:
 def run_turn(config: TurnConfig, plant: Plant | None = None) -> TurnResult:
     """Run the turn scenario of Section 6.2 through the FMU (paper Figs. 7-8).
 
-    ``plant`` (optional) is an already loaded :class:`~harness.plant.Plant` to reuse (it is
+    ``plant`` (optional) is an already loaded :class:`~harness.fmu.plant.Plant` to reuse (it is
     reset, not closed); otherwise ``config.fmu_path`` is loaded and closed afterwards.
 
     Raises:

@@ -1,0 +1,69 @@
+"""The wheel (issue 8): built from the repository, installed into a fresh venv outside it,
+`sleigh` run from another directory gives the same JSON as in the repository, and the
+packaged FMU and regression references are found without the source tree."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import pytest
+
+from helpers.paths import ROOT
+
+pytestmark = pytest.mark.skipif(os.environ.get("SLEIGH_SANITIZED") == "1",
+                                reason="packaging, not memory: not under ./build.sh sanitize")
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> Path:
+    """bin/ of a fresh venv with the wheel installed (dependencies from pip's cache/registry)."""
+    folder = tmp_path_factory.mktemp("wheel")
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "-w",
+                    str(folder / "dist"), str(ROOT)], check=True, capture_output=True)
+    wheels = list((folder / "dist").glob("chaplygin_sleigh-*.whl"))
+    assert len(wheels) == 1
+    venv.create(folder / "venv", with_pip=True)
+    bin_dir = folder / "venv" / "bin"
+    subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "--quiet", str(wheels[0])],
+                   check=True, capture_output=True)
+    return bin_dir
+
+
+def _run(command: list[str], cwd: Path, **env: str) -> subprocess.CompletedProcess:
+    environment = {k: v for k, v in os.environ.items()
+                   if k not in ("SLEIGH_FMU", "SLEIGH_FMU3", "PYTHONPATH")}
+    environment.update(env)
+    return subprocess.run(command, cwd=cwd, capture_output=True, text=True, env=environment)
+
+
+def test_installed_wheel_gives_the_repository_json(installed, fmu_path, tmp_path):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    where = _run([str(installed / "python"), "-c", "import harness; print(harness.__file__)"],
+                 elsewhere)
+    assert where.returncode == 0 and not where.stdout.startswith(str(ROOT)), where
+    in_repo = _run([sys.executable, "-m", "harness", "turn", "--fmu", str(fmu_path), "--json"],
+                   ROOT)
+    from_wheel = _run([str(installed / "sleigh"), "turn", "--fmu", str(fmu_path), "--json"],
+                      elsewhere)
+    assert from_wheel.returncode == 0, from_wheel.stderr
+    assert json.loads(from_wheel.stdout) == json.loads(in_repo.stdout)
+    packaged = _run([str(installed / "sleigh"), "turn", "--json"], elsewhere)
+    assert json.loads(packaged.stdout) == json.loads(in_repo.stdout)
+    regression = _run([str(installed / "sleigh"), "regression", "--scenario", "open_loop_A2",
+                       "--json"], elsewhere)
+    assert regression.returncode == 0 and json.loads(regression.stdout)["passed"], regression
+    assert list(elsewhere.iterdir()) == []
+
+
+def test_installed_wheel_reports_a_missing_fmu_in_one_line(installed, tmp_path):
+    done = _run([str(installed / "sleigh"), "turn", "--json"], tmp_path,
+                SLEIGH_FMU=str(tmp_path / "missing.fmu"))
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        f"sleigh turn: error: FMU not found: {tmp_path / 'missing.fmu'} (run ./build.sh to "
+        "build it, or pass --fmu)"]
