@@ -8,7 +8,7 @@ from numpy.typing import NDArray
 
 from ..errors import ScenarioError
 
-__all__ = ["settling_time", "net_speed_last_period"]
+__all__ = ["settling_time", "net_speed_last_period", "hermite_value"]
 
 
 def settling_time(time: NDArray[np.float64], signal: NDArray[np.float64], start: float,
@@ -31,15 +31,28 @@ def settling_time(time: NDArray[np.float64], signal: NDArray[np.float64], start:
     return float(t[i] + fraction * (t[i + 1] - t[i]) - start)
 
 
+def hermite_value(time: NDArray[np.float64], values: NDArray[np.float64],
+                  slopes: NDArray[np.float64], at: float) -> float:
+    """The cubic Hermite interpolant of (``time``, ``values``, ``slopes``) at ``at``
+    (``time[0] <= at <= time[-1]``): exact for cubics, O(h^4) otherwise.  Written out here
+    so that the turn needs no scipy (whose import costs 0.3 s)."""
+    k = int(np.searchsorted(time, at, side="right")) - 1
+    k = min(max(k, 0), time.size - 2)
+    t0, t1 = float(time[k]), float(time[k + 1])
+    h = t1 - t0
+    s = (at - t0) / h
+    s2, s3 = s * s, s * s * s
+    return ((2.0 * s3 - 3.0 * s2 + 1.0) * float(values[k]) + (s3 - 2.0 * s2 + s) * h * float(slopes[k])
+            + (-2.0 * s3 + 3.0 * s2) * float(values[k + 1]) + (s3 - s2) * h * float(slopes[k + 1]))
+
+
 def net_speed_last_period(time: NDArray[np.float64], x: NDArray[np.float64],
                           y: NDArray[np.float64], x_rate: NDArray[np.float64],
                           y_rate: NDArray[np.float64], period: float) -> float:
     """Net speed (12) [m/s] over [t_end - T, t_end], x and y Hermite-interpolated at t_end - T."""
-    from scipy.interpolate import CubicHermiteSpline
-
     start = time[-1] - period
     if start < time[0]:
         raise ScenarioError(f"the run ({time[-1] - time[0]:g} s) is shorter than one period")
-    x0 = float(CubicHermiteSpline(time, x, x_rate)(start))
-    y0 = float(CubicHermiteSpline(time, y, y_rate)(start))
+    x0 = hermite_value(time, x, x_rate, start)
+    y0 = hermite_value(time, y, y_rate, start)
     return math.hypot(x[-1] - x0, y[-1] - y0) / period
