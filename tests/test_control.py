@@ -258,3 +258,23 @@ def test_turn_cli_prints_exactly_the_summary_keys():
     assert list(result) == ["heading_before_turn", "heading_final", "settling_time", "vnet",
                             "peak_integral_torque"]
     assert all(isinstance(v, float) for v in result.values())
+
+
+@pytest.mark.parametrize("window", [2 * math.pi, 0.37, 50.0])
+def test_trailing_window_equals_the_full_recomputation(window):
+    """The O(1) running window against HermiteHistory.integral (math.fsum over the stored
+    samples) at every point of a long irregular run: no drift, to 1e-13."""
+    from harness.control.integral import TrailingWindow
+
+    rng = np.random.default_rng(3)
+    history = HermiteHistory()
+    trailing = TrailingWindow(history, window)
+    t, worst = 0.0, 0.0
+    for k in range(20000):
+        t += float(rng.uniform(0.01, 0.08))
+        value = 3.0 * math.sin(0.7 * t) + 0.01 * t + 1e3 * (k == 5000)
+        history.append(t, value, 2.1 * math.cos(0.7 * t) + 0.01)
+        fast, _ = trailing.integral()
+        full = history.integral(t - window, t)
+        worst = max(worst, abs(fast - full) / max(1.0, abs(full)))
+    assert worst <= 1e-13, worst

@@ -21,6 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping, Protocol, Sequence, runtime_checkable
 
+from ..errors import ControllerError
+
 __all__ = ["TorqueCommand", "Controller", "ZeroTorque", "SumOfControllers", "observations_of"]
 
 
@@ -73,6 +75,10 @@ class SumOfControllers:
 
     def __init__(self, parts: Sequence[Controller]) -> None:
         self.parts = tuple(parts)
+        if not self.parts:
+            raise ControllerError("SumOfControllers needs at least one controller")
+        self._observers = tuple(getattr(part, "observations") for part in self.parts
+                                if callable(getattr(part, "observations", None)))
 
     def reset(self) -> None:
         for part in self.parts:
@@ -87,6 +93,6 @@ class SumOfControllers:
 
     def observations(self) -> dict[str, float]:
         merged: dict[str, float] = {}
-        for part in self.parts:
-            merged.update(observations_of(part))
+        for observe in self._observers:
+            merged.update(observe())
         return merged

@@ -10,17 +10,19 @@ Control law (26) with the sliding-window error (25)::
     T_I(t)     = -K_I e_theta(t)
     tau(t)     = A sin(Omega t) + T_I(t)          (tau = -I_r phi'')
 
-``A`` is the feedforward amplitude of Section 5 (:func:`harness.feedforward.solve_feedforward`,
+``A`` is the feedforward amplitude of Section 5 (:func:`harness.analysis.feedforward.solve_feedforward`,
 negative branch, ``A = -1.1403`` for ``v_net = 0.2``, ``Omega = 1``).
 
-How the window is computed (no running sum, hence no drift):
+How the window is computed (O(1) per point, and no drift):
   * the FMU's ``theta`` and ``omega = dtheta/dt`` are stored at every communication point;
     between points ``theta`` is the cubic Hermite interpolant of those values and slopes
     (error O(h^4) locally, exact for cubics);
-  * at every point the window integral is *recomputed* from the stored samples: the exact
-    integral of the interpolant over each whole interval, ``h (th_a + th_b)/2 +
-    h^2 (w_a - w_b)/12``, summed with ``math.fsum`` (correctly rounded), plus the exact
-    partial integral of the interval where the window edge ``t - T`` falls between samples;
+  * the window integral is the exact integral of the interpolant over each whole interval,
+    ``h (th_a + th_b)/2 + h^2 (w_a - w_b)/12``, kept as a running compensated (Neumaier)
+    sum that is re-anchored from the stored samples with ``math.fsum`` every 256 points
+    (:class:`TrailingWindow`), plus the exact partial integral of the interval where the
+    window edge ``t - T`` falls between samples; it agrees with the full correctly
+    rounded recomputation (:meth:`HermiteHistory.integral`) to ~1e-15 relative;
   * ``theta_r`` is a step, integrated analytically; the reference's jump and its echo one
     window later (``t_turn + T``) are inserted as communication points so that no step
     straddles a kink of ``T_I``;
@@ -56,15 +58,17 @@ from .. import defaults
 from ..errors import ControllerError
 from .base import TorqueCommand
 
-__all__ = ["HermiteHistory", "HeadingReference", "ControlSample", "IntegralHeadingController"]
+__all__ = ["HermiteHistory", "TrailingWindow", "HeadingReference", "ControlSample",
+           "IntegralHeadingController"]
 
 
 class HermiteHistory:
     """Samples ``(t_k, f_k, f'_k)`` of a signal and exact integrals of their cubic Hermite interpolant.
 
     Before the first sample the signal is held at its first value (slope 0: a sleigh at
-    rest before the run starts).  Times must increase strictly.  Integrals are recomputed
-    from the stored samples on every call (no running sum).
+    rest before the run starts).  Times must increase strictly.  :meth:`integral`
+    recomputes from the stored samples (correctly rounded, ``math.fsum``); the controller's
+    trailing window uses :class:`TrailingWindow` (O(1) per sample).
     """
 
     def __init__(self) -> None:
@@ -118,7 +122,10 @@ class HermiteHistory:
         self._check_range(time)
         if time <= self._times[0] or len(self._times) == 1:
             return self._values[0]
-        k = self._interval(time)
+        return self._value_on(self._interval(time), time)
+
+    def _value_on(self, k: int, time: float) -> float:
+        """The Hermite cubic of interval k at ``time``."""
         t0 = self._times[k]
         h = self._times[k + 1] - t0
         s = (time - t0) / h
@@ -133,7 +140,10 @@ class HermiteHistory:
         self._check_range(time)
         if time < self._times[0] or len(self._times) == 1:
             return 0.0 if time < self._times[0] else self._slopes[0]
-        k = self._interval(time)
+        return self._slope_on(self._interval(time), time)
+
+    def _slope_on(self, k: int, time: float) -> float:
+        """The time derivative of the Hermite cubic of interval k at ``time``."""
         t0 = self._times[k]
         h = self._times[k + 1] - t0
         s = (time - t0) / h
@@ -163,6 +173,81 @@ class HermiteHistory:
                 pieces.extend(self._interval_integrals[ka + 1:kb])
                 pieces.append(self._partial_integral(kb, end))
         return math.fsum(pieces)
+
+
+class TrailingWindow:
+    """``int_{t-W}^{t} f ds`` over a trailing window of fixed length ``W`` [s] of a
+    :class:`HermiteHistory`, in O(1) per sample.
+
+    The whole intervals inside the window are kept as a running Neumaier-compensated sum
+    (intervals are added as samples arrive and subtracted as the window's start passes
+    them); every :data:`REANCHOR_INTERVAL` samples the sum is recomputed from the stored
+    interval integrals with ``math.fsum``, so rounding cannot accumulate.  The interval
+    containing the window's start contributes its exact partial Hermite integral, found by
+    a pointer that only moves forward (no search).  Agrees with
+    :meth:`HermiteHistory.integral` (correctly rounded) to ~1e-15 relative.
+    """
+
+    #: Samples between re-anchorings of the running sum.
+    REANCHOR_INTERVAL = 256
+
+    def __init__(self, history: HermiteHistory, window: float) -> None:
+        self.history = history
+        self.window = float(window)
+        self._first = 0          # first interval index in the running sum
+        self._sum = 0.0          # Neumaier sum of interval integrals [first, n - 2]
+        self._compensation = 0.0
+        self._counted = 0        # interval integrals added so far
+        self._since_anchor = 0
+
+    def _add(self, x: float) -> None:
+        total = self._sum + x
+        if abs(self._sum) >= abs(x):
+            self._compensation += (self._sum - total) + x
+        else:
+            self._compensation += (x - total) + self._sum
+        self._sum = total
+
+    def _reanchor(self) -> None:
+        self._sum = math.fsum(self.history._interval_integrals[self._first:])
+        self._compensation = 0.0
+        self._since_anchor = 0
+
+    def start_interval(self) -> int:
+        """Index k of the interval holding the window's start (-1: before the first sample).
+
+        Brings the running sum up to date with the history's samples (call after each
+        ``history.append``)."""
+        history = self.history
+        integrals = history._interval_integrals
+        while self._counted < len(integrals):
+            self._add(integrals[self._counted])
+            self._counted += 1
+            self._since_anchor += 1
+        times = history._times
+        start = times[-1] - self.window
+        if start < times[0]:
+            return -1
+        # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
+        last_interval = len(times) - 2
+        while self._first <= last_interval and times[self._first] <= start:
+            self._add(-integrals[self._first])
+            self._first += 1
+        if self._since_anchor >= self.REANCHOR_INTERVAL:
+            self._reanchor()
+        return self._first - 1
+
+    def integral(self) -> tuple[float, int]:
+        """(``int_{t-W}^{t} f ds``, the start interval index), t the last sample time."""
+        history = self.history
+        k = self.start_interval()
+        running = self._sum + self._compensation
+        if k < 0:
+            return history._values[0] * (history._times[0] - (history._times[-1] - self.window)) \
+                + running, k
+        start = history._times[-1] - self.window
+        return (history._interval_integrals[k] - history._partial_integral(k, start)) \
+            + running, k
 
 
 @dataclass(frozen=True)
@@ -216,13 +301,13 @@ class IntegralHeadingController:
         self.gain = float(gain)
         self.window = float(window)
         self.reference = reference
-        self.history = HermiteHistory()
-        self.last: ControlSample | None = None
+        self.reset()
 
     def reset(self) -> None:
         """Forget the sample history (a new run from rest)."""
         self.history = HermiteHistory()
-        self.last = None
+        self._trailing = TrailingWindow(self.history, self.window)
+        self.last: ControlSample | None = None
 
     def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
         """``T_I`` at ``t`` [s] and its derivatives over the coming ``step`` [s] (26)."""
@@ -246,14 +331,20 @@ class IntegralHeadingController:
         evaluated in its middle so that ``dT_I/dt`` is the one valid over the whole step
         (the communication grid has a point at every jump of theta_r(t) and theta_r(t - T)).
         """
-        self.history.append(time, theta, omega)
+        history = self.history
+        history.append(time, theta, omega)
         start = time - self.window
-        heading_integral = self.history.integral(start, time)
+        heading_integral, k = self._trailing.integral()
         error = heading_integral - self.reference.integral(start, time)
+        if k < 0:  # the window starts before the first sample: the sleigh was at rest
+            value_at_start, slope_at_start = history._values[0], 0.0
+        else:
+            value_at_start = history._value_on(k, start)
+            slope_at_start = history._slope_on(k, start)
         middle = 0.5 * next_step
         rate = -self.gain * ((theta - self.reference.value(time + middle))
-                             - (self.history.value(start) - self.reference.value(start + middle)))
-        accel = -self.gain * (omega - self.history.slope(start))
+                             - (value_at_start - self.reference.value(start + middle)))
+        accel = -self.gain * (omega - slope_at_start)
         return ControlSample(integral_torque=-self.gain * error, integral_torque_rate=rate,
                              integral_torque_accel=accel, heading_error_integral=error,
                              period_mean_heading=heading_integral / self.window)

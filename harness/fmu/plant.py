@@ -32,7 +32,7 @@ import os
 import shutil
 import tempfile
 import weakref
-from ctypes import byref, c_double, c_int, c_uint, c_bool
+from ctypes import POINTER, byref, c_bool, c_double, c_int, c_size_t, c_uint, c_void_p
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -59,6 +59,25 @@ REQUIRED_NAMES = ("tau",) + OUTPUT_NAMES + START_NAMES
 #: FMI status codes (the same numbers in FMI 2.0 and 3.0) and their names.
 STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 FIRST_FAILING_STATUS = 2  # Discard
+
+
+class _CallFailed(Exception):
+    """An FMI function returned Discard, Error or Fatal (turned into a PlantError)."""
+
+    def __init__(self, function: str, status: int) -> None:
+        super().__init__(f"{function} returned status {status}")
+        self.function = function
+        self.status = status
+
+
+def _bind(dll: Any, name: str, argtypes: Sequence[Any]) -> Any:
+    """Our own ctypes binding of one FMI C function (``int name(argtypes...)``): a fresh
+    function pointer, so fmpy's per-call wrappers and argument logging are bypassed on the
+    hot path.  The FMI 2.0 and 3.0 C APIs are fixed by their standards."""
+    function = dll[name]
+    function.argtypes = list(argtypes)
+    function.restype = c_int
+    return function
 
 
 def default_fmu_path(fmi_version: str = "2.0") -> Path:
@@ -344,6 +363,12 @@ class Plant:
         except Exception as exc:
             raise self._error(f"reading the outputs at t = {self.time}", exc) from None
 
+    def read_outputs(self) -> list[float]:
+        """The outputs as a list of floats in the order of :data:`OUTPUT_NAMES` (the
+        cheapest read; :meth:`outputs` gives an array)."""
+        self._read(self._output_vr, self._output_value)
+        return self._output_value[:]
+
     def state(self) -> np.ndarray:
         """(u, omega, theta, x, y, phi, phi_dot), SI units."""
         self._read(self._state_vr, self._state_value)
@@ -442,6 +467,7 @@ class Fmi2Plant(Plant):
         self._deriv_vr = (c_uint * 2)(self.vr["tau"], self.vr["tau"])
         self._deriv_order = (c_int * 2)(1, 2)
         self._deriv_value = (c_double * 2)()
+        self._bind_hot_path()
 
     def _reset(self) -> None:
         self._fmu.reset()
@@ -453,22 +479,39 @@ class Fmi2Plant(Plant):
         fmu.fmi2SetReal(fmu.component, self._start_vr, len(self._start_value), self._start_value)
         fmu.exitInitializationMode()
 
+    def _bind_hot_path(self) -> None:
+        dll = self._fmu.dll
+        self._component = self._fmu.component
+        self._raw_set_real = _bind(dll, "fmi2SetReal",
+                                   (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_double)))
+        self._raw_set_derivatives = _bind(
+            dll, "fmi2SetRealInputDerivatives",
+            (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_int), POINTER(c_double)))
+        self._raw_do_step = _bind(dll, "fmi2DoStep", (c_void_p, c_double, c_double, c_int))
+        self._raw_get_real = _bind(dll, "fmi2GetReal",
+                                   (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_double)))
+
     def _set_torque(self, rate: float | None, accel: float | None) -> None:
-        fmu = self._fmu
-        fmu.fmi2SetReal(fmu.component, self._tau_vr, 1, self._tau_value)
+        status = self._raw_set_real(self._component, self._tau_vr, 1, self._tau_value)
+        if status >= FIRST_FAILING_STATUS:
+            raise _CallFailed("fmi2SetReal", status)
         if rate is not None:
             self._deriv_value[0] = rate
             self._deriv_value[1] = 0.0 if accel is None else accel
-            fmu.fmi2SetRealInputDerivatives(fmu.component, self._deriv_vr, 2,
-                                            self._deriv_order, self._deriv_value)
+            status = self._raw_set_derivatives(self._component, self._deriv_vr, 2,
+                                               self._deriv_order, self._deriv_value)
+            if status >= FIRST_FAILING_STATUS:
+                raise _CallFailed("fmi2SetRealInputDerivatives", status)
 
     def _do_step(self, time: float, step_size: float) -> None:
-        fmu = self._fmu
-        fmu.fmi2DoStep(fmu.component, time, step_size, 1)
+        status = self._raw_do_step(self._component, time, step_size, 1)
+        if status >= FIRST_FAILING_STATUS:
+            raise _CallFailed("fmi2DoStep", status)
 
     def _get_reals(self, vr, buffer) -> None:
-        fmu = self._fmu
-        fmu.fmi2GetReal(fmu.component, vr, len(buffer), buffer)
+        status = self._raw_get_real(self._component, vr, len(buffer), buffer)
+        if status >= FIRST_FAILING_STATUS:
+            raise _CallFailed("fmi2GetReal", status)
 
     def _get_fmu_state(self):
         return self._fmu.getFMUstate()
@@ -526,6 +569,7 @@ class Fmi3Plant(Plant):
         self._early_return = c_bool()
         self._last_time = c_double()
         self._held_torque_logged = False
+        self._bind_hot_path()
 
     def _reset(self) -> None:
         self._fmu.reset()
@@ -537,9 +581,23 @@ class Fmi3Plant(Plant):
         fmu.fmi3SetFloat64(fmu.component, self._start_vr, count, self._start_value, count)
         fmu.exitInitializationMode()
 
+    def _bind_hot_path(self) -> None:
+        dll = self._fmu.dll
+        self._component = self._fmu.component
+        self._raw_set_float64 = _bind(dll, "fmi3SetFloat64", (c_void_p, POINTER(c_uint), c_size_t,
+                                                            POINTER(c_double), c_size_t))
+        self._raw_get_float64 = _bind(dll, "fmi3GetFloat64", (c_void_p, POINTER(c_uint), c_size_t,
+                                                            POINTER(c_double), c_size_t))
+        self._raw_do_step = _bind(dll, "fmi3DoStep",
+                                  (c_void_p, c_double, c_double, c_bool, POINTER(c_bool),
+                                   POINTER(c_bool), POINTER(c_bool), POINTER(c_double)))
+        self._step_flags = (byref(self._event), byref(self._terminate_flag),
+                            byref(self._early_return), byref(self._last_time))
+
     def _set_torque(self, rate: float | None, accel: float | None) -> None:
-        fmu = self._fmu
-        fmu.fmi3SetFloat64(fmu.component, self._tau_vr, 1, self._tau_value, 1)
+        status = self._raw_set_float64(self._component, self._tau_vr, 1, self._tau_value, 1)
+        if status >= FIRST_FAILING_STATUS:
+            raise _CallFailed("fmi3SetFloat64", status)
         if not self._held_torque_logged and ((rate is not None and rate != 0.0)
                                              or (accel is not None and accel != 0.0)):
             self._held_torque_logged = True
@@ -547,17 +605,17 @@ class Fmi3Plant(Plant):
                      "step (zero-order hold) for %s", self.path.name)
 
     def _do_step(self, time: float, step_size: float) -> None:
-        fmu = self._fmu
-        fmu.fmi3DoStep(fmu.component, time, step_size, True, byref(self._event),
-                       byref(self._terminate_flag), byref(self._early_return),
-                       byref(self._last_time))
+        status = self._raw_do_step(self._component, time, step_size, True, *self._step_flags)
+        if status >= FIRST_FAILING_STATUS:
+            raise _CallFailed("fmi3DoStep", status)
         if self._early_return.value:
             raise PlantError(f"fmi3DoStep returned early at t = {self._last_time.value}",
                              function="fmi3DoStep")
 
     def _get_reals(self, vr, buffer) -> None:
-        fmu = self._fmu
-        fmu.fmi3GetFloat64(fmu.component, vr, len(buffer), buffer, len(buffer))
+        status = self._raw_get_float64(self._component, vr, len(buffer), buffer, len(buffer))
+        if status >= FIRST_FAILING_STATUS:
+            raise _CallFailed("fmi3GetFloat64", status)
 
     def _get_fmu_state(self):
         return self._fmu.getFMUState()

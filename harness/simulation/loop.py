@@ -16,7 +16,7 @@ from typing import Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..control.base import Controller, observations_of
+from ..control.base import Controller
 from ..errors import ControllerError, InputError
 from ..fmu.plant import OUTPUT_NAMES, ForcingSpec, Plant
 
@@ -91,27 +91,37 @@ def run_closed_loop(plant: Plant, controller: Controller | None, grid: ArrayLike
         raise ControllerError(f"{type(controller).__name__} is not a Controller "
                               "(needs reset() and command(t, outputs, step))")
     controller.reset()
-    rows = np.empty((count, len(OUTPUT_NAMES)))
-    observed: dict[str, NDArray[np.float64]] = {}
+    rows: list[list[float]] = []
+    commands: list[tuple[float, float, float]] = []
+    observe = getattr(controller, "observations", None)
+    observed_rows: list[Mapping[str, float]] = []
     points = points_array.tolist()
+    read, step, command, names, isfinite = (plant.read_outputs, plant.step, controller.command,
+                                            OUTPUT_NAMES, math.isfinite)
+    last = count - 1
     for k, t in enumerate(points):
-        values = plant.outputs()
-        rows[k] = values
-        h = points[k + 1] - t if k + 1 < count else 0.0
-        command = controller.command(t, dict(zip(OUTPUT_NAMES, values.tolist())), h)
-        value, rate, accel = command.value, command.rate, command.accel
-        if not (math.isfinite(value) and math.isfinite(rate) and math.isfinite(accel)):
+        values = read()
+        rows.append(values)
+        h = points[k + 1] - t if k < last else 0.0
+        torque_command = command(t, dict(zip(names, values)), h)
+        value, rate, accel = torque_command.value, torque_command.rate, torque_command.accel
+        if not isfinite(value + rate + accel):  # any inf or NaN makes the sum non-finite
             raise ControllerError(f"{type(controller).__name__} commanded a non-finite torque "
                                   f"at t = {t!r}: ({value!r}, {rate!r}, {accel!r})")
-        torque[k], torque_rate[k], torque_accel[k] = value, rate, accel
-        for name, observed_value in observations_of(controller).items():
+        commands.append((value, rate, accel))
+        if observe is not None:
+            observed_rows.append(observe())
+        if h > 0.0:
+            step(points[k + 1] - plant.time, value, rate, accel)
+    torques = np.array(commands)
+    observed: dict[str, NDArray[np.float64]] = {}
+    for k, row in enumerate(observed_rows):
+        for name, observed_value in row.items():
             if name not in observed:
                 observed[name] = np.full(count, math.nan)
             observed[name][k] = observed_value
-        if h > 0.0:
-            plant.step(points[k + 1] - plant.time, value, rate, accel)
-    return _run(points_array, rows, torque, torque_rate, torque_accel, observed,
-                plant.supports_input_derivatives)
+    return _run(points_array, np.array(rows), torques[:, 0].copy(), torques[:, 1].copy(),
+                torques[:, 2].copy(), observed, plant.supports_input_derivatives)
 
 
 def _run(time, rows, torque, torque_rate, torque_accel, observed, derivatives) -> ClosedLoopRun:
