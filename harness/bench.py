@@ -291,6 +291,10 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
                       "harness_us": harness_us, "plant_us": plant_us, "fmpy_dostep_us": bare_us,
                       "ratio": harness_us / bare_us, "plant_ratio": plant_us / bare_us}
 
+    from .speed import closed_loop_against_c, startup_times
+
+    result["closed_loop_vs_c"] = closed_loop_against_c(fmu_path, amplitude, config.repeats)
+    result["startup"] = startup_times(fmu_path, config.repeats)
     if config.sweep:
         result["sweep"] = benchmark_fig9(workers_list=tuple(config.sweep_workers),
                                          fmu_path=fmu_path)
@@ -345,6 +349,10 @@ def format_table(result: dict[str, Any]) -> str:
         f"{'bare fmpy doStep at h = 0.01 s (A = 2, 50 s)':<44}"
         f"{result['dostep_h001']['us']:9.2f} us",
     ]
+    if "closed_loop_vs_c" in result:
+        from .speed import speed_table
+
+        lines += [""] + speed_table(result["closed_loop_vs_c"], result["startup"])
     sweep = result.get("sweep")
     if sweep is not None:
         lines += ["", "Fig. 9 sweep (harness.bench.benchmark_fig9)"]

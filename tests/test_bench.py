@@ -18,3 +18,15 @@ def test_bench_measures_matched_accuracy_side_by_side(fmu_path):
         assert value > 0.0
     assert step["ratio"] == step["harness_us"] / step["fmpy_dostep_us"]
     assert "bare fmpy doStep at h = 0.01 s" in format_table(result)
+
+
+def test_c_turn_loop_agrees_with_the_harness(fmu_path):
+    """The C reference loop of the speed comparison computes the same turn (final period-mean
+    heading to 1e-12 rad), so its per-step cost is a like-for-like comparison."""
+    from harness.simulation import TurnConfig
+    from harness.speed import closed_loop_against_c
+
+    amplitude = TurnConfig().resolved_amplitude()
+    result = closed_loop_against_c(fmu_path, amplitude, repeats=1)
+    assert result["theta_mean_difference_rad"] <= 1e-12
+    assert result["c_us"] > 0.0 and result["harness_us"] > 0.0
