@@ -239,3 +239,30 @@ def test_a_closed_plant_refuses_every_call(which, request):
                  lambda: plant.directional_derivatives(["u"], ["u"], [1.0])):
         with pytest.raises(PlantError, match="closed"):
             call()
+
+
+def test_the_readme_layout_table_matches_the_tree():
+    """Every path the README's layout table names exists, and every harness module or
+    subpackage is named there."""
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    table = readme.split("## Layout", 1)[1].split("\n## ", 1)[0]
+    named = set()
+    for cell in re.findall(r"^\| ([^|]+) \|", table, flags=re.M):
+        for path in re.findall(r"`([^`]+)`", cell):
+            named.add(path)
+            for expanded in re.sub(r"\[([a-z]+)\]", r"{\1}", path).split(","):
+                expanded = expanded.strip()
+                if "{" in expanded:  # sleigh_model.[ch] -> .c and .h
+                    stem, letters = expanded.split("{")
+                    candidates = [stem + letter for letter in letters.rstrip("}")]
+                else:
+                    candidates = [expanded]
+                for candidate in candidates:
+                    assert (ROOT / candidate).exists(), f"README names {candidate}, not in the tree"
+    for item in sorted(PACKAGE.iterdir()):
+        if item.name.startswith("__") or item.suffix not in ("", ".py") or item.name == "data":
+            continue
+        label = f"harness/{item.name}/" if item.is_dir() else f"harness/{item.name}"
+        assert any(label in path for path in named), f"README's layout does not name {label}"
