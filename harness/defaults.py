@@ -53,3 +53,6 @@ PATH_PERIODS = 10           # periods of a steady path shown (Fig. 11)
 # -- commands -------------------------------------------------------------------------------
 REPRODUCE_OUT = "results"
 BENCH_REPEATS = 5
+FEEDFORWARD_MAX_AMPLITUDE = 1000.0  # N m, the feedforward searches 0 < |A| <= this
+FEEDFORWARD_EXACT_TOLERANCE = 1e-9  # m/s, |v_net - target| of the exact (shooting) feedforward
+TRUNCATION_WARNING = 0.01   # warn when the HB truncation estimate exceeds this fraction of v_net

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,7 +48,7 @@ from .harmonic_balance import (
     quasi_linear_guess,
     solve_harmonic_balance,
 )
-from .. import validation
+from .. import defaults, validation
 from ..errors import FeedforwardError
 from ..parameters import SleighParameters
 
@@ -59,9 +59,11 @@ DEFAULT_QUADRATURE_POINTS = 512
 #: Accept the direct Newton result only if ``|A|`` is within this factor of the small-amplitude
 #: estimate; otherwise the first crossing of (23) is bracketed by a scan (smallest ``|A|``).
 ACCEPT_FACTOR = 4.0
-#: Amplitude scan factors (relative to the small-amplitude estimate) for the fallback bracket search.
-SCAN_GROWTH = 1.25
-SCAN_MAX_STEPS = 60
+#: Geometric growth of the amplitude scan that brackets the first crossing of |(23)| = vnet.
+SCAN_GROWTH = 1.05
+#: The scan starts at this fraction of the small-amplitude estimate |A_0| (an underestimate
+#: of the first crossing: (23) <= u_c).
+SCAN_START_FRACTION = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,12 +75,17 @@ class FeedforwardSolution(HarmonicBalanceSolution):
     solve of (16) + (23), the residual being the max-abs norm over all equations).
 
     Attributes:
-        vnet: requested net speed [m/s].
-        vnet_predicted: (23) evaluated at the solution [m/s].
+        vnet: requested net speed [m/s] (a magnitude, (12)).
+        vnet_predicted: ``|(23)|`` at the solution [m/s], the magnitude (12) of the HB
+            cycle's net velocity (equal to ``vnet`` to the Newton tolerance).
+        vnet_signed_predicted: (23) itself [m/s]: negative on the far branch (past the
+            first closed path, ``|A| > 15.86`` at ``Omega = 1``), where the sleigh drifts
+            backwards along its mean heading.
     """
 
     vnet: float
     vnet_predicted: float
+    vnet_signed_predicted: float = math.nan
 
 
 def _vnet_and_gradient(
@@ -126,8 +133,9 @@ def solve_feedforward(
     tol: float = 1e-12,
     max_iterations: int = 50,
     quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
+    max_amplitude: float = defaults.FEEDFORWARD_MAX_AMPLITUDE,
 ) -> FeedforwardSolution:
-    """Solve (16) together with (23) for the amplitude ``A`` giving net speed ``vnet``.
+    """Solve (16) together with ``|(23)| = vnet`` for the smallest ``|A|`` of sign ``sign``.
 
     Args:
         vnet: requested net speed [m/s], > 0.
@@ -140,22 +148,26 @@ def solve_feedforward(
         max_iterations: Newton iterations allowed.
         quadrature_points: trapezoid points per period for (23) (>= ``8K + 8``).
 
-    Branch selection: (23) is not monotonic in ``A`` (for the paper's parameters at
-    ``Omega = 1``: K=1 peaks at 1.206 m/s at ``|A| = 5.70`` and changes sign at
-    ``|A| = 15.86``; K=3 peaks at 1.218 m/s at ``|A| = 5.84`` and changes sign at
-    ``|A| = 16.815``, the paper's closed loop at ``A = 16.82``, Fig. 11-12), so several
-    amplitudes can give the same
-    ``vnet``.  The intended one is the smallest ``|A|``.  Initial guess: ``u_c = vnet`` in
-    the describing-function relation ``u_c (alpha^2 Omega^2 + m^2 b^2 u_c^2) = m b A^2 / (2c)``
-    gives ``A_0``, and :func:`~harness.harmonic_balance.quasi_linear_guess` the coefficients.
-    The direct Newton result is accepted if it converged with ``|A| <= 4 |A_0|``; otherwise the
-    first crossing of (23) is bracketed by a geometric scan of harmonic-balance solutions
-    from ``|A_0|/10`` and Newton is restarted from the interpolated point (``iterations``
-    then counts both joint Newton runs, not the scan).  For ``vnet`` above the first
-    maximum this finds a crossing at large ``|A|``, where a low-order HB is unreliable.
+        max_amplitude: the searched range is ``0 < |A| <= max_amplitude`` [N m].
+
+    Target and branch: the paper's net speed is the magnitude (12); on the half-period
+    symmetric cycle (23) is the signed net velocity along the mean heading, so the target
+    is ``|(23)| = vnet``.  (23) is not monotonic in ``|A|`` (paper parameters, ``Omega =
+    1``, K = 1: a first maximum of 1.206 m/s at ``|A| = 5.70``, a sign change at ``|A| =
+    15.86``, the first closed path of Figs. 11-12; K = 3 changes sign at 16.815), so
+    several amplitudes reach the same speed; the one returned is the smallest ``|A|``.  It
+    is found by a geometric scan of harmonic-balance solutions (continuation, factor
+    ``SCAN_GROWTH``) from ``|A_0|/10`` upward to the first sample where ``|(23)| >= vnet``,
+    then Newton on the joint system from the interpolated point.  ``A_0`` is the
+    describing-function estimate ``u_c (alpha^2 Omega^2 + m^2 b^2 u_c^2) = m b A^2 / (2c)``
+    with ``u_c = vnet``.  Both signs of ``A`` give the same speed (``A -> -A, w -> -w``
+    leaves ``u`` and (23) unchanged), the paper's Section 5 uses ``A < 0`` (``A =
+    -1.1403``), the default.  E.g. ``vnet = 1.5`` (above the first maximum) is reached
+    at ``A = -26.4`` on the far branch, not at the ``-189.7`` where the signed (23) is +1.5.
 
     Raises:
-        FeedforwardError: invalid input or no convergence.
+        FeedforwardError: invalid input, no convergence, or ``vnet`` not reached for
+            ``|A| <= max_amplitude``.
     """
     v = validation.positive(vnet, "vnet", FeedforwardError, " m/s")
     frequency = validation.positive(forcing_frequency, "omega", FeedforwardError, " rad/s")
@@ -169,48 +181,41 @@ def solve_feedforward(
     tol = validation.positive(tol, "tol", FeedforwardError)
     max_iterations = validation.integer(max_iterations, "max_iterations", FeedforwardError)
     n = _validate_points(quadrature_points, k)
+    limit = validation.positive(max_amplitude, "max_amplitude", FeedforwardError, " N m")
 
     with validation.numerical_failures(FeedforwardError,
                                        f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k})"):
-        return _solve(v, frequency, k, params, sign, tol, max_iterations, n)
+        return _solve(v, frequency, k, params, sign, tol, max_iterations, n, limit)
 
 
 def _solve(v: float, frequency: float, k: int, params: SleighParameters, sign: int, tol: float,
-           max_iterations: int, n: int) -> FeedforwardSolution:
+           max_iterations: int, n: int, limit: float) -> FeedforwardSolution:
     """:func:`solve_feedforward` on validated input."""
     grid = build_grid(k, frequency, n)
     n_u = grid.n_u
+    m, b, c, alpha = params.mass, params.wheel_offset, params.damping, params.alpha
+    a0 = sign * math.sqrt(2.0 * c * v * ((alpha * frequency) ** 2 + (m * b * v) ** 2) / (m * b))
+    bracket = _bracket_guess(v, a0, frequency, k, params, grid, limit)
+    y1, branch = bracket
+    target = branch * v
 
     def function(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], float]:
         x, amp = y[:-1], float(y[-1])
         ev = evaluate_balance(x, amp, grid, params)
         assert ev.jacobian is not None
         value, grad = _vnet_and_gradient(x, grid)
-        r = np.append(ev.residual, value - v)
+        r = np.append(ev.residual, value - target)
         jac = np.zeros((x.size + 1, x.size + 1))
         jac[:-1, :-1] = ev.jacobian
         jac[:-1, -1] = ev.amplitude_derivative
         jac[-1, :-1] = grad
         return r, jac, ev.scale
 
-    m, b, c, alpha = params.mass, params.wheel_offset, params.damping, params.alpha
-    a0 = sign * math.sqrt(2.0 * c * v * ((alpha * frequency) ** 2 + (m * b * v) ** 2) / (m * b))
-    y0 = np.append(quasi_linear_guess(a0, frequency, k, params), a0)
-    res = newton_solve(function, y0, tol, max_iterations)
-    iterations = res.iterations
-    if not (res.converged and abs(res.x[-1]) <= ACCEPT_FACTOR * abs(a0)):
-        y1 = _bracket_guess(v, a0, frequency, k, params, grid)
-        if y1 is None:
-            raise FeedforwardError(
-                f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k}): no amplitude reaching vnet "
-                f"found near the small-amplitude estimate |A|={abs(a0):.4g} ({res.message})"
-            )
-        res = newton_solve(function, y1, tol, max_iterations)
-        iterations += res.iterations
-        if not res.converged:
-            raise FeedforwardError(
-                f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k}) did not converge: {res.message}"
-            )
+    res = newton_solve(function, y1, tol, max_iterations)
+    if not res.converged:
+        raise FeedforwardError(
+            f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k}) did not converge: {res.message}"
+        )
     y = res.x
     if math.copysign(1.0, y[-1]) != sign:
         y = _mirror(y, n_u)
@@ -224,10 +229,11 @@ def _solve(v: float, frequency: float, k: int, params: SleighParameters, sign: i
         u_mean=base.u_mean,
         u_harmonics=base.u_harmonics,
         omega_harmonics=base.omega_harmonics,
-        iterations=iterations,
+        iterations=res.iterations,
         residual=res.residual,
         vnet=v,
-        vnet_predicted=value,
+        vnet_predicted=abs(value),
+        vnet_signed_predicted=value,
     )
 
 
@@ -238,26 +244,45 @@ def _bracket_guess(
     harmonics: int,
     params: SleighParameters,
     grid: GalerkinGrid,
-) -> Optional[NDArray[np.float64]]:
-    """Scan ``|A|`` upward from ``|a0|/10``; return the interpolated joint guess at the first crossing."""
-    amp = 0.1 * a0
+    limit: float,
+) -> Tuple[NDArray[np.float64], int]:
+    """Scan ``|A|`` upward from ``|a0|/10`` to ``limit``; at the first sample with
+    ``|(23)| >= vnet`` return the joint guess interpolated on the crossing and the sign of
+    (23) there (+1 near branch, -1 far branch)."""
+    sign = 1.0 if a0 > 0 else -1.0
+    magnitude = min(SCAN_START_FRACTION * abs(a0), limit)
     previous = None
     guess = None
-    for _ in range(SCAN_MAX_STEPS):
+    best = (0.0, 0.0)
+    while True:
+        amp = sign * magnitude
         try:
             sol = solve_harmonic_balance(amp, forcing_frequency, harmonics, params, initial_guess=guess)
         except HarmonicBalanceError:
             try:
                 sol = solve_harmonic_balance(amp, forcing_frequency, harmonics, params)
-            except HarmonicBalanceError:
-                return None
+            except HarmonicBalanceError as exc:
+                raise FeedforwardError(
+                    f"feedforward solve (vnet={vnet:g}, Omega={forcing_frequency:g}, K={harmonics}): "
+                    f"harmonic balance failed at A = {amp:.6g} during the amplitude scan ({exc})"
+                ) from None
         x = sol.coefficients
-        g = _vnet_and_gradient(x, grid)[0] - vnet
-        if previous is not None and previous[2] * g <= 0.0:
+        signed = _vnet_and_gradient(x, grid)[0]
+        if abs(signed) > best[0]:
+            best = (abs(signed), amp)
+        g = abs(signed) - vnet
+        if g >= 0.0:
+            if previous is None:
+                return np.append(x, amp), (1 if signed >= 0.0 else -1)
             a_prev, x_prev, g_prev = previous
             lam = g_prev / (g_prev - g) if g != g_prev else 0.5
-            return np.append(x_prev + lam * (x - x_prev), a_prev + lam * (amp - a_prev))
+            return (np.append(x_prev + lam * (x - x_prev), a_prev + lam * (amp - a_prev)),
+                    1 if signed >= 0.0 else -1)
+        if magnitude >= limit:
+            raise FeedforwardError(
+                f"feedforward solve (vnet={vnet:g}, Omega={forcing_frequency:g}, K={harmonics}): "
+                f"|v_net| = {vnet:g} m/s is not reached for |A| <= {limit:g} N m (largest "
+                f"{best[0]:.6g} m/s at A = {best[1]:.6g} N m)")
         previous = (amp, x, g)
         guess = sol
-        amp *= SCAN_GROWTH
-    return None
+        magnitude = min(magnitude * SCAN_GROWTH, limit)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from .. import defaults
@@ -24,16 +25,34 @@ def _hb(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _feedforward(args: argparse.Namespace) -> dict[str, Any]:
+    from ..analysis.exact_feedforward import solve_exact_feedforward, truncation_estimate
     from ..analysis.feedforward import solve_feedforward
-    from ..analysis.limit_cycle import find_limit_cycle
+    from ..fmu.plant import open_plant
 
-    sol = solve_feedforward(args.vnet, args.omega, harmonics=args.harmonics,
-                            sign=-1 if args.sign == "negative" else 1)
-    cycle = find_limit_cycle(sol.amplitude, args.omega, fmu_path=args.fmu)
+    sign = -1 if args.sign == "negative" else 1
+    with open_plant(args.fmu) as plant:
+        if args.exact:
+            exact = solve_exact_feedforward(args.vnet, args.omega, harmonics=args.harmonics,
+                                            sign=sign, plant=plant)
+            sol, estimate, cycle = exact.hb, exact.truncation_estimate, exact.cycle
+            amplitude = exact.amplitude
+        else:
+            sol = solve_feedforward(args.vnet, args.omega, harmonics=args.harmonics, sign=sign)
+            estimate, cycle = truncation_estimate(sol, plant)
+            amplitude = sol.amplitude
+    if abs(estimate) > defaults.TRUNCATION_WARNING * args.vnet:
+        sys.stderr.write(
+            f"sleigh feedforward: warning: harmonic-balance truncation estimate "
+            f"{estimate:+.4g} m/s ({abs(estimate) / args.vnet:.1%} of the target): the exact "
+            f"v_net at the K={args.harmonics} amplitude {sol.amplitude:.6g} N m is "
+            f"{sol.vnet + estimate:.6g} m/s" + ("" if args.exact else "; use --exact") + "\n")
     return {
-        "A": sol.amplitude, "u_c": sol.u_c, "A_u": sol.A_u, "B_u": sol.B_u, "A_w": sol.A_w,
+        "A": amplitude, "u_c": sol.u_c, "A_u": sol.A_u, "B_u": sol.B_u, "A_w": sol.A_w,
         "B_w": sol.B_w, "iterations": sol.iterations, "vnet_predicted": sol.vnet_predicted,
         "vnet_simulated": cycle.vnet, "error": abs(sol.vnet_predicted - cycle.vnet),
+        "exact": bool(args.exact), "A_hb": sol.amplitude,
+        "vnet_signed_predicted": sol.vnet_signed_predicted,
+        "truncation_estimate": estimate,
     }
 
 
@@ -50,7 +69,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
     p.add_argument("--harmonics", type=positive_int, default=defaults.HARMONICS, help="K harmonic pairs")
     p.add_argument("--sign", choices=("negative", "positive"), default="negative",
-                   help="branch of A (a choice of phase; the paper's is negative)")
+                   help="sign of A (a choice of phase, same speed; the paper's is negative)")
+    p.add_argument("--exact", action="store_true",
+                   help="refine A by shooting until the exact limit cycle's |v_net| is the "
+                        "target to 1e-9 m/s (A_hb and u_c ... B_w stay the HB's)")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_feedforward)
