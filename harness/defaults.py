@@ -56,3 +56,12 @@ BENCH_REPEATS = 5
 FEEDFORWARD_MAX_AMPLITUDE = 1000.0  # N m, the feedforward searches 0 < |A| <= this
 FEEDFORWARD_EXACT_TOLERANCE = 1e-9  # m/s, |v_net - target| of the exact (shooting) feedforward
 TRUNCATION_WARNING = 0.01   # warn when the HB truncation estimate exceeds this fraction of v_net
+
+# -- scenario files (harness.scenarios, `sleigh run`) -----------------------------------
+PD_KP = 0.12                # kp, N m/rad, of the PD heading law
+PD_KD = 0.6                 # kd, N m s/rad
+ACCEPTANCE_RADIUS = 1.0     # m, a waypoint is reached within this of the period-mean position
+RUN_OUT = "runs"            # `sleigh run` output folder
+SCENARIO_DIRECTORY = "scenarios"   # the scenario files `sleigh regression` checks
+SCENARIO_REGRESSION_ABS = 1e-8     # default band of a scenario's [regression] reference
+SCENARIO_REGRESSION_REL = 1e-8

@@ -22,6 +22,7 @@ from ..validation import finite_json, json_default
 COMMAND_MODULES = (
     "harness.cli.analysis",   # hb, feedforward
     "harness.cli.control",    # turn
+    "harness.cli.scenario",   # run
     "harness.cli.sweeps",     # limit-cycle, sweep, closed-paths, paths
     "harness.cli.report",     # reproduce
     "harness.cli.tools",      # regression, bench

@@ -13,13 +13,34 @@ from .main import add_fmu_option, add_json_option, emit, positive_int
 
 
 def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
-    from ..regression import check_references, update_references
+    from ..regression import REGRESSION_SCENARIOS, RegressionReport, check_references, \
+        update_references
+    from ..scenarios.regression import check_scenario, scenario_files, update_scenario, \
+        with_references
 
     directory = Path(args.dir) if args.dir is not None else None
+    files = with_references(scenario_files(Path(args.scenarios)))
+    if args.scenario is None:
+        packaged, chosen_files = None, files
+    else:
+        from ..scenarios.spec import load_scenario
+
+        by_name = {load_scenario(p).name: p for p in files}
+        unknown = [n for n in args.scenario if n not in REGRESSION_SCENARIOS and n not in by_name]
+        if unknown:
+            from ..errors import RegressionError
+
+            known = ", ".join(list(REGRESSION_SCENARIOS) + list(by_name))
+            raise RegressionError(f"unknown scenario(s) {', '.join(unknown)} (known: {known})")
+        packaged = [n for n in args.scenario if n in REGRESSION_SCENARIOS]
+        chosen_files = [by_name[n] for n in args.scenario if n in by_name]
     if args.update:
-        written = update_references(args.scenario, directory, args.fmu)
+        written = update_references(packaged, directory, args.fmu) if packaged != [] else []
+        written += [update_scenario(p, args.fmu) for p in chosen_files]
         return {"updated": [str(p) for p in written]}
-    report = check_references(args.scenario, directory, args.fmu)
+    report = check_references(packaged, directory, args.fmu) if packaged != [] else RegressionReport(())
+    report = RegressionReport(report.comparisons
+                              + tuple(check_scenario(p, args.fmu) for p in chosen_files))
     result = {
         "passed": report.passed,
         "scenarios": {c.scenario: {"passed": c.passed,
@@ -65,8 +86,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("regression", help="compare outputs with the committed references (harness/data/regression)")
     p.add_argument("--update", action="store_true", help="rewrite the reference CSVs")
     p.add_argument("--scenario", action="append", default=None,
-                   help="only this scenario (repeatable)")
+                   help="only this scenario, packaged or a scenario file's name (repeatable)")
     p.add_argument("--dir", default=None, help="reference directory (default: the packaged references)")
+    p.add_argument("--scenarios", default=defaults.SCENARIO_DIRECTORY, metavar="DIR",
+                   help="also check every scenario file in DIR with a [regression] reference "
+                        "(none if DIR does not exist)")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_regression, text=_regression_text)

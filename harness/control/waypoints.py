@@ -8,7 +8,8 @@ SI units: positions [m], angles [rad], torques [N m].  With the trailing period 
     T_I     = clip(-kp (theta_bar - theta_r) - kd omega_bar, +-torque_limit).
 
 A waypoint is reached when ``|(x_bar, y_bar) - waypoint| < acceptance_radius`` at a
-communication point; the next one becomes the target at once.  After the last, T_I = 0.
+communication point; the next one becomes the target at once.  After the last, T_I = 0
+(and the recorded theta_r keeps its last value).
 """
 from __future__ import annotations
 
@@ -60,7 +61,7 @@ class WaypointController:
             self.reached_times.append(float(t))
             self.index += 1
         if self.index >= len(self.waypoints):
-            command, theta_r = TorqueCommand(0.0), math.nan
+            command, theta_r = TorqueCommand(0.0), self._last.get("theta_reference", mean.theta)
         else:
             target = self.waypoints[self.index]
             theta_r = bearing(target, mean.x, mean.y, mean.theta)

@@ -1,0 +1,62 @@
+"""Command ``run``: scenario files (TOML, issue 10), each run, reported and plotted."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from .. import defaults
+from .main import add_json_option
+
+
+def _run(args: argparse.Namespace) -> None:
+    from ..scenarios.output import METRIC_COLUMNS, metrics_line, write_index, write_outputs
+    from ..scenarios.run import prepare, run_scenario
+    from ..scenarios.spec import load_scenario
+    from ..errors import ScenarioError
+
+    # Validate and prepare every file before running or writing anything.
+    scenarios = [load_scenario(path) for path in args.files]
+    seen: dict[str, Path] = {}
+    for scenario in scenarios:
+        if scenario.name in seen:
+            raise ScenarioError(f"{scenario.path}: scenario.name: {scenario.name!r} is also the "
+                                f"name of {seen[scenario.name]} (outputs would collide)")
+        seen[scenario.name] = scenario.path
+    setups = [prepare(scenario) for scenario in scenarios]
+    out = Path(args.out)
+    all_metrics = []
+    for scenario, setup in zip(scenarios, setups):
+        result = run_scenario(scenario, setup)
+        write_outputs(out, result)
+        all_metrics.append(result.metrics)
+        if args.json:
+            print(metrics_line(result.metrics), flush=True)
+        else:
+            print(_text(result.metrics, METRIC_COLUMNS), flush=True)
+    index = write_index(out, all_metrics)
+    if not args.json:
+        sys.stdout.write(f"wrote {index}\n")
+
+
+def _text(metrics: dict[str, Any], columns) -> str:
+    def show(value: Any) -> str:
+        if value is None:
+            return "-"
+        if isinstance(value, float):
+            return f"{value:.6g}"
+        if isinstance(value, list):
+            return "[" + ", ".join(f"{v:.5g}" for v in value) + "]"
+        return str(value)
+
+    return f"{metrics['name']}: " + ", ".join(f"{c} {show(metrics.get(c))}" for c in columns)
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="run scenario files (TOML): CSV, PNG and metrics per "
+                                   "scenario, and an index.html")
+    p.add_argument("files", nargs="+", metavar="FILE.toml", help="scenario files (scenarios/*.toml)")
+    p.add_argument("--out", default=defaults.RUN_OUT, metavar="DIR", help="output folder")
+    add_json_option(p)
+    p.set_defaults(handler=_run)

@@ -1,0 +1,7 @@
+"""Scenario files (TOML, issue 10): parsing/validation (:mod:`.spec`), running and metrics
+(:mod:`.run`), outputs (:mod:`.output`) and regression references (:mod:`.regression`)."""
+from .run import ScenarioResult, ScenarioSetup, metrics, prepare, run_scenario
+from .spec import Scenario, load_scenario, parse_scenario
+
+__all__ = ["Scenario", "load_scenario", "parse_scenario", "ScenarioSetup", "ScenarioResult",
+           "prepare", "run_scenario", "metrics"]

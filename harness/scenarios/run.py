@@ -1,0 +1,256 @@
+"""Running a validated scenario: its controllers, grid and closed loop, and its metrics.
+
+SI units.  The controllers are summed (the paper's (26) and beyond)::
+
+    tau = feedforward (A sin(Omega t), or the speed loop's A_k sin(Omega t))
+          + heading law T_I (integral (25)-(26) | pd | waypoints | a user Controller)
+          + torque noise (held over each step)
+
+``A`` is the scenario's ``amplitude``, or the feedforward for ``vnet`` designed on the
+``[model]`` parameters (K harmonics, or "exact": shooting through the FMU with the model's
+parameters).  The loop runs on the ``[plant]`` parameters.
+
+Metrics (:func:`metrics`; definitions of issue 10):
+  * ``heading_final``: theta_bar at the end [rad];
+  * ``settling_time``: from the last reference step's time until theta_bar stays within 2 %
+    of that step of its new value [s] (None without a step or if not settled);
+  * ``overshoot``: max over t >= that time of (theta_bar - theta_new) sign(step) / |step|,
+    at least 0 (None without a step);
+  * ``vnet_final``: net speed (12) over the last period [m/s];
+  * ``peak_heading_torque``: max |T_I| over the run [N m];
+  * ``waypoint_times``: times the waypoints were reached [s];
+  * ``energy``: work of the rotor's motor, int tau_m phi_dot dt [J], ``tau_m = I_r (omega' +
+    phi'') = I_r omega' - tau`` the torque the motor applies to the rotor and ``phi_dot`` the
+    rotor's rate relative to the sleigh (omega' from (7) on the plant); trapezoidal rule on
+    the communication points.  ``dissipated``: int c u^2 dt [J], same rule.
+"""
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import defaults
+from ..control import (Controller, IntegralHeadingController, PDHeadingController, PeriodMeans,
+                       ReferenceSchedule, SaturatedHeading, SinusoidalFeedforward,
+                       SpeedLoopFeedforward, SumOfControllers, TorqueNoise, WaypointController)
+from ..errors import ControllerError, ScenarioError
+from ..fmu.plant import OUTPUT_NAMES, open_plant
+from ..simulation.grid import communication_grid
+from ..simulation.loop import ClosedLoopRun, run_closed_loop
+from ..simulation.metrics import net_speed_last_period, settling_time
+from .spec import Scenario
+
+__all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
+           "feedforward_amplitude"]
+
+
+@dataclass
+class ScenarioSetup:
+    """A scenario ready to run: its controller parts and communication grid."""
+
+    scenario: Scenario
+    amplitude: float
+    feedforward: Controller
+    heading: Controller | None
+    noise: Controller | None
+    grid: NDArray[np.float64]
+
+    @property
+    def controller(self) -> SumOfControllers:
+        parts = [self.feedforward] + [p for p in (self.heading, self.noise) if p is not None]
+        return SumOfControllers(parts)
+
+
+@dataclass(frozen=True, eq=False)
+class ScenarioResult:
+    """A scenario's run: the closed-loop samples, derived signals and metrics."""
+
+    scenario: Scenario
+    run: ClosedLoopRun
+    signals: Mapping[str, NDArray[np.float64]]
+    metrics: Mapping[str, Any]
+    waypoints: tuple[tuple[float, float], ...]
+
+
+def feedforward_amplitude(scenario: Scenario) -> float:
+    """``A`` [N m]: the fixed amplitude, or the feedforward for ``vnet`` on the [model]."""
+    forcing = scenario.forcing
+    if forcing.amplitude is not None:
+        return forcing.amplitude
+    assert forcing.vnet is not None
+    if forcing.harmonics == "exact":
+        from ..analysis.exact_feedforward import solve_exact_feedforward
+
+        with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
+            return solve_exact_feedforward(forcing.vnet, forcing.omega, plant=model_plant,
+                                           sign=defaults.FEEDFORWARD_SIGN).amplitude
+    from ..analysis.feedforward import solve_feedforward
+
+    return solve_feedforward(forcing.vnet, forcing.omega, harmonics=int(forcing.harmonics),
+                             params=scenario.model, sign=defaults.FEEDFORWARD_SIGN).amplitude
+
+
+def _custom_law(scenario: Scenario) -> Controller:
+    law = scenario.heading.law
+    module_name, _, class_name = law.partition(":")
+    cls = getattr(importlib.import_module(module_name), class_name)
+    try:
+        controller = cls(**scenario.heading.options)
+    except Exception as exc:
+        raise ScenarioError(f"{scenario.path}: heading.law: {law}(**options) failed "
+                            f"({type(exc).__name__}: {exc})") from None
+    if not isinstance(controller, Controller):
+        raise ScenarioError(f"{scenario.path}: heading.law: {law} is not a Controller "
+                            "(needs reset() and command(t, outputs, step))")
+    return controller
+
+
+def prepare(scenario: Scenario) -> ScenarioSetup:
+    """Build the controllers and grid (solving the feedforward); nothing is run or written.
+
+    Raises:
+        ScenarioError: a custom law that cannot be built or is not a Controller.
+        FeedforwardError: the target v_net cannot be reached.
+    """
+    heading = scenario.heading
+    period = scenario.period
+    b = scenario.model.wheel_offset
+    breakpoints: list[float] = []
+    controller: Controller | None
+    if heading.law == "integral":
+        reference = ReferenceSchedule(heading.reference or ((0.0, 0.0),))
+        controller = SaturatedHeading(IntegralHeadingController(heading.ki, period, reference),
+                                      heading.torque_limit)
+        for t in reference.switch_times:
+            breakpoints += [t, t + period]
+    elif heading.law == "pd" and heading.waypoints is not None:
+        controller = WaypointController(heading.kp, heading.kd, period, heading.waypoints,
+                                        heading.acceptance_radius, b, heading.torque_limit)
+    elif heading.law == "pd":
+        reference = ReferenceSchedule(heading.reference or ((0.0, 0.0),))
+        controller = PDHeadingController(heading.kp, heading.kd, period, reference, b,
+                                         heading.torque_limit)
+        breakpoints += list(reference.switch_times)
+    elif heading.law == "none":
+        controller = None
+    else:
+        controller = SaturatedHeading(_custom_law(scenario), heading.torque_limit)
+    amplitude = feedforward_amplitude(scenario)
+    forcing = scenario.forcing
+    if forcing.speed_gain > 0.0:
+        assert forcing.vnet is not None
+        feedforward: Controller = SpeedLoopFeedforward(amplitude, forcing.omega, forcing.vnet,
+                                                       forcing.speed_gain, forcing.speed_start)
+        breakpoints += [k * period for k in range(1, int(scenario.duration / period) + 1)]
+    else:
+        feedforward = SinusoidalFeedforward(amplitude, forcing.omega)
+    noise = TorqueNoise(scenario.torque_noise, scenario.seed) if scenario.torque_noise > 0 else None
+    grid = communication_grid(scenario.duration, scenario.step, breakpoints=sorted(breakpoints))
+    return ScenarioSetup(scenario, amplitude, feedforward, controller, noise, grid)
+
+
+def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> ScenarioResult:
+    """Run ``scenario`` through the FMU (its ``fmu`` or the default) on the [plant]."""
+    setup = setup if setup is not None else prepare(scenario)
+    with open_plant(scenario.fmu, parameters=scenario.plant) as plant:
+        run = run_closed_loop(plant, setup.controller, setup.grid)
+    signals = _signals(setup, run)
+    waypoints = scenario.heading.waypoints or ()
+    reached = list(getattr(setup.heading, "reached_times", []))
+    return ScenarioResult(scenario, run, signals, metrics(setup, signals, reached), waypoints)
+
+
+def _heading_torque(setup: ScenarioSetup, run: ClosedLoopRun) -> NDArray[np.float64]:
+    if setup.heading is None:
+        return np.zeros(run.time.size)
+    observed = run.observations.get("heading_torque")
+    if observed is None:
+        raise ControllerError("the heading law did not report heading_torque")
+    return np.asarray(observed)
+
+
+def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.float64]]:
+    """Every output, theta_bar/x_bar/y_bar, theta_r, the torques and the energy integrands."""
+    scenario = setup.scenario
+    columns = dict(run.outputs)
+    means = PeriodMeans(scenario.period, scenario.plant.wheel_offset)
+    mean_rows = np.array([[m.theta, m.x, m.y] for m in (
+        means.update(t, {k: columns[k][i] for k in ("u", "omega", "theta", "x", "y")})
+        for i, t in enumerate(run.time.tolist()))])
+    reference = run.observations.get("theta_reference")
+    if reference is None:
+        schedule = scenario.heading.reference
+        reference = (np.array([ReferenceSchedule(schedule).value(t) for t in run.time])
+                     if schedule is not None and scenario.heading.law != "none"
+                     else np.full(run.time.size, math.nan))
+    p = scenario.plant
+    omega_rate = (run.torque - p.mass * p.wheel_offset * columns["u"] * columns["omega"]) / p.alpha
+    motor_torque = p.rotor_inertia * omega_rate - run.torque
+    signals = {name: columns[name] for name in OUTPUT_NAMES}
+    signals.update({
+        "theta_mean": mean_rows[:, 0], "x_mean": mean_rows[:, 1], "y_mean": mean_rows[:, 2],
+        "theta_reference": np.asarray(reference, dtype=float),
+        "heading_torque": _heading_torque(setup, run),
+        "feedforward_torque": np.asarray(run.observations.get(
+            "feedforward_torque", np.full(run.time.size, math.nan))),
+        "torque": run.torque,
+        "motor_power": motor_torque * columns["phi_dot"],
+        "dissipation_power": p.damping * columns["u"] ** 2,
+    })
+    if "amplitude" in run.observations:
+        signals["amplitude"] = np.asarray(run.observations["amplitude"])
+    if "noise_torque" in run.observations:
+        signals["noise_torque"] = np.asarray(run.observations["noise_torque"])
+    return signals
+
+
+def _last_step_metrics(scenario: Scenario, time, theta_mean) -> tuple[float | None, float | None]:
+    if scenario.heading.law == "none" or scenario.heading.reference is None:
+        return None, None
+    step = ReferenceSchedule(scenario.heading.reference).last_step()
+    if step is None:
+        return None, None
+    start, before, after = step
+    size = abs(after - before)
+    settle = settling_time(time, theta_mean, start, after, defaults.SETTLING_FRACTION * size)
+    direction = 1.0 if after > before else -1.0
+    excess = (theta_mean[time >= start] - after) * direction / size
+    return (None if math.isnan(settle) else settle), max(0.0, float(np.max(excess)))
+
+
+def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
+            waypoint_times: list[float]) -> dict[str, Any]:
+    """The metrics of issue 10 (see the module notes)."""
+    scenario = setup.scenario
+    time = setup.grid
+    b = scenario.plant.wheel_offset
+    u, w, th = signals["u"], signals["omega"], signals["theta"]
+    x_rate = u * np.cos(th) - w * b * np.sin(th)   # (4)
+    y_rate = u * np.sin(th) + w * b * np.cos(th)   # (5)
+    settle, overshoot = _last_step_metrics(scenario, time, signals["theta_mean"])
+    result: dict[str, Any] = {
+        "name": scenario.name,
+        "amplitude": setup.amplitude,
+        "heading_final": float(signals["theta_mean"][-1]),
+        "settling_time": settle,
+        "overshoot": overshoot,
+        "vnet_final": net_speed_last_period(time, signals["x"], signals["y"], x_rate, y_rate,
+                                            scenario.period),
+        "peak_heading_torque": float(np.max(np.abs(signals["heading_torque"]))),
+        "waypoint_times": [float(t) for t in waypoint_times],
+        "energy": float(np.trapezoid(signals["motor_power"], time)),
+        "dissipated": float(np.trapezoid(signals["dissipation_power"], time)),
+    }
+    if scenario.heading.waypoints is not None:
+        result["waypoints_reached"] = len(waypoint_times)
+        result["waypoints_total"] = len(scenario.heading.waypoints)
+    if "amplitude" in signals:
+        result["amplitude_final"] = float(signals["amplitude"][-1])
+    if scenario.forcing.vnet is not None:
+        result["vnet_target"] = scenario.forcing.vnet
+    return result

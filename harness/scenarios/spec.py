@@ -1,0 +1,354 @@
+"""Scenario files: parsing and validation of the TOML format of issue 10 (stdlib ``tomllib``).
+
+A scenario file (SI units; see ``docs/scenarios.md`` and ``scenarios/*.toml``)::
+
+    [scenario]     name, duration [s], step [s] (0.05), fmu (optional, relative to the file)
+    [plant]        m [kg], I [kg m^2], I_r [kg m^2], b [m], c [N s/m]   (the true plant)
+    [model]        the same keys: what the feedforward designs with (default: [plant])
+    [forcing]      omega [rad/s] (1), vnet [m/s] | amplitude [N m] (exactly one),
+                   harmonics (K >= 1 or "exact"), speed_gain [N m/(m/s)] (0),
+                   speed_start [s] (0: the speed loop acts from the first period boundary)
+    [heading]      law ("integral" | "pd" | "none" | "package.module:Class"),
+                   ki, kp, kd, torque_limit [N m] (inf), reference [[t, theta], ...] |
+                   waypoints [[x, y], ...], acceptance_radius [m] (1), options (a table:
+                   keyword arguments of a "module:Class" law)
+    [disturbance]  torque_noise [N m] (0), seed (0)
+    [regression]   reference (CSV, relative to the file), interval [s] (1), abs, rel (band)
+
+Every problem is a :class:`~harness.errors.ScenarioError` whose one line names the file, the
+key and the problem, e.g. ``square.toml: forcing.omgea: unknown key (did you mean omega?)``.
+"""
+from __future__ import annotations
+
+import difflib
+import importlib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .. import defaults
+from ..errors import ScenarioError
+from ..parameters import SleighParameters
+
+__all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
+           "load_scenario", "parse_scenario", "LAWS"]
+
+#: The built-in heading laws (anything else must be "package.module:Class").
+LAWS = ("integral", "pd", "none")
+_PARAMETER_KEYS = {"m": "mass", "I": "inertia", "I_r": "rotor_inertia", "b": "wheel_offset",
+                   "c": "damping"}
+_KEYS: dict[str, tuple[str, ...]] = {
+    "scenario": ("name", "duration", "step", "fmu"),
+    "plant": tuple(_PARAMETER_KEYS),
+    "model": tuple(_PARAMETER_KEYS),
+    "forcing": ("omega", "vnet", "amplitude", "harmonics", "speed_gain", "speed_start"),
+    "heading": ("law", "ki", "kp", "kd", "torque_limit", "reference", "waypoints",
+                "acceptance_radius", "options"),
+    "disturbance": ("torque_noise", "seed"),
+    "regression": ("reference", "interval", "abs", "rel"),
+}
+
+
+@dataclass(frozen=True)
+class ForcingSettings:
+    """omega [rad/s]; vnet [m/s] or amplitude [N m] (one is None); harmonics (int or
+    "exact"); speed_gain [N m/(m/s)]; speed_start [s]."""
+
+    omega: float
+    vnet: float | None
+    amplitude: float | None
+    harmonics: int | str
+    speed_gain: float
+    speed_start: float
+
+
+@dataclass(frozen=True)
+class HeadingSettings:
+    """law; gains ki [N m/(rad s)], kp [N m/rad], kd [N m s/rad]; torque_limit [N m];
+    reference ((t [s], theta [rad]), ...) or waypoints ((x, y) [m], ...); acceptance_radius
+    [m]; options (keyword arguments of a custom law)."""
+
+    law: str
+    ki: float
+    kp: float
+    kd: float
+    torque_limit: float
+    reference: tuple[tuple[float, float], ...] | None
+    waypoints: tuple[tuple[float, float], ...] | None
+    acceptance_radius: float
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RegressionSettings:
+    """reference CSV path (absolute), resampling interval [s], band (abs, rel)."""
+
+    reference: Path
+    interval: float
+    abs: float
+    rel: float
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario file."""
+
+    path: Path
+    name: str
+    duration: float
+    step: float
+    fmu: Path | None
+    plant: SleighParameters
+    model: SleighParameters
+    forcing: ForcingSettings
+    heading: HeadingSettings
+    torque_noise: float
+    seed: int
+    regression: RegressionSettings | None
+
+    @property
+    def period(self) -> float:
+        """T = 2 pi / Omega [s]."""
+        return 2.0 * math.pi / self.forcing.omega
+
+
+class _Reader:
+    """Typed access to one section, every error naming file and key."""
+
+    def __init__(self, file: str, section: str, table: Mapping[str, Any]) -> None:
+        self.file, self.section, self.table = file, section, table
+
+    def fail(self, key: str, problem: str) -> ScenarioError:
+        return ScenarioError(f"{self.file}: {self.section}.{key}: {problem}")
+
+    def has(self, key: str) -> bool:
+        return key in self.table
+
+    def number(self, key: str, default: float | None = None, *, minimum: float | None = None,
+               strictly: bool = False, allow_inf: bool = False) -> float:
+        if key not in self.table:
+            if default is None:
+                raise self.fail(key, "missing (required)")
+            return default
+        value = self.table[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(key, f"must be a number, got {_show(value)}")
+        number = float(value)
+        if math.isnan(number) or (math.isinf(number) and not allow_inf):
+            raise self.fail(key, f"must be a finite number, got {value!r}")
+        if minimum is not None and (number < minimum or (strictly and number == minimum)):
+            raise self.fail(key, f"must be {'>' if strictly else '>='} {minimum:g}, got {value!r}")
+        return number
+
+    def integer(self, key: str, default: int, minimum: int = 0) -> int:
+        value = self.table.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(key, f"must be an integer, got {_show(value)}")
+        if value < minimum:
+            raise self.fail(key, f"must be >= {minimum}, got {value!r}")
+        return value
+
+    def string(self, key: str, default: str | None = None) -> str | None:
+        if key not in self.table:
+            return default
+        value = self.table[key]
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(key, f"must be a non-empty string, got {_show(value)}")
+        return value
+
+    def pairs(self, key: str) -> tuple[tuple[float, float], ...] | None:
+        if key not in self.table:
+            return None
+        value = self.table[key]
+        if not isinstance(value, list) or not value:
+            raise self.fail(key, f"must be a non-empty array of [a, b] pairs, got {_show(value)}")
+        pairs = []
+        for i, item in enumerate(value):
+            if (not isinstance(item, list) or len(item) != 2
+                    or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in item)):
+                raise self.fail(key, f"entry {i} must be a pair of numbers, got {_show(item)}")
+            if not all(math.isfinite(v) for v in item):
+                raise self.fail(key, f"entry {i} must be finite numbers, got {item!r}")
+            pairs.append((float(item[0]), float(item[1])))
+        return tuple(pairs)
+
+
+def _show(value: object) -> str:
+    if isinstance(value, (dict, list)):
+        return f"{'a table' if isinstance(value, dict) else 'an array'} ({value!r})"[:80]
+    return f"{type(value).__name__} {value!r}"[:80]
+
+
+def _closest(word: str, options) -> str:
+    match = difflib.get_close_matches(word, list(options), n=1, cutoff=0.0)
+    return f" (did you mean {match[0]}?)" if match else ""
+
+
+def _check_keys(file: str, document: Mapping[str, Any]) -> None:
+    for section, table in document.items():
+        if section not in _KEYS:
+            raise ScenarioError(f"{file}: [{section}]: unknown section{_closest(section, _KEYS)}")
+        if not isinstance(table, dict):
+            raise ScenarioError(f"{file}: {section}: must be a table [{section}], got {_show(table)}")
+        for key in table:
+            if key not in _KEYS[section]:
+                raise ScenarioError(f"{file}: {section}.{key}: unknown key"
+                                    f"{_closest(key, _KEYS[section])}")
+
+
+def _parameters(reader: _Reader, base: SleighParameters) -> SleighParameters:
+    values = {}
+    for key, attribute in _PARAMETER_KEYS.items():
+        strictly = key == "m"
+        values[attribute] = reader.number(key, getattr(base, attribute), minimum=0.0,
+                                          strictly=strictly)
+    return SleighParameters(**values)
+
+
+def _forcing(reader: _Reader) -> ForcingSettings:
+    omega = reader.number("omega", defaults.FORCING_FREQUENCY, minimum=0.0, strictly=True)
+    has_vnet, has_amplitude = reader.has("vnet"), reader.has("amplitude")
+    if has_vnet and has_amplitude:
+        raise reader.fail("vnet", "give exactly one of vnet and amplitude, not both")
+    if not (has_vnet or has_amplitude):
+        raise reader.fail("vnet", "missing: give exactly one of vnet (m/s) and amplitude (N m)")
+    vnet = reader.number("vnet", minimum=0.0, strictly=True) if has_vnet else None
+    amplitude = reader.number("amplitude") if has_amplitude else None
+    harmonics: int | str = defaults.HARMONICS
+    if reader.has("harmonics"):
+        value = reader.table["harmonics"]
+        if value == "exact":
+            harmonics = "exact"
+        elif isinstance(value, int) and not isinstance(value, bool) and value >= 1:
+            harmonics = value
+        else:
+            raise reader.fail("harmonics", f'must be an integer >= 1 or "exact", got {_show(value)}')
+    gain = reader.number("speed_gain", 0.0, minimum=0.0)
+    if gain > 0.0 and vnet is None:
+        raise reader.fail("speed_gain", "needs vnet (the speed the loop holds), not amplitude")
+    return ForcingSettings(omega, vnet, amplitude, harmonics, gain,
+                           reader.number("speed_start", 0.0, minimum=0.0))
+
+
+def _law(reader: _Reader) -> str:
+    law = reader.string("law", "integral")
+    assert law is not None
+    if law in LAWS:
+        return law
+    if ":" not in law:
+        raise reader.fail("law", f"unknown law {law!r}: use one of {', '.join(LAWS)} or "
+                                 f'"package.module:Class"{_closest(law, LAWS)}')
+    module_name, _, class_name = law.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as exc:   # any import failure is the file's problem, in one line
+        raise reader.fail("law", f"cannot import {module_name!r} ({type(exc).__name__}: "
+                                 f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+    if not hasattr(module, class_name):
+        raise reader.fail("law", f"module {module_name!r} has no {class_name!r}")
+    cls = getattr(module, class_name)
+    if not (callable(cls) and callable(getattr(cls, "reset", None))
+            and callable(getattr(cls, "command", None))):
+        raise reader.fail("law", f"{law} is not a Controller (needs reset() and "
+                                 "command(t, outputs, step))")
+    return law
+
+
+def _heading(reader: _Reader, duration: float) -> HeadingSettings:
+    law = _law(reader)
+    reference, waypoints = reader.pairs("reference"), reader.pairs("waypoints")
+    if reference is not None and waypoints is not None:
+        raise reader.fail("waypoints", "give at most one of reference and waypoints, not both")
+    if reference is not None:
+        for (t0, _), (t1, _) in zip(reference, reference[1:]):
+            if not t1 > t0:
+                raise reader.fail("reference", f"times must increase: {t1:g} after {t0:g}")
+        if reference[0][0] < 0.0 or reference[-1][0] >= duration:
+            raise reader.fail("reference", f"times must lie in [0, duration = {duration:g} s)")
+    if waypoints is not None and law != "pd":
+        raise reader.fail("waypoints", f'waypoints are followed by law = "pd", not {law!r}')
+    if law in ("integral", "pd") and reference is None and waypoints is None:
+        reference = ((0.0, 0.0),)
+    options = reader.table.get("options", {})
+    if not isinstance(options, dict):
+        raise reader.fail("options", f"must be a table of keyword arguments, got {_show(options)}")
+    if options and ":" not in law:
+        raise reader.fail("options", f'only a "module:Class" law takes options, not {law!r}')
+    return HeadingSettings(
+        law=law, ki=reader.number("ki", defaults.KI, minimum=0.0),
+        kp=reader.number("kp", defaults.PD_KP, minimum=0.0),
+        kd=reader.number("kd", defaults.PD_KD, minimum=0.0),
+        torque_limit=reader.number("torque_limit", math.inf, minimum=0.0, strictly=True,
+                                   allow_inf=True),
+        reference=reference, waypoints=waypoints,
+        acceptance_radius=reader.number("acceptance_radius", defaults.ACCEPTANCE_RADIUS,
+                                        minimum=0.0, strictly=True),
+        options=dict(options))
+
+
+def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
+    """Validate a parsed TOML ``document`` read from ``path`` (relative paths resolve
+    against its folder)."""
+    file = str(path)
+    _check_keys(file, document)
+    section = lambda name: _Reader(file, name, document.get(name, {}))  # noqa: E731
+    head = section("scenario")
+    name = head.string("name", path.stem)
+    assert name is not None
+    if any(ch in name for ch in '/\\<>:"|?*') or name.startswith("."):
+        raise head.fail("name", f"must be usable as a file name, got {name!r}")
+    duration = head.number("duration", minimum=0.0, strictly=True)
+    step = head.number("step", defaults.COMMUNICATION_STEP, minimum=0.0, strictly=True)
+    fmu = head.string("fmu")
+    plant = _parameters(section("plant"), SleighParameters())
+    model = _parameters(section("model"), plant)
+    forcing = _forcing(section("forcing"))
+    period = 2.0 * math.pi / forcing.omega
+    if step > period / 8.0:
+        raise head.fail("step", f"must be <= T/8 = {period / 8.0:.4g} s (the period window "
+                                f"needs samples), got {step!r}")
+    if duration < period:
+        raise head.fail("duration", f"must be at least one period T = {period:.4g} s, got {duration!r}")
+    heading = _heading(section("heading"), duration)
+    noise = section("disturbance")
+    regression = None
+    reg = section("regression")
+    if "regression" in document:
+        reference = reg.string("reference")
+        if reference is None:
+            raise reg.fail("reference", "missing (the reference CSV, relative to the file)")
+        regression = RegressionSettings(
+            reference=(path.parent / reference).resolve(),
+            interval=reg.number("interval", 1.0, minimum=0.0, strictly=True),
+            abs=reg.number("abs", defaults.SCENARIO_REGRESSION_ABS, minimum=0.0),
+            rel=reg.number("rel", defaults.SCENARIO_REGRESSION_REL, minimum=0.0))
+        if regression.abs == 0.0 and regression.rel == 0.0:
+            raise reg.fail("abs", "the band abs + rel |reference| must not be empty")
+    return Scenario(
+        path=path, name=name, duration=duration, step=step,
+        fmu=(path.parent / fmu).resolve() if fmu is not None else None,
+        plant=plant, model=model, forcing=forcing, heading=heading,
+        torque_noise=noise.number("torque_noise", 0.0, minimum=0.0),
+        seed=noise.integer("seed", 0), regression=regression)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises:
+        ScenarioError: unreadable file, TOML syntax, or any invalid key (one line).
+    """
+    path = Path(path)
+    try:
+        text = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    try:
+        document = tomllib.loads(text.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: invalid TOML ({exc})") from None
+    return parse_scenario(document, path)
