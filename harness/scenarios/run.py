@@ -38,7 +38,7 @@ from .. import defaults
 from ..control import (Controller, IntegralHeadingController, PDHeadingController, PeriodMeans,
                        ReferenceSchedule, SaturatedHeading, SinusoidalFeedforward,
                        SpeedLoopFeedforward, SumOfControllers, TorqueNoise, WaypointController)
-from ..errors import ControllerError, ScenarioError
+from ..errors import ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
 from ..simulation.grid import communication_grid
 from ..simulation.loop import ClosedLoopRun, run_closed_loop
@@ -104,7 +104,8 @@ def _custom_law(scenario: Scenario) -> Controller:
     except Exception as exc:
         raise ScenarioError(f"{scenario.path}: heading.law: {law}(**options) failed "
                             f"({type(exc).__name__}: {exc})") from None
-    if not isinstance(controller, Controller):
+    if not (isinstance(controller, Controller) and callable(getattr(controller, "reset", None))
+            and callable(getattr(controller, "command", None))):
         raise ScenarioError(f"{scenario.path}: heading.law: {law} is not a Controller "
                             "(needs reset() and command(t, outputs, step))")
     return controller
@@ -158,7 +159,14 @@ def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> Scen
     """Run ``scenario`` through the FMU (its ``fmu`` or the default) on the [plant]."""
     setup = setup if setup is not None else prepare(scenario)
     with open_plant(scenario.fmu, parameters=scenario.plant) as plant:
-        run = run_closed_loop(plant, setup.controller, setup.grid)
+        try:
+            run = run_closed_loop(plant, setup.controller, setup.grid)
+        except HarnessError:
+            raise
+        except Exception as exc:   # a user's "module:Class" law that raised
+            raise ControllerError(f"{scenario.path}: heading.law {scenario.heading.law!r} raised "
+                                  f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+                                  ) from None
     signals = _signals(setup, run)
     waypoints = scenario.heading.waypoints or ()
     reached = list(getattr(setup.heading, "reached_times", []))
