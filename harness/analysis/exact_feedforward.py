@@ -29,6 +29,9 @@ __all__ = ["ExactFeedforward", "solve_exact_feedforward", "truncation_estimate"]
 
 #: Secant iterations allowed.
 MAX_SECANT_ITERATIONS = 30
+#: The iteration goes on until |f| <= STOP_FRACTION * tol (or it stalls), so that the result
+#: is well inside ``tol``; it succeeds if the best |f| is <= tol.
+STOP_FRACTION = 0.01
 #: Relative size of the secant's second starting point.
 SECANT_PERTURBATION = 1e-4
 
@@ -100,18 +103,16 @@ def solve_exact_feedforward(vnet: float, forcing_frequency: float, *, harmonics:
     a0 = hb.amplitude
     c0 = _exact_vnet(plant, a0, forcing_frequency)
     f0 = c0.vnet - target
-    best = (abs(f0), a0, c0)
-    if abs(f0) <= tol:
-        return ExactFeedforward(a0, target, c0.vnet, hb, c0.vnet, 0, c0)
+    hb_vnet = c0.vnet
+    best = (abs(f0), a0, c0, 0)
+    stop = STOP_FRACTION * tol
     a1 = a0 * (1.0 + SECANT_PERTURBATION)
     c1 = _exact_vnet(plant, a1, forcing_frequency)
     f1 = c1.vnet - target
     for iteration in range(1, MAX_SECANT_ITERATIONS + 1):
         if abs(f1) < best[0]:
-            best = (abs(f1), a1, c1)
-        if abs(f1) <= tol:
-            return ExactFeedforward(a1, target, c1.vnet, hb, c0.vnet, iteration, c1)
-        if f1 == f0:
+            best = (abs(f1), a1, c1, iteration)
+        if best[0] <= stop or f1 == f0:
             break
         a2 = a1 - f1 * (a1 - a0) / (f1 - f0)
         if not math.isfinite(a2) or a2 == 0.0 or math.copysign(1.0, a2) != math.copysign(1.0, a0):
@@ -122,6 +123,9 @@ def solve_exact_feedforward(vnet: float, forcing_frequency: float, *, harmonics:
         a1 = a2
         c1 = _exact_vnet(plant, a1, forcing_frequency)
         f1 = c1.vnet - target
+    if best[0] <= tol:
+        _, amplitude, cycle, count = best
+        return ExactFeedforward(amplitude, target, cycle.vnet, hb, hb_vnet, count, cycle)
     raise FeedforwardError(
         f"exact feedforward (vnet={target:g}, Omega={forcing_frequency:g}): the secant iteration "
         f"from the HB amplitude {hb.amplitude:.6g} N m did not reach {tol:g} m/s (best "
