@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from harness.scenarios import load_scenario, run_scenario
-from harness.scenarios.regression import check_scenario, scenario_files
+from harness.scenarios.regression import compare_result, scenario_files
 from harness.simulation.turn import TurnConfig, run_turn
 
 from helpers.paths import ROOT
@@ -125,8 +125,8 @@ def test_noise_is_seeded_and_changes_the_run(results):
 
 
 @pytest.mark.parametrize("name", SHIPPED)
-def test_shipped_scenario_matches_its_reference(name):
-    comparison = check_scenario(SCENARIOS / f"{name}.toml")
+def test_shipped_scenario_matches_its_reference(name, results):
+    comparison = compare_result(results(name))
     assert comparison.passed, "\n".join(comparison.messages())
 
 
@@ -162,3 +162,27 @@ def test_custom_controller_law(tmp_path):
     result = run_scenario(load_scenario(path))
     assert np.all(result.signals["heading_torque"] == 0.004)      # clipped at the limit
     assert result.metrics["peak_heading_torque"] == 0.004
+
+
+def test_sleigh_regression_checks_the_scenario_files(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "harness", "regression", "--scenario",
+                           "pd-turn", "--scenarios", str(SCENARIOS), "--json"],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["passed"] and list(result["scenarios"]) == ["pd-turn"]
+    # a perturbed copy of the reference fails with the signal named
+    copy = tmp_path / "pd-turn.toml"
+    copy.write_text((SCENARIOS / "pd-turn.toml").read_text())
+    rows = (SCENARIOS / "pd-turn.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    row = rows[100].split(",")
+    column = header.index("theta_mean")
+    row[column] = repr(float(row[column]) + 1e-3)
+    rows[100] = ",".join(row)
+    (tmp_path / "pd-turn.csv").write_text("\n".join(rows) + "\n")
+    done = subprocess.run([sys.executable, "-m", "harness", "regression", "--scenario",
+                           "pd-turn", "--scenarios", str(tmp_path)],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 1
+    assert "FAIL pd-turn: theta_mean left its band at t = 99 s" in done.stderr

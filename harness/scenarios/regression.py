@@ -21,7 +21,7 @@ from .run import ScenarioResult, run_scenario
 from .spec import Scenario, load_scenario
 
 __all__ = ["REGRESSION_SIGNALS", "scenario_files", "scenario_table", "check_scenario",
-           "update_scenario", "with_references"]
+           "update_scenario", "with_references", "compare_result"]
 
 REGRESSION_SIGNALS = OUTPUT_NAMES + ("theta_mean", "theta_reference", "heading_torque", "torque")
 
@@ -59,9 +59,16 @@ def check_scenario(path: Path, fmu_path: str | Path | None = None) -> ScenarioCo
         from dataclasses import replace
 
         scenario = replace(scenario, fmu=Path(fmu_path))
+    return compare_result(run_scenario(scenario))
+
+
+def compare_result(result: ScenarioResult) -> ScenarioComparison:
+    """Compare a scenario's run with its ``[regression]`` reference."""
+    settings = _settings(result.scenario)
     reference = read_table(settings.reference)
-    actual = scenario_table(run_scenario(scenario), settings.interval)
-    return compare_tables(scenario.name, reference, actual, {"*": Band(settings.abs, settings.rel)})
+    actual = scenario_table(result, settings.interval)
+    return compare_tables(result.scenario.name, reference, actual,
+                          {"*": Band(settings.abs, settings.rel)})
 
 
 @reports_os_errors
