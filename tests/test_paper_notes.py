@@ -37,7 +37,7 @@ def _period(amplitude, start, points=4096):
 
 
 def _integral(t, f):
-    return float(np.trapezoid(f, t))
+    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)))
 
 
 def test_dissipation_sign_in_10_11():

@@ -15,7 +15,7 @@ from .main import add_fmu_option, add_json_option, emit, positive_int
 def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
     from ..regression import REGRESSION_SCENARIOS, RegressionReport, check_references, \
         update_references
-    from ..scenarios.regression import check_scenario, scenario_files, update_scenario, \
+    from ..scenario_regression import check_scenario, scenario_files, update_scenario, \
         with_references
 
     directory = Path(args.dir) if args.dir is not None else None

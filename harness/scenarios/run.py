@@ -231,6 +231,10 @@ def _last_step_metrics(scenario: Scenario, time, theta_mean) -> tuple[float | No
     return (None if math.isnan(settle) else settle), max(0.0, float(np.max(excess)))
 
 
+def _trapezoid(values: NDArray[np.float64], time: NDArray[np.float64]) -> float:
+    return float(np.sum(0.5 * (values[1:] + values[:-1]) * np.diff(time)))
+
+
 def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
             waypoint_times: list[float]) -> dict[str, Any]:
     """The metrics of issue 10 (see the module notes)."""
@@ -251,8 +255,8 @@ def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
                                             scenario.period),
         "peak_heading_torque": float(np.max(np.abs(signals["heading_torque"]))),
         "waypoint_times": [float(t) for t in waypoint_times],
-        "energy": float(np.trapezoid(signals["motor_power"], time)),
-        "dissipated": float(np.trapezoid(signals["dissipation_power"], time)),
+        "energy": _trapezoid(signals["motor_power"], time),
+        "dissipated": _trapezoid(signals["dissipation_power"], time),
     }
     if scenario.heading.waypoints is not None:
         result["waypoints_reached"] = len(waypoint_times)

@@ -1,4 +1,5 @@
-"""Regression references of scenario files: the ``[regression]`` CSV of each scenario.
+"""Regression references of scenario files: the ``[regression]`` CSV of each scenario
+(the regression layer: it uses :mod:`harness.scenarios` and :mod:`harness.regression`).
 
 The run is resampled every ``interval`` seconds (default 1 s; each sample must be a
 communication point) and compared signal by signal with the reference CSV (relative to the
@@ -14,11 +15,11 @@ from typing import Iterable
 
 import numpy as np
 
-from ..errors import RegressionError, reports_os_errors
-from ..fmu.plant import OUTPUT_NAMES
-from ..regression import Band, ScenarioComparison, SignalTable, compare_tables, read_table, write_table
-from .run import ScenarioResult, run_scenario
-from .spec import Scenario, load_scenario
+from .errors import RegressionError, reports_os_errors
+from .fmu.plant import OUTPUT_NAMES
+from .regression import Band, ScenarioComparison, SignalTable, compare_tables, read_table, write_table
+from .scenarios.run import ScenarioResult, run_scenario
+from .scenarios.spec import Scenario, load_scenario
 
 __all__ = ["REGRESSION_SIGNALS", "scenario_files", "scenario_table", "check_scenario",
            "update_scenario", "with_references", "compare_result"]
