@@ -105,12 +105,22 @@ def test_speed_loop_restores_vnet_of_mismatched_plant(results):
     assert abs(with_loop["amplitude_final"]) > abs(with_loop["amplitude"])
 
 
-def test_energy_is_rotor_work_minus_dissipation_plus_kinetic_energy_change(results):
-    for name in ("paper-turn", "square", "noise"):
-        result = results(name)
+def test_energy_is_rotor_work_minus_dissipation_plus_kinetic_energy_change(results, tmp_path):
+    """The motor's work minus the dissipation is the change of the FMU's kinetic energy (1),
+    for FMI 2.0 (Taylor-polynomial torque) and FMI 3.0 (held torque) alike."""
+    from helpers.paths import FMU3_PATH
+
+    fmi3 = tmp_path / "fmi3.toml"
+    fmi3.write_text((SCENARIOS / "noise.toml").read_text()
+                    .replace('name = "noise"', f'name = "fmi3"\nfmu = "{FMU3_PATH}"')
+                    .replace("duration = 300.0", "duration = 200.0"))
+    runs = [results(name) for name in ("paper-turn", "square", "noise")]
+    runs.append(run_scenario(load_scenario(fmi3)))
+    assert runs[-1].run.input_derivatives is False
+    for result in runs:
         energy = result.signals["kinetic_energy"]
         balance = result.metrics["energy"] - result.metrics["dissipated"] - (energy[-1] - energy[0])
-        assert abs(balance) < 1e-2 * result.metrics["dissipated"], name
+        assert abs(balance) < 1e-6, result.scenario.name
         assert result.metrics["energy"] > 0
 
 

@@ -20,9 +20,17 @@ Metrics (:func:`metrics`; definitions of issue 10):
   * ``peak_heading_torque``: max |T_I| over the run [N m];
   * ``waypoint_times``: times the waypoints were reached [s];
   * ``energy``: work of the rotor's motor, int tau_m phi_dot dt [J], ``tau_m = I_r (omega' +
-    phi'') = I_r omega' - tau`` the torque the motor applies to the rotor and ``phi_dot`` the
-    rotor's rate relative to the sleigh (omega' from (7) on the plant); trapezoidal rule on
-    the communication points.  ``dissipated``: int c u^2 dt [J], same rule.
+    phi'')`` the torque the motor applies to the rotor and ``phi_dot`` the rotor's rate
+    relative to the sleigh.  With ``-I_r phi'' = tau`` integration by parts gives exactly
+
+        W = I_r [omega phi_dot] + (I_r/2) [phi_dot^2] + int tau omega dt,
+
+    and ``int tau omega dt`` is summed step by step with the torque the plant was given over
+    each step (FMI 2.0: the Taylor polynomial of value, rate, acceleration; FMI 3.0: the
+    held value) times ``omega`` of the cubic Hermite interpolant of ``theta`` (3-point Gauss,
+    exact for that polynomial).  ``dissipated``: int c u^2 dt [J] (trapezoid with the Hermite
+    end correction, ``u'`` from (6)).  ``energy - dissipated`` is the change of the kinetic
+    energy (1) (a test checks it).
 """
 from __future__ import annotations
 
@@ -59,6 +67,8 @@ class ScenarioSetup:
     heading: Controller | None
     noise: Controller | None
     grid: NDArray[np.float64]
+    #: whether the plant integrated the torque's Taylor polynomial (set by run_scenario)
+    input_derivatives: bool = True
 
     @property
     def controller(self) -> SumOfControllers:
@@ -168,6 +178,7 @@ def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> Scen
                                   f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
                                   ) from None
     signals = _signals(setup, run)
+    setup.input_derivatives = run.input_derivatives
     waypoints = scenario.heading.waypoints or ()
     reached = list(getattr(setup.heading, "reached_times", []))
     return ScenarioResult(scenario, run, signals, metrics(setup, signals, reached), waypoints)
@@ -200,6 +211,7 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
     omega_rate = (run.torque - p.mass * p.wheel_offset * columns["u"] * columns["omega"]) / p.alpha
     motor_torque = p.rotor_inertia * omega_rate - run.torque
     signals = {name: columns[name] for name in OUTPUT_NAMES}
+    signals["torque_rate"], signals["torque_accel"] = run.torque_rate, run.torque_accel
     signals.update({
         "theta_mean": mean_rows[:, 0], "x_mean": mean_rows[:, 1], "y_mean": mean_rows[:, 2],
         "theta_reference": np.asarray(reference, dtype=float),
@@ -231,8 +243,40 @@ def _last_step_metrics(scenario: Scenario, time, theta_mean) -> tuple[float | No
     return (None if math.isnan(settle) else settle), max(0.0, float(np.max(excess)))
 
 
-def _trapezoid(values: NDArray[np.float64], time: NDArray[np.float64]) -> float:
-    return float(np.sum(0.5 * (values[1:] + values[:-1]) * np.diff(time)))
+_GAUSS_NODES = (0.5 - math.sqrt(15.0) / 10.0, 0.5, 0.5 + math.sqrt(15.0) / 10.0)
+_GAUSS_WEIGHTS = (5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0)
+
+
+def motor_work(scenario: Scenario, time, signals, input_derivatives: bool) -> float:
+    """The rotor motor's work [J] (see the module notes)."""
+    ir = scenario.plant.rotor_inertia
+    w, phi_dot, th = signals["omega"], signals["phi_dot"], signals["theta"]
+    h = np.diff(time)
+    value, rate, accel = (signals["torque"][:-1], signals["torque_rate"][:-1],
+                          signals["torque_accel"][:-1])
+    if not input_derivatives:
+        rate, accel = np.zeros_like(rate), np.zeros_like(accel)
+    th0, th1, w0, w1 = th[:-1], th[1:], w[:-1], w[1:]
+    total = np.zeros_like(h)
+    for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS):
+        # d/ds of the cubic Hermite through (th0, w0), (th1, w1) at s = node h
+        slope = ((th0 - th1) * (6.0 * node**2 - 6.0 * node) / h
+                 + w0 * (3.0 * node**2 - 4.0 * node + 1.0) + w1 * (3.0 * node**2 - 2.0 * node))
+        s = node * h
+        total += weight * (value + rate * s + 0.5 * accel * s * s) * slope
+    supplied = math.fsum((total * h).tolist())
+    return (ir * (w[-1] * phi_dot[-1] - w[0] * phi_dot[0])
+            + 0.5 * ir * (phi_dot[-1] ** 2 - phi_dot[0] ** 2) + supplied)
+
+
+def dissipated_energy(scenario: Scenario, time, signals) -> float:
+    """int c u^2 dt [J]: trapezoid plus the Hermite end correction (u' from (6))."""
+    p = scenario.plant
+    u, w = signals["u"], signals["omega"]
+    f = p.damping * u * u
+    df = 2.0 * p.damping * u * (p.wheel_offset * w * w - p.damping / p.mass * u)
+    h = np.diff(time)
+    return math.fsum((h * 0.5 * (f[1:] + f[:-1]) + h * h * (df[:-1] - df[1:]) / 12.0).tolist())
 
 
 def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
@@ -255,8 +299,8 @@ def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
                                             scenario.period),
         "peak_heading_torque": float(np.max(np.abs(signals["heading_torque"]))),
         "waypoint_times": [float(t) for t in waypoint_times],
-        "energy": _trapezoid(signals["motor_power"], time),
-        "dissipated": _trapezoid(signals["dissipation_power"], time),
+        "energy": motor_work(scenario, time, signals, setup.input_derivatives),
+        "dissipated": dissipated_energy(scenario, time, signals),
     }
     if scenario.heading.waypoints is not None:
         result["waypoints_reached"] = len(waypoint_times)
