@@ -81,11 +81,12 @@ def test_pd_turn_against_independent_scipy_loop(results):
 
 def test_square_waypoints_against_independent_scipy_loop(results):
     metrics = results("square").metrics
-    law = WaypointLaw(0.12, 0.6, 0.03, [(10, 0), (10, 10), (0, 10), (0, 0)], 1.0)
-    run(metrics["amplitude"], law)
+    law = WaypointLaw(0.12, 0.6, 0.1, [(10, 0), (10, 10), (0, 10), (0, 0)], 1.0)
+    run(metrics["amplitude"], law, duration=240.0)
     assert len(law.times) == 4
     assert len(metrics["waypoint_times"]) == 4 and metrics["waypoints_reached"] == 4
     np.testing.assert_allclose(metrics["waypoint_times"], law.times, atol=0.5, rtol=0)
+    assert metrics["peak_heading_torque"] <= 0.1
     assert metrics["settling_time"] is None and metrics["overshoot"] is None
     # after the last waypoint, no heading torque
     signals = results("square").signals

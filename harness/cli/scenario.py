@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Any
 
 from .. import defaults
-from .main import add_json_option
 
 
 def _run(args: argparse.Namespace) -> None:
@@ -58,5 +57,6 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                                    "scenario, and an index.html")
     p.add_argument("files", nargs="+", metavar="FILE.toml", help="scenario files (scenarios/*.toml)")
     p.add_argument("--out", default=defaults.RUN_OUT, metavar="DIR", help="output folder")
-    add_json_option(p)
+    p.add_argument("--json", action="store_true",
+                   help="one JSON line of metrics per scenario on stdout")
     p.set_defaults(handler=_run)
