@@ -158,7 +158,8 @@ def solve_feedforward(
     several amplitudes reach the same speed; the one returned is the smallest ``|A|``.  It
     is found by a geometric scan of harmonic-balance solutions (continuation, factor
     ``SCAN_GROWTH``) from ``|A_0|/10`` upward to the first sample where ``|(23)| >= vnet``,
-    then Newton on the joint system from the interpolated point.  ``A_0`` is the
+    then Newton on the joint system: from the describing-function guess if its root lies in
+    that bracket, else from the interpolated point.  ``A_0`` is the
     describing-function estimate ``u_c (alpha^2 Omega^2 + m^2 b^2 u_c^2) = m b A^2 / (2c)``
     with ``u_c = vnet``.  Both signs of ``A`` give the same speed (``A -> -A, w -> -w``
     leaves ``u`` and (23) unchanged), the paper's Section 5 uses ``A < 0`` (``A =
@@ -195,8 +196,7 @@ def _solve(v: float, frequency: float, k: int, params: SleighParameters, sign: i
     n_u = grid.n_u
     m, b, c, alpha = params.mass, params.wheel_offset, params.damping, params.alpha
     a0 = sign * math.sqrt(2.0 * c * v * ((alpha * frequency) ** 2 + (m * b * v) ** 2) / (m * b))
-    bracket = _bracket_guess(v, a0, frequency, k, params, grid, limit)
-    y1, branch = bracket
+    y1, branch, (low, high) = _bracket_guess(v, a0, frequency, k, params, grid, limit)
     target = branch * v
 
     def function(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], float]:
@@ -211,7 +211,15 @@ def _solve(v: float, frequency: float, k: int, params: SleighParameters, sign: i
         jac[-1, :-1] = grad
         return r, jac, ev.scale
 
-    res = newton_solve(function, y1, tol, max_iterations)
+    # Newton from the describing-function guess first (the classic start, kept so that the
+    # paper's case is bit-for-bit as before); its root is taken only if it lies in the scan's
+    # bracket of the first crossing, else Newton restarts from the bracket's interpolation.
+    y0 = np.append(quasi_linear_guess(a0, frequency, k, params), a0)
+    res = newton_solve(function, y0, tol, max_iterations)
+    iterations = res.iterations
+    if not (res.converged and low <= abs(res.x[-1]) <= high):
+        res = newton_solve(function, y1, tol, max_iterations)
+        iterations += res.iterations
     if not res.converged:
         raise FeedforwardError(
             f"feedforward solve (vnet={v:g}, Omega={frequency:g}, K={k}) did not converge: {res.message}"
@@ -229,7 +237,7 @@ def _solve(v: float, frequency: float, k: int, params: SleighParameters, sign: i
         u_mean=base.u_mean,
         u_harmonics=base.u_harmonics,
         omega_harmonics=base.omega_harmonics,
-        iterations=res.iterations,
+        iterations=iterations,
         residual=res.residual,
         vnet=v,
         vnet_predicted=abs(value),
@@ -245,10 +253,10 @@ def _bracket_guess(
     params: SleighParameters,
     grid: GalerkinGrid,
     limit: float,
-) -> Tuple[NDArray[np.float64], int]:
+) -> Tuple[NDArray[np.float64], int, Tuple[float, float]]:
     """Scan ``|A|`` upward from ``|a0|/10`` to ``limit``; at the first sample with
-    ``|(23)| >= vnet`` return the joint guess interpolated on the crossing and the sign of
-    (23) there (+1 near branch, -1 far branch)."""
+    ``|(23)| >= vnet`` return the joint guess interpolated on the crossing, the sign of
+    (23) there (+1 near branch, -1 far branch) and the bracket ``(|A|_low, |A|_high)``."""
     sign = 1.0 if a0 > 0 else -1.0
     magnitude = min(SCAN_START_FRACTION * abs(a0), limit)
     previous = None
@@ -272,12 +280,13 @@ def _bracket_guess(
             best = (abs(signed), amp)
         g = abs(signed) - vnet
         if g >= 0.0:
+            branch = 1 if signed >= 0.0 else -1
             if previous is None:
-                return np.append(x, amp), (1 if signed >= 0.0 else -1)
+                return np.append(x, amp), branch, (0.0, magnitude)
             a_prev, x_prev, g_prev = previous
             lam = g_prev / (g_prev - g) if g != g_prev else 0.5
             return (np.append(x_prev + lam * (x - x_prev), a_prev + lam * (amp - a_prev)),
-                    1 if signed >= 0.0 else -1)
+                    branch, (abs(a_prev), magnitude))
         if magnitude >= limit:
             raise FeedforwardError(
                 f"feedforward solve (vnet={vnet:g}, Omega={forcing_frequency:g}, K={harmonics}): "

@@ -17,6 +17,10 @@ def _run(args: argparse.Namespace) -> None:
 
     # Validate and prepare every file before running or writing anything.
     scenarios = [load_scenario(path) for path in args.files]
+    if args.fmu is not None:
+        from dataclasses import replace
+
+        scenarios = [s if s.fmu is not None else replace(s, fmu=Path(args.fmu)) for s in scenarios]
     seen: dict[str, Path] = {}
     for scenario in scenarios:
         if scenario.name in seen:
@@ -57,6 +61,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                                    "scenario, and an index.html")
     p.add_argument("files", nargs="+", metavar="FILE.toml", help="scenario files (scenarios/*.toml)")
     p.add_argument("--out", default=defaults.RUN_OUT, metavar="DIR", help="output folder")
+    p.add_argument("--fmu", default=None, metavar="PATH",
+                   help="the FMU, FMI 2.0 or 3.0, for scenarios whose file names none (default: "
+                        "$SLEIGH_FMU, else the FMU packaged with the harness)")
     p.add_argument("--json", action="store_true",
                    help="one JSON line of metrics per scenario on stdout")
     p.set_defaults(handler=_run)
