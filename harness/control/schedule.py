@@ -8,7 +8,8 @@ Definitions (issue 10), with the sleigh at rest at heading 0 and at the origin b
     x_bar, y_bar likewise (period means of the centre of mass, (4)-(5) giving their slopes).
 
 The window integrals are exact integrals of the cubic Hermite interpolant of the samples
-(:class:`~harness.control.integral.HermiteHistory`), the same rule as the paper's integral
+(:class:`~harness.control.integral.HermiteHistory`) kept as O(1) running sums
+(:class:`~harness.control.integral.TrailingWindow`), the same rule as the paper's integral
 law (25), so ``theta_bar`` here is bit-for-bit the window of
 :class:`~harness.control.integral.IntegralHeadingController`.
 """
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 from ..errors import ControllerError
-from .integral import HermiteHistory
+from .integral import HermiteHistory, TrailingWindow
 
 __all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState"]
 
@@ -101,6 +102,8 @@ class PeriodMeans:
         self.theta = HermiteHistory()
         self.x = HermiteHistory()
         self.y = HermiteHistory()
+        self._windows = tuple(TrailingWindow(history, self.window)
+                              for history in (self.theta, self.x, self.y))
 
     def update(self, time: float, outputs: Mapping[str, float]) -> MeanState:
         """Store the sample at ``time`` [s] and return the means at ``time``."""
@@ -109,9 +112,21 @@ class PeriodMeans:
         self.theta.append(time, th, w)
         self.x.append(time, outputs["x"], u * math.cos(th) - w * b * math.sin(th))   # (4)
         self.y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
-        return self.at(time)
+        T = self.window
+        start = time - T
+        (theta_integral, _), (x_integral, _), (y_integral, _) = (
+            window.integral() for window in self._windows)
+        return MeanState(
+            theta=theta_integral / T,
+            omega=(self.theta.value(time) - self.theta.value(start)) / T,
+            omega_rate=(self.theta.slope(time) - self.theta.slope(start)) / T,
+            x=x_integral / T, y=y_integral / T,
+            x_rate=(self.x.value(time) - self.x.value(start)) / T,
+            y_rate=(self.y.value(time) - self.y.value(start)) / T)
 
     def at(self, time: float) -> MeanState:
+        """The means at any ``time`` up to the last sample (recomputed from the samples; the
+        running :class:`~harness.control.integral.TrailingWindow` sums serve :meth:`update`)."""
         T = self.window
         start = time - T
         theta_then = self.theta.value(start)
