@@ -1,94 +1,103 @@
 /*
- * FMI 2.0 glue for the Chaplygin sleigh: instance lifecycle, the state
- * machine (mode masks), logging, FMU-state memory and the translation of
- * every FMI 2.0 call, type and status to the FMI-version-independent
- * instance core, sleigh_instance.c (data, variables, serialisation codec,
- * partial derivatives, stepping).  The physics lives in sleigh_model.c,
- * the integrator in dopri54.c; this file holds no mutable global: every
- * instance carries everything it needs.
- *
- * Bad input never changes anything: each function validates all of its
- * arguments first, logs one message (category logStatusError, always on)
- * and returns fmi2Error, leaving the instance as it was.
+ * FMI 2.0 glue for the Chaplygin sleigh: translation only.  The mask table
+ * below says, per function, which interface and phases it is allowed in;
+ * ENTER checks it (through the host layer, sleigh_host.c, shared with the
+ * FMI 3.0 glue) and names the function; every body then translates FMI 2.0
+ * types and statuses to the host layer, which does the work.
  */
-#include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
 
-#include "sleigh_instance.h"
+#include "sleigh_host.h"
 
-#define STATE_PHASES ALL_PHASES
+/* ------------------------------------------------------------ mask table */
 
-static const SleighDialect DIALECT = {
-    "Real", "step complete", "step failed",
-    "an input cannot be set after a discarded step or fmi2Terminate"};
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
+#define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode ANY, PHASE_INITIALIZATION
+#define MASK_fmi2Terminate ANY, INITIALIZED_PHASES & ~PHASE_TERMINATED
+#define MASK_fmi2Reset ANY, ALL_PHASES
+#define MASK_fmi2GetReal ANY, GET_PHASES
+#define MASK_fmi2SetReal ANY, ALL_PHASES
+#define MASK_fmi2GetInteger ANY, ALL_PHASES
+#define MASK_fmi2GetBoolean ANY, ALL_PHASES
+#define MASK_fmi2GetString ANY, ALL_PHASES
+#define MASK_fmi2SetInteger ANY, ALL_PHASES
+#define MASK_fmi2SetBoolean ANY, ALL_PHASES
+#define MASK_fmi2SetString ANY, ALL_PHASES
+#define MASK_fmi2GetFMUstate ANY, ALL_PHASES
+#define MASK_fmi2SetFMUstate ANY, ALL_PHASES
+#define MASK_fmi2FreeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2SerializedFMUstateSize ANY, ALL_PHASES
+#define MASK_fmi2SerializeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2DeSerializeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2GetDirectionalDerivative ANY, GET_PHASES
+#define MASK_fmi2SetRealInputDerivatives CS, BEFORE_INIT_PHASES | PHASE_STEP
+#define MASK_fmi2GetRealOutputDerivatives CS, PHASE_STEP | PHASE_STEP_FAILED | PHASE_TERMINATED
+#define MASK_fmi2DoStep CS, PHASE_STEP
+#define MASK_fmi2CancelStep ANY, ALL_PHASES
+#define MASK_fmi2GetStatus ANY, ALL_PHASES
+#define MASK_fmi2GetRealStatus ANY, ALL_PHASES
+#define MASK_fmi2GetIntegerStatus ANY, ALL_PHASES
+#define MASK_fmi2GetBooleanStatus ANY, ALL_PHASES
+#define MASK_fmi2GetStringStatus ANY, ALL_PHASES
+#define MASK_fmi2EnterEventMode ME, PHASE_EVENT | PHASE_CONTINUOUS
+#define MASK_fmi2NewDiscreteStates ME, PHASE_EVENT
+#define MASK_fmi2EnterContinuousTimeMode ME, PHASE_EVENT
+#define MASK_fmi2CompletedIntegratorStep ME, PHASE_CONTINUOUS
+#define MASK_fmi2SetTime ME, PHASE_EVENT | PHASE_CONTINUOUS
+#define MASK_fmi2SetContinuousStates ME, PHASE_CONTINUOUS
+#define MASK_fmi2GetDerivatives ME, GET_PHASES
+#define MASK_fmi2GetEventIndicators ME, GET_PHASES
+#define MASK_fmi2GetContinuousStates ME, GET_PHASES
+#define MASK_fmi2GetNominalsOfContinuousStates ME, ALL_PHASES
 
-static const SleighSerialFormat SERIAL_FORMAT = {{'C', 'S', 'L', 'G'}, 1};
+/* Declares the function's name and its checked instance h; returns
+ * fmi2Error (after the host logged why) when the call is not allowed. */
+#define ENTER(c, fn)                                                        \
+    const char *const function = #fn;                                       \
+    SleighHost *const h = sleigh_host_enter((c), function, MASK_##fn);      \
+    if (h == NULL) return fmi2Error
 
-/* -------------------------------------------------------------- the data */
+#define FAIL(...) ((fmi2Status)sleigh_host_error(h, function, __VA_ARGS__))
 
-#define FMU_STATE_MAGIC 0x534C4731u /* "SLG1" */
+/* --------------------------------------------------------- translation */
 
-typedef struct {
-    unsigned magic;
-    fmi2Type owner_type;
-    ModelData data;
-} SavedState;
+typedef char statuses_agree[(fmi2OK == (int)SLEIGH_OK && fmi2Warning == (int)SLEIGH_WARNING &&
+                             fmi2Discard == (int)SLEIGH_DISCARD &&
+                             fmi2Error == (int)SLEIGH_ERROR) ? 1 : -1];
+typedef char types_agree[(sizeof(fmi2ValueReference) == sizeof(unsigned) &&
+                          sizeof(fmi2Integer) == sizeof(int32_t)) ? 1 : -1];
 
-typedef struct {
-    ModelData data;
-    fmi2Type type;
-    fmi2CallbackFunctions callbacks;
-    char *instance_name;
-    int logging[N_LOG_CATEGORIES];
-    DopriStats stats;
-} Instance;
+static fmi2Status status(SleighStatus s) { return (fmi2Status)s; }
+static const unsigned *vrs(const fmi2ValueReference vr[]) { return (const unsigned *)vr; }
 
-/* ---------------------------------------------------------------- logging */
-
-static void log_message(const Instance *inst, fmi2Status status, LogCategory category,
-                        const char *format, ...)
+/* The FMI 2.0 logger takes a printf format: escape any '%'. */
+static void emit(const SleighHost *h, SleighStatus s, const char *category, const char *message)
 {
-    char text[512], escaped[1024];
+    char escaped[2 * SLEIGH_LOG_SIZE];
     size_t i, j = 0;
-    va_list args;
-    if (inst == NULL || inst->callbacks.logger == NULL) return;
-    if (!sleigh_log_enabled(inst->logging, category)) return;
-    va_start(args, format);
-    vsnprintf(text, sizeof text, format, args);
-    va_end(args);
-    /* The logger takes a printf format: escape any '%' that came in through
-     * names or values. */
-    for (i = 0; text[i] != '\0' && j + 2 < sizeof escaped; ++i) {
-        if (text[i] == '%') escaped[j++] = '%';
-        escaped[j++] = text[i];
+    for (i = 0; message[i] != '\0' && j + 2 < sizeof escaped; ++i) {
+        if (message[i] == '%') escaped[j++] = '%';
+        escaped[j++] = message[i];
     }
     escaped[j] = '\0';
-    inst->callbacks.logger(inst->callbacks.componentEnvironment, inst->instance_name, status,
-                           sleigh_log_category_name(category), escaped);
+    ((fmi2CallbackLogger)h->logger)(h->environment, h->instance_name, status(s), category, escaped);
 }
 
-#define FAIL(inst, ...) \
-    (log_message((inst), fmi2Error, LOG_STATUS_ERROR, __VA_ARGS__), fmi2Error)
-
-static const char *phase_name(unsigned phase) { return sleigh_phase_name(&DIALECT, phase); }
-
-/* The instance, or NULL after logging why the call is not allowed now. */
-static Instance *checked(fmi2Component c, const char *function, unsigned allowed_phases)
-{
-    Instance *inst = (Instance *)c;
-    if (inst == NULL) return NULL;
-    if (!(inst->data.phase & allowed_phases)) {
-        log_message(inst, fmi2Error, LOG_STATUS_ERROR, "%s: not allowed in %s", function,
-                    phase_name(inst->data.phase));
-        return NULL;
-    }
-    return inst;
-}
+static const SleighHostDialect DIALECT = {
+    {"Real", "step complete", "step failed",
+     "an input cannot be set after a discarded step or fmi2Terminate", "GUID"},
+    {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
+    0x534C4731u, /* "SLG1" */
+    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
+    N_LOG_CATEGORIES, 0, 0, 0, 0, emit};
 
 /* ------------------------------------------------------- common functions */
 
@@ -98,19 +107,8 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    Instance *inst = checked(c, "fmi2SetDebugLogging", ALL_PHASES);
-    size_t bad = 0;
-    if (inst == NULL) return fmi2Error;
-    if (nCategories > 0 && categories == NULL)
-        return FAIL(inst, "fmi2SetDebugLogging: categories is NULL");
-    switch (sleigh_set_logging(inst->logging, N_LOG_CATEGORIES, loggingOn, nCategories, categories,
-                               &bad)) {
-    case SLEIGH_LOG_NULL_CATEGORY:
-        return FAIL(inst, "fmi2SetDebugLogging: category %zu is NULL", bad);
-    case SLEIGH_LOG_UNKNOWN_CATEGORY:
-        return FAIL(inst, "fmi2SetDebugLogging: unknown log category \"%s\"", categories[bad]);
-    default: return fmi2OK;
-    }
+    ENTER(c, fmi2SetDebugLogging);
+    return status(sleigh_host_set_debug_logging(h, function, loggingOn, nCategories, categories));
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -118,318 +116,132 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               const fmi2CallbackFunctions *functions, fmi2Boolean visible,
                               fmi2Boolean loggingOn)
 {
-    Instance *inst;
-    Instance probe; /* lets the error path use the host's logger */
-    size_t name_length;
+    SleighInstantiation args;
     (void)fmuResourceLocation;
     (void)visible;
     if (functions == NULL || functions->allocateMemory == NULL || functions->freeMemory == NULL)
         return NULL;
-    memset(&probe, 0, sizeof probe);
-    probe.callbacks = *functions;
-    probe.instance_name = (char *)(instanceName != NULL ? instanceName : "?");
-    if (instanceName == NULL || instanceName[0] == '\0') {
-        log_message(&probe, fmi2Error, LOG_STATUS_ERROR, "fmi2Instantiate: instanceName is empty");
-        return NULL;
-    }
+    args.function = "fmi2Instantiate";
+    args.interface = fmuType == fmi2CoSimulation ? SLEIGH_CS : SLEIGH_ME;
+    args.instance_name = instanceName;
+    args.token = fmuGUID;
+    args.logging_on = loggingOn;
+    args.logger = (SleighGenericFunction)functions->logger;
+    args.environment = functions->componentEnvironment;
+    args.allocate = functions->allocateMemory;
+    args.release = functions->freeMemory;
     if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
-        log_message(&probe, fmi2Error, LOG_STATUS_ERROR, "fmi2Instantiate: unknown fmuType %d",
-                    (int)fmuType);
+        sleigh_host_refuse_instantiation(&DIALECT, &args, "unknown fmuType %d", (int)fmuType);
         return NULL;
     }
-    if (fmuGUID == NULL || strcmp(fmuGUID, SLEIGH_GUID) != 0) {
-        log_message(&probe, fmi2Error, LOG_STATUS_ERROR,
-                    "fmi2Instantiate: GUID \"%s\" does not match this FMU's %s",
-                    fmuGUID != NULL ? fmuGUID : "(null)", SLEIGH_GUID);
-        return NULL;
-    }
-    inst = (Instance *)functions->allocateMemory(1, sizeof *inst);
-    name_length = strlen(instanceName);
-    if (inst == NULL) {
-        log_message(&probe, fmi2Error, LOG_STATUS_ERROR, "fmi2Instantiate: out of memory");
-        return NULL;
-    }
-    memset(inst, 0, sizeof *inst);
-    inst->instance_name = (char *)functions->allocateMemory(name_length + 1, 1);
-    if (inst->instance_name == NULL) {
-        functions->freeMemory(inst);
-        log_message(&probe, fmi2Error, LOG_STATUS_ERROR, "fmi2Instantiate: out of memory");
-        return NULL;
-    }
-    memcpy(inst->instance_name, instanceName, name_length + 1);
-    inst->callbacks = *functions;
-    inst->type = fmuType;
-    sleigh_log_defaults(inst->logging, loggingOn);
-    sleigh_reset_data(&inst->data);
-    return inst;
+    return sleigh_host_instantiate(&DIALECT, &args);
 }
 
-void fmi2FreeInstance(fmi2Component c)
-{
-    Instance *inst = (Instance *)c;
-    fmi2CallbackFreeMemory release;
-    if (inst == NULL) return;
-    release = inst->callbacks.freeMemory;
-    release(inst->instance_name);
-    release(inst);
-}
+void fmi2FreeInstance(fmi2Component c) { sleigh_host_free((SleighHost *)c); }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    Instance *inst = checked(c, "fmi2SetupExperiment", PHASE_INSTANTIATED);
-    if (inst == NULL) return fmi2Error;
-    if (toleranceDefined && (!isfinite(tolerance) || tolerance <= 0.0))
-        return FAIL(inst, "fmi2SetupExperiment: tolerance %g must be finite and > 0", tolerance);
-    if (!isfinite(startTime))
-        return FAIL(inst, "fmi2SetupExperiment: startTime %g is not finite", startTime);
-    if (stopTimeDefined && !isfinite(stopTime))
-        return FAIL(inst, "fmi2SetupExperiment: stopTime %g is not finite", stopTime);
-    if (stopTimeDefined && stopTime < startTime)
-        return FAIL(inst, "fmi2SetupExperiment: stopTime %g is before startTime %g", stopTime,
-                    startTime);
-    if (toleranceDefined) inst->data.params.rel_tol = tolerance;
-    inst->data.time = startTime;
-    inst->data.input_time = startTime;
-    inst->data.last_successful_time = startTime;
-    return fmi2OK;
+    ENTER(c, fmi2SetupExperiment);
+    return status(sleigh_host_start(h, function, toleranceDefined, tolerance, startTime,
+                                    stopTimeDefined, stopTime));
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    Instance *inst = checked(c, "fmi2EnterInitializationMode", PHASE_INSTANTIATED);
-    if (inst == NULL) return fmi2Error;
-    inst->data.phase = PHASE_INITIALIZATION;
-    return fmi2OK;
+    ENTER(c, fmi2EnterInitializationMode);
+    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
-    Instance *inst = checked(c, "fmi2ExitInitializationMode", PHASE_INITIALIZATION);
-    char msg[SLEIGH_MESSAGE_SIZE];
-    if (inst == NULL) return fmi2Error;
-    if (sleigh_exit_initialization(&inst->data,
-                                   inst->type == fmi2CoSimulation ? PHASE_STEP : PHASE_EVENT,
-                                   "fmi2ExitInitializationMode", msg))
-        return FAIL(inst, "%s", msg);
-    return fmi2OK;
+    ENTER(c, fmi2ExitInitializationMode);
+    return status(sleigh_host_exit_initialization(h, function));
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
-    Instance *inst = checked(c, "fmi2Terminate", INITIALIZED_PHASES & ~PHASE_TERMINATED);
-    if (inst == NULL) return fmi2Error;
-    log_message(inst, fmi2OK, LOG_STATISTICS,
-                "integrator statistics: %ld right-hand-side evaluations, %ld accepted and %ld "
-                "rejected steps up to t = %.17g", inst->stats.rhs_evaluations,
-                inst->stats.accepted_steps, inst->stats.rejected_steps, inst->data.time);
-    inst->data.phase = PHASE_TERMINATED;
-    return fmi2OK;
+    ENTER(c, fmi2Terminate);
+    return status(sleigh_host_terminate(h));
 }
 
 fmi2Status fmi2Reset(fmi2Component c)
 {
-    Instance *inst = checked(c, "fmi2Reset", ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    sleigh_reset_data(&inst->data);
-    memset(&inst->stats, 0, sizeof inst->stats);
-    return fmi2OK;
+    ENTER(c, fmi2Reset);
+    return status(sleigh_host_reset(h));
 }
 
 /* ------------------------------------------------------------ get and set */
 
-#define CHECK_ARRAYS(inst, function, n, a, b)                                     \
-    do {                                                                          \
-        if ((n) > 0 && ((a) == NULL || (b) == NULL))                              \
-            return FAIL(inst, "%s: NULL array for %zu values", function, (size_t)(n)); \
-    } while (0)
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
-    Instance *inst = checked(c, "fmi2GetReal", GET_PHASES);
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    CHECK_ARRAYS(inst, "fmi2GetReal", nvr, vr, value);
-    for (i = 0; i < nvr; ++i)
-        if (sleigh_find_variable(vr[i]) == NULL)
-            return FAIL(inst, "fmi2GetReal: no Real variable has value reference %u", vr[i]);
-    for (i = 0; i < nvr; ++i) value[i] = sleigh_real_value(&inst->data, sleigh_find_variable(vr[i]));
-    return fmi2OK;
+    ENTER(c, fmi2GetReal);
+    return status(sleigh_host_get_real(h, function, vrs(vr), nvr, value));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
 {
-    Instance *inst = checked(c, "fmi2SetReal", ALL_PHASES);
-    char msg[SLEIGH_MESSAGE_SIZE];
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    CHECK_ARRAYS(inst, "fmi2SetReal", nvr, vr, value);
-    for (i = 0; i < nvr; ++i)
-        if (sleigh_check_set_real(&DIALECT, &inst->data, vr[i], value[i], "fmi2SetReal", msg))
-            return FAIL(inst, "%s", msg);
-    for (i = 0; i < nvr; ++i) sleigh_set_real(&inst->data, sleigh_find_variable(vr[i]), value[i]);
-    return fmi2OK;
+    ENTER(c, fmi2SetReal);
+    return status(sleigh_host_set_real(h, function, vrs(vr), nvr, value));
 }
 
-static fmi2Status no_such_variables(fmi2Component c, const char *function, const char *type,
-                                    const fmi2ValueReference vr[], size_t nvr, const void *values)
-{
-    Instance *inst = checked(c, function, ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    if (vr == NULL || values == NULL) return FAIL(inst, "%s: NULL array for %zu values", function, nvr);
-    return FAIL(inst, "%s: no %s variable has value reference %u (this FMU has only Reals)", function,
-                type, vr[0]);
-}
-
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{
-    return no_such_variables(c, "fmi2GetInteger", "Integer", vr, nvr, value);
-}
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
-{
-    return no_such_variables(c, "fmi2GetBoolean", "Boolean", vr, nvr, value);
-}
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
-{
-    return no_such_variables(c, "fmi2GetString", "String", vr, nvr, value);
-}
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Integer value[])
-{
-    return no_such_variables(c, "fmi2SetInteger", "Integer", vr, nvr, value);
-}
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Boolean value[])
-{
-    return no_such_variables(c, "fmi2SetBoolean", "Boolean", vr, nvr, value);
-}
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                         const fmi2String value[])
-{
-    return no_such_variables(c, "fmi2SetString", "String", vr, nvr, value);
-}
+/* The getters and setters of the types this FMU has no variable of. */
+#define NO_SUCH_TYPE(access, Type, CType, constness)                                         \
+    fmi2Status fmi2##access##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, \
+                                  constness CType value[])                                   \
+    {                                                                                        \
+        ENTER(c, fmi2##access##Type);                                                        \
+        return status(sleigh_host_no_such_variables(h, function, #Type, vrs(vr), nvr, value, \
+                                                    nvr));                                   \
+    }
+NO_SUCH_TYPE(Get, Integer, fmi2Integer, )
+NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
+NO_SUCH_TYPE(Get, String, fmi2String, )
+NO_SUCH_TYPE(Set, Integer, fmi2Integer, const)
+NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
+NO_SUCH_TYPE(Set, String, fmi2String, const)
 
 /* ---------------------------------------------------------------- FMU state */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    Instance *inst = checked(c, "fmi2GetFMUstate", STATE_PHASES);
-    SavedState *saved;
-    if (inst == NULL) return fmi2Error;
-    if (FMUstate == NULL) return FAIL(inst, "fmi2GetFMUstate: FMUstate is NULL");
-    saved = (SavedState *)*FMUstate;
-    if (saved != NULL && saved->magic != FMU_STATE_MAGIC)
-        return FAIL(inst, "fmi2GetFMUstate: *FMUstate is not a state of this FMU");
-    if (saved == NULL) {
-        saved = (SavedState *)inst->callbacks.allocateMemory(1, sizeof *saved);
-        if (saved == NULL) return FAIL(inst, "fmi2GetFMUstate: out of memory");
-    }
-    saved->magic = FMU_STATE_MAGIC;
-    saved->owner_type = inst->type;
-    saved->data = inst->data;
-    *FMUstate = saved;
-    return fmi2OK;
+    ENTER(c, fmi2GetFMUstate);
+    return status(sleigh_host_get_state(h, function, FMUstate));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
-    Instance *inst = checked(c, "fmi2SetFMUstate", STATE_PHASES);
-    const SavedState *saved = (const SavedState *)FMUstate;
-    if (inst == NULL) return fmi2Error;
-    if (saved == NULL) return FAIL(inst, "fmi2SetFMUstate: FMUstate is NULL");
-    if (saved->magic != FMU_STATE_MAGIC)
-        return FAIL(inst, "fmi2SetFMUstate: not a state of this FMU");
-    if (saved->owner_type != inst->type)
-        return FAIL(inst, "fmi2SetFMUstate: state of a %s instance given to a %s instance",
-                    saved->owner_type == fmi2CoSimulation ? "co-simulation" : "model-exchange",
-                    inst->type == fmi2CoSimulation ? "co-simulation" : "model-exchange");
-    inst->data = saved->data;
-    return fmi2OK;
+    ENTER(c, fmi2SetFMUstate);
+    return status(sleigh_host_set_state(h, function, FMUstate));
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    Instance *inst = checked(c, "fmi2FreeFMUstate", ALL_PHASES);
-    SavedState *saved;
-    if (inst == NULL) return fmi2Error;
-    if (FMUstate == NULL) return FAIL(inst, "fmi2FreeFMUstate: FMUstate is NULL");
-    saved = (SavedState *)*FMUstate;
-    if (saved == NULL) return fmi2OK;
-    if (saved->magic != FMU_STATE_MAGIC)
-        return FAIL(inst, "fmi2FreeFMUstate: not a state of this FMU");
-    saved->magic = 0;
-    inst->callbacks.freeMemory(saved);
-    *FMUstate = NULL;
-    return fmi2OK;
+    ENTER(c, fmi2FreeFMUstate);
+    return status(sleigh_host_free_state(h, function, FMUstate));
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {
-    Instance *inst = checked(c, "fmi2SerializedFMUstateSize", ALL_PHASES);
-    const SavedState *saved = (const SavedState *)FMUstate;
-    if (inst == NULL) return fmi2Error;
-    if (saved == NULL || size == NULL)
-        return FAIL(inst, "fmi2SerializedFMUstateSize: NULL FMUstate or size");
-    if (saved->magic != FMU_STATE_MAGIC)
-        return FAIL(inst, "fmi2SerializedFMUstateSize: not a state of this FMU");
-    *size = sleigh_serial_size(&SERIAL_FORMAT);
-    return fmi2OK;
+    ENTER(c, fmi2SerializedFMUstateSize);
+    return status(sleigh_host_state_size(h, function, FMUstate, size));
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
                                  size_t size)
 {
-    Instance *inst = checked(c, "fmi2SerializeFMUstate", ALL_PHASES);
-    const SavedState *saved = (const SavedState *)FMUstate;
-    const size_t needed = sleigh_serial_size(&SERIAL_FORMAT);
-    if (inst == NULL) return fmi2Error;
-    if (saved == NULL || serializedState == NULL)
-        return FAIL(inst, "fmi2SerializeFMUstate: NULL FMUstate or buffer");
-    if (saved->magic != FMU_STATE_MAGIC)
-        return FAIL(inst, "fmi2SerializeFMUstate: not a state of this FMU");
-    if (size < needed)
-        return FAIL(inst, "fmi2SerializeFMUstate: buffer of %zu bytes, %u needed", size,
-                    (unsigned)needed);
-    sleigh_encode(&SERIAL_FORMAT, (uint32_t)saved->owner_type, &saved->data,
-                  (unsigned char *)serializedState);
-    return fmi2OK;
+    ENTER(c, fmi2SerializeFMUstate);
+    return status(sleigh_host_serialize(h, function, FMUstate, (unsigned char *)serializedState,
+                                        size));
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate)
 {
-    const char *function = "fmi2DeSerializeFMUstate";
-    Instance *inst = checked(c, function, ALL_PHASES);
-    const unsigned char *in = (const unsigned char *)serializedState;
-    char msg[SLEIGH_MESSAGE_SIZE];
-    ModelData data;
-    SavedState *saved;
-    uint32_t type, phase;
-    if (inst == NULL) return fmi2Error;
-    if (serializedState == NULL || FMUstate == NULL)
-        return FAIL(inst, "fmi2DeSerializeFMUstate: NULL buffer or FMUstate");
-    if (sleigh_decode_header(&SERIAL_FORMAT, in, size, &type, &phase, function, msg))
-        return FAIL(inst, "%s", msg);
-    if (type != (uint32_t)inst->type)
-        return FAIL(inst, "fmi2DeSerializeFMUstate: state of another FMU type (%u)", (unsigned)type);
-    if (!sleigh_is_phase(phase, STATE_PHASES))
-        return FAIL(inst, "fmi2DeSerializeFMUstate: invalid phase %u", (unsigned)phase);
-    if (sleigh_decode_data(&SERIAL_FORMAT, in, phase, &data, function, msg))
-        return FAIL(inst, "%s", msg);
-    saved = (SavedState *)*FMUstate;
-    if (saved != NULL && saved->magic != FMU_STATE_MAGIC)
-        return FAIL(inst, "fmi2DeSerializeFMUstate: *FMUstate is not a state of this FMU");
-    if (saved == NULL) {
-        saved = (SavedState *)inst->callbacks.allocateMemory(1, sizeof *saved);
-        if (saved == NULL) return FAIL(inst, "fmi2DeSerializeFMUstate: out of memory");
-    }
-    saved->magic = FMU_STATE_MAGIC;
-    saved->owner_type = inst->type;
-    saved->data = data;
-    *FMUstate = saved;
-    return fmi2OK;
+    ENTER(c, fmi2DeSerializeFMUstate);
+    return status(sleigh_host_deserialize(h, function, (const unsigned char *)serializedState, size,
+                                          FMUstate));
 }
 
 /* ------------------------------------------------- directional derivatives */
@@ -438,316 +250,155 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
                                         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
-    Instance *inst = checked(c, "fmi2GetDirectionalDerivative", GET_PHASES);
-    Sensitivities s;
-    double seed[SLEIGH_N_STATES], seed_tau = 0.0;
-    size_t i;
-    int j;
-    if (inst == NULL) return fmi2Error;
-    CHECK_ARRAYS(inst, "fmi2GetDirectionalDerivative", nUnknown, vUnknown_ref, dvUnknown);
-    CHECK_ARRAYS(inst, "fmi2GetDirectionalDerivative", nKnown, vKnown_ref, dvKnown);
-    for (j = 0; j < SLEIGH_N_STATES; ++j) seed[j] = 0.0;
-    for (i = 0; i < nKnown; ++i) {
-        const VariableInfo *v = sleigh_find_variable(vKnown_ref[i]);
-        if (v == NULL || (v->kind != VAR_STATE && v->kind != VAR_INPUT))
-            return FAIL(inst, "fmi2GetDirectionalDerivative: known %u is not a state or input",
-                        vKnown_ref[i]);
-        if (!isfinite(dvKnown[i]))
-            return FAIL(inst, "fmi2GetDirectionalDerivative: seed for %s is not finite", v->name);
-        if (v->kind == VAR_INPUT) seed_tau += dvKnown[i];
-        else seed[v->slot] += dvKnown[i];
-    }
-    for (i = 0; i < nUnknown; ++i) {
-        const VariableInfo *v = sleigh_find_variable(vUnknown_ref[i]);
-        if (v == NULL || v->kind == VAR_PARAMETER || v->kind == VAR_INPUT)
-            return FAIL(inst, "fmi2GetDirectionalDerivative: unknown %u is not a derivative or output",
-                        vUnknown_ref[i]);
-    }
-    sleigh_sensitivities(&inst->data, &s);
-    for (i = 0; i < nUnknown; ++i)
-        dvUnknown[i] = sleigh_directional(&s, sleigh_find_variable(vUnknown_ref[i]), seed, seed_tau);
-    return fmi2OK;
+    ENTER(c, fmi2GetDirectionalDerivative);
+    return status(sleigh_host_derivatives(h, function, 0, vrs(vUnknown_ref), nUnknown,
+                                          vrs(vKnown_ref), nKnown, dvKnown, dvUnknown));
 }
 
 /* --------------------------------------------------------- co-simulation */
 
-/* As checked(), for the co-simulation-only functions: a model-exchange
- * instance is refused whatever its phase. */
-static Instance *checked_cs(fmi2Component c, const char *function, unsigned allowed_phases)
-{
-    Instance *inst = (Instance *)c;
-    if (inst != NULL && inst->type != fmi2CoSimulation) {
-        log_message(inst, fmi2Error, LOG_STATUS_ERROR, "%s: only for co-simulation", function);
-        return NULL;
-    }
-    return checked(c, function, allowed_phases);
-}
-
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    Instance *inst = checked_cs(c, "fmi2SetRealInputDerivatives",
-                                PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP);
-    ModelData *d;
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    if (nvr > 0 && (vr == NULL || order == NULL || value == NULL))
-        return FAIL(inst, "fmi2SetRealInputDerivatives: NULL array");
-    for (i = 0; i < nvr; ++i) {
-        const VariableInfo *v = sleigh_find_variable(vr[i]);
-        if (v == NULL || v->kind != VAR_INPUT)
-            return FAIL(inst, "fmi2SetRealInputDerivatives: value reference %u is not an input", vr[i]);
-        if (order[i] != 1 && order[i] != 2)
-            return FAIL(inst, "fmi2SetRealInputDerivatives: order %d of %s not supported (1 or 2)",
-                        (int)order[i], v->name);
-        if (!isfinite(value[i]))
-            return FAIL(inst, "fmi2SetRealInputDerivatives: derivative %d of %s = %g is not finite; "
-                        "nothing was set", (int)order[i], v->name, value[i]);
-    }
-    d = &inst->data;
-    if (nvr > 0 && d->input_time != d->time) {
-        /* Re-expand the polynomial about the current time before replacing
-         * one of its coefficients. */
-        d->tau = sleigh_input_torque(d, d->time);
-        d->tau_rate = sleigh_input_torque_rate(d, d->time);
-        d->input_time = d->time;
-    }
-    for (i = 0; i < nvr; ++i) {
-        if (order[i] == 1) d->tau_rate = value[i];
-        else d->tau_accel = value[i];
-    }
-    return fmi2OK;
+    ENTER(c, fmi2SetRealInputDerivatives);
+    return status(sleigh_host_set_input_derivatives(h, function, vrs(vr), nvr,
+                                                    (const int32_t *)order, value));
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
-    const char *function = "fmi2GetRealOutputDerivatives";
-    Instance *inst = checked_cs(c, function, PHASE_STEP | PHASE_STEP_FAILED | PHASE_TERMINATED);
-    char msg[SLEIGH_MESSAGE_SIZE];
-    const ModelData *d;
-    double deriv[SLEIGH_N_STATES], torque_rate;
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    if (nvr > 0 && (vr == NULL || order == NULL || value == NULL))
-        return FAIL(inst, "fmi2GetRealOutputDerivatives: NULL array");
-    for (i = 0; i < nvr; ++i)
-        if (sleigh_check_output_derivative(vr[i], (int)order[i], function, msg))
-            return FAIL(inst, "%s", msg);
-    d = &inst->data;
-    sleigh_state_derivatives(d, deriv);
-    torque_rate = sleigh_input_torque_rate(d, d->time) + sleigh_forcing_rate(&d->params, d->time);
-    for (i = 0; i < nvr; ++i)
-        value[i] = sleigh_output_derivative(d, sleigh_find_variable(vr[i]), deriv, torque_rate);
-    return fmi2OK;
+    ENTER(c, fmi2GetRealOutputDerivatives);
+    return status(sleigh_host_output_derivatives(h, function, vrs(vr), nvr,
+                                                 (const int32_t *)order, value));
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    Instance *inst = checked_cs(c, "fmi2DoStep", PHASE_STEP);
-    char msg[SLEIGH_MESSAGE_SIZE];
+    ENTER(c, fmi2DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst == NULL) return fmi2Error;
-    if (sleigh_check_step(&inst->data, currentCommunicationPoint, communicationStepSize,
-                          "fmi2DoStep", msg))
-        return FAIL(inst, "%s", msg);
-    log_message(inst, fmi2OK, LOG_CALLS, "fmi2DoStep: t = %.17g, h = %.17g",
-                currentCommunicationPoint, communicationStepSize);
-    if (sleigh_step(&inst->data, currentCommunicationPoint, communicationStepSize, &inst->stats,
-                    "fmi2DoStep", msg)) {
-        log_message(inst, fmi2Discard, LOG_STATUS_DISCARD, "%s", msg);
-        return fmi2Discard;
-    }
-    return fmi2OK;
+    return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
+                                      communicationStepSize, NULL));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    Instance *inst = checked(c, "fmi2CancelStep", ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    return FAIL(inst, "fmi2CancelStep: fmi2DoStep always completes synchronously; nothing to cancel");
+    ENTER(c, fmi2CancelStep);
+    return FAIL("fmi2DoStep always completes synchronously; nothing to cancel");
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    Instance *inst = checked(c, "fmi2GetStatus", ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    if (value == NULL) return FAIL(inst, "fmi2GetStatus: value is NULL");
-    if (s == fmi2DoStepStatus) {
-        *value = (inst->data.phase == PHASE_STEP_FAILED) ? fmi2Discard : fmi2OK;
-        return fmi2OK;
-    }
-    return FAIL(inst, "fmi2GetStatus: status kind %d is not an fmi2Status", (int)s);
+    ENTER(c, fmi2GetStatus);
+    if (value == NULL) return FAIL("value is NULL");
+    if (s != fmi2DoStepStatus) return FAIL("status kind %d is not an fmi2Status", (int)s);
+    *value = h->data.phase == PHASE_STEP_FAILED ? fmi2Discard : fmi2OK;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    Instance *inst = checked(c, "fmi2GetRealStatus", ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    if (value == NULL) return FAIL(inst, "fmi2GetRealStatus: value is NULL");
-    if (s != fmi2LastSuccessfulTime)
-        return FAIL(inst, "fmi2GetRealStatus: status kind %d is not a Real status", (int)s);
-    *value = inst->data.last_successful_time;
+    ENTER(c, fmi2GetRealStatus);
+    if (value == NULL) return FAIL("value is NULL");
+    if (s != fmi2LastSuccessfulTime) return FAIL("status kind %d is not a Real status", (int)s);
+    *value = h->data.last_successful_time;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    Instance *inst = checked(c, "fmi2GetIntegerStatus", ALL_PHASES);
+    ENTER(c, fmi2GetIntegerStatus);
     (void)value;
-    if (inst == NULL) return fmi2Error;
-    return FAIL(inst, "fmi2GetIntegerStatus: status kind %d is not an Integer status", (int)s);
+    return FAIL("status kind %d is not an Integer status", (int)s);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    Instance *inst = checked(c, "fmi2GetBooleanStatus", ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    if (value == NULL) return FAIL(inst, "fmi2GetBooleanStatus: value is NULL");
-    if (s != fmi2Terminated)
-        return FAIL(inst, "fmi2GetBooleanStatus: status kind %d is not a Boolean status", (int)s);
+    ENTER(c, fmi2GetBooleanStatus);
+    if (value == NULL) return FAIL("value is NULL");
+    if (s != fmi2Terminated) return FAIL("status kind %d is not a Boolean status", (int)s);
     *value = fmi2False; /* the model never asks to stop */
     return fmi2OK;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    Instance *inst = checked(c, "fmi2GetStringStatus", ALL_PHASES);
-    if (inst == NULL) return fmi2Error;
-    if (value == NULL) return FAIL(inst, "fmi2GetStringStatus: value is NULL");
-    if (s != fmi2PendingStatus)
-        return FAIL(inst, "fmi2GetStringStatus: status kind %d is not a String status", (int)s);
+    ENTER(c, fmi2GetStringStatus);
+    if (value == NULL) return FAIL("value is NULL");
+    if (s != fmi2PendingStatus) return FAIL("status kind %d is not a String status", (int)s);
     *value = "no asynchronous step in progress";
     return fmi2OK;
 }
 
 /* -------------------------------------------------------- model exchange */
 
-/* As checked(), for the model-exchange-only functions: a co-simulation
- * instance is refused whatever its phase. */
-static Instance *checked_me(fmi2Component c, const char *function, unsigned allowed_phases)
-{
-    Instance *inst = (Instance *)c;
-    if (inst != NULL && inst->type != fmi2ModelExchange) {
-        log_message(inst, fmi2Error, LOG_STATUS_ERROR, "%s: only for model exchange", function);
-        return NULL;
-    }
-    return checked(c, function, allowed_phases);
-}
-
 fmi2Status fmi2EnterEventMode(fmi2Component c)
 {
-    Instance *inst = checked_me(c, "fmi2EnterEventMode", PHASE_EVENT | PHASE_CONTINUOUS);
-    if (inst == NULL) return fmi2Error;
-    inst->data.phase = PHASE_EVENT;
-    return fmi2OK;
+    ENTER(c, fmi2EnterEventMode);
+    return status(sleigh_host_enter_phase(h, PHASE_EVENT));
 }
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
 {
-    Instance *inst = checked_me(c, "fmi2NewDiscreteStates", PHASE_EVENT);
-    if (inst == NULL) return fmi2Error;
-    if (eventInfo == NULL) return FAIL(inst, "fmi2NewDiscreteStates: eventInfo is NULL");
-    eventInfo->newDiscreteStatesNeeded = fmi2False;
-    eventInfo->terminateSimulation = fmi2False;
-    eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
-    eventInfo->valuesOfContinuousStatesChanged = fmi2False;
-    eventInfo->nextEventTimeDefined = fmi2False;
-    eventInfo->nextEventTime = 0.0;
+    ENTER(c, fmi2NewDiscreteStates);
+    if (sleigh_host_check_outputs(h, function, eventInfo != NULL) != SLEIGH_OK) return fmi2Error;
+    memset(eventInfo, 0, sizeof *eventInfo); /* all fmi2False, nextEventTime 0 */
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
 {
-    Instance *inst = checked_me(c, "fmi2EnterContinuousTimeMode", PHASE_EVENT);
-    if (inst == NULL) return fmi2Error;
-    inst->data.phase = PHASE_CONTINUOUS;
-    return fmi2OK;
+    ENTER(c, fmi2EnterContinuousTimeMode);
+    return status(sleigh_host_enter_phase(h, PHASE_CONTINUOUS));
 }
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
 {
-    Instance *inst = checked_me(c, "fmi2CompletedIntegratorStep", PHASE_CONTINUOUS);
+    ENTER(c, fmi2CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst == NULL) return fmi2Error;
-    if (enterEventMode == NULL || terminateSimulation == NULL)
-        return FAIL(inst, "fmi2CompletedIntegratorStep: NULL output argument");
+    if (sleigh_host_completed_integrator_step(h, function, enterEventMode != NULL &&
+                                                               terminateSimulation != NULL))
+        return fmi2Error;
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
-    inst->data.last_successful_time = inst->data.time;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
 {
-    Instance *inst = checked_me(c, "fmi2SetTime", PHASE_EVENT | PHASE_CONTINUOUS);
-    if (inst == NULL) return fmi2Error;
-    if (!isfinite(time)) return FAIL(inst, "fmi2SetTime: time %g is not finite", time);
-    inst->data.time = time;
-    return fmi2OK;
+    ENTER(c, fmi2SetTime);
+    return status(sleigh_host_set_time(h, function, time));
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
 {
-    Instance *inst = checked_me(c, "fmi2SetContinuousStates", PHASE_CONTINUOUS);
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    if (x == NULL) return FAIL(inst, "fmi2SetContinuousStates: x is NULL");
-    if (nx != SLEIGH_N_STATES)
-        return FAIL(inst, "fmi2SetContinuousStates: nx = %zu, the model has %d states", nx,
-                    SLEIGH_N_STATES);
-    for (i = 0; i < nx; ++i)
-        if (!isfinite(x[i]))
-            return FAIL(inst, "fmi2SetContinuousStates: %s = %g is not finite; nothing was set",
-                        sleigh_state_name((int)i), x[i]);
-    for (i = 0; i < nx; ++i) inst->data.state[i] = x[i];
-    return fmi2OK;
+    ENTER(c, fmi2SetContinuousStates);
+    return status(sleigh_host_set_states(h, function, x, nx));
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
 {
-    Instance *inst = checked_me(c, "fmi2GetDerivatives", GET_PHASES);
-    if (inst == NULL) return fmi2Error;
-    if (derivatives == NULL) return FAIL(inst, "fmi2GetDerivatives: derivatives is NULL");
-    if (nx != SLEIGH_N_STATES)
-        return FAIL(inst, "fmi2GetDerivatives: nx = %zu, the model has %d states", nx, SLEIGH_N_STATES);
-    sleigh_state_derivatives(&inst->data, derivatives);
-    return fmi2OK;
+    ENTER(c, fmi2GetDerivatives);
+    return status(sleigh_host_get_vector(h, function, SLEIGH_GET_DERIVATIVES, derivatives, nx));
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
 {
-    Instance *inst = checked_me(c, "fmi2GetEventIndicators", GET_PHASES);
+    ENTER(c, fmi2GetEventIndicators);
     (void)eventIndicators;
-    if (inst == NULL) return fmi2Error;
-    if (ni != 0) return FAIL(inst, "fmi2GetEventIndicators: ni = %zu, the model has none", ni);
-    return fmi2OK;
+    return status(sleigh_host_event_indicators(h, function, ni));
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
 {
-    Instance *inst = checked_me(c, "fmi2GetContinuousStates", GET_PHASES);
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    if (x == NULL) return FAIL(inst, "fmi2GetContinuousStates: x is NULL");
-    if (nx != SLEIGH_N_STATES)
-        return FAIL(inst, "fmi2GetContinuousStates: nx = %zu, the model has %d states", nx,
-                    SLEIGH_N_STATES);
-    for (i = 0; i < nx; ++i) x[i] = inst->data.state[i];
-    return fmi2OK;
+    ENTER(c, fmi2GetContinuousStates);
+    return status(sleigh_host_get_vector(h, function, SLEIGH_GET_STATES, x, nx));
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
 {
-    Instance *inst = checked_me(c, "fmi2GetNominalsOfContinuousStates", ALL_PHASES);
-    size_t i;
-    if (inst == NULL) return fmi2Error;
-    if (x_nominal == NULL) return FAIL(inst, "fmi2GetNominalsOfContinuousStates: x_nominal is NULL");
-    if (nx != SLEIGH_N_STATES)
-        return FAIL(inst, "fmi2GetNominalsOfContinuousStates: nx = %zu, the model has %d states", nx,
-                    SLEIGH_N_STATES);
-    for (i = 0; i < nx; ++i) x_nominal[i] = 1.0;
-    return fmi2OK;
+    ENTER(c, fmi2GetNominalsOfContinuousStates);
+    return status(sleigh_host_get_vector(h, function, SLEIGH_GET_NOMINALS, x_nominal, nx));
 }

@@ -363,10 +363,11 @@ int sleigh_check_step(const ModelData *d, double t, double h, const char *functi
     return 0;
 }
 
-int sleigh_step(ModelData *d, double t, double h, DopriStats *stats, const char *function,
-                char msg[SLEIGH_MESSAGE_SIZE])
+int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats,
+                const char *function, char msg[SLEIGH_MESSAGE_SIZE])
 {
     const double t_start = t, t_end = t + h;
+    const ModelData before = *d;
     DopriSettings settings;
     DopriStatus status;
     if (d->input_time == d->time) d->input_time = t;
@@ -378,15 +379,22 @@ int sleigh_step(ModelData *d, double t, double h, DopriStats *stats, const char 
                                &settings, stats);
     d->time = t;
     d->last_successful_time = t;
-    if (status != DOPRI_SUCCESS) {
-        d->phase = PHASE_STEP_FAILED;
+    if (status == DOPRI_SUCCESS) return 0;
+    if (restore) {
+        *d = before;
         snprintf(msg, SLEIGH_MESSAGE_SIZE,
-                 "%s: %s; the state is kept at the last good time t = %.17g "
-                 "(step was %.17g to %.17g)",
+                 "%s: %s (reached t = %.17g of the step %.17g to %.17g); the FMU is in the same "
+                 "state as before the call: retry with a smaller communicationStepSize or "
+                 "restore a saved FMU state",
                  function, dopri54_status_message(status), t, t_start, t_end);
         return 1;
     }
-    return 0;
+    d->phase = PHASE_STEP_FAILED;
+    snprintf(msg, SLEIGH_MESSAGE_SIZE,
+             "%s: %s; the state is kept at the last good time t = %.17g "
+             "(step was %.17g to %.17g)",
+             function, dopri54_status_message(status), t, t_start, t_end);
+    return 1;
 }
 
 /* --------------------------------------------------------- serialisation */

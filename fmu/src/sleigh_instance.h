@@ -46,6 +46,7 @@ typedef struct {
     const char *step_phase;        /* name of PHASE_STEP */
     const char *step_failed_phase; /* name of PHASE_STEP_FAILED */
     const char *input_refusal;     /* why the input cannot be set after the simulation */
+    const char *token_name;        /* "GUID", "instantiationToken" */
 } SleighDialect;
 
 const char *sleigh_phase_name(const SleighDialect *dialect, unsigned phase);
@@ -156,10 +157,11 @@ double sleigh_output_derivative(const ModelData *d, const VariableInfo *v,
 /* Whether a step of size h from t is acceptable now (changes nothing). */
 int sleigh_check_step(const ModelData *d, double t, double h, const char *function,
                       char msg[SLEIGH_MESSAGE_SIZE]);
-/* Integrates a checked step.  Nonzero: discarded, msg says why, the state
- * is at the last good time and the phase is PHASE_STEP_FAILED. */
-int sleigh_step(ModelData *d, double t, double h, DopriStats *stats, const char *function,
-                char msg[SLEIGH_MESSAGE_SIZE]);
+/* Integrates a checked step.  Nonzero: discarded, msg says why; with
+ * restore, *d is as before the call (FMI 3.0's fmi3Discard), else the
+ * state is at the last good time and the phase is PHASE_STEP_FAILED. */
+int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats,
+                const char *function, char msg[SLEIGH_MESSAGE_SIZE]);
 
 /* --------------------------------------------------------- serialisation */
 
@@ -174,6 +176,7 @@ int sleigh_step(ModelData *d, double t, double h, DopriStats *stats, const char 
 typedef struct {
     char magic[4];         /* "CSLG" (FMI 2.0), "CSL3" (FMI 3.0) */
     int input_derivatives; /* 1: the whole Taylor polynomial of the input */
+    uint32_t owner_code[2]; /* the owner field of a model-exchange, a co-simulation state */
 } SleighSerialFormat;
 
 size_t sleigh_serial_size(const SleighSerialFormat *format);
