@@ -243,15 +243,15 @@ def test_unknown_value_references_are_refused(new, undisturbed):
     assert list(value) == [-7.0, -7.0]
     dd = host.fmu.getDirectionalDerivative
     expect(host, "fmi2GetDirectionalDerivative unknown vr 99",
-           lambda: dd([99], [VR["u"]], [1.0]), ERROR, "unknown 99 is not a derivative or output")
+           lambda: dd([99], [VR["u"]], [1.0]), ERROR, "unknown 99 is not a derivative, state or output")
     expect(host, "fmi2GetDirectionalDerivative unknown m (parameter)",
-           lambda: dd([VR["m"]], [VR["u"]], [1.0]), ERROR, "unknown 20 is not a derivative or output")
+           lambda: dd([VR["m"]], [VR["u"]], [1.0]), ERROR, "unknown 20 is not a derivative, state or output")
     expect(host, "fmi2GetDirectionalDerivative known m (parameter)",
-           lambda: dd([VR["der(u)"]], [VR["m"]], [1.0]), ERROR, "known 20 is not a state or input")
+           lambda: dd([VR["der(u)"]], [VR["m"]], [1.0]), ERROR, "known 20 is not a continuous state or input")
     expect(host, "fmi2GetDirectionalDerivative known der(u)",
-           lambda: dd([VR["der(u)"]], [VR["der(u)"]], [1.0]), ERROR, "known 8 is not a state or input")
+           lambda: dd([VR["der(u)"]], [VR["der(u)"]], [1.0]), ERROR, "known 8 is not a continuous state or input")
     expect(host, "fmi2GetDirectionalDerivative seed nan",
-           lambda: dd([VR["der(u)"]], [VR["u"]], [math.nan]), ERROR, "seed for u is not finite")
+           lambda: dd([VR["der(u)"]], [VR["u"]], [math.nan]), ERROR, "for u is not finite")
     rod = host.fmu.getRealOutputDerivatives
     for vr in (99, VR["m"], VR["der(u)"], VR["tau"]):
         expect(host, f"fmi2GetRealOutputDerivatives vr {vr}", lambda: rod([vr], [1]), ERROR,
@@ -272,7 +272,7 @@ def test_wrong_type_is_refused(new, undisturbed, function, array):
     for vr in (VR["tau"], VR["u"], 99):
         vrs, values = (fmi2ValueReference * 1)(vr), (array * 1)()
         expect(host, f"{function} vr {vr}", lambda: call(host.c, vrs, 1, values), ERROR,
-               f"{function}: no {kind} variable has value reference {vr} (this FMU has only Reals)")
+               f"{function}: no {kind} variable has value reference {vr} (this FMU has only Real variables)")
     assert call(host.c, None, 0, None) == OK  # an empty request is fine
     assert steps(host, t)[1] == undisturbed
 
@@ -370,11 +370,11 @@ def test_null_pointers_are_refused_me(new):
     x = np.array([0.3, -0.7, 0.4, 1.0, 2.0, 0.1, 0.9])
     f.setContinuousStates(np.ctypeslib.as_ctypes(x), 7)
     calls = {
-        "fmi2SetContinuousStates(NULL)": (lambda: f.fmi2SetContinuousStates(c, None, 7), "x is NULL"),
-        "fmi2GetContinuousStates(NULL)": (lambda: f.fmi2GetContinuousStates(c, None, 7), "x is NULL"),
-        "fmi2GetDerivatives(NULL)": (lambda: f.fmi2GetDerivatives(c, None, 7), "derivatives is NULL"),
+        "fmi2SetContinuousStates(NULL)": (lambda: f.fmi2SetContinuousStates(c, None, 7), "array is NULL"),
+        "fmi2GetContinuousStates(NULL)": (lambda: f.fmi2GetContinuousStates(c, None, 7), "array is NULL"),
+        "fmi2GetDerivatives(NULL)": (lambda: f.fmi2GetDerivatives(c, None, 7), "array is NULL"),
         "fmi2GetNominalsOfContinuousStates(NULL)": (
-            lambda: f.fmi2GetNominalsOfContinuousStates(c, None, 7), "x_nominal is NULL"),
+            lambda: f.fmi2GetNominalsOfContinuousStates(c, None, 7), "array is NULL"),
         "fmi2CompletedIntegratorStep(NULL, NULL)": (
             lambda: f.fmi2CompletedIntegratorStep(c, 1, None, None), "NULL output argument"),
     }
@@ -382,7 +382,7 @@ def test_null_pointers_are_refused_me(new):
         expect(host, case, call, ERROR, case.split("(")[0], words)
     f.enterEventMode()
     expect(host, "fmi2NewDiscreteStates(NULL)", lambda: f.fmi2NewDiscreteStates(c, None), ERROR,
-           "eventInfo is NULL")
+           "NULL output argument")
     f.enterContinuousTimeMode()
     assert np.array_equal(host.states(), x)
     assert f.completedIntegratorStep() == (False, False)
@@ -560,12 +560,12 @@ def test_model_exchange_calls_out_of_order(new):
     for n in (6, 8, 0):
         buf = np.ctypeslib.as_ctypes(np.zeros(8))
         expect(host, f"fmi2SetContinuousStates nx = {n}", lambda: f.setContinuousStates(buf, n), ERROR,
-               f"nx = {n}, the model has 7 states")
+               f"{n} states given, the model has 7")
         expect(host, f"fmi2GetDerivatives nx = {n}", lambda: f.getDerivatives(buf, n), ERROR,
-               f"nx = {n}, the model has 7 states")
+               f"{n} states given, the model has 7")
     expect(host, "fmi2GetEventIndicators ni = 1",
            lambda: f.getEventIndicators(np.ctypeslib.as_ctypes(np.zeros(1)), 1), ERROR,
-           "ni = 1, the model has none")
+           "1 event indicators, the model has none")
     expect(host, "fmi2SetTime nan", lambda: f.setTime(math.nan), ERROR, "time nan is not finite")
     bad = x.copy()
     bad[5] = math.inf

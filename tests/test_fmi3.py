@@ -317,7 +317,7 @@ def test_me_state_is_refused_by_a_cs_instance(unzipped3, md3):
         blob = me.fmu.serializeFMUState(me.fmu.getFMUState())
         with pytest.raises(FMICallException):
             cs.fmu.deserializeFMUState(blob)
-        assert "another interface type" in cs.errors()[-1]
+        assert "a model-exchange state given to a co-simulation instance" in cs.errors()[-1]
     finally:
         me.fmu.freeInstance()
         cs.fmu.freeInstance()
@@ -354,7 +354,7 @@ def test_bad_input_is_refused_and_changes_nothing(unzipped3, md3):
             ("fmi3DoStep", "NULL output arguments", (D(0.0), D(1.0), B(True), None, None, None, None),
              "NULL output"),
             ("fmi3GetContinuousStates", "on a co-simulation instance", ((D * 7)(), S(7)),
-             "only for model-exchange"),
+             "only for model exchange"),
             ("fmi3EnterInitializationMode", "in step mode",
              (B(False), D(0.0), D(0.0), B(False), D(0.0)), "not allowed"),
             ("fmi3GetOutputDerivatives", "order 3",
@@ -399,22 +399,83 @@ def test_bad_parameters_are_refused_at_exit_initialization(unzipped3, md3):
         h.fmu.freeInstance()
 
 
-def test_integrator_failure_is_a_discard(unzipped3, md3):
-    """Derivatives that overflow: fmi3Discard, the last good time reported,
-    and the instance only accepts what is allowed after a discard."""
+# FMI 3.0, fmi3DoStep, on earlyReturn (docs/4_2_co-simulation_api.adoc of
+# modelica/fmi-standard): "earlyReturn = fmi3True must not be used to signal
+# that the requested step was not completed due to an error.  Instead, the
+# function must return with an error code (fmi3Error or fmi3Fatal).
+# Alternatively, the function can return with fmi3Discard, if the FMU is in
+# the same state as before the call, i.e. the output argument values are
+# undefined, but the computation may continue."  And fmi3Discard (2.2.3):
+# "The call was not successful and the FMU is in the same state as before
+# the call. [...] Advanced simulation algorithms can try alternative
+# approaches to drive the simulation by calling the function with different
+# arguments or calling another function."
+#
+# So after fmi3Discard the instance is exactly as before fmi3DoStep, in Step
+# Mode: a retry with another step size is allowed (issue 11, item 2: it was
+# refused "in step mode after a discarded step").  FMI 2.0 is unchanged (its
+# step-failed state, tests/test_bad_input.py).
+
+def _do_step3(h, t, step):
+    ev, term, early, last = (c_bool(), c_bool(), c_bool(), c_double(-1.0))
+    status = h.raw("fmi3DoStep", c_double(t), c_double(step), c_bool(True), byref(ev),
+                   byref(term), byref(early), byref(last))
+    return status, early.value, term.value, ev.value, last.value
+
+
+def _everything(h):
+    """Every Float64 the FMU has (time included), as bits."""
+    vrs = [TIME_VR] + sorted(VR.values())
+    return np.array(h.fmu.getFloat64(vrs)).tobytes()
+
+
+def test_fmi3_discard_keeps_the_state_and_step_mode_goes_on(unzipped3, md3):
+    """The issue's case: fmi3DoStep(0, 1e300) with forcing: too many steps."""
+    start = {"forcing_amplitude": 2.0, "forcing_frequency": 1.0}
+    h = make_host3(unzipped3, md3, start=start)
+    fresh = make_host3(unzipped3, md3, start=start)
+    try:
+        before = _everything(h)
+        status, early, term, ev, last = _do_step3(h, 0.0, 1e300)
+        assert status == DISCARD
+        assert not early and not term and not ev
+        [message] = h.errors()
+        assert "fmi3DoStep" in message and "too many integrator steps" in message
+        assert "the same state as before the call" in message
+        robustness("fmi3DoStep(0, 1e300) with forcing (too many steps)", h.log[-1])
+        assert _everything(h) == before          # the same state as before the call
+        assert last == 0.0                       # where the FMU is
+        h.log.clear()
+        # the computation may continue: a smaller step from the same point,
+        # bit for bit what an instance that never failed computes
+        for k in range(10):
+            assert _do_step3(h, k * 0.1, 0.1)[0] == OK, h.log
+            assert _do_step3(fresh, k * 0.1, 0.1)[0] == OK
+        assert h.errors() == []
+        assert _everything(h) == _everything(fresh)
+        h.fmu.terminate()
+    finally:
+        h.fmu.freeInstance()
+        fresh.fmu.freeInstance()
+
+
+def test_fmi3_discard_on_overflowing_derivatives(unzipped3, md3):
+    """Derivatives that overflow: fmi3Discard, nothing changed, a retry is
+    allowed (and discarded again: the state itself is the problem), and a
+    saved state rescues the instance."""
     h = make_host3(unzipped3, md3, start={"omega": 1e150, "forcing_amplitude": 1.0})
     try:
-        ev, term, early, last = (c_bool(), c_bool(), c_bool(), c_double())
-        status = h.raw("fmi3DoStep", c_double(0.0), c_double(1.0), c_bool(True), byref(ev),
-                       byref(term), byref(early), byref(last))
-        assert status == DISCARD
-        assert last.value < 1.0 and not early.value and not term.value
+        before = _everything(h)
+        status, early, term, _ev, last = _do_step3(h, 0.0, 1.0)
+        assert status == DISCARD and not early and not term and last == 0.0
         assert len(h.errors()) == 1 and "fmi3DoStep" in h.errors()[0]
         robustness("fmi3DoStep derivatives overflow (omega = 1e150)", h.log[-1])
+        assert _everything(h) == before
         h.log.clear()
-        assert h.raw("fmi3DoStep", c_double(last.value), c_double(0.1), c_bool(True), byref(ev),
-                     byref(term), byref(early), byref(last)) == ERROR
-        robustness("fmi3DoStep after the discard", h.log[-1])
+        assert _do_step3(h, 0.0, 1e-3)[0] == DISCARD
+        robustness("fmi3DoStep retried after the discard", h.log[-1])
+        assert _everything(h) == before
+        h.fmu.setFloat64([VR["tau"]], [0.5])     # inputs can still be set in step mode
         h.fmu.terminate()
     finally:
         h.fmu.freeInstance()

@@ -104,16 +104,25 @@ def test_save_run_restore_run_is_bit_identical(cs):
     assert host.errors() == []
 
 
-def test_state_moves_to_another_instance_of_the_same_type(cs):
+def test_state_moves_to_another_instance_of_the_same_type_by_serialisation(cs):
+    """An FMU state belongs to the instance that made it (issue 11, item 1:
+    another instance's handle is refused); the way to move it is its
+    serialisation, which carries parameters, time and input bit for bit."""
     source = cs()
     target = cs(start={"m": 3.0, "forcing_amplitude": 0.0})  # other parameters, other time
     drive(target, 0.0, 3)
     t, _ = drive(source, 0.0, 20)
     state = source.fmu.getFMUstate()
-    target.fmu.setFMUstate(state)
+    target.clear_log()
+    assert status_of(lambda: target.fmu.setFMUstate(state)) == ERROR
+    [record] = target.log
+    assert "not a state of this FMU instance" in record.message
+    moved = target.fmu.deSerializeFMUstate(source.fmu.serializeFMUstate(state))
+    target.fmu.setFMUstate(moved)
     assert bits(target.fmu.getReal(PARAM_VRS)) == bits(source.fmu.getReal(PARAM_VRS))
     assert bits(drive(target, t, 20)[1]) == bits(drive(source, t, 20)[1])
     source.fmu.freeFMUstate(state)
+    target.fmu.freeFMUstate(moved)
 
 
 def test_serialized_state_continues_bit_identically_in_a_fresh_instance(cs):
@@ -256,7 +265,8 @@ def test_truncated_or_extended_state_is_refused(cs, change):
     (lambda b: reseal(b[:16] + struct.pack("<I", 3) + b[20:]), ["invalid phase 3"]),
     (lambda b: reseal(b[:16] + struct.pack("<I", 0) + b[20:]), ["invalid phase 0"]),
     (lambda b: reseal(b[:16] + struct.pack("<I", 1 << 9) + b[20:]), ["invalid phase 512"]),
-    (lambda b: reseal(b[:12] + struct.pack("<I", 0) + b[16:]), ["another FMU type"]),
+    (lambda b: reseal(b[:12] + struct.pack("<I", 0) + b[16:]),
+     ["a model-exchange state given to a co-simulation instance"]),
     (lambda b: reseal(b[:4] + struct.pack("<I", 2) + b[8:]), ["format version 2"]),
 ])
 def test_well_sealed_but_invalid_content_is_refused(cs, edit, words):
@@ -280,14 +290,14 @@ def test_model_exchange_state_is_refused_by_a_cs_instance(cs):
     assert status_of(lambda: co.fmu.setFMUstate(me_state)) == ERROR
     [record] = co.log
     assert record.category == "logStatusError"
-    assert "state of a model-exchange instance given to a co-simulation instance" in record.message
-    _refused(co, me_blob, "another FMU type")
+    assert "not a state of this FMU instance" in record.message
+    _refused(co, me_blob, "a model-exchange state given to a co-simulation instance")
     # and the other way round
     co_state = co.fmu.getFMUstate()
     me.clear_log()
     assert status_of(lambda: me.fmu.setFMUstate(co_state)) == ERROR
-    assert "state of a co-simulation instance given to a model-exchange instance" in me.log[0].message
-    _refused(me, co.fmu.serializeFMUstate(co_state), "another FMU type")
+    assert "not a state of this FMU instance" in me.log[0].message
+    _refused(me, co.fmu.serializeFMUstate(co_state), "a co-simulation state given to a model-exchange instance")
     # both carry on undisturbed
     assert bits(drive(co, t, 10)[1]) == bits(drive(cs(), 0.0, 15)[1][5:])
     me.fmu.setContinuousStates(np.ctypeslib.as_ctypes(np.ones(7)), 7)

@@ -25,24 +25,24 @@ static void vlog(const SleighHost *h, SleighStatus status, LogCategory category,
                  const char *prefix, const char *format, va_list args)
 {
     static const char ellipsis[] = " [...]";
-    char text[SLEIGH_LOG_SIZE];
-    size_t used = 0;
-    int n;
+    /* The instance name (FMI 3.0), cut at SLEIGH_NAME_ROOM, then the body
+     * in SLEIGH_LOG_SIZE bytes: long bodies are cut alike in both versions. */
+    char text[SLEIGH_NAME_ROOM + SLEIGH_LOG_SIZE];
+    char *body = text;
+    size_t room = SLEIGH_LOG_SIZE;
+    int n = 0, m;
     if (h == NULL || h->logger == NULL || h->dialect == NULL) return;
     if (!sleigh_log_enabled(h->logging, category)) return;
-    text[0] = '\0';
     if (h->dialect->prefix_instance_name) {
-        n = snprintf(text, sizeof text, "%s: ", h->instance_name);
-        used = n < 0 ? 0 : ((size_t)n < sizeof text ? (size_t)n : sizeof text - 1);
+        n = snprintf(text, SLEIGH_NAME_ROOM, "%s: ", h->instance_name);
+        if (n < 0 || n >= SLEIGH_NAME_ROOM) n = snprintf(text, SLEIGH_NAME_ROOM, "%.*s...: ",
+                                                         SLEIGH_NAME_ROOM - 8, h->instance_name);
+        body = text + (n > 0 ? n : 0);
     }
-    if (prefix != NULL && used < sizeof text) {
-        n = snprintf(text + used, sizeof text - used, "%s: ", prefix);
-        if (n > 0) used += (size_t)n < sizeof text - used ? (size_t)n : sizeof text - used - 1;
-    }
-    n = vsnprintf(text + used, sizeof text - used, format, args);
-    /* Cut messages say so, in every FMI version at the same length. */
-    if (n < 0 || (size_t)n >= sizeof text - used)
-        memcpy(text + sizeof text - sizeof ellipsis, ellipsis, sizeof ellipsis);
+    n = prefix != NULL ? snprintf(body, room, "%s: ", prefix) : 0;
+    if (n < 0 || (size_t)n >= room) n = 0;
+    m = vsnprintf(body + n, room - (size_t)n, format, args);
+    if (m < 0 || (size_t)m >= room - (size_t)n) memcpy(body + room - sizeof ellipsis, ellipsis, sizeof ellipsis);
     h->dialect->emit(h, status, sleigh_log_category_name(category), text);
 }
 
@@ -167,7 +167,7 @@ SleighHost *sleigh_host_enter(void *instance, const char *function, int interfac
     if (h == NULL) return NULL;
     if (interface != SLEIGH_ANY_INTERFACE && (int)h->interface != interface) {
         sleigh_host_error(h, function, "only for %s",
-                          sleigh_interface_name((SleighInterface)interface));
+                          interface == SLEIGH_CS ? "co-simulation" : "model exchange");
         return NULL;
     }
     if (!(h->data.phase & allowed)) {
@@ -472,7 +472,9 @@ SleighStatus sleigh_host_derivatives(SleighHost *h, const char *function, int ad
                                      unknowns[i]);
     }
     for (i = 0; i < n_seed; ++i)
-        if (!isfinite(seed[i])) return sleigh_host_error(h, function, "seed %zu is not finite", i);
+        if (!isfinite(seed[i]))
+            return sleigh_host_error(h, function, "seed %zu for %s is not finite", i,
+                                     sleigh_find_variable(adjoint ? unknowns[i] : knowns[i])->name);
     sleigh_sensitivities(&h->data, &s);
     for (i = 0; i < n_out; ++i) sensitivity[i] = 0.0;
     for (i = 0; i < n_unknowns; ++i)

@@ -78,8 +78,11 @@ struct SleighHost {
 
 /* ---------------------------------------------------------------- logging */
 
-/* Size of the one message buffer (the instance-name prefix included). */
+/* Size of the one message buffer; a longer message is cut, ending in
+ * " [...]".  An instance name the logger is not given (FMI 3.0) comes
+ * before it, cut at SLEIGH_NAME_ROOM bytes. */
 #define SLEIGH_LOG_SIZE SLEIGH_MESSAGE_SIZE
+#define SLEIGH_NAME_ROOM 256
 
 void sleigh_host_log(const SleighHost *h, SleighStatus status, LogCategory category,
                      const char *format, ...)
