@@ -18,7 +18,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "robustness.md"
-TEST_FILES = ["tests/test_bad_input.py", "tests/test_fmi3.py", "tests/test_fuzz_findings.py"]
+TEST_FILES = ["tests/test_bad_input.py", "tests/test_fmi3.py", "tests/test_fuzz_findings.py",
+              "tests/test_issue11.py"]
 BEGIN = "<!-- BEGIN GENERATED TABLES (docs/make_robustness.py) -->"
 END = "<!-- END GENERATED TABLES -->"
 STATUS = {"0": "OK", "1": "Warning", "2": "Discard", "3": "Error", "4": "Fatal"}

@@ -44,6 +44,23 @@
     <Unit name="1"><BaseUnit/></Unit>
   </UnitDefinitions>
 
+  <TypeDefinitions>
+    <SimpleType name="Time"><Real quantity="Time" unit="s"/></SimpleType>
+    <SimpleType name="Torque"><Real quantity="Torque" unit="N.m"/></SimpleType>
+    <SimpleType name="Velocity"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="AngularVelocity"><Real quantity="AngularVelocity" unit="rad/s"/></SimpleType>
+    <SimpleType name="Angle"><Real quantity="Angle" unit="rad"/></SimpleType>
+    <SimpleType name="Length"><Real quantity="Length" unit="m"/></SimpleType>
+    <SimpleType name="Acceleration"><Real quantity="Acceleration" unit="m/s2"/></SimpleType>
+    <SimpleType name="AngularAcceleration"><Real quantity="AngularAcceleration" unit="rad/s2"/></SimpleType>
+    <SimpleType name="Energy"><Real quantity="Energy" unit="J"/></SimpleType>
+    <SimpleType name="Force"><Real quantity="Force" unit="N"/></SimpleType>
+    <SimpleType name="Mass"><Real quantity="Mass" unit="kg"/></SimpleType>
+    <SimpleType name="MomentOfInertia"><Real quantity="MomentOfInertia" unit="kg.m2"/></SimpleType>
+    <SimpleType name="DampingCoefficient"><Real quantity="DampingCoefficient" unit="N.s/m"/></SimpleType>
+    <SimpleType name="Tolerance"><Real quantity="Tolerance" unit="1"/></SimpleType>
+  </TypeDefinitions>
+
   <LogCategories>
     <Category name="logStatusError" description="Errors (always logged)"/>
     <Category name="logStatusDiscard" description="Integrator failures that discard a step (always logged)"/>
@@ -55,33 +72,33 @@
   <DefaultExperiment startTime="0" stopTime="50" stepSize="0.1"/>
 
   <ModelVariables>
-    <!-- index 1 --><ScalarVariable name="tau" valueReference="0" causality="input" variability="continuous" description="Torque on the sleigh from the rotor (added to the built-in forcing)"><Real unit="N.m" start="0"/></ScalarVariable>
-    <!-- index 2 --><ScalarVariable name="u" valueReference="1" causality="output" variability="continuous" initial="exact" description="Contact-point speed along the body axis"><Real unit="m/s" start="0"/></ScalarVariable>
-    <!-- index 3 --><ScalarVariable name="omega" valueReference="2" causality="output" variability="continuous" initial="exact" description="Yaw rate"><Real unit="rad/s" start="0"/></ScalarVariable>
-    <!-- index 4 --><ScalarVariable name="theta" valueReference="3" causality="output" variability="continuous" initial="exact" description="Heading"><Real unit="rad" start="0"/></ScalarVariable>
-    <!-- index 5 --><ScalarVariable name="x" valueReference="4" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, x"><Real unit="m" start="0"/></ScalarVariable>
-    <!-- index 6 --><ScalarVariable name="y" valueReference="5" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, y"><Real unit="m" start="0"/></ScalarVariable>
-    <!-- index 7 --><ScalarVariable name="phi" valueReference="6" causality="output" variability="continuous" initial="exact" description="Rotor angle relative to the body"><Real unit="rad" start="0"/></ScalarVariable>
-    <!-- index 8 --><ScalarVariable name="phi_dot" valueReference="7" causality="output" variability="continuous" initial="exact" description="Rotor rate relative to the body"><Real unit="rad/s" start="0"/></ScalarVariable>
-    <!-- index 9 --><ScalarVariable name="der(u)" valueReference="8" causality="local" variability="continuous" initial="calculated"><Real unit="m/s2" derivative="2"/></ScalarVariable>
-    <!-- index 10 --><ScalarVariable name="der(omega)" valueReference="9" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="3"/></ScalarVariable>
-    <!-- index 11 --><ScalarVariable name="der(theta)" valueReference="10" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="4"/></ScalarVariable>
-    <!-- index 12 --><ScalarVariable name="der(x)" valueReference="11" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="5"/></ScalarVariable>
-    <!-- index 13 --><ScalarVariable name="der(y)" valueReference="12" causality="local" variability="continuous" initial="calculated"><Real unit="m/s" derivative="6"/></ScalarVariable>
-    <!-- index 14 --><ScalarVariable name="der(phi)" valueReference="13" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s" derivative="7"/></ScalarVariable>
-    <!-- index 15 --><ScalarVariable name="der(phi_dot)" valueReference="14" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="8"/></ScalarVariable>
-    <!-- index 16 --><ScalarVariable name="kinetic_energy" valueReference="15" causality="output" variability="continuous" initial="calculated" description="Paper (1): 0.5 m (u^2 + b^2 omega^2) + 0.5 I omega^2 + 0.5 I_r (omega + phi_dot)^2"><Real unit="J"/></ScalarVariable>
-    <!-- index 17 --><ScalarVariable name="constraint_force" valueReference="16" causality="output" variability="continuous" initial="calculated" description="Lateral knife-edge force (multiplier of (3)): m (u omega + b der(omega))"><Real unit="N"/></ScalarVariable>
-    <!-- index 18 --><ScalarVariable name="m" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Sleigh mass"><Real unit="kg" start="1" min="0"/></ScalarVariable>
-    <!-- index 19 --><ScalarVariable name="I" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Sleigh moment of inertia about the centre of mass"><Real unit="kg.m2" start="1" min="0"/></ScalarVariable>
-    <!-- index 20 --><ScalarVariable name="I_r" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Rotor moment of inertia"><Real unit="kg.m2" start="0.5" min="0"/></ScalarVariable>
-    <!-- index 21 --><ScalarVariable name="b" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Distance from the contact point to the centre of mass"><Real unit="m" start="1" min="0"/></ScalarVariable>
-    <!-- index 22 --><ScalarVariable name="c" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Viscous damping along the body axis"><Real unit="N.s/m" start="0.5" min="0"/></ScalarVariable>
-    <!-- index 23 --><ScalarVariable name="forcing_amplitude" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Built-in torque A sin(Omega t + phase) added to tau"><Real unit="N.m" start="0"/></ScalarVariable>
-    <!-- index 24 --><ScalarVariable name="forcing_frequency" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Omega of the built-in torque"><Real unit="rad/s" start="1"/></ScalarVariable>
-    <!-- index 25 --><ScalarVariable name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque"><Real unit="rad" start="0"/></ScalarVariable>
-    <!-- index 26 --><ScalarVariable name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))"><Real unit="1" start="1e-10" min="0"/></ScalarVariable>
-    <!-- index 27 --><ScalarVariable name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator"><Real unit="1" start="1e-12" min="0"/></ScalarVariable>
+    <!-- index 1 --><ScalarVariable name="tau" valueReference="0" causality="input" variability="continuous" description="Torque on the sleigh from the rotor (added to the built-in forcing)"><Real declaredType="Torque" start="0"/></ScalarVariable>
+    <!-- index 2 --><ScalarVariable name="u" valueReference="1" causality="output" variability="continuous" initial="exact" description="Contact-point speed along the body axis"><Real declaredType="Velocity" start="0"/></ScalarVariable>
+    <!-- index 3 --><ScalarVariable name="omega" valueReference="2" causality="output" variability="continuous" initial="exact" description="Yaw rate"><Real declaredType="AngularVelocity" start="0"/></ScalarVariable>
+    <!-- index 4 --><ScalarVariable name="theta" valueReference="3" causality="output" variability="continuous" initial="exact" description="Heading"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 5 --><ScalarVariable name="x" valueReference="4" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, x"><Real declaredType="Length" start="0"/></ScalarVariable>
+    <!-- index 6 --><ScalarVariable name="y" valueReference="5" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, y"><Real declaredType="Length" start="0"/></ScalarVariable>
+    <!-- index 7 --><ScalarVariable name="phi" valueReference="6" causality="output" variability="continuous" initial="exact" description="Rotor angle relative to the body"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 8 --><ScalarVariable name="phi_dot" valueReference="7" causality="output" variability="continuous" initial="exact" description="Rotor rate relative to the body"><Real declaredType="AngularVelocity" start="0"/></ScalarVariable>
+    <!-- index 9 --><ScalarVariable name="der(u)" valueReference="8" causality="local" variability="continuous" initial="calculated"><Real declaredType="Acceleration" derivative="2"/></ScalarVariable>
+    <!-- index 10 --><ScalarVariable name="der(omega)" valueReference="9" causality="local" variability="continuous" initial="calculated"><Real declaredType="AngularAcceleration" derivative="3"/></ScalarVariable>
+    <!-- index 11 --><ScalarVariable name="der(theta)" valueReference="10" causality="local" variability="continuous" initial="calculated"><Real declaredType="AngularVelocity" derivative="4"/></ScalarVariable>
+    <!-- index 12 --><ScalarVariable name="der(x)" valueReference="11" causality="local" variability="continuous" initial="calculated"><Real declaredType="Velocity" derivative="5"/></ScalarVariable>
+    <!-- index 13 --><ScalarVariable name="der(y)" valueReference="12" causality="local" variability="continuous" initial="calculated"><Real declaredType="Velocity" derivative="6"/></ScalarVariable>
+    <!-- index 14 --><ScalarVariable name="der(phi)" valueReference="13" causality="local" variability="continuous" initial="calculated"><Real declaredType="AngularVelocity" derivative="7"/></ScalarVariable>
+    <!-- index 15 --><ScalarVariable name="der(phi_dot)" valueReference="14" causality="local" variability="continuous" initial="calculated"><Real declaredType="AngularAcceleration" derivative="8"/></ScalarVariable>
+    <!-- index 16 --><ScalarVariable name="kinetic_energy" valueReference="15" causality="output" variability="continuous" initial="calculated" description="Paper (1): 0.5 m (u^2 + b^2 omega^2) + 0.5 I omega^2 + 0.5 I_r (omega + phi_dot)^2"><Real declaredType="Energy"/></ScalarVariable>
+    <!-- index 17 --><ScalarVariable name="constraint_force" valueReference="16" causality="output" variability="continuous" initial="calculated" description="Lateral knife-edge force (multiplier of (3)): m (u omega + b der(omega))"><Real declaredType="Force"/></ScalarVariable>
+    <!-- index 18 --><ScalarVariable name="m" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Sleigh mass"><Real declaredType="Mass" start="1" min="0"/></ScalarVariable>
+    <!-- index 19 --><ScalarVariable name="I" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Sleigh moment of inertia about the centre of mass"><Real declaredType="MomentOfInertia" start="1" min="0"/></ScalarVariable>
+    <!-- index 20 --><ScalarVariable name="I_r" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Rotor moment of inertia"><Real declaredType="MomentOfInertia" start="0.5" min="0"/></ScalarVariable>
+    <!-- index 21 --><ScalarVariable name="b" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Distance from the contact point to the centre of mass"><Real declaredType="Length" start="1" min="0"/></ScalarVariable>
+    <!-- index 22 --><ScalarVariable name="c" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Viscous damping along the body axis"><Real declaredType="DampingCoefficient" start="0.5" min="0"/></ScalarVariable>
+    <!-- index 23 --><ScalarVariable name="forcing_amplitude" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Built-in torque A sin(Omega t + phase) added to tau"><Real declaredType="Torque" start="0"/></ScalarVariable>
+    <!-- index 24 --><ScalarVariable name="forcing_frequency" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Omega of the built-in torque"><Real declaredType="AngularVelocity" start="1"/></ScalarVariable>
+    <!-- index 25 --><ScalarVariable name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 26 --><ScalarVariable name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))"><Real declaredType="Tolerance" start="1e-10" min="0"/></ScalarVariable>
+    <!-- index 27 --><ScalarVariable name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator"><Real declaredType="Tolerance" start="1e-12" min="0"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

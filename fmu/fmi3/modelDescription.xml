@@ -43,6 +43,23 @@
     <Unit name="1"><BaseUnit/></Unit>
   </UnitDefinitions>
 
+  <TypeDefinitions>
+    <Float64Type name="Time" quantity="Time" unit="s"/>
+    <Float64Type name="Torque" quantity="Torque" unit="N.m"/>
+    <Float64Type name="Velocity" quantity="Velocity" unit="m/s"/>
+    <Float64Type name="AngularVelocity" quantity="AngularVelocity" unit="rad/s"/>
+    <Float64Type name="Angle" quantity="Angle" unit="rad"/>
+    <Float64Type name="Length" quantity="Length" unit="m"/>
+    <Float64Type name="Acceleration" quantity="Acceleration" unit="m/s2"/>
+    <Float64Type name="AngularAcceleration" quantity="AngularAcceleration" unit="rad/s2"/>
+    <Float64Type name="Energy" quantity="Energy" unit="J"/>
+    <Float64Type name="Force" quantity="Force" unit="N"/>
+    <Float64Type name="Mass" quantity="Mass" unit="kg"/>
+    <Float64Type name="MomentOfInertia" quantity="MomentOfInertia" unit="kg.m2"/>
+    <Float64Type name="DampingCoefficient" quantity="DampingCoefficient" unit="N.s/m"/>
+    <Float64Type name="Tolerance" quantity="Tolerance" unit="1"/>
+  </TypeDefinitions>
+
   <LogCategories>
     <Category name="logStatusError" description="Errors (always logged)"/>
     <Category name="logStatusDiscard" description="Integrator failures that discard a step (always logged)"/>
@@ -53,34 +70,34 @@
   <DefaultExperiment startTime="0" stopTime="50" stepSize="0.1"/>
 
   <ModelVariables>
-    <Float64 name="time" valueReference="1000" causality="independent" variability="continuous" unit="s" description="Simulation time"/>
-    <Float64 name="tau" valueReference="0" causality="input" variability="continuous" description="Torque on the sleigh from the rotor (added to the built-in forcing)" unit="N.m" start="0"/>
-    <Float64 name="u" valueReference="1" causality="output" variability="continuous" initial="exact" description="Contact-point speed along the body axis" unit="m/s" start="0"/>
-    <Float64 name="omega" valueReference="2" causality="output" variability="continuous" initial="exact" description="Yaw rate" unit="rad/s" start="0"/>
-    <Float64 name="theta" valueReference="3" causality="output" variability="continuous" initial="exact" description="Heading" unit="rad" start="0"/>
-    <Float64 name="x" valueReference="4" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, x" unit="m" start="0"/>
-    <Float64 name="y" valueReference="5" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, y" unit="m" start="0"/>
-    <Float64 name="phi" valueReference="6" causality="output" variability="continuous" initial="exact" description="Rotor angle relative to the body" unit="rad" start="0"/>
-    <Float64 name="phi_dot" valueReference="7" causality="output" variability="continuous" initial="exact" description="Rotor rate relative to the body" unit="rad/s" start="0"/>
-    <Float64 name="der(u)" valueReference="8" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="1"/>
-    <Float64 name="der(omega)" valueReference="9" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="2"/>
-    <Float64 name="der(theta)" valueReference="10" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="3"/>
-    <Float64 name="der(x)" valueReference="11" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="4"/>
-    <Float64 name="der(y)" valueReference="12" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="5"/>
-    <Float64 name="der(phi)" valueReference="13" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="6"/>
-    <Float64 name="der(phi_dot)" valueReference="14" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="7"/>
-    <Float64 name="kinetic_energy" valueReference="15" causality="output" variability="continuous" initial="calculated" description="Paper (1): 0.5 m (u^2 + b^2 omega^2) + 0.5 I omega^2 + 0.5 I_r (omega + phi_dot)^2" unit="J"/>
-    <Float64 name="constraint_force" valueReference="16" causality="output" variability="continuous" initial="calculated" description="Lateral knife-edge force (multiplier of (3)): m (u omega + b der(omega))" unit="N"/>
-    <Float64 name="m" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Sleigh mass" unit="kg" start="1" min="0"/>
-    <Float64 name="I" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Sleigh moment of inertia about the centre of mass" unit="kg.m2" start="1" min="0"/>
-    <Float64 name="I_r" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Rotor moment of inertia" unit="kg.m2" start="0.5" min="0"/>
-    <Float64 name="b" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Distance from the contact point to the centre of mass" unit="m" start="1" min="0"/>
-    <Float64 name="c" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Viscous damping along the body axis" unit="N.s/m" start="0.5" min="0"/>
-    <Float64 name="forcing_amplitude" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Built-in torque A sin(Omega t + phase) added to tau" unit="N.m" start="0"/>
-    <Float64 name="forcing_frequency" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Omega of the built-in torque" unit="rad/s" start="1"/>
-    <Float64 name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque" unit="rad" start="0"/>
-    <Float64 name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))" unit="1" start="1e-10" min="0"/>
-    <Float64 name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator" unit="1" start="1e-12" min="0"/>
+    <Float64 name="time" valueReference="1000" causality="independent" variability="continuous" declaredType="Time" description="Simulation time"/>
+    <Float64 name="tau" valueReference="0" causality="input" variability="continuous" description="Torque on the sleigh from the rotor (added to the built-in forcing)" declaredType="Torque" start="0"/>
+    <Float64 name="u" valueReference="1" causality="output" variability="continuous" initial="exact" description="Contact-point speed along the body axis" declaredType="Velocity" start="0"/>
+    <Float64 name="omega" valueReference="2" causality="output" variability="continuous" initial="exact" description="Yaw rate" declaredType="AngularVelocity" start="0"/>
+    <Float64 name="theta" valueReference="3" causality="output" variability="continuous" initial="exact" description="Heading" declaredType="Angle" start="0"/>
+    <Float64 name="x" valueReference="4" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, x" declaredType="Length" start="0"/>
+    <Float64 name="y" valueReference="5" causality="output" variability="continuous" initial="exact" description="Centre-of-mass position, y" declaredType="Length" start="0"/>
+    <Float64 name="phi" valueReference="6" causality="output" variability="continuous" initial="exact" description="Rotor angle relative to the body" declaredType="Angle" start="0"/>
+    <Float64 name="phi_dot" valueReference="7" causality="output" variability="continuous" initial="exact" description="Rotor rate relative to the body" declaredType="AngularVelocity" start="0"/>
+    <Float64 name="der(u)" valueReference="8" causality="local" variability="continuous" initial="calculated" declaredType="Acceleration" derivative="1"/>
+    <Float64 name="der(omega)" valueReference="9" causality="local" variability="continuous" initial="calculated" declaredType="AngularAcceleration" derivative="2"/>
+    <Float64 name="der(theta)" valueReference="10" causality="local" variability="continuous" initial="calculated" declaredType="AngularVelocity" derivative="3"/>
+    <Float64 name="der(x)" valueReference="11" causality="local" variability="continuous" initial="calculated" declaredType="Velocity" derivative="4"/>
+    <Float64 name="der(y)" valueReference="12" causality="local" variability="continuous" initial="calculated" declaredType="Velocity" derivative="5"/>
+    <Float64 name="der(phi)" valueReference="13" causality="local" variability="continuous" initial="calculated" declaredType="AngularVelocity" derivative="6"/>
+    <Float64 name="der(phi_dot)" valueReference="14" causality="local" variability="continuous" initial="calculated" declaredType="AngularAcceleration" derivative="7"/>
+    <Float64 name="kinetic_energy" valueReference="15" causality="output" variability="continuous" initial="calculated" description="Paper (1): 0.5 m (u^2 + b^2 omega^2) + 0.5 I omega^2 + 0.5 I_r (omega + phi_dot)^2" declaredType="Energy"/>
+    <Float64 name="constraint_force" valueReference="16" causality="output" variability="continuous" initial="calculated" description="Lateral knife-edge force (multiplier of (3)): m (u omega + b der(omega))" declaredType="Force"/>
+    <Float64 name="m" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Sleigh mass" declaredType="Mass" start="1" min="0"/>
+    <Float64 name="I" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Sleigh moment of inertia about the centre of mass" declaredType="MomentOfInertia" start="1" min="0"/>
+    <Float64 name="I_r" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Rotor moment of inertia" declaredType="MomentOfInertia" start="0.5" min="0"/>
+    <Float64 name="b" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Distance from the contact point to the centre of mass" declaredType="Length" start="1" min="0"/>
+    <Float64 name="c" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Viscous damping along the body axis" declaredType="DampingCoefficient" start="0.5" min="0"/>
+    <Float64 name="forcing_amplitude" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Built-in torque A sin(Omega t + phase) added to tau" declaredType="Torque" start="0"/>
+    <Float64 name="forcing_frequency" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Omega of the built-in torque" declaredType="AngularVelocity" start="1"/>
+    <Float64 name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque" declaredType="Angle" start="0"/>
+    <Float64 name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))" declaredType="Tolerance" start="1e-10" min="0"/>
+    <Float64 name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator" declaredType="Tolerance" start="1e-12" min="0"/>
   </ModelVariables>
 
   <ModelStructure>
