@@ -10,6 +10,7 @@
 
 #include "fmi2Functions.h"
 
+#include "sleigh_forward.h"
 #include "sleigh_host.h"
 
 /* ------------------------------------------------------------ mask table */
@@ -99,17 +100,18 @@ static const SleighHostDialect DIALECT = {
     {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
     N_LOG_CATEGORIES, 0, 0, 0, 0, emit};
 
+/* ------------------------------------- the functions forwarded alike */
+
+typedef fmi2Component INSTANCE_T; typedef fmi2FMUstate STATE_T; typedef fmi2Byte BYTE_T;
+typedef fmi2Real REAL_T; typedef fmi2Boolean BOOLEAN_T; typedef fmi2String STRING_T;
+#define AS_FMI2_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
+    SLEIGH_FORWARD_FUNCTION(fmi2Status, fmi2_name, parameters, call)
+SLEIGH_FORWARDED(AS_FMI2_FUNCTION)
+
 /* ------------------------------------------------------- common functions */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
-
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
-                               const fmi2String categories[])
-{
-    ENTER(c, fmi2SetDebugLogging);
-    return status(sleigh_host_set_debug_logging(h, function, loggingOn, nCategories, categories));
-}
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation,
@@ -153,24 +155,6 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
     return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
 }
 
-fmi2Status fmi2ExitInitializationMode(fmi2Component c)
-{
-    ENTER(c, fmi2ExitInitializationMode);
-    return status(sleigh_host_exit_initialization(h, function));
-}
-
-fmi2Status fmi2Terminate(fmi2Component c)
-{
-    ENTER(c, fmi2Terminate);
-    return status(sleigh_host_terminate(h));
-}
-
-fmi2Status fmi2Reset(fmi2Component c)
-{
-    ENTER(c, fmi2Reset);
-    return status(sleigh_host_reset(h));
-}
-
 /* ------------------------------------------------------------ get and set */
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
@@ -203,46 +187,6 @@ NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
 NO_SUCH_TYPE(Set, String, fmi2String, const)
 
 /* ---------------------------------------------------------------- FMU state */
-
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{
-    ENTER(c, fmi2GetFMUstate);
-    return status(sleigh_host_get_state(h, function, FMUstate));
-}
-
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
-{
-    ENTER(c, fmi2SetFMUstate);
-    return status(sleigh_host_set_state(h, function, FMUstate));
-}
-
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{
-    ENTER(c, fmi2FreeFMUstate);
-    return status(sleigh_host_free_state(h, function, FMUstate));
-}
-
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
-{
-    ENTER(c, fmi2SerializedFMUstateSize);
-    return status(sleigh_host_state_size(h, function, FMUstate, size));
-}
-
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
-                                 size_t size)
-{
-    ENTER(c, fmi2SerializeFMUstate);
-    return status(sleigh_host_serialize(h, function, FMUstate, (unsigned char *)serializedState,
-                                        size));
-}
-
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
-                                   fmi2FMUstate *FMUstate)
-{
-    ENTER(c, fmi2DeSerializeFMUstate);
-    return status(sleigh_host_deserialize(h, function, (const unsigned char *)serializedState, size,
-                                          FMUstate));
-}
 
 /* ------------------------------------------------- directional derivatives */
 
@@ -333,24 +277,12 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
 
 /* -------------------------------------------------------- model exchange */
 
-fmi2Status fmi2EnterEventMode(fmi2Component c)
-{
-    ENTER(c, fmi2EnterEventMode);
-    return status(sleigh_host_enter_phase(h, PHASE_EVENT));
-}
-
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
 {
     ENTER(c, fmi2NewDiscreteStates);
     if (sleigh_host_check_outputs(h, function, eventInfo != NULL) != SLEIGH_OK) return fmi2Error;
     memset(eventInfo, 0, sizeof *eventInfo); /* all fmi2False, nextEventTime 0 */
     return fmi2OK;
-}
-
-fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
-{
-    ENTER(c, fmi2EnterContinuousTimeMode);
-    return status(sleigh_host_enter_phase(h, PHASE_CONTINUOUS));
 }
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
@@ -366,39 +298,3 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     return fmi2OK;
 }
 
-fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
-{
-    ENTER(c, fmi2SetTime);
-    return status(sleigh_host_set_time(h, function, time));
-}
-
-fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
-{
-    ENTER(c, fmi2SetContinuousStates);
-    return status(sleigh_host_set_states(h, function, x, nx));
-}
-
-fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
-{
-    ENTER(c, fmi2GetDerivatives);
-    return status(sleigh_host_get_vector(h, function, SLEIGH_GET_DERIVATIVES, derivatives, nx));
-}
-
-fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
-{
-    ENTER(c, fmi2GetEventIndicators);
-    (void)eventIndicators;
-    return status(sleigh_host_event_indicators(h, function, ni));
-}
-
-fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
-{
-    ENTER(c, fmi2GetContinuousStates);
-    return status(sleigh_host_get_vector(h, function, SLEIGH_GET_STATES, x, nx));
-}
-
-fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
-{
-    ENTER(c, fmi2GetNominalsOfContinuousStates);
-    return status(sleigh_host_get_vector(h, function, SLEIGH_GET_NOMINALS, x_nominal, nx));
-}

@@ -25,6 +25,7 @@
 
 #include "fmi3Functions.h"
 
+#include "sleigh_forward.h"
 #include "sleigh_host.h"
 
 /* The independent variable; not in the shared table (FMI 2.0 has none). */
@@ -133,13 +134,6 @@ int sleigh_fmi3_time_vr_is_unique(unsigned vr)
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
-fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
-                               const fmi3String categories[])
-{
-    ENTER(instance, fmi3SetDebugLogging);
-    return status(sleigh_host_set_debug_logging(h, function, loggingOn, nCategories, categories));
-}
-
 static SleighInstantiation instantiation(const char *function, SleighInterface interface,
                                          fmi3String instanceName, fmi3String token,
                                          fmi3Boolean loggingOn,
@@ -241,30 +235,6 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
 }
 
-fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
-{
-    ENTER(instance, fmi3ExitInitializationMode);
-    return status(sleigh_host_exit_initialization(h, function));
-}
-
-fmi3Status fmi3EnterEventMode(fmi3Instance instance)
-{
-    ENTER(instance, fmi3EnterEventMode);
-    return status(sleigh_host_enter_phase(h, PHASE_EVENT));
-}
-
-fmi3Status fmi3Terminate(fmi3Instance instance)
-{
-    ENTER(instance, fmi3Terminate);
-    return status(sleigh_host_terminate(h));
-}
-
-fmi3Status fmi3Reset(fmi3Instance instance)
-{
-    ENTER(instance, fmi3Reset);
-    return status(sleigh_host_reset(h));
-}
-
 /* ------------------------------------------------------------ get and set */
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -330,73 +300,33 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
                                                 nValueReferences, values, nValues));
 }
 
-/* ---------------------------------------------------------------- FMU state */
-
-fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
-{
-    ENTER(instance, fmi3GetFMUState);
-    return status(sleigh_host_get_state(h, function, FMUState));
-}
-
-fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
-{
-    ENTER(instance, fmi3SetFMUState);
-    return status(sleigh_host_set_state(h, function, FMUState));
-}
-
-fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
-{
-    ENTER(instance, fmi3FreeFMUState);
-    return status(sleigh_host_free_state(h, function, FMUState));
-}
-
-fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
-{
-    ENTER(instance, fmi3SerializedFMUStateSize);
-    return status(sleigh_host_state_size(h, function, FMUState, size));
-}
-
-fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
-                                 fmi3Byte serializedState[], size_t size)
-{
-    ENTER(instance, fmi3SerializeFMUState);
-    return status(sleigh_host_serialize(h, function, FMUState, serializedState, size));
-}
-
-fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
-                                   size_t size, fmi3FMUState *FMUState)
-{
-    ENTER(instance, fmi3DeserializeFMUState);
-    return status(sleigh_host_deserialize(h, function, serializedState, size, FMUState));
-}
-
 /* ------------------------------------------------- partial derivatives */
 
-fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
-                                        size_t nUnknowns, const fmi3ValueReference knowns[],
-                                        size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
-                                        fmi3Float64 sensitivity[], size_t nSensitivity)
+static fmi3Status partial_derivatives(SleighHost *h, const char *function, int adjoint,
+                                      const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                      const fmi3ValueReference knowns[], size_t nKnowns,
+                                      const fmi3Float64 seed[], size_t nSeed,
+                                      fmi3Float64 sensitivity[], size_t nSensitivity)
 {
-    ENTER(instance, fmi3GetDirectionalDerivative);
-    if (nSeed != nKnowns || nSensitivity != nUnknowns)
+    const size_t seeds = adjoint ? nUnknowns : nKnowns, results = adjoint ? nKnowns : nUnknowns;
+    if (nSeed != seeds || nSensitivity != results)
         return FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
-                    nSeed, nSensitivity, nKnowns, nUnknowns);
-    return status(sleigh_host_derivatives(h, function, 0, vrs(unknowns), nUnknowns, vrs(knowns),
-                                          nKnowns, seed, sensitivity));
+                    nSeed, nSensitivity, seeds, results);
+    return status(sleigh_host_derivatives(h, function, adjoint, vrs(unknowns), nUnknowns,
+                                          vrs(knowns), nKnowns, seed, sensitivity));
 }
 
-fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
-                                    size_t nUnknowns, const fmi3ValueReference knowns[],
-                                    size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
-                                    fmi3Float64 sensitivity[], size_t nSensitivity)
-{
-    ENTER(instance, fmi3GetAdjointDerivative);
-    if (nSeed != nUnknowns || nSensitivity != nKnowns)
-        return FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
-                    nSeed, nSensitivity, nUnknowns, nKnowns);
-    return status(sleigh_host_derivatives(h, function, 1, vrs(unknowns), nUnknowns, vrs(knowns),
-                                          nKnowns, seed, sensitivity));
-}
+#define PARTIAL_DERIVATIVES(fn, adjoint)                                                        \
+    fmi3Status fn(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns, \
+                  const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], \
+                  size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)                \
+    {                                                                                           \
+        ENTER(instance, fn);                                                                    \
+        return partial_derivatives(h, function, adjoint, unknowns, nUnknowns, knowns, nKnowns,  \
+                                   seed, nSeed, sensitivity, nSensitivity);                     \
+    }
+PARTIAL_DERIVATIVES(fmi3GetDirectionalDerivative, 0)
+PARTIAL_DERIVATIVES(fmi3GetAdjointDerivative, 1)
 
 /* -------------------------------------------------------- model exchange */
 
@@ -419,12 +349,6 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
     return fmi3OK;
 }
 
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
-{
-    ENTER(instance, fmi3EnterContinuousTimeMode);
-    return status(sleigh_host_enter_phase(h, PHASE_CONTINUOUS));
-}
-
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
@@ -435,37 +359,6 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
         return fmi3Error;
     *enterEventMode = *terminateSimulation = fmi3False;
     return fmi3OK;
-}
-
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
-{
-    ENTER(instance, fmi3SetTime);
-    return status(sleigh_host_set_time(h, function, time));
-}
-
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
-                                   size_t nContinuousStates)
-{
-    ENTER(instance, fmi3SetContinuousStates);
-    return status(sleigh_host_set_states(h, function, continuousStates, nContinuousStates));
-}
-
-#define GET_VECTOR(fn, which)                                                                 \
-    fmi3Status fn(fmi3Instance instance, fmi3Float64 values[], size_t nContinuousStates)      \
-    {                                                                                         \
-        ENTER(instance, fn);                                                                  \
-        return status(sleigh_host_get_vector(h, function, which, values, nContinuousStates)); \
-    }
-GET_VECTOR(fmi3GetContinuousStateDerivatives, SLEIGH_GET_DERIVATIVES)
-GET_VECTOR(fmi3GetContinuousStates, SLEIGH_GET_STATES)
-GET_VECTOR(fmi3GetNominalsOfContinuousStates, SLEIGH_GET_NOMINALS)
-
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
-                                  size_t nEventIndicators)
-{
-    ENTER(instance, fmi3GetEventIndicators);
-    (void)eventIndicators;
-    return status(sleigh_host_event_indicators(h, function, nEventIndicators));
 }
 
 #define GET_NUMBER(fn, what, number)                                           \
@@ -632,3 +525,12 @@ fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference 
     (void)clockReference, (void)activationTime;
     UNSUPPORTED(fmi3ActivateModelPartition, "this FMU implements no scheduled execution")
 }
+
+/* ------------------------------------------- forwarded as in FMI 2.0 */
+
+/* sleigh_forward.h's functions under their FMI 3.0 names and types. */
+typedef fmi3Instance INSTANCE_T; typedef fmi3FMUState STATE_T; typedef fmi3Byte BYTE_T;
+typedef fmi3Float64 REAL_T; typedef fmi3Boolean BOOLEAN_T; typedef fmi3String STRING_T;
+#define AS_FMI3_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
+    SLEIGH_FORWARD_FUNCTION(fmi3Status, fmi3_name, parameters, call)
+SLEIGH_FORWARDED(AS_FMI3_FUNCTION)
