@@ -10,8 +10,9 @@
 #                          run the test suite against them (extra args: pytest's)
 #   ./build.sh valgrind    memcheck C hosts that dlopen the FMI 2.0 and 3.0
 #                          binaries (closed loop, FMU state, serialisation, reset)
-#   ./build.sh fuzz [S]    libFuzzer campaign over FMI 2.0 call sequences, S
-#                          seconds (default 60); installs clang if missing
+#   ./build.sh fuzz [S]    libFuzzer campaigns over FMI 2.0 and over FMI 3.0
+#                          call sequences, S seconds each (default 60), and
+#                          their coverage per file; installs clang if missing
 #   ./build.sh clean       remove build/, dist/ (keeps .venv)
 # Only python3 (3.11+) and a C compiler are assumed; everything else is
 # installed into .venv (clang for `fuzz` from Debian's packages).  Re-running
@@ -175,10 +176,12 @@ ensure_clang() {
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-rt-14-dev llvm >/dev/null
 }
 
-# Line and function coverage of the FMU's sources by the corpus the campaign
-# left in build/fuzz/corpus (a separate, instrumented, sanitizer-free build).
+# fuzz_coverage NAME SOURCE...: line and function coverage, per file, of the
+# FMU's sources by the corpus the campaign left in build/fuzz/NAME/corpus (a
+# separate, instrumented, sanitizer-free build).
 fuzz_coverage() {
-    local profdata cov
+    local name=$1; shift
+    local dir=build/fuzz/$name profdata cov
     profdata=$(command -v llvm-profdata || command -v llvm-profdata-14 || true)
     cov=$(command -v llvm-cov || command -v llvm-cov-14 || true)
     if [ -z "$profdata" ] || [ -z "$cov" ]; then
@@ -186,48 +189,54 @@ fuzz_coverage() {
     fi
     clang -std=c99 -O0 -g -fprofile-instr-generate -fcoverage-mapping -fsanitize=fuzzer \
         -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src \
-        -o build/fuzz/fmi2_fuzzer_cov fuzz/fmi2_fuzzer.c "${SOURCES[@]}" -lm
-    rm -f build/fuzz/cov-*.profraw
-    LLVM_PROFILE_FILE=build/fuzz/cov-%p.profraw build/fuzz/fmi2_fuzzer_cov -runs=0 \
-        build/fuzz/corpus >/dev/null 2>&1 || true
-    "$profdata" merge -sparse build/fuzz/cov-*.profraw -o build/fuzz/cov.profdata
-    "$cov" report build/fuzz/fmi2_fuzzer_cov -instr-profile=build/fuzz/cov.profdata \
-        "${SOURCES[@]}" | tee build/fuzz/coverage.txt >&2
-    "$cov" show build/fuzz/fmi2_fuzzer_cov -instr-profile=build/fuzz/cov.profdata \
-        -format=text -show-line-counts-or-regions "${SOURCES[@]}" > build/fuzz/coverage-lines.txt
+        -o "$dir/cov_fuzzer" "fuzz/$name.c" "$@" -lm
+    rm -f "$dir"/cov-*.profraw
+    LLVM_PROFILE_FILE="$dir/cov-%p.profraw" "$dir/cov_fuzzer" -runs=0 "$dir/corpus" >/dev/null 2>&1 || true
+    "$profdata" merge -sparse "$dir"/cov-*.profraw -o "$dir/cov.profdata"
+    log "coverage of the FMU's sources by the $name corpus:"
+    "$cov" report "$dir/cov_fuzzer" -instr-profile="$dir/cov.profdata" "$@" | tee "$dir/coverage.txt" >&2
+    "$cov" show "$dir/cov_fuzzer" -instr-profile="$dir/cov.profdata" \
+        -format=text -show-line-counts-or-regions "$@" > "$dir/coverage-lines.txt"
 }
 
-run_fuzz() {
-    local seconds=${1:-60}
-    ensure_clang
-    mkdir -p build/fuzz
-    local out=build/fuzz/fmi2_fuzzer
-    local newest
-    newest=$(ls -t "${SOURCES[@]}" "${HEADERS[@]}" fuzz/fmi2_fuzzer.c build.sh | head -n 1)
+# fuzz_one NAME SECONDS CORPUS SOURCE...: a libFuzzer campaign of fuzz/NAME.c
+# over the FMU's SOURCEs from the committed seeds in CORPUS.
+fuzz_one() {
+    local name=$1 seconds=$2 seeds=$3; shift 3
+    local dir=build/fuzz/$name out=build/fuzz/$name/fuzzer newest
+    mkdir -p "$dir"
+    newest=$(ls -t "$@" "${HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h build.sh | head -n 1)
     if [ ! -f "$out" ] || [ "$newest" -nt "$out" ]; then
         log "compiling $out"
         clang -std=c99 -g -O1 -Wall -Wextra -Werror -fno-omit-frame-pointer \
             -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
             -DMAX_STEPS_PER_DO_STEP=20000L \
-            -I"$(fmi_headers)" -Ifmu/src -o "$out" fuzz/fmi2_fuzzer.c "${SOURCES[@]}" -lm
+            -I"$(fmi_headers)" -Ifmu/src -o "$out" "fuzz/$name.c" "$@" -lm
     fi
     # Work on a copy of the committed seeds: new finds stay in build/.
-    rm -rf build/fuzz/corpus && mkdir -p build/fuzz/corpus build/fuzz/artifacts
-    cp fuzz/corpus/* build/fuzz/corpus/
-    log "fuzzing for ${seconds} s"
+    rm -rf "$dir/corpus" && mkdir -p "$dir/corpus" "$dir/artifacts"
+    cp "$seeds"/* "$dir/corpus/"
+    log "fuzzing $name for ${seconds} s"
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 \
         "$out" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
-        -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/ \
-        build/fuzz/corpus 2>&1 | tee build/fuzz/log.txt | grep -E '^(#[0-9]+ +(INITED|DONE|pulse)|stat::|==|SUMMARY|.*runtime error)' || true
+        -print_final_stats=1 -artifact_prefix="$dir/artifacts/" \
+        "$dir/corpus" 2>&1 | tee "$dir/log.txt" | grep -E '^(#[0-9]+ +(INITED|DONE|pulse)|stat::|==|SUMMARY|.*runtime error)' || true
     local status=${PIPESTATUS[0]}
     if [ "$status" -ne 0 ]; then
-        log "the fuzzer found a problem (exit $status); see build/fuzz/log.txt and build/fuzz/artifacts/"
-        tail -n 60 build/fuzz/log.txt >&2
+        log "the $name fuzzer found a problem (exit $status); see $dir/log.txt and $dir/artifacts/"
+        tail -n 60 "$dir/log.txt" >&2
         exit 1
     fi
-    log "fuzzing: no crash, hang, leak or sanitizer finding; $(ls build/fuzz/corpus | wc -l) inputs in the corpus"
-    fuzz_coverage
+    log "fuzzing $name: no crash, hang, leak or sanitizer finding; $(ls "$dir/corpus" | wc -l) inputs in the corpus"
+    fuzz_coverage "$name" "$@"
+}
+
+run_fuzz() {
+    local seconds=${1:-60}
+    ensure_clang
+    fuzz_one fmi2_fuzzer "$seconds" fuzz/corpus "${SOURCES[@]}"
+    fuzz_one fmi3_fuzzer "$seconds" fuzz/corpus3 "${SOURCES3[@]}"
 }
 
 main() {

@@ -26,7 +26,6 @@
  *   vr      u8, maybe u32                  see take_vr()
  *   count   u8 % 12                        array lengths
  */
-#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -40,79 +39,7 @@
 #define N_STATES 4
 #define MAX_DO_STEPS 4 /* per input: a DoStep can legitimately take ~1e6 RK steps */
 
-/* ------------------------------------------------------------- the input */
-
-typedef struct {
-    const uint8_t *data;
-    size_t size, pos;
-} Reader;
-
-static uint8_t take_u8(Reader *r) { return r->pos < r->size ? r->data[r->pos++] : 0; }
-
-static uint32_t take_u32(Reader *r)
-{
-    uint32_t v = 0;
-    int i;
-    for (i = 0; i < 4; ++i) v |= (uint32_t)take_u8(r) << (8 * i);
-    return v;
-}
-
-static uint64_t take_u64(Reader *r)
-{
-    uint64_t v = 0;
-    int i;
-    for (i = 0; i < 8; ++i) v |= (uint64_t)take_u8(r) << (8 * i);
-    return v;
-}
-
-static int take_bool(Reader *r) { return take_u8(r) & 1; }
-static size_t take_count(Reader *r) { return take_u8(r) % 12; }
-
-static double take_real(Reader *r)
-{
-    const uint8_t s = take_u8(r);
-    switch (s % 16) {
-    case 0: return 0.0;
-    case 1: return -0.0;
-    case 2: return NAN;
-    case 3: return INFINITY;
-    case 4: return -INFINITY;
-    case 5: return DBL_MAX;
-    case 6: return -DBL_MAX;
-    case 7: return DBL_MIN;
-    case 8: return 4.9406564584124654e-324; /* smallest denormal */
-    case 9: return 1e300;
-    case 10: return -1e300;
-    case 11: return (double)((int)take_u8(r) - 128);
-    case 12: {
-        const uint64_t bits = take_u64(r);
-        double d;
-        memcpy(&d, &bits, sizeof d);
-        return d;
-    }
-    case 13: return 1e-300;
-    default: { /* ordinary values: -327.68 .. 327.67 */
-        const uint32_t lo = take_u8(r), hi = take_u8(r);
-        return (double)(int16_t)(uint16_t)(lo | (hi << 8)) / 100.0;
-    }
-    }
-}
-
-static const fmi2ValueReference VALID_VRS[] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,
-                                               10, 11, 12, 13, 14, 15, 16, 20, 21, 22,
-                                               23, 24, 25, 26, 27, 28, 29};
-#define N_VALID (sizeof VALID_VRS / sizeof VALID_VRS[0])
-
-static fmi2ValueReference take_vr(Reader *r)
-{
-    const uint8_t s = take_u8(r);
-    if (s < 0xF0) return VALID_VRS[s % N_VALID];
-    switch (s & 3) {
-    case 0: return 17 + (s & 0x0C) / 4; /* the gap 17..19 */
-    case 1: return 0xFFFFFFFFu;
-    default: return take_u32(r);
-    }
-}
+#include "fuzz_input.h"
 
 /* ------------------------------------------------------------- the host */
 
@@ -158,6 +85,7 @@ typedef struct {
     fmi2Component slot[N_SLOTS];
     int has_logger[N_SLOTS];
     fmi2FMUstate state[N_STATES];
+    int state_owner[N_STATES]; /* the slot whose instance made state[k] */
     unsigned char *serialized;
     size_t serialized_size;
     int do_steps;
@@ -211,27 +139,42 @@ static fmi2Component *choose(Host *h, Reader *r, fmi2Component *null_slot)
 
 static fmi2FMUstate *choose_state(Host *h, Reader *r) { return &h->state[take_u8(r) % N_STATES]; }
 
-static fmi2Component any_instance(const Host *h)
+static int slot_of(const Host *h, fmi2Component c)
 {
     int k;
     for (k = 0; k < N_SLOTS; ++k)
-        if (h->slot[k] != NULL) return h->slot[k];
-    return NULL;
+        if (c != NULL && h->slot[k] == c) return k;
+    return -1;
 }
 
-/* FMU states are not owned by an instance: free them through any instance
- * (the FMU allocates them with the host's calloc). */
+/* An FMU state belongs to the instance that made it, which frees it with
+ * itself: forget the handles of an instance about to be freed. */
+static void forget_states_of(Host *h, int slot)
+{
+    int k;
+    for (k = 0; k < N_STATES; ++k)
+        if (h->state[k] != NULL && h->state_owner[k] == slot) h->state[k] = NULL;
+}
+
+/* Free every state through its owner: that must always work. */
 static void free_states(Host *h)
 {
     int k;
     for (k = 0; k < N_STATES; ++k) {
         if (h->state[k] == NULL) continue;
-        if (any_instance(h) != NULL) check(fmi2FreeFMUstate(any_instance(h), &h->state[k]));
-        if (h->state[k] != NULL) { /* refused (never happens for a real state) */
-            free(h->state[k]);
-            h->state[k] = NULL;
+        if (fmi2FreeFMUstate(h->slot[h->state_owner[k]], &h->state[k]) != fmi2OK ||
+            h->state[k] != NULL) {
+            fprintf(stderr, "a live state was not freed by its instance\n");
+            abort();
         }
     }
+}
+
+/* After a call that returned fmi2OK with *s as its output. */
+static void own(Host *h, fmi2FMUstate *s, fmi2Component c, fmi2Status status)
+{
+    if (status == fmi2OK && s >= h->state && s < h->state + N_STATES && *s != NULL)
+        h->state_owner[s - h->state] = slot_of(h, c);
 }
 
 static void op_instantiate(Host *h, Reader *r)
@@ -251,7 +194,7 @@ static void op_instantiate(Host *h, Reader *r)
     const int visible = take_bool(r), logging_on = take_bool(r);
     if (c == &null_slot) return;
     if (*c != NULL) {
-        free_states(h);
+        forget_states_of(h, (int)(c - h->slot));
         fmi2FreeInstance(*c);
     }
     if ((extra & 0x30) == 0x30 && cb == &CALLBACKS) { /* out of memory, now or later */
@@ -351,7 +294,11 @@ static void op_state(Host *h, Reader *r, fmi2Component c)
         s = &bogus;
     }
     switch (take_u8(r) % 4) {
-    case 0: CALL(c, fmi2GetFMUstate(c, take_u8(r) == 7 ? NULL : s)); break;
+    case 0: {
+        fmi2FMUstate *out = take_u8(r) == 7 ? NULL : s;
+        own(h, out, c, CALL(c, fmi2GetFMUstate(c, out)));
+        break;
+    }
     case 1: CALL(c, fmi2SetFMUstate(c, take_u8(r) == 7 ? NULL : *s)); break;
     case 2: CALL(c, fmi2FreeFMUstate(c, take_u8(r) == 7 ? NULL : s)); break;
     default: {
@@ -399,8 +346,8 @@ static void op_deserialize(Host *h, Reader *r, fmi2Component c)
         bytes = (unsigned char *)malloc(n == 0 ? 1 : n);
         for (i = 0; i < n; ++i) bytes[i] = take_u8(r);
     }
-    CALL(c, fmi2DeSerializeFMUstate(c, (how & 0x80) ? NULL : (const fmi2Byte *)bytes, n,
-                                  (how & 0x40) ? NULL : s));
+    own(h, s, c, CALL(c, fmi2DeSerializeFMUstate(c, (how & 0x80) ? NULL : (const fmi2Byte *)bytes,
+                                               n, (how & 0x40) ? NULL : s)));
     free(bytes);
 }
 
@@ -530,18 +477,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         c = *choose(&host, r, &null_slot);
         switch (op) {
-        case OP_FREE: {
-            int j;
-            for (j = 0; j < N_SLOTS; ++j)
-                if (host.slot[j] == c && c != NULL) {
-                    /* states outlive no instance here: free them first if it
-                     * is the last one */
-                    if (host.slot[1 - j] == NULL) free_states(&host);
-                    host.slot[j] = NULL;
-                }
+        case OP_FREE:
+            if (slot_of(&host, c) >= 0) {
+                forget_states_of(&host, slot_of(&host, c));
+                host.slot[slot_of(&host, c)] = NULL;
+            }
             fmi2FreeInstance(c);
             break;
-        }
         case OP_SETUP: {
             const int tol = take_bool(r), stop = take_bool(r);
             const double t0 = take_real(r), t1 = take_real(r), eps = take_real(r);

@@ -1,8 +1,9 @@
-"""Write the fuzzer's seed corpus (fuzz/corpus/) in the byte code that
-fuzz/fmi2_fuzzer.c interprets: a handful of meaningful FMI 2.0 sessions
-(co-simulation, model exchange, FMU state and serialisation, bad values,
-lifecycle abuse, an integrator failure, logging) from which libFuzzer
-mutates.  Run: .venv/bin/python fuzz/make_corpus.py"""
+"""Write the fuzzers' seed corpora (fuzz/corpus/ for fuzz/fmi2_fuzzer.c,
+fuzz/corpus3/ for fuzz/fmi3_fuzzer.c) in the byte code they interpret: a
+handful of meaningful FMI 2.0 and FMI 3.0 sessions (co-simulation, model
+exchange, FMU state and serialisation, bad values, lifecycle abuse, an
+integrator failure, logging) from which libFuzzer mutates.
+Run: .venv/bin/python fuzz/make_corpus.py"""
 from __future__ import annotations
 
 import math
@@ -236,12 +237,154 @@ SEEDS = {
 }
 
 
+# ------------------------------------------------------------- FMI 3.0
+
+(I3, FREE3, ENTER_INIT3, EXIT_INIT3, TERMINATE3, RESET3, SET3, GET3, OUTDER3, DO_STEP3, STATE3,
+ DESER3, DERIV3, ME3, LOGGING3, OTHER3, UNSUPPORTED3) = range(17)
+
+
+def vr3(name) -> bytes:
+    return bytes([0x1F]) if name == "time" else bytes([0]) + vr(name)
+
+
+def instantiate3(slot: int, kind: str = "CS", name="ok", token="ok", logger=True, extra=0) -> bytes:
+    how = {"ok": 0, "empty": 0x02, "null": 0x04}[name] | {"ok": 0, "wrong": 0x08, "null": 0x10}[token]
+    how |= 0 if logger else 0x20
+    extra |= {"ME": 0, "CS": 1, "SE": 3}[kind]
+    return bytes([I3, slot, how, extra, 0, 0])
+
+
+def enter_init3(slot: int, start=0.0, stop=None, tolerance=None) -> bytes:
+    return (bytes([ENTER_INIT3, slot, int(tolerance is not None), int(stop is not None)]) +
+            real(start) + real(stop or 0.0) + real(tolerance or 0.0))
+
+
+def set3(slot: int, values: dict, how: int = 0) -> bytes:
+    return bytes([SET3, slot, len(values), how]) + b"".join(vr3(k) + real(v) for k, v in values.items())
+
+
+def get3(slot: int, names, how: int = 0) -> bytes:
+    return bytes([GET3, slot, len(names), how]) + b"".join(vr3(n) for n in names)
+
+
+def do_step3(slot: int, step_tenths: int = 5, t=None, step=None, null=False) -> bytes:
+    how = (3 if t is not None else 0) | (4 if step is not None else 0) | (0x38 if null else 0)
+    out = bytes([DO_STEP3, slot, how])
+    if t is not None:
+        out += real(t)
+    out += real(step) if step is not None else bytes([step_tenths - 1])
+    return out + bytes([1])
+
+
+def state3(slot: int, index: int, action: str, how: int = 0, short=False) -> bytes:
+    sub = {"get": 0, "set": 1, "free": 2, "free the state itself": 3, "serialize": 4}[action]
+    out = bytes([STATE3, slot, index, how, sub])
+    return out + (bytes([3 if short else 0]) if action == "serialize" else b"")
+
+
+def deserialize3(slot: int, index: int, flips=(), reseal=False) -> bytes:
+    out = bytes([DESER3, slot, index, 1 | (len(flips) << 1) | (0x20 if reseal else 0)])
+    for pos, xor in flips:
+        out += struct.pack("<I", pos) + bytes([xor])
+    return out
+
+
+def derivatives3(slot: int, unknowns, knowns, seeds, adjoint=False, how=0) -> bytes:
+    out = bytes([DERIV3, slot, len(unknowns), len(knowns), how | int(adjoint)])
+    return (out + b"".join(vr3(u) for u in unknowns) + b"".join(vr3(k) for k in knowns) +
+            b"".join(real(v) for v in seeds))
+
+
+def me3(slot: int, action: str, x=(), arg=None, null=False) -> bytes:
+    sub = ["enter event", "update discrete states", "enter continuous", "completed step",
+           "set time", "set states", "get derivatives", "get indicators", "get states",
+           "get nominals", "number of states", "number of indicators"].index(action)
+    out = bytes([ME3, slot, len(x), 1 if null else 0]) + b"".join(real(v) for v in x) + bytes([sub])
+    if action == "completed step":
+        out += bytes([1])
+    if action == "set time":
+        out += real(arg)
+    return out
+
+
+def initialized3(slot: int, kind="CS", **start) -> bytes:
+    out = instantiate3(slot, kind) + enter_init3(slot) + (set3(slot, start) if start else b"")
+    out += bytes([EXIT_INIT3, slot])
+    if kind == "ME":
+        out += me3(slot, "update discrete states") + me3(slot, "enter continuous")
+    return out
+
+
+SEEDS3 = {
+    "cs_session": (
+        initialized3(SLOT0, forcing_amplitude=2.0, u=0.1) + do_step3(SLOT0) + do_step3(SLOT0)
+        + get3(SLOT0, STATES + ["time", "kinetic_energy"]) + set3(SLOT0, {"tau": 0.5})
+        + do_step3(SLOT0, 10) + bytes([OUTDER3, SLOT0, 2, 0]) + vr3("u") + bytes([2])
+        + vr3("kinetic_energy") + bytes([2])
+        + state3(SLOT0, 0, "get") + state3(SLOT0, 0, "serialize") + deserialize3(SLOT0, 1)
+        + state3(SLOT0, 1, "set") + derivatives3(SLOT0, ["der(u)", "kinetic_energy"], ["u", "tau"],
+                                                 [1.0, 0.5])
+        + derivatives3(SLOT0, ["der(u)", "kinetic_energy"], ["u", "tau"], [1.0, 2.0], adjoint=True)
+        + bytes([TERMINATE3, SLOT0, RESET3, SLOT0]) + state3(SLOT0, 0, "free") + bytes([FREE3, SLOT0])),
+    "me_session": (
+        initialized3(SLOT0, "ME", forcing_amplitude=1.0) + me3(SLOT0, "set time", arg=0.5)
+        + me3(SLOT0, "set states", x=[0.1] * 7) + me3(SLOT0, "get derivatives", x=[0.0] * 7)
+        + me3(SLOT0, "get states", x=[0.0] * 7) + me3(SLOT0, "completed step")
+        + me3(SLOT0, "get nominals", x=[0.0] * 7) + me3(SLOT0, "get indicators")
+        + me3(SLOT0, "number of states") + me3(SLOT0, "number of indicators")
+        + me3(SLOT0, "enter event") + state3(SLOT0, 2, "get") + state3(SLOT0, 2, "set")
+        + bytes([TERMINATE3, SLOT0])),
+    "discard": (  # issue 11, item 2: the discard keeps the state, step mode goes on
+        initialized3(SLOT0, forcing_amplitude=2.0) + do_step3(SLOT0, step="1e300")
+        + do_step3(SLOT0) + initialized3(SLOT1, omega=1e150, forcing_amplitude=1.0)
+        + do_step3(SLOT1, 10) + do_step3(SLOT1, 1) + get3(SLOT1, STATES)),
+    "bad_values": (
+        initialized3(SLOT0, forcing_amplitude=2.0) + set3(SLOT0, {"tau": "nan"})
+        + set3(SLOT0, {"time": 1.0}) + set3(SLOT0, {"m": 2.0}) + set3(SLOT0, {"tau": 1.0}, how=0x0E)
+        + get3(SLOT0, [17, 0xFFFFFFFF]) + do_step3(SLOT0, step=-1.0) + do_step3(SLOT0, null=True)
+        + do_step3(SLOT0, t=3.0, step=1.0) + do_step3(SLOT0, t="max", step="max")
+        + derivatives3(SLOT0, ["m"], ["tau"], [1.0]) + derivatives3(SLOT0, ["der(u)"], ["u"], ["nan"])
+        + derivatives3(SLOT0, ["der(u)"], ["u"], [1.0], how=6)
+        + bytes([OTHER3, SLOT0, 1, 0]) + vr3("u") + bytes([0])
+        + bytes([OTHER3, SLOT0, 1, 8]) + vr3("u") + bytes([6]) + me3(SLOT0, "set time", arg=1.0)),
+    "bad_parameters": (
+        instantiate3(SLOT0) + enter_init3(SLOT0, start="1e300", stop=1.0, tolerance=-1.0)
+        + enter_init3(SLOT0, start=5.0, stop=1.0) + enter_init3(SLOT0)
+        + set3(SLOT0, {"I_r": 0.0, "b": -1.0, "rel_tol": "denormal"}) + bytes([EXIT_INIT3, SLOT0])
+        + set3(SLOT0, {"I_r": 0.5, "b": 1.0}) + bytes([EXIT_INIT3, SLOT0]) + do_step3(SLOT0)),
+    "lifecycle": (
+        instantiate3(SLOT0, token="wrong") + instantiate3(SLOT0, name="empty")
+        + instantiate3(SLOT0, "SE") + instantiate3(SLOT0, extra=0x30)
+        + instantiate3(SLOT0, extra=0x90) + instantiate3(SLOT0, logger=False)
+        + instantiate3(SLOT1, "ME") + bytes([EXIT_INIT3, SLOT0, TERMINATE3, SLOT0])
+        + do_step3(SLOT0) + bytes([FREE3, SLOT0, FREE3, NULL]) + initialized3(SLOT0)
+        + bytes([TERMINATE3, SLOT0, TERMINATE3, SLOT0, RESET3, SLOT0]) + initialized3(SLOT0)
+        + bytes([FREE3, SLOT1, FREE3, SLOT1])),
+    "states_across_instances": (
+        initialized3(SLOT0, forcing_amplitude=2.0) + initialized3(SLOT1, "ME") + do_step3(SLOT0)
+        + state3(SLOT0, 0, "get") + state3(SLOT1, 0, "set") + state3(SLOT0, 0, "free the state itself")
+        + state3(SLOT1, 0, "get") + state3(SLOT0, 0, "serialize") + deserialize3(SLOT1, 1)
+        + deserialize3(SLOT0, 2, flips=[(16, 0x20)], reseal=True)
+        + deserialize3(SLOT0, 3, flips=[(12, 3)], reseal=True) + state3(SLOT0, 3, "free", how=9)
+        + state3(SLOT0, 0, "free") + state3(SLOT0, 0, "set") + bytes([FREE3, SLOT0])),
+    "unsupported": b"".join(bytes([UNSUPPORTED3, SLOT0, k]) + (vr3("u") if k >= 14 else b"")
+                            + (real(0.0) if k == 16 else b"") for k in range(18))
+                   + initialized3(SLOT0) + b"".join(bytes([UNSUPPORTED3, SLOT0, k]) for k in range(4)),
+    "logging": (
+        instantiate3(SLOT0) + bytes([LOGGING3, SLOT0, 2, 0, 3, 4, 1]) + bytes([LOGGING3, SLOT0, 1, 0, 6, 1])
+        + bytes([LOGGING3, SLOT0, 1, 0, 7, 1]) + bytes([LOGGING3, SLOT0, 0, 0, 0])
+        + enter_init3(SLOT0) + bytes([EXIT_INIT3, SLOT0]) + do_step3(SLOT0)),
+}
+
+
 def main() -> None:
-    out = Path(__file__).resolve().parent / "corpus"
-    out.mkdir(exist_ok=True)
-    for name, data in SEEDS.items():
-        (out / f"seed_{name}").write_bytes(data)
-    print(f"wrote {len(SEEDS)} seeds to {out}")
+    here = Path(__file__).resolve().parent
+    for folder, seeds in (("corpus", SEEDS), ("corpus3", SEEDS3)):
+        out = here / folder
+        out.mkdir(exist_ok=True)
+        for name, data in seeds.items():
+            (out / f"seed_{name}").write_bytes(data)
+        print(f"wrote {len(seeds)} seeds to {out}")
 
 
 if __name__ == "__main__":
