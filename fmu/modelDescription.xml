@@ -14,6 +14,7 @@
       <File name="sleigh_model.c"/>
       <File name="dopri54.c"/>
       <File name="sleigh_instance.c"/>
+      <File name="sleigh_host.c"/>
       <File name="fmi2_glue.c"/>
     </SourceFiles>
   </ModelExchange>
@@ -23,6 +24,7 @@
       <File name="sleigh_model.c"/>
       <File name="dopri54.c"/>
       <File name="sleigh_instance.c"/>
+      <File name="sleigh_host.c"/>
       <File name="fmi2_glue.c"/>
     </SourceFiles>
   </CoSimulation>

@@ -9,15 +9,17 @@ from __future__ import annotations
 import math
 import struct
 from pathlib import Path
+from xml.etree import ElementTree
 
 (INSTANTIATE, FREE, SETUP, ENTER_INIT, EXIT_INIT, TERMINATE, RESET, SET_REAL, GET_REAL,
  INPUT_DER, OUTPUT_DER, DO_STEP, STATE, DESERIALIZE, DIRECTIONAL, ME, STATUS, LOGGING, OTHER,
  VERSION) = range(20)
-VALID = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 20, 21, 22, 23, 24, 25, 26,
-         27, 28, 29]
-NAMES = {"tau": 0, "u": 1, "omega": 2, "theta": 3, "x": 4, "y": 5, "phi": 6, "phi_dot": 7,
-         "der(u)": 8, "der(omega)": 9, "kinetic_energy": 15, "constraint_force": 16, "m": 20,
-         "I_r": 22, "b": 23, "forcing_amplitude": 25, "rel_tol": 28, "abs_tol": 29}
+# The value references in the order of the C table (fuzz_input.h's
+# VALID_VRS), from the model description.
+_XML = Path(__file__).resolve().parents[1] / "fmu" / "modelDescription.xml"
+NAMES = {v.get("name"): int(v.get("valueReference"))
+         for v in ElementTree.parse(_XML).getroot().iter("ScalarVariable")}
+VALID = sorted(NAMES.values())
 SLOT0, SLOT1, NULL = 0, 1, 2
 NOT_NULL = 0  # any byte but 1 (or 7 for the FMU-state pointers)
 

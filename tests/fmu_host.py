@@ -3,6 +3,8 @@ logger that records every message, and helpers for stepping."""
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
+from xml.etree import ElementTree
 from ctypes import c_void_p
 from dataclasses import dataclass, field
 
@@ -14,11 +16,10 @@ from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
 from fmpy.fmi2 import calloc, free  # the C allocator fmpy itself uses
 
 STATES = ["u", "omega", "theta", "x", "y", "phi", "phi_dot"]
-VR = {"tau": 0, "u": 1, "omega": 2, "theta": 3, "x": 4, "y": 5, "phi": 6, "phi_dot": 7,
-      "der(u)": 8, "der(omega)": 9, "der(theta)": 10, "der(x)": 11, "der(y)": 12,
-      "der(phi)": 13, "der(phi_dot)": 14, "kinetic_energy": 15, "constraint_force": 16,
-      "m": 20, "I": 21, "I_r": 22, "b": 23, "c": 24, "forcing_amplitude": 25,
-      "forcing_frequency": 26, "forcing_phase": 27, "rel_tol": 28, "abs_tol": 29}
+# Value references from the model description, not copies.
+_XML = Path(__file__).resolve().parents[1] / "fmu" / "modelDescription.xml"
+VR = {v.get("name"): int(v.get("valueReference"))
+      for v in ElementTree.parse(_XML).getroot().iter("ScalarVariable")}
 STATE_VRS = [VR[s] for s in STATES]
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 

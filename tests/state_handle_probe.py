@@ -18,7 +18,8 @@ from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_void_p, create_st
 import fmpy.fmi2 as f2
 import fmpy.fmi3 as f3
 
-STATE_VRS = list(range(1, 8))
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
+from fmu_host import STATE_VRS, VR  # noqa: E402 (value references from the XML)
 
 
 def main(version: str, unzipped: str, guid: str) -> None:
@@ -37,14 +38,14 @@ def main(version: str, unzipped: str, guid: str) -> None:
             fmu.instantiate(callbacks=cb)
             fmu.setupExperiment(startTime=0.0)
             fmu.enterInitializationMode()
-            fmu.setReal([25], [2.0])
+            fmu.setReal([VR["forcing_amplitude"]], [2.0])
             fmu.exitInitializationMode()
         else:
             fmu = f3.FMU3Slave(guid=guid, unzipDirectory=unzipped, modelIdentifier="ChaplyginSleigh",
                                instanceName=f"probe{len(fmus)}")
             fmu.instantiate(logMessage=lambda e, s, c, m: log.append(m.decode()))
             fmu.enterInitializationMode(startTime=0.0)
-            fmu.setFloat64([25], [2.0])
+            fmu.setFloat64([VR["forcing_amplitude"]], [2.0])
             fmu.exitInitializationMode()
         fmus.append(fmu)
         return fmu

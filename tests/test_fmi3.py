@@ -25,7 +25,8 @@ from fmu_host import STATE_VRS, STATES, VR, make_host, record_steps, run_cs
 
 XML3 = ROOT / "fmu" / "fmi3" / "modelDescription.xml"
 BUILD3 = ROOT / "fmu" / "fmi3" / "buildDescription.xml"
-TIME_VR = 1000
+TIME_VR = int(etree.parse(str(XML3)).getroot().find("ModelVariables")
+              .find("Float64[@name='time']").get("valueReference"))
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 TOL = 1e-12
 

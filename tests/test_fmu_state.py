@@ -11,10 +11,13 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2FMUstate
 
-from fmu_host import DISCARD, ERROR, OK, STATE_VRS, VR, make_host, status_of
+from fmu_host import DISCARD, ERROR, OK, STATE_VRS, STATES, VR, make_host, status_of
 
-OUTPUT_VRS = list(range(17))            # tau, states, derivatives, kinetic_energy, force
-PARAM_VRS = list(range(20, 30))
+# tau, states, derivatives, kinetic_energy, constraint_force; the parameters
+OUTPUT_VRS = [v for k, v in VR.items() if k in ("tau", "kinetic_energy", "constraint_force") or
+              k in STATES or k.startswith("der(")]
+PARAM_VRS = [VR[k] for k in ("m", "I", "I_r", "b", "c", "forcing_amplitude", "forcing_frequency",
+                             "forcing_phase", "rel_tol", "abs_tol")]
 START = {"forcing_amplitude": 2.0, "c": 0.7}
 H = 0.1
 

@@ -42,9 +42,10 @@ def test_source_files_are_packed_and_compile(unzipped, tmp_path):
         assert (sources / name).is_file(), name
     headers = Path(fmpy.__file__).parent / "c-code"
     cc = os.environ.get("CC", "cc")
+    # --no-undefined: a source missing from the list fails the link.
     subprocess.run([cc, "-std=c99", "-shared", "-fPIC", f"-I{headers}", f"-I{sources}",
-                    *[str(sources / n) for n in names], "-o", str(tmp_path / "x.so"), "-lm"],
-                   check=True)
+                    *[str(sources / n) for n in names], "-o", str(tmp_path / "x.so"),
+                    "-Wl,--no-undefined", "-lm"], check=True)
 
 
 def _c_table(tmp_path) -> dict[str, dict]:

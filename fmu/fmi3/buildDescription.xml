@@ -5,6 +5,7 @@
       <SourceFile name="sleigh_model.c"/>
       <SourceFile name="dopri54.c"/>
       <SourceFile name="sleigh_instance.c"/>
+      <SourceFile name="sleigh_host.c"/>
       <SourceFile name="fmi3_glue.c"/>
     </SourceFileSet>
   </BuildConfiguration>

@@ -401,7 +401,7 @@ int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats
 
 #define SERIAL_VERSION 1u
 #define SERIAL_HEADER 20u
-#define MAX_SERIAL_DOUBLES (1 + SLEIGH_N_STATES + 4 + 10 + 2)
+#define MAX_SERIAL_DOUBLES (1 + SLEIGH_N_STATES + 4 + SLEIGH_N_PARAMETERS + 2)
 
 /* Little-endian unsigned integers of `bytes` bytes, whatever the host. */
 static void put_le(unsigned char *p, uint64_t v, int bytes)
@@ -441,16 +441,11 @@ static int serial_fields(const SleighSerialFormat *format, ModelData *d,
         fields[k++] = &d->tau_accel;
         fields[k++] = &d->input_time;
     }
-    fields[k++] = &p->mass;
-    fields[k++] = &p->inertia;
-    fields[k++] = &p->rotor_inertia;
-    fields[k++] = &p->wheel_offset;
-    fields[k++] = &p->damping;
-    fields[k++] = &p->forcing_amplitude;
-    fields[k++] = &p->forcing_frequency;
-    fields[k++] = &p->forcing_phase;
-    fields[k++] = &p->rel_tol;
-    fields[k++] = &p->abs_tol;
+#define SERIAL_FIELD(arg, vr, name, field, start, type, unit, min, max, causality, variability, \
+                     rule, description)                                                        \
+    fields[k++] = &p->field;
+    SLEIGH_PARAMETERS(SERIAL_FIELD, ~) /* in table order */
+#undef SERIAL_FIELD
     fields[k++] = &d->step_hint;
     fields[k++] = &d->last_successful_time;
     return k;

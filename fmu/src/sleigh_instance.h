@@ -170,7 +170,8 @@ int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats
  *   magic (4 bytes) | u32 version | u32 total size | u32 owner type | u32 phase |
  *   n x f64 (IEEE 754 bits) | u64 FNV-1a of all bytes before it
  * The doubles: time, the states, the input (tau alone, or with input
- * derivatives tau, tau_rate, tau_accel, input_time), the ten parameters,
+ * derivatives tau, tau_rate, tau_accel, input_time), the parameters (in the
+ * order of the parameter table, sleigh_parameters.h),
  * step_hint, last_successful_time.
  */
 typedef struct {

@@ -6,32 +6,30 @@
 
 void sleigh_default_parameters(SleighParameters *p)
 {
-    p->mass = 1.0;
-    p->inertia = 1.0;
-    p->rotor_inertia = 0.5;
-    p->wheel_offset = 1.0;
-    p->damping = 0.5;
-    p->forcing_amplitude = 0.0;
-    p->forcing_frequency = 1.0;
-    p->forcing_phase = 0.0;
-    p->rel_tol = 1e-10;
-    p->abs_tol = 1e-12;
+#define SET_DEFAULT(arg, vr, name, field, start, type, unit, min, max, causality, variability, \
+                    rule, description)                                                        \
+    p->field = start;
+    SLEIGH_PARAMETERS(SET_DEFAULT, ~)
+#undef SET_DEFAULT
+}
+
+enum { RULE_POSITIVE, RULE_NONNEGATIVE, RULE_FINITE };
+
+static int rule_holds(int rule, double v)
+{
+    if (!isfinite(v)) return 0;
+    if (rule == RULE_POSITIVE) return v > 0.0;
+    if (rule == RULE_NONNEGATIVE) return v >= 0.0;
+    return 1;
 }
 
 const char *sleigh_validate_parameters(const SleighParameters *p)
 {
-    if (!isfinite(p->mass) || p->mass <= 0.0) return "m must be finite and > 0";
-    if (!isfinite(p->inertia) || p->inertia < 0.0) return "I must be finite and >= 0";
-    if (!isfinite(p->rotor_inertia) || p->rotor_inertia <= 0.0)
-        return "I_r must be finite and > 0";
-    if (!isfinite(p->wheel_offset) || p->wheel_offset < 0.0)
-        return "b must be finite and >= 0";
-    if (!isfinite(p->damping) || p->damping < 0.0) return "c must be finite and >= 0";
-    if (!isfinite(p->forcing_amplitude)) return "forcing_amplitude must be finite";
-    if (!isfinite(p->forcing_frequency)) return "forcing_frequency must be finite";
-    if (!isfinite(p->forcing_phase)) return "forcing_phase must be finite";
-    if (!isfinite(p->rel_tol) || p->rel_tol <= 0.0) return "rel_tol must be finite and > 0";
-    if (!isfinite(p->abs_tol) || p->abs_tol < 0.0) return "abs_tol must be finite and >= 0";
+#define CHECK_RULE(arg, vr, name, field, start, type, unit, min, max, causality, variability, \
+                   rule, description)                                                        \
+    if (!rule_holds(RULE_##rule, p->field)) return name " must be " SLEIGH_RULE_TEXT_##rule;
+    SLEIGH_PARAMETERS(CHECK_RULE, ~)
+#undef CHECK_RULE
     return NULL;
 }
 

@@ -18,6 +18,8 @@
 #ifndef SLEIGH_MODEL_H
 #define SLEIGH_MODEL_H
 
+#include "sleigh_parameters.h"
+
 enum {
     SLEIGH_U = 0,       /* contact-point speed along the body axis, m/s */
     SLEIGH_OMEGA,       /* yaw rate, rad/s */
@@ -29,23 +31,21 @@ enum {
     SLEIGH_N_STATES
 };
 
+/* The parameters, SI units; the fields, their order and their defaults come
+ * from the parameter table (sleigh_parameters.h). */
+#define SLEIGH_PARAMETER_FIELD(arg, vr, name, field, start, type, unit, min, max, causality, \
+                               variability, rule, description)                             \
+    double field;
 typedef struct {
-    double mass;                 /* m, kg */
-    double inertia;              /* I, kg m^2, sleigh about its centre of mass */
-    double rotor_inertia;        /* I_r, kg m^2 */
-    double wheel_offset;         /* b, m, contact point to centre of mass */
-    double damping;              /* c, N s/m, viscous along the body axis */
-    double forcing_amplitude;    /* N m, built-in open-loop torque */
-    double forcing_frequency;    /* rad/s */
-    double forcing_phase;        /* rad */
-    double rel_tol;              /* co-simulation integrator, relative */
-    double abs_tol;              /* co-simulation integrator, absolute */
+    SLEIGH_PARAMETERS(SLEIGH_PARAMETER_FIELD, ~)
 } SleighParameters;
 
-/* The paper's values (m = 1, b = 1, c = 0.5, I + I_r = 1.5), no forcing. */
+/* The table's starts: the paper's values (m = 1, b = 1, c = 0.5, I + I_r = 1.5),
+ * no forcing. */
 void sleigh_default_parameters(SleighParameters *p);
 
-/* NULL when valid, else a static message naming the first bad parameter. */
+/* NULL when valid, else a static message naming the first bad parameter
+ * (in table order) and its rule. */
 const char *sleigh_validate_parameters(const SleighParameters *p);
 
 /* alpha = I + I_r + m b^2, kg m^2 */

@@ -23,7 +23,8 @@ typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE } SleighOutput;
 
 #define PARAMETER_SLOT(field) offsetof(SleighParameters, field)
 
-/* X(value_reference, name, kind, slot) */
+/* X(value_reference, name, kind, slot); the parameters' rows come from the
+ * parameter table (sleigh_parameters.h). */
 #define SLEIGH_VARIABLES(X)                                              \
     X(0, "tau", VAR_INPUT, 0)                                            \
     X(1, "u", VAR_STATE, SLEIGH_U)                                       \
@@ -42,16 +43,12 @@ typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE } SleighOutput;
     X(14, "der(phi_dot)", VAR_DERIVATIVE, SLEIGH_PHI_DOT)                \
     X(15, "kinetic_energy", VAR_OUTPUT, OUTPUT_KINETIC_ENERGY)           \
     X(16, "constraint_force", VAR_OUTPUT, OUTPUT_CONSTRAINT_FORCE)       \
-    X(20, "m", VAR_PARAMETER, PARAMETER_SLOT(mass))                      \
-    X(21, "I", VAR_PARAMETER, PARAMETER_SLOT(inertia))                   \
-    X(22, "I_r", VAR_PARAMETER, PARAMETER_SLOT(rotor_inertia))           \
-    X(23, "b", VAR_PARAMETER, PARAMETER_SLOT(wheel_offset))              \
-    X(24, "c", VAR_PARAMETER, PARAMETER_SLOT(damping))                   \
-    X(25, "forcing_amplitude", VAR_PARAMETER, PARAMETER_SLOT(forcing_amplitude)) \
-    X(26, "forcing_frequency", VAR_PARAMETER, PARAMETER_SLOT(forcing_frequency)) \
-    X(27, "forcing_phase", VAR_PARAMETER, PARAMETER_SLOT(forcing_phase)) \
-    X(28, "rel_tol", VAR_PARAMETER, PARAMETER_SLOT(rel_tol))             \
-    X(29, "abs_tol", VAR_PARAMETER, PARAMETER_SLOT(abs_tol))
+    SLEIGH_PARAMETERS(SLEIGH_PARAMETER_VARIABLE, X)
+
+/* A row of the parameter table as a row of this one. */
+#define SLEIGH_PARAMETER_VARIABLE(X, vr, name, field, start, type, unit, min, max, causality, \
+                                  variability, rule, description)                           \
+    X(vr, name, VAR_PARAMETER, PARAMETER_SLOT(field))
 
 #define SLEIGH_GUID "{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
 #define SLEIGH_MODEL_IDENTIFIER "ChaplyginSleigh"

@@ -1,0 +1,52 @@
+/*
+ * The one table of the model's parameters.  It generates the fields of
+ * SleighParameters and their defaults (sleigh_model.[ch]), the validation
+ * (sleigh_validate_parameters), the order and number of the parameters in
+ * the serialised FMU state (sleigh_instance.c) and the parameter rows of
+ * the variable table (sleigh_variables.h).  tests/test_parameter_table.py
+ * holds both model descriptions against it attribute by attribute.
+ *
+ * P(arg, value reference, name, field, start, declared type, unit, min, max,
+ *   causality, variability, rule, description)
+ * min and max are the XML's attributes ("" where absent); rule is what
+ * fmi*ExitInitializationMode and deserialisation check: POSITIVE (finite
+ * and > 0), NONNEGATIVE (finite and >= 0) or FINITE.  arg is passed through
+ * to P unchanged.  The order is the serialised order (format version 1):
+ * do not change it without a new format version.
+ */
+#ifndef SLEIGH_PARAMETERS_H
+#define SLEIGH_PARAMETERS_H
+
+#define SLEIGH_PARAMETERS(P, arg)                                                              \
+    P(arg, 20, "m", mass, 1.0, "Mass", "kg", "0", "", "parameter", "fixed", POSITIVE,          \
+      "Sleigh mass")                                                                           \
+    P(arg, 21, "I", inertia, 1.0, "MomentOfInertia", "kg.m2", "0", "", "parameter", "fixed",   \
+      NONNEGATIVE, "Sleigh moment of inertia about the centre of mass")                        \
+    P(arg, 22, "I_r", rotor_inertia, 0.5, "MomentOfInertia", "kg.m2", "0", "", "parameter",    \
+      "fixed", POSITIVE, "Rotor moment of inertia")                                            \
+    P(arg, 23, "b", wheel_offset, 1.0, "Length", "m", "0", "", "parameter", "fixed",           \
+      NONNEGATIVE, "Distance from the contact point to the centre of mass")                    \
+    P(arg, 24, "c", damping, 0.5, "DampingCoefficient", "N.s/m", "0", "", "parameter",         \
+      "fixed", NONNEGATIVE, "Viscous damping along the body axis")                             \
+    P(arg, 25, "forcing_amplitude", forcing_amplitude, 0.0, "Torque", "N.m", "", "",           \
+      "parameter", "fixed", FINITE, "Built-in torque A sin(Omega t + phase) added to tau")     \
+    P(arg, 26, "forcing_frequency", forcing_frequency, 1.0, "AngularVelocity", "rad/s", "", "", \
+      "parameter", "fixed", FINITE, "Omega of the built-in torque")                            \
+    P(arg, 27, "forcing_phase", forcing_phase, 0.0, "Angle", "rad", "", "", "parameter",       \
+      "fixed", FINITE, "Phase of the built-in torque")                                         \
+    P(arg, 28, "rel_tol", rel_tol, 1e-10, "Tolerance", "1", "0", "", "parameter", "fixed",     \
+      POSITIVE, "Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))")    \
+    P(arg, 29, "abs_tol", abs_tol, 1e-12, "Tolerance", "1", "0", "", "parameter", "fixed",     \
+      NONNEGATIVE, "Absolute tolerance of the co-simulation integrator")
+
+/* What each rule says in a refusal ("m must be finite and > 0"). */
+#define SLEIGH_RULE_TEXT_POSITIVE "finite and > 0"
+#define SLEIGH_RULE_TEXT_NONNEGATIVE "finite and >= 0"
+#define SLEIGH_RULE_TEXT_FINITE "finite"
+
+#define SLEIGH_PARAMETER_COUNT_ONE(arg, vr, name, field, start, type, unit, min, max, causality, \
+                                   variability, rule, description)                             \
+    +1
+enum { SLEIGH_N_PARAMETERS = 0 SLEIGH_PARAMETERS(SLEIGH_PARAMETER_COUNT_ONE, ~) };
+
+#endif
