@@ -260,3 +260,47 @@ def test_a_message_too_long_is_cut_alike_and_visibly(unzipped, model_description
     assert m2.endswith(" [...]") and m3.endswith(" [...]")
     assert len(m2) == len(m3) == 1023  # one buffer of 1024 bytes for every message
     assert m2.replace("fmi2", "fmi3") == m3
+
+
+# ------------------------------------------- the sources alone build the FMU
+
+def _built_from_sources(unzipped_dir: str, v3: bool, tmp_path: Path) -> Path:
+    """A copy of the unpacked FMU whose binary is compiled from its sources/
+    alone, as listed in the FMU (FMI 2.0 <SourceFiles>, FMI 3.0
+    sources/buildDescription.xml), the FMI headers from fmpy."""
+    import shutil
+
+    import fmpy
+
+    src = Path(unzipped_dir) / "sources"
+    if v3:
+        names = [f.get("name") for f in etree.parse(str(src / "buildDescription.xml")).iter("SourceFile")]
+    else:
+        root = etree.parse(str(Path(unzipped_dir) / "modelDescription.xml")).getroot()
+        names = sorted({f.get("name") for f in root.iter("File")})
+    copy = tmp_path / ("fmu3" if v3 else "fmu2")
+    shutil.copytree(unzipped_dir, copy)
+    platform = "x86_64-linux" if v3 else "linux64"
+    binary = copy / "binaries" / platform / "ChaplyginSleigh.so"
+    binary.unlink()
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([os.environ.get("CC", "cc"), "-std=c99", "-O2", "-shared", "-fPIC",
+                    f"-I{headers}", f"-I{copy / 'sources'}",
+                    *[str(copy / "sources" / n) for n in names], "-o", str(binary),
+                    "-Wl,--no-undefined", "-lm"], check=True)
+    return copy
+
+
+@pytest.mark.skipif(bool(os.environ.get("SLEIGH_SANITIZED")),
+                    reason="an unsanitized build inside the sanitizer run")
+@pytest.mark.parametrize("v3", [False, True], ids=["fmi2", "fmi3"])
+def test_the_packed_sources_alone_build_a_working_fmu(v3, unzipped, unzipped3, tmp_path):  # noqa: F811
+    from fmpy import simulate_fmu
+
+    built = _built_from_sources(unzipped3 if v3 else unzipped, v3, tmp_path)
+    kwargs = dict(fmi_type="CoSimulation", stop_time=5.0, output_interval=0.1,
+                  start_values={"forcing_amplitude": 2.0}, output=["u", "omega", "x", "y"])
+    ours = simulate_fmu(str(built), **kwargs)
+    shipped = simulate_fmu(unzipped3 if v3 else unzipped, **kwargs)
+    for name in kwargs["output"]:
+        assert np.max(np.abs(ours[name] - shipped[name])) <= 1e-12, name
