@@ -6,22 +6,40 @@
 #include <math.h>
 #include <stddef.h>
 
-static const double C2 = 1.0 / 5.0, C3 = 3.0 / 10.0, C4 = 4.0 / 5.0, C5 = 8.0 / 9.0;
-static const double A21 = 1.0 / 5.0;
-static const double A31 = 3.0 / 40.0, A32 = 9.0 / 40.0;
-static const double A41 = 44.0 / 45.0, A42 = -56.0 / 15.0, A43 = 32.0 / 9.0;
-static const double A51 = 19372.0 / 6561.0, A52 = -25360.0 / 2187.0,
-                    A53 = 64448.0 / 6561.0, A54 = -212.0 / 729.0;
-static const double A61 = 9017.0 / 3168.0, A62 = -355.0 / 33.0, A63 = 46732.0 / 5247.0,
-                    A64 = 49.0 / 176.0, A65 = -5103.0 / 18656.0;
-static const double B1 = 35.0 / 384.0, B3 = 500.0 / 1113.0, B4 = 125.0 / 192.0,
-                    B5 = -2187.0 / 6784.0, B6 = 11.0 / 84.0;
-/* error coefficients: fifth-order weights minus embedded fourth-order ones */
-static const double E1 = 71.0 / 57600.0, E3 = -71.0 / 16695.0, E4 = 71.0 / 1920.0,
-                    E5 = -17253.0 / 339200.0, E6 = 22.0 / 525.0, E7 = -1.0 / 40.0;
+/* The Butcher tableau: stage s (0..6) is evaluated at t + C[s] h from
+ * y + h sum_j A[s][j] k[j]; the fifth-order solution is y + h sum_j B[j] k[j]
+ * (the seventh stage's point: first same as last); the error estimate is
+ * h sum_j E[j] k[j], E the fifth-order weights minus the embedded
+ * fourth-order ones.  Zero entries are skipped, as written out by hand. */
+#define N_STAGES 7
+static const double C[N_STAGES] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
+static const double A[N_STAGES - 1][N_STAGES - 1] = {
+    {0.0},
+    {1.0 / 5.0},
+    {3.0 / 40.0, 9.0 / 40.0},
+    {44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0},
+    {19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0},
+    {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0}};
+static const double B[N_STAGES] = {35.0 / 384.0,       0.0,          500.0 / 1113.0, 125.0 / 192.0,
+                                   -2187.0 / 6784.0,   11.0 / 84.0,  0.0};
+static const double E[N_STAGES] = {71.0 / 57600.0,     0.0,          -71.0 / 16695.0,
+                                   71.0 / 1920.0,      -17253.0 / 339200.0, 22.0 / 525.0,
+                                   -1.0 / 40.0};
 
+/* Step-size control (Hairer's dopri5). */
 static const double SAFETY = 0.9, MIN_FACTOR = 0.2, MAX_FACTOR = 10.0;
-static const double PI_BETA = 0.04; /* Hairer's dopri5 stabilisation */
+static const double PI_BETA = 0.04;          /* PI stabilisation */
+static const double ERROR_EXPONENT = -0.2;   /* -1 / (order + 1), order 4 of the estimate */
+static const double PI_ALPHA_SHIFT = 0.75;   /* alpha = 1/5 - 0.75 beta */
+static const double MIN_ERROR = 1e-10;       /* floor of an accepted step's error norm */
+static const double FIRST_ERROR_OLD = 1e-4;  /* the previous error before the first step */
+static const double LANDING_STRETCH = 1.01;  /* take t_end at once within 1 % of it */
+static const double MIN_STEP_ULPS = 16.0;    /* smallest step, in units of t's epsilon */
+static const double TINY_TIME = 1e-300;      /* |t| floor in that bound */
+/* Starting step (Hairer, Norsett & Wanner, II.4). */
+static const double START_SMALL_NORM = 1e-5, START_FALLBACK = 1e-6, START_FRACTION = 0.01;
+static const double START_FLAT_NORM = 1e-15, START_FLAT_SHRINK = 1e-3, START_MAX_GROWTH = 100.0;
+static const double START_ORDER_ROOT = 1.0 / 5.0;
 
 const char *dopri54_status_message(DopriStatus status)
 {
@@ -80,7 +98,8 @@ static double initial_step(DopriRhs rhs, void *ctx, int n, double t, double span
     }
     d0 = sqrt(d0 / n);
     d1 = sqrt(d1 / n);
-    h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    h0 = (d0 < START_SMALL_NORM || d1 < START_SMALL_NORM) ? START_FALLBACK
+                                                          : START_FRACTION * d0 / d1;
     h0 = fmin(h0, span);
     for (i = 0; i < n; ++i) y1[i] = y[i] + h0 * f0[i];
     rhs(ctx, t + h0, y1, f1);
@@ -94,22 +113,54 @@ static double initial_step(DopriRhs rhs, void *ctx, int n, double t, double span
     }
     d2 = sqrt(d2 / n) / h0;
     if (!isfinite(d2)) return h0;
-    h1 = (fmax(d1, d2) <= 1e-15) ? fmax(1e-6, h0 * 1e-3)
-                                  : pow(0.01 / fmax(d1, d2), 1.0 / 5.0);
-    return fmin(fmin(100.0 * h0, h1), span);
+    h1 = (fmax(d1, d2) <= START_FLAT_NORM) ? fmax(START_FALLBACK, h0 * START_FLAT_SHRINK)
+                                            : pow(START_FRACTION / fmax(d1, d2), START_ORDER_ROOT);
+    return fmin(fmin(START_MAX_GROWTH * h0, h1), span);
+}
+
+/* y + h sum_j w[j] k[j] over the first n_weights stages (zero weights
+ * skipped, sums in stage order), into out. */
+static void combine(int n, const double *y, double h, const double *w, int n_weights,
+                    const double k[][DOPRI_MAX_DIM], double *out)
+{
+    int i, j;
+    for (i = 0; i < n; ++i) {
+        double sum = w[0] * k[0][i];
+        if (n_weights == 1) { /* the second stage: (h a21) k1, as Hairer's dopri5 */
+            out[i] = y[i] + h * w[0] * k[0][i];
+            continue;
+        }
+        for (j = 1; j < n_weights; ++j)
+            if (w[j] != 0.0) sum += w[j] * k[j][i];
+        out[i] = (y != NULL ? y[i] : 0.0) + h * sum;
+    }
+}
+
+/* One Dormand-Prince step of size h from (t, y), k[0] = f(t, y): the
+ * stages k[1..6], the fifth-order solution ynew (k[6] = f there, at t_new)
+ * and the error estimate err. */
+static void dopri_step(DopriRhs rhs, void *ctx, int n, double t, double t_new, const double *y,
+                       double h, double k[N_STAGES][DOPRI_MAX_DIM], double *ynew, double *err)
+{
+    double ytmp[DOPRI_MAX_DIM];
+    int s;
+    for (s = 1; s < N_STAGES - 1; ++s) {
+        combine(n, y, h, A[s], s, (const double(*)[DOPRI_MAX_DIM])k, ytmp);
+        rhs(ctx, t + C[s] * h, ytmp, k[s]);
+    }
+    combine(n, y, h, B, N_STAGES - 1, (const double(*)[DOPRI_MAX_DIM])k, ynew);
+    rhs(ctx, t_new, ynew, k[N_STAGES - 1]);
+    combine(n, NULL, h, E, N_STAGES, (const double(*)[DOPRI_MAX_DIM])k, err);
 }
 
 DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
                               double t_end, double *y, double *step_hint,
                               const DopriSettings *s, DopriStats *stats_out)
 {
-    double k1[DOPRI_MAX_DIM], k2[DOPRI_MAX_DIM], k3[DOPRI_MAX_DIM],
-        k4[DOPRI_MAX_DIM], k5[DOPRI_MAX_DIM], k6[DOPRI_MAX_DIM],
-        k7[DOPRI_MAX_DIM], ytmp[DOPRI_MAX_DIM], ynew[DOPRI_MAX_DIM],
-        err[DOPRI_MAX_DIM];
+    double k[N_STAGES][DOPRI_MAX_DIM], ynew[DOPRI_MAX_DIM], err[DOPRI_MAX_DIM];
     DopriStats stats = {0, 0, 0};
     DopriStatus status = DOPRI_SUCCESS;
-    double t = *time, h, err_old = 1e-4;
+    double t = *time, h, err_old = FIRST_ERROR_OLD;
     int i, rejected_last = 0, last_reason_nonfinite = 0;
     long attempts = 0;
 
@@ -118,17 +169,18 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
         !(s->rel_tol > 0.0) || !(s->abs_tol >= 0.0) || s->max_steps <= 0)
         return DOPRI_BAD_ARGUMENT;
 
-    rhs(ctx, t, y, k1);
+    rhs(ctx, t, y, k[0]);
     stats.rhs_evaluations++;
-    if (!all_finite(n, k1)) {
+    if (!all_finite(n, k[0])) {
         status = DOPRI_NONFINITE;
         goto done;
     }
     h = *step_hint;
-    if (!(h > 0.0) || !isfinite(h)) h = initial_step(rhs, ctx, n, t, t_end - t, y, k1, s, &stats);
+    if (!(h > 0.0) || !isfinite(h)) h = initial_step(rhs, ctx, n, t, t_end - t, y, k[0], s, &stats);
 
     for (;;) {
         const double remaining = t_end - t;
+        const double *k_last = k[N_STAGES - 1];
         double h_step = h, norm, factor;
         int last = 0;
         if (remaining <= 0.0) break;
@@ -137,54 +189,35 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
             break;
         }
         /* Land exactly on t_end; stretch slightly rather than leave a sliver. */
-        if (1.01 * h_step >= remaining) {
+        if (LANDING_STRETCH * h_step >= remaining) {
             h_step = remaining;
             last = 1;
         }
-        if (h_step < 16.0 * DBL_EPSILON * fmax(fabs(t), 1e-300) || h_step <= DBL_MIN) {
+        if (h_step < MIN_STEP_ULPS * DBL_EPSILON * fmax(fabs(t), TINY_TIME) || h_step <= DBL_MIN) {
             status = last_reason_nonfinite ? DOPRI_NONFINITE : DOPRI_STEP_UNDERFLOW;
             break;
         }
 
-        for (i = 0; i < n; ++i) ytmp[i] = y[i] + h_step * A21 * k1[i];
-        rhs(ctx, t + C2 * h_step, ytmp, k2);
-        for (i = 0; i < n; ++i) ytmp[i] = y[i] + h_step * (A31 * k1[i] + A32 * k2[i]);
-        rhs(ctx, t + C3 * h_step, ytmp, k3);
-        for (i = 0; i < n; ++i)
-            ytmp[i] = y[i] + h_step * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        rhs(ctx, t + C4 * h_step, ytmp, k4);
-        for (i = 0; i < n; ++i)
-            ytmp[i] = y[i] + h_step * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        rhs(ctx, t + C5 * h_step, ytmp, k5);
-        for (i = 0; i < n; ++i)
-            ytmp[i] = y[i] + h_step * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] +
-                                       A64 * k4[i] + A65 * k5[i]);
-        rhs(ctx, t + h_step, ytmp, k6);
-        for (i = 0; i < n; ++i)
-            ynew[i] = y[i] + h_step * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] +
-                                       B5 * k5[i] + B6 * k6[i]);
-        rhs(ctx, last ? t_end : t + h_step, ynew, k7);
-        stats.rhs_evaluations += 6;
-        for (i = 0; i < n; ++i)
-            err[i] = h_step * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] +
-                               E6 * k6[i] + E7 * k7[i]);
+        dopri_step(rhs, ctx, n, t, last ? t_end : t + h_step, y, h_step, k, ynew, err);
+        stats.rhs_evaluations += N_STAGES - 1;
 
         norm = error_norm(n, y, ynew, err, s);
-        if (!isfinite(norm) || !all_finite(n, ynew) || !all_finite(n, k7)) {
+        if (!isfinite(norm) || !all_finite(n, ynew) || !all_finite(n, k_last)) {
             /* Treat as a badly failed step: shrink hard and retry.  Only
              * non-finite values (not a finite error too large for the
              * tolerance) make a final underflow a non-finite failure. */
             stats.rejected_steps++;
             last_reason_nonfinite =
-                !all_finite(n, ynew) || !all_finite(n, k7) || !all_finite(n, err);
+                !all_finite(n, ynew) || !all_finite(n, k_last) || !all_finite(n, err);
             rejected_last = 1;
             h = h_step * MIN_FACTOR;
             continue;
         }
         last_reason_nonfinite = 0;
         if (norm <= 1.0) {
-            const double e = fmax(norm, 1e-10);
-            factor = SAFETY * pow(e, -0.2 + 0.75 * PI_BETA) * pow(err_old, PI_BETA);
+            const double e = fmax(norm, MIN_ERROR);
+            factor = SAFETY * pow(e, ERROR_EXPONENT + PI_ALPHA_SHIFT * PI_BETA) *
+                     pow(err_old, PI_BETA);
             factor = fmin(fmax(factor, MIN_FACTOR), rejected_last ? 1.0 : MAX_FACTOR);
             err_old = e;
             /* A step cut short to land on t_end says little about the step
@@ -193,13 +226,13 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
             t = last ? t_end : t + h_step;
             for (i = 0; i < n; ++i) {
                 y[i] = ynew[i];
-                k1[i] = k7[i]; /* first same as last */
+                k[0][i] = k_last[i]; /* first same as last */
             }
             stats.accepted_steps++;
             rejected_last = 0;
             if (last) break;
         } else {
-            factor = fmax(SAFETY * pow(norm, -0.2), MIN_FACTOR);
+            factor = fmax(SAFETY * pow(norm, ERROR_EXPONENT), MIN_FACTOR);
             h = h_step * factor;
             stats.rejected_steps++;
             rejected_last = 1;
