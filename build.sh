@@ -23,10 +23,10 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 PYTHON=${PYTHON:-python3}
 CC=${CC:-cc}
 CFLAGS_STRICT=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -fPIC -fvisibility=hidden)
-COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/dopri54.c fmu/src/sleigh_instance.c fmu/src/sleigh_host.c)
+COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/sleigh_math.c fmu/src/dopri54.c fmu/src/sleigh_instance.c fmu/src/sleigh_host.c)
 SOURCES=("${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c)
 SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
-HEADERS=(fmu/src/sleigh_model.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_parameters.h)
+HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
 

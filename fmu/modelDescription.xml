@@ -12,6 +12,7 @@
   <ModelExchange modelIdentifier="ChaplyginSleigh" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" completedIntegratorStepNotNeeded="true">
     <SourceFiles>
       <File name="sleigh_model.c"/>
+      <File name="sleigh_math.c"/>
       <File name="dopri54.c"/>
       <File name="sleigh_instance.c"/>
       <File name="sleigh_host.c"/>
@@ -22,6 +23,7 @@
   <CoSimulation modelIdentifier="ChaplyginSleigh" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true">
     <SourceFiles>
       <File name="sleigh_model.c"/>
+      <File name="sleigh_math.c"/>
       <File name="dopri54.c"/>
       <File name="sleigh_instance.c"/>
       <File name="sleigh_host.c"/>

@@ -1,6 +1,7 @@
 /* Dormand-Prince 5(4); coefficients from Dormand & Prince (1980) and
  * Hairer, Norsett & Wanner, Solving ODEs I, Table 5.2. */
 #include "dopri54.h"
+#include "sleigh_math.h" /* pow with the same bits everywhere */
 
 #include <float.h>
 #include <math.h>
@@ -114,7 +115,7 @@ static double initial_step(DopriRhs rhs, void *ctx, int n, double t, double span
     d2 = sqrt(d2 / n) / h0;
     if (!isfinite(d2)) return h0;
     h1 = (fmax(d1, d2) <= START_FLAT_NORM) ? fmax(START_FALLBACK, h0 * START_FLAT_SHRINK)
-                                            : pow(START_FRACTION / fmax(d1, d2), START_ORDER_ROOT);
+                                            : sleigh_pow(START_FRACTION / fmax(d1, d2), START_ORDER_ROOT);
     return fmin(fmin(START_MAX_GROWTH * h0, h1), span);
 }
 
@@ -216,8 +217,8 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
         last_reason_nonfinite = 0;
         if (norm <= 1.0) {
             const double e = fmax(norm, MIN_ERROR);
-            factor = SAFETY * pow(e, ERROR_EXPONENT + PI_ALPHA_SHIFT * PI_BETA) *
-                     pow(err_old, PI_BETA);
+            factor = SAFETY * sleigh_pow(e, ERROR_EXPONENT + PI_ALPHA_SHIFT * PI_BETA) *
+                     sleigh_pow(err_old, PI_BETA);
             factor = fmin(fmax(factor, MIN_FACTOR), rejected_last ? 1.0 : MAX_FACTOR);
             err_old = e;
             /* A step cut short to land on t_end says little about the step
@@ -232,7 +233,7 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
             rejected_last = 0;
             if (last) break;
         } else {
-            factor = fmax(SAFETY * pow(norm, ERROR_EXPONENT), MIN_FACTOR);
+            factor = fmax(SAFETY * sleigh_pow(norm, ERROR_EXPONENT), MIN_FACTOR);
             h = h_step * factor;
             stats.rejected_steps++;
             rejected_last = 1;

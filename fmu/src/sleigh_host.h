@@ -78,6 +78,16 @@ struct SleighHost {
 
 /* ---------------------------------------------------------------- logging */
 
+/* printf-style checking of the formats (MinGW: its C99 printf, built with
+ * __USE_MINGW_ANSI_STDIO=1). */
+#if defined(__MINGW32__)
+#define SLEIGH_PRINTF(f, a) __attribute__((format(gnu_printf, f, a)))
+#elif defined(__GNUC__)
+#define SLEIGH_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#define SLEIGH_PRINTF(f, a)
+#endif
+
 /* Size of the one message buffer; a longer message is cut, ending in
  * " [...]".  An instance name the logger is not given (FMI 3.0) comes
  * before it, cut at SLEIGH_NAME_ROOM bytes. */
@@ -85,17 +95,10 @@ struct SleighHost {
 #define SLEIGH_NAME_ROOM 256
 
 void sleigh_host_log(const SleighHost *h, SleighStatus status, LogCategory category,
-                     const char *format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
+                     const char *format, ...) SLEIGH_PRINTF(4, 5);
 /* Logs "function: ..." in logStatusError; returns SLEIGH_ERROR. */
 SleighStatus sleigh_host_error(const SleighHost *h, const char *function, const char *format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
+    SLEIGH_PRINTF(3, 4);
 
 const char *sleigh_interface_name(SleighInterface interface);
 
@@ -119,10 +122,7 @@ SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
 /* Logs through a would-be instance's logger (refusals before instantiate). */
 void sleigh_host_refuse_instantiation(const SleighHostDialect *dialect,
                                       const SleighInstantiation *args, const char *format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
+    SLEIGH_PRINTF(3, 4);
 /* Frees the instance and every FMU state it still holds. */
 void sleigh_host_free(SleighHost *h);
 

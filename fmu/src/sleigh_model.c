@@ -1,6 +1,8 @@
 /* Physics of the Chaplygin sleigh; see sleigh_model.h for the equations. */
 #include "sleigh_model.h"
 
+#include "sleigh_math.h"
+
 #include <math.h>
 #include <stddef.h>
 
@@ -41,14 +43,14 @@ double sleigh_alpha(const SleighParameters *p)
 double sleigh_total_torque(const SleighParameters *p, double time, double tau)
 {
     if (p->forcing_amplitude == 0.0) return tau;
-    return tau + p->forcing_amplitude * sin(p->forcing_frequency * time + p->forcing_phase);
+    return tau + p->forcing_amplitude * sleigh_sin(p->forcing_frequency * time + p->forcing_phase);
 }
 
 double sleigh_forcing_rate(const SleighParameters *p, double time)
 {
     if (p->forcing_amplitude == 0.0) return 0.0;
     return p->forcing_amplitude * p->forcing_frequency *
-           cos(p->forcing_frequency * time + p->forcing_phase);
+           sleigh_cos(p->forcing_frequency * time + p->forcing_phase);
 }
 
 void sleigh_derivatives(const SleighParameters *p, double time,
@@ -58,7 +60,8 @@ void sleigh_derivatives(const SleighParameters *p, double time,
     const double m = p->mass, b = p->wheel_offset;
     const double u = s[SLEIGH_U], w = s[SLEIGH_OMEGA], th = s[SLEIGH_THETA];
     const double torque = sleigh_total_torque(p, time, tau);
-    const double ct = cos(th), st = sin(th);
+    double ct, st;
+    sleigh_sincos(th, &st, &ct);
     d[SLEIGH_U] = b * w * w - (p->damping / m) * u;
     d[SLEIGH_OMEGA] = (-m * b * u * w + torque) / sleigh_alpha(p);
     d[SLEIGH_THETA] = w;
@@ -93,7 +96,8 @@ void sleigh_jacobian(const SleighParameters *p, double time,
 {
     const double m = p->mass, b = p->wheel_offset, alpha = sleigh_alpha(p);
     const double u = s[SLEIGH_U], w = s[SLEIGH_OMEGA], th = s[SLEIGH_THETA];
-    const double ct = cos(th), st = sin(th);
+    double ct, st;
+    sleigh_sincos(th, &st, &ct);
     int i, j;
     (void)time;
     (void)tau;
