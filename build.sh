@@ -13,6 +13,10 @@
 #   ./build.sh fuzz [S]    libFuzzer campaigns over FMI 2.0 and over FMI 3.0
 #                          call sequences, S seconds each (default 60), and
 #                          their coverage per file; installs clang if missing
+#   ./build.sh cross       cross-compile win64 (mingw-w64) and aarch64-linux
+#                          binaries, run each in a C host under wine /
+#                          qemu-user against the linux64 run (to 1e-12) and
+#                          pack them into dist/; installs the tools if missing
 #   ./build.sh clean       remove build/, dist/ (keeps .venv)
 # Only python3 (3.11+) and a C compiler are assumed; everything else is
 # installed into .venv (clang for `fuzz` from Debian's packages).  Re-running
@@ -94,6 +98,7 @@ build_fmu() {
     pack_fmu2 build/linux64/ChaplyginSleigh.so "$FMU"
     compile_sources build/x86_64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" --
     pack_fmu3 build/x86_64-linux/ChaplyginSleigh.so "$FMU3"
+    pack_cross_binaries
 }
 
 # ------------------------------------------------------------- sanitizers
@@ -239,6 +244,98 @@ run_fuzz() {
     fuzz_one fmi3_fuzzer "$seconds" fuzz/corpus3 "${SOURCES3[@]}"
 }
 
+# ------------------------------------------------------- other platforms
+
+WINE=""
+find_wine() { WINE=$(command -v wine64 || command -v wine || ls /usr/lib/wine/wine64 2>/dev/null || true); }
+
+ensure_cross_tools() {
+    local need=()
+    command -v x86_64-w64-mingw32-gcc >/dev/null || need+=(gcc-mingw-w64-x86-64)
+    command -v aarch64-linux-gnu-gcc >/dev/null || need+=(gcc-aarch64-linux-gnu libc6-dev-arm64-cross)
+    command -v qemu-aarch64 >/dev/null || need+=(qemu-user)
+    find_wine
+    [ -n "$WINE" ] || need+=(wine64)
+    if [ ${#need[@]} -gt 0 ]; then
+        log "installing ${need[*]} from Debian's packages"
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+        find_wine
+    fi
+}
+
+CROSS_BINARIES=(build/win64/ChaplyginSleigh.dll build/x86_64-windows/ChaplyginSleigh.dll
+                build/aarch64-linux/ChaplyginSleigh.so)
+
+# cross_compile CC OUT SOURCE... -- [flags]: a shared library for another platform.
+cross_compile() {
+    local cc=$1 out=$2; shift 2
+    local sources=()
+    while [ "$1" != "--" ]; do sources+=("$1"); shift; done
+    shift
+    mkdir -p "$(dirname "$out")"
+    log "compiling $out"
+    "$cc" -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror "$@" -I"$(fmi_headers)" -shared \
+        -o "$out" "${sources[@]}" -lm
+}
+
+# The cross binaries in the dist FMUs, when they are up to date (built by
+# ./build.sh cross after the last change to a source).
+pack_cross_binaries() {
+    local newest b
+    newest=$(ls -t "${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c fmu/src/fmi3_glue.c "${HEADERS[@]}" | head -n 1)
+    for b in "${CROSS_BINARIES[@]}"; do
+        if [ ! -f "$b" ] || [ "$newest" -nt "$b" ]; then return 0; fi
+    done
+    .venv/bin/python fmu/tools/add_binaries.py "$FMU" win64=build/win64/ChaplyginSleigh.dll
+    .venv/bin/python fmu/tools/add_binaries.py "$FMU3" x86_64-windows=build/x86_64-windows/ChaplyginSleigh.dll \
+        aarch64-linux=build/aarch64-linux/ChaplyginSleigh.so
+}
+
+# Build the win64 (mingw-w64) and aarch64-linux binaries, run each in a C
+# host for its platform (wine, qemu-user): the open loop A = 2, Omega = 1,
+# 50 s at 0.1 s must match the linux64 run to 1e-12; then pack them.
+run_cross() {
+    local host_flags=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src)
+    local win=(-D__USE_MINGW_ANSI_STDIO=1 -static-libgcc)
+    ensure_cross_tools
+    cross_compile x86_64-w64-mingw32-gcc build/win64/ChaplyginSleigh.dll "${SOURCES[@]}" -- "${win[@]}"
+    cross_compile x86_64-w64-mingw32-gcc build/x86_64-windows/ChaplyginSleigh.dll "${SOURCES3[@]}" -- "${win[@]}"
+    cross_compile aarch64-linux-gnu-gcc build/aarch64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- \
+        -fPIC -fvisibility=hidden
+    mkdir -p build/cross
+    "$CC" "${host_flags[@]}" -o build/cross/cross_host fmu/tests_c/cross_host.c -ldl
+    x86_64-w64-mingw32-gcc "${host_flags[@]}" "${win[@]}" -o build/cross/cross_host.exe fmu/tests_c/cross_host.c
+    aarch64-linux-gnu-gcc "${host_flags[@]}" -o build/cross/cross_host_aarch64 fmu/tests_c/cross_host.c -ldl
+    log "running linux64, win64 (wine) and aarch64-linux (qemu-user): open loop A = 2, Omega = 1, 50 s"
+    build/cross/cross_host 2 build/linux64/ChaplyginSleigh.so > build/cross/linux64-fmi2.txt
+    build/cross/cross_host 3 build/x86_64-linux/ChaplyginSleigh.so > build/cross/linux64-fmi3.txt
+    local wine_env=(env WINEDEBUG=-all WINEPREFIX="$PWD/build/cross/wineprefix")
+    (cd build/win64 && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 2 ChaplyginSleigh.dll) \
+        > build/cross/win64-fmi2.txt 2> build/cross/wine.log
+    (cd build/x86_64-windows && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 3 ChaplyginSleigh.dll) \
+        > build/cross/win64-fmi3.txt 2>> build/cross/wine.log
+    qemu-aarch64 -L /usr/aarch64-linux-gnu build/cross/cross_host_aarch64 3 \
+        build/aarch64-linux/ChaplyginSleigh.so > build/cross/aarch64-fmi3.txt
+    .venv/bin/python - <<'PY'
+import sys
+import numpy as np
+runs = [("win64, FMI 2.0", "win64-fmi2", "linux64-fmi2"), ("x86_64-windows, FMI 3.0", "win64-fmi3", "linux64-fmi3"),
+        ("aarch64-linux, FMI 3.0", "aarch64-fmi3", "linux64-fmi3")]
+bad = False
+for label, run, ref in runs:
+    a, b = (np.loadtxt(f"build/cross/{n}.txt") for n in (run, ref))
+    if a.shape != b.shape or a.shape != (501, 8):
+        print(f"[cross] {label}: {a.shape} rows against {b.shape}", file=sys.stderr); bad = True; continue
+    d = float(np.max(np.abs(a - b)))
+    print(f"[cross] {label}: largest difference from linux64 {d:.3g} (501 points x 7 states)", file=sys.stderr)
+    bad |= not d <= 1e-12
+sys.exit(1 if bad else 0)
+PY
+    pack_cross_binaries
+    log "packed: $FMU (linux64, win64), $FMU3 (x86_64-linux, x86_64-windows, aarch64-linux)"
+}
+
 main() {
     local command=${1:-build}
     case "$command" in
@@ -249,8 +346,9 @@ main() {
         sanitize) setup_venv; build_sanitized; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
+        cross) setup_venv; build_fmu; run_cross ;;
         clean) rm -rf build dist ;;
-        *) echo "usage: ./build.sh [build|reproduce|test|bench|sanitize|valgrind|fuzz [seconds]|clean]" >&2; exit 2 ;;
+        *) echo "usage: ./build.sh [build|reproduce|test|bench|sanitize|valgrind|fuzz [seconds]|cross|clean]" >&2; exit 2 ;;
     esac
 }
 
