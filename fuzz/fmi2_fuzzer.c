@@ -36,10 +36,9 @@
 
 #define GUID "{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
 #define N_SLOTS 2
-#define N_STATES 4
 #define MAX_DO_STEPS 4 /* per input: a DoStep can legitimately take ~1e6 RK steps */
 
-#include "fuzz_input.h"
+#include "fuzz_states.h"
 
 /* ------------------------------------------------------------- the host */
 
@@ -84,10 +83,7 @@ static const fmi2CallbackFunctions NO_ALLOCATOR = {logger, NULL, free, NULL, NUL
 typedef struct {
     fmi2Component slot[N_SLOTS];
     int has_logger[N_SLOTS];
-    fmi2FMUstate state[N_STATES];
-    int state_owner[N_STATES]; /* the slot whose instance made state[k] */
-    unsigned char *serialized;
-    size_t serialized_size;
+    StateBook book;
     int do_steps;
 } Host;
 
@@ -137,8 +133,6 @@ static fmi2Component *choose(Host *h, Reader *r, fmi2Component *null_slot)
     return k < N_SLOTS ? &h->slot[k] : null_slot;
 }
 
-static fmi2FMUstate *choose_state(Host *h, Reader *r) { return &h->state[take_u8(r) % N_STATES]; }
-
 static int slot_of(const Host *h, fmi2Component c)
 {
     int k;
@@ -147,34 +141,22 @@ static int slot_of(const Host *h, fmi2Component c)
     return -1;
 }
 
-/* An FMU state belongs to the instance that made it, which frees it with
- * itself: forget the handles of an instance about to be freed. */
-static void forget_states_of(Host *h, int slot)
-{
-    int k;
-    for (k = 0; k < N_STATES; ++k)
-        if (h->state[k] != NULL && h->state_owner[k] == slot) h->state[k] = NULL;
-}
-
 /* Free every state through its owner: that must always work. */
 static void free_states(Host *h)
 {
     int k;
-    for (k = 0; k < N_STATES; ++k) {
-        if (h->state[k] == NULL) continue;
-        if (fmi2FreeFMUstate(h->slot[h->state_owner[k]], &h->state[k]) != fmi2OK ||
-            h->state[k] != NULL) {
+    for (k = 0; k < N_STATES; ++k)
+        if (h->book.state[k] != NULL &&
+            (fmi2FreeFMUstate(h->slot[h->book.owner[k]], &h->book.state[k]) != fmi2OK ||
+             h->book.state[k] != NULL)) {
             fprintf(stderr, "a live state was not freed by its instance\n");
             abort();
         }
-    }
 }
 
-/* After a call that returned fmi2OK with *s as its output. */
-static void own(Host *h, fmi2FMUstate *s, fmi2Component c, fmi2Status status)
+static void own(Host *h, fmi2FMUstate *s, fmi2Component c, int status)
 {
-    if (status == fmi2OK && s >= h->state && s < h->state + N_STATES && *s != NULL)
-        h->state_owner[s - h->state] = slot_of(h, c);
+    book_own(&h->book, s, slot_of(h, c), status == fmi2OK);
 }
 
 static void op_instantiate(Host *h, Reader *r)
@@ -194,7 +176,7 @@ static void op_instantiate(Host *h, Reader *r)
     const int visible = take_bool(r), logging_on = take_bool(r);
     if (c == &null_slot) return;
     if (*c != NULL) {
-        forget_states_of(h, (int)(c - h->slot));
+        book_forget(&h->book, (int)(c - h->slot));
         fmi2FreeInstance(*c);
     }
     if ((extra & 0x30) == 0x30 && cb == &CALLBACKS) { /* out of memory, now or later */
@@ -288,7 +270,7 @@ static double g_not_a_state[32];
 static void op_state(Host *h, Reader *r, fmi2Component c)
 {
     fmi2FMUstate bogus = g_not_a_state;
-    fmi2FMUstate *s = choose_state(h, r);
+    fmi2FMUstate *s = (fmi2FMUstate *)book_choose(&h->book, r);
     if ((take_u8(r) & 0x0F) == 9 && *s == NULL) {
         g_not_a_state[0] = take_real(r);
         s = &bogus;
@@ -308,13 +290,8 @@ static void op_state(Host *h, Reader *r, fmi2Component c)
             const size_t give = size - (take_u8(r) == 3 ? 1 : 0);
             unsigned char *buffer = (unsigned char *)malloc(give);
             status = CALL(c, fmi2SerializeFMUstate(c, *s, (fmi2Byte *)buffer, give));
-            if (status == fmi2OK) {
-                free(h->serialized);
-                h->serialized = buffer;
-                h->serialized_size = give;
-            } else {
-                free(buffer);
-            }
+            if (status == fmi2OK) book_keep_serialized(&h->book, buffer, give);
+            else free(buffer);
         }
     }
     }
@@ -322,30 +299,11 @@ static void op_state(Host *h, Reader *r, fmi2Component c)
 
 static void op_deserialize(Host *h, Reader *r, fmi2Component c)
 {
-    fmi2FMUstate *s = choose_state(h, r);
+    fmi2FMUstate *s = (fmi2FMUstate *)book_choose(&h->book, r);
     const uint8_t how = take_u8(r);
-    size_t n, i;
+    size_t n;
     unsigned char *bytes;
-    if ((how & 1) && h->serialized != NULL) {
-        /* a real serialised state with up to 3 bytes changed */
-        n = h->serialized_size;
-        bytes = (unsigned char *)malloc(n);
-        memcpy(bytes, h->serialized, n);
-        for (i = 0; i < (size_t)((how >> 1) & 3); ++i) {
-            const uint32_t at = take_u32(r);
-            bytes[at % n] ^= take_u8(r);
-        }
-        if ((how & 0x20) && n >= 8) { /* re-seal: the last 8 bytes are FNV-1a of the rest */
-            uint64_t fnv = 1469598103934665603ull;
-            for (i = 0; i < n - 8; ++i) fnv = (fnv ^ bytes[i]) * 1099511628211ull;
-            for (i = 0; i < 8; ++i) bytes[n - 8 + i] = (unsigned char)(fnv >> (8 * i));
-        }
-    } else { /* arbitrary bytes from the input */
-        n = take_u8(r);
-        if (how & 2) n += 170; /* around the real size */
-        bytes = (unsigned char *)malloc(n == 0 ? 1 : n);
-        for (i = 0; i < n; ++i) bytes[i] = take_u8(r);
-    }
+    bytes = book_bytes(&h->book, r, how, 170, &n);
     own(h, s, c, CALL(c, fmi2DeSerializeFMUstate(c, (how & 0x80) ? NULL : (const fmi2Byte *)bytes,
                                                n, (how & 0x40) ? NULL : s)));
     free(bytes);
@@ -479,7 +437,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         switch (op) {
         case OP_FREE:
             if (slot_of(&host, c) >= 0) {
-                forget_states_of(&host, slot_of(&host, c));
+                book_forget(&host.book, slot_of(&host, c));
                 host.slot[slot_of(&host, c)] = NULL;
             }
             fmi2FreeInstance(c);
@@ -514,6 +472,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     free_states(&host);
     for (k = 0; k < N_SLOTS; ++k) fmi2FreeInstance(host.slot[k]);
-    free(host.serialized);
+    free(host.book.serialized);
     return 0;
 }

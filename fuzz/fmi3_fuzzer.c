@@ -23,10 +23,9 @@
 
 #include "fmi3Functions.h"
 
-#include "fuzz_input.h"
+#include "fuzz_states.h"
 
 #define N_SLOTS 2
-#define N_STATES 4
 #define MAX_DO_STEPS 4
 #define TIME_VR 1000u
 
@@ -46,10 +45,7 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
 typedef struct {
     fmi3Instance slot[N_SLOTS];
     int has_logger[N_SLOTS];
-    fmi3FMUState state[N_STATES];
-    int state_owner[N_STATES];
-    unsigned char *serialized;
-    size_t serialized_size;
+    StateBook book;
     int do_steps;
 } Host;
 
@@ -98,35 +94,27 @@ static fmi3ValueReference take_vr3(Reader *r)
 
 /* ------------------------------------------------------- FMU-state books */
 
-static void forget_states_of(Host *h, int slot)
-{
-    int k;
-    for (k = 0; k < N_STATES; ++k)
-        if (h->state[k] != NULL && h->state_owner[k] == slot) h->state[k] = NULL;
-}
-
+/* Free every state through its owner: that must always work. */
 static void free_states(Host *h)
 {
     int k;
-    for (k = 0; k < N_STATES; ++k) {
-        if (h->state[k] == NULL) continue;
-        if (fmi3FreeFMUState(h->slot[h->state_owner[k]], &h->state[k]) != fmi3OK ||
-            h->state[k] != NULL) {
+    for (k = 0; k < N_STATES; ++k)
+        if (h->book.state[k] != NULL &&
+            (fmi3FreeFMUState(h->slot[h->book.owner[k]], &h->book.state[k]) != fmi3OK ||
+             h->book.state[k] != NULL)) {
             fprintf(stderr, "a live state was not freed by its instance\n");
             abort();
         }
-    }
 }
 
-static void own(Host *h, fmi3FMUState *s, fmi3Instance c, fmi3Status status)
+static void own(Host *h, fmi3FMUState *s, fmi3Instance c, int status)
 {
-    if (status == fmi3OK && s >= h->state && s < h->state + N_STATES && *s != NULL)
-        h->state_owner[s - h->state] = slot_of(h, c);
+    book_own(&h->book, s, slot_of(h, c), status == fmi3OK);
 }
 
 static void free_instance(Host *h, int slot)
 {
-    forget_states_of(h, slot);
+    book_forget(&h->book, slot);
     fmi3FreeInstance(h->slot[slot]);
     h->slot[slot] = NULL;
 }
@@ -259,7 +247,7 @@ static fmi3FMUState g_not_a_state[8];
 static void op_state(Host *h, Reader *r, fmi3Instance c)
 {
     fmi3FMUState bogus = g_not_a_state;
-    fmi3FMUState *s = &h->state[take_u8(r) % N_STATES];
+    fmi3FMUState *s = (fmi3FMUState *)book_choose(&h->book, r);
     const uint8_t how = take_u8(r);
     if ((how & 0x0F) == 9 && *s == NULL) s = &bogus;
     switch (take_u8(r) % 5) {
@@ -278,13 +266,8 @@ static void op_state(Host *h, Reader *r, fmi3Instance c)
             const size_t give = size - (take_u8(r) == 3 ? 1 : 0);
             unsigned char *buffer = (unsigned char *)malloc(give);
             status = CALL(c, fmi3SerializeFMUState(c, *s, buffer, give));
-            if (status == fmi3OK) {
-                free(h->serialized);
-                h->serialized = buffer;
-                h->serialized_size = give;
-            } else {
-                free(buffer);
-            }
+            if (status == fmi3OK) book_keep_serialized(&h->book, buffer, give);
+            else free(buffer);
         }
     }
     }
@@ -292,29 +275,11 @@ static void op_state(Host *h, Reader *r, fmi3Instance c)
 
 static void op_deserialize(Host *h, Reader *r, fmi3Instance c)
 {
-    fmi3FMUState *s = &h->state[take_u8(r) % N_STATES];
+    fmi3FMUState *s = (fmi3FMUState *)book_choose(&h->book, r);
     const uint8_t how = take_u8(r);
-    size_t n, i;
+    size_t n;
     unsigned char *bytes;
-    if ((how & 1) && h->serialized != NULL) {
-        n = h->serialized_size;
-        bytes = (unsigned char *)malloc(n);
-        memcpy(bytes, h->serialized, n);
-        for (i = 0; i < (size_t)((how >> 1) & 3); ++i) {
-            const uint32_t at = take_u32(r);
-            bytes[at % n] ^= take_u8(r);
-        }
-        if ((how & 0x20) && n >= 8) { /* re-seal: FNV-1a of all but the last 8 bytes */
-            uint64_t fnv = 1469598103934665603ull;
-            for (i = 0; i < n - 8; ++i) fnv = (fnv ^ bytes[i]) * 1099511628211ull;
-            for (i = 0; i < 8; ++i) bytes[n - 8 + i] = (unsigned char)(fnv >> (8 * i));
-        }
-    } else {
-        n = take_u8(r);
-        if (how & 2) n += 150;
-        bytes = (unsigned char *)malloc(n == 0 ? 1 : n);
-        for (i = 0; i < n; ++i) bytes[i] = take_u8(r);
-    }
+    bytes = book_bytes(&h->book, r, how, 150, &n);
     own(h, s, c, CALL(c, fmi3DeserializeFMUState(c, (how & 0x80) ? NULL : bytes, n,
                                                  (how & 0x40) ? NULL : s)));
     free(bytes);
@@ -496,6 +461,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     free_states(&host);
     for (k = 0; k < N_SLOTS; ++k) fmi3FreeInstance(host.slot[k]);
-    free(host.serialized);
+    free(host.book.serialized);
     return 0;
 }
