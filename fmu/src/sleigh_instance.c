@@ -262,30 +262,6 @@ double sleigh_partial(const Sensitivities *s, const VariableInfo *unknown,
     }
 }
 
-double sleigh_directional(const Sensitivities *s, const VariableInfo *unknown,
-                          const double seed[SLEIGH_N_STATES], double seed_tau)
-{
-    double sum = 0.0;
-    int j;
-    switch (unknown->kind) {
-    case VAR_DERIVATIVE:
-        for (j = 0; j < SLEIGH_N_STATES; ++j) sum += s->jac[unknown->slot][j] * seed[j];
-        sum += s->jac_tau[unknown->slot] * seed_tau;
-        break;
-    case VAR_STATE: sum = seed[unknown->slot]; break;
-    case VAR_OUTPUT:
-        if (unknown->slot == OUTPUT_KINETIC_ENERGY) {
-            for (j = 0; j < SLEIGH_N_STATES; ++j) sum += s->grad_energy[j] * seed[j];
-        } else {
-            for (j = 0; j < SLEIGH_N_STATES; ++j) sum += s->grad_force[j] * seed[j];
-            sum += s->force_tau * seed_tau;
-        }
-        break;
-    default: break;
-    }
-    return sum;
-}
-
 int sleigh_check_output_derivative(unsigned vr, int order, const char *function,
                                    char msg[SLEIGH_MESSAGE_SIZE])
 {

@@ -139,11 +139,6 @@ void sleigh_sensitivities(const ModelData *d, Sensitivities *s);
 double sleigh_partial(const Sensitivities *s, const VariableInfo *unknown,
                       const VariableInfo *known);
 
-/* The directional derivative of unknown along the seed (a state vector and
- * the input's component). */
-double sleigh_directional(const Sensitivities *s, const VariableInfo *unknown,
-                          const double seed[SLEIGH_N_STATES], double seed_tau);
-
 /* Whether the first-order derivative of vr can be given (order: asked). */
 int sleigh_check_output_derivative(unsigned vr, int order, const char *function,
                                    char msg[SLEIGH_MESSAGE_SIZE]);
