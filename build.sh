@@ -11,8 +11,13 @@
 #                          run the test suite against them (extra args: pytest's)
 #   ./build.sh valgrind    memcheck C hosts that dlopen the FMI 2.0 and 3.0
 #                          binaries (closed loop, FMU state, serialisation, reset)
-#   ./build.sh fuzz [S]    libFuzzer campaign over FMI 2.0 call sequences, S
-#                          seconds (default 60); installs clang if missing
+#   ./build.sh fuzz [S]    libFuzzer campaigns over FMI 2.0 and over FMI 3.0
+#                          call sequences, S seconds each (default 60), and
+#                          their coverage per file; installs clang if missing
+#   ./build.sh cross       cross-compile win64 (mingw-w64) and aarch64-linux
+#                          binaries, run each in a C host under wine /
+#                          qemu-user against the linux64 run (to 1e-12) and
+#                          pack them into dist/; installs the tools if missing
 #   ./build.sh clean       remove build/, dist/ (keeps .venv)
 # Only python3 (3.11+) and a C compiler are assumed; everything else is
 # installed into .venv (clang for `fuzz` from Debian's packages).  Re-running
@@ -23,10 +28,10 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 PYTHON=${PYTHON:-python3}
 CC=${CC:-cc}
 CFLAGS_STRICT=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -fPIC -fvisibility=hidden)
-COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/dopri54.c fmu/src/sleigh_instance.c)
+COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/sleigh_math.c fmu/src/dopri54.c fmu/src/sleigh_instance.c fmu/src/sleigh_host.c)
 SOURCES=("${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c)
 SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
-HEADERS=(fmu/src/sleigh_model.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h)
+HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
 
@@ -94,6 +99,7 @@ build_fmu() {
     pack_fmu2 build/linux64/ChaplyginSleigh.so "$FMU"
     compile_sources build/x86_64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" --
     pack_fmu3 build/x86_64-linux/ChaplyginSleigh.so "$FMU3"
+    pack_cross_binaries
     # The harness's default FMUs are package data (harness/data/, shipped in the wheel).
     for fmu in "$FMU" "$FMU3"; do
         if ! cmp -s "$fmu" "harness/data/$(basename "$fmu")"; then
@@ -189,10 +195,12 @@ ensure_clang() {
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang libclang-rt-14-dev llvm >/dev/null
 }
 
-# Line and function coverage of the FMU's sources by the corpus the campaign
-# left in build/fuzz/corpus (a separate, instrumented, sanitizer-free build).
+# fuzz_coverage NAME SOURCE...: line and function coverage, per file, of the
+# FMU's sources by the corpus the campaign left in build/fuzz/NAME/corpus (a
+# separate, instrumented, sanitizer-free build).
 fuzz_coverage() {
-    local profdata cov
+    local name=$1; shift
+    local dir=build/fuzz/$name profdata cov
     profdata=$(command -v llvm-profdata || command -v llvm-profdata-14 || true)
     cov=$(command -v llvm-cov || command -v llvm-cov-14 || true)
     if [ -z "$profdata" ] || [ -z "$cov" ]; then
@@ -200,48 +208,146 @@ fuzz_coverage() {
     fi
     clang -std=c99 -O0 -g -fprofile-instr-generate -fcoverage-mapping -fsanitize=fuzzer \
         -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src \
-        -o build/fuzz/fmi2_fuzzer_cov fuzz/fmi2_fuzzer.c "${SOURCES[@]}" -lm
-    rm -f build/fuzz/cov-*.profraw
-    LLVM_PROFILE_FILE=build/fuzz/cov-%p.profraw build/fuzz/fmi2_fuzzer_cov -runs=0 \
-        build/fuzz/corpus >/dev/null 2>&1 || true
-    "$profdata" merge -sparse build/fuzz/cov-*.profraw -o build/fuzz/cov.profdata
-    "$cov" report build/fuzz/fmi2_fuzzer_cov -instr-profile=build/fuzz/cov.profdata \
-        "${SOURCES[@]}" | tee build/fuzz/coverage.txt >&2
-    "$cov" show build/fuzz/fmi2_fuzzer_cov -instr-profile=build/fuzz/cov.profdata \
-        -format=text -show-line-counts-or-regions "${SOURCES[@]}" > build/fuzz/coverage-lines.txt
+        -o "$dir/cov_fuzzer" "fuzz/$name.c" "$@" -lm
+    rm -f "$dir"/cov-*.profraw
+    LLVM_PROFILE_FILE="$dir/cov-%p.profraw" "$dir/cov_fuzzer" -runs=0 "$dir/corpus" >/dev/null 2>&1 || true
+    "$profdata" merge -sparse "$dir"/cov-*.profraw -o "$dir/cov.profdata"
+    log "coverage of the FMU's sources by the $name corpus:"
+    "$cov" report "$dir/cov_fuzzer" -instr-profile="$dir/cov.profdata" "$@" | tee "$dir/coverage.txt" >&2
+    "$cov" show "$dir/cov_fuzzer" -instr-profile="$dir/cov.profdata" \
+        -format=text -show-line-counts-or-regions "$@" > "$dir/coverage-lines.txt"
 }
 
-run_fuzz() {
-    local seconds=${1:-60}
-    ensure_clang
-    mkdir -p build/fuzz
-    local out=build/fuzz/fmi2_fuzzer
-    local newest
-    newest=$(ls -t "${SOURCES[@]}" "${HEADERS[@]}" fuzz/fmi2_fuzzer.c build.sh | head -n 1)
+# fuzz_one NAME SECONDS CORPUS SOURCE...: a libFuzzer campaign of fuzz/NAME.c
+# over the FMU's SOURCEs from the committed seeds in CORPUS.
+fuzz_one() {
+    local name=$1 seconds=$2 seeds=$3; shift 3
+    local dir=build/fuzz/$name out=build/fuzz/$name/fuzzer newest
+    mkdir -p "$dir"
+    newest=$(ls -t "$@" "${HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h fuzz/fuzz_states.h build.sh | head -n 1)
     if [ ! -f "$out" ] || [ "$newest" -nt "$out" ]; then
         log "compiling $out"
         clang -std=c99 -g -O1 -Wall -Wextra -Werror -fno-omit-frame-pointer \
             -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
             -DMAX_STEPS_PER_DO_STEP=20000L \
-            -I"$(fmi_headers)" -Ifmu/src -o "$out" fuzz/fmi2_fuzzer.c "${SOURCES[@]}" -lm
+            -I"$(fmi_headers)" -Ifmu/src -o "$out" "fuzz/$name.c" "$@" -lm
     fi
     # Work on a copy of the committed seeds: new finds stay in build/.
-    rm -rf build/fuzz/corpus && mkdir -p build/fuzz/corpus build/fuzz/artifacts
-    cp fuzz/corpus/* build/fuzz/corpus/
-    log "fuzzing for ${seconds} s"
+    rm -rf "$dir/corpus" && mkdir -p "$dir/corpus" "$dir/artifacts"
+    cp "$seeds"/* "$dir/corpus/"
+    log "fuzzing $name for ${seconds} s"
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 \
         "$out" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
-        -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/ \
-        build/fuzz/corpus 2>&1 | tee build/fuzz/log.txt | grep -E '^(#[0-9]+ +(INITED|DONE|pulse)|stat::|==|SUMMARY|.*runtime error)' || true
+        -print_final_stats=1 -artifact_prefix="$dir/artifacts/" \
+        "$dir/corpus" 2>&1 | tee "$dir/log.txt" | grep -E '^(#[0-9]+ +(INITED|DONE|pulse)|stat::|==|SUMMARY|.*runtime error)' || true
     local status=${PIPESTATUS[0]}
     if [ "$status" -ne 0 ]; then
-        log "the fuzzer found a problem (exit $status); see build/fuzz/log.txt and build/fuzz/artifacts/"
-        tail -n 60 build/fuzz/log.txt >&2
+        log "the $name fuzzer found a problem (exit $status); see $dir/log.txt and $dir/artifacts/"
+        tail -n 60 "$dir/log.txt" >&2
         exit 1
     fi
-    log "fuzzing: no crash, hang, leak or sanitizer finding; $(ls build/fuzz/corpus | wc -l) inputs in the corpus"
-    fuzz_coverage
+    log "fuzzing $name: no crash, hang, leak or sanitizer finding; $(ls "$dir/corpus" | wc -l) inputs in the corpus"
+    fuzz_coverage "$name" "$@"
+}
+
+run_fuzz() {
+    local seconds=${1:-60}
+    ensure_clang
+    fuzz_one fmi2_fuzzer "$seconds" fuzz/corpus "${SOURCES[@]}"
+    fuzz_one fmi3_fuzzer "$seconds" fuzz/corpus3 "${SOURCES3[@]}"
+}
+
+# ------------------------------------------------------- other platforms
+
+WINE=""
+find_wine() { WINE=$(command -v wine64 || command -v wine || ls /usr/lib/wine/wine64 2>/dev/null || true); }
+
+ensure_cross_tools() {
+    local need=()
+    command -v x86_64-w64-mingw32-gcc >/dev/null || need+=(gcc-mingw-w64-x86-64)
+    command -v aarch64-linux-gnu-gcc >/dev/null || need+=(gcc-aarch64-linux-gnu libc6-dev-arm64-cross)
+    command -v qemu-aarch64 >/dev/null || need+=(qemu-user)
+    find_wine
+    [ -n "$WINE" ] || need+=(wine64)
+    if [ ${#need[@]} -gt 0 ]; then
+        log "installing ${need[*]} from Debian's packages"
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+        find_wine
+    fi
+}
+
+CROSS_BINARIES=(build/win64/ChaplyginSleigh.dll build/x86_64-windows/ChaplyginSleigh.dll
+                build/aarch64-linux/ChaplyginSleigh.so)
+
+# cross_compile CC OUT SOURCE... -- [flags]: a shared library for another platform.
+cross_compile() {
+    local cc=$1 out=$2; shift 2
+    local sources=()
+    while [ "$1" != "--" ]; do sources+=("$1"); shift; done
+    shift
+    mkdir -p "$(dirname "$out")"
+    log "compiling $out"
+    "$cc" -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror "$@" -I"$(fmi_headers)" -shared \
+        -o "$out" "${sources[@]}" -lm
+}
+
+# The cross binaries in the dist FMUs, when they are up to date (built by
+# ./build.sh cross after the last change to a source).
+pack_cross_binaries() {
+    local newest b
+    newest=$(ls -t "${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c fmu/src/fmi3_glue.c "${HEADERS[@]}" | head -n 1)
+    for b in "${CROSS_BINARIES[@]}"; do
+        if [ ! -f "$b" ] || [ "$newest" -nt "$b" ]; then return 0; fi
+    done
+    .venv/bin/python fmu/tools/add_binaries.py "$FMU" win64=build/win64/ChaplyginSleigh.dll
+    .venv/bin/python fmu/tools/add_binaries.py "$FMU3" x86_64-windows=build/x86_64-windows/ChaplyginSleigh.dll \
+        aarch64-linux=build/aarch64-linux/ChaplyginSleigh.so
+}
+
+# Build the win64 (mingw-w64) and aarch64-linux binaries, run each in a C
+# host for its platform (wine, qemu-user): the open loop A = 2, Omega = 1,
+# 50 s at 0.1 s must match the linux64 run to 1e-12; then pack them.
+run_cross() {
+    local host_flags=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src)
+    local win=(-D__USE_MINGW_ANSI_STDIO=1 -static-libgcc)
+    ensure_cross_tools
+    cross_compile x86_64-w64-mingw32-gcc build/win64/ChaplyginSleigh.dll "${SOURCES[@]}" -- "${win[@]}"
+    cross_compile x86_64-w64-mingw32-gcc build/x86_64-windows/ChaplyginSleigh.dll "${SOURCES3[@]}" -- "${win[@]}"
+    cross_compile aarch64-linux-gnu-gcc build/aarch64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- \
+        -fPIC -fvisibility=hidden
+    mkdir -p build/cross
+    "$CC" "${host_flags[@]}" -o build/cross/cross_host fmu/tests_c/cross_host.c -ldl
+    x86_64-w64-mingw32-gcc "${host_flags[@]}" "${win[@]}" -o build/cross/cross_host.exe fmu/tests_c/cross_host.c
+    aarch64-linux-gnu-gcc "${host_flags[@]}" -o build/cross/cross_host_aarch64 fmu/tests_c/cross_host.c -ldl
+    log "running linux64, win64 (wine) and aarch64-linux (qemu-user): open loop A = 2, Omega = 1, 50 s"
+    build/cross/cross_host 2 build/linux64/ChaplyginSleigh.so > build/cross/linux64-fmi2.txt
+    build/cross/cross_host 3 build/x86_64-linux/ChaplyginSleigh.so > build/cross/linux64-fmi3.txt
+    local wine_env=(env WINEDEBUG=-all WINEPREFIX="$PWD/build/cross/wineprefix")
+    (cd build/win64 && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 2 ChaplyginSleigh.dll) \
+        > build/cross/win64-fmi2.txt 2> build/cross/wine.log
+    (cd build/x86_64-windows && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 3 ChaplyginSleigh.dll) \
+        > build/cross/win64-fmi3.txt 2>> build/cross/wine.log
+    qemu-aarch64 -L /usr/aarch64-linux-gnu build/cross/cross_host_aarch64 3 \
+        build/aarch64-linux/ChaplyginSleigh.so > build/cross/aarch64-fmi3.txt
+    .venv/bin/python - <<'PY'
+import sys
+import numpy as np
+runs = [("win64, FMI 2.0", "win64-fmi2", "linux64-fmi2"), ("x86_64-windows, FMI 3.0", "win64-fmi3", "linux64-fmi3"),
+        ("aarch64-linux, FMI 3.0", "aarch64-fmi3", "linux64-fmi3")]
+bad = False
+for label, run, ref in runs:
+    a, b = (np.loadtxt(f"build/cross/{n}.txt") for n in (run, ref))
+    if a.shape != b.shape or a.shape != (501, 8):
+        print(f"[cross] {label}: {a.shape} rows against {b.shape}", file=sys.stderr); bad = True; continue
+    d = float(np.max(np.abs(a - b)))
+    print(f"[cross] {label}: largest difference from linux64 {d:.3g} (501 points x 7 states)", file=sys.stderr)
+    bad |= not d <= 1e-12
+sys.exit(1 if bad else 0)
+PY
+    pack_cross_binaries
+    log "packed: $FMU (linux64, win64), $FMU3 (x86_64-linux, x86_64-windows, aarch64-linux)"
 }
 
 main() {
@@ -255,8 +361,9 @@ main() {
         sanitize) setup_venv; build_sanitized; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
+        cross) setup_venv; build_fmu; run_cross ;;
         clean) rm -rf build dist ;;
-        *) echo "usage: ./build.sh [build|reproduce|test|bench|wheel|sanitize|valgrind|fuzz [seconds]|clean]" >&2; exit 2 ;;
+        *) echo "usage: ./build.sh [build|reproduce|test|bench|wheel|sanitize|valgrind|fuzz [seconds]|cross|clean]" >&2; exit 2 ;;
     esac
 }
 

@@ -262,30 +262,6 @@ double sleigh_partial(const Sensitivities *s, const VariableInfo *unknown,
     }
 }
 
-double sleigh_directional(const Sensitivities *s, const VariableInfo *unknown,
-                          const double seed[SLEIGH_N_STATES], double seed_tau)
-{
-    double sum = 0.0;
-    int j;
-    switch (unknown->kind) {
-    case VAR_DERIVATIVE:
-        for (j = 0; j < SLEIGH_N_STATES; ++j) sum += s->jac[unknown->slot][j] * seed[j];
-        sum += s->jac_tau[unknown->slot] * seed_tau;
-        break;
-    case VAR_STATE: sum = seed[unknown->slot]; break;
-    case VAR_OUTPUT:
-        if (unknown->slot == OUTPUT_KINETIC_ENERGY) {
-            for (j = 0; j < SLEIGH_N_STATES; ++j) sum += s->grad_energy[j] * seed[j];
-        } else {
-            for (j = 0; j < SLEIGH_N_STATES; ++j) sum += s->grad_force[j] * seed[j];
-            sum += s->force_tau * seed_tau;
-        }
-        break;
-    default: break;
-    }
-    return sum;
-}
-
 int sleigh_check_output_derivative(unsigned vr, int order, const char *function,
                                    char msg[SLEIGH_MESSAGE_SIZE])
 {
@@ -363,10 +339,11 @@ int sleigh_check_step(const ModelData *d, double t, double h, const char *functi
     return 0;
 }
 
-int sleigh_step(ModelData *d, double t, double h, DopriStats *stats, const char *function,
-                char msg[SLEIGH_MESSAGE_SIZE])
+int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats,
+                const char *function, char msg[SLEIGH_MESSAGE_SIZE])
 {
     const double t_start = t, t_end = t + h;
+    const ModelData before = *d;
     DopriSettings settings;
     DopriStatus status;
     if (d->input_time == d->time) d->input_time = t;
@@ -378,22 +355,29 @@ int sleigh_step(ModelData *d, double t, double h, DopriStats *stats, const char 
                                &settings, stats);
     d->time = t;
     d->last_successful_time = t;
-    if (status != DOPRI_SUCCESS) {
-        d->phase = PHASE_STEP_FAILED;
+    if (status == DOPRI_SUCCESS) return 0;
+    if (restore) {
+        *d = before;
         snprintf(msg, SLEIGH_MESSAGE_SIZE,
-                 "%s: %s; the state is kept at the last good time t = %.17g "
-                 "(step was %.17g to %.17g)",
+                 "%s: %s (reached t = %.17g of the step %.17g to %.17g); the FMU is in the same "
+                 "state as before the call: retry with a smaller communicationStepSize or "
+                 "restore a saved FMU state",
                  function, dopri54_status_message(status), t, t_start, t_end);
         return 1;
     }
-    return 0;
+    d->phase = PHASE_STEP_FAILED;
+    snprintf(msg, SLEIGH_MESSAGE_SIZE,
+             "%s: %s; the state is kept at the last good time t = %.17g "
+             "(step was %.17g to %.17g)",
+             function, dopri54_status_message(status), t, t_start, t_end);
+    return 1;
 }
 
 /* --------------------------------------------------------- serialisation */
 
 #define SERIAL_VERSION 1u
 #define SERIAL_HEADER 20u
-#define MAX_SERIAL_DOUBLES (1 + SLEIGH_N_STATES + 4 + 10 + 2)
+#define MAX_SERIAL_DOUBLES (1 + SLEIGH_N_STATES + 4 + SLEIGH_N_PARAMETERS + 2)
 
 /* Little-endian unsigned integers of `bytes` bytes, whatever the host. */
 static void put_le(unsigned char *p, uint64_t v, int bytes)
@@ -433,16 +417,11 @@ static int serial_fields(const SleighSerialFormat *format, ModelData *d,
         fields[k++] = &d->tau_accel;
         fields[k++] = &d->input_time;
     }
-    fields[k++] = &p->mass;
-    fields[k++] = &p->inertia;
-    fields[k++] = &p->rotor_inertia;
-    fields[k++] = &p->wheel_offset;
-    fields[k++] = &p->damping;
-    fields[k++] = &p->forcing_amplitude;
-    fields[k++] = &p->forcing_frequency;
-    fields[k++] = &p->forcing_phase;
-    fields[k++] = &p->rel_tol;
-    fields[k++] = &p->abs_tol;
+#define SERIAL_FIELD(arg, vr, name, field, start, type, unit, min, max, causality, variability, \
+                     rule, description)                                                        \
+    fields[k++] = &p->field;
+    SLEIGH_PARAMETERS(SERIAL_FIELD, ~) /* in table order */
+#undef SERIAL_FIELD
     fields[k++] = &d->step_hint;
     fields[k++] = &d->last_successful_time;
     return k;

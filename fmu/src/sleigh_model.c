@@ -1,37 +1,37 @@
 /* Physics of the Chaplygin sleigh; see sleigh_model.h for the equations. */
 #include "sleigh_model.h"
 
+#include "sleigh_math.h"
+
 #include <math.h>
 #include <stddef.h>
 
 void sleigh_default_parameters(SleighParameters *p)
 {
-    p->mass = 1.0;
-    p->inertia = 1.0;
-    p->rotor_inertia = 0.5;
-    p->wheel_offset = 1.0;
-    p->damping = 0.5;
-    p->forcing_amplitude = 0.0;
-    p->forcing_frequency = 1.0;
-    p->forcing_phase = 0.0;
-    p->rel_tol = 1e-10;
-    p->abs_tol = 1e-12;
+#define SET_DEFAULT(arg, vr, name, field, start, type, unit, min, max, causality, variability, \
+                    rule, description)                                                        \
+    p->field = start;
+    SLEIGH_PARAMETERS(SET_DEFAULT, ~)
+#undef SET_DEFAULT
+}
+
+enum { RULE_POSITIVE, RULE_NONNEGATIVE, RULE_FINITE };
+
+static int rule_holds(int rule, double v)
+{
+    if (!isfinite(v)) return 0;
+    if (rule == RULE_POSITIVE) return v > 0.0;
+    if (rule == RULE_NONNEGATIVE) return v >= 0.0;
+    return 1;
 }
 
 const char *sleigh_validate_parameters(const SleighParameters *p)
 {
-    if (!isfinite(p->mass) || p->mass <= 0.0) return "m must be finite and > 0";
-    if (!isfinite(p->inertia) || p->inertia < 0.0) return "I must be finite and >= 0";
-    if (!isfinite(p->rotor_inertia) || p->rotor_inertia <= 0.0)
-        return "I_r must be finite and > 0";
-    if (!isfinite(p->wheel_offset) || p->wheel_offset < 0.0)
-        return "b must be finite and >= 0";
-    if (!isfinite(p->damping) || p->damping < 0.0) return "c must be finite and >= 0";
-    if (!isfinite(p->forcing_amplitude)) return "forcing_amplitude must be finite";
-    if (!isfinite(p->forcing_frequency)) return "forcing_frequency must be finite";
-    if (!isfinite(p->forcing_phase)) return "forcing_phase must be finite";
-    if (!isfinite(p->rel_tol) || p->rel_tol <= 0.0) return "rel_tol must be finite and > 0";
-    if (!isfinite(p->abs_tol) || p->abs_tol < 0.0) return "abs_tol must be finite and >= 0";
+#define CHECK_RULE(arg, vr, name, field, start, type, unit, min, max, causality, variability, \
+                   rule, description)                                                        \
+    if (!rule_holds(RULE_##rule, p->field)) return name " must be " SLEIGH_RULE_TEXT_##rule;
+    SLEIGH_PARAMETERS(CHECK_RULE, ~)
+#undef CHECK_RULE
     return NULL;
 }
 
@@ -43,14 +43,14 @@ double sleigh_alpha(const SleighParameters *p)
 double sleigh_total_torque(const SleighParameters *p, double time, double tau)
 {
     if (p->forcing_amplitude == 0.0) return tau;
-    return tau + p->forcing_amplitude * sin(p->forcing_frequency * time + p->forcing_phase);
+    return tau + p->forcing_amplitude * sleigh_sin(p->forcing_frequency * time + p->forcing_phase);
 }
 
 double sleigh_forcing_rate(const SleighParameters *p, double time)
 {
     if (p->forcing_amplitude == 0.0) return 0.0;
     return p->forcing_amplitude * p->forcing_frequency *
-           cos(p->forcing_frequency * time + p->forcing_phase);
+           sleigh_cos(p->forcing_frequency * time + p->forcing_phase);
 }
 
 void sleigh_derivatives(const SleighParameters *p, double time,
@@ -60,7 +60,8 @@ void sleigh_derivatives(const SleighParameters *p, double time,
     const double m = p->mass, b = p->wheel_offset;
     const double u = s[SLEIGH_U], w = s[SLEIGH_OMEGA], th = s[SLEIGH_THETA];
     const double torque = sleigh_total_torque(p, time, tau);
-    const double ct = cos(th), st = sin(th);
+    double ct, st;
+    sleigh_sincos(th, &st, &ct);
     d[SLEIGH_U] = b * w * w - (p->damping / m) * u;
     d[SLEIGH_OMEGA] = (-m * b * u * w + torque) / sleigh_alpha(p);
     d[SLEIGH_THETA] = w;
@@ -95,7 +96,8 @@ void sleigh_jacobian(const SleighParameters *p, double time,
 {
     const double m = p->mass, b = p->wheel_offset, alpha = sleigh_alpha(p);
     const double u = s[SLEIGH_U], w = s[SLEIGH_OMEGA], th = s[SLEIGH_THETA];
-    const double ct = cos(th), st = sin(th);
+    double ct, st;
+    sleigh_sincos(th, &st, &ct);
     int i, j;
     (void)time;
     (void)tau;
