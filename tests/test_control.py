@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from harness.control import (HeadingReference, HermiteHistory, IntegralHeadingController,
-                             TurnConfig, run_turn, settling_time)
-from harness.scenarios import ScenarioError, simulate_open_loop
-from reference_model import ALPHA, B, C, I_BODY, I_ROTOR, M, reference, sine
+from harness.control import HeadingReference, HermiteHistory, IntegralHeadingController
+from harness.errors import ScenarioError
+from harness.simulation import TurnConfig, run_turn, settling_time, simulate_open_loop
+from helpers.reference_model import ALPHA, B, C, I_BODY, I_ROTOR, M, reference, sine
 
-ROOT = Path(__file__).resolve().parents[1]
+from helpers.paths import ROOT  # noqa: E402
 SLEIGH = ROOT / ".venv" / "bin" / "sleigh"
 
 
@@ -166,7 +166,7 @@ def turn():
 
 def test_turn_matches_an_independent_scipy_closed_loop(turn):
     config = turn.config
-    mean_heading = _scipy_closed_loop(turn.amplitude, config.ki, config.omega, config.turn_time,
+    mean_heading = _scipy_closed_loop(turn.amplitude, config.ki, config.forcing_frequency, config.turn_time,
                                       config.duration, config.heading_after)
     expected = np.array([mean_heading(t) for t in turn.time])
     error = np.max(np.abs(turn.theta_mean - expected))
@@ -184,7 +184,7 @@ def test_turn_behaves_as_in_the_paper(turn):
     assert turn.peak_integral_torque < 0.05 * abs(turn.amplitude)
     assert abs(turn.final_integral_torque) < 1e-3
     assert turn.vnet == pytest.approx(0.2, abs=2e-3)
-    total = turn.amplitude * np.sin(turn.config.omega * turn.time) + turn.integral_torque
+    total = turn.amplitude * np.sin(turn.config.forcing_frequency * turn.time) + turn.integral_torque
     assert np.max(np.abs(turn.torque - total)) < 1e-12
 
 
@@ -258,3 +258,23 @@ def test_turn_cli_prints_exactly_the_summary_keys():
     assert list(result) == ["heading_before_turn", "heading_final", "settling_time", "vnet",
                             "peak_integral_torque"]
     assert all(isinstance(v, float) for v in result.values())
+
+
+@pytest.mark.parametrize("window", [2 * math.pi, 0.37, 50.0])
+def test_trailing_window_equals_the_full_recomputation(window):
+    """The O(1) running window against HermiteHistory.integral (math.fsum over the stored
+    samples) at every point of a long irregular run: no drift, to 1e-13."""
+    from harness.control.integral import TrailingWindow
+
+    rng = np.random.default_rng(3)
+    history = HermiteHistory()
+    trailing = TrailingWindow(history, window)
+    t, worst = 0.0, 0.0
+    for k in range(20000):
+        t += float(rng.uniform(0.01, 0.08))
+        value = 3.0 * math.sin(0.7 * t) + 0.01 * t + 1e3 * (k == 5000)
+        history.append(t, value, 2.1 * math.cos(0.7 * t) + 0.01)
+        fast, _ = trailing.integral()
+        full = history.integral(t - window, t)
+        worst = max(worst, abs(fast - full) / max(1.0, abs(full)))
+    assert worst <= 1e-13, worst

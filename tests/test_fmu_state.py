@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2FMUstate
 
-from fmu_host import DISCARD, ERROR, OK, STATE_VRS, STATES, VR, make_host, status_of
+from helpers.fmu_host import DISCARD, ERROR, OK, STATE_VRS, STATES, VR, make_host, status_of
 
 # tau, states, derivatives, kinetic_energy, constraint_force; the parameters
 OUTPUT_VRS = [v for k, v in VR.items() if k in ("tau", "kinetic_energy", "constraint_force") or

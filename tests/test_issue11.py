@@ -32,12 +32,11 @@ from fmpy.fmi2 import fmi2String
 from fmpy.fmi3 import fmi3String
 from lxml import etree
 
-from conftest import ROOT
-from fmu_host import ERROR, VR, make_host, status_of
-from test_fmi3 import fmu3_path, make_host3, md3, robustness, unzipped3  # noqa: F401 (fixtures)
+from helpers.fmi3_host import make_host3, robustness
+from helpers.fmu_host import ERROR, VR, make_host, status_of
+from helpers.paths import ROOT
 
 TESTS = Path(__file__).resolve().parent
-PROBE = TESTS / "state_handle_probe.py"
 XML2 = ROOT / "fmu" / "modelDescription.xml"
 XML3 = ROOT / "fmu" / "fmi3" / "modelDescription.xml"
 
@@ -49,8 +48,9 @@ def _row(case: str, version: str, status: int, message: str) -> None:
 # ---------------------------------------------------------------- item 1
 
 def _probe(version, unzipped_dir, guid):
-    run = subprocess.run([sys.executable, str(PROBE), version, unzipped_dir, guid],
-                         capture_output=True, text=True, timeout=120, env=os.environ.copy())
+    run = subprocess.run([sys.executable, "-m", "helpers.state_handle_probe", version,
+                          unzipped_dir, guid], cwd=TESTS, capture_output=True, text=True,
+                         timeout=120, env=os.environ.copy())
     # Before the fix: the child died of SIGSEGV in fmi2FreeFMUstate
     # (returncode -11) on the first call.
     assert run.returncode == 0, (run.returncode, run.stdout[-3000:], run.stderr[-3000:])

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from conftest import ROOT
+from helpers.paths import ROOT
 
 XML2 = ROOT / "fmu" / "modelDescription.xml"
 XML3 = ROOT / "fmu" / "fmi3" / "modelDescription.xml"
@@ -105,7 +105,7 @@ def test_serialised_layout_follows_the_table(table):
 def test_the_fmu_enforces_each_rule(table, rule, bad, unzipped, model_description):
     """Finite values against the rule: refused at fmi2ExitInitializationMode
     with the table's wording; non-finite ones: refused when set."""
-    from fmu_host import ERROR, VR, make_host, status_of
+    from helpers.fmu_host import ERROR, VR, make_host, status_of
 
     text = {"POSITIVE": "finite and > 0", "NONNEGATIVE": "finite and >= 0", "FINITE": "finite"}[rule]
     for row in [r for r in table if r["rule"] == rule]:
