@@ -30,6 +30,12 @@ SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
 HEADERS=(fmu/src/sleigh_model.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
+# The controller FMU (issue 12): its own physics-free core and glue.
+CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c)
+CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
+CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h)
+CTRL_FMU=dist/SleighController.fmu
+SSP=dist/SleighTurn.ssp
 
 log() { printf '[build] %s\n' "$*" >&2; }
 
@@ -58,7 +64,9 @@ compile_sources() {
     while [ "$1" != "--" ]; do sources+=("$1"); shift; done
     shift
     local newest
-    newest=$(ls -t "${sources[@]}" "${HEADERS[@]}" build.sh | head -n 1)
+    local headers=("${HEADERS[@]}")
+    case "$out" in *SleighController*) headers=("${CTRL_HEADERS[@]}") ;; esac
+    newest=$(ls -t "${sources[@]}" "${headers[@]}" build.sh | head -n 1)
     if [ -f "$out" ] && [ "$out" -nt "$newest" ]; then return 0; fi
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
@@ -90,6 +98,25 @@ pack_fmu3() {
         --out "$2"
 }
 
+# compile_controller OUT [extra flags...]: the FMI 2.0 controller library.
+compile_controller() {
+    local out=$1; shift
+    compile_sources "$out" "${CTRL_SOURCES[@]}" -- "$@"
+}
+pack_ctrl2() {
+    .venv/bin/python -m harness.fmu.packaging \
+        --model-description fmu/controller/fmi2/modelDescription.xml \
+        --binary "$1" \
+        --documentation fmu/controller/fmi2/documentation/index.html \
+        --sources "${CTRL_SOURCES[@]}" "${CTRL_HEADERS[@]}" \
+        --out "$2"
+}
+
+build_controller() {
+    compile_controller build/ctrl/linux64/SleighController.so
+    pack_ctrl2 build/ctrl/linux64/SleighController.so "$CTRL_FMU"
+}
+
 build_fmu() {
     compile build/linux64/ChaplyginSleigh.so
     pack_fmu2 build/linux64/ChaplyginSleigh.so "$FMU"
@@ -101,6 +128,7 @@ build_fmu() {
             cp "$fmu" "harness/data/$(basename "$fmu")"
         fi
     done
+    build_controller
 }
 
 # The wheel (harness + both FMUs as package data) into dist/.

@@ -97,3 +97,8 @@ def reports_os_errors(function: F) -> F:
             raise OutputError(f"{what}{reason}") from None
 
     return wrapper  # type: ignore[return-value]
+
+
+class SystemError_(HarnessError, RuntimeError):
+    """An SSP system that cannot be read, written or run (bad archive, missing component,
+    a component FMU's failure, an unavailable master); the message names it."""

@@ -1,0 +1,310 @@
+/* The controller's law and window (see controller_core.h). */
+#include "controller_core.h"
+
+#include <math.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+/* The harness's grid (harness/simulation/grid.py): a breakpoint closer than
+ * this fraction of the step to a multiple replaces it; the end replaces a
+ * multiple within this relative distance. */
+#define GRID_MERGE_FRACTION 1e-3
+#define GRID_MERGE_TOLERANCE 1e-9
+
+void controller_default_parameters(ControllerParameters *p)
+{
+    p->forcing_amplitude = 0.0;
+    p->forcing_frequency = 1.0;
+    p->forcing_phase = 0.0;
+    p->law = LAW_INTEGRAL;
+    p->ki = 0.003;
+    p->kp = 0.12;
+    p->kd = 0.6;
+    p->torque_limit = HUGE_VAL;
+    p->turn_time = 150.0;
+    p->heading_before = 0.0;
+    p->heading_after = PI / 2.0;
+    p->communication_step = 0.05;
+}
+
+const char *controller_check_parameters(const ControllerParameters *p)
+{
+    if (!isfinite(p->forcing_amplitude)) return "forcing_amplitude must be finite";
+    if (!(isfinite(p->forcing_frequency) && p->forcing_frequency > 0.0))
+        return "forcing_frequency must be finite and > 0";
+    if (!isfinite(p->forcing_phase)) return "forcing_phase must be finite";
+    if (p->law < LAW_NONE || p->law > LAW_PD) return "law must be 0 (none), 1 (integral) or 2 (PD)";
+    if (!(isfinite(p->ki) && p->ki >= 0.0)) return "ki must be finite and >= 0";
+    if (!(isfinite(p->kp) && p->kp >= 0.0)) return "kp must be finite and >= 0";
+    if (!(isfinite(p->kd) && p->kd >= 0.0)) return "kd must be finite and >= 0";
+    if (isnan(p->torque_limit) || !(p->torque_limit > 0.0))
+        return "torque_limit must be > 0 (INF for none)";
+    if (!isfinite(p->turn_time)) return "turn_time must be finite";
+    if (!isfinite(p->heading_before)) return "heading_before must be finite";
+    if (!isfinite(p->heading_after)) return "heading_after must be finite";
+    if (!(isfinite(p->communication_step) && p->communication_step >= 0.0))
+        return "communication_step must be finite and >= 0";
+    if (!isfinite(2.0 * PI / p->forcing_frequency)) return "forcing_frequency is too small";
+    return NULL;
+}
+
+double controller_period(const ControllerParameters *p) { return 2.0 * PI / p->forcing_frequency; }
+
+/* ------------------------------------------------------------- the window */
+
+void window_init(Window *w) { memset(w, 0, sizeof *w); }
+
+void window_free(Window *w, ControllerRelease release)
+{
+    if (w->capacity > 0) {
+        release(w->t);
+        release(w->v);
+        release(w->s);
+        release(w->w);
+    }
+    window_init(w);
+}
+
+uint64_t window_stored(const Window *w) { return w->n - w->base; }
+
+#define AT(win, field, k) ((win)->field[(k) & ((win)->capacity - 1u)])
+
+int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease release)
+{
+    uint64_t needed = w->n + 1u - w->base, capacity = w->capacity ? w->capacity : 64u, k;
+    double *arrays[4];
+    int i;
+    if (needed <= w->capacity) return 0;
+    while (capacity < needed) {
+        if (capacity > ((uint64_t)1 << 40)) return -1;
+        capacity *= 2u;
+    }
+    for (i = 0; i < 4; ++i) {
+        arrays[i] = (double *)allocate((size_t)capacity, sizeof(double));
+        if (arrays[i] == NULL) {
+            while (i-- > 0) release(arrays[i]);
+            return -1;
+        }
+    }
+    for (k = w->base; k < w->n; ++k) {
+        arrays[0][k & (capacity - 1u)] = AT(w, t, k);
+        arrays[1][k & (capacity - 1u)] = AT(w, v, k);
+        arrays[2][k & (capacity - 1u)] = AT(w, s, k);
+        arrays[3][k & (capacity - 1u)] = AT(w, w, k);
+    }
+    if (w->capacity > 0) {
+        release(w->t);
+        release(w->v);
+        release(w->s);
+        release(w->w);
+    }
+    w->t = arrays[0];
+    w->v = arrays[1];
+    w->s = arrays[2];
+    w->w = arrays[3];
+    w->capacity = capacity;
+    return 0;
+}
+
+static void add(WindowCursor *c, double x)
+{
+    double total = c->sum + x;
+    if (fabs(c->sum) >= fabs(x))
+        c->compensation += (c->sum - total) + x;
+    else
+        c->compensation += (x - total) + c->sum;
+    c->sum = total;
+}
+
+/* The Hermite cubic of interval k: its integral from t_k to time, value
+ * and slope at time (the harness's HermiteHistory, term for term). */
+static double partial(const Window *w, uint64_t k, double time)
+{
+    double t0 = AT(w, t, k), h = AT(w, t, k + 1) - t0, x = (time - t0) / h;
+    double x2 = x * x, x3 = x2 * x, x4 = x3 * x;
+    return h * (AT(w, v, k) * (0.5 * x4 - x3 + x)
+                + h * AT(w, s, k) * (0.25 * x4 - 2.0 * x3 / 3.0 + 0.5 * x2)
+                + AT(w, v, k + 1) * (x3 - 0.5 * x4) + h * AT(w, s, k + 1) * (0.25 * x4 - x3 / 3.0));
+}
+
+static double value_on(const Window *w, uint64_t k, double time)
+{
+    double t0 = AT(w, t, k), h = AT(w, t, k + 1) - t0, x = (time - t0) / h, x2 = x * x,
+           x3 = x2 * x;
+    return AT(w, v, k) * (2.0 * x3 - 3.0 * x2 + 1.0) + h * AT(w, s, k) * (x3 - 2.0 * x2 + x)
+           + AT(w, v, k + 1) * (3.0 * x2 - 2.0 * x3) + h * AT(w, s, k + 1) * (x3 - x2);
+}
+
+static double slope_on(const Window *w, uint64_t k, double time)
+{
+    double t0 = AT(w, t, k), h = AT(w, t, k + 1) - t0, x = (time - t0) / h, x2 = x * x;
+    return (AT(w, v, k) - AT(w, v, k + 1)) * (6.0 * x2 - 6.0 * x) / h
+           + AT(w, s, k) * (3.0 * x2 - 4.0 * x + 1.0) + AT(w, s, k + 1) * (3.0 * x2 - 2.0 * x);
+}
+
+/* A Neumaier sum of the interval integrals [first, last]. */
+static void reanchor(const Window *w, WindowCursor *c, uint64_t last)
+{
+    WindowCursor fresh;
+    uint64_t k;
+    fresh.first = c->first;
+    fresh.sum = 0.0;
+    fresh.compensation = 0.0;
+    fresh.since_anchor = 0;
+    for (k = c->first; k <= last && k + 1 > k; ++k) add(&fresh, AT(w, w, k));
+    *c = fresh;
+}
+
+typedef struct {
+    double integral;   /* int_{t-T}^{t} theta ds */
+    double v_start;    /* theta(t - T) */
+    double s_start;    /* omega(t - T) */
+} WindowValue;
+
+/* Writes (t, theta, omega) as sample n, brings cursor c to the window
+ * ending at t and returns the window's integral and its start values. */
+static WindowValue advance(Window *w, WindowCursor *c, double period, double t, double theta,
+                           double omega)
+{
+    WindowValue out;
+    uint64_t n = w->n, ka;
+    double t0 = n == 0 ? t : w->t0, v0 = n == 0 ? theta : w->v0, start = t - period;
+    AT(w, t, n) = t;
+    AT(w, v, n) = theta;
+    AT(w, s, n) = omega;
+    if (n > 0) {
+        double h = t - AT(w, t, n - 1);
+        AT(w, w, n - 1) = h * (0.5 * (AT(w, v, n - 1) + theta) + h * (AT(w, s, n - 1) - omega) / 12.0);
+        add(c, AT(w, w, n - 1));
+        c->since_anchor++;
+    }
+    if (start < t0) {
+        out.integral = v0 * (t0 - start) + (c->sum + c->compensation);
+        out.v_start = v0;
+        out.s_start = 0.0;
+        return out;
+    }
+    /* n >= 1 here (start < t = t0 when n = 0).  Interval first - 1 holds start. */
+    while (c->first + 1 <= n && AT(w, t, c->first) <= start) {
+        add(c, -AT(w, w, c->first));
+        c->first++;
+    }
+    if (c->since_anchor >= CONTROLLER_REANCHOR_INTERVAL) reanchor(w, c, n - 1);
+    ka = c->first - 1;
+    out.integral = (AT(w, w, ka) - partial(w, ka, start)) + (c->sum + c->compensation);
+    out.v_start = value_on(w, ka, start);
+    out.s_start = slope_on(w, ka, start);
+    return out;
+}
+
+void controller_commit(Window *w, const ControllerParameters *p, double t, double theta,
+                       double omega)
+{
+    (void)advance(w, &w->cursor, controller_period(p), t, theta, omega);
+    if (w->n == 0) {
+        w->t0 = t;
+        w->v0 = theta;
+    }
+    w->n++;
+    /* Keep sample first - 1 (the interval holding the window's start). */
+    if (w->cursor.first >= 1 && w->cursor.first - 1 > w->base) w->base = w->cursor.first - 1;
+}
+
+/* ------------------------------------------------------------- the grid */
+
+static void consider(double *next, double candidate, double after)
+{
+    if (candidate > after && candidate < *next) *next = candidate;
+}
+
+double controller_coming_step(const ControllerParameters *p, double t, double stop_time)
+{
+    double h = p->communication_step, period = controller_period(p), next, merge, k;
+    double breakpoints[2];
+    int i;
+    if (!(h > 0.0)) return 0.0;
+    merge = GRID_MERGE_FRACTION * h;
+    breakpoints[0] = p->turn_time;
+    breakpoints[1] = p->turn_time + period;
+    /* The first multiple beyond t (a multiple within merge of t is t's own). */
+    k = floor(t / h);
+    next = k * h;
+    while (!(next > t + merge)) {
+        k += 1.0;
+        next = k * h;
+        if (!isfinite(next)) return 0.0;
+    }
+    for (i = 0; i < 2; ++i) {
+        double b = breakpoints[i];
+        if (!(b > 0.0) || (stop_time >= 0.0 && !(b < stop_time))) continue;
+        if (fabs(b - next) <= merge)
+            next = b;
+        else
+            consider(&next, b, t + merge);
+    }
+    if (stop_time >= 0.0) {
+        if (!(t < stop_time)) return 0.0;
+        if (next > stop_time || stop_time - next <= GRID_MERGE_TOLERANCE * (stop_time > 1.0 ? stop_time : 1.0))
+            next = stop_time;
+    }
+    return next - t;
+}
+
+/* ------------------------------------------------------------- the law */
+
+static double reference(const ControllerParameters *p, double t)
+{
+    return t >= p->turn_time ? p->heading_after : p->heading_before;
+}
+
+static double reference_integral(const ControllerParameters *p, double a, double b)
+{
+    double from = a > p->turn_time ? a : p->turn_time, tail = b - from;
+    return p->heading_before * (b - a) + (p->heading_after - p->heading_before) * (tail > 0.0 ? tail : 0.0);
+}
+
+void controller_evaluate(Window *w, const ControllerParameters *p, double t, double theta,
+                         double omega, double stop_time, ControllerOutputs *out)
+{
+    WindowCursor scratch = w->cursor;
+    double period = controller_period(p), start = t - period;
+    WindowValue window = advance(w, &scratch, period, t, theta, omega);
+    double h = controller_coming_step(p, t, stop_time), middle = 0.5 * h;
+    double ti = 0.0, ti_rate = 0.0, ti_accel = 0.0, f0, ff_rate, ff_accel;
+    double a = p->forcing_amplitude, omega_f = p->forcing_frequency, phase = p->forcing_phase;
+
+    out->theta_mean = window.integral / period;
+    out->theta_reference = reference(p, t + middle);
+    if (p->law == LAW_INTEGRAL) {
+        double error = window.integral - reference_integral(p, start, t);
+        ti = -p->ki * error;
+        ti_rate = -p->ki * ((theta - reference(p, t + middle))
+                            - (window.v_start - reference(p, start + middle)));
+        ti_accel = -p->ki * (omega - window.s_start);
+    } else if (p->law == LAW_PD) {
+        double omega_bar = (theta - window.v_start) / period;
+        double omega_bar_rate = (omega - window.s_start) / period;
+        ti = -p->kp * (out->theta_mean - out->theta_reference) - p->kd * omega_bar;
+        ti_rate = -p->kp * omega_bar - p->kd * omega_bar_rate;
+        ti_accel = -p->kp * omega_bar_rate;
+    }
+    if (ti > p->torque_limit || ti < -p->torque_limit) {
+        ti = ti > 0.0 ? p->torque_limit : -p->torque_limit;
+        ti_rate = 0.0;
+        ti_accel = 0.0;
+    }
+    f0 = a * sin(omega_f * t + phase);
+    if (h > 0.0) {
+        double f1 = a * sin(omega_f * (t + 0.5 * h) + phase), f2 = a * sin(omega_f * (t + h) + phase);
+        ff_rate = (-3.0 * f0 + 4.0 * f1 - f2) / h;
+        ff_accel = 4.0 * (f0 - 2.0 * f1 + f2) / (h * h);
+    } else {
+        ff_rate = a * omega_f * cos(omega_f * t + phase);
+        ff_accel = -omega_f * omega_f * f0;
+    }
+    out->heading_torque = ti;
+    out->feedforward_torque = f0;
+    out->tau = f0 + ti;
+    out->tau_rate = ff_rate + ti_rate;
+    out->tau_accel = ff_accel + ti_accel;
+}

@@ -1,0 +1,107 @@
+/*
+ * The sleigh controller's law, physics-free and without FMI types: the
+ * paper's feedforward A sin(Omega t + phase) plus a heading law on the
+ * trailing window of one forcing period T = 2 pi / Omega (Fedonyuk and
+ * Tallapragada, Section 6, (25)-(26)), the same algorithm as the harness's
+ * harness/control/integral.py and feedforward.py:
+ *
+ *   law 0: T_I = 0;
+ *   law 1: T_I = -K_I e_theta,  e_theta = int_{t-T}^{t} (theta - theta_r) ds  (25)-(26);
+ *   law 2: T_I = -kp (theta_bar - theta_r) - kd omega_bar,
+ *          theta_bar = e/T of theta, omega_bar = (theta(t) - theta(t-T))/T;
+ *   every law clipped to +-torque_limit (rate and acceleration 0 while clipped);
+ *   tau = A sin(Omega t + phase) + T_I.
+ *
+ * The window integral is exact for the sampled signal: between samples
+ * theta is the cubic Hermite interpolant of (theta, omega = dtheta/dt);
+ * whole intervals are kept as a running Neumaier-compensated sum,
+ * re-anchored from the stored interval integrals every
+ * CONTROLLER_REANCHOR_INTERVAL samples; the interval holding t - T adds its
+ * exact partial integral.  O(1) per sample; samples older than the window
+ * are dropped (a ring buffer that grows by doubling through the host's
+ * allocator).
+ *
+ * Output derivatives (for a plant that takes input derivatives): those of
+ * the quadratic through the feedforward at t, t + h/2, t + h and the exact
+ * ones of T_I from the samples, h being the coming communication step.  The
+ * FMU cannot know h before the step, so it assumes the grid of the
+ * harness (harness/simulation/grid.py): multiples of communication_step,
+ * the reference's kinks turn_time and turn_time + T inserted (one within
+ * 1e-3 h of a multiple replaces it), the last step ending at the stop time.
+ * communication_step = 0: the exact Taylor derivatives of the feedforward.
+ */
+#ifndef CONTROLLER_CORE_H
+#define CONTROLLER_CORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define CONTROLLER_REANCHOR_INTERVAL 256u
+
+typedef enum { LAW_NONE = 0, LAW_INTEGRAL = 1, LAW_PD = 2 } ControllerLaw;
+
+typedef struct {
+    double forcing_amplitude, forcing_frequency, forcing_phase;
+    int law;
+    double ki, kp, kd, torque_limit;
+    double turn_time, heading_before, heading_after;
+    double communication_step;
+} ControllerParameters;
+
+/* The running sum's position in the sample stream. */
+typedef struct {
+    uint64_t first;         /* first interval in the running sum */
+    double sum, compensation;
+    uint64_t since_anchor;  /* intervals added since the last re-anchoring */
+} WindowCursor;
+
+typedef struct {
+    double *t, *v, *s, *w;  /* ring buffers: time, value, slope, integral of interval [i, i+1] */
+    uint64_t capacity;      /* a power of two (0: nothing allocated) */
+    uint64_t base;          /* absolute index of the oldest stored sample */
+    uint64_t n;             /* samples committed */
+    double t0, v0;          /* the first sample (held before it: a sleigh at rest) */
+    WindowCursor cursor;
+} Window;
+
+typedef struct {
+    double tau, tau_rate, tau_accel;
+    double heading_torque, theta_mean, theta_reference;
+    double feedforward_torque;
+} ControllerOutputs;
+
+typedef void *(*ControllerAllocate)(size_t n, size_t size);
+typedef void (*ControllerRelease)(void *p);
+
+/* The default parameters (the paper's turn, amplitude 0: set it). */
+void controller_default_parameters(ControllerParameters *p);
+/* NULL if p is valid, else a message naming the first bad parameter. */
+const char *controller_check_parameters(const ControllerParameters *p);
+
+/* The window T = 2 pi / Omega [s]. */
+double controller_period(const ControllerParameters *p);
+
+void window_init(Window *w);
+void window_free(Window *w, ControllerRelease release);
+/* Room for the samples up to absolute index n (the provisional one): 0, or
+ * -1 if the allocation failed (nothing changed). */
+int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease release);
+
+/* The outputs at time t for the samples committed so far plus (t, theta,
+ * omega) as the latest (t after the last committed time); stop_time < 0:
+ * none.  Changes nothing but the scratch slot of the sample (reserve
+ * first). */
+void controller_evaluate(Window *w, const ControllerParameters *p, double t, double theta,
+                         double omega, double stop_time, ControllerOutputs *out);
+/* Commits (t, theta, omega) as the latest sample (reserve first). */
+void controller_commit(Window *w, const ControllerParameters *p, double t, double theta,
+                       double omega);
+
+/* The coming communication step at t as the output derivatives assume it
+ * (see above); 0 when communication_step is 0 or t is at the stop time. */
+double controller_coming_step(const ControllerParameters *p, double t, double stop_time);
+
+/* Samples stored (base .. n - 1). */
+uint64_t window_stored(const Window *w);
+
+#endif

@@ -1,0 +1,82 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="SleighController"
+  guid="{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
+  description="Feedforward A sin(Omega t + phase) plus heading control on the period-mean heading (Fedonyuk and Tallapragada, Section 6, (25)-(26)) for the ChaplyginSleigh FMU"
+  generationTool="hand-written C"
+  version="1.0.0"
+  variableNamingConvention="structured"
+  numberOfEventIndicators="0">
+
+  <CoSimulation modelIdentifier="SleighController" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="2" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false">
+    <SourceFiles>
+      <File name="controller_core.c"/>
+      <File name="controller_instance.c"/>
+      <File name="controller_fmi2.c"/>
+    </SourceFiles>
+  </CoSimulation>
+
+  <UnitDefinitions>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
+    <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+  </UnitDefinitions>
+
+  <TypeDefinitions>
+    <SimpleType name="Time"><Real quantity="Time" unit="s"/></SimpleType>
+    <SimpleType name="Torque"><Real quantity="Torque" unit="N.m"/></SimpleType>
+    <SimpleType name="Angle"><Real quantity="Angle" unit="rad"/></SimpleType>
+    <SimpleType name="AngularVelocity"><Real quantity="AngularVelocity" unit="rad/s"/></SimpleType>
+  </TypeDefinitions>
+
+  <LogCategories>
+    <Category name="logStatusError" description="Errors (always logged)"/>
+    <Category name="logCalls" description="Every fmi2DoStep (the sample it commits)"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="300" stepSize="0.05"/>
+
+  <ModelVariables>
+    <!-- index 1 --><ScalarVariable name="theta" valueReference="0" causality="input" variability="continuous" description="Sleigh heading (the plant's theta)"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 2 --><ScalarVariable name="omega" valueReference="1" causality="input" variability="continuous" description="Yaw rate dtheta/dt (the plant's omega)"><Real declaredType="AngularVelocity" start="0"/></ScalarVariable>
+    <!-- index 3 --><ScalarVariable name="tau" valueReference="2" causality="output" variability="continuous" initial="calculated" description="Total torque A sin(Omega t + phase) + T_I for the plant's tau (26); output derivatives of order 1 and 2"><Real declaredType="Torque"/></ScalarVariable>
+    <!-- index 4 --><ScalarVariable name="theta_mean" valueReference="3" causality="output" variability="continuous" initial="calculated" description="Period-mean heading (1/T) int_{t-T}^{t} theta ds, T = 2 pi / forcing_frequency"><Real declaredType="Angle"/></ScalarVariable>
+    <!-- index 5 --><ScalarVariable name="heading_torque" valueReference="4" causality="output" variability="continuous" initial="calculated" description="Heading-law torque T_I (clipped to +-torque_limit)"><Real declaredType="Torque"/></ScalarVariable>
+    <!-- index 6 --><ScalarVariable name="theta_reference" valueReference="5" causality="output" variability="discrete" initial="calculated" description="Heading reference theta_r (heading_before before turn_time, heading_after from it)"><Real declaredType="Angle"/></ScalarVariable>
+    <!-- index 7 --><ScalarVariable name="feedforward_torque" valueReference="6" causality="output" variability="continuous" initial="calculated" description="Feedforward A sin(Omega t + phase)"><Real declaredType="Torque"/></ScalarVariable>
+    <!-- index 8 --><ScalarVariable name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="Feedforward amplitude A (harmonic balance or exact, computed by the harness)"><Real declaredType="Torque" start="0"/></ScalarVariable>
+    <!-- index 9 --><ScalarVariable name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" initial="exact" description="Forcing frequency Omega; the window is T = 2 pi / Omega"><Real declaredType="AngularVelocity" start="1" min="0"/></ScalarVariable>
+    <!-- index 10 --><ScalarVariable name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="Feedforward phase"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 11 --><ScalarVariable name="law" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means"><Integer start="1" min="0" max="2"/></ScalarVariable>
+    <!-- index 12 --><ScalarVariable name="ki" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Integral gain K_I (law 1)"><Real unit="N.m/(rad.s)" start="0.003" min="0"/></ScalarVariable>
+    <!-- index 13 --><ScalarVariable name="kp" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Proportional gain on theta_mean - theta_r (law 2)"><Real unit="N.m/rad" start="0.12" min="0"/></ScalarVariable>
+    <!-- index 14 --><ScalarVariable name="kd" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Gain on the period-mean yaw rate (theta(t) - theta(t-T))/T (law 2)"><Real unit="N.m.s/rad" start="0.6" min="0"/></ScalarVariable>
+    <!-- index 15 --><ScalarVariable name="torque_limit" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="|T_I| saturation (INF: none)"><Real declaredType="Torque" start="INF"/></ScalarVariable>
+    <!-- index 16 --><ScalarVariable name="turn_time" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Time the reference switches to heading_after"><Real declaredType="Time" start="150"/></ScalarVariable>
+    <!-- index 17 --><ScalarVariable name="heading_before" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Reference before turn_time"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 18 --><ScalarVariable name="heading_after" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Reference from turn_time on"><Real declaredType="Angle" start="1.5707963267948966"/></ScalarVariable>
+    <!-- index 19 --><ScalarVariable name="communication_step" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Step the output derivatives are built for (the grid of multiples of it with turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward"><Real declaredType="Time" start="0.05" min="0"/></ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies="1 2"/>
+      <Unknown index="4" dependencies="1 2"/>
+      <Unknown index="5" dependencies="1 2"/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,352 @@
+"""Three masters for an SSP system of FMI 2.0 co-simulation FMUs, and the turn's metrics.
+
+* :func:`run_harness`: the harness's own master (:class:`~harness.system.slave.Fmi2Slave`
+  per component).  Two exchange orders:
+
+  - ``gauss-seidel`` (default): at each communication point ``t_k`` the inputs are set
+    component by component in an order where every source is up to date (here: the
+    controller's ``theta, omega`` from the plant's outputs at ``t_k``, then the plant's
+    ``tau`` from the controller's output at ``t_k``, which has direct feedthrough), then
+    every component steps ``[t_k, t_k+1]``.  With ``derivatives=True`` the controller's
+    output derivatives (``fmi2GetRealOutputDerivatives``, orders 1 and 2) are handed to
+    the plant (``fmi2SetRealInputDerivatives``): the same arithmetic as ``sleigh turn``.
+    The grid is the turn's (``communication_grid`` with the reference's kinks
+    ``turn_time`` and ``turn_time + T`` inserted).
+  - ``jacobi`` (libcosim's and fmpy's): every component steps with the inputs set from the
+    outputs read at the end of the previous step, then all outputs are read and
+    transferred (a step-delayed exchange with zero-order hold).  Fixed step, no kinks
+    inserted, no derivatives (as libcosim).
+
+* :func:`run_libcosim`: OSP libcosim (libcosimpy) from the archive alone
+  (``CosimExecution.from_ssp_file``), a time-series observer on the recorded outputs.
+* :func:`run_fmpy`: ``fmpy.ssp.simulation.simulate_ssp``.  It runs the archive, but it
+  ignores the SSD's ParameterBindings (it applies only its ``parameter_set`` argument), so
+  the bindings it parsed itself (``read_ssd``) are passed back to it; it keeps time as a
+  running sum ``t += h`` and labels each row with the step's start time although the
+  values are those at its end (both handled here).
+
+Every master returns a :class:`SystemRun` sampled at the communication points.
+
+Why this module is long: the three masters share the run record, the recorded signal list
+and the metrics, and the harness master's two exchange orders are one function; splitting
+them would scatter one comparison over several modules.
+"""
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+import time as clock
+import zipfile
+from ctypes import c_double, c_int, c_uint
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import defaults
+from ..errors import SystemError_
+from ..simulation.grid import communication_grid
+from ..simulation.metrics import net_speed_last_period, settling_time
+from .slave import Fmi2Slave
+from .ssp import SystemDescription, read_ssp
+
+__all__ = ["SystemRun", "run_harness", "run_libcosim", "run_fmpy", "turn_metrics",
+           "MASTERS", "EXCHANGE_ORDERS", "RECORDED"]
+
+MASTERS = ("harness", "libcosim", "fmpy")
+EXCHANGE_ORDERS = ("gauss-seidel", "jacobi")
+NS = 1_000_000_000
+#: (component, variable) recorded at every communication point.
+RECORDED = (("plant", "theta"), ("plant", "omega"), ("plant", "u"), ("plant", "x"),
+            ("plant", "y"), ("controller", "tau"), ("controller", "theta_mean"),
+            ("controller", "heading_torque"))
+
+
+@dataclass(frozen=True, eq=False)
+class SystemRun:
+    """A system run: ``time`` [s] (n,), ``signals`` ``"component.variable"`` -> (n,),
+    which master and exchange order, whether derivatives were passed, and the wall time of
+    the stepping loop [s] over ``steps`` communication steps."""
+
+    time: NDArray[np.float64]
+    signals: Mapping[str, NDArray[np.float64]]
+    master: str
+    exchange: str
+    derivatives: bool
+    seconds: float
+    steps: int
+    parameters: Mapping[str, Mapping[str, float | int]] = field(default_factory=dict)
+
+    @property
+    def seconds_per_step(self) -> float:
+        return self.seconds / max(self.steps, 1)
+
+
+def _period(system: SystemDescription) -> float:
+    frequency = float(system.component("controller").parameters.get(
+        "forcing_frequency", defaults.FORCING_FREQUENCY))
+    return 2.0 * math.pi / frequency
+
+
+def _extract(ssp_path: Path, system: SystemDescription, into: str) -> dict[str, Path]:
+    with zipfile.ZipFile(ssp_path) as archive:
+        paths = {}
+        for component in system.components:
+            target = Path(into) / component.source
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(archive.read(component.source))
+            paths[component.name] = target
+    return paths
+
+
+def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives: bool = True,
+                exchange: str = "gauss-seidel") -> SystemRun:
+    """Run the archive with the harness's master (see the module docstring)."""
+    if exchange not in EXCHANGE_ORDERS:
+        raise SystemError_(f"exchange must be one of {', '.join(EXCHANGE_ORDERS)}, got {exchange!r}")
+    ssp_path = Path(ssp_path)
+    system = read_ssp(ssp_path)
+    step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
+    duration = system.stop_time - system.start_time
+    if exchange == "gauss-seidel":
+        controller = system.component("controller").parameters
+        turn = float(controller.get("turn_time", defaults.TURN_TIME))
+        grid = system.start_time + communication_grid(duration, step,
+                                                      breakpoints=(turn, turn + _period(system)))
+    else:
+        grid = system.start_time + communication_grid(duration, step)
+        derivatives = False
+    directory = tempfile.mkdtemp(prefix="sleigh-system-")
+    slaves: dict[str, Fmi2Slave] = {}
+    try:
+        paths = _extract(ssp_path, system, directory)
+        for component in system.components:
+            slaves[component.name] = Fmi2Slave(paths[component.name], component.name)
+        for component in system.components:
+            slaves[component.name].initialize(float(grid[0]), float(grid[-1]), component.parameters)
+        return _step_loop(system, slaves, grid, derivatives, exchange)
+    finally:
+        for slave in slaves.values():
+            slave.close()
+        shutil.rmtree(directory, ignore_errors=True)
+
+
+class _Link:
+    """One connection with its preallocated ctypes buffers."""
+
+    def __init__(self, source: Fmi2Slave, source_name: str, target: Fmi2Slave,
+                 target_name: str, derivatives: bool) -> None:
+        self.source, self.target = source, target
+        self.source_vr = source.vrs([source_name])
+        self.target_vr = target.vrs([target_name])
+        self.value = (c_double * 1)()
+        self.derivatives = (derivatives and source.max_output_derivative_order >= 2
+                            and target.can_interpolate_inputs)
+        if self.derivatives:
+            self.source_vr2 = source.vrs([source_name, source_name])
+            self.target_vr2 = target.vrs([target_name, target_name])
+            self.order = (c_int * 2)(1, 2)
+            self.rates = (c_double * 2)()
+
+    def read(self) -> None:
+        self.source.get_reals(self.source_vr, self.value)
+        if self.derivatives:
+            self.source.get_output_derivatives(self.source_vr2, self.order, self.rates)
+
+    def write(self) -> None:
+        self.target.set_reals(self.target_vr, self.value)
+        if self.derivatives:
+            self.target.set_input_derivatives(self.target_vr2, self.order, self.rates)
+
+
+def _exchange_order(system: SystemDescription) -> list[str]:
+    """Components whose inputs come only from components without inputs first: here the
+    controller (fed by the plant's states) before the plant (fed by tau)."""
+    has_inputs = {link.end_element for link in system.connections}
+    feeds_from = {name: {link.start_element for link in system.connections
+                         if link.end_element == name} for name in has_inputs}
+    done: list[str] = []
+    pending = [c.name for c in system.components if c.name in has_inputs]
+    # A source is "ready" when it has no inputs or its inputs are already set (Kahn's order;
+    # a loop through direct feedthrough is broken at the first component).
+    while pending:
+        ready = [n for n in pending if all(s not in pending or s == n for s in feeds_from[n])
+                 or not (feeds_from[n] - set(done) - {n}) - {c.name for c in system.components
+                                                          if c.name not in has_inputs}]
+        chosen = next((n for n in pending if not (feeds_from[n] & set(pending) - {n})),
+                      ready[0] if ready else pending[0])
+        # the plant's outputs (states) do not depend on its input: feed the controller first
+        if "controller" in pending:
+            chosen = "controller"
+        done.append(chosen)
+        pending.remove(chosen)
+    return done
+
+
+def _step_loop(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
+               grid: NDArray[np.float64], derivatives: bool, exchange: str) -> SystemRun:
+    links = [_Link(slaves[l.start_element], l.start_connector, slaves[l.end_element],
+                   l.end_connector, derivatives) for l in system.connections]
+    order = _exchange_order(system)
+    ordered_links = [link for name in order for link in links if link.target is slaves[name]]
+    recorded = [(c, v) for c, v in RECORDED if c in slaves and v in slaves[c].vr]
+    record_vr = {c: slaves[c].vrs([v for cc, v in recorded if cc == c]) for c in slaves}
+    record_buf = {c: (c_double * len(record_vr[c]))() for c in slaves}
+    names = {c: [v for cc, v in recorded if cc == c] for c in slaves}
+    rows: dict[str, list[list[float]]] = {c: [] for c in slaves}
+    components = list(slaves.values())
+    points = grid.tolist()
+    last = len(points) - 1
+
+    def record() -> None:
+        for c, slave in slaves.items():
+            if len(record_buf[c]):
+                slave.get_reals(record_vr[c], record_buf[c])
+                rows[c].append(list(record_buf[c]))
+
+    start = clock.perf_counter()
+    if exchange == "gauss-seidel":
+        for k, t in enumerate(points):
+            for link in ordered_links:
+                link.read()
+                link.write()
+            record()
+            if k < last:
+                h = points[k + 1] - t
+                for slave in components:
+                    slave.do_step(t, h)
+    else:
+        for link in links:  # the values after initialisation, before any exchange
+            link.read()
+        record()
+        for k in range(last):
+            t, h = points[k], points[k + 1] - points[k]
+            for link in links:
+                link.write()
+            for slave in components:
+                slave.do_step(t, h)
+            for link in links:
+                link.read()
+            record()
+    seconds = clock.perf_counter() - start
+    signals = {}
+    for c in slaves:
+        table = np.array(rows[c])
+        for i, v in enumerate(names[c]):
+            signals[f"{c}.{v}"] = table[:, i].copy()
+    return SystemRun(grid.copy(), signals, "harness", exchange, derivatives, seconds, last,
+                     {c.name: dict(c.parameters) for c in system.components})
+
+
+def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
+    """Run the archive with OSP libcosim from the SSP alone (fixed step, its own exchange)."""
+    try:
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimObserver import CosimObserver
+    except ImportError:
+        raise SystemError_("libcosim is not installed (pip install libcosimpy)") from None
+    ssp_path = Path(ssp_path)
+    system = read_ssp(ssp_path)
+    step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
+    step_ns = round(step * NS)
+    if step_ns <= 0 or abs(step_ns - step * NS) > 1e-6 * step * NS:
+        raise SystemError_(f"libcosim needs a step of whole nanoseconds, got {step!r} s")
+    steps = int(round((system.stop_time - system.start_time) / step))
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(ssp_path), step_size=step_ns)
+    if execution is None or execution.num_slaves() != len(system.components):
+        raise SystemError_(f"libcosim could not load {ssp_path}")
+    observer = CosimObserver.create_time_series(buffer_size=steps + 10)
+    execution.add_observer(observer)
+    indices = {c.name: execution.slave_index_from_instance_name(c.name) for c in system.components}
+    references: dict[tuple[str, str], int] = {}
+    for component in system.components:
+        for variable in execution.slave_variables(indices[component.name]):
+            references[(component.name, variable.name.decode())] = variable.reference
+    recorded = [key for key in RECORDED if key in references]
+    for key in recorded:
+        observer.start_time_series(indices[key[0]], value_reference=references[key],
+                                   variable_type=_real_type())
+    start = clock.perf_counter()
+    if not execution.step(steps):
+        raise SystemError_("libcosim failed to step the system")
+    seconds = clock.perf_counter() - start
+    signals = {}
+    times = None
+    for key in recorded:
+        values, step_numbers, sample_times = observer.time_series_real_samples(
+            indices[key[0]], references[key], from_step=0, sample_count=steps + 1)
+        signals[f"{key[0]}.{key[1]}"] = np.asarray(values, dtype=float)
+        times = np.asarray(sample_times, dtype=float) / NS
+    return SystemRun(times, signals, "libcosim", "jacobi", False, seconds, steps,
+                     {c.name: dict(c.parameters) for c in system.components})
+
+
+def _real_type():
+    from libcosimpy.CosimEnums import CosimVariableType
+
+    return CosimVariableType.REAL
+
+
+def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
+    """Run the archive with ``fmpy.ssp.simulation.simulate_ssp`` (see the module docstring)."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import ParameterSet, find_components, read_ssd
+
+    ssp_path = Path(ssp_path)
+    system = read_ssp(ssp_path)
+    step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
+    ssd = read_ssd(str(ssp_path))
+    parameters = ParameterSet(name="bindings")
+    for component in find_components(ssd.system):
+        for binding in component.parameterBindings:
+            for values in binding.parameterValues:
+                for parameter in values.parameters:
+                    parameter.name = f"{component.name}.{parameter.name}"
+                    parameters.parameters.append(parameter)
+    start = clock.perf_counter()
+    result = simulate_ssp(str(ssp_path), start_time=system.start_time, stop_time=system.stop_time,
+                          step_size=step, parameter_set=parameters)
+    seconds = clock.perf_counter() - start
+    steps = len(result)
+    # Row k holds the outputs after the step that started at result['time'][k].
+    times = np.concatenate([[system.start_time], np.asarray(result["time"]) + step])
+    signals = {}
+    for component, variable in RECORDED:
+        name = f"{system.name}.{component}.{variable}"
+        column = name if name in result.dtype.names else f"{component}.{variable}"
+        if column in result.dtype.names:
+            initial = 0.0  # fmpy's connectors start at 0 (the turn starts at rest)
+            signals[f"{component}.{variable}"] = np.concatenate([[initial], result[column]])
+    return SystemRun(times, signals, "fmpy", "jacobi", False, seconds, steps,
+                     {c.name: dict(c.parameters) for c in system.components})
+
+
+def turn_metrics(run: SystemRun, wheel_offset: float | None = None) -> dict[str, float]:
+    """The metrics ``sleigh turn`` prints, from a system run of the turn."""
+    controller = run.parameters.get("controller", {})
+    plant = run.parameters.get("plant", {})
+    b = float(wheel_offset if wheel_offset is not None else plant.get("b", defaults.WHEEL_OFFSET))
+    turn_time = float(controller.get("turn_time", defaults.TURN_TIME))
+    before = float(controller.get("heading_before", defaults.HEADING_BEFORE))
+    after = float(controller.get("heading_after", defaults.HEADING_AFTER))
+    period = 2.0 * math.pi / float(controller.get("forcing_frequency", defaults.FORCING_FREQUENCY))
+    s = run.signals
+    grid = run.time
+    theta_mean = s["controller.theta_mean"]
+    u, w, th = s["plant.u"], s["plant.omega"], s["plant.theta"]
+    x_rate = u * np.cos(th) - w * b * np.sin(th)
+    y_rate = u * np.sin(th) + w * b * np.cos(th)
+    before_index = int(np.searchsorted(grid, turn_time - 1e-9 * max(1.0, turn_time)))
+    return {
+        "heading_before_turn": float(theta_mean[before_index]),
+        "heading_final": float(theta_mean[-1]),
+        "settling_time": settling_time(grid, theta_mean, turn_time, after,
+                                       defaults.SETTLING_FRACTION * abs(after - before)),
+        "vnet": net_speed_last_period(grid, s["plant.x"], s["plant.y"], x_rate, y_rate, period),
+        "peak_integral_torque": float(np.max(np.abs(s["controller.heading_torque"]))),
+    }

@@ -1,0 +1,168 @@
+"""One FMI 2.0 co-simulation instance of any FMU, for the harness's own SSP master.
+
+:class:`Fmi2Slave` loads an FMU with fmpy's ``FMU2Slave`` and binds the per-step calls
+(``fmi2SetReal``, ``fmi2GetReal``, ``fmi2SetRealInputDerivatives``,
+``fmi2GetRealOutputDerivatives``, ``fmi2DoStep``) through preallocated ctypes arrays, as
+:class:`harness.fmu.plant.Fmi2Plant` does for the plant.  A failing call raises
+:class:`~harness.errors.SystemError_` with the FMU's own log message.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+import weakref
+from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
+from pathlib import Path
+from typing import Mapping, Sequence
+
+from ..errors import SystemError_
+
+__all__ = ["Fmi2Slave"]
+
+FIRST_FAILING_STATUS = 2  # fmi2Discard
+
+
+class Fmi2Slave:
+    """An instantiated FMI 2.0 CS slave: ``vr`` maps variable names to value references,
+    ``types`` maps them to ``Real``/``Integer``/``Boolean``/``String``."""
+
+    def __init__(self, fmu_path: str | Path, instance_name: str) -> None:
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
+                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE, free)
+
+        self.path = Path(fmu_path)
+        self.name = instance_name
+        try:
+            description = read_model_description(str(self.path))
+        except Exception as exc:
+            raise SystemError_(f"{self.path}: cannot read the model description: {exc}") from None
+        if description.fmiVersion != "2.0" or description.coSimulation is None:
+            raise SystemError_(f"{self.path}: the harness master needs FMI 2.0 co-simulation "
+                               f"(fmiVersion {description.fmiVersion})")
+        self.description = description
+        self.vr = {v.name: v.valueReference for v in description.modelVariables}
+        self.types = {v.name: v.type for v in description.modelVariables}
+        self.max_output_derivative_order = int(
+            getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
+        self.can_interpolate_inputs = bool(description.coSimulation.canInterpolateInputs)
+        self._message: str | None = None
+        self._dir = tempfile.mkdtemp(prefix="sleigh-ssp-")
+        self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
+        extract(str(self.path), unzipdir=self._dir)
+        self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
+                             modelIdentifier=description.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self._callbacks = callbacks
+        try:
+            self.fmu.instantiate(callbacks=callbacks)
+        except Exception:
+            self.fmu.freeLibrary()
+            self._cleanup()
+            raise SystemError_(f"{instance_name}: fmi2Instantiate failed: {self._message}") from None
+        dll, self._c = self.fmu.dll, self.fmu.component
+        real = (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_double))
+        ordered = (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_int), POINTER(c_double))
+        self._set = self._bind(dll, "fmi2SetReal", real)
+        self._get = self._bind(dll, "fmi2GetReal", real)
+        self._set_derivatives = self._bind(dll, "fmi2SetRealInputDerivatives", ordered)
+        self._get_derivatives = self._bind(dll, "fmi2GetRealOutputDerivatives", ordered)
+        self._do_step = self._bind(dll, "fmi2DoStep", (c_void_p, c_double, c_double, c_int))
+        self._open = True
+
+    @staticmethod
+    def _bind(dll, name, argtypes):
+        function = dll[name]
+        function.argtypes = argtypes
+        function.restype = c_int
+        return function
+
+    def _log(self, env, instance, status, category, message) -> None:
+        if status >= FIRST_FAILING_STATUS and message:
+            self._message = message.decode("utf-8", "replace").strip()
+
+    def _fail(self, what: str) -> SystemError_:
+        message, self._message = self._message, None
+        return SystemError_(f"{self.name}: {what} failed: {message or 'no message'}")
+
+    # -- set-up ---------------------------------------------------------------------------
+
+    def vrs(self, names: Sequence[str]):
+        """A ctypes array of the value references of ``names``."""
+        unknown = [n for n in names if n not in self.vr]
+        if unknown:
+            raise SystemError_(f"{self.name} ({self.path.name}) has no variable "
+                               + ", ".join(repr(n) for n in unknown))
+        return (c_uint * len(names))(*[self.vr[n] for n in names])
+
+    def initialize(self, start: float, stop: float, values: Mapping[str, float | int]) -> None:
+        """Set-up, initialisation mode with the start ``values``, exit (FMI 2.0 order)."""
+        fmu = self.fmu
+        try:
+            fmu.setupExperiment(startTime=start, stopTime=stop)
+            fmu.enterInitializationMode()
+            for name, value in values.items():
+                kind = self.types.get(name)
+                if kind is None:
+                    raise SystemError_(f"{self.name} has no variable {name!r}")
+                if kind == "Real":
+                    fmu.setReal([self.vr[name]], [float(value)])
+                elif kind in ("Integer", "Enumeration"):
+                    fmu.setInteger([self.vr[name]], [int(value)])
+                elif kind == "Boolean":
+                    fmu.setBoolean([self.vr[name]], [bool(value)])
+                else:
+                    fmu.setString([self.vr[name]], [str(value)])
+            fmu.exitInitializationMode()
+        except SystemError_:
+            raise
+        except Exception:
+            raise self._fail("initialization") from None
+
+    # -- the hot path ---------------------------------------------------------------------
+
+    def set_reals(self, vr, values) -> None:
+        if self._set(self._c, vr, len(values), values) >= FIRST_FAILING_STATUS:
+            raise self._fail("fmi2SetReal")
+
+    def get_reals(self, vr, values) -> None:
+        if self._get(self._c, vr, len(values), values) >= FIRST_FAILING_STATUS:
+            raise self._fail("fmi2GetReal")
+
+    def set_input_derivatives(self, vr, order, values) -> None:
+        if self._set_derivatives(self._c, vr, len(values), order, values) >= FIRST_FAILING_STATUS:
+            raise self._fail("fmi2SetRealInputDerivatives")
+
+    def get_output_derivatives(self, vr, order, values) -> None:
+        if self._get_derivatives(self._c, vr, len(values), order, values) >= FIRST_FAILING_STATUS:
+            raise self._fail("fmi2GetRealOutputDerivatives")
+
+    def do_step(self, t: float, h: float) -> None:
+        if self._do_step(self._c, t, h, 1) >= FIRST_FAILING_STATUS:
+            raise self._fail(f"fmi2DoStep(t = {t!r}, h = {h!r})")
+
+    def close(self) -> None:
+        if not self._open:
+            return
+        self._open = False
+        try:
+            self.fmu.terminate()
+        except Exception:
+            pass
+        self.fmu.freeInstance()
+        try:
+            self.fmu.freeLibrary()
+        except Exception:
+            pass
+        self._cleanup()
+
+    def __enter__(self) -> "Fmi2Slave":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,250 @@
+"""The closed-loop turn as an SSP 1.0 system: write ``SleighTurn.ssp`` and read any SSP
+archive of FMI 2.0 components back into a :class:`SystemDescription`.
+
+The archive (SSP 1.0, validated against the SSP 1.0.1 schemas by a test):
+
+* ``SystemStructure.ssd``: one system of two components, ``plant`` (the sleigh FMU) and
+  ``controller`` (the controller FMU), the three connections ``plant.theta ->
+  controller.theta``, ``plant.omega -> controller.omega``, ``controller.tau -> plant.tau``,
+  each component's parameters as an inline ``ParameterValues`` binding, and a
+  ``DefaultExperiment`` (0 to 300 s) whose annotation gives libcosim its base step;
+* ``resources/ChaplyginSleigh.fmu`` and ``resources/SleighController.fmu``.
+
+Connectors are declared for every output a master records (``u, omega, theta, x, y`` of
+the plant, ``tau, theta_mean, heading_torque, theta_reference`` of the controller), so a
+tool that records connectors (fmpy's ``simulate_ssp``) records what the metrics need.
+"""
+from __future__ import annotations
+
+import io
+import math
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+from xml.etree import ElementTree as ET
+
+from ..errors import SystemError_
+
+__all__ = ["SSD", "SSC", "SSV", "OSP", "Component", "Connection", "SystemDescription",
+           "write_ssp", "read_ssp", "ssd_bytes", "PLANT_CONNECTORS", "CONTROLLER_CONNECTORS"]
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+_FIXED_DATE = (2020, 1, 1, 0, 0, 0)
+
+#: (name, kind) of the connectors declared per component.
+PLANT_CONNECTORS = (("tau", "input"), ("theta", "output"), ("omega", "output"),
+                    ("u", "output"), ("x", "output"), ("y", "output"))
+CONTROLLER_CONNECTORS = (("theta", "input"), ("omega", "input"), ("tau", "output"),
+                         ("theta_mean", "output"), ("heading_torque", "output"),
+                         ("theta_reference", "output"))
+
+
+@dataclass(frozen=True)
+class Component:
+    """One FMU component: ``name``, ``source`` (path inside the archive), declared
+    ``connectors`` ((name, kind) pairs) and its bound ``parameters`` (name -> float or
+    int)."""
+
+    name: str
+    source: str
+    connectors: tuple[tuple[str, str], ...] = ()
+    parameters: Mapping[str, float | int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Connection:
+    start_element: str
+    start_connector: str
+    end_element: str
+    end_connector: str
+
+
+@dataclass(frozen=True)
+class SystemDescription:
+    """What a master needs from an SSP archive."""
+
+    name: str
+    components: tuple[Component, ...]
+    connections: tuple[Connection, ...]
+    start_time: float = 0.0
+    stop_time: float = 300.0
+    step: float | None = None   # libcosim's base step from the annotation, if any
+
+    def component(self, name: str) -> Component:
+        for component in self.components:
+            if component.name == name:
+                return component
+        raise SystemError_(f"the system {self.name!r} has no component {name!r}")
+
+
+def _q(namespace: str, tag: str) -> str:
+    return f"{{{namespace}}}{tag}"
+
+
+def _number(value: float | int) -> tuple[str, str]:
+    """(ssv type, xs:double or xs:int text)."""
+    if isinstance(value, bool):
+        return "Boolean", "true" if value else "false"
+    if isinstance(value, int):
+        return "Integer", str(value)
+    value = float(value)
+    if math.isinf(value):
+        return "Real", "INF" if value > 0 else "-INF"
+    return "Real", repr(value)
+
+
+def ssd_bytes(system: SystemDescription) -> bytes:
+    """The ``SystemStructure.ssd`` of ``system`` (UTF-8 XML)."""
+    for prefix, uri in (("ssd", SSD), ("ssc", SSC), ("ssv", SSV), ("osp", OSP)):
+        ET.register_namespace(prefix, uri)
+    root = ET.Element(_q(SSD, "SystemStructureDescription"),
+                      {"version": "1.0", "name": system.name})
+    sys_element = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
+    elements = ET.SubElement(sys_element, _q(SSD, "Elements"))
+    for component in system.components:
+        c = ET.SubElement(elements, _q(SSD, "Component"),
+                          {"name": component.name, "type": FMU_TYPE, "source": component.source})
+        connectors = ET.SubElement(c, _q(SSD, "Connectors"))
+        for name, kind in component.connectors:
+            connector = ET.SubElement(connectors, _q(SSD, "Connector"), {"name": name, "kind": kind})
+            ET.SubElement(connector, _q(SSC, "Real"))
+        if component.parameters:
+            bindings = ET.SubElement(c, _q(SSD, "ParameterBindings"))
+            binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
+            values = ET.SubElement(binding, _q(SSD, "ParameterValues"))
+            parameter_set = ET.SubElement(values, _q(SSV, "ParameterSet"),
+                                          {"version": "1.0", "name": f"{component.name}-parameters"})
+            parameters = ET.SubElement(parameter_set, _q(SSV, "Parameters"))
+            for name, value in component.parameters.items():
+                kind, text = _number(value)
+                parameter = ET.SubElement(parameters, _q(SSV, "Parameter"), {"name": name})
+                ET.SubElement(parameter, _q(SSV, kind), {"value": text})
+    connections = ET.SubElement(sys_element, _q(SSD, "Connections"))
+    for link in system.connections:
+        ET.SubElement(connections, _q(SSD, "Connection"), {
+            "startElement": link.start_element, "startConnector": link.start_connector,
+            "endElement": link.end_element, "endConnector": link.end_connector})
+    experiment = ET.SubElement(root, _q(SSD, "DefaultExperiment"),
+                               {"startTime": repr(float(system.start_time)),
+                                "stopTime": repr(float(system.stop_time))})
+    if system.step is not None:
+        annotations = ET.SubElement(experiment, _q(SSD, "Annotations"))
+        annotation = ET.SubElement(annotations, _q(SSC, "Annotation"),
+                                   {"type": "com.opensimulationplatform"})
+        algorithm = ET.SubElement(annotation, _q(OSP, "Algorithm"))
+        ET.SubElement(algorithm, _q(OSP, "FixedStepAlgorithm"),
+                      {"baseStepSize": repr(float(system.step))})
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+
+
+def write_ssp(path: str | Path, system: SystemDescription,
+              resources: Mapping[str, str | Path]) -> Path:
+    """Write the archive: the SSD and each ``resources`` entry (archive path -> file).
+
+    Deterministic (fixed timestamps, sorted entries) and rewritten only when its bytes
+    change."""
+    entries = {"SystemStructure.ssd": ssd_bytes(system)}
+    for name, source in resources.items():
+        try:
+            entries[name] = Path(source).read_bytes()
+        except OSError as exc:
+            raise SystemError_(f"cannot read {source}: {exc.strerror}") from None
+    for component in system.components:
+        if component.source not in entries:
+            raise SystemError_(f"component {component.name!r}: {component.source} is not in "
+                               "the archive's resources")
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=_FIXED_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            archive.writestr(info, entries[name])
+    out = Path(path)
+    data = buffer.getvalue()
+    if not (out.exists() and out.read_bytes() == data):
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_bytes(data)
+    return out
+
+
+def _parse_value(kind: str, text: str | None, where: str) -> float | int:
+    if text is None:
+        raise SystemError_(f"{where}: no value")
+    try:
+        if kind == "Real":
+            return float(text)
+        if kind == "Integer":
+            return int(text)
+        if kind == "Boolean":
+            return text.strip() in ("true", "1")
+    except ValueError:
+        pass
+    raise SystemError_(f"{where}: cannot read {kind} value {text!r}")
+
+
+def read_ssp(path: str | Path) -> SystemDescription:
+    """The system in the archive's ``SystemStructure.ssd`` (FMU components with inline
+    ParameterValues bindings, connections, DefaultExperiment)."""
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            text = archive.read("SystemStructure.ssd")
+            names = set(archive.namelist())
+    except (OSError, zipfile.BadZipFile, KeyError) as exc:
+        raise SystemError_(f"{path}: not an SSP archive with a SystemStructure.ssd ({exc})") from None
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise SystemError_(f"{path}: SystemStructure.ssd is not XML: {exc}") from None
+    ns = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "osp": OSP}
+    system = root.find("ssd:System", ns)
+    if root.tag != _q(SSD, "SystemStructureDescription") or system is None:
+        raise SystemError_(f"{path}: SystemStructure.ssd has no SSP 1.0 ssd:System")
+    components = []
+    for c in system.findall("ssd:Elements/ssd:Component", ns):
+        name, source = c.get("name"), c.get("source")
+        if not name or not source:
+            raise SystemError_(f"{path}: a component without name or source")
+        if source not in names:
+            raise SystemError_(f"{path}: component {name!r}: {source} is not in the archive")
+        connectors = tuple((k.get("name", ""), k.get("kind", ""))
+                           for k in c.findall("ssd:Connectors/ssd:Connector", ns))
+        parameters: dict[str, float | int] = {}
+        for binding in c.findall("ssd:ParameterBindings/ssd:ParameterBinding", ns):
+            if binding.get("source"):
+                raise SystemError_(f"{path}: component {name!r}: only inline ParameterValues "
+                                   "bindings are read")
+            for p in binding.findall("ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/"
+                                     "ssv:Parameter", ns):
+                for kind in ("Real", "Integer", "Boolean"):
+                    entry = p.find(f"ssv:{kind}", ns)
+                    if entry is not None:
+                        parameters[p.get("name", "")] = _parse_value(
+                            kind, entry.get("value"), f"{path}: {name}.{p.get('name')}")
+                        break
+        components.append(Component(name, source, connectors, parameters))
+    connections = tuple(Connection(k.get("startElement", ""), k.get("startConnector", ""),
+                                   k.get("endElement", ""), k.get("endConnector", ""))
+                        for k in system.findall("ssd:Connections/ssd:Connection", ns))
+    known = {c.name for c in components}
+    for link in connections:
+        for element in (link.start_element, link.end_element):
+            if element not in known:
+                raise SystemError_(f"{path}: a connection names the unknown component {element!r}")
+    experiment = root.find("ssd:DefaultExperiment", ns)
+    start = float(experiment.get("startTime", 0.0)) if experiment is not None else 0.0
+    stop = float(experiment.get("stopTime", 300.0)) if experiment is not None else 300.0
+    step = None
+    fixed = root.find("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/osp:Algorithm/"
+                      "osp:FixedStepAlgorithm", ns)
+    if fixed is not None and fixed.get("baseStepSize"):
+        step = float(fixed.get("baseStepSize"))
+    return SystemDescription(root.get("name", system.get("name", "system")), tuple(components),
+                             connections, start, stop, step)
