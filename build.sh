@@ -117,6 +117,11 @@ build_controller() {
     pack_ctrl2 build/ctrl/linux64/SleighController.so "$CTRL_FMU"
 }
 
+# The turn as an SSP system: both FMUs under resources/ (issue 12).
+build_ssp() {
+    .venv/bin/python -m harness.system.turn --plant "$FMU" --controller "$CTRL_FMU" --out "$SSP"
+}
+
 build_fmu() {
     compile build/linux64/ChaplyginSleigh.so
     pack_fmu2 build/linux64/ChaplyginSleigh.so "$FMU"
@@ -129,6 +134,7 @@ build_fmu() {
         fi
     done
     build_controller
+    build_ssp
 }
 
 # The wheel (harness + both FMUs as package data) into dist/.

@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "harness.cli.sweeps",     # limit-cycle, sweep, closed-paths, paths
     "harness.cli.report",     # reproduce
     "harness.cli.tools",      # regression, bench
+    "harness.cli.system",     # system (SSP masters)
 )
 
 

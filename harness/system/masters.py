@@ -143,6 +143,7 @@ class _Link:
         self.source_vr = source.vrs([source_name])
         self.target_vr = target.vrs([target_name])
         self.value = (c_double * 1)()
+        self.feedthrough = source.has_feedthrough(source_name)
         self.derivatives = (derivatives and source.max_output_derivative_order >= 2
                             and target.can_interpolate_inputs)
         if self.derivatives:
@@ -162,36 +163,29 @@ class _Link:
             self.target.set_input_derivatives(self.target_vr2, self.order, self.rates)
 
 
-def _exchange_order(system: SystemDescription) -> list[str]:
-    """Components whose inputs come only from components without inputs first: here the
-    controller (fed by the plant's states) before the plant (fed by tau)."""
-    has_inputs = {link.end_element for link in system.connections}
-    feeds_from = {name: {link.start_element for link in system.connections
-                         if link.end_element == name} for name in has_inputs}
-    done: list[str] = []
-    pending = [c.name for c in system.components if c.name in has_inputs]
-    # A source is "ready" when it has no inputs or its inputs are already set (Kahn's order;
-    # a loop through direct feedthrough is broken at the first component).
-    while pending:
-        ready = [n for n in pending if all(s not in pending or s == n for s in feeds_from[n])
-                 or not (feeds_from[n] - set(done) - {n}) - {c.name for c in system.components
-                                                          if c.name not in has_inputs}]
-        chosen = next((n for n in pending if not (feeds_from[n] & set(pending) - {n})),
-                      ready[0] if ready else pending[0])
-        # the plant's outputs (states) do not depend on its input: feed the controller first
-        if "controller" in pending:
-            chosen = "controller"
-        done.append(chosen)
-        pending.remove(chosen)
-    return done
+def _ordered_links(links: list["_Link"]) -> list["_Link"]:
+    """The Gauss-Seidel order: a link whose source output depends on the source's inputs
+    (direct feedthrough, from the model description's ModelStructure) comes after every
+    link into that source.  Here: plant.theta, plant.omega -> controller first (the
+    plant's states do not depend on tau), then controller.tau -> plant."""
+    ordered: list[_Link] = []
+    remaining = list(links)
+    while remaining:
+        ready = [link for link in remaining if not link.feedthrough or not any(
+            other.target is link.source for other in remaining if other is not link)]
+        if not ready:
+            raise SystemError_("the connections form an algebraic loop through direct "
+                               "feedthrough: no Gauss-Seidel order exists")
+        ordered.append(ready[0])
+        remaining.remove(ready[0])
+    return ordered
 
 
 def _step_loop(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
                grid: NDArray[np.float64], derivatives: bool, exchange: str) -> SystemRun:
     links = [_Link(slaves[l.start_element], l.start_connector, slaves[l.end_element],
                    l.end_connector, derivatives) for l in system.connections]
-    order = _exchange_order(system)
-    ordered_links = [link for name in order for link in links if link.target is slaves[name]]
+    ordered_links = _ordered_links(links)
     recorded = [(c, v) for c, v in RECORDED if c in slaves and v in slaves[c].vr]
     record_vr = {c: slaves[c].vrs([v for cc, v in recorded if cc == c]) for c in slaves}
     record_buf = {c: (c_double * len(record_vr[c]))() for c in slaves}
@@ -278,12 +272,41 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
     signals = {}
     times = None
     for key in recorded:
-        values, step_numbers, sample_times = observer.time_series_real_samples(
-            indices[key[0]], references[key], from_step=0, sample_count=steps + 1)
-        signals[f"{key[0]}.{key[1]}"] = np.asarray(values, dtype=float)
-        times = np.asarray(sample_times, dtype=float) / NS
+        sample_times, numbers, values = _libcosim_samples(observer, indices[key[0]],
+                                                          references[key], steps + 1)
+        if list(numbers) != list(range(steps + 1)):
+            raise SystemError_(f"libcosim recorded steps {numbers[:3]}...{numbers[-3:]} of "
+                               f"{key[0]}.{key[1]}, not 0..{steps}")
+        signals[f"{key[0]}.{key[1]}"] = values
+        times = sample_times / NS + system.start_time
     return SystemRun(times, signals, "libcosim", "jacobi", False, seconds, steps,
                      {c.name: dict(c.parameters) for c in system.components})
+
+
+def _libcosim_samples(observer, slave_index: int, reference: int, count: int):
+    """(time points [ns], step numbers, values) of a time series from step 0.
+
+    libcosimpy 0.0.6's ``time_series_real_samples`` trims its lists by the number of step
+    numbers equal to 0, which drops a sample whenever step 0 is among them, so the C
+    function is called directly."""
+    from ctypes import POINTER, c_int64, c_size_t, c_uint32
+
+    from libcosimpy._internal import libcosimc, wrap_function
+    from libcosimpy.CosimObserver import CosimObserver
+
+    times = (c_int64 * count)()
+    numbers = (c_int64 * count)()
+    values = (c_double * count)()
+    function = wrap_function(lib=libcosimc(), funcname="cosim_observer_slave_get_real_samples",
+                             argtypes=[POINTER(CosimObserver), c_int, c_uint32, c_int64, c_size_t,
+                                       c_double * count, c_int64 * count, c_int64 * count],
+                             restype=c_int64)
+    got = function(observer._CosimObserver__ptr, slave_index, reference, 0, count, values,
+                   numbers, times)
+    if got < 0:
+        raise SystemError_("libcosim: cannot read the recorded time series")
+    return (np.asarray(times[:got], dtype=float), list(numbers[:got]),
+            np.asarray(values[:got], dtype=float))
 
 
 def _real_type():

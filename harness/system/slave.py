@@ -90,6 +90,15 @@ class Fmi2Slave:
         message, self._message = self._message, None
         return SystemError_(f"{self.name}: {what} failed: {message or 'no message'}")
 
+    def has_feedthrough(self, output: str) -> bool:
+        """Whether ``output`` depends on an input (ModelStructure; no entry: assume so)."""
+        for unknown in self.description.outputs:
+            if unknown.variable.name == output:
+                if unknown.dependencies is None:
+                    return True
+                return any(d.causality == "input" for d in unknown.dependencies)
+        return True
+
     # -- set-up ---------------------------------------------------------------------------
 
     def vrs(self, names: Sequence[str]):

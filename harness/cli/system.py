@@ -1,0 +1,94 @@
+"""Command ``system``: run an SSP system (the turn, ``dist/SleighTurn.ssp``) with a master."""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+from typing import Any
+
+from ..errors import OutputError
+from ..validation import finite_json, finite_or_none
+from .main import add_json_option, positive_float
+
+TURN_KEYS = ("heading_before_turn", "heading_final", "settling_time", "vnet",
+             "peak_integral_torque")
+
+
+def _write(out: Path, run, result: dict[str, Any]) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        names = sorted(run.signals)
+        with open(out / f"system-{run.master}.csv", "w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["time"] + names)
+            for k, t in enumerate(run.time):
+                writer.writerow([repr(float(t))] + [repr(float(run.signals[n][k])) for n in names])
+        (out / f"system-{run.master}.json").write_text(
+            json.dumps(finite_json(result), allow_nan=False) + "\n")
+    except OSError as exc:
+        raise OutputError(f"cannot write to {out}: {exc.strerror}") from None
+
+
+def _system(args: argparse.Namespace) -> dict[str, Any]:
+    from ..system.compare import compare_masters
+    from ..system.masters import run_fmpy, run_harness, run_libcosim, turn_metrics
+
+    if args.master == "all":
+        result = compare_masters(args.ssp)
+        if args.out is not None:
+            try:
+                args.out.mkdir(parents=True, exist_ok=True)
+                (args.out / "system-all.json").write_text(
+                    json.dumps(finite_json(result), allow_nan=False) + "\n")
+            except OSError as exc:
+                raise OutputError(f"cannot write to {args.out}: {exc.strerror}") from None
+        return result
+    if args.master == "harness":
+        run = run_harness(args.ssp, step=args.step, derivatives=not args.no_derivatives,
+                          exchange=args.exchange)
+    elif args.master == "libcosim":
+        run = run_libcosim(args.ssp, step=args.step)
+    else:
+        run = run_fmpy(args.ssp, step=args.step)
+    metrics = turn_metrics(run)
+    result: dict[str, Any] = {"master": run.master, "exchange": run.exchange,
+                              "derivatives": run.derivatives, "steps": run.steps,
+                              "us_per_step": run.seconds_per_step * 1e6}
+    result.update({key: finite_or_none(metrics[key]) for key in TURN_KEYS})
+    if args.out is not None:
+        _write(args.out, run, result)
+    return result
+
+
+def _system_text(result: dict[str, Any]) -> str:
+    if "runs" in result:
+        lines = [f"{'master':<10} {'exchange':<13} {'deriv':<6} {'us/step':>9} "
+                 f"{'settling s':>11} {'final rad':>12}"]
+        for row in result["runs"]:
+            lines.append(f"{row['master']:<10} {row['exchange']:<13} {str(row['derivatives']):<6} "
+                         f"{row['us_per_step']:>9.2f} {row['settling_time']:>11.5f} "
+                         f"{row['heading_final']:>12.9f}")
+        lines.append(f"{'python':<10} {'(sleigh turn)':<13} {'True':<6} "
+                     f"{result['python_loop']['us_per_step']:>9.2f}")
+        lines += [f"max |d theta_mean| {key}: {value:.3g} rad"
+                  for key, value in result["agreements"].items()]
+        return "\n".join(lines)
+    return "\n".join(f"{key:<22}{value}" for key, value in result.items())
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("system", help="run an SSP system (the turn as two FMUs) with a master")
+    p.add_argument("--ssp", type=Path, default=Path("dist/SleighTurn.ssp"), help="the SSP archive")
+    p.add_argument("--master", choices=("harness", "libcosim", "fmpy", "all"), default="harness",
+                   help="who steps the FMUs (all: every master side by side, with costs)")
+    p.add_argument("--exchange", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+                   help="the harness master's exchange order (libcosim and fmpy: jacobi)")
+    p.add_argument("--no-derivatives", action="store_true",
+                   help="harness master: do not pass the controller's output derivatives")
+    p.add_argument("--step", type=positive_float, default=None,
+                   help="communication step, s (default: the archive's)")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="write the sampled signals (CSV) and the metrics (JSON) here")
+    add_json_option(p)
+    p.set_defaults(handler=_system, text=_system_text)
