@@ -86,7 +86,8 @@ int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease rel
             return -1;
         }
     }
-    for (k = w->base; k < w->n; ++k) {
+    /* Without arrays (capacity 0) there is nothing to move: the caller fills them. */
+    for (k = w->base; w->capacity > 0 && k < w->n; ++k) {
         arrays[0][k & (capacity - 1u)] = AT(w, t, k);
         arrays[1][k & (capacity - 1u)] = AT(w, v, k);
         arrays[2][k & (capacity - 1u)] = AT(w, s, k);

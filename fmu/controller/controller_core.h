@@ -84,7 +84,8 @@ double controller_period(const ControllerParameters *p);
 void window_init(Window *w);
 void window_free(Window *w, ControllerRelease release);
 /* Room for the samples up to absolute index n (the provisional one): 0, or
- * -1 if the allocation failed (nothing changed). */
+ * -1 if the allocation failed (nothing changed).  Stored samples move to
+ * the new arrays; a window without arrays (capacity 0) gets empty ones. */
 int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease release);
 
 /* The outputs at time t for the samples committed so far plus (t, theta,

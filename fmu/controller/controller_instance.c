@@ -635,9 +635,8 @@ CtrlStatus ctrl_deserialize(CtrlInstance *c, const char *function, const unsigne
     if (s == NULL) return ctrl_error(c, function, "out of memory");
     window_init(&s->window);
     s->window.base = counters[0];
-    s->window.n = counters[0];
-    if (window_reserve(&s->window, c->allocate, c->release) != 0 ||
-        (s->window.n = counters[1], window_reserve(&s->window, c->allocate, c->release) != 0)) {
+    s->window.n = counters[1];
+    if (window_reserve(&s->window, c->allocate, c->release) != 0) {
         free_saved(c->release, s);
         return ctrl_error(c, function, "out of memory");
     }

@@ -9,3 +9,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 FMU_PATH = Path(os.environ.get("SLEIGH_FMU", ROOT / "dist" / "ChaplyginSleigh.fmu"))
 FMU3_PATH = Path(os.environ.get("SLEIGH_FMU3", ROOT / "dist" / "ChaplyginSleigh-fmi3.fmu"))
+# The controller FMUs and the turn's SSP archive (issue 12); SLEIGH_CTRL_FMU /
+# SLEIGH_CTRL_FMU3 point at other builds.
+CONTROLLER_FMU_PATH = Path(os.environ.get("SLEIGH_CTRL_FMU", ROOT / "dist" / "SleighController.fmu"))
+CONTROLLER_FMU3_PATH = Path(os.environ.get("SLEIGH_CTRL_FMU3",
+                                           ROOT / "dist" / "SleighController-fmi3.fmu"))
+SSP_PATH = ROOT / "dist" / "SleighTurn.ssp"
+SSP_SCHEMA_DIR = ROOT.parent / "shared" / "ssp-schema"
