@@ -19,7 +19,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "robustness.md"
 TEST_FILES = ["tests/test_bad_input.py", "tests/test_fmi3.py", "tests/test_fuzz_findings.py",
-              "tests/test_issue11.py"]
+              "tests/test_issue11.py", "tests/test_controller_bad_input.py"]
+#: A case that starts with this names the controller FMU (issue 12): its own tables.
+CONTROLLER = "SleighController "
 BEGIN = "<!-- BEGIN GENERATED TABLES (docs/make_robustness.py) -->"
 END = "<!-- END GENERATED TABLES -->"
 STATUS = {"0": "OK", "1": "Warning", "2": "Discard", "3": "Error", "4": "Fatal"}
@@ -71,9 +73,12 @@ def _status(function: str, status: str) -> str:
 def tables(collector: Collector) -> str:
     by_version: dict[str, list] = {"FMI 2.0": [], "FMI 3.0": []}
     for (case, status, category, message), tests in collector.rows.items():
-        function = case.split(" ")[0]
+        controller = case.startswith(CONTROLLER)
+        function = case[len(CONTROLLER):].split(" ")[0] if controller else case.split(" ")[0]
         version = "FMI 3.0" if function.startswith("fmi3") else "FMI 2.0"
-        by_version[version].append((case, status, category, message, sorted(tests)))
+        if controller:
+            version = f"SleighController, {version}"
+        by_version.setdefault(version, []).append((case, status, category, message, sorted(tests)))
     out = []
     for version, rows in by_version.items():
         rows.sort(key=lambda r: (r[0].split(" ")[0], r[0]))
@@ -81,7 +86,7 @@ def tables(collector: Collector) -> str:
         out.append("| Function and bad input | Status | Category | Message logged | Test |")
         out.append("|---|---|---|---|---|")
         for case, status, category, message, tests in rows:
-            function = case.split(" ")[0]
+            function = case[len(CONTROLLER):] if case.startswith(CONTROLLER) else case
             names = "<br>".join(f"`{t.split('::')[0].split('/')[-1]}::{t.split('::')[1]}`"
                                 for t in tests)
             out.append(f"| {_cell(case)} | {_status(function, status)} | {_cell(category)} | "
