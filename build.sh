@@ -34,7 +34,9 @@ FMU3=dist/ChaplyginSleigh-fmi3.fmu
 CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c)
 CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
 CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h)
+CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
 CTRL_FMU=dist/SleighController.fmu
+CTRL_FMU3=dist/SleighController-fmi3.fmu
 SSP=dist/SleighTurn.ssp
 
 log() { printf '[build] %s\n' "$*" >&2; }
@@ -112,9 +114,21 @@ pack_ctrl2() {
         --out "$2"
 }
 
+pack_ctrl3() {
+    .venv/bin/python -m harness.fmu.packaging \
+        --model-description fmu/controller/fmi3/modelDescription.xml \
+        --binary "$1" \
+        --platform x86_64-linux \
+        --documentation fmu/controller/fmi3/documentation/index.html \
+        --sources "${CTRL_SOURCES3[@]}" "${CTRL_HEADERS[@]}" fmu/controller/fmi3/buildDescription.xml \
+        --out "$2"
+}
+
 build_controller() {
     compile_controller build/ctrl/linux64/SleighController.so
     pack_ctrl2 build/ctrl/linux64/SleighController.so "$CTRL_FMU"
+    compile_sources build/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" --
+    pack_ctrl3 build/ctrl/x86_64-linux/SleighController.so "$CTRL_FMU3"
 }
 
 # The turn as an SSP system: both FMUs under resources/ (issue 12).

@@ -69,7 +69,7 @@ static void emit(const CtrlInstance *c, CtrlStatus s, const char *category, cons
     ((fmi2CallbackLogger)c->logger)(c->environment, c->instance_name, status(s), category, escaped);
 }
 
-static const CtrlDialect DIALECT = {GUID, "GUID", 0x43544C32u /* "CTL2" */, 0, emit};
+static const CtrlDialect DIALECT = {GUID, "GUID", 0x43544C32u /* "CTL2" */, 0, 0, emit};
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }

@@ -258,6 +258,7 @@ CtrlStatus ctrl_get_real(CtrlInstance *c, const char *function, const unsigned v
         return ctrl_error(c, function, "vr or value is NULL with nvr = %zu", nvr);
     for (i = 0; i < nvr; ++i) {
         if (is_output(vr[i])) need_outputs = 1;
+        else if (vr[i] == CVR_TIME && c->dialect->has_time_variable) continue;
         else if (!is_input(vr[i]) && real_parameter(&scratch, vr[i]) == NULL)
             return ctrl_error(c, function, "no Real variable has value reference %u", vr[i]);
     }
@@ -272,6 +273,7 @@ CtrlStatus ctrl_get_real(CtrlInstance *c, const char *function, const unsigned v
         case CVR_HEADING_TORQUE: value[i] = o->heading_torque; break;
         case CVR_THETA_REFERENCE: value[i] = o->theta_reference; break;
         case CVR_FEEDFORWARD_TORQUE: value[i] = o->feedforward_torque; break;
+        case CVR_TIME: value[i] = c->time; break;
         default: value[i] = *real_parameter(&c->params, vr[i]); break;
         }
     }
@@ -304,6 +306,8 @@ CtrlStatus ctrl_set_real(CtrlInstance *c, const char *function, const unsigned v
             *target = value[i];
         } else if (is_output(vr[i])) {
             return ctrl_error(c, function, "value reference %u is an output (not settable)", vr[i]);
+        } else if (vr[i] == CVR_TIME && c->dialect->has_time_variable) {
+            return ctrl_error(c, function, "time (value reference %u) is not settable", vr[i]);
         } else {
             return ctrl_error(c, function, "no Real variable has value reference %u", vr[i]);
         }

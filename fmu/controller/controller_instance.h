@@ -40,6 +40,7 @@ typedef struct {
     const char *token_name;       /* "GUID" / "instantiationToken" */
     uint32_t state_magic;         /* first word of a serialised state */
     int prefix_instance_name;     /* the logger is not given the name (FMI 3.0) */
+    int has_time_variable;        /* "time" readable at CVR_TIME (FMI 3.0) */
     CtrlEmit emit;
 } CtrlDialect;
 

@@ -25,7 +25,9 @@ enum {
     CVR_TURN_TIME = 18,
     CVR_HEADING_BEFORE = 19,
     CVR_HEADING_AFTER = 20,
-    CVR_COMMUNICATION_STEP = 21
+    CVR_COMMUNICATION_STEP = 21,
+    /* the independent variable (FMI 3.0 only) */
+    CVR_TIME = 1000
 };
 
 #endif

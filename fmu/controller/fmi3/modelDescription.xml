@@ -1,0 +1,79 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="3.0"
+  modelName="SleighController"
+  instantiationToken="{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
+  description="Feedforward A sin(Omega t + phase) plus heading control on the period-mean heading (Fedonyuk and Tallapragada, Section 6, (25)-(26)) for the ChaplyginSleigh FMU; FMI 3.0"
+  generationTool="hand-written C"
+  version="1.0.0"
+  variableNamingConvention="structured">
+
+  <CoSimulation
+    modelIdentifier="SleighController"
+    canHandleVariableCommunicationStepSize="true"
+    maxOutputDerivativeOrder="2"
+    hasEventMode="false"
+    canGetAndSetFMUState="true"
+    canSerializeFMUState="true"
+    providesDirectionalDerivatives="false"/>
+
+  <UnitDefinitions>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
+    <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+  </UnitDefinitions>
+
+  <TypeDefinitions>
+    <Float64Type name="Time" quantity="Time" unit="s"/>
+    <Float64Type name="Torque" quantity="Torque" unit="N.m"/>
+    <Float64Type name="Angle" quantity="Angle" unit="rad"/>
+    <Float64Type name="AngularVelocity" quantity="AngularVelocity" unit="rad/s"/>
+  </TypeDefinitions>
+
+  <LogCategories>
+    <Category name="logStatusError" description="Errors (always logged)"/>
+    <Category name="logCalls" description="Every fmi3DoStep (the sample it commits)"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="300" stepSize="0.05"/>
+
+  <ModelVariables>
+    <Float64 name="time" valueReference="1000" causality="independent" variability="continuous" declaredType="Time" description="Simulation time"/>
+    <Float64 name="theta" valueReference="0" causality="input" variability="continuous" declaredType="Angle" start="0" description="Sleigh heading (the plant's theta)"/>
+    <Float64 name="omega" valueReference="1" causality="input" variability="continuous" declaredType="AngularVelocity" start="0" description="Yaw rate dtheta/dt (the plant's omega)"/>
+    <Float64 name="tau" valueReference="2" causality="output" variability="continuous" declaredType="Torque" description="Total torque A sin(Omega t + phase) + T_I for the plant's tau (26); output derivatives of order 1 and 2"/>
+    <Float64 name="theta_mean" valueReference="3" causality="output" variability="continuous" declaredType="Angle" description="Period-mean heading (1/T) int_{t-T}^{t} theta ds, T = 2 pi / forcing_frequency"/>
+    <Float64 name="heading_torque" valueReference="4" causality="output" variability="continuous" declaredType="Torque" description="Heading-law torque T_I (clipped to +-torque_limit)"/>
+    <Float64 name="theta_reference" valueReference="5" causality="output" variability="discrete" declaredType="Angle" description="Heading reference theta_r"/>
+    <Float64 name="feedforward_torque" valueReference="6" causality="output" variability="continuous" declaredType="Torque" description="Feedforward A sin(Omega t + phase)"/>
+    <Float64 name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" declaredType="Torque" start="0" description="Feedforward amplitude A (computed by the harness)"/>
+    <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="0" description="Forcing frequency Omega; the window is T = 2 pi / Omega"/>
+    <Float64 name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Feedforward phase"/>
+    <Int32 name="law" valueReference="13" causality="parameter" variability="fixed" start="1" min="0" max="2" description="Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means"/>
+    <Float64 name="ki" valueReference="14" causality="parameter" variability="fixed" unit="N.m/(rad.s)" start="0.003" min="0" description="Integral gain K_I (law 1)"/>
+    <Float64 name="kp" valueReference="15" causality="parameter" variability="fixed" unit="N.m/rad" start="0.12" min="0" description="Proportional gain (law 2)"/>
+    <Float64 name="kd" valueReference="16" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.6" min="0" description="Gain on the period-mean yaw rate (law 2)"/>
+    <Float64 name="torque_limit" valueReference="17" causality="parameter" variability="fixed" declaredType="Torque" start="INF" description="|T_I| saturation (INF: none)"/>
+    <Float64 name="turn_time" valueReference="18" causality="parameter" variability="fixed" declaredType="Time" start="150" description="Time the reference switches to heading_after"/>
+    <Float64 name="heading_before" valueReference="19" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Reference before turn_time"/>
+    <Float64 name="heading_after" valueReference="20" causality="parameter" variability="fixed" declaredType="Angle" start="1.5707963267948966" description="Reference from turn_time on"/>
+    <Float64 name="communication_step" valueReference="21" causality="parameter" variability="fixed" declaredType="Time" start="0.05" min="0" description="Step the output derivatives are built for; 0: exact Taylor derivatives of the feedforward"/>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Output valueReference="2" dependencies="0 1"/>
+    <Output valueReference="3" dependencies="0 1"/>
+    <Output valueReference="4" dependencies="0 1"/>
+    <Output valueReference="5" dependencies=""/>
+    <Output valueReference="6" dependencies=""/>
+    <InitialUnknown valueReference="2"/>
+    <InitialUnknown valueReference="3"/>
+    <InitialUnknown valueReference="4"/>
+    <InitialUnknown valueReference="5"/>
+    <InitialUnknown valueReference="6"/>
+  </ModelStructure>
+</fmiModelDescription>
