@@ -167,6 +167,10 @@ build_sanitized() {
     pack_fmu2 build/sanitize/linux64/ChaplyginSleigh.so build/sanitize/ChaplyginSleigh.fmu
     compile_sources build/sanitize/x86_64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
     pack_fmu3 build/sanitize/x86_64-linux/ChaplyginSleigh.so build/sanitize/ChaplyginSleigh-fmi3.fmu
+    compile_controller build/sanitize/ctrl/linux64/SleighController.so "${SAN_FLAGS[@]}"
+    pack_ctrl2 build/sanitize/ctrl/linux64/SleighController.so build/sanitize/SleighController.fmu
+    compile_sources build/sanitize/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
+    pack_ctrl3 build/sanitize/ctrl/x86_64-linux/SleighController.so build/sanitize/SleighController-fmi3.fmu
 }
 
 run_sanitized_tests() {
@@ -186,6 +190,8 @@ run_sanitized_tests() {
     # finding in the FMU aborts the run.
     SLEIGH_FMU=$PWD/build/sanitize/ChaplyginSleigh.fmu \
     SLEIGH_FMU3=$PWD/build/sanitize/ChaplyginSleigh-fmi3.fmu \
+    SLEIGH_CTRL_FMU=$PWD/build/sanitize/SleighController.fmu \
+    SLEIGH_CTRL_FMU3=$PWD/build/sanitize/SleighController-fmi3.fmu \
     SLEIGH_SANITIZED=1 PYTHONMALLOC=malloc \
     ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
@@ -225,6 +231,13 @@ run_valgrind() {
     log "valgrind memcheck: closed loop, FMU state and serialisation, model exchange, reset, bad input"
     memcheck fmi2 build/valgrind/fmu_driver build/valgrind/fmi2/ChaplyginSleigh.so
     memcheck fmi3 build/valgrind/fmu3_driver build/valgrind/fmi3/ChaplyginSleigh.so
+    # The controller FMU (issue 12): the turn's law over 20 000 steps, FMU states, reset.
+    compile_controller build/valgrind/ctrl2/SleighController.so -g
+    compile_sources build/valgrind/ctrl3/SleighController.so "${CTRL_SOURCES3[@]}" -- -g
+    "$CC" "${driver_flags[@]}" -o build/valgrind/controller_driver fmu/tests_c/controller_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver fmu/tests_c/controller_driver.c -ldl -lm
+    memcheck controller-fmi2 build/valgrind/controller_driver build/valgrind/ctrl2/SleighController.so
+    memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
 }
 
 # ---------------------------------------------------------------- fuzzing
