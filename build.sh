@@ -263,7 +263,7 @@ fuzz_coverage() {
         log "no llvm-profdata/llvm-cov: coverage report skipped"; return 0
     fi
     clang -std=c99 -O0 -g -fprofile-instr-generate -fcoverage-mapping -fsanitize=fuzzer \
-        -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src \
+        -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller \
         -o "$dir/cov_fuzzer" "fuzz/$name.c" "$@" -lm
     rm -f "$dir"/cov-*.profraw
     LLVM_PROFILE_FILE="$dir/cov-%p.profraw" "$dir/cov_fuzzer" -runs=0 "$dir/corpus" >/dev/null 2>&1 || true
@@ -280,13 +280,13 @@ fuzz_one() {
     local name=$1 seconds=$2 seeds=$3; shift 3
     local dir=build/fuzz/$name out=build/fuzz/$name/fuzzer newest
     mkdir -p "$dir"
-    newest=$(ls -t "$@" "${HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h build.sh | head -n 1)
+    newest=$(ls -t "$@" "${HEADERS[@]}" "${CTRL_HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h build.sh | head -n 1)
     if [ ! -f "$out" ] || [ "$newest" -nt "$out" ]; then
         log "compiling $out"
         clang -std=c99 -g -O1 -Wall -Wextra -Werror -fno-omit-frame-pointer \
             -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
             -DMAX_STEPS_PER_DO_STEP=20000L \
-            -I"$(fmi_headers)" -Ifmu/src -o "$out" "fuzz/$name.c" "$@" -lm
+            -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller -o "$out" "fuzz/$name.c" "$@" -lm
     fi
     # Work on a copy of the committed seeds: new finds stay in build/.
     rm -rf "$dir/corpus" && mkdir -p "$dir/corpus" "$dir/artifacts"
@@ -312,6 +312,8 @@ run_fuzz() {
     ensure_clang
     fuzz_one fmi2_fuzzer "$seconds" fuzz/corpus "${SOURCES[@]}"
     fuzz_one fmi3_fuzzer "$seconds" fuzz/corpus3 "${SOURCES3[@]}"
+    # The controller FMU's C code (issue 12): FMI 2.0 call sequences over its core and glue.
+    fuzz_one controller_fuzzer "$seconds" fuzz/corpus_ctrl "${CTRL_SOURCES[@]}"
 }
 
 main() {

@@ -200,3 +200,18 @@ def test_c_tables_agree_with_the_model_description():
     assert c_vr == VR
     glue = (ROOT / "fmu" / "controller" / "controller_fmi2.c").read_text()
     assert f'#define GUID "{GUID}"' in glue
+
+
+def test_a_time_beyond_the_grid_does_not_hang():
+    """A fuzzer find: at t = 1e300 no multiple of communication_step is representable
+    beyond t (the search for the next grid point never ended); the FMU now uses the exact
+    Taylor derivatives there."""
+    host = make_controller({**TURN, "law": 0}, start_time=1e300)
+    try:
+        tau = host.get("tau")[0]
+        rate, accel = host.derivatives()
+        assert tau == pytest.approx(-1.1403 * math.sin(1e300), abs=1e-12)
+        assert rate == pytest.approx(-1.1403 * math.cos(1e300), abs=1e-12)
+        host.fmu.doStep(currentCommunicationPoint=1e300, communicationStepSize=1e290)
+    finally:
+        host.free()

@@ -227,14 +227,16 @@ double controller_coming_step(const ControllerParameters *p, double t, double st
     merge = GRID_MERGE_FRACTION * h;
     breakpoints[0] = p->turn_time;
     breakpoints[1] = p->turn_time + period;
-    /* The first multiple beyond t (a multiple within merge of t is t's own). */
+    /* The first multiple beyond t (a multiple within merge of t is t's own);
+     * none representable (t / h beyond 2^53, or not finite): no step known. */
     k = floor(t / h);
+    if (!isfinite(k) || fabs(k) > 9007199254740992.0) return 0.0;
     next = k * h;
-    while (!(next > t + merge)) {
+    for (i = 0; i < 3 && !(next > t + merge); ++i) {
         k += 1.0;
         next = k * h;
-        if (!isfinite(next)) return 0.0;
     }
+    if (!(next > t + merge) || !isfinite(next)) return 0.0;
     for (i = 0; i < 2; ++i) {
         double b = breakpoints[i];
         if (!(b > 0.0) || (stop_time >= 0.0 && !(b < stop_time))) continue;
