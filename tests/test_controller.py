@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import re
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -197,7 +198,11 @@ def test_fmu_state_and_serialisation_continue_bit_for_bit():
 def test_c_tables_agree_with_the_model_description():
     header = (ROOT / "fmu" / "controller" / "controller_variables.h").read_text()
     c_vr = {name.lower(): int(value) for name, value in re.findall(r"CVR_(\w+) = (\d+)", header)}
-    assert c_vr == VR
+    assert {k: v for k, v in c_vr.items() if k != "time"} == VR  # FMI 2.0 has no "time"
+    root3 = ElementTree.parse(ROOT / "fmu" / "controller" / "fmi3" / "modelDescription.xml").getroot()
+    vr3 = {v.get("name"): int(v.get("valueReference")) for v in root3.find("ModelVariables")}
+    assert vr3 == c_vr
+    assert root3.get("instantiationToken") == GUID
     glue = (ROOT / "fmu" / "controller" / "controller_fmi2.c").read_text()
     assert f'#define GUID "{GUID}"' in glue
 
