@@ -11,7 +11,7 @@ import functools
 import os
 from typing import Callable, TypeVar
 
-__all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError",
+__all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError", "SspError",
            "RegressionError", "HarmonicBalanceError", "FeedforwardError", "LimitCycleError",
            "ScenarioError", "SweepError", "ControllerError", "reports_os_errors"]
 
@@ -99,6 +99,6 @@ def reports_os_errors(function: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-class SystemError_(HarnessError, RuntimeError):
+class SspError(HarnessError, RuntimeError):
     """An SSP system that cannot be read, written or run (bad archive, missing component,
     a component FMU's failure, an unavailable master); the message names it."""

@@ -155,3 +155,28 @@ def test_the_readme_runs_the_turn_in_libcosim_in_three_lines():
     namespace: dict = {}
     exec(compile(block.replace("dist/SleighTurn.ssp", str(SSP_PATH)), "README", "exec"), namespace)
     assert namespace["execution"].status().current_time == 300 * 10**9
+
+
+@pytest.mark.parametrize("master", ["harness", "libcosim", "fmpy"])
+def test_a_broken_component_is_one_line_and_exit_2(master, tmp_path, monkeypatch, capsys):
+    """A controller FMU without binaries inside the archive: one line naming the problem,
+    exit 2, no temporary folder left (libcosim: skipped under the sanitizers)."""
+    import tempfile
+
+    from harness.cli import main
+    from helpers import broken_fmus
+
+    if master == "libcosim" and SANITIZED:
+        pytest.skip("libcosim itself is not built for the sanitizers")
+    broken = broken_fmus.no_binaries(CONTROLLER_FMU_PATH, tmp_path)
+    ssp = write_turn_ssp(tmp_path / "broken.ssp", FMU_PATH, broken)
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    monkeypatch.setenv("TMPDIR", str(scratch))
+    status = main(["system", "--ssp", str(ssp), "--master", master])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert len(err) == 1 and err[0].startswith("sleigh system: error:"), err
+    if master == "harness":
+        assert list(scratch.iterdir()) == []

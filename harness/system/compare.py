@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import defaults
-from ..errors import SystemError_
+from ..errors import SspError
 from .masters import SystemRun, run_fmpy, run_harness, run_libcosim, turn_metrics
 from .ssp import read_ssp
 
@@ -54,7 +54,7 @@ def python_loop_run(ssp_path: str | Path) -> tuple[np.ndarray, np.ndarray, float
 
 def _max_difference(a: SystemRun, b: SystemRun) -> float:
     if len(a.time) != len(b.time) or np.max(np.abs(a.time - b.time)) > 1e-9 * max(1.0, a.time[-1]):
-        raise SystemError_(f"{a.master} and {b.master} ran on different grids")
+        raise SspError(f"{a.master} and {b.master} ran on different grids")
     return float(np.max(np.abs(a.signals["controller.theta_mean"]
                                - b.signals["controller.theta_mean"])))
 
@@ -77,7 +77,7 @@ def compare_masters(ssp_path: str | Path, *, fmpy: bool = True,
     runs = [gs, zoh, jacobi]
     agreements: dict[str, float] = {}
     if len(grid) != len(gs.time) or np.max(np.abs(grid - gs.time)) > 0.0:
-        raise SystemError_("the harness master's grid is not sleigh turn's")
+        raise SspError("the harness master's grid is not sleigh turn's")
     agreements["harness_gauss_seidel_derivatives_vs_turn"] = float(
         np.max(np.abs(gs.signals["controller.theta_mean"] - python_theta_mean)))
     agreements["harness_gauss_seidel_zoh_vs_turn"] = float(

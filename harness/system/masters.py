@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import defaults
-from ..errors import SystemError_
+from ..errors import SspError
 from ..simulation.grid import communication_grid
 from ..simulation.metrics import net_speed_last_period, settling_time
 from .slave import Fmi2Slave
@@ -106,7 +106,7 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
                 exchange: str = "gauss-seidel") -> SystemRun:
     """Run the archive with the harness's master (see the module docstring)."""
     if exchange not in EXCHANGE_ORDERS:
-        raise SystemError_(f"exchange must be one of {', '.join(EXCHANGE_ORDERS)}, got {exchange!r}")
+        raise SspError(f"exchange must be one of {', '.join(EXCHANGE_ORDERS)}, got {exchange!r}")
     ssp_path = Path(ssp_path)
     system = read_ssp(ssp_path)
     step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
@@ -174,7 +174,7 @@ def _ordered_links(links: list["_Link"]) -> list["_Link"]:
         ready = [link for link in remaining if not link.feedthrough or not any(
             other.target is link.source for other in remaining if other is not link)]
         if not ready:
-            raise SystemError_("the connections form an algebraic loop through direct "
+            raise SspError("the connections form an algebraic loop through direct "
                                "feedthrough: no Gauss-Seidel order exists")
         ordered.append(ready[0])
         remaining.remove(ready[0])
@@ -242,18 +242,22 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
         from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
         from libcosimpy.CosimObserver import CosimObserver
     except ImportError:
-        raise SystemError_("libcosim is not installed (pip install libcosimpy)") from None
+        raise SspError("libcosim is not installed (pip install libcosimpy)") from None
     ssp_path = Path(ssp_path)
     system = read_ssp(ssp_path)
     step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
     step_ns = round(step * NS)
     if step_ns <= 0 or abs(step_ns - step * NS) > 1e-6 * step * NS:
-        raise SystemError_(f"libcosim needs a step of whole nanoseconds, got {step!r} s")
+        raise SspError(f"libcosim needs a step of whole nanoseconds, got {step!r} s")
     steps = int(round((system.stop_time - system.start_time) / step))
-    log_output_level(CosimLogLevel.ERROR)
-    execution = CosimExecution.from_ssp_file(str(ssp_path), step_size=step_ns)
+    log_output_level(CosimLogLevel.FATAL)  # its own errors become the one-line SspError
+    try:
+        execution = CosimExecution.from_ssp_file(str(ssp_path), step_size=step_ns)
+    except Exception as exc:  # libcosimpy raises a bare Exception with libcosim's message
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SspError(f"libcosim could not load {ssp_path}: {detail}") from None
     if execution is None or execution.num_slaves() != len(system.components):
-        raise SystemError_(f"libcosim could not load {ssp_path}")
+        raise SspError(f"libcosim could not load {ssp_path}")
     observer = CosimObserver.create_time_series(buffer_size=steps + 10)
     execution.add_observer(observer)
     indices = {c.name: execution.slave_index_from_instance_name(c.name) for c in system.components}
@@ -267,7 +271,7 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
                                    variable_type=_real_type())
     start = clock.perf_counter()
     if not execution.step(steps):
-        raise SystemError_("libcosim failed to step the system")
+        raise SspError("libcosim failed to step the system")
     seconds = clock.perf_counter() - start
     signals = {}
     times = None
@@ -275,7 +279,7 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
         sample_times, numbers, values = _libcosim_samples(observer, indices[key[0]],
                                                           references[key], steps + 1)
         if list(numbers) != list(range(steps + 1)):
-            raise SystemError_(f"libcosim recorded steps {numbers[:3]}...{numbers[-3:]} of "
+            raise SspError(f"libcosim recorded steps {numbers[:3]}...{numbers[-3:]} of "
                                f"{key[0]}.{key[1]}, not 0..{steps}")
         signals[f"{key[0]}.{key[1]}"] = values
         times = sample_times / NS + system.start_time
@@ -304,7 +308,7 @@ def _libcosim_samples(observer, slave_index: int, reference: int, count: int):
     got = function(observer._CosimObserver__ptr, slave_index, reference, 0, count, values,
                    numbers, times)
     if got < 0:
-        raise SystemError_("libcosim: cannot read the recorded time series")
+        raise SspError("libcosim: cannot read the recorded time series")
     return (np.asarray(times[:got], dtype=float), list(numbers[:got]),
             np.asarray(values[:got], dtype=float))
 
@@ -323,7 +327,10 @@ def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
     ssp_path = Path(ssp_path)
     system = read_ssp(ssp_path)
     step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
-    ssd = read_ssd(str(ssp_path))
+    try:
+        ssd = read_ssd(str(ssp_path))
+    except Exception as exc:
+        raise SspError(f"fmpy cannot read {ssp_path}: {exc}") from None
     parameters = ParameterSet(name="bindings")
     for component in find_components(ssd.system):
         for binding in component.parameterBindings:
@@ -332,8 +339,12 @@ def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
                     parameter.name = f"{component.name}.{parameter.name}"
                     parameters.parameters.append(parameter)
     start = clock.perf_counter()
-    result = simulate_ssp(str(ssp_path), start_time=system.start_time, stop_time=system.stop_time,
-                          step_size=step, parameter_set=parameters)
+    try:
+        result = simulate_ssp(str(ssp_path), start_time=system.start_time,
+                              stop_time=system.stop_time, step_size=step, parameter_set=parameters)
+    except Exception as exc:  # fmpy raises its own exceptions (FMICallException, OSError, ...)
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SspError(f"fmpy's simulate_ssp failed on {ssp_path}: {detail}") from None
     seconds = clock.perf_counter() - start
     steps = len(result)
     # Row k holds the outputs after the step that started at result['time'][k].

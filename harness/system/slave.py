@@ -4,7 +4,7 @@
 (``fmi2SetReal``, ``fmi2GetReal``, ``fmi2SetRealInputDerivatives``,
 ``fmi2GetRealOutputDerivatives``, ``fmi2DoStep``) through preallocated ctypes arrays, as
 :class:`harness.fmu.plant.Fmi2Plant` does for the plant.  A failing call raises
-:class:`~harness.errors.SystemError_` with the FMU's own log message.
+:class:`~harness.errors.SspError` with the FMU's own log message.
 """
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from ..errors import SystemError_
+from ..errors import SspError
 
 __all__ = ["Fmi2Slave"]
 
@@ -37,9 +37,9 @@ class Fmi2Slave:
         try:
             description = read_model_description(str(self.path))
         except Exception as exc:
-            raise SystemError_(f"{self.path}: cannot read the model description: {exc}") from None
+            raise SspError(f"{self.path}: cannot read the model description: {exc}") from None
         if description.fmiVersion != "2.0" or description.coSimulation is None:
-            raise SystemError_(f"{self.path}: the harness master needs FMI 2.0 co-simulation "
+            raise SspError(f"{self.path}: the harness master needs FMI 2.0 co-simulation "
                                f"(fmiVersion {description.fmiVersion})")
         self.description = description
         self.vr = {v.name: v.valueReference for v in description.modelVariables}
@@ -50,10 +50,16 @@ class Fmi2Slave:
         self._message: str | None = None
         self._dir = tempfile.mkdtemp(prefix="sleigh-ssp-")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
-        extract(str(self.path), unzipdir=self._dir)
-        self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
-                             modelIdentifier=description.coSimulation.modelIdentifier,
-                             instanceName=instance_name)
+        try:
+            extract(str(self.path), unzipdir=self._dir)
+            self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
+                                 modelIdentifier=description.coSimulation.modelIdentifier,
+                                 instanceName=instance_name)
+        except Exception as exc:
+            self._cleanup()
+            detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise SspError(f"{instance_name} ({self.path.name}): cannot load the FMU: "
+                           f"{detail}") from None
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -64,7 +70,7 @@ class Fmi2Slave:
         except Exception:
             self.fmu.freeLibrary()
             self._cleanup()
-            raise SystemError_(f"{instance_name}: fmi2Instantiate failed: {self._message}") from None
+            raise SspError(f"{instance_name}: fmi2Instantiate failed: {self._message}") from None
         dll, self._c = self.fmu.dll, self.fmu.component
         real = (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_double))
         ordered = (c_void_p, POINTER(c_uint), c_size_t, POINTER(c_int), POINTER(c_double))
@@ -86,9 +92,9 @@ class Fmi2Slave:
         if status >= FIRST_FAILING_STATUS and message:
             self._message = message.decode("utf-8", "replace").strip()
 
-    def _fail(self, what: str) -> SystemError_:
+    def _fail(self, what: str) -> SspError:
         message, self._message = self._message, None
-        return SystemError_(f"{self.name}: {what} failed: {message or 'no message'}")
+        return SspError(f"{self.name}: {what} failed: {message or 'no message'}")
 
     def has_feedthrough(self, output: str) -> bool:
         """Whether ``output`` depends on an input (ModelStructure; no entry: assume so)."""
@@ -105,7 +111,7 @@ class Fmi2Slave:
         """A ctypes array of the value references of ``names``."""
         unknown = [n for n in names if n not in self.vr]
         if unknown:
-            raise SystemError_(f"{self.name} ({self.path.name}) has no variable "
+            raise SspError(f"{self.name} ({self.path.name}) has no variable "
                                + ", ".join(repr(n) for n in unknown))
         return (c_uint * len(names))(*[self.vr[n] for n in names])
 
@@ -118,7 +124,7 @@ class Fmi2Slave:
             for name, value in values.items():
                 kind = self.types.get(name)
                 if kind is None:
-                    raise SystemError_(f"{self.name} has no variable {name!r}")
+                    raise SspError(f"{self.name} has no variable {name!r}")
                 if kind == "Real":
                     fmu.setReal([self.vr[name]], [float(value)])
                 elif kind in ("Integer", "Enumeration"):
@@ -128,7 +134,7 @@ class Fmi2Slave:
                 else:
                     fmu.setString([self.vr[name]], [str(value)])
             fmu.exitInitializationMode()
-        except SystemError_:
+        except SspError:
             raise
         except Exception:
             raise self._fail("initialization") from None

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Mapping
 from xml.etree import ElementTree as ET
 
-from ..errors import SystemError_
+from ..errors import SspError
 
 __all__ = ["SSD", "SSC", "SSV", "OSP", "Component", "Connection", "SystemDescription",
            "write_ssp", "read_ssp", "ssd_bytes", "PLANT_CONNECTORS", "CONTROLLER_CONNECTORS"]
@@ -79,7 +79,7 @@ class SystemDescription:
         for component in self.components:
             if component.name == name:
                 return component
-        raise SystemError_(f"the system {self.name!r} has no component {name!r}")
+        raise SspError(f"the system {self.name!r} has no component {name!r}")
 
 
 def _q(namespace: str, tag: str) -> str:
@@ -154,10 +154,10 @@ def write_ssp(path: str | Path, system: SystemDescription,
         try:
             entries[name] = Path(source).read_bytes()
         except OSError as exc:
-            raise SystemError_(f"cannot read {source}: {exc.strerror}") from None
+            raise SspError(f"cannot read {source}: {exc.strerror}") from None
     for component in system.components:
         if component.source not in entries:
-            raise SystemError_(f"component {component.name!r}: {component.source} is not in "
+            raise SspError(f"component {component.name!r}: {component.source} is not in "
                                "the archive's resources")
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
@@ -176,7 +176,7 @@ def write_ssp(path: str | Path, system: SystemDescription,
 
 def _parse_value(kind: str, text: str | None, where: str) -> float | int:
     if text is None:
-        raise SystemError_(f"{where}: no value")
+        raise SspError(f"{where}: no value")
     try:
         if kind == "Real":
             return float(text)
@@ -186,7 +186,7 @@ def _parse_value(kind: str, text: str | None, where: str) -> float | int:
             return text.strip() in ("true", "1")
     except ValueError:
         pass
-    raise SystemError_(f"{where}: cannot read {kind} value {text!r}")
+    raise SspError(f"{where}: cannot read {kind} value {text!r}")
 
 
 def read_ssp(path: str | Path) -> SystemDescription:
@@ -198,28 +198,28 @@ def read_ssp(path: str | Path) -> SystemDescription:
             text = archive.read("SystemStructure.ssd")
             names = set(archive.namelist())
     except (OSError, zipfile.BadZipFile, KeyError) as exc:
-        raise SystemError_(f"{path}: not an SSP archive with a SystemStructure.ssd ({exc})") from None
+        raise SspError(f"{path}: not an SSP archive with a SystemStructure.ssd ({exc})") from None
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
-        raise SystemError_(f"{path}: SystemStructure.ssd is not XML: {exc}") from None
+        raise SspError(f"{path}: SystemStructure.ssd is not XML: {exc}") from None
     ns = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "osp": OSP}
     system = root.find("ssd:System", ns)
     if root.tag != _q(SSD, "SystemStructureDescription") or system is None:
-        raise SystemError_(f"{path}: SystemStructure.ssd has no SSP 1.0 ssd:System")
+        raise SspError(f"{path}: SystemStructure.ssd has no SSP 1.0 ssd:System")
     components = []
     for c in system.findall("ssd:Elements/ssd:Component", ns):
         name, source = c.get("name"), c.get("source")
         if not name or not source:
-            raise SystemError_(f"{path}: a component without name or source")
+            raise SspError(f"{path}: a component without name or source")
         if source not in names:
-            raise SystemError_(f"{path}: component {name!r}: {source} is not in the archive")
+            raise SspError(f"{path}: component {name!r}: {source} is not in the archive")
         connectors = tuple((k.get("name", ""), k.get("kind", ""))
                            for k in c.findall("ssd:Connectors/ssd:Connector", ns))
         parameters: dict[str, float | int] = {}
         for binding in c.findall("ssd:ParameterBindings/ssd:ParameterBinding", ns):
             if binding.get("source"):
-                raise SystemError_(f"{path}: component {name!r}: only inline ParameterValues "
+                raise SspError(f"{path}: component {name!r}: only inline ParameterValues "
                                    "bindings are read")
             for p in binding.findall("ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/"
                                      "ssv:Parameter", ns):
@@ -237,7 +237,7 @@ def read_ssp(path: str | Path) -> SystemDescription:
     for link in connections:
         for element in (link.start_element, link.end_element):
             if element not in known:
-                raise SystemError_(f"{path}: a connection names the unknown component {element!r}")
+                raise SspError(f"{path}: a connection names the unknown component {element!r}")
     experiment = root.find("ssd:DefaultExperiment", ns)
     start = float(experiment.get("startTime", 0.0)) if experiment is not None else 0.0
     stop = float(experiment.get("stopTime", 300.0)) if experiment is not None else 300.0
