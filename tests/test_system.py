@@ -180,3 +180,26 @@ def test_a_broken_component_is_one_line_and_exit_2(master, tmp_path, monkeypatch
     assert len(err) == 1 and err[0].startswith("sleigh system: error:"), err
     if master == "harness":
         assert list(scratch.iterdir()) == []
+
+
+@no_libcosim_under_sanitizers
+def test_every_master_side_by_side(ssp):
+    """`sleigh system --master all`: one row per master with its cost per step, the Python
+    loop's cost, and the agreements the closing note quotes."""
+    from harness.system.compare import compare_masters
+
+    result = compare_masters(ssp, repeats=1)
+    masters = [(r["master"], r["exchange"], r["derivatives"]) for r in result["runs"]]
+    assert masters == [("harness", "gauss-seidel", True), ("harness", "gauss-seidel", False),
+                       ("harness", "jacobi", False), ("libcosim", "jacobi", False),
+                       ("fmpy", "jacobi", False)]
+    assert all(r["us_per_step"] > 0 for r in result["runs"])
+    assert result["python_loop"]["us_per_step"] > 0
+    a = result["agreements"]
+    print({k: f"{v:.3g}" for k, v in a.items()},
+          {f"{r['master']}/{r['exchange']}/{r['derivatives']}": round(r["us_per_step"], 2)
+           for r in result["runs"]}, round(result["python_loop"]["us_per_step"], 2))
+    assert a["harness_gauss_seidel_derivatives_vs_turn"] <= 1e-10
+    assert a["harness_jacobi_vs_libcosim"] <= 1e-9 and a["fmpy_vs_harness_jacobi"] <= 1e-9
+    # the zero-order hold, not the delay, makes libcosim differ from sleigh turn
+    assert a["harness_gauss_seidel_zoh_vs_turn"] > 1e-4 and a["libcosim_vs_turn"] > 1e-4

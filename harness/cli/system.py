@@ -9,7 +9,7 @@ from typing import Any
 
 from ..errors import OutputError
 from ..validation import finite_json, finite_or_none
-from .main import add_json_option, positive_float
+from .main import add_json_option, positive_float, positive_int
 
 TURN_KEYS = ("heading_before_turn", "heading_final", "settling_time", "vnet",
              "peak_integral_torque")
@@ -35,7 +35,7 @@ def _system(args: argparse.Namespace) -> dict[str, Any]:
     from ..system.masters import run_fmpy, run_harness, run_libcosim, turn_metrics
 
     if args.master == "all":
-        result = compare_masters(args.ssp)
+        result = compare_masters(args.ssp, repeats=args.repeats)
         if args.out is not None:
             try:
                 args.out.mkdir(parents=True, exist_ok=True)
@@ -71,6 +71,8 @@ def _system_text(result: dict[str, Any]) -> str:
                          f"{row['heading_final']:>12.9f}")
         lines.append(f"{'python':<10} {'(sleigh turn)':<13} {'True':<6} "
                      f"{result['python_loop']['us_per_step']:>9.2f}")
+        lines.append(f"(cost per communication step: median of {result['repeats']} interleaved "
+                     "rounds)")
         lines += [f"max |d theta_mean| {key}: {value:.3g} rad"
                   for key, value in result["agreements"].items()]
         return "\n".join(lines)
@@ -86,6 +88,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="the harness master's exchange order (libcosim and fmpy: jacobi)")
     p.add_argument("--no-derivatives", action="store_true",
                    help="harness master: do not pass the controller's output derivatives")
+    p.add_argument("--repeats", type=positive_int, default=3,
+                   help="--master all: rounds of every master (the cost is the median)")
     p.add_argument("--step", type=positive_float, default=None,
                    help="communication step, s (default: the archive's)")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",

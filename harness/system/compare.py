@@ -67,35 +67,63 @@ def _row(run: SystemRun) -> dict[str, Any]:
     return row
 
 
-def compare_masters(ssp_path: str | Path, *, fmpy: bool = True,
-                    libcosim: bool = True) -> dict[str, Any]:
-    """Run every master on the archive; metrics, agreements and costs as one dict."""
-    grid, python_theta_mean, python_seconds, python_steps = python_loop_run(ssp_path)
-    gs = run_harness(ssp_path, derivatives=True, exchange="gauss-seidel")
-    zoh = run_harness(ssp_path, derivatives=False, exchange="gauss-seidel")
-    jacobi = run_harness(ssp_path, exchange="jacobi")
-    runs = [gs, zoh, jacobi]
-    agreements: dict[str, float] = {}
+def compare_masters(ssp_path: str | Path, *, fmpy: bool = True, libcosim: bool = True,
+                    repeats: int = 3) -> dict[str, Any]:
+    """Run every master on the archive ``repeats`` times, interleaved (one round runs each
+    once); metrics and agreements from the first round, the cost per communication step as
+    the median over the rounds."""
+    if repeats < 1:
+        raise SspError(f"repeats must be >= 1, got {repeats!r}")
+    costs: dict[str, list[float]] = {}
+    first: dict[str, Any] | None = None
+    for _ in range(repeats):
+        grid, python_theta_mean, python_seconds, python_steps = python_loop_run(ssp_path)
+        gs = run_harness(ssp_path, derivatives=True, exchange="gauss-seidel")
+        zoh = run_harness(ssp_path, derivatives=False, exchange="gauss-seidel")
+        jacobi = run_harness(ssp_path, exchange="jacobi")
+        runs = [gs, zoh, jacobi]
+        if libcosim:
+            runs.append(run_libcosim(ssp_path))
+        if fmpy:
+            runs.append(run_fmpy(ssp_path))
+        costs.setdefault("python", []).append(python_seconds / python_steps * 1e6)
+        for run in runs:
+            costs.setdefault(_key(run), []).append(run.seconds_per_step * 1e6)
+        if first is None:
+            first = {"grid": grid, "python_theta_mean": python_theta_mean,
+                     "python_steps": python_steps, "runs": runs}
+    assert first is not None
+    grid, python_theta_mean, runs = first["grid"], first["python_theta_mean"], first["runs"]
+    gs, zoh, jacobi = runs[:3]
+    by_master = {run.master: run for run in runs[3:]}
     if len(grid) != len(gs.time) or np.max(np.abs(grid - gs.time)) > 0.0:
         raise SspError("the harness master's grid is not sleigh turn's")
-    agreements["harness_gauss_seidel_derivatives_vs_turn"] = float(
-        np.max(np.abs(gs.signals["controller.theta_mean"] - python_theta_mean)))
-    agreements["harness_gauss_seidel_zoh_vs_turn"] = float(
-        np.max(np.abs(zoh.signals["controller.theta_mean"] - python_theta_mean)))
-    if libcosim:
-        cosim = run_libcosim(ssp_path)
-        runs.append(cosim)
+    agreements: dict[str, float] = {
+        "harness_gauss_seidel_derivatives_vs_turn": float(
+            np.max(np.abs(gs.signals["controller.theta_mean"] - python_theta_mean))),
+        "harness_gauss_seidel_zoh_vs_turn": float(
+            np.max(np.abs(zoh.signals["controller.theta_mean"] - python_theta_mean)))}
+    if "libcosim" in by_master:
+        cosim = by_master["libcosim"]
         agreements["harness_jacobi_vs_libcosim"] = _max_difference(jacobi, cosim)
         # libcosim's fixed grid lacks the two inserted kinks: compare on its own points.
         shared = np.isin(gs.time, cosim.time)
         agreements["libcosim_vs_turn"] = float(np.max(np.abs(
             cosim.signals["controller.theta_mean"][np.isin(cosim.time, gs.time)]
             - python_theta_mean[shared])))
-    if fmpy:
-        fm = run_fmpy(ssp_path)
-        runs.append(fm)
-        agreements["fmpy_vs_harness_jacobi"] = _max_difference(fm, jacobi)
-    return {"runs": [_row(run) for run in runs],
-            "python_loop": {"master": "python controller (sleigh turn)", "steps": python_steps,
-                            "us_per_step": python_seconds / python_steps * 1e6},
+    if "fmpy" in by_master:
+        agreements["fmpy_vs_harness_jacobi"] = _max_difference(by_master["fmpy"], jacobi)
+    rows = []
+    for run in runs:
+        row = _row(run)
+        row["us_per_step"] = float(np.median(costs[_key(run)]))
+        rows.append(row)
+    return {"runs": rows, "repeats": repeats,
+            "python_loop": {"master": "python controller (sleigh turn)",
+                            "steps": first["python_steps"],
+                            "us_per_step": float(np.median(costs["python"]))},
             "agreements": agreements}
+
+
+def _key(run: SystemRun) -> str:
+    return f"{run.master}/{run.exchange}/{run.derivatives}"
