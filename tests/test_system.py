@@ -201,5 +201,6 @@ def test_every_master_side_by_side(ssp):
            for r in result["runs"]}, round(result["python_loop"]["us_per_step"], 2))
     assert a["harness_gauss_seidel_derivatives_vs_turn"] <= 1e-10
     assert a["harness_jacobi_vs_libcosim"] <= 1e-9 and a["fmpy_vs_harness_jacobi"] <= 1e-9
-    # the zero-order hold, not the delay, makes libcosim differ from sleigh turn
+    # without the derivatives (zero-order hold; libcosim also delays by a step) theta_mean
+    # departs from sleigh turn's by ~1e-2 rad during the transients
     assert a["harness_gauss_seidel_zoh_vs_turn"] > 1e-4 and a["libcosim_vs_turn"] > 1e-4
