@@ -204,3 +204,11 @@ def test_every_master_side_by_side(ssp):
     # without the derivatives (zero-order hold; libcosim also delays by a step) theta_mean
     # departs from sleigh turn's by ~1e-2 rad during the transients
     assert a["harness_gauss_seidel_zoh_vs_turn"] > 1e-4 and a["libcosim_vs_turn"] > 1e-4
+
+
+@pytest.mark.parametrize("step", [0.1, 0.02])
+def test_harness_master_at_other_steps_is_sleigh_turn(ssp, step):
+    """--step: the controller's communication_step follows the master's grid."""
+    run = run_harness(ssp, step=step)
+    turn = run_turn(TurnConfig(step=step, fmu_path=FMU_PATH))
+    assert np.max(np.abs(run.signals["controller.theta_mean"] - turn.theta_mean)) <= 1e-10

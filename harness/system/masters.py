@@ -126,7 +126,10 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
         for component in system.components:
             slaves[component.name] = Fmi2Slave(paths[component.name], component.name)
         for component in system.components:
-            slaves[component.name].initialize(float(grid[0]), float(grid[-1]), component.parameters)
+            values = dict(component.parameters)
+            if "communication_step" in values:  # the controller's derivatives assume the grid
+                values["communication_step"] = step
+            slaves[component.name].initialize(float(grid[0]), float(grid[-1]), values)
         return _step_loop(system, slaves, grid, derivatives, exchange)
     finally:
         for slave in slaves.values():
