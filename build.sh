@@ -34,6 +34,14 @@ SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
 HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
+# The controller FMU (issue 12): its own physics-free core and glue.
+CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c)
+CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
+CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h)
+CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
+CTRL_FMU=dist/SleighController.fmu
+CTRL_FMU3=dist/SleighController-fmi3.fmu
+SSP=dist/SleighTurn.ssp
 
 log() { printf '[build] %s\n' "$*" >&2; }
 
@@ -62,7 +70,9 @@ compile_sources() {
     while [ "$1" != "--" ]; do sources+=("$1"); shift; done
     shift
     local newest
-    newest=$(ls -t "${sources[@]}" "${HEADERS[@]}" build.sh | head -n 1)
+    local headers=("${HEADERS[@]}")
+    case "$out" in *SleighController*) headers=("${CTRL_HEADERS[@]}") ;; esac
+    newest=$(ls -t "${sources[@]}" "${headers[@]}" build.sh | head -n 1)
     if [ -f "$out" ] && [ "$out" -nt "$newest" ]; then return 0; fi
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
@@ -94,6 +104,42 @@ pack_fmu3() {
         --out "$2"
 }
 
+# compile_controller OUT [extra flags...]: the FMI 2.0 controller library.
+compile_controller() {
+    local out=$1; shift
+    compile_sources "$out" "${CTRL_SOURCES[@]}" -- "$@"
+}
+pack_ctrl2() {
+    .venv/bin/python -m harness.fmu.packaging \
+        --model-description fmu/controller/fmi2/modelDescription.xml \
+        --binary "$1" \
+        --documentation fmu/controller/fmi2/documentation/index.html \
+        --sources "${CTRL_SOURCES[@]}" "${CTRL_HEADERS[@]}" \
+        --out "$2"
+}
+
+pack_ctrl3() {
+    .venv/bin/python -m harness.fmu.packaging \
+        --model-description fmu/controller/fmi3/modelDescription.xml \
+        --binary "$1" \
+        --platform x86_64-linux \
+        --documentation fmu/controller/fmi3/documentation/index.html \
+        --sources "${CTRL_SOURCES3[@]}" "${CTRL_HEADERS[@]}" fmu/controller/fmi3/buildDescription.xml \
+        --out "$2"
+}
+
+build_controller() {
+    compile_controller build/ctrl/linux64/SleighController.so
+    pack_ctrl2 build/ctrl/linux64/SleighController.so "$CTRL_FMU"
+    compile_sources build/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" --
+    pack_ctrl3 build/ctrl/x86_64-linux/SleighController.so "$CTRL_FMU3"
+}
+
+# The turn as an SSP system: both FMUs under resources/ (issue 12).
+build_ssp() {
+    .venv/bin/python -m harness.system.turn --plant "$FMU" --controller "$CTRL_FMU" --out "$SSP"
+}
+
 build_fmu() {
     compile build/linux64/ChaplyginSleigh.so
     pack_fmu2 build/linux64/ChaplyginSleigh.so "$FMU"
@@ -106,6 +152,8 @@ build_fmu() {
             cp "$fmu" "harness/data/$(basename "$fmu")"
         fi
     done
+    build_controller
+    build_ssp
 }
 
 # The wheel (harness + both FMUs as package data) into dist/.
@@ -124,6 +172,10 @@ build_sanitized() {
     pack_fmu2 build/sanitize/linux64/ChaplyginSleigh.so build/sanitize/ChaplyginSleigh.fmu
     compile_sources build/sanitize/x86_64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
     pack_fmu3 build/sanitize/x86_64-linux/ChaplyginSleigh.so build/sanitize/ChaplyginSleigh-fmi3.fmu
+    compile_controller build/sanitize/ctrl/linux64/SleighController.so "${SAN_FLAGS[@]}"
+    pack_ctrl2 build/sanitize/ctrl/linux64/SleighController.so build/sanitize/SleighController.fmu
+    compile_sources build/sanitize/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
+    pack_ctrl3 build/sanitize/ctrl/x86_64-linux/SleighController.so build/sanitize/SleighController-fmi3.fmu
 }
 
 run_sanitized_tests() {
@@ -143,6 +195,8 @@ run_sanitized_tests() {
     # finding in the FMU aborts the run.
     SLEIGH_FMU=$PWD/build/sanitize/ChaplyginSleigh.fmu \
     SLEIGH_FMU3=$PWD/build/sanitize/ChaplyginSleigh-fmi3.fmu \
+    SLEIGH_CTRL_FMU=$PWD/build/sanitize/SleighController.fmu \
+    SLEIGH_CTRL_FMU3=$PWD/build/sanitize/SleighController-fmi3.fmu \
     SLEIGH_SANITIZED=1 PYTHONMALLOC=malloc \
     ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
@@ -182,6 +236,13 @@ run_valgrind() {
     log "valgrind memcheck: closed loop, FMU state and serialisation, model exchange, reset, bad input"
     memcheck fmi2 build/valgrind/fmu_driver build/valgrind/fmi2/ChaplyginSleigh.so
     memcheck fmi3 build/valgrind/fmu3_driver build/valgrind/fmi3/ChaplyginSleigh.so
+    # The controller FMU (issue 12): the turn's law over 20 000 steps, FMU states, reset.
+    compile_controller build/valgrind/ctrl2/SleighController.so -g
+    compile_sources build/valgrind/ctrl3/SleighController.so "${CTRL_SOURCES3[@]}" -- -g
+    "$CC" "${driver_flags[@]}" -o build/valgrind/controller_driver fmu/tests_c/controller_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver fmu/tests_c/controller_driver.c -ldl -lm
+    memcheck controller-fmi2 build/valgrind/controller_driver build/valgrind/ctrl2/SleighController.so
+    memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
 }
 
 # ---------------------------------------------------------------- fuzzing
@@ -207,7 +268,7 @@ fuzz_coverage() {
         log "no llvm-profdata/llvm-cov: coverage report skipped"; return 0
     fi
     clang -std=c99 -O0 -g -fprofile-instr-generate -fcoverage-mapping -fsanitize=fuzzer \
-        -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src \
+        -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller \
         -o "$dir/cov_fuzzer" "fuzz/$name.c" "$@" -lm
     rm -f "$dir"/cov-*.profraw
     LLVM_PROFILE_FILE="$dir/cov-%p.profraw" "$dir/cov_fuzzer" -runs=0 "$dir/corpus" >/dev/null 2>&1 || true
@@ -224,13 +285,13 @@ fuzz_one() {
     local name=$1 seconds=$2 seeds=$3; shift 3
     local dir=build/fuzz/$name out=build/fuzz/$name/fuzzer newest
     mkdir -p "$dir"
-    newest=$(ls -t "$@" "${HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h fuzz/fuzz_states.h build.sh | head -n 1)
+    newest=$(ls -t "$@" "${HEADERS[@]}" "${CTRL_HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h fuzz/fuzz_states.h build.sh | head -n 1)
     if [ ! -f "$out" ] || [ "$newest" -nt "$out" ]; then
         log "compiling $out"
         clang -std=c99 -g -O1 -Wall -Wextra -Werror -fno-omit-frame-pointer \
             -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
             -DMAX_STEPS_PER_DO_STEP=20000L \
-            -I"$(fmi_headers)" -Ifmu/src -o "$out" "fuzz/$name.c" "$@" -lm
+            -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller -o "$out" "fuzz/$name.c" "$@" -lm
     fi
     # Work on a copy of the committed seeds: new finds stay in build/.
     rm -rf "$dir/corpus" && mkdir -p "$dir/corpus" "$dir/artifacts"
@@ -256,6 +317,8 @@ run_fuzz() {
     ensure_clang
     fuzz_one fmi2_fuzzer "$seconds" fuzz/corpus "${SOURCES[@]}"
     fuzz_one fmi3_fuzzer "$seconds" fuzz/corpus3 "${SOURCES3[@]}"
+    # The controller FMU's C code (issue 12): FMI 2.0 call sequences over its core and glue.
+    fuzz_one controller_fuzzer "$seconds" fuzz/corpus_ctrl "${CTRL_SOURCES[@]}"
 }
 
 # ------------------------------------------------------- other platforms
