@@ -47,8 +47,34 @@ TRANSIENT_PERIODS = 4       # periods from rest before Newton shooting
 SAMPLES_PER_PERIOD = 256    # samples of the measured period
 SHOOTING_TOLERANCE = 1e-10  # residual max|P(x) - x| / max(1, max|x|)
 SCHEDULER_TIMEOUT = 10.0    # s to wait for a Dask scheduler
+WORKER_TIMEOUT = 30.0       # s a Dask sweep waits with no worker before it gives up (exit 2)
 CLOSED_PATH_MAX_AMPLITUDE = 200.0  # N m, closed paths searched in (0, max]
 PATH_PERIODS = 10           # periods of a steady path shown (Fig. 11)
+
+# -- caps on sizes (issue 9, item 6): checked up front, one line and exit 2 ------------------
+# Derived for a machine with a few GB of memory and a user who waits minutes, not days.
+#: Points of a sweep grid: every row is held in memory (~1 kB with its CSV line and dict
+#: entry) and costs ~10 ms of shooting, so 1e6 points are ~1 GB and ~3 CPU-hours.
+MAX_GRID_POINTS = 1_000_000
+#: Values of one SPEC axis (LO:HI:N or a list): the same bound as the whole grid.
+MAX_SPEC_VALUES = MAX_GRID_POINTS
+#: Local worker processes (each holds ~100 MB: numpy, scipy, fmpy and the FMU).
+MAX_WORKERS = 256
+#: Seconds to wait for a scheduler or for a cluster's workers: one day.
+MAX_TIMEOUT = 86_400.0
+#: Communication steps of one closed-loop run (turn): the loop records ~12 floats per
+#: step (~100 B) and takes ~20 us per step, so 1e7 steps are ~1 GB and a few minutes.
+MAX_LOOP_STEPS = 10_000_000
+#: Samples of one forcing period (each a doStep and 9 floats kept): 1e5 is ~7 MB.
+MAX_SAMPLES_PER_PERIOD = 100_000
+#: Forcing periods from rest before the shooting (each ~1-10 ms).
+MAX_TRANSIENT_PERIODS = 100_000
+#: Periods of a steady path shown (Fig. 11; kept at SAMPLES_PER_PERIOD samples each).
+MAX_PATH_PERIODS = 10_000
+#: Harmonic pairs of the harmonic balance (dense (2K+1)-square Jacobians, K^3 time).
+MAX_HARMONICS = 200
+#: Bracketing grid points of the closed-path search (each a shooting, ~10 ms).
+MAX_CLOSED_PATH_GRID = 100_000
 
 # -- commands -------------------------------------------------------------------------------
 REPRODUCE_OUT = "results"

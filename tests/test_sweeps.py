@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -22,7 +23,7 @@ from harness.fmu import open_plant
 from harness.paper import figures
 from harness.sweeps import (CSV_HEADER, SweepGrid, closed_path_amplitudes, parse_spec, read_rows,
                             run_sweep)
-from harness.sweeps import backends
+from harness.sweeps import backends, storage
 from harness.sweeps import run as sweep_run
 from helpers.shooting import scipy_limit_cycle
 
@@ -144,6 +145,7 @@ def test_failed_point_is_marked_and_counted(tmp_path, monkeypatch):
 
 def test_progress_bar_on_stderr(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sweep_run, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # a bar only on a terminal
     run_sweep(SweepGrid((1.0, 2.0), (1.0,)), tmp_path / "s.csv", workers=1)
     captured = capsys.readouterr()
     assert "sweep" in captured.err and captured.out == ""
@@ -181,21 +183,25 @@ def test_killed_sweep_resumes_to_the_clean_file(tmp_path):
                              "--workers", "2"], cwd=ROOT, start_new_session=True, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     csv = killed / "sweep.csv"
+    journal = killed / "sweep.csv.partial"  # rows as they finish, merged into csv at the end
     deadline = time.monotonic() + 60
     try:
         while time.monotonic() < deadline:
-            if csv.exists() and len(_data_lines(csv)) >= 40:
+            if journal.exists() and len(_data_lines(journal)) >= 41:
                 break
             time.sleep(0.01)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its pool: a process group we started
         proc.wait()
-    partial = len(read_rows(csv))
+    assert not csv.exists()  # killed: nothing renamed into place
+    _, journal_rows = storage.read_journal(journal, set(grid.points))
+    partial = len(journal_rows)
     assert 40 <= partial < grid.size
     clean = run_sweep(grid, tmp_path / "clean" / "sweep.csv", workers=2, progress=False)
     resumed = run_sweep(grid, csv, workers=2, resume=True, progress=False)
     assert resumed.resumed == partial and resumed.computed == grid.size - partial
     assert csv.read_bytes() == clean.csv_path.read_bytes()
+    assert not journal.exists()
 
 
 def test_resume_drops_a_truncated_line(tmp_path):
@@ -205,6 +211,7 @@ def test_resume_drops_a_truncated_line(tmp_path):
     lines = text.splitlines(keepends=True)
     cut = tmp_path / "cut.csv"
     cut.write_text("".join(lines[:3]) + lines[3][:-7])  # the last row cut mid-number
+    shutil.copy(tmp_path / "clean.csv.provenance.json", tmp_path / "cut.csv.provenance.json")
     assert len(read_rows(cut)) == 2
     result = run_sweep(grid, cut, workers=1, resume=True, progress=False)
     assert (result.resumed, result.computed) == (2, 4)
@@ -213,6 +220,7 @@ def test_resume_drops_a_truncated_line(tmp_path):
     again = run_sweep(grid, cut, workers=2, resume=True, progress=False)
     assert again.computed == 0 and cut.read_text() == text
     (tmp_path / "other.csv").write_text("a,b\n1,2\n")
+    shutil.copy(tmp_path / "clean.csv.provenance.json", tmp_path / "other.csv.provenance.json")
     with pytest.raises(SweepError, match="not a sweep CSV"):
         run_sweep(grid, tmp_path / "other.csv", resume=True, progress=False)
 

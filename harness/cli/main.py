@@ -12,10 +12,11 @@ import argparse
 import importlib
 import json
 import logging
+import signal
 import sys
 from typing import Any, Callable
 
-from .. import validation
+from .. import defaults, validation
 from ..errors import HarnessError, InputError
 from ..validation import finite_json, json_default
 
@@ -53,6 +54,28 @@ positive_float = _argument_type(lambda v: validation.positive(v, "value", InputE
 non_negative_float = _argument_type(lambda v: validation.non_negative(v, "value", InputError))
 positive_int = _argument_type(lambda v: validation.integer(v, "value", InputError), int,
                               "an integer")
+
+
+def _timeout(value: float) -> float:
+    value = validation.positive(value, "value", InputError, " s")
+    if value > defaults.MAX_TIMEOUT:
+        raise InputError(f"must be <= {defaults.MAX_TIMEOUT:g} s (one day)")
+    return value
+
+
+timeout_float = _argument_type(_timeout)
+
+
+def capped_int(cap: int, minimum: int = 1) -> Callable[[str], int]:
+    """An argparse type: an integer in ``[minimum, cap]`` (a documented cap of defaults)."""
+
+    def check(value: int) -> int:
+        value = validation.integer(value, "value", InputError, minimum)
+        if value > cap:
+            raise InputError(f"must be <= {cap}")
+        return value
+
+    return _argument_type(check, int, "an integer")
 
 
 def add_fmu_option(parser: argparse.ArgumentParser) -> None:
@@ -115,14 +138,44 @@ def _configure_logging() -> None:
         logger.propagate = False
 
 
+class Terminated(BaseException):
+    """Raised in the main thread by SIGTERM, so that cleanup (saving a sweep's rows,
+    stopping its workers, removing unpacked FMUs) runs as for Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise Terminated()
+
+
+class ExitStatus(HarnessError):
+    """A handler's request to print its result and exit with ``status`` (e.g. a limit cycle
+    that did not converge: the JSON is printed, the exit status is 2)."""
+
+    def __init__(self, message: str, result: dict[str, Any], status: int = 2) -> None:
+        super().__init__(message)
+        self.result = result
+        self.status = status
+
+
 def main(argv: list[str] | None = None) -> int:
-    """The ``sleigh`` program (also ``python -m harness``); returns the exit status."""
+    """The ``sleigh`` program (also ``python -m harness``); returns the exit status.
+
+    Exit status: 0 success; 2 an error (one line on standard error); 130 interrupted
+    (SIGINT); 143 terminated (SIGTERM).  An interrupted sweep saves its finished rows.
+    """
     _configure_logging()
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading_is_main():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         result = args.handler(args)
         emit(result, getattr(args, "json", False), getattr(args, "text", None))
+    except ExitStatus as exc:
+        emit(exc.result, getattr(args, "json", False), getattr(args, "text", None))
+        sys.stderr.write(f"sleigh {args.command}: error: {exc}\n")
+        return exc.status
     except HarnessError as exc:
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         sys.stderr.write(f"sleigh {args.command}: error: {message}\n")
@@ -130,4 +183,16 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"sleigh {args.command}: interrupted\n")
         return 130
+    except Terminated:
+        sys.stderr.write(f"sleigh {args.command}: terminated\n")
+        return 143
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def threading_is_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()

@@ -16,7 +16,8 @@ from typing import Any
 
 from .. import defaults
 from ..validation import finite_or_none
-from .main import add_fmu_option, add_json_option, finite_float, positive_float, positive_int
+from .main import (add_fmu_option, add_json_option, finite_float, positive_float, positive_int,
+                   timeout_float)
 
 
 def _limit_cycle(args: argparse.Namespace) -> dict[str, Any]:
@@ -52,8 +53,9 @@ def _sweep(args: argparse.Namespace) -> dict[str, Any]:
     grid = SweepGrid.from_specs(args.amplitude, args.omega)
     out = Path(args.out)
     result = run_sweep(grid, out / "sweep.csv", workers=args.workers, scheduler=args.scheduler,
-                       resume=args.resume, fmu_path=args.fmu,
-                       scheduler_timeout=args.scheduler_timeout)
+                       resume=args.resume, overwrite=args.overwrite, fmu_path=args.fmu,
+                       scheduler_timeout=args.scheduler_timeout,
+                       worker_timeout=args.worker_timeout)
     png = plot_sweep(result, out / "sweep.png")
     summary = result.summary()
     summary["plots"] = [] if png is None else [str(png)]
@@ -111,10 +113,17 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on a Dask distributed cluster, e.g. tcp://HOST:PORT")
-    p.add_argument("--scheduler-timeout", type=positive_float, default=defaults.SCHEDULER_TIMEOUT,
+    p.add_argument("--scheduler-timeout", type=timeout_float, default=defaults.SCHEDULER_TIMEOUT,
                    help="seconds to wait for the scheduler")
-    p.add_argument("--resume", action="store_true",
-                   help="keep the rows already in DIR/sweep.csv; compute only the missing points")
+    p.add_argument("--worker-timeout", type=timeout_float, default=defaults.WORKER_TIMEOUT,
+                   help="seconds a Dask sweep waits while the cluster has no worker, then "
+                        "saves the finished rows and exits 2")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--resume", action="store_true",
+                      help="keep the rows already in DIR/sweep.csv (same FMU, parameters, "
+                           "tolerances and grid, checked); compute only the missing points")
+    mode.add_argument("--overwrite", action="store_true",
+                      help="replace an existing DIR/sweep.csv (only when this run ends)")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_sweep)

@@ -63,7 +63,7 @@ def figure_9(out_dir: str | Path, resolution: tuple[int, int] = FIG9_RESOLUTION,
     out.mkdir(parents=True, exist_ok=True)
     n_a, n_w = resolution
     grid = SweepGrid(tuple(np.linspace(*FIG9_AMPLITUDES, n_a)), tuple(np.linspace(*FIG9_OMEGAS, n_w)))
-    result = run_sweep(grid, out / "figure_9.csv", workers=workers, fmu_path=fmu_path,
+    result = run_sweep(grid, out / "figure_9.csv", workers=workers, fmu_path=fmu_path, overwrite=True,
                        progress=progress)
     plot_sweep(result, out / "figure_9.png",
                "Fig. 9: exact limit cycles from rest (Newton shooting through the FMU)")
@@ -87,7 +87,7 @@ def figure_10(out_dir: str | Path, resolution: int = 201, *, fmu_path: str | Pat
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     grid = SweepGrid(tuple(np.linspace(0.0, FIG10_MAX_AMPLITUDE, resolution)), (FIG10_OMEGA,))
-    result = run_sweep(grid, out / "figure_10.csv", workers=workers, fmu_path=fmu_path,
+    result = run_sweep(grid, out / "figure_10.csv", workers=workers, fmu_path=fmu_path, overwrite=True,
                        progress=progress)
     plot_sweep(result, out / "figure_10.png", "Fig. 10: $\\Omega$ = 15.5 rad/s")
     u0, vnet = masked(result, "u0")[:, 0], masked(result, "vnet")[:, 0]

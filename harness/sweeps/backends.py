@@ -1,29 +1,69 @@
 """Execution back-ends of a sweep: in this process, a local process pool, or a Dask cluster.
 Each yields lists of rows as they finish; a worker keeps one FMU instance per thread and
-resets it per point."""
+resets it per point.
+
+The FMU travels as an :class:`FmuSource`: its sha256 and either a path (the local pool:
+the same machine) or its bytes (Dask: the workers need no shared path).  A worker checks
+the sha256 before it opens the FMU, so every row of a sweep comes from the same FMU.
+
+Local pool workers die with the sweep: they ignore SIGINT (the sweep stops them), ask the
+kernel for SIGKILL when their parent (the forkserver) dies, and a watchdog thread ends a
+worker whose sweep process is gone.  An interrupted or failed pool is killed, never
+joined, so that Ctrl-C or SIGTERM ends the sweep at once.
+"""
 from __future__ import annotations
 
 import atexit
 import concurrent.futures
+import ctypes
 import functools
 import math
 import multiprocessing
 import multiprocessing.util
 import os
+import signal
+import tempfile
 import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Iterator, Sequence
 
+from .. import defaults
 from ..analysis.limit_cycle import find_limit_cycle
-from ..errors import SweepError
+from ..errors import HarnessError, SweepError
 from ..fmu.plant import Plant, open_plant
 from .rows import SweepRow
+from .storage import fmu_sha256
 
-__all__ = ["compute_point", "compute_chunk", "default_workers", "MAX_CHUNK", "TASKS_PER_WORKER"]
+__all__ = ["compute_point", "compute_chunk", "default_workers", "FmuSource", "MAX_CHUNK",
+           "TASKS_PER_WORKER", "WATCHDOG_INTERVAL"]
 
 #: Largest number of points sent to a worker in one task.
 MAX_CHUNK = 32
 #: Target number of tasks per worker (for load balance and streaming of rows).
 TASKS_PER_WORKER = 16
+#: Seconds between a pool worker's checks that its sweep process is alive.
+WATCHDOG_INTERVAL = 0.5
+#: Seconds between checks of a Dask cluster's workers while waiting for rows.
+DASK_POLL_INTERVAL = 0.5
+#: Seconds between looks for finished Dask tasks.
+DASK_WAIT_STEP = 0.02
+
+
+@dataclass(frozen=True)
+class FmuSource:
+    """The sweep's FMU as workers receive it: ``sha256`` and a ``path`` or its ``data``."""
+
+    sha256: str
+    path: str | None = None
+    data: bytes | None = None
+
+    @classmethod
+    def from_path(cls, path: str | Path, ship: bool = False) -> "FmuSource":
+        data = Path(path).read_bytes()
+        return cls(sha256=fmu_sha256(data), path=None if ship else str(path),
+                   data=data if ship else None)
 
 
 def compute_point(plant: Plant, amplitude: float, forcing_frequency: float) -> SweepRow:
@@ -31,24 +71,63 @@ def compute_point(plant: Plant, amplitude: float, forcing_frequency: float) -> S
     return SweepRow.from_cycle(find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False))
 
 
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+        return f"Dask worker {worker.name} ({worker.address})"
+    except (ImportError, ValueError):
+        return f"worker process {os.getpid()}"
+
+
+def open_source(source: FmuSource) -> Plant:
+    """The FMU of ``source`` as a plant, after checking its sha256 (SweepError otherwise)."""
+    if source.data is not None:
+        data = source.data
+    else:
+        try:
+            data = Path(source.path).read_bytes()
+        except OSError as exc:
+            raise SweepError(f"cannot read the FMU {source.path}: {exc.strerror or exc}") from None
+    found = fmu_sha256(data)
+    if found != source.sha256:
+        where = "the FMU bytes received" if source.path is None else f"the FMU {source.path}"
+        raise SweepError(f"{where} have sha256 {found[:12]}..., not the sweep's "
+                         f"{source.sha256[:12]}... (changed during the sweep?)")
+    if source.path is not None:
+        return open_plant(source.path)
+    fd, name = tempfile.mkstemp(prefix="sleigh-shipped-", suffix=".fmu")
+    try:
+        with os.fdopen(fd, "wb") as stream:
+            stream.write(data)
+        return open_plant(name)  # unpacked into its own folder: the copy can go at once
+    finally:
+        os.unlink(name)
+
+
 @functools.lru_cache(maxsize=None)
-def _thread_plant(fmu_path: str | None, thread_id: int) -> Plant:
+def _thread_plant(source: FmuSource, thread_id: int) -> Plant:
     """One FMU instance per worker process and thread, instantiated once and reset per point.
 
     Closed (its unpacked FMU removed) when the worker process exits, whether it ends
     through multiprocessing (which skips atexit) or normally.
     """
     del thread_id  # part of the cache key only
-    plant = open_plant(fmu_path)
+    plant = open_source(source)
     atexit.register(plant.close)
     multiprocessing.util.Finalize(plant, plant.close, exitpriority=10)
     return plant
 
 
-def compute_chunk(fmu_path: str | None, points: Sequence[tuple[float, float]]) -> list[SweepRow]:
-    """Worker task: rows of ``points`` with this worker's cached FMU instance."""
-    plant = _thread_plant(fmu_path, threading.get_ident())
-    return [compute_point(plant, a, w) for a, w in points]
+def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> list[SweepRow]:
+    """Worker task: rows of ``points`` with this worker's cached FMU instance.  A failure
+    names the worker (Dask name and address, or pid)."""
+    try:
+        plant = _thread_plant(source, threading.get_ident())
+        return [compute_point(plant, a, w) for a, w in points]
+    except HarnessError as exc:
+        raise SweepError(f"{_worker_name()}: {exc}") from None
 
 
 def _chunks(points: Sequence[tuple[float, float]], workers: int) -> list[tuple[tuple[float, float], ...]]:
@@ -56,25 +135,91 @@ def _chunks(points: Sequence[tuple[float, float]], workers: int) -> list[tuple[t
     return [tuple(points[i:i + size]) for i in range(0, len(points), size)]
 
 
-def _run_serial(points: Sequence[tuple[float, float]], fmu_path: str | None) -> Iterator[list[SweepRow]]:
-    with open_plant(fmu_path) as plant:
+def _run_serial(points: Sequence[tuple[float, float]], source: FmuSource) -> Iterator[list[SweepRow]]:
+    with open_source(source) as plant:
         for a, w in points:
             yield [compute_point(plant, a, w)]
 
 
-def _run_pool(points: Sequence[tuple[float, float]], fmu_path: str | None,
+# -- the local pool: workers that die with the sweep --------------------------------------------
+
+def _process_alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stream:
+            state = stream.read().rsplit(")", 1)[1].split()[0]
+        return state not in ("Z", "X")
+    except FileNotFoundError:
+        return False
+    except OSError:  # pragma: no cover - no /proc: ask the kernel
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            pass
+        return True
+
+
+def _watchdog(sweep_pid: int, parent_pid: int) -> None:
+    while True:
+        time.sleep(WATCHDOG_INTERVAL)
+        if os.getppid() != parent_pid or not _process_alive(sweep_pid):
+            os._exit(1)
+
+
+def _worker_init(sweep_pid: int) -> None:
+    """Pool worker set-up: ignore SIGINT (the sweep stops its workers), die with the
+    forkserver (PR_SET_PDEATHSIG) and, through a watchdog, with the sweep process."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+    threading.Thread(target=_watchdog, args=(sweep_pid, os.getppid()), daemon=True,
+                     name="sleigh-watchdog").start()
+
+
+def _kill_pool(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Stop a pool now: SIGKILL its workers, then shut it down without joining the queue."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for process in processes:
+        try:
+            process.kill()
+        except (OSError, ValueError, AttributeError):
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        try:
+            process.join(timeout=2.0)
+        except (OSError, ValueError, AssertionError):
+            pass
+
+
+def _run_pool(points: Sequence[tuple[float, float]], source: FmuSource,
               workers: int) -> Iterator[list[SweepRow]]:
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload(["harness.sweeps"])
-    with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures = [pool.submit(compute_chunk, fmu_path, chunk) for chunk in _chunks(points, workers)]
-        try:
-            for future in concurrent.futures.as_completed(futures):
-                yield future.result()
-        finally:
-            for future in futures:
-                future.cancel()
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                                  initializer=_worker_init, initargs=(os.getpid(),))
+    finished = False
+    try:
+        futures = [pool.submit(compute_chunk, source, chunk) for chunk in _chunks(points, workers)]
+        for future in concurrent.futures.as_completed(futures):
+            try:
+                rows = future.result()
+            except concurrent.futures.process.BrokenProcessPool:
+                raise SweepError("a worker process of the pool died (killed, or out of memory?)") from None
+            yield rows
+        finished = True
+    finally:
+        if finished:
+            pool.shutdown(wait=True)
+        else:
+            _kill_pool(pool)
 
+
+# -- Dask -------------------------------------------------------------------------------------
 
 def _connect(scheduler: str, timeout: float):
     try:
@@ -88,21 +233,61 @@ def _connect(scheduler: str, timeout: float):
         raise SweepError(f"cannot reach the scheduler {scheduler!r}: {message}") from None
 
 
-def _run_dask(points: Sequence[tuple[float, float]], fmu_path: str | None,
-              client) -> Iterator[list[SweepRow]]:
+def _worker_count(client) -> int:
+    try:
+        return len(client.scheduler_info(n_workers=-1).get("workers", {}))
+    except Exception:  # the scheduler itself gone: no workers either
+        return 0
+
+
+def _run_dask(points: Sequence[tuple[float, float]], source: FmuSource, client,
+              worker_timeout: float = defaults.WORKER_TIMEOUT) -> Iterator[list[SweepRow]]:
+    """Rows from the Dask cluster of ``client``; SweepError once the cluster has had no
+    worker for ``worker_timeout`` seconds (the rows finished so far are kept)."""
     from distributed import as_completed
 
+    futures = []
     try:
         workers = max(1, sum(client.nthreads().values()))
-        futures = [client.submit(compute_chunk, fmu_path, chunk, pure=False)
+        futures = [client.submit(compute_chunk, source, chunk, pure=False)
                    for chunk in _chunks(points, workers)]
-        try:
-            for future in as_completed(futures, loop=client.loop):
-                yield future.result()
-        finally:
-            client.cancel(futures)
+        finished = as_completed(futures, loop=client.loop)
+        alone_since: float | None = None
+        last_check = time.monotonic()
+        while not finished.is_empty():
+            batch = finished.next_batch(block=False)
+            for future in batch:
+                try:
+                    rows = future.result()
+                except HarnessError:
+                    raise
+                except Exception as exc:
+                    message = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+                    raise SweepError(f"Dask task failed on {client.scheduler.address}: "
+                                     f"{type(exc).__name__}: {message}") from None
+                yield rows
+            if batch:
+                alone_since = None
+                continue
+            time.sleep(DASK_WAIT_STEP)
+            now = time.monotonic()
+            if now - last_check < DASK_POLL_INTERVAL:
+                continue
+            last_check = now
+            if _worker_count(client) > 0:
+                alone_since = None
+            elif alone_since is None:
+                alone_since = now
+            elif now - alone_since >= worker_timeout:
+                raise SweepError(f"no Dask worker at {client.scheduler.address} for "
+                                 f"{worker_timeout:g} s; {finished.count()} tasks unfinished "
+                                 "(finished rows are saved; --resume continues)")
     finally:
-        client.close()
+        try:
+            if futures:
+                client.cancel(futures)
+        finally:
+            client.close()
 
 
 def default_workers() -> int:

@@ -12,14 +12,18 @@ net speed (displacement over one period projected on the period-mean heading, ov
 ``T``), which changes sign where the path closes.  A point whose shooting fails is
 written with ``converged=false`` and NaN measures.
 
-CSV: columns :data:`CSV_COLUMNS`, floats written with ``repr`` (exact round trip), rows
-appended as they finish and finally rewritten in grid order (amplitude-major), so a
-resumed sweep's file equals an uninterrupted one byte for byte.
+CSV: columns :data:`CSV_COLUMNS`, floats written with ``repr`` (exact round trip), in
+grid order (amplitude-major), so a resumed sweep's file equals an uninterrupted one byte
+for byte.  Nothing existing is lost (:mod:`harness.sweeps.storage`): a lock allows one
+sweep per CSV, rows go to a journal as they finish, and the CSV and its provenance
+sidecar are replaced atomically (on success, failure or interrupt alike); an existing
+CSV is replaced only with ``overwrite=True`` and continued only with ``resume=True``,
+after its provenance (FMU sha256, parameters, tolerances, grid, version) is checked.
 """
 from __future__ import annotations
 
 import contextlib
-import os
+import json
 import sys
 import time
 from dataclasses import dataclass
@@ -31,7 +35,9 @@ import numpy as np
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
 from .backends import _connect, _run_dask, _run_pool, _run_serial, default_workers
-from .rows import CSV_HEADER, SweepRow, read_rows
+from . import storage
+from .backends import FmuSource
+from .rows import CSV_HEADER, SweepRow
 from .spec import SweepGrid
 
 __all__ = ["SweepResult", "run_sweep", "PROGRESS_DELAY"]
@@ -74,88 +80,146 @@ class SweepResult:
                 "points_per_second": self.computed / self.wall_time if self.wall_time > 0 else None}
 
 
-def _write_sorted(csv_path: Path, grid: SweepGrid, rows: dict[tuple[float, float], SweepRow]) -> None:
-    temporary = csv_path.with_name(csv_path.name + ".tmp")
-    with open(temporary, "w") as stream:
-        stream.write(CSV_HEADER)
-        for point in grid.points:
-            stream.write(rows[point].csv_line())
-    os.replace(temporary, csv_path)
+def _csv_text(grid: SweepGrid, rows: dict[tuple[float, float], SweepRow]) -> str:
+    return CSV_HEADER + "".join(rows[p].csv_line() for p in grid.points if p in rows)
+
+
+def _load_existing(csv_path: Path, record: dict, grid: SweepGrid) -> dict[tuple[float, float], SweepRow]:
+    """The rows of the CSV and of a killed sweep's journal, checked against ``record``."""
+    wanted = set(grid.points)
+    rows: dict[tuple[float, float], SweepRow] = {}
+    if csv_path.exists() and csv_path.stat().st_size > 0:
+        storage.check_provenance(record, storage.read_provenance(storage.provenance_path(csv_path)),
+                                 csv_path)
+        rows = {key: row for key, (_, row) in storage.read_csv_rows(csv_path, wanted).items()}
+    journal = storage.journal_path(csv_path)
+    if journal.exists():
+        found, journal_rows = storage.read_journal(journal, wanted)
+        if found is not None:
+            storage.check_provenance(record, found, journal)
+        for key, (number, row) in journal_rows.items():
+            if key in rows and rows[key] != row:
+                raise SweepError(f"{journal} line {number} gives A = {row.A!r}, Omega = "
+                                 f"{row.forcing_frequency!r} other values than {csv_path.name}")
+            rows[key] = row
+    return rows
 
 
 @reports_os_errors
 def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = None,
-              scheduler: str | None = None, resume: bool = False,
+              scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
               fmu_path: str | Path | None = None, progress: bool = True,
               scheduler_timeout: float = defaults.SCHEDULER_TIMEOUT,
+              worker_timeout: float = defaults.WORKER_TIMEOUT,
               on_rows: Callable[[list[SweepRow]], None] | None = None) -> SweepResult:
     """Compute every grid point's limit cycle and write ``csv_path``.
 
     Args:
         grid: the ``A x Omega`` grid.
-        csv_path: the CSV to write (rows appended as they finish, then rewritten in grid order).
+        csv_path: the CSV to write (with ``csv_path.provenance.json``; see the module notes).
         workers: processes of the local pool (default: all cores; 1 runs in this process).
         scheduler: a Dask scheduler address (``tcp://HOST:PORT``); overrides ``workers``.
-        resume: keep the rows already in ``csv_path`` and compute only the missing points.
-        fmu_path: the FMU (default dist/ChaplyginSleigh.fmu); it must be readable by the
-            workers at the same path.
-        progress: a tqdm bar on standard error (shown once the sweep has run 1 s).
+            The FMU's bytes are sent to the workers (no shared path needed).
+        resume: keep the rows already in ``csv_path`` (and in the journal of a killed sweep)
+            and compute only the missing points; refused if their provenance differs.
+        overwrite: replace an existing ``csv_path`` (only once this run ends).
+        fmu_path: the FMU (default: the packaged one, or ``$SLEIGH_FMU``).
+        progress: a tqdm bar on standard error (shown once the sweep has run 1 s, and only
+            when standard error is a terminal).
         scheduler_timeout: seconds to wait for the scheduler.
+        worker_timeout: seconds a Dask sweep waits while the cluster has no worker.
         on_rows: called with each batch of finished rows (after they are written).
 
     Raises:
-        SweepError: bad workers, an unreachable scheduler, a CSV that is not a sweep's.
+        SweepError: bad workers, an unreachable scheduler or a cluster without workers, a
+            CSV that exists (without resume/overwrite), is not a sweep's, has other
+            provenance, a duplicate or a non-finite converged row, or a folder in use by
+            another sweep.  The rows finished before any failure or interrupt are saved.
     """
+    from ..analysis import limit_cycle
+    from ..fmu.plant import SleighParameters, Tolerances, _fmi_version, default_fmu_path
+
     start = time.perf_counter()
     csv_path = Path(csv_path)
+    if resume and overwrite:
+        raise SweepError("resume and overwrite exclude each other")
     n_workers = (default_workers() if workers is None
                  else validation.integer(workers, "workers", SweepError))
-    fmu = None if fmu_path is None else str(Path(fmu_path).resolve())
-    if fmu is not None and not Path(fmu).is_file():
+    if n_workers > defaults.MAX_WORKERS:
+        raise SweepError(f"workers must be <= {defaults.MAX_WORKERS}, got {workers!r}")
+    if grid.size > defaults.MAX_GRID_POINTS:
+        raise SweepError(f"the grid has {grid.size} points, more than the cap "
+                         f"{defaults.MAX_GRID_POINTS}")
+    worker_timeout = validation.positive(worker_timeout, "worker_timeout", SweepError, " s")
+    fmu = Path(fmu_path).resolve() if fmu_path is not None else default_fmu_path()
+    if not fmu.is_file():
         raise SweepError(f"FMU not found: {fmu}")
-    wanted = set(grid.points)
-    done: dict[tuple[float, float], SweepRow] = {}
-    if resume and csv_path.exists():
-        for row in read_rows(csv_path):
-            if row.key in wanted:
-                done[row.key] = row
-    resumed = len(done)
-    missing = [p for p in grid.points if p not in done]
-    # Connect before touching the CSV, so an unreachable scheduler loses nothing.
-    client = _connect(scheduler, scheduler_timeout) if scheduler is not None and missing else None
-    try:
-        csv_path.parent.mkdir(parents=True, exist_ok=True)
-        # Start the file afresh with the rows kept, then append as rows finish.
-        with open(csv_path, "w") as stream:
-            stream.write(CSV_HEADER)
-            for point in grid.points:
-                if point in done:
-                    stream.write(done[point].csv_line())
-            stream.flush()
-            if missing:
+    fmi_version, _ = _fmi_version(fmu)
+    source = FmuSource.from_path(fmu, ship=scheduler is not None)
+    record = storage.provenance(
+        grid, fmu_sha=source.sha256, fmi_version=fmi_version, parameters=SleighParameters(),
+        tolerances=Tolerances(),
+        shooting={"tolerance": limit_cycle.DEFAULT_TOLERANCE,
+                  "transient_periods": limit_cycle.DEFAULT_TRANSIENT_PERIODS,
+                  "samples_per_period": limit_cycle.DEFAULT_SAMPLES_PER_PERIOD})
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    journal_file = storage.journal_path(csv_path)
+    with storage.SweepLock(csv_path):
+        exists = (csv_path.exists() and csv_path.stat().st_size > 0) or journal_file.exists()
+        if resume:
+            done = _load_existing(csv_path, record, grid)
+        elif exists and not overwrite:
+            raise SweepError(f"{csv_path} exists; pass --resume to continue it or --overwrite "
+                             "to replace it")
+        else:
+            done = {}
+        resumed = len(done)
+        missing = [p for p in grid.points if p not in done]
+        computed = 0
+        if missing:
+            # Connect before touching any file, so an unreachable scheduler changes nothing.
+            client = _connect(scheduler, scheduler_timeout) if scheduler is not None else None
+            journal = storage.Journal(journal_file, record, fresh=not resume)
+            try:
                 if client is not None:
-                    batches = _run_dask(missing, fmu, client)
+                    batches = _run_dask(missing, source, client, worker_timeout)
                 elif n_workers == 1 or len(missing) == 1:
-                    batches = _run_serial(missing, fmu)
+                    batches = _run_serial(missing, source)
                 else:
-                    batches = _run_pool(missing, fmu, min(n_workers, len(missing)))
+                    batches = _run_pool(missing, source, min(n_workers, len(missing)))
                 from tqdm import tqdm
 
+                show = progress and sys.stderr.isatty()
                 with tqdm(total=len(missing), file=sys.stderr, delay=PROGRESS_DELAY, unit="pt",
-                          disable=not progress, desc="sweep", leave=False) as bar, \
+                          disable=not show, desc="sweep", leave=False) as bar, \
                         contextlib.closing(batches):
                     for batch in batches:
+                        journal.append(batch)
                         for row in batch:
                             done[row.key] = row
-                            stream.write(row.csv_line())
-                        stream.flush()
+                        computed += len(batch)
                         bar.update(len(batch))
                         if on_rows is not None:
                             on_rows(batch)
-    finally:
-        if client is not None:
-            client.close()
-    _write_sorted(csv_path, grid, done)
+            finally:
+                # Saved on success, failure and interrupt alike; a run that computed nothing
+                # leaves the existing files as they were.
+                journal.close()
+                if computed or (resume and done):
+                    _save(csv_path, grid, done, record)
+                    journal.remove()
+                elif not resume:
+                    journal.remove()  # a fresh journal that holds no row
+        elif resume and (journal_file.exists() or csv_path.read_text() != _csv_text(grid, done)):
+            _save(csv_path, grid, done, record)
+            journal_file.unlink(missing_ok=True)
     rows = tuple(done[p] for p in grid.points)
-    return SweepResult(grid=grid, rows=rows, csv_path=csv_path, computed=len(missing),
+    return SweepResult(grid=grid, rows=rows, csv_path=csv_path, computed=computed,
                        resumed=resumed, wall_time=time.perf_counter() - start)
+
+
+def _save(csv_path: Path, grid: SweepGrid, done: dict, record: dict) -> None:
+    """The CSV (grid order) and its provenance, each written to a temporary file and renamed."""
+    storage.write_atomically(storage.provenance_path(csv_path),
+                             json.dumps(record, indent=1, sort_keys=True) + "\n")
+    storage.write_atomically(csv_path, _csv_text(grid, done))

@@ -1,0 +1,327 @@
+"""Safe storage of a sweep: one sweep per CSV at a time (a lock file), a provenance sidecar
+that ``--resume`` checks, an append-only journal of the rows of a running sweep, and an
+atomic final rename, so that no existing result is ever truncated, shrunk or mixed.
+
+Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
+
+``P.lock``
+    Held (``flock``, exclusive, non-blocking) by the running sweep and removed when it
+    ends.  Its content is one JSON object ``{"pid", "host", "started", "argv"}`` naming the
+    holder.  The kernel releases an ``flock`` when its holder dies, so a lock file left by a
+    killed sweep is *stale*: the next sweep takes it over (and says so in the log).
+``P.provenance.json``
+    What the rows of ``P`` were computed with (:func:`provenance`): the FMU's sha256 and
+    FMI version, the sleigh parameters, the integrator tolerances, the shooting settings,
+    the grid (sizes, ends and sha256 of its exact values) and the harness version.
+    Written with ``P``; ``--resume`` refuses to mix rows of another provenance and names
+    the first difference in one line.
+``P.partial``
+    The journal of a running sweep: one line ``# sleigh-sweep-journal {provenance}``, the
+    CSV header, then every row as it finishes (flushed).  On every exit the sweep merges
+    the journal into ``P`` (written to ``P.tmp`` and renamed) and removes it; after a
+    SIGKILL it stays, and ``--resume`` continues from it.
+"""
+from __future__ import annotations
+
+import datetime
+import errno
+import fcntl
+import hashlib
+import json
+import logging
+import math
+import os
+import socket
+import sys
+from dataclasses import asdict
+from pathlib import Path
+from typing import Iterable
+
+from ..errors import SweepError
+from .rows import CSV_HEADER, SweepRow
+
+__all__ = ["SweepLock", "provenance", "provenance_difference", "fmu_sha256", "harness_version",
+           "read_checked_rows", "Journal", "write_atomically", "lock_path", "journal_path",
+           "provenance_path", "PROVENANCE_FORMAT", "JOURNAL_MARK"]
+
+LOG = logging.getLogger("harness")
+
+PROVENANCE_FORMAT = "sleigh-sweep-provenance/1"
+JOURNAL_MARK = "# sleigh-sweep-journal "
+#: Version of the shooting's convergence test (part of the provenance: rows found with
+#: another test are not mixed).  2: scale-aware noise floor (issue 9, item 8).
+SHOOTING_CONVERGENCE_TEST = 2
+
+
+def lock_path(csv_path: Path) -> Path:
+    return csv_path.with_name(csv_path.name + ".lock")
+
+
+def journal_path(csv_path: Path) -> Path:
+    return csv_path.with_name(csv_path.name + ".partial")
+
+
+def provenance_path(csv_path: Path) -> Path:
+    return csv_path.with_name(csv_path.name + ".provenance.json")
+
+
+# -- provenance ------------------------------------------------------------------------------
+
+def fmu_sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def harness_version() -> str:
+    """The installed distribution's version (``chaplygin-sleigh``), else ``"unknown"``."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("chaplygin-sleigh")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
+
+
+def _values_sha256(values: Iterable[float]) -> str:
+    return hashlib.sha256(",".join(repr(float(v)) for v in values).encode()).hexdigest()
+
+
+def _axis(values: tuple[float, ...]) -> dict:
+    return {"count": len(values), "first": values[0], "last": values[-1],
+            "sha256": _values_sha256(values)}
+
+
+def provenance(grid, *, fmu_sha: str, fmi_version: str, parameters, tolerances,
+               shooting: dict) -> dict:
+    """The provenance record of a sweep (see the module notes); JSON-ready."""
+    return {
+        "format": PROVENANCE_FORMAT,
+        "fmu_sha256": fmu_sha,
+        "fmi_version": fmi_version,
+        "parameters": asdict(parameters),
+        "tolerances": asdict(tolerances),
+        "shooting": dict(shooting, convergence_test=SHOOTING_CONVERGENCE_TEST),
+        "grid": {"amplitudes": _axis(grid.amplitudes), "omegas": _axis(grid.omegas)},
+        "harness_version": harness_version(),
+    }
+
+
+def _short(value: object) -> str:
+    if isinstance(value, str) and len(value) == 64:
+        return value[:12] + "..."
+    if isinstance(value, dict) and set(value) == {"count", "first", "last", "sha256"}:
+        return f"{value['count']} values {value['first']!r}..{value['last']!r}"
+    return json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)
+
+
+def provenance_difference(wanted: dict, found: dict) -> str | None:
+    """None if ``found`` equals ``wanted``, else one phrase naming the first difference."""
+    keys = ["format", "fmu_sha256", "fmi_version", "parameters", "tolerances", "shooting",
+            "grid", "harness_version"]
+    for key in keys:
+        a, b = wanted.get(key), found.get(key)
+        if a == b:
+            continue
+        if isinstance(a, dict) and isinstance(b, dict):
+            for sub in sorted(set(a) | set(b)):
+                if a.get(sub) != b.get(sub):
+                    return f"{key}.{sub} is {_short(a.get(sub))} here but {_short(b.get(sub))} in the file"
+        return f"{key} is {_short(a)} here but {_short(b)} in the file"
+    return None
+
+
+def read_provenance(path: Path) -> dict | None:
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        return None
+    try:
+        value = json.loads(text)
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise SweepError(f"{path} is not a sweep provenance file (not JSON)") from None
+    if not isinstance(value, dict):
+        raise SweepError(f"{path} is not a sweep provenance file")
+    return value
+
+
+def check_provenance(wanted: dict, found: dict | None, source: Path) -> None:
+    if found is None:
+        raise SweepError(f"{source} has no provenance ({provenance_path(source).name} missing), "
+                         "so --resume cannot check it; pass --overwrite to recompute")
+    difference = provenance_difference(wanted, found)
+    if difference is not None:
+        raise SweepError(f"--resume refuses to mix results: {difference} ({source}); "
+                         "pass --overwrite to recompute")
+
+
+# -- reading rows strictly -----------------------------------------------------------------------
+
+_MEASURES = ("u0", "vnet", "C_u", "C_w", "max_multiplier")
+
+
+def read_checked_rows(path: Path, lines: list[str], first_line: int, wanted: set,
+                      ) -> dict[tuple[float, float], tuple[int, SweepRow]]:
+    """Rows of ``lines`` (data lines of ``path``; ``first_line`` is the 1-based number of the
+    first) by grid point, with their line numbers.
+
+    A last line without its newline (a sweep killed mid-write) is dropped.  Raises
+    SweepError naming the line for a malformed line elsewhere, a point outside the grid, a
+    point given twice, or a converged row with a non-finite measure.
+    """
+    rows: dict[tuple[float, float], tuple[int, SweepRow]] = {}
+    for index, line in enumerate(lines):
+        number = first_line + index
+        if index == len(lines) - 1 and not line.endswith("\n"):
+            break
+        row = SweepRow.parse(line)
+        if row is None:
+            raise SweepError(f"{path} line {number} is not a sweep row: {line.strip()[:60]!r}")
+        if row.key not in wanted:
+            raise SweepError(f"{path} line {number}: A = {row.A!r}, Omega = "
+                             f"{row.forcing_frequency!r} is not a point of the grid")
+        if row.key in rows:
+            raise SweepError(f"{path} line {number} repeats A = {row.A!r}, Omega = "
+                             f"{row.forcing_frequency!r} of line {rows[row.key][0]}")
+        if row.converged:
+            for name in _MEASURES:
+                value = getattr(row, name)
+                if not math.isfinite(value):
+                    raise SweepError(f"{path} line {number}: a converged row with {name} = {value!r}")
+        rows[row.key] = (number, row)
+    return rows
+
+
+def read_csv_rows(path: Path, wanted: set) -> dict[tuple[float, float], tuple[int, SweepRow]]:
+    try:
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise SweepError(f"{path} is not a sweep CSV (not text)") from None
+    if not text:
+        return {}
+    lines = text.splitlines(keepends=True)
+    if lines[0] != CSV_HEADER:
+        raise SweepError(f"{path} is not a sweep CSV (header {lines[0].strip()!r})")
+    return read_checked_rows(path, lines[1:], 2, wanted)
+
+
+def read_journal(path: Path, wanted: set) -> tuple[dict | None, dict]:
+    """(provenance, rows) of a journal; (None, {}) for an empty or headless one."""
+    try:
+        text = path.read_text()
+    except UnicodeDecodeError:
+        raise SweepError(f"{path} is not a sweep journal (not text)") from None
+    lines = text.splitlines(keepends=True)
+    if len(lines) < 2 or not lines[0].startswith(JOURNAL_MARK) or lines[1] != CSV_HEADER:
+        if len(lines) <= 2 and all(line.startswith(JOURNAL_MARK) or CSV_HEADER.startswith(line)
+                                   for line in lines):
+            return None, {}  # killed while writing its first lines: holds no row
+        raise SweepError(f"{path} is not a sweep journal")
+    try:
+        found = json.loads(lines[0][len(JOURNAL_MARK):])
+    except json.JSONDecodeError:
+        raise SweepError(f"{path} line 1 is not a journal's provenance") from None
+    return found, read_checked_rows(path, lines[2:], 3, wanted)
+
+
+# -- writing -------------------------------------------------------------------------------------
+
+def write_atomically(path: Path, text: str) -> None:
+    """``text`` into ``path`` through ``path.tmp``, fsynced, then renamed over ``path``."""
+    temporary = path.with_name(path.name + ".tmp")
+    with open(temporary, "w") as stream:
+        stream.write(text)
+        stream.flush()
+        os.fsync(stream.fileno())
+    os.replace(temporary, path)
+
+
+class Journal:
+    """The append-only journal of a running sweep (see the module notes)."""
+
+    def __init__(self, path: Path, record: dict, *, fresh: bool) -> None:
+        self.path = path
+        if fresh or not path.exists() or path.stat().st_size == 0:
+            self._stream = open(path, "w")
+            self._stream.write(JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER)
+        else:
+            # Continue it; a row cut mid-write by a kill is dropped (it was never read).
+            data = path.read_bytes()
+            cut = data.rfind(b"\n") + 1
+            self._stream = open(path, "r+")
+            self._stream.truncate(cut)
+            self._stream.seek(cut)
+            if cut == 0 or data.count(b"\n") < 2:
+                self._stream.seek(0)
+                self._stream.truncate(0)
+                self._stream.write(JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER)
+        self._stream.flush()
+
+    def append(self, rows: Iterable[SweepRow]) -> None:
+        self._stream.write("".join(row.csv_line() for row in rows))
+        self._stream.flush()
+
+    def close(self) -> None:
+        self._stream.close()
+
+    def remove(self) -> None:
+        self.close()
+        self.path.unlink(missing_ok=True)
+
+
+# -- the lock ------------------------------------------------------------------------------------
+
+def _holder(text: str) -> str:
+    try:
+        info = json.loads(text)
+        return f"pid {info['pid']} on {info['host']}, since {info['started']}"
+    except (json.JSONDecodeError, KeyError, TypeError):
+        return "an unknown process"
+
+
+class SweepLock:
+    """One sweep per CSV at a time: ``flock`` on ``P.lock`` holding the holder's pid."""
+
+    def __init__(self, csv_path: Path) -> None:
+        self.path = lock_path(csv_path)
+        self._fd: int | None = None
+
+    def __enter__(self) -> "SweepLock":
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                os.close(fd)
+                if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                    raise
+                try:
+                    text = self.path.read_text()
+                except OSError:
+                    text = ""
+                raise SweepError(f"{self.path.parent} is in use by another sweep ({_holder(text)}; "
+                                 f"lock {self.path})") from None
+            # The holder may have removed the file between our open and flock: retry.
+            try:
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        previous = os.read(fd, 4096).decode(errors="replace")
+        if previous.strip():
+            LOG.info("took over the stale lock %s (%s, no longer running)", self.path, _holder(previous))
+        info = {"pid": os.getpid(), "host": socket.gethostname(),
+                "started": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                "argv": sys.argv}
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, (json.dumps(info) + "\n").encode(), 0)
+        self._fd = fd
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        if self._fd is not None:
+            try:
+                self.path.unlink(missing_ok=True)
+            finally:
+                os.close(self._fd)
+                self._fd = None
