@@ -40,7 +40,8 @@ from .. import defaults
 from ..errors import PlantError
 from ..parameters import SleighParameters
 
-__all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path",
+__all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path", "remove_unpacked_fmus",
+           "remove_stale_unpacked",
            "ForcingSpec", "Tolerances", "STATE_NAMES", "OUTPUT_NAMES", "START_NAMES"]
 
 LOG = logging.getLogger("harness")
@@ -83,6 +84,71 @@ class Tolerances:
     """Tolerances of the FMU's embedded Dormand-Prince integrator."""
     rel_tol: float = defaults.REL_TOL
     abs_tol: float = defaults.ABS_TOL
+
+
+#: Prefix of the folders FMUs are unpacked into (``sleigh-fmu-PID-XXXX`` in the temporary
+#: directory): the pid lets a later process remove the folders of a killed one.
+UNPACK_PREFIX = "sleigh-fmu-"
+#: Unpacked folders of this process's open plants.
+_LIVE_UNPACKED: set[str] = set()
+_stale_checked = False
+
+
+def _remove_unpacked(folder: str) -> None:
+    _LIVE_UNPACKED.discard(folder)
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def remove_unpacked_fmus() -> None:
+    """Remove every FMU this process has unpacked (for an emergency exit: a worker told to
+    stop by a signal, which then leaves through ``os._exit``)."""
+    for folder in list(_LIVE_UNPACKED):
+        _remove_unpacked(folder)
+
+
+def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie."""
+    try:
+        with open(f"/proc/{pid}/stat") as stream:
+            return stream.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except FileNotFoundError:
+        return False
+    except (OSError, IndexError):
+        pass
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_stale_unpacked() -> None:
+    """Once per process: :func:`remove_stale_unpacked`."""
+    global _stale_checked
+    if not _stale_checked:
+        _stale_checked = True
+        remove_stale_unpacked()
+
+
+def remove_stale_unpacked() -> None:
+    """Remove the unpacked FMUs of processes that no longer exist (e.g. sweep workers
+    killed with SIGKILL, which no cleanup of their own survives)."""
+    root = Path(tempfile.gettempdir())
+    try:
+        entries = list(root.glob(UNPACK_PREFIX + "*-*"))
+    except OSError:
+        return
+    for entry in entries:
+        pid_text = entry.name[len(UNPACK_PREFIX):].split("-", 1)[0]
+        if not pid_text.isdigit() or int(pid_text) == os.getpid() or _pid_alive(int(pid_text)):
+            continue
+        try:
+            if entry.is_dir() and entry.stat().st_uid == os.getuid():
+                shutil.rmtree(entry, ignore_errors=True)
+        except OSError:
+            pass
 
 
 def _fmi_version(path: Path) -> tuple[str, Any]:
@@ -163,9 +229,11 @@ class Plant:
                              + ", ".join(repr(n) for n in missing))
         self._closed = True
         self._failure_message: str | None = None
-        self._unzip_dir = tempfile.mkdtemp(prefix="sleigh-fmu-")
+        _remove_stale_unpacked()
+        self._unzip_dir = tempfile.mkdtemp(prefix=f"{UNPACK_PREFIX}{os.getpid()}-")
+        _LIVE_UNPACKED.add(self._unzip_dir)
         # Removes the unpacked FMU even if close() is never called (at exit at the latest).
-        self._cleanup = weakref.finalize(self, shutil.rmtree, self._unzip_dir, True)
+        self._cleanup = weakref.finalize(self, _remove_unpacked, self._unzip_dir)
         try:
             try:
                 extract(str(path), unzipdir=self._unzip_dir)

@@ -32,7 +32,8 @@ from typing import Iterator, Sequence
 from .. import defaults
 from ..analysis.limit_cycle import find_limit_cycle
 from ..errors import HarnessError, SweepError
-from ..fmu.plant import Plant, open_plant
+from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
+                         remove_unpacked_fmus)
 from .rows import SweepRow
 from .storage import fmu_sha256
 
@@ -45,6 +46,8 @@ MAX_CHUNK = 32
 TASKS_PER_WORKER = 16
 #: Seconds between a pool worker's checks that its sweep process is alive.
 WATCHDOG_INTERVAL = 0.5
+#: Seconds an interrupted sweep gives its workers to leave after SIGTERM, before SIGKILL.
+POOL_STOP_TIMEOUT = 1.0
 #: Seconds between checks of a Dask cluster's workers while waiting for rows.
 DASK_POLL_INTERVAL = 0.5
 #: Seconds between looks for finished Dask tasks.
@@ -143,37 +146,35 @@ def _run_serial(points: Sequence[tuple[float, float]], source: FmuSource) -> Ite
 
 # -- the local pool: workers that die with the sweep --------------------------------------------
 
-def _process_alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as stream:
-            state = stream.read().rsplit(")", 1)[1].split()[0]
-        return state not in ("Z", "X")
-    except FileNotFoundError:
-        return False
-    except OSError:  # pragma: no cover - no /proc: ask the kernel
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:
-            pass
-        return True
+_LEAVING = threading.Lock()
+
+
+def _leave(status: int) -> None:
+    """End a pool worker now, its unpacked FMUs removed (``os._exit``: no queue to join).
+    One thread does it (the SIGTERM handler or the watchdog); the other waits for the end."""
+    with _LEAVING:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        remove_unpacked_fmus()
+        os._exit(status)
 
 
 def _watchdog(sweep_pid: int, parent_pid: int) -> None:
     while True:
         time.sleep(WATCHDOG_INTERVAL)
-        if os.getppid() != parent_pid or not _process_alive(sweep_pid):
-            os._exit(1)
+        if os.getppid() != parent_pid or not _pid_alive(sweep_pid):
+            _leave(1)
 
 
 def _worker_init(sweep_pid: int) -> None:
-    """Pool worker set-up: ignore SIGINT (the sweep stops its workers), die with the
-    forkserver (PR_SET_PDEATHSIG) and, through a watchdog, with the sweep process."""
+    """Pool worker set-up: ignore SIGINT (the sweep stops its workers), leave cleanly on
+    SIGTERM, get SIGTERM when the forkserver dies (PR_SET_PDEATHSIG) and, through a
+    watchdog, leave when the sweep process is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, lambda signum, frame: _leave(128 + signum))
     try:
         libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+        libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):  # pragma: no cover - not Linux
         pass
     threading.Thread(target=_watchdog, args=(sweep_pid, os.getppid()), daemon=True,
@@ -183,17 +184,29 @@ def _worker_init(sweep_pid: int) -> None:
 def _kill_pool(pool: concurrent.futures.ProcessPoolExecutor) -> None:
     """Stop a pool now: SIGKILL its workers, then shut it down without joining the queue."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
-    for process in processes:
-        try:
-            process.kill()
-        except (OSError, ValueError, AttributeError):
-            pass
+    for stop in ("terminate", "kill"):  # SIGTERM: the worker removes its unpacked FMU
+        for process in processes:
+            try:
+                getattr(process, stop)()
+            except (OSError, ValueError, AttributeError):
+                pass
+        deadline = time.monotonic() + POOL_STOP_TIMEOUT
+        for process in processes:
+            try:
+                process.join(timeout=max(0.0, deadline - time.monotonic()))
+            except (OSError, ValueError, AssertionError):
+                pass
+        if not any(_is_alive(p) for p in processes):
+            break
     pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        try:
-            process.join(timeout=2.0)
-        except (OSError, ValueError, AssertionError):
-            pass
+    remove_stale_unpacked()  # the FMUs of workers that had no time to remove their own
+
+
+def _is_alive(process) -> bool:
+    try:
+        return process.is_alive()
+    except (OSError, ValueError, AssertionError):
+        return False
 
 
 def _run_pool(points: Sequence[tuple[float, float]], source: FmuSource,

@@ -1,0 +1,61 @@
+"""Issue 9, item 5: SIGINT, SIGTERM and SIGKILL to a real ``sleigh sweep --workers 2``
+(a process group of its own) end it within 5 s, with its finished rows saved and no
+process of its session (forkserver, workers, resource tracker) left behind (``ps``)."""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from harness.sweeps import SweepGrid, storage
+from helpers.processes import (data_lines, environment, kill_session, start, wait_for_no_orphans,
+                               wait_until)
+
+SPECS = ("0.5:40:100", "0.5:20:40")  # 4000 points: ~10 s on 2 workers, never finished here
+LIMIT = 5.0
+
+
+@pytest.mark.parametrize("signum, to_group, status", [
+    (signal.SIGINT, True, 130), (signal.SIGINT, True, 130), (signal.SIGINT, True, 130),
+    (signal.SIGINT, False, 130), (signal.SIGTERM, False, 143), (signal.SIGTERM, True, 143),
+    (signal.SIGKILL, False, -9),
+], ids=["int-group-1", "int-group-2", "int-group-3", "int-main", "term-main", "term-group",
+        "kill-main"])
+def test_item5_signals_end_the_sweep_with_rows_saved_and_no_orphans(tmp_path, signum, to_group, status):
+    out = tmp_path / "out"
+    proc = start("sweep", "--amplitude", SPECS[0], "--omega", SPECS[1], "--out", "out",
+                 "--workers", "2", cwd=tmp_path, env=environment(tmp_path))
+    try:
+        journal = out / "sweep.csv.partial"
+        assert wait_until(lambda: data_lines(journal) >= 20, 60), proc.stderr
+        sent = time.monotonic()
+        if to_group:
+            os.killpg(proc.pid, signum)  # what Ctrl-C in a terminal does
+        else:
+            proc.send_signal(signum)
+        _, err = proc.communicate(timeout=30)
+        elapsed = time.monotonic() - sent
+        orphans = wait_for_no_orphans(proc.pid, timeout=LIMIT)
+    finally:
+        kill_session(proc.pid)
+    assert proc.returncode == status, err
+    assert elapsed < LIMIT, f"took {elapsed:.1f} s to end"
+    assert orphans == [], orphans
+    assert "Traceback" not in err, err
+    grid = SweepGrid.from_specs(*SPECS)
+    if signum == signal.SIGKILL:  # no chance to save: the journal keeps the rows
+        _, rows = storage.read_journal(journal, set(grid.points))
+        assert len(rows) >= 20
+    else:
+        assert err.strip().splitlines()[-1] == ("sleigh sweep: interrupted" if signum == signal.SIGINT
+                                                else "sleigh sweep: terminated")
+        assert not journal.exists()
+        rows = storage.read_csv_rows(out / "sweep.csv", set(grid.points))
+        assert 20 <= len(rows) < grid.size
+    assert not (out / "sweep.csv.lock").exists() or signum == signal.SIGKILL
+    # No unpacked FMU of a worker is left in TMPDIR (item 16), even after SIGKILL of the
+    # sweep: its workers get SIGTERM from the kernel when the forkserver goes.
+    left = lambda: list((tmp_path / "scratch").glob("sleigh-fmu-*"))  # noqa: E731
+    assert wait_until(lambda: not left(), LIMIT), left()
