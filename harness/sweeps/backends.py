@@ -131,6 +131,10 @@ def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> l
         return [compute_point(plant, a, w) for a, w in points]
     except HarnessError as exc:
         raise SweepError(f"{_worker_name()}: {exc}") from None
+    except OSError as exc:  # e.g. no room for the FMU in the worker's temporary directory
+        where = f" {exc.filename}" if exc.filename else ""
+        raise SweepError(f"{_worker_name()}: cannot open the FMU:{where} "
+                         f"{exc.strerror or exc}") from None
 
 
 def _chunks(points: Sequence[tuple[float, float]], workers: int) -> list[tuple[tuple[float, float], ...]]:
