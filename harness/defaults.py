@@ -62,10 +62,10 @@ MAX_SPEC_VALUES = MAX_GRID_POINTS
 MAX_WORKERS = 256
 #: Seconds to wait for a scheduler or for a cluster's workers: one day.
 MAX_TIMEOUT = 86_400.0
-#: Communication steps of one closed-loop run (turn): the loop records ~12 floats per
-#: step (~100 B) and takes ~20 us per step, so 1e7 steps are ~1 GB and a few minutes.
-MAX_LOOP_STEPS = 10_000_000
-#: Samples of one forcing period (each a doStep and 9 floats kept): 1e5 is ~7 MB.
+#: Communication steps of one closed-loop run (turn): measured ~400 B and ~30 us per step
+#: (120 000 steps: +44 MB, 3.7 s), so 2e6 steps are ~0.8 GB and about a minute.
+MAX_LOOP_STEPS = 2_000_000
+#: Samples of one forcing period (each a doStep, 9 floats kept): measured +45 MB at 1e5.
 MAX_SAMPLES_PER_PERIOD = 100_000
 #: Forcing periods from rest before the shooting (each ~1-10 ms).
 MAX_TRANSIENT_PERIODS = 100_000
@@ -75,6 +75,8 @@ MAX_PATH_PERIODS = 10_000
 MAX_HARMONICS = 200
 #: Bracketing grid points of the closed-path search (each a shooting, ~10 ms).
 MAX_CLOSED_PATH_GRID = 100_000
+#: Timed repeats of a benchmark (each a few seconds).
+MAX_BENCH_REPEATS = 1_000
 
 # -- commands -------------------------------------------------------------------------------
 REPRODUCE_OUT = "results"

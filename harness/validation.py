@@ -48,16 +48,20 @@ def non_negative(value: object, name: str, error: type[Exception], unit: str = "
     return number
 
 
-def integer(value: object, name: str, error: type[Exception], minimum: int = 1) -> int:
-    """An integer (``operator.index``: int or numpy integer, not bool) >= ``minimum``."""
+def integer(value: object, name: str, error: type[Exception], minimum: int = 1,
+            maximum: int | None = None) -> int:
+    """An integer (``operator.index``: int or numpy integer, not bool) >= ``minimum`` (and
+    <= ``maximum``, a documented cap of :mod:`harness.defaults`, when given)."""
     if not isinstance(value, bool):
         try:
             number = operator.index(value)  # type: ignore[arg-type]
         except TypeError:
             pass
         else:
-            if number >= minimum:
+            if number >= minimum and (maximum is None or number <= maximum):
                 return number
+    if maximum is not None:
+        raise error(f"{name} must be an integer in [{minimum}, {maximum}], got {value!r}")
     raise error(f"{name} must be an integer >= {minimum}, got {value!r}")
 
 

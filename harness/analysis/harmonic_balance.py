@@ -64,7 +64,7 @@ from typing import Callable, Optional, Tuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .. import validation
+from .. import defaults, validation
 from ..errors import HarmonicBalanceError
 from ..parameters import SleighParameters
 
@@ -574,7 +574,8 @@ def _validate_omega(forcing_frequency: object) -> float:
 
 
 def _validate_harmonics(harmonics: object) -> int:
-    return validation.integer(harmonics, "harmonics", HarmonicBalanceError)
+    return validation.integer(harmonics, "harmonics", HarmonicBalanceError,
+                              maximum=defaults.MAX_HARMONICS)
 
 
 def _validate_solver_controls(tol: object, max_iterations: object) -> Tuple[float, int]:

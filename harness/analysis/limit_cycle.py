@@ -213,8 +213,14 @@ def _checked_omega(forcing_frequency: float) -> float:
     return validation.positive(forcing_frequency, "omega", LimitCycleError, " rad/s")
 
 
+#: Caps of the counts (harness.defaults, derived from memory and time there).
+_COUNT_CAPS = {"transient_periods": defaults.MAX_TRANSIENT_PERIODS,
+               "samples_per_period": defaults.MAX_SAMPLES_PER_PERIOD,
+               "periods": defaults.MAX_PATH_PERIODS, "settle_periods": defaults.MAX_TRANSIENT_PERIODS}
+
+
 def _checked_count(value: int, name: str, minimum: int) -> int:
-    return validation.integer(value, name, LimitCycleError, minimum)
+    return validation.integer(value, name, LimitCycleError, minimum, _COUNT_CAPS.get(name))
 
 
 # -----------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@ import argparse
 from typing import Any
 
 from .. import defaults
-from .main import add_fmu_option, add_json_option, finite_float, positive_float, positive_int
+from .main import add_fmu_option, add_json_option, capped_int, finite_float, positive_float
 
 
 def _hb(args: argparse.Namespace) -> dict[str, Any]:
@@ -41,14 +41,14 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("hb", help="harmonic-balance limit cycle (paper Section 4, eqs. (16))")
     p.add_argument("--amplitude", type=finite_float, required=True, help="A, N m")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--harmonics", type=positive_int, default=defaults.HARMONICS, help="K harmonic pairs")
+    p.add_argument("--harmonics", type=capped_int(defaults.MAX_HARMONICS), default=defaults.HARMONICS, help="K harmonic pairs")
     add_json_option(p)
     p.set_defaults(handler=_hb)
 
     p = sub.add_parser("feedforward", help="forcing amplitude for a target v_net (Section 5)")
     p.add_argument("--vnet", type=positive_float, required=True, help="target v_net, m/s")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--harmonics", type=positive_int, default=defaults.HARMONICS, help="K harmonic pairs")
+    p.add_argument("--harmonics", type=capped_int(defaults.MAX_HARMONICS), default=defaults.HARMONICS, help="K harmonic pairs")
     p.add_argument("--sign", choices=("negative", "positive"), default="negative",
                    help="branch of A (a choice of phase; the paper's is negative)")
     add_fmu_option(p)

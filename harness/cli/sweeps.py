@@ -16,7 +16,7 @@ from typing import Any
 
 from .. import defaults
 from ..validation import finite_or_none
-from .main import (add_fmu_option, add_json_option, finite_float, positive_float, positive_int,
+from .main import (add_fmu_option, add_json_option, capped_int, finite_float, positive_float,
                    timeout_float)
 
 
@@ -93,11 +93,13 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                        help="exact limit cycle reached from rest (Newton shooting through the FMU)")
     p.add_argument("--amplitude", type=finite_float, required=True, help="A, N m")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--transient-periods", type=positive_int, default=defaults.TRANSIENT_PERIODS,
+    p.add_argument("--transient-periods", type=capped_int(defaults.MAX_TRANSIENT_PERIODS),
+                   default=defaults.TRANSIENT_PERIODS,
                    help="periods from rest before Newton")
     p.add_argument("--details", action="store_true",
                    help="also print the signed v_net, residual, initial state and timing")
-    p.add_argument("--samples", type=positive_int, default=defaults.SAMPLES_PER_PERIOD,
+    p.add_argument("--samples", type=capped_int(defaults.MAX_SAMPLES_PER_PERIOD, 8),
+                   default=defaults.SAMPLES_PER_PERIOD,
                    help="samples of the measured period")
     add_fmu_option(p)
     add_json_option(p)
@@ -109,7 +111,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--omega", required=True, metavar="SPEC",
                    help="Omega values, rad/s (> 0): LO:HI:N or a comma list")
     p.add_argument("--out", required=True, metavar="DIR", help="writes DIR/sweep.csv and DIR/sweep.png")
-    p.add_argument("--workers", type=positive_int, default=None,
+    p.add_argument("--workers", type=capped_int(defaults.MAX_WORKERS), default=None,
                    help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on a Dask distributed cluster, e.g. tcp://HOST:PORT")
@@ -132,7 +134,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
     p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
                    help="search A in (0, max], N m")
-    p.add_argument("--grid-points", type=positive_int, default=None,
+    p.add_argument("--grid-points", type=capped_int(defaults.MAX_CLOSED_PATH_GRID, 2), default=None,
                    help="bracketing grid points (default: one per N m, at least 40)")
     add_fmu_option(p)
     add_json_option(p)
@@ -144,7 +146,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="A values, N m: a comma list or LO:HI:N")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="writes DIR/paths.{png,csv} and DIR/closed_paths.{png,csv}")
-    p.add_argument("--periods", type=positive_int, default=defaults.PATH_PERIODS,
+    p.add_argument("--periods", type=capped_int(defaults.MAX_PATH_PERIODS), default=defaults.PATH_PERIODS,
                    help="periods shown after the 4T transient")
     p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
                    help="closed paths searched in (0, max], N m")

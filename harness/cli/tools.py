@@ -9,7 +9,7 @@ from typing import Any
 
 from .. import defaults
 from ..validation import finite_or_none
-from .main import add_fmu_option, add_json_option, emit, positive_int
+from .main import add_fmu_option, add_json_option, capped_int, emit
 
 
 def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
@@ -72,7 +72,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_regression, text=_regression_text)
 
     p = sub.add_parser("bench", help="FMU vs pure-Python closed loop; harness cost per step")
-    p.add_argument("--repeats", type=positive_int, default=defaults.BENCH_REPEATS, help="timed runs (median)")
+    p.add_argument("--repeats", type=capped_int(defaults.MAX_BENCH_REPEATS), default=defaults.BENCH_REPEATS, help="timed runs (median)")
     p.add_argument("--no-sweep", action="store_true", help="skip the Fig. 9 sweep benchmark")
     add_fmu_option(p)
     add_json_option(p)

@@ -7,6 +7,9 @@ from typing import Iterable
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import defaults
+from ..errors import ScenarioError as _CapError
+
 __all__ = ["communication_grid", "GRID_MERGE_TOLERANCE", "GRID_MERGE_FRACTION"]
 
 #: Relative distance under which the end time replaces the last grid point.
@@ -29,7 +32,11 @@ def communication_grid(duration: float, step: float,
     them; one closer than ``GRID_MERGE_FRACTION * step`` to a grid point replaces that
     point instead (no sliver steps).
     """
-    count = int(math.floor(duration / step * (1.0 + 1e-12)))
+    steps = duration / step
+    if not steps <= defaults.MAX_LOOP_STEPS:
+        raise _CapError(f"duration {duration!r} s / step {step!r} s is {steps:.3g} steps, more "
+                            f"than the cap {defaults.MAX_LOOP_STEPS}")
+    count = int(math.floor(steps * (1.0 + 1e-12)))
     grid = [k * step for k in range(count + 1)]
     if duration - grid[-1] > GRID_MERGE_TOLERANCE * max(1.0, duration):
         grid.append(duration)

@@ -71,6 +71,10 @@ class TurnConfig:
                                 "(the window needs enough samples)")
         if before == after:
             raise ScenarioError("heading_before and heading_after must differ (no turn to settle)")
+        if not self.duration / self.step <= defaults.MAX_LOOP_STEPS:
+            raise ScenarioError(f"duration {self.duration!r} s / step {self.step!r} s is "
+                                f"{self.duration / self.step:.3g} steps, more than the cap "
+                                f"{defaults.MAX_LOOP_STEPS}")
 
     @property
     def period(self) -> float:

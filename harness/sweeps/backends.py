@@ -243,11 +243,30 @@ def _connect(scheduler: str, timeout: float):
         from distributed import Client
     except ImportError:  # pragma: no cover - a dependency of the project
         raise SweepError("--scheduler needs the 'distributed' package (pip install distributed)") from None
+    _check_address(scheduler)
     try:
         return Client(scheduler, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise SweepError(f"cannot reach the scheduler {scheduler!r}: {message}") from None
+
+
+def _check_address(scheduler: str) -> None:
+    """SweepError for an address a Client could not even parse (checked before a Client
+    exists: a Client that fails to parse it leaves a 4 s, 9-line ``__del__`` traceback)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    text = str(scheduler).strip()
+    try:
+        if not text:
+            raise ValueError("empty address")
+        scheme, location = parse_address(text)
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            host, port = parse_host_port(location)
+            if not host:
+                raise ValueError(f"no host in {text!r}")
+    except (ValueError, TypeError) as exc:
+        raise SweepError(f"bad scheduler address {scheduler!r} ({exc}); expected tcp://HOST:PORT") from None
 
 
 def _worker_count(client) -> int:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import validation
+from .. import defaults, validation
 from ..analysis.limit_cycle import find_limit_cycle
 from ..errors import SweepError
 from ..fmu.plant import Plant, open_plant
@@ -42,8 +42,14 @@ def closed_path_amplitudes(forcing_frequency: float, max_amplitude: float, *,
 
     forcing_frequency = validation.positive(forcing_frequency, "omega", SweepError, " rad/s")
     max_amplitude = validation.positive(max_amplitude, "max_amplitude", SweepError, " N m")
-    n = (max(CLOSED_PATH_MIN_GRID, math.ceil(max_amplitude / CLOSED_PATH_GRID_STEP))
-         if grid_points is None else validation.integer(grid_points, "grid_points", SweepError, 2))
+    cap = defaults.MAX_CLOSED_PATH_GRID
+    if grid_points is None:
+        n = max(CLOSED_PATH_MIN_GRID, math.ceil(max_amplitude / CLOSED_PATH_GRID_STEP))
+        if n > cap:
+            raise SweepError(f"max_amplitude {max_amplitude!r} N m needs {n:.3g} bracketing points "
+                             f"(one per N m), more than the cap {cap}; pass grid_points")
+    else:
+        n = validation.integer(grid_points, "grid_points", SweepError, 2, cap)
     if plant is None:
         with open_plant(fmu_path) as own:
             return closed_path_amplitudes(forcing_frequency, max_amplitude, plant=own, grid_points=n, xtol=xtol)

@@ -147,9 +147,6 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                  else validation.integer(workers, "workers", SweepError))
     if n_workers > defaults.MAX_WORKERS:
         raise SweepError(f"workers must be <= {defaults.MAX_WORKERS}, got {workers!r}")
-    if grid.size > defaults.MAX_GRID_POINTS:
-        raise SweepError(f"the grid has {grid.size} points, more than the cap "
-                         f"{defaults.MAX_GRID_POINTS}")
     worker_timeout = validation.positive(worker_timeout, "worker_timeout", SweepError, " s")
     fmu = Path(fmu_path).resolve() if fmu_path is not None else default_fmu_path()
     if not fmu.is_file():

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import validation
+from .. import defaults, validation
 from ..errors import SweepError
 
 __all__ = ["parse_spec", "SweepGrid"]
@@ -43,12 +43,16 @@ def parse_spec(text: str, name: str = "SPEC") -> tuple[float, ...]:
             raise SweepError(f"{what}: N = {parts[2]!r} is not an integer") from None
         if count < 1:
             raise SweepError(f"{what}: N = {count} must be >= 1")
+        if count > defaults.MAX_SPEC_VALUES:
+            raise SweepError(f"{what}: N = {count} is more than the cap {defaults.MAX_SPEC_VALUES}")
         if lo > hi:
             raise SweepError(f"{what}: LO = {lo!r} is above HI = {hi!r}")
         if count > 1 and lo == hi:
             raise SweepError(f"{what}: LO = HI gives {count} equal values")
         values = tuple(float(v) for v in np.linspace(lo, hi, count))
     else:
+        if spec.count(",") >= defaults.MAX_SPEC_VALUES:
+            raise SweepError(f"{what}: more than the cap {defaults.MAX_SPEC_VALUES} values")
         values = tuple(_number(part, what) for part in spec.split(","))
     if len(set(values)) != len(values):
         raise SweepError(f"{what}: duplicate values")
@@ -73,6 +77,10 @@ class SweepGrid:
             raise SweepError("the grid needs at least one amplitude and one omega")
         if len(set(amplitudes)) != len(amplitudes) or len(set(omegas)) != len(omegas):
             raise SweepError("the grid has duplicate values")
+        size = len(amplitudes) * len(omegas)
+        if size > defaults.MAX_GRID_POINTS:
+            raise SweepError(f"the grid has {len(amplitudes)} x {len(omegas)} = {size} points, more "
+                             f"than the cap {defaults.MAX_GRID_POINTS}")
         object.__setattr__(self, "amplitudes", amplitudes)
         object.__setattr__(self, "omegas", omegas)
 
