@@ -45,7 +45,7 @@ SETTLING_FRACTION = 0.02    # settling band, fraction of the reference step
 # -- limit cycles and sweeps (Section 7) ----------------------------------------------------
 TRANSIENT_PERIODS = 4       # periods from rest before Newton shooting
 SAMPLES_PER_PERIOD = 256    # samples of the measured period
-SHOOTING_TOLERANCE = 1e-10  # residual max|P(x) - x| / max(1, max|x|)
+SHOOTING_TOLERANCE = 1e-10  # residual max|P(x) - x| / max|x| (relative to the state)
 SCHEDULER_TIMEOUT = 10.0    # s to wait for a Dask scheduler
 WORKER_TIMEOUT = 30.0       # s a Dask sweep waits with no worker before it gives up (exit 2)
 CLOSED_PATH_MAX_AMPLITUDE = 200.0  # N m, closed paths searched in (0, max]

@@ -22,8 +22,9 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
 
-The residual is ``max|P(x) - x| / max(1, max|x|)`` (absolute for states of order
-one, relative for the large states of large ``A``).
+The residual is ``max|P(x) - x| / max|x|``, relative to the state's size at every
+amplitude (an absolute residual for small states let the transient from rest at
+``A ~ 1e-3`` look converged; issue 9).
 
 The Floquet multipliers are the eigenvalues of ``M`` at the fixed point; for this
 planar system Liouville's formula gives the check
@@ -77,7 +78,7 @@ __all__ = [
 DEFAULT_TRANSIENT_PERIODS = defaults.TRANSIENT_PERIODS
 #: Extra brute-force periods tried, in turn, when Newton fails from the previous state.
 FALLBACK_TRANSIENT_PERIODS = (28, 224, 1792)
-#: Residual target of the shooting, ``max|P(x) - x| / max(1, max|x|)``.
+#: Residual target of the shooting, ``max|P(x) - x| / max|x|``.
 DEFAULT_TOLERANCE = defaults.SHOOTING_TOLERANCE
 #: Uniform samples of one period used for the measures.
 DEFAULT_SAMPLES_PER_PERIOD = defaults.SAMPLES_PER_PERIOD
@@ -89,6 +90,8 @@ POLISH_FACTOR = 10.0
 POLISH_ITERATIONS = 3
 #: Residual below which polishing stops (the FMU's integration noise is ~1e-13).
 POLISH_FLOOR = 1e-14
+#: Smallest state size of the relative residual (only guards a division by zero).
+RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
 FD_RELATIVE_STEP = 1e-6
 #: Smallest line-search factor before an attempt is declared stalled.
@@ -133,7 +136,7 @@ class LimitCycle:
             (complex; a conjugate pair or two reals).  ``multipliers_json`` gives them as
             ``[[re, im], ...]``.
         max_multiplier: ``max |multiplier|`` (< 1: the cycle attracts).
-        residual: final ``max|P(x) - x| / max(1, max|x|)``.
+        residual: final ``max|P(x) - x| / max|x|``.
         initial_state: ``(u, w)`` at forcing phase 0 on the cycle [m/s, rad/s].
         hb_error: paper (17) against the ``K = 1`` harmonic balance; None if HB fails or
             the shooting did not converge.
@@ -275,9 +278,16 @@ class _PeriodMap:
 
 
 def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> float:
+    """``max|P(x) - x| / max|x|``, relative to the state's size; unchanged for ``max|x| >= 1``.
+
+    It was ``/ max(1, max|x|)``: at small amplitudes (A ~ 1e-4 .. 1e-2, |x| ~ 1e-5, one
+    multiplier ~ 1) the transient from rest already had an absolute residual ~ 1e-13, below
+    ``tol``, while still far from the cycle; Newton's first step then raised the residual,
+    the polishing stopped there, and the point was reported as not converged.
+    """
     if not (np.all(np.isfinite(image)) and np.all(np.isfinite(state))):
         return math.inf
-    return float(np.max(np.abs(image - state))) / max(1.0, float(np.max(np.abs(state))))
+    return float(np.max(np.abs(image - state))) / max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
 
 
 @dataclass(frozen=True)
@@ -544,7 +554,7 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
         plant: a :class:`~harness.plant.Plant` to reuse (it is reset; its parameters and
             tolerances are used).  Reusing one is what makes sweeps cheap.
         transient_periods: periods from rest before Newton starts.
-        tol: residual target ``max|P(x) - x| / max(1, max|x|)``.
+        tol: residual target ``max|P(x) - x| / max|x|``.
         samples_per_period: uniform samples of the measured period.
         with_hb_error: also solve the K = 1 harmonic balance for ``hb_error`` (paper (17)).
 
