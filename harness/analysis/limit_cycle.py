@@ -90,6 +90,9 @@ POLISH_FACTOR = 10.0
 POLISH_ITERATIONS = 3
 #: Residual below which polishing stops (the FMU's integration noise is ~1e-13).
 POLISH_FLOOR = 1e-14
+#: A Newton iteration stalled (no line-search step improves it) at a relative residual up
+#: to this many times the integrator's rel_tol has converged to the integrator's precision.
+NOISE_FLOOR_FACTOR = 10.0
 #: Smallest state size of the relative residual (only guards a division by zero).
 RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
@@ -290,6 +293,35 @@ def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> 
     return float(np.max(np.abs(image - state))) / max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
 
 
+def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
+                      image: NDArray[np.float64]) -> bool:
+    """Whether the cycle lies below the integrator's absolute tolerance ``abs_tol``: its
+    forced scale ``|A| / (alpha Omega)`` (the yaw-rate response), its state and the state's
+    image all ``<= abs_tol`` (e.g. Omega = 1e300, or A = 1e-300).  The FMU resolves
+    nothing there -- a relative residual is integration noise -- so the cycle is the rest
+    point to within that tolerance and counts as converged.  Any cycle the FMU resolves
+    (``|A| / (alpha Omega) > abs_tol``) is shot to the relative ``tol``."""
+    tolerances = getattr(period_map.plant, "tolerances", None)
+    params = getattr(period_map.plant, "params", None)
+    if tolerances is None or params is None:
+        return False
+    if not (np.all(np.isfinite(state)) and np.all(np.isfinite(image))):
+        return False
+    limit = float(tolerances.abs_tol)
+    forced = abs(period_map.forcing.amplitude) / (float(params.alpha) * period_map.forcing.frequency)
+    return (forced <= limit and float(np.max(np.abs(state))) <= limit
+            and float(np.max(np.abs(image))) <= limit)
+
+
+def _noise_floor(period_map: _PeriodMap) -> float:
+    """``NOISE_FLOOR_FACTOR rel_tol``: the smallest relative residual the FMU's integrator
+    resolves.  A Newton iteration that can improve its residual no further (the line
+    search fails) and stopped below it has converged to the integrator's precision, e.g.
+    1.01e-10 against a ``tol`` of 1e-10 that equals ``rel_tol`` itself."""
+    tolerances = getattr(period_map.plant, "tolerances", None)
+    return 0.0 if tolerances is None else NOISE_FLOOR_FACTOR * float(tolerances.rel_tol)
+
+
 @dataclass(frozen=True)
 class _NewtonOutcome:
     state: NDArray[np.float64]
@@ -305,7 +337,10 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
     residual = _scaled_residual(state, image)
     iterations = 0
     polish = 0
+    stalled = False
     while iterations < MAX_NEWTON_ITERATIONS and math.isfinite(residual):
+        if _below_resolution(period_map, state, image):
+            break  # nothing the integrator resolves is left to solve for
         if residual <= tol:
             if polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR:
                 break
@@ -332,6 +367,7 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
                 break
             factor *= 0.5
         if not accepted:
+            stalled = True
             break
         improvement = residual / trial_residual if trial_residual > 0 else math.inf
         was_converged = residual <= tol
@@ -340,7 +376,9 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
             polish += 1
             if improvement < POLISH_FACTOR:
                 break
-    return _NewtonOutcome(state=state, residual=residual, reached_tol=residual <= tol,
+    reached = (residual <= tol or _below_resolution(period_map, state, image)
+               or (stalled and residual <= _noise_floor(period_map)))
+    return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
                           iterations=iterations)
 
 

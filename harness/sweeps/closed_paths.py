@@ -36,7 +36,8 @@ def closed_path_amplitudes(forcing_frequency: float, max_amplitude: float, *,
     Bracketed on the grid ``A_k = k max / n`` (``n = grid_points``, default one point per
     N m, at least 40) and refined by Brent's method to ``xtol`` in ``A`` (1e-7 by default,
     well inside the required 1e-6).  Paper (Section 7): ``A ~ 16.82`` and ``A ~ 175.4`` at
-    ``Omega = 1``.  A grid point whose cycle does not converge raises SweepError.
+    ``Omega = 1``.  A grid point whose cycle does not converge raises SweepError.  An
+    exact zero of ``v_net`` counts only where the sign changes across it.
     """
     from scipy.optimize import brentq
 
@@ -58,7 +59,10 @@ def closed_path_amplitudes(forcing_frequency: float, max_amplitude: float, *,
     roots: list[float] = []
     for k in range(len(amplitudes)):
         if values[k] == 0.0:
-            roots.append(float(amplitudes[k]))
+            # A closed path only where v_net changes sign across this point; an exact zero
+            # without one (no motion resolved: Omega = 1e300, A = 1e-300) is not a path.
+            if 0 < k < len(amplitudes) - 1 and values[k - 1] * values[k + 1] < 0.0:
+                roots.append(float(amplitudes[k]))
         elif k + 1 < len(amplitudes) and values[k] * values[k + 1] < 0.0:
             root = brentq(lambda a: _signed_vnet(plant, a, forcing_frequency), float(amplitudes[k]),
                           float(amplitudes[k + 1]), xtol=xtol, rtol=4 * np.finfo(float).eps)

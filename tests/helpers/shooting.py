@@ -26,8 +26,11 @@ def _flow(state, amplitude, omega, t_end, t_eval=None):
     return sol
 
 
-def scipy_limit_cycle(amplitude: float, omega: float) -> dict:
-    """u_0, |v_net| and signed v_net by scipy: settle 4 periods, Newton on P(x) - x."""
+def scipy_limit_cycle(amplitude: float, omega: float, relative: bool = False) -> dict:
+    """u_0, |v_net| and signed v_net by scipy: settle 4 periods, Newton on P(x) - x.
+
+    ``relative``: stop on ``max|r| < 1e-13 max|x|`` instead of ``1e-13`` (for the small
+    states of small amplitudes, where the absolute test stops at the transient)."""
     period = 2 * math.pi / omega
 
     def period_map(x):
@@ -36,7 +39,7 @@ def scipy_limit_cycle(amplitude: float, omega: float) -> dict:
     x = _flow([0, 0, 0, 0, 0], amplitude, omega, 4 * period).y[:2, -1]
     for _ in range(12):
         r = period_map(x) - x
-        if np.max(np.abs(r)) < 1e-13:
+        if np.max(np.abs(r)) < 1e-13 * (np.max(np.abs(x)) if relative else 1.0):
             break
         h = 1e-6 * max(1.0, np.max(np.abs(x)))
         jac = np.column_stack([(period_map(x + h * e) - period_map(x - h * e)) / (2 * h)
