@@ -3,7 +3,8 @@
 ``limit-cycle`` prints the exact limit cycle reached from rest (Newton shooting through
 the FMU, :mod:`harness.limit_cycle`); its JSON keys are exactly
 ``u0, C_u, C_w, vnet, periods, converged, multipliers, hb_error`` (``multipliers`` as
-``[[re, im], ...]``; NaN measures of a failed shooting as null); ``--details`` adds the
+``[[re, im], ...]``; NaN measures of a failed shooting as null: the result is printed and
+the exit status is 2, with one line on standard error); ``--details`` adds the
 signed v_net, the largest multiplier's modulus, the residual, the initial state, the
 mean heading, the Newton iterations and the wall time.
 """
@@ -16,7 +17,7 @@ from typing import Any
 
 from .. import defaults
 from ..validation import finite_or_none
-from .main import (add_fmu_option, add_json_option, capped_int, finite_float, positive_float,
+from .main import (ExitStatus, add_fmu_option, add_json_option, capped_int, finite_float, positive_float,
                    timeout_float)
 
 
@@ -34,16 +35,20 @@ def _limit_cycle(args: argparse.Namespace) -> dict[str, Any]:
         "periods": cycle.periods, "converged": cycle.converged,
         "multipliers": cycle.multipliers_json, "hb_error": finite_or_none(cycle.hb_error),
     }
-    if not args.details:
-        return result
-    return result | {
-        "vnet_signed": finite_or_none(cycle.vnet_signed),
-        "max_multiplier": finite_or_none(cycle.max_multiplier),
-        "residual": finite_or_none(cycle.residual),
-        "initial_state": [finite_or_none(v) for v in cycle.initial_state],
-        "mean_heading": finite_or_none(cycle.mean_heading),
-        "newton_iterations": cycle.newton_iterations, "time_s": elapsed,
-    }
+    if args.details:
+        result = result | {
+            "vnet_signed": finite_or_none(cycle.vnet_signed),
+            "max_multiplier": finite_or_none(cycle.max_multiplier),
+            "residual": finite_or_none(cycle.residual),
+            "initial_state": [finite_or_none(v) for v in cycle.initial_state],
+            "mean_heading": finite_or_none(cycle.mean_heading),
+            "newton_iterations": cycle.newton_iterations, "time_s": elapsed,
+        }
+    if not cycle.converged:
+        # The result is still printed (NaN measures as null); the exit status says it failed.
+        raise ExitStatus(f"the limit cycle at A = {args.amplitude!r}, Omega = {args.omega!r} did "
+                         f"not converge (residual {cycle.residual:.3g})", result)
+    return result
 
 
 def _sweep(args: argparse.Namespace) -> dict[str, Any]:
