@@ -75,6 +75,11 @@ MAX_PATH_PERIODS = 10_000
 MAX_HARMONICS = 200
 #: Bracketing grid points of the closed-path search (each a shooting, ~10 ms).
 MAX_CLOSED_PATH_GRID = 100_000
+#: Widest regression band (tolerances.json, abs in signal units and rel): 1e-3 is five
+#: orders above the committed bands (1e-8 .. 1e-7) and below a change visible in a figure;
+#: a wider band (e.g. 1e300) would pass any output.
+MAX_REGRESSION_BAND_ABS = 1e-3
+MAX_REGRESSION_BAND_REL = 1e-3
 #: Timed repeats of a benchmark (each a few seconds).
 MAX_BENCH_REPEATS = 1_000
 

@@ -33,6 +33,7 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from . import defaults
 from .errors import RegressionError, reports_os_errors
 from .simulation.open_loop import simulate_open_loop
 
@@ -239,6 +240,11 @@ def load_bands(directory: Path, scenario: str) -> dict[str, Band]:
             raise RegressionError(f"{path}: band of {scenario}/{name} must be finite and >= 0")
         if band.abs == 0 and band.rel == 0:
             raise RegressionError(f"{path}: band of {scenario}/{name} is empty")
+        for part, cap in (("abs", defaults.MAX_REGRESSION_BAND_ABS), ("rel", defaults.MAX_REGRESSION_BAND_REL)):
+            value = getattr(band, part)
+            if value > cap:
+                raise RegressionError(f"{path}: band of {scenario}/{name} has {part} = {value!r}, "
+                                      f"above the cap {cap:g} (a band that wide tests nothing)")
     return bands
 
 

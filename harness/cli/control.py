@@ -39,7 +39,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ki", type=non_negative_float, default=defaults.KI, help="K_I, N m/(rad s)")
     p.add_argument("--turn-time", type=non_negative_float, default=defaults.TURN_TIME,
                    help="time theta_r switches from 0 to pi/2, s")
-    p.add_argument("--duration", type=positive_float, default=defaults.TURN_DURATION, help="end time, s")
+    p.add_argument("--duration", type=positive_float, default=defaults.TURN_DURATION,
+                   help=f"end time, s (duration / step at most {defaults.MAX_LOOP_STEPS} steps)")
     p.add_argument("--step", type=positive_float, default=defaults.COMMUNICATION_STEP, help="communication step, s")
     add_fmu_option(p)
     add_json_option(p)

@@ -12,6 +12,7 @@ import argparse
 import importlib
 import json
 import logging
+import re
 import signal
 import sys
 from typing import Any, Callable
@@ -64,6 +65,7 @@ def _timeout(value: float) -> float:
 
 
 timeout_float = _argument_type(_timeout)
+timeout_float.cap = defaults.MAX_TIMEOUT  # type: ignore[attr-defined]
 
 
 def capped_int(cap: int, minimum: int = 1) -> Callable[[str], int]:
@@ -75,7 +77,9 @@ def capped_int(cap: int, minimum: int = 1) -> Callable[[str], int]:
             raise InputError(f"must be <= {cap}")
         return value
 
-    return _argument_type(check, int, "an integer")
+    convert = _argument_type(check, int, "an integer")
+    convert.cap = cap  # type: ignore[attr-defined]  (shown by --help)
+    return convert
 
 
 def add_fmu_option(parser: argparse.ArgumentParser) -> None:
@@ -89,12 +93,33 @@ def add_json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="one JSON line on stdout")
 
 
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` with every option's default (unless its help already says it, or it has
+    none) and the documented cap of every size-like option (``harness.defaults.MAX_*``)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (action.option_strings and "%(default)" not in text and "default" not in text
+                and action.default not in (None, False, argparse.SUPPRESS)):
+            text += " (default: %(default)s)"
+        cap = getattr(action.type, "cap", None)
+        if cap is not None:
+            text += f" (at most {cap:g})" if isinstance(cap, float) else f" (at most {cap})"
+        return text
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that reports errors in one line with exit status 2 and shows defaults."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", _HelpFormatter)
         super().__init__(*args, **kwargs)
+        # A value that starts with "-" and a digit is a value, not an option: so that
+        # ``--amplitude -2:2:3`` (a SPEC) works like ``--amplitude=-2:2:3`` and ``-2``.
+        self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")

@@ -44,7 +44,10 @@ def _regression_text(result: dict[str, Any]) -> str:
         ratios = {k: math.inf if v is None else v for k, v in entry["worst_ratio"].items()}
         worst = max(ratios.items(), key=lambda kv: kv[1], default=("-", 0.0))
         status = "ok  " if entry["passed"] else "FAIL"
-        lines.append(f"{status} {name:<22} worst signal {worst[0]} at {worst[1]:.2g}x its band")
+        if worst[1] == 0.0:  # nothing differs: no signal is "worst"
+            lines.append(f"{status} {name:<22} every signal equals its reference exactly")
+        else:
+            lines.append(f"{status} {name:<22} worst signal {worst[0]} at {worst[1]:.2g}x its band")
     return "\n".join(lines)
 
 

@@ -8,6 +8,9 @@ from __future__ import annotations
 import html
 import json
 import math
+import os
+import shutil
+import tempfile
 import time as wallclock
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +21,7 @@ import numpy as np
 from .. import defaults
 from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
-from ..errors import reports_os_errors
+from ..errors import InputError, reports_os_errors
 from ..simulation.open_loop import Trajectory, simulate_open_loop
 from ..validation import json_default
 from . import plots
@@ -260,12 +263,66 @@ def _fmt(value) -> str:
     return str(value)
 
 
+#: Files that mark a folder as a previous ``reproduce`` output (which it may replace).
+REPRODUCE_MARKERS = ("summary.json", "index.html")
+
+
+def _checked_out(out_dir: str | Path) -> Path:
+    """The output folder: not empty text, and either absent, empty, or a previous output
+    (never the current directory or any other folder that holds something else)."""
+    if not str(out_dir).strip():
+        raise InputError("out must name a folder, got ''")
+    out = Path(out_dir)
+    if out.exists():
+        if not out.is_dir():
+            raise InputError(f"out {str(out_dir)!r} exists and is not a folder")
+        entries = list(out.iterdir())
+        if entries and not all((out / name).is_file() for name in REPRODUCE_MARKERS):
+            raise InputError(f"out {str(out_dir)!r} holds other files (no summary.json and "
+                             "index.html of a previous reproduce); give a new or empty folder")
+        if Path.cwd().resolve().is_relative_to(out.resolve()):
+            raise InputError(f"out {str(out_dir)!r} contains the current directory")
+    return out
+
+
+def _swap_in(staging: Path, out: Path) -> None:
+    """Replace ``out`` by the finished ``staging`` folder (the old one removed after)."""
+    if out.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+        os.rename(out, old / out.name)
+        os.rename(staging, out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.rename(staging, out)
+
+
 @reports_os_errors
 def reproduce(out_dir: str | Path = defaults.REPRODUCE_OUT, fmu_path: str | Path | None = None,
               include_sweeps: bool = True, quiet: bool = False) -> Report:
-    """Compute every figure and number of the paper into ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    """Compute every figure and number of the paper into ``out_dir``.
+
+    Written into a temporary folder beside ``out_dir`` and swapped in only when complete,
+    so a failed or interrupted run leaves the previous output as it was (never a mix).
+    ``out_dir`` must be absent, empty, or a previous output (InputError otherwise).
+    """
+    out = _checked_out(out_dir)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o777 & ~umask)
+    try:
+        report = _reproduce_into(staging, fmu_path, include_sweeps, quiet)
+        _swap_in(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    report.out_dir = out
+    return report
+
+
+def _reproduce_into(out: Path, fmu_path: str | Path | None, include_sweeps: bool,
+                    quiet: bool) -> Report:
     report = Report(out)
     started = wallclock.perf_counter()
     tasks: list[tuple[str, Callable[[], None]]] = [
@@ -284,10 +341,14 @@ def reproduce(out_dir: str | Path = defaults.REPRODUCE_OUT, fmu_path: str | Path
 
 
 def _progress(tasks, quiet: bool):
-    """Iterate the tasks under a progress bar on standard error."""
+    """Iterate the tasks under a progress bar on standard error (only on a terminal: no
+    carriage-return updates in a log)."""
+    import sys
+
     from tqdm import tqdm
 
-    bar = tqdm(tasks, desc="reproduce", unit="task", disable=quiet)
+    bar = tqdm(tasks, desc="reproduce", unit="task", file=sys.stderr,
+               disable=quiet or not sys.stderr.isatty())
     for label, task in bar:
         bar.set_postfix_str(label)
         yield label, task

@@ -34,7 +34,7 @@ import numpy as np
 
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
-from .backends import _connect, _run_dask, _run_pool, _run_serial, default_workers
+from .backends import _check_address, _connect, _run_dask, _run_pool, _run_serial, default_workers
 from . import storage
 from .backends import FmuSource
 from .rows import CSV_HEADER, SweepRow
@@ -141,6 +141,8 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
 
     start = time.perf_counter()
     csv_path = Path(csv_path)
+    if scheduler is not None:
+        _check_address(scheduler)  # before any file or folder is made
     if resume and overwrite:
         raise SweepError("resume and overwrite exclude each other")
     n_workers = (default_workers() if workers is None
