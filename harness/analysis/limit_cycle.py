@@ -90,9 +90,6 @@ POLISH_FACTOR = 10.0
 POLISH_ITERATIONS = 3
 #: Residual below which polishing stops (the FMU's integration noise is ~1e-13).
 POLISH_FLOOR = 1e-14
-#: A Newton iteration stalled (no line-search step improves it) at a relative residual up
-#: to this many times the integrator's rel_tol has converged to the integrator's precision.
-NOISE_FLOOR_FACTOR = 10.0
 #: Smallest state size of the relative residual (only guards a division by zero).
 RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
@@ -313,15 +310,6 @@ def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
             and float(np.max(np.abs(image))) <= limit)
 
 
-def _noise_floor(period_map: _PeriodMap) -> float:
-    """``NOISE_FLOOR_FACTOR rel_tol``: the smallest relative residual the FMU's integrator
-    resolves.  A Newton iteration that can improve its residual no further (the line
-    search fails) and stopped below it has converged to the integrator's precision, e.g.
-    1.01e-10 against a ``tol`` of 1e-10 that equals ``rel_tol`` itself."""
-    tolerances = getattr(period_map.plant, "tolerances", None)
-    return 0.0 if tolerances is None else NOISE_FLOOR_FACTOR * float(tolerances.rel_tol)
-
-
 @dataclass(frozen=True)
 class _NewtonOutcome:
     state: NDArray[np.float64]
@@ -337,7 +325,6 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
     residual = _scaled_residual(state, image)
     iterations = 0
     polish = 0
-    stalled = False
     while iterations < MAX_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, state, image):
             break  # nothing the integrator resolves is left to solve for
@@ -367,7 +354,6 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
                 break
             factor *= 0.5
         if not accepted:
-            stalled = True
             break
         improvement = residual / trial_residual if trial_residual > 0 else math.inf
         was_converged = residual <= tol
@@ -376,8 +362,7 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
             polish += 1
             if improvement < POLISH_FACTOR:
                 break
-    reached = (residual <= tol or _below_resolution(period_map, state, image)
-               or (stalled and residual <= _noise_floor(period_map)))
+    reached = residual <= tol or _below_resolution(period_map, state, image)
     return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
                           iterations=iterations)
 

@@ -21,7 +21,7 @@ import numpy as np
 from .. import defaults
 from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
-from ..errors import InputError, reports_os_errors
+from ..errors import InputError, OutputError, reports_os_errors
 from ..simulation.open_loop import Trajectory, simulate_open_loop
 from ..validation import json_default
 from . import plots
@@ -306,7 +306,10 @@ def reproduce(out_dir: str | Path = defaults.REPRODUCE_OUT, fmu_path: str | Path
     ``out_dir`` must be absent, empty, or a previous output (InputError otherwise).
     """
     out = _checked_out(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot create its folder ({exc.strerror or exc})") from None
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-", dir=out.parent))
     umask = os.umask(0)
     os.umask(umask)

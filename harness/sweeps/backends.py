@@ -170,10 +170,11 @@ def _watchdog(sweep_pid: int, parent_pid: int) -> None:
             _leave(1)
 
 
-def _worker_init(sweep_pid: int) -> None:
+def _worker_init(sweep_pid: int, forkserver_pid: int | None) -> None:
     """Pool worker set-up: ignore SIGINT (the sweep stops its workers), leave cleanly on
-    SIGTERM, get SIGTERM when the forkserver dies (PR_SET_PDEATHSIG) and, through a
-    watchdog, leave when the sweep process is gone."""
+    SIGTERM, get SIGTERM when the forkserver dies (PR_SET_PDEATHSIG; a worker whose
+    forkserver died before that is asked leaves at once) and, through a watchdog, leave
+    when the sweep process or the forkserver is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, lambda signum, frame: _leave(128 + signum))
     try:
@@ -181,8 +182,41 @@ def _worker_init(sweep_pid: int) -> None:
         libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):  # pragma: no cover - not Linux
         pass
-    threading.Thread(target=_watchdog, args=(sweep_pid, os.getppid()), daemon=True,
+    parent = os.getppid() if forkserver_pid is None else forkserver_pid
+    if os.getppid() != parent or not _pid_alive(sweep_pid):
+        _leave(1)  # orphaned between the fork and the request above
+    threading.Thread(target=_watchdog, args=(sweep_pid, parent), daemon=True,
                      name="sleigh-watchdog").start()
+
+
+def _forkserver_pid() -> int | None:
+    """The pid of this process's forkserver (started if need be), or None if unknown."""
+    import multiprocessing.forkserver as forkserver
+
+    try:
+        forkserver.ensure_running()
+        return forkserver._forkserver._forkserver_pid  # type: ignore[attr-defined]
+    except (AttributeError, OSError):  # pragma: no cover - another multiprocessing
+        return None
+
+
+def _stop_forkserver() -> None:
+    """Kill this process's forkserver (its workers get SIGTERM from the kernel and leave);
+    the next pool starts a new one.  Used only when a pool is abandoned."""
+    import multiprocessing.forkserver as forkserver
+
+    server = getattr(forkserver, "_forkserver", None)
+    pid = getattr(server, "_forkserver_pid", None)
+    if pid is None:
+        return
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    try:
+        server._stop()  # closes its pipe and reaps it
+    except (AttributeError, OSError, ChildProcessError):  # pragma: no cover
+        pass
 
 
 def _kill_pool(pool: concurrent.futures.ProcessPoolExecutor) -> None:
@@ -203,6 +237,7 @@ def _kill_pool(pool: concurrent.futures.ProcessPoolExecutor) -> None:
         if not any(_is_alive(p) for p in processes):
             break
     pool.shutdown(wait=False, cancel_futures=True)
+    _stop_forkserver()
     remove_stale_unpacked()  # the FMUs of workers that had no time to remove their own
 
 
@@ -217,8 +252,9 @@ def _run_pool(points: Sequence[tuple[float, float]], source: FmuSource,
               workers: int) -> Iterator[list[SweepRow]]:
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload(["harness.sweeps"])
-    pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                                                  initializer=_worker_init, initargs=(os.getpid(),))
+    pool = concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_worker_init,
+        initargs=(os.getpid(), _forkserver_pid()))
     finished = False
     try:
         futures = [pool.submit(compute_chunk, source, chunk) for chunk in _chunks(points, workers)]
