@@ -65,4 +65,4 @@ def test_item6_caps_are_documented_in_defaults():
     for name in ("MAX_GRID_POINTS", "MAX_SPEC_VALUES", "MAX_WORKERS", "MAX_TIMEOUT", "MAX_LOOP_STEPS",
                  "MAX_SAMPLES_PER_PERIOD", "MAX_TRANSIENT_PERIODS", "MAX_PATH_PERIODS",
                  "MAX_HARMONICS", "MAX_CLOSED_PATH_GRID", "MAX_BENCH_REPEATS"):
-        assert f"#: " in text.split(f"\n{name} =")[0].rsplit("\n\n", 1)[-1], name
+        assert "#: " in text.split(f"\n{name} =")[0].rsplit("\n\n", 1)[-1], name

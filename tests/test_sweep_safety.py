@@ -90,7 +90,7 @@ def test_item2_a_stale_lock_is_taken_over(tmp_path):
         json.dumps({"pid": dead.pid, "host": os.uname().nodename, "started": "then", "argv": []}))
     proc = sleigh("sweep", *GRID, "--out", "out", "--workers", "1", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert f"took over the stale lock" in proc.stderr and f"pid {dead.pid}" in proc.stderr
+    assert "took over the stale lock" in proc.stderr and f"pid {dead.pid}" in proc.stderr
     assert data_lines(tmp_path / "out" / "sweep.csv") == 6
 
 

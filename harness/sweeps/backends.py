@@ -155,12 +155,17 @@ _LEAVING = threading.Lock()
 
 def _leave(status: int) -> None:
     """End a pool worker now, its unpacked FMUs removed (``os._exit``: no queue to join).
-    One thread does it (the SIGTERM handler or the watchdog); the other waits for the end."""
-    with _LEAVING:
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        remove_unpacked_fmus()
-        os._exit(status)
+
+    One caller does it: the SIGTERM handler or the watchdog.  The lock is never waited
+    for -- two SIGTERMs arrive together when the sweep's process group is signalled (the
+    group's and the kernel's when the forkserver dies), and a handler that waited for a lock
+    its own interrupted frame holds would deadlock; a second caller returns and lets the
+    first finish.
+    """
+    if not _LEAVING.acquire(blocking=False):
+        return
+    remove_unpacked_fmus()
+    os._exit(status)
 
 
 def _watchdog(sweep_pid: int, parent_pid: int) -> None:
@@ -168,6 +173,7 @@ def _watchdog(sweep_pid: int, parent_pid: int) -> None:
         time.sleep(WATCHDOG_INTERVAL)
         if os.getppid() != parent_pid or not _pid_alive(sweep_pid):
             _leave(1)
+            return  # another thread is leaving
 
 
 def _worker_init(sweep_pid: int, forkserver_pid: int | None) -> None:

@@ -47,8 +47,10 @@ def start(*args: str, cwd: Path, env: dict[str, str] | None = None,
 
 def session_processes(sid: int) -> list[str]:
     """``ps`` lines of the live (not zombie) processes of session ``sid``."""
+    # ps without the sanitizer runtime that ./build.sh sanitize preloads (ps deadlocks in it).
+    clean = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "ASAN_OPTIONS", "UBSAN_OPTIONS")}
     out = subprocess.run(["ps", "-eo", "pid=,sid=,stat=,args="], capture_output=True, text=True,
-                         check=True).stdout
+                         check=True, env=clean, timeout=30).stdout
     lines = []
     for line in out.splitlines():
         fields = line.split(None, 3)
