@@ -45,10 +45,43 @@ SETTLING_FRACTION = 0.02    # settling band, fraction of the reference step
 # -- limit cycles and sweeps (Section 7) ----------------------------------------------------
 TRANSIENT_PERIODS = 4       # periods from rest before Newton shooting
 SAMPLES_PER_PERIOD = 256    # samples of the measured period
-SHOOTING_TOLERANCE = 1e-10  # residual max|P(x) - x| / max(1, max|x|)
+SHOOTING_TOLERANCE = 1e-10  # residual max|P(x) - x| / max|x| (relative to the state)
 SCHEDULER_TIMEOUT = 10.0    # s to wait for a Dask scheduler
+WORKER_TIMEOUT = 30.0       # s a Dask sweep waits with no worker before it gives up (exit 2)
 CLOSED_PATH_MAX_AMPLITUDE = 200.0  # N m, closed paths searched in (0, max]
 PATH_PERIODS = 10           # periods of a steady path shown (Fig. 11)
+
+# -- caps on sizes (issue 9, item 6): checked up front, one line and exit 2 ------------------
+# Derived for a machine with a few GB of memory and a user who waits minutes, not days.
+#: Points of a sweep grid: every row is held in memory (~1 kB with its CSV line and dict
+#: entry) and costs ~10 ms of shooting, so 1e6 points are ~1 GB and ~3 CPU-hours.
+MAX_GRID_POINTS = 1_000_000
+#: Values of one SPEC axis (LO:HI:N or a list): the same bound as the whole grid.
+MAX_SPEC_VALUES = MAX_GRID_POINTS
+#: Local worker processes (each holds ~100 MB: numpy, scipy, fmpy and the FMU).
+MAX_WORKERS = 256
+#: Seconds to wait for a scheduler or for a cluster's workers: one day.
+MAX_TIMEOUT = 86_400.0
+#: Communication steps of one closed-loop run (turn): measured ~400 B and ~30 us per step
+#: (120 000 steps: +44 MB, 3.7 s), so 2e6 steps are ~0.8 GB and about a minute.
+MAX_LOOP_STEPS = 2_000_000
+#: Samples of one forcing period (each a doStep, 9 floats kept): measured +45 MB at 1e5.
+MAX_SAMPLES_PER_PERIOD = 100_000
+#: Forcing periods from rest before the shooting (each ~1-10 ms).
+MAX_TRANSIENT_PERIODS = 100_000
+#: Periods of a steady path shown (Fig. 11; kept at SAMPLES_PER_PERIOD samples each).
+MAX_PATH_PERIODS = 10_000
+#: Harmonic pairs of the harmonic balance (dense (2K+1)-square Jacobians, K^3 time).
+MAX_HARMONICS = 200
+#: Bracketing grid points of the closed-path search (each a shooting, ~10 ms).
+MAX_CLOSED_PATH_GRID = 100_000
+#: Widest regression band (tolerances.json, abs in signal units and rel): 1e-3 is five
+#: orders above the committed bands (1e-8 .. 1e-7) and below a change visible in a figure;
+#: a wider band (e.g. 1e300) would pass any output.
+MAX_REGRESSION_BAND_ABS = 1e-3
+MAX_REGRESSION_BAND_REL = 1e-3
+#: Timed repeats of a benchmark (each a few seconds).
+MAX_BENCH_REPEATS = 1_000
 
 # -- commands -------------------------------------------------------------------------------
 REPRODUCE_OUT = "results"

@@ -22,8 +22,9 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
 
-The residual is ``max|P(x) - x| / max(1, max|x|)`` (absolute for states of order
-one, relative for the large states of large ``A``).
+The residual is ``max|P(x) - x| / max|x|``, relative to the state's size at every
+amplitude (an absolute residual for small states let the transient from rest at
+``A ~ 1e-3`` look converged; issue 9).
 
 The Floquet multipliers are the eigenvalues of ``M`` at the fixed point; for this
 planar system Liouville's formula gives the check
@@ -81,7 +82,7 @@ __all__ = [
 DEFAULT_TRANSIENT_PERIODS = defaults.TRANSIENT_PERIODS
 #: Extra brute-force periods tried, in turn, when Newton fails from the previous state.
 FALLBACK_TRANSIENT_PERIODS = (28, 224, 1792)
-#: Residual target of the shooting, ``max|P(x) - x| / max(1, max|x|)``.
+#: Residual target of the shooting, ``max|P(x) - x| / max|x|``.
 DEFAULT_TOLERANCE = defaults.SHOOTING_TOLERANCE
 #: Uniform samples of one period used for the measures.
 DEFAULT_SAMPLES_PER_PERIOD = defaults.SAMPLES_PER_PERIOD
@@ -93,6 +94,8 @@ POLISH_FACTOR = 10.0
 POLISH_ITERATIONS = 3
 #: Residual below which polishing stops (the FMU's integration noise is ~1e-13).
 POLISH_FLOOR = 1e-14
+#: Smallest state size of the relative residual (only guards a division by zero).
+RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
 FD_RELATIVE_STEP = 1e-6
 #: Smallest line-search factor before an attempt is declared stalled.
@@ -137,7 +140,7 @@ class LimitCycle:
             (complex; a conjugate pair or two reals).  ``multipliers_json`` gives them as
             ``[[re, im], ...]``.
         max_multiplier: ``max |multiplier|`` (< 1: the cycle attracts).
-        residual: final ``max|P(x) - x| / max(1, max|x|)``.
+        residual: final ``max|P(x) - x| / max|x|``.
         initial_state: ``(u, w)`` at forcing phase 0 on the cycle [m/s, rad/s].
         hb_error: paper (17) against the ``K = 1`` harmonic balance; None if HB fails or
             the shooting did not converge.
@@ -217,8 +220,14 @@ def _checked_omega(forcing_frequency: float) -> float:
     return validation.positive(forcing_frequency, "omega", LimitCycleError, " rad/s")
 
 
+#: Caps of the counts (harness.defaults, derived from memory and time there).
+_COUNT_CAPS = {"transient_periods": defaults.MAX_TRANSIENT_PERIODS,
+               "samples_per_period": defaults.MAX_SAMPLES_PER_PERIOD,
+               "periods": defaults.MAX_PATH_PERIODS, "settle_periods": defaults.MAX_TRANSIENT_PERIODS}
+
+
 def _checked_count(value: int, name: str, minimum: int) -> int:
-    return validation.integer(value, name, LimitCycleError, minimum)
+    return validation.integer(value, name, LimitCycleError, minimum, _COUNT_CAPS.get(name))
 
 
 # -----------------------------------------------------------------------------------------
@@ -273,9 +282,36 @@ class _PeriodMap:
 
 
 def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> float:
+    """``max|P(x) - x| / max|x|``, relative to the state's size; unchanged for ``max|x| >= 1``.
+
+    It was ``/ max(1, max|x|)``: at small amplitudes (A ~ 1e-4 .. 1e-2, |x| ~ 1e-5, one
+    multiplier ~ 1) the transient from rest already had an absolute residual ~ 1e-13, below
+    ``tol``, while still far from the cycle; Newton's first step then raised the residual,
+    the polishing stopped there, and the point was reported as not converged.
+    """
     if not (np.all(np.isfinite(image)) and np.all(np.isfinite(state))):
         return math.inf
-    return float(np.max(np.abs(image - state))) / max(1.0, float(np.max(np.abs(state))))
+    return float(np.max(np.abs(image - state))) / max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
+
+
+def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
+                      image: NDArray[np.float64]) -> bool:
+    """Whether the cycle lies below the integrator's absolute tolerance ``abs_tol``: its
+    forced scale ``|A| / (alpha Omega)`` (the yaw-rate response), its state and the state's
+    image all ``<= abs_tol`` (e.g. Omega = 1e300, or A = 1e-300).  The FMU resolves
+    nothing there -- a relative residual is integration noise -- so the cycle is the rest
+    point to within that tolerance and counts as converged.  Any cycle the FMU resolves
+    (``|A| / (alpha Omega) > abs_tol``) is shot to the relative ``tol``."""
+    tolerances = getattr(period_map.plant, "tolerances", None)
+    params = getattr(period_map.plant, "params", None)
+    if tolerances is None or params is None:
+        return False
+    if not (np.all(np.isfinite(state)) and np.all(np.isfinite(image))):
+        return False
+    limit = float(tolerances.abs_tol)
+    forced = abs(period_map.forcing.amplitude) / (float(params.alpha) * period_map.forcing.frequency)
+    return (forced <= limit and float(np.max(np.abs(state))) <= limit
+            and float(np.max(np.abs(image))) <= limit)
 
 
 @dataclass(frozen=True)
@@ -294,6 +330,8 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
     iterations = 0
     polish = 0
     while iterations < MAX_NEWTON_ITERATIONS and math.isfinite(residual):
+        if _below_resolution(period_map, state, image):
+            break  # nothing the integrator resolves is left to solve for
         if residual <= tol:
             if polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR:
                 break
@@ -328,7 +366,8 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
             polish += 1
             if improvement < POLISH_FACTOR:
                 break
-    return _NewtonOutcome(state=state, residual=residual, reached_tol=residual <= tol,
+    reached = residual <= tol or _below_resolution(period_map, state, image)
+    return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
                           iterations=iterations)
 
 
@@ -542,7 +581,7 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
         plant: a :class:`~harness.fmu.plant.Plant` to reuse (it is reset; its parameters and
             tolerances are used).  Reusing one is what makes sweeps cheap.
         transient_periods: periods from rest before Newton starts.
-        tol: residual target ``max|P(x) - x| / max(1, max|x|)``.
+        tol: residual target ``max|P(x) - x| / max|x|``.
         samples_per_period: uniform samples of the measured period.
         with_hb_error: also solve the K = 1 harmonic balance for ``hb_error`` (paper (17)).
 

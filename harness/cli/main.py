@@ -12,10 +12,12 @@ import argparse
 import importlib
 import json
 import logging
+import re
+import signal
 import sys
 from typing import Any, Callable
 
-from .. import validation
+from .. import defaults, validation
 from ..errors import HarnessError, InputError
 from ..validation import finite_json, json_default
 
@@ -57,6 +59,31 @@ positive_int = _argument_type(lambda v: validation.integer(v, "value", InputErro
                               "an integer")
 
 
+def _timeout(value: float) -> float:
+    value = validation.positive(value, "value", InputError, " s")
+    if value > defaults.MAX_TIMEOUT:
+        raise InputError(f"must be <= {defaults.MAX_TIMEOUT:g} s (one day)")
+    return value
+
+
+timeout_float = _argument_type(_timeout)
+timeout_float.cap = defaults.MAX_TIMEOUT  # type: ignore[attr-defined]
+
+
+def capped_int(cap: int, minimum: int = 1) -> Callable[[str], int]:
+    """An argparse type: an integer in ``[minimum, cap]`` (a documented cap of defaults)."""
+
+    def check(value: int) -> int:
+        value = validation.integer(value, "value", InputError, minimum)
+        if value > cap:
+            raise InputError(f"must be <= {cap}")
+        return value
+
+    convert = _argument_type(check, int, "an integer")
+    convert.cap = cap  # type: ignore[attr-defined]  (shown by --help)
+    return convert
+
+
 def add_fmu_option(parser: argparse.ArgumentParser) -> None:
     """``--fmu PATH``, the same for every command that loads the FMU."""
     parser.add_argument("--fmu", default=None, metavar="PATH",
@@ -68,12 +95,33 @@ def add_json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="one JSON line on stdout")
 
 
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` with every option's default (unless its help already says it, or it has
+    none) and the documented cap of every size-like option (``harness.defaults.MAX_*``)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (action.option_strings and "%(default)" not in text and "default" not in text
+                and action.default not in (None, False, argparse.SUPPRESS)):
+            text += " (default: %(default)s)"
+        cap = getattr(action.type, "cap", None)
+        if cap is not None:
+            text += f" (at most {cap:g})" if isinstance(cap, float) else f" (at most {cap})"
+        return text
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that reports errors in one line with exit status 2 and shows defaults."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", _HelpFormatter)
         super().__init__(*args, **kwargs)
+        # A value that starts with "-" and a digit is a value, not an option: so that
+        # ``--amplitude -2:2:3`` (a SPEC) works like ``--amplitude=-2:2:3`` and ``-2``.
+        self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")
@@ -117,14 +165,44 @@ def _configure_logging() -> None:
         logger.propagate = False
 
 
+class Terminated(BaseException):
+    """Raised in the main thread by SIGTERM, so that cleanup (saving a sweep's rows,
+    stopping its workers, removing unpacked FMUs) runs as for Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise Terminated()
+
+
+class ExitStatus(HarnessError):
+    """A handler's request to print its result and exit with ``status`` (e.g. a limit cycle
+    that did not converge: the JSON is printed, the exit status is 2)."""
+
+    def __init__(self, message: str, result: dict[str, Any], status: int = 2) -> None:
+        super().__init__(message)
+        self.result = result
+        self.status = status
+
+
 def main(argv: list[str] | None = None) -> int:
-    """The ``sleigh`` program (also ``python -m harness``); returns the exit status."""
+    """The ``sleigh`` program (also ``python -m harness``); returns the exit status.
+
+    Exit status: 0 success; 2 an error (one line on standard error); 130 interrupted
+    (SIGINT); 143 terminated (SIGTERM).  An interrupted sweep saves its finished rows.
+    """
     _configure_logging()
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading_is_main():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         result = args.handler(args)
         emit(result, getattr(args, "json", False), getattr(args, "text", None))
+    except ExitStatus as exc:
+        emit(exc.result, getattr(args, "json", False), getattr(args, "text", None))
+        sys.stderr.write(f"sleigh {args.command}: error: {exc}\n")
+        return exc.status
     except HarnessError as exc:
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         sys.stderr.write(f"sleigh {args.command}: error: {message}\n")
@@ -132,4 +210,16 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"sleigh {args.command}: interrupted\n")
         return 130
+    except Terminated:
+        sys.stderr.write(f"sleigh {args.command}: terminated\n")
+        return 143
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def threading_is_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()

@@ -3,7 +3,8 @@
 ``limit-cycle`` prints the exact limit cycle reached from rest (Newton shooting through
 the FMU, :mod:`harness.limit_cycle`); its JSON keys are exactly
 ``u0, C_u, C_w, vnet, periods, converged, multipliers, hb_error`` (``multipliers`` as
-``[[re, im], ...]``; NaN measures of a failed shooting as null); ``--details`` adds the
+``[[re, im], ...]``; NaN measures of a failed shooting as null: the result is printed and
+the exit status is 2, with one line on standard error); ``--details`` adds the
 signed v_net, the largest multiplier's modulus, the residual, the initial state, the
 mean heading, the Newton iterations and the wall time.
 """
@@ -16,7 +17,8 @@ from typing import Any
 
 from .. import defaults
 from ..validation import finite_or_none
-from .main import add_fmu_option, add_json_option, finite_float, positive_float, positive_int
+from .main import (ExitStatus, add_fmu_option, add_json_option, capped_int, finite_float, positive_float,
+                   timeout_float)
 
 
 def _limit_cycle(args: argparse.Namespace) -> dict[str, Any]:
@@ -33,16 +35,20 @@ def _limit_cycle(args: argparse.Namespace) -> dict[str, Any]:
         "periods": cycle.periods, "converged": cycle.converged,
         "multipliers": cycle.multipliers_json, "hb_error": finite_or_none(cycle.hb_error),
     }
-    if not args.details:
-        return result
-    return result | {
-        "vnet_signed": finite_or_none(cycle.vnet_signed),
-        "max_multiplier": finite_or_none(cycle.max_multiplier),
-        "residual": finite_or_none(cycle.residual),
-        "initial_state": [finite_or_none(v) for v in cycle.initial_state],
-        "mean_heading": finite_or_none(cycle.mean_heading),
-        "newton_iterations": cycle.newton_iterations, "time_s": elapsed,
-    }
+    if args.details:
+        result = result | {
+            "vnet_signed": finite_or_none(cycle.vnet_signed),
+            "max_multiplier": finite_or_none(cycle.max_multiplier),
+            "residual": finite_or_none(cycle.residual),
+            "initial_state": [finite_or_none(v) for v in cycle.initial_state],
+            "mean_heading": finite_or_none(cycle.mean_heading),
+            "newton_iterations": cycle.newton_iterations, "time_s": elapsed,
+        }
+    if not cycle.converged:
+        # The result is still printed (NaN measures as null); the exit status says it failed.
+        raise ExitStatus(f"the limit cycle at A = {args.amplitude!r}, Omega = {args.omega!r} did "
+                         f"not converge (residual {cycle.residual:.3g})", result)
+    return result
 
 
 def _sweep(args: argparse.Namespace) -> dict[str, Any]:
@@ -52,8 +58,9 @@ def _sweep(args: argparse.Namespace) -> dict[str, Any]:
     grid = SweepGrid.from_specs(args.amplitude, args.omega)
     out = Path(args.out)
     result = run_sweep(grid, out / "sweep.csv", workers=args.workers, scheduler=args.scheduler,
-                       resume=args.resume, fmu_path=args.fmu,
-                       scheduler_timeout=args.scheduler_timeout)
+                       resume=args.resume, overwrite=args.overwrite, fmu_path=args.fmu,
+                       scheduler_timeout=args.scheduler_timeout,
+                       worker_timeout=args.worker_timeout)
     png = plot_sweep(result, out / "sweep.png")
     summary = result.summary()
     summary["plots"] = [] if png is None else [str(png)]
@@ -91,11 +98,13 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                        help="exact limit cycle reached from rest (Newton shooting through the FMU)")
     p.add_argument("--amplitude", type=finite_float, required=True, help="A, N m")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
-    p.add_argument("--transient-periods", type=positive_int, default=defaults.TRANSIENT_PERIODS,
+    p.add_argument("--transient-periods", type=capped_int(defaults.MAX_TRANSIENT_PERIODS),
+                   default=defaults.TRANSIENT_PERIODS,
                    help="periods from rest before Newton")
     p.add_argument("--details", action="store_true",
                    help="also print the signed v_net, residual, initial state and timing")
-    p.add_argument("--samples", type=positive_int, default=defaults.SAMPLES_PER_PERIOD,
+    p.add_argument("--samples", type=capped_int(defaults.MAX_SAMPLES_PER_PERIOD, 8),
+                   default=defaults.SAMPLES_PER_PERIOD,
                    help="samples of the measured period")
     add_fmu_option(p)
     add_json_option(p)
@@ -107,14 +116,21 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--omega", required=True, metavar="SPEC",
                    help="Omega values, rad/s (> 0): LO:HI:N or a comma list")
     p.add_argument("--out", required=True, metavar="DIR", help="writes DIR/sweep.csv and DIR/sweep.png")
-    p.add_argument("--workers", type=positive_int, default=None,
+    p.add_argument("--workers", type=capped_int(defaults.MAX_WORKERS), default=None,
                    help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on a Dask distributed cluster, e.g. tcp://HOST:PORT")
-    p.add_argument("--scheduler-timeout", type=positive_float, default=defaults.SCHEDULER_TIMEOUT,
+    p.add_argument("--scheduler-timeout", type=timeout_float, default=defaults.SCHEDULER_TIMEOUT,
                    help="seconds to wait for the scheduler")
-    p.add_argument("--resume", action="store_true",
-                   help="keep the rows already in DIR/sweep.csv; compute only the missing points")
+    p.add_argument("--worker-timeout", type=timeout_float, default=defaults.WORKER_TIMEOUT,
+                   help="seconds a Dask sweep waits while the cluster has no worker, then "
+                        "saves the finished rows and exits 2")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--resume", action="store_true",
+                      help="keep the rows already in DIR/sweep.csv (same FMU, parameters, "
+                           "tolerances and grid, checked); compute only the missing points")
+    mode.add_argument("--overwrite", action="store_true",
+                      help="replace an existing DIR/sweep.csv (only when this run ends)")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_sweep)
@@ -123,7 +139,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
     p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
                    help="search A in (0, max], N m")
-    p.add_argument("--grid-points", type=positive_int, default=None,
+    p.add_argument("--grid-points", type=capped_int(defaults.MAX_CLOSED_PATH_GRID, 2), default=None,
                    help="bracketing grid points (default: one per N m, at least 40)")
     add_fmu_option(p)
     add_json_option(p)
@@ -135,7 +151,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="A values, N m: a comma list or LO:HI:N")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="writes DIR/paths.{png,csv} and DIR/closed_paths.{png,csv}")
-    p.add_argument("--periods", type=positive_int, default=defaults.PATH_PERIODS,
+    p.add_argument("--periods", type=capped_int(defaults.MAX_PATH_PERIODS), default=defaults.PATH_PERIODS,
                    help="periods shown after the 4T transient")
     p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
                    help="closed paths searched in (0, max], N m")
