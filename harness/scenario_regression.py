@@ -55,7 +55,7 @@ def _settings(scenario: Scenario):
 def check_scenario(path: Path, fmu_path: str | Path | None = None) -> ScenarioComparison:
     """Run the scenario file and compare it with its ``[regression]`` reference."""
     scenario = load_scenario(path)
-    settings = _settings(scenario)
+    _settings(scenario)  # refuses a file without a [regression] table
     if fmu_path is not None:
         from dataclasses import replace
 
