@@ -33,6 +33,20 @@ def installed(tmp_path_factory) -> Path:
     return bin_dir
 
 
+def test_the_wheel_holds_every_module_and_the_package_data(installed):
+    """Every harness module of the source tree is in the wheel (a folder without
+    __init__.py is silently left out by setuptools' package discovery)."""
+    import zipfile
+
+    wheel = next((installed.parent.parent / "dist").glob("chaplygin_sleigh-*.whl"))
+    names = set(zipfile.ZipFile(wheel).namelist())
+    modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "harness").rglob("*.py")}
+    assert modules <= names, sorted(modules - names)
+    for data in ("harness/data/ChaplyginSleigh.fmu", "harness/data/ChaplyginSleigh-fmi3.fmu",
+                 "harness/data/regression/turn.csv", "harness/data/regression/tolerances.json"):
+        assert data in names, data
+
+
 def _run(command: list[str], cwd: Path, **env: str) -> subprocess.CompletedProcess:
     environment = {k: v for k, v in os.environ.items()
                    if k not in ("SLEIGH_FMU", "SLEIGH_FMU3", "PYTHONPATH")}
