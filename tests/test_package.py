@@ -146,6 +146,7 @@ COMMANDS = {
     "regression": ["regression", "--scenario", "open_loop_A2"],
     "bench": ["bench", "--repeats", "1", "--no-sweep"],
     "reproduce": ["reproduce", "--no-sweeps", "--quiet", "--out", "{out}"],
+    "run": ["run", str(ROOT / "scenarios" / "paper-turn.toml"), "--out", "{out}"],
 }
 BROKEN = ("renamed_variable", "changed_guid", "fmi3_labelled_fmi2", "no_binaries")
 
