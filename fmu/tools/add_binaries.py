@@ -6,10 +6,11 @@ modelDescription.xml.  Used by ./build.sh for the cross-compiled binaries.
 """
 from __future__ import annotations
 
-import io
 import sys
 import zipfile
 from pathlib import Path
+
+from harness.fmu.packaging import deterministic_zip
 
 
 def main(argv: list[str]) -> int:
@@ -21,14 +22,7 @@ def main(argv: list[str]) -> int:
         platform, _, file = pair.partition("=")
         path = Path(file)
         entries[f"binaries/{platform}/{path.name}"] = path.read_bytes()
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=date)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            archive.writestr(info, entries[name])
-    fmu.write_bytes(buffer.getvalue())
+    fmu.write_bytes(deterministic_zip(entries, date))
     return 0
 
 

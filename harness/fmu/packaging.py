@@ -15,6 +15,20 @@ from xml.etree import ElementTree
 _FIXED_DATE = (2020, 1, 1, 0, 0, 0)
 
 
+def deterministic_zip(entries: dict[str, bytes], date_time: tuple = _FIXED_DATE) -> bytes:
+    """The bytes of a zip of ``entries`` (name -> bytes): sorted, fixed timestamps and
+    permissions, deflated, so that the same entries always give the same bytes (FMUs, the
+    SSP archive)."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=date_time)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            archive.writestr(info, entries[name])
+    return buffer.getvalue()
+
+
 def listed_source_files(model_description: Path) -> set[str]:
     """Names of every <SourceFiles>/<File> in the model description."""
     root = ElementTree.parse(model_description).getroot()
@@ -37,14 +51,7 @@ def build_archive(model_description: Path, binary: Path, documentation: Path,
     }
     for source in sources:
         entries[f"sources/{source.name}"] = source.read_bytes()
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=_FIXED_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            archive.writestr(info, entries[name])
-    return buffer.getvalue()
+    return deterministic_zip(entries)
 
 
 def main(argv: list[str] | None = None) -> int:

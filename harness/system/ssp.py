@@ -16,7 +16,6 @@ tool that records connectors (fmpy's ``simulate_ssp``) records what the metrics 
 """
 from __future__ import annotations
 
-import io
 import math
 import zipfile
 from dataclasses import dataclass, field
@@ -25,6 +24,7 @@ from typing import Mapping
 from xml.etree import ElementTree as ET
 
 from ..errors import SspError
+from ..fmu.packaging import deterministic_zip
 
 __all__ = ["SSD", "SSC", "SSV", "OSP", "Component", "Connection", "SystemDescription",
            "write_ssp", "read_ssp", "ssd_bytes", "PLANT_CONNECTORS", "CONTROLLER_CONNECTORS"]
@@ -34,7 +34,6 @@ SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
-_FIXED_DATE = (2020, 1, 1, 0, 0, 0)
 
 #: (name, kind) of the connectors declared per component.
 PLANT_CONNECTORS = (("tau", "input"), ("theta", "output"), ("omega", "output"),
@@ -159,15 +158,8 @@ def write_ssp(path: str | Path, system: SystemDescription,
         if component.source not in entries:
             raise SspError(f"component {component.name!r}: {component.source} is not in "
                                "the archive's resources")
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=_FIXED_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            archive.writestr(info, entries[name])
     out = Path(path)
-    data = buffer.getvalue()
+    data = deterministic_zip(entries)
     if not (out.exists() and out.read_bytes() == data):
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_bytes(data)
