@@ -42,6 +42,9 @@ CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
 CTRL_FMU=dist/SleighController.fmu
 CTRL_FMU3=dist/SleighController-fmi3.fmu
 SSP=dist/SleighTurn.ssp
+# The native master (issue 13): the closed loop of plant + controller FMUs in C, package data.
+MASTER_SOURCE=harness/native/master.c
+MASTER_LIB=harness/data/sleigh_master.so
 
 log() { printf '[build] %s\n' "$*" >&2; }
 
@@ -77,6 +80,15 @@ compile_sources() {
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
     "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "${sources[@]}" -lm
+}
+
+# compile_master OUT [extra flags...]: the native master's shared library, if out of date.
+compile_master() {
+    local out=$1; shift
+    if [ -f "$out" ] && [ "$out" -nt "$MASTER_SOURCE" ] && [ "$out" -nt build.sh ]; then return 0; fi
+    mkdir -p "$(dirname "$out")"
+    log "compiling $out"
+    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$MASTER_SOURCE"
 }
 
 # compile OUT [extra flags...]: the FMI 2.0 shared library.
@@ -153,6 +165,11 @@ build_fmu() {
         fi
     done
     build_controller
+    # The controller FMU and the native master are package data too (sleigh turn's native path).
+    if ! cmp -s "$CTRL_FMU" "harness/data/$(basename "$CTRL_FMU")"; then
+        cp "$CTRL_FMU" "harness/data/$(basename "$CTRL_FMU")"
+    fi
+    compile_master "$MASTER_LIB"
     build_ssp
 }
 
@@ -176,6 +193,7 @@ build_sanitized() {
     pack_ctrl2 build/sanitize/ctrl/linux64/SleighController.so build/sanitize/SleighController.fmu
     compile_sources build/sanitize/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
     pack_ctrl3 build/sanitize/ctrl/x86_64-linux/SleighController.so build/sanitize/SleighController-fmi3.fmu
+    compile_master build/sanitize/master/sleigh_master.so "${SAN_FLAGS[@]}"
 }
 
 run_sanitized_tests() {
@@ -197,6 +215,7 @@ run_sanitized_tests() {
     SLEIGH_FMU3=$PWD/build/sanitize/ChaplyginSleigh-fmi3.fmu \
     SLEIGH_CTRL_FMU=$PWD/build/sanitize/SleighController.fmu \
     SLEIGH_CTRL_FMU3=$PWD/build/sanitize/SleighController-fmi3.fmu \
+    SLEIGH_MASTER_LIB=$PWD/build/sanitize/master/sleigh_master.so \
     SLEIGH_SANITIZED=1 PYTHONMALLOC=malloc \
     ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

@@ -65,3 +65,15 @@ RUN_OUT = "runs"            # `sleigh run` output folder
 SCENARIO_DIRECTORY = "scenarios"   # the scenario files `sleigh regression` checks
 SCENARIO_REGRESSION_ABS = 1e-8     # default band of a scenario's [regression] reference
 SCENARIO_REGRESSION_REL = 1e-8
+
+# -- the native master (harness.native, issue 13) -------------------------------------------
+#: Environment variables naming the controller FMU and the native master library used when
+#: no path is given (./build.sh sanitize points them at the sanitizer builds).
+CONTROLLER_FMU_ENVIRONMENT_VARIABLE = "SLEIGH_CTRL_FMU"
+MASTER_LIBRARY_ENVIRONMENT_VARIABLE = "SLEIGH_MASTER_LIB"
+#: File names of the controller FMU and of the native master packaged in ``harness/data/``.
+CONTROLLER_FMU_FILE_NAME = "SleighController.fmu"
+MASTER_LIBRARY_STEM = "sleigh_master"
+#: Closed-loop engines of the turn: the native master with the controller FMU, or the
+#: Python controllers through run_closed_loop; None chooses native when it is available.
+TURN_ENGINES = ("native", "python")

@@ -102,3 +102,9 @@ def reports_os_errors(function: F) -> F:
 class SspError(HarnessError, RuntimeError):
     """An SSP system that cannot be read, written or run (bad archive, missing component,
     a component FMU's failure, an unavailable master); the message names it."""
+
+
+class NativeMasterError(HarnessError, RuntimeError):
+    """The native master (:mod:`harness.native`) cannot run: its library or the controller
+    FMU missing or unloadable, or the controller FMU failing (a plant failure is a
+    :class:`PlantError`); the message names the call."""

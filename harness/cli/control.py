@@ -17,8 +17,16 @@ def _turn(args: argparse.Namespace) -> dict[str, Any]:
 
     config = TurnConfig(ki=args.ki, turn_time=args.turn_time, duration=args.duration,
                         step=args.step, fmu_path=args.fmu)
-    summary = run_turn(config).summary()
+    run = run_turn(config, engine=args.engine)
+    summary = run.summary()
+    # The JSON keeps exactly the summary keys; the text says which engine ran.
+    args.text = lambda result: _turn_text(result) + "\n" + ENGINE_LINES[run.engine]
     return {key: finite_or_none(summary[key]) for key in TURN_KEYS}
+
+
+ENGINE_LINES = {
+    "native": "engine                               native (controller FMU + native master)",
+    "python": "engine                               python (Python controllers, run_closed_loop)"}
 
 
 def _turn_text(result: dict[str, Any]) -> str:
@@ -41,6 +49,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="time theta_r switches from 0 to pi/2, s")
     p.add_argument("--duration", type=positive_float, default=defaults.TURN_DURATION, help="end time, s")
     p.add_argument("--step", type=positive_float, default=defaults.COMMUNICATION_STEP, help="communication step, s")
+    p.add_argument("--engine", choices=defaults.TURN_ENGINES, default=None,
+                   help="closed loop: native (the controller FMU and the plant stepped by the "
+                        "native master in C) or python (the Python controllers); default "
+                        "native when it is available")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_turn, text=_turn_text)

@@ -1,5 +1,14 @@
 """The turn scenario of Section 6.2 (Figs. 7-8): the paper's feedforward plus its integral
-heading law, run through :func:`~harness.simulation.run_closed_loop`.
+heading law, on one of two engines (``TurnResult.engine``):
+
+* ``native`` (the default when it is available: the native master library and the
+  controller FMU are packaged, the plant is FMI 2.0): the controller FMU, which implements
+  the same law in C, and the plant stepped together by the native master
+  (:mod:`harness.native.master`, one C call for the whole run, the harness master's
+  Gauss-Seidel exchange with the controller's output derivatives);
+* ``python``: the Python controllers through :func:`~harness.simulation.run_closed_loop`.
+
+Both give the same period-mean heading to ~1e-13 rad (tests/test_native.py).
 
 SI units: time [s], angles [rad], torques [N m], ``K_I`` [N m/(rad s)].  The controllers
 are :class:`~harness.control.SinusoidalFeedforward` and
@@ -18,13 +27,13 @@ from numpy.typing import NDArray
 from .. import defaults, validation
 from ..control import HeadingReference, IntegralHeadingController, SinusoidalFeedforward, \
     SumOfControllers
-from ..errors import ScenarioError
+from ..errors import NativeMasterError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, Plant, open_plant
 from .grid import communication_grid
 from .loop import run_closed_loop
 from .metrics import net_speed_last_period, settling_time
 
-__all__ = ["TurnConfig", "TurnResult", "run_turn"]
+__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +121,8 @@ class TurnResult:
         peak_integral_torque_after_turn: max |T_I| for t >= turn_time [N m].
         final_integral_torque: T_I at the end [N m].
         peak_feedforward_torque: |A| [N m], for comparison.
+        engine: which closed loop ran: ``"native"`` (controller FMU + native master) or
+            ``"python"`` (Python controllers, run_closed_loop).
     """
 
     config: TurnConfig
@@ -138,6 +149,7 @@ class TurnResult:
     peak_integral_torque: float
     peak_integral_torque_after_turn: float
     final_integral_torque: float
+    engine: str = "python"
 
     @property
     def peak_feedforward_torque(self) -> float:
@@ -155,37 +167,106 @@ class TurnResult:
                 "vnet": self.vnet, "peak_integral_torque": self.peak_integral_torque}
 
 
-def run_turn(config: TurnConfig, plant: Plant | None = None) -> TurnResult:
+def controller_values(config: TurnConfig, amplitude: float) -> dict[str, float | int]:
+    """The controller FMU's parameter values for the turn ``config`` (law 1: integral)."""
+    return {"forcing_amplitude": amplitude, "forcing_frequency": config.forcing_frequency,
+            "forcing_phase": 0.0, "law": 1, "ki": config.ki, "turn_time": config.turn_time,
+            "heading_before": config.heading_before, "heading_after": config.heading_after,
+            "communication_step": config.step}
+
+
+def choose_engine(engine: str | None, plant: Plant | None = None,
+                  controller: object | None = None) -> str:
+    """``engine`` checked, or (None) ``"native"`` when the native master can run (its
+    library and the controller FMU are there and the plant, if given, is FMI 2.0), else
+    ``"python"``.  NativeMasterError if ``"native"`` is asked for and cannot run."""
+    if engine is not None and engine not in defaults.TURN_ENGINES:
+        raise ScenarioError(f"engine must be one of {', '.join(defaults.TURN_ENGINES)}, "
+                            f"got {engine!r}")
+    if engine == "python":
+        return engine
+    from ..native.master import default_controller_path, default_library_path
+
+    fmi2 = plant is None or plant.supports_input_derivatives
+    library, controller_fmu = default_library_path(), default_controller_path()
+    there = library.is_file() and (controller is not None or controller_fmu.is_file())
+    if engine is None:
+        return "native" if fmi2 and there else "python"
+    if not fmi2:
+        raise NativeMasterError("the native engine needs an FMI 2.0 plant "
+                                f"({plant.path.name} is FMI {plant.fmi_version})")
+    if not library.is_file():
+        raise NativeMasterError(f"the native master library is missing: {library} "
+                                "(run ./build.sh)")
+    if not there:
+        raise NativeMasterError(f"controller FMU not found: {controller_fmu} (run ./build.sh)")
+    return engine
+
+
+def run_turn(config: TurnConfig, plant: Plant | None = None, *, engine: str | None = None,
+             controller: object | None = None) -> TurnResult:
     """Run the turn scenario of Section 6.2 through the FMU (paper Figs. 7-8).
 
     ``plant`` (optional) is an already loaded :class:`~harness.fmu.plant.Plant` to reuse (it is
     reset, not closed); otherwise ``config.fmu_path`` is loaded and closed afterwards.
+    ``engine``: ``"native"``, ``"python"`` or None (native when available, see
+    :func:`choose_engine`).  ``controller`` (native engine, optional): a loaded
+    :class:`~harness.native.master.ControllerFmu` to reuse (re-initialised, not closed).
 
     Raises:
         ScenarioError: bad configuration.  PlantError: FMU missing or failing.
         FeedforwardError: the feedforward amplitude cannot be solved.
+        NativeMasterError: the native engine asked for but unavailable, or the controller
+            FMU failing.
     """
     if not isinstance(config, TurnConfig):
         raise ScenarioError(f"config must be a TurnConfig, got {type(config).__name__}")
+    if engine is not None and engine not in defaults.TURN_ENGINES:
+        choose_engine(engine)  # the ScenarioError, before any FMU is loaded
     amplitude = config.resolved_amplitude()
     if plant is None:
         with open_plant(config.fmu_path) as own_plant:
-            return _run_turn_on(own_plant, config, amplitude)
-    return _run_turn_on(plant, config, amplitude)
+            return _run_turn_on(own_plant, config, amplitude, engine, controller)
+    return _run_turn_on(plant, config, amplitude, engine, controller)
 
 
-def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float) -> TurnResult:
+def _native_signals(plant: Plant, config: TurnConfig, amplitude: float, grid,
+                    controller: object | None):
+    """(plant output columns, theta_mean, integral_torque, torque) from the native master."""
+    from ..native.master import ControllerFmu, run_native
+
+    own = controller is None
+    instance = ControllerFmu() if own else controller
+    try:
+        plant.reset(start_time=float(grid[0]))
+        instance.initialize(float(grid[0]), controller_values(config, amplitude))
+        rows, controls = run_native(plant, instance, grid, OUTPUT_NAMES)
+    finally:
+        if own:
+            instance.close()
+    columns = {name: rows[:, i].copy() for i, name in enumerate(OUTPUT_NAMES)}
+    return columns, controls[:, 1].copy(), controls[:, 2].copy(), controls[:, 0].copy()
+
+
+def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str | None,
+                 controller: object | None) -> TurnResult:
+    engine = choose_engine(engine, plant, controller)
     period = config.period
     grid = communication_grid(config.duration, config.step,
                               breakpoints=(config.turn_time, config.turn_time + period))
-    controller = SumOfControllers([
-        SinusoidalFeedforward(amplitude, config.forcing_frequency),
-        IntegralHeadingController(config.ki, period, config.reference)])
-    # From rest, no built-in forcing: the whole torque comes through tau.
-    run = run_closed_loop(plant, controller, grid)
-    columns = run.outputs
-    integral_torque = run.observations["integral_torque"]
-    theta_mean = run.observations["theta_mean"]
+    if engine == "native":
+        columns, theta_mean, integral_torque, torque = _native_signals(
+            plant, config, amplitude, grid, controller)
+    else:
+        law = SumOfControllers([
+            SinusoidalFeedforward(amplitude, config.forcing_frequency),
+            IntegralHeadingController(config.ki, period, config.reference)])
+        # From rest, no built-in forcing: the whole torque comes through tau.
+        run = run_closed_loop(plant, law, grid)
+        columns = run.outputs
+        integral_torque = run.observations["integral_torque"]
+        theta_mean = run.observations["theta_mean"]
+        torque = run.torque
     b = plant.params.wheel_offset
     u, w, th = columns["u"], columns["omega"], columns["theta"]
     x_rate = u * np.cos(th) - w * b * np.sin(th)   # (4)
@@ -197,7 +278,7 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float) -> TurnResu
         config=config, amplitude=amplitude, period=period, time=grid,
         theta_mean=theta_mean, theta_reference=np.where(after, config.heading_after,
                                                         config.heading_before),
-        integral_torque=integral_torque, torque=run.torque,
+        integral_torque=integral_torque, torque=torque, engine=engine,
         heading_before_turn=float(theta_mean[before_index]),
         heading_final=float(theta_mean[-1]),
         settling_time=settling_time(grid, theta_mean, config.turn_time, config.heading_after,
