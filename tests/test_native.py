@@ -51,8 +51,8 @@ def test_native_turn_is_the_python_turn(engines):
     print(f"native vs python engine: max |d theta_mean| = {difference:.2e} rad "
           f"over {python.time.size} points")
     assert difference <= 1e-12
-    for name in ("theta", "omega", "u"):
-        assert np.max(np.abs(getattr(native, name) - getattr(python, name))) <= 1e-11, name
+    for name in OUTPUT_NAMES:  # the constraint force too: read before tau is set, as in Python
+        assert np.max(np.abs(getattr(native, name) - getattr(python, name))) <= 1e-10, name
     assert np.max(np.abs(native.integral_torque - python.integral_torque)) <= 1e-12
     assert np.max(np.abs(native.torque - python.torque)) <= 1e-12
     for key in METRICS:

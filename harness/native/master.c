@@ -6,11 +6,13 @@
  *
  * At each communication point t_k (the exchange order of harness/system/masters.py's
  * Gauss-Seidel master, call for call):
+ *   record: the plant's recorded outputs into row k of the caller's array (row-major,
+ *   count x n), before tau is set, as harness/simulation/loop.py reads them (an output
+ *   with feedthrough from tau, the constraint force, is the one seen by the Python loop)
  *   controller.theta <- plant.theta, controller.omega <- plant.omega   (fmi2GetReal/SetReal)
  *   plant.tau <- controller.tau, with fmi2GetRealOutputDerivatives (orders 1, 2) handed to
  *   fmi2SetRealInputDerivatives when `derivatives` is non-zero
- *   record: the plant's and the controller's recorded outputs into row k of the caller's
- *   arrays (row-major, count x n)
+ *   record: the controller's recorded outputs into row k of its array
  *   if k < count - 1: fmi2DoStep(plant, t_k, h_k), fmi2DoStep(controller, t_k, h_k),
  *   h_k = t_{k+1} - t_k.
  * The first call returning fmi2Discard or worse stops the loop: the status, which
@@ -108,6 +110,10 @@ SLEIGH_MASTER_EXPORT int sleigh_master_run(
     }
     for (k = 0; k < count; ++k) {
         t = grid[k];
+        if (plant_width > 0) {
+            CHECK(plant_api->get_real(plant, plant_recorded, plant_width,
+                                      plant_record + k * plant_width), PLANT, CALL_GET_REAL);
+        }
         CHECK(plant_api->get_real(plant, &links->plant_theta, 1, &value), PLANT, CALL_GET_REAL);
         CHECK(controller_api->set_real(controller, &links->controller_theta, 1, &value),
               CONTROLLER, CALL_SET_REAL);
@@ -124,10 +130,6 @@ SLEIGH_MASTER_EXPORT int sleigh_master_run(
         if (derivatives) {
             CHECK(plant_api->set_input_derivatives(plant, plant_tau_twice, 2, orders, rates),
                   PLANT, CALL_SET_INPUT_DERIVATIVES);
-        }
-        if (plant_width > 0) {
-            CHECK(plant_api->get_real(plant, plant_recorded, plant_width,
-                                      plant_record + k * plant_width), PLANT, CALL_GET_REAL);
         }
         if (controller_width > 0) {
             CHECK(controller_api->get_real(controller, controller_recorded, controller_width,
