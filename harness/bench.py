@@ -2,7 +2,8 @@
 
 Measured side by side in one process (median of ``repeats`` runs after one warm-up):
 
-* ``turn``: the turn scenario of Section 6.2 (:func:`harness.simulation.run_turn`, FMU)
+* ``turn``: the turn scenario of Section 6.2 (:func:`harness.simulation.run_turn`, FMU, on
+  its default engine: native when available, ``turn["engine"]``)
   against the same closed loop (25)-(26) integrated in pure Python with
   ``scipy.integrate.solve_ivp`` (:func:`integrate_turn_scipy`).  Accuracy is matched,
   not assumed: both runs' period-mean heading is compared with a tight DOP853 solution
@@ -257,6 +258,7 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
         same_median = statistics.median(same_times)
         result["turn"] = {
             "fmu_s": fmu_median, "scipy_s": scipy_median, "ratio": scipy_median / fmu_median,
+            "engine": fmu_run.engine,
             "fmu_error_rad": fmu_error, "scipy_error_rad": scipy_error,
             "scipy_method": "RK45", "scipy_rtol": rtol, "scipy_atol": rtol * ATOL_FACTOR,
             "scipy_steps": scipy_run.steps,
@@ -331,7 +333,8 @@ def format_table(result: dict[str, Any]) -> str:
         f"median of {result['repeats']} timed runs (after one warm-up)",
         "",
         f"{'turn scenario, 300 s closed loop':<44}{'wall time':>11}   max |theta_mean error|",
-        f"{'  FMU via harness (run_turn)':<44}{turn['fmu_s']:9.3f} s   "
+        f"{'  FMU via harness (run_turn, %s engine)' % turn.get('engine', 'python'):<44}"
+        f"{turn['fmu_s']:9.3f} s   "
         f"{turn['fmu_error_rad']:.2e} rad",
         f"{'  scipy RK45, matched accuracy (rtol %.0e)' % turn['scipy_rtol']:<44}"
         f"{turn['scipy_s']:9.3f} s   {turn['scipy_error_rad']:.2e} rad",
@@ -341,7 +344,8 @@ def format_table(result: dict[str, Any]) -> str:
         f"{'  ratio scipy / FMU, same tolerances':<44}{turn['same_tolerance_ratio']:9.2f}",
         "",
         f"cost per communication step (h = {step['step_s']:g} s, {step['steps']} steps)",
-        f"{'  harness closed loop (run_turn)':<44}{step['harness_us']:9.2f} us",
+        f"{'  harness closed loop (run_turn, %s)' % turn.get('engine', 'python'):<44}"
+        f"{step['harness_us']:9.2f} us",
         f"{'  harness Plant.step + outputs':<44}{step['plant_us']:9.2f} us",
         f"{'  bare fmpy doStep':<44}{step['fmpy_dostep_us']:9.2f} us",
         f"{'  ratio closed loop / bare':<44}{step['ratio']:9.2f}",

@@ -30,3 +30,13 @@ def test_c_turn_loop_agrees_with_the_harness(fmu_path):
     result = closed_loop_against_c(fmu_path, amplitude, repeats=1)
     assert result["theta_mean_difference_rad"] <= 1e-12
     assert result["c_us"] > 0.0 and result["harness_us"] > 0.0
+    # The native engine (issue 13) measured in the same interleaved runs, same turn.
+    assert result["native_us"] > 0.0 and result["native_master_us"] > 0.0
+    assert result["native_ratio"] == result["native_us"] / result["c_us"]
+    assert result["native_theta_mean_difference_rad"] <= 1e-12
+    from harness.speed import speed_table
+
+    lines = speed_table(result, {"turn_json_s": 0.3, "turn_target_s": 0.4, "help_s": 0.05,
+                                 "help_target_s": 0.2})
+    assert any(line.startswith("  ratio native engine / C (target <= 3)") for line in lines)
+    assert any("native master alone" in line for line in lines)
