@@ -11,6 +11,7 @@
 #                          run the test suite against them (extra args: pytest's)
 #   ./build.sh valgrind    memcheck C hosts that dlopen the FMI 2.0 and 3.0
 #                          binaries (closed loop, FMU state, serialisation, reset)
+#                          and the native master over the plant and the controller
 #   ./build.sh fuzz [S]    libFuzzer campaigns over FMI 2.0 and over FMI 3.0
 #                          call sequences, S seconds each (default 60), and
 #                          their coverage per file; installs clang if missing
@@ -225,14 +226,15 @@ run_sanitized_tests() {
 
 # --------------------------------------------------------------- valgrind
 
-# memcheck NAME DRIVER LIBRARY: run a C host under valgrind; fail on any
+# memcheck NAME DRIVER LIBRARY [MORE...]: run a C host under valgrind; fail on any
 # error or on memory definitely or indirectly lost.
 memcheck() {
     local name=$1 driver=$2 library=$3 status=0
+    local more=("${@:4}")
     valgrind --tool=memcheck --error-exitcode=99 --leak-check=full \
         --show-leak-kinds=definite,indirect --errors-for-leak-kinds=definite,indirect \
         --track-origins=yes --log-file="build/valgrind/$name.txt" \
-        "$driver" "$library" || status=$?
+        "$driver" "$library" "${more[@]}" || status=$?
     grep -E "ERROR SUMMARY|definitely lost|indirectly lost|All heap blocks" \
         "build/valgrind/$name.txt" | sed "s/^==[0-9]*== */[valgrind $name] /" >&2
     if [ "$status" -ne 0 ]; then
@@ -262,6 +264,11 @@ run_valgrind() {
     "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver fmu/tests_c/controller_driver.c -ldl -lm
     memcheck controller-fmi2 build/valgrind/controller_driver build/valgrind/ctrl2/SleighController.so
     memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
+    # The native master (issue 13): the turn's loop of both FMI 2.0 instances in one call.
+    compile_master build/valgrind/master/sleigh_master.so -g
+    "$CC" "${driver_flags[@]}" -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
+    memcheck native-master build/valgrind/master_driver build/valgrind/fmi2/ChaplyginSleigh.so \
+        build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so
 }
 
 # ---------------------------------------------------------------- fuzzing
