@@ -53,8 +53,14 @@ def test_shipped_scenarios_exist_with_references():
 
 
 def test_paper_turn_scenario_equals_sleigh_turn(results):
+    """Bit for bit against the turn's Python engine (the scenario runs the same Python
+    controllers); within 1e-12 rad / 1e-9 against its default, native engine (issue 13)."""
     metrics = results("paper-turn").metrics
-    turn = run_turn(TurnConfig())
+    native = run_turn(TurnConfig())
+    assert native.engine == "native"
+    assert np.max(np.abs(results("paper-turn").signals["theta_mean"] - native.theta_mean)) <= 1e-12
+    assert abs(metrics["settling_time"] - native.settling_time) <= 1e-9
+    turn = run_turn(TurnConfig(), engine="python")
     assert metrics["settling_time"] == turn.settling_time
     assert round(metrics["settling_time"], 1) == 76.5
     assert metrics["heading_final"] == turn.heading_final

@@ -41,7 +41,7 @@ def ssp(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def turn():
-    return run_turn(TurnConfig(fmu_path=FMU_PATH))
+    return run_turn(TurnConfig(fmu_path=FMU_PATH), engine="python")  # the Python controllers
 
 
 @pytest.fixture(scope="module")
@@ -210,5 +210,5 @@ def test_every_master_side_by_side(ssp):
 def test_harness_master_at_other_steps_is_sleigh_turn(ssp, step):
     """--step: the controller's communication_step follows the master's grid."""
     run = run_harness(ssp, step=step)
-    turn = run_turn(TurnConfig(step=step, fmu_path=FMU_PATH))
+    turn = run_turn(TurnConfig(step=step, fmu_path=FMU_PATH), engine="python")
     assert np.max(np.abs(run.signals["controller.theta_mean"] - turn.theta_mean)) <= 1e-10
