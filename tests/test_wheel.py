@@ -60,6 +60,17 @@ def test_installed_wheel_gives_the_repository_json(installed, fmu_path, tmp_path
     assert list(elsewhere.iterdir()) == []
 
 
+def test_installed_wheel_runs_the_turn_on_the_native_engine(installed, tmp_path):
+    """The wheel ships the native master and the controller FMU (issue 13): platform-tagged."""
+    done = _run([str(installed / "sleigh"), "turn", "--duration", "20", "--turn-time", "10"],
+                tmp_path, SLEIGH_CTRL_FMU="", SLEIGH_MASTER_LIB="")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1].split()[1] == "native"
+    where = _run([str(installed / "python"), "-c", "import harness.native.master as m; "
+                  "print(m.default_library_path())"], tmp_path)
+    assert not where.stdout.startswith(str(ROOT)), where.stdout
+
+
 def test_installed_wheel_reports_a_missing_fmu_in_one_line(installed, tmp_path):
     done = _run([str(installed / "sleigh"), "turn", "--json"], tmp_path,
                 SLEIGH_FMU=str(tmp_path / "missing.fmu"))
