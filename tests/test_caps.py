@@ -42,7 +42,9 @@ def test_item6_size_arguments_are_capped_up_front(tmp_path, capsys, argv, value)
     err = capsys.readouterr().err.strip().splitlines()
     assert status.value == 2 and len(err) == 1, err
     assert value in err[0] and ("cap" in err[0] or "<=" in err[0] or "integer" in err[0]), err
-    assert elapsed < 2.0
+    # A guard, not a speed test: refused up front takes milliseconds; the unbounded runs the
+    # caps prevent took minutes or exhausted memory.
+    assert elapsed < 10.0
     assert not (tmp_path / "out").exists()
 
 

@@ -33,6 +33,13 @@ def _unpacked(tmp: Path) -> list[Path]:
 
 @pytest.mark.parametrize("address", ["nonsense", "", "tcp://:8786"])
 def test_item11_bad_scheduler_is_one_line_at_once(tmp_path, address):
+    """One line, and no extra wait: measured against a sweep refused for another bad value
+    in the same run (the same imports and start-up), so machine load cancels out.  Before
+    the fix Client.__del__ added about 4 s."""
+    begun = time.monotonic()
+    baseline = sleigh("sweep", "--amplitude", "1", "--omega", "-1", "--out", "out", cwd=tmp_path)
+    baseline_s = time.monotonic() - begun
+    assert baseline.returncode == 2
     begun = time.monotonic()
     proc = sleigh("sweep", "--amplitude", "1", "--omega", "1", "--out", "out", "--scheduler", address,
                   cwd=tmp_path)
@@ -40,7 +47,7 @@ def test_item11_bad_scheduler_is_one_line_at_once(tmp_path, address):
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr  # was: + 9-line __del__ traceback
     assert lines[0].startswith(f"sleigh sweep: error: bad scheduler address {address!r}")
-    assert elapsed < 3.5, elapsed  # was: a further 4 s in Client.__del__
+    assert elapsed < baseline_s + 2.0, (elapsed, baseline_s)  # was: a further 4 s in Client.__del__
     assert not (tmp_path / "out").exists()
 
 
