@@ -413,7 +413,9 @@ run_cross() {
     log "running linux64, win64 (wine) and aarch64-linux (qemu-user): open loop A = 2, Omega = 1, 50 s"
     build/cross/cross_host 2 build/linux64/ChaplyginSleigh.so > build/cross/linux64-fmi2.txt
     build/cross/cross_host 3 build/x86_64-linux/ChaplyginSleigh.so > build/cross/linux64-fmi3.txt
-    local wine_env=(env WINEDEBUG=-all WINEPREFIX="$PWD/build/cross/wineprefix")
+    # The wine prefix lives outside the source tree: its dosdevices/z: is a link to /, and
+    # setuptools' file discovery (pip install -e ., pip wheel .) would walk the whole disk.
+    local wine_env=(env WINEDEBUG=-all WINEPREFIX="${XDG_CACHE_HOME:-$HOME/.cache}/sleigh-wineprefix")
     (cd build/win64 && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 2 ChaplyginSleigh.dll) \
         > build/cross/win64-fmi2.txt 2> build/cross/wine.log
     (cd build/x86_64-windows && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 3 ChaplyginSleigh.dll) \

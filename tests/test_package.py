@@ -267,3 +267,17 @@ def test_the_readme_layout_table_matches_the_tree():
             continue
         label = f"harness/{item.name}/" if item.is_dir() else f"harness/{item.name}"
         assert any(label in path for path in named), f"README's layout does not name {label}"
+
+
+def test_no_link_in_the_tree_leads_back_up():
+    """setuptools' file discovery (pip install -e ., pip wheel .) follows links: one to an
+    ancestor of the repository (wine's dosdevices/z: -> /, once under build/) made it walk
+    the whole disk and hang."""
+    for folder, dirs, files in os.walk(ROOT):
+        if Path(folder) == ROOT:
+            dirs[:] = [d for d in dirs if d not in (".venv", ".git")]
+        for name in dirs + files:
+            path = Path(folder) / name
+            if path.is_symlink():
+                target = path.resolve()
+                assert not (ROOT == target or ROOT.is_relative_to(target)), f"{path} -> {target}"
