@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import venv
@@ -39,7 +40,10 @@ def test_the_wheel_holds_every_module_and_the_package_data(installed):
     import zipfile
 
     wheel = next((installed.parent.parent / "dist").glob("chaplygin_sleigh-*.whl"))
-    names = set(zipfile.ZipFile(wheel).namelist())
+    # A platform-tagged wheel (root_is_pure = False) may keep the package under
+    # NAME.data/purelib/ or NAME.data/platlib/; pip installs either into site-packages.
+    names = {re.sub(r"^[^/]+\.data/(purelib|platlib)/", "", name)
+             for name in zipfile.ZipFile(wheel).namelist()}
     modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "harness").rglob("*.py")}
     assert modules <= names, sorted(modules - names)
     for data in ("harness/data/ChaplyginSleigh.fmu", "harness/data/ChaplyginSleigh-fmi3.fmu",
