@@ -98,6 +98,13 @@ POLISH_FLOOR = 1e-14
 RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
 FD_RELATIVE_STEP = 1e-6
+#: Newton's Jacobian is a forward difference (2 periods, reusing ``P(x)``) while the
+#: residual is above ``tol``; once it is at ``tol`` (the polishing iterations) it is the
+#: central difference (4 periods) that also gives the multipliers (issue 13).
+#: A central monodromy is reused (by the next polishing iterations and for the multipliers)
+#: while the state has moved by at most this, relative to max(1, max|x|), since it was
+#: computed (far below the central difference's own error, ~1e-7 relative).
+MONODROMY_REUSE_DISTANCE = 1e-9
 #: Smallest line-search factor before an attempt is declared stalled.
 MIN_LINE_SEARCH_FACTOR = 1.0 / 256.0
 #: Largest Newton step, relative to max(1, max|x|) (a trust radius against wild steps).
@@ -280,6 +287,18 @@ class _PeriodMap:
             jacobian[:, j] = (self(state + delta) - self(state - delta)) / (2.0 * step)
         return jacobian
 
+    def forward_monodromy(self, state: NDArray[np.float64],
+                          image: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``dP/dx`` at ``state`` by forward differences from ``image = P(state)`` (2 periods):
+        first-order accurate, enough for Newton's steps far from the fixed point."""
+        step = FD_RELATIVE_STEP * max(1.0, float(np.max(np.abs(state))))
+        jacobian = np.empty((2, 2))
+        for j in range(2):
+            delta = np.zeros(2)
+            delta[j] = step
+            jacobian[:, j] = (self(state + delta) - image) / step
+        return jacobian
+
 
 def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> float:
     """``max|P(x) - x| / max|x|``, relative to the state's size; unchanged for ``max|x| >= 1``.
@@ -320,6 +339,21 @@ class _NewtonOutcome:
     residual: float
     reached_tol: bool
     iterations: int
+    #: The last central-difference monodromy and the state it was computed at (or None).
+    central: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
+    def monodromy(self, period_map: "_PeriodMap") -> NDArray[np.float64]:
+        """The central monodromy at ``state``: the last one Newton computed when the state
+        has not moved since (beyond ``MONODROMY_REUSE_DISTANCE``), else a fresh one."""
+        if self.central is not None and _near(self.central[0], self.state):
+            return self.central[1]
+        return period_map.monodromy(self.state)
+
+
+def _near(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
+    """Whether ``state`` is within ``MONODROMY_REUSE_DISTANCE`` (relative) of ``at``."""
+    scale = max(1.0, float(np.max(np.abs(state))))
+    return float(np.max(np.abs(state - at))) <= MONODROMY_REUSE_DISTANCE * scale
 
 
 def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _NewtonOutcome:
@@ -329,13 +363,20 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
     residual = _scaled_residual(state, image)
     iterations = 0
     polish = 0
+    central: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
     while iterations < MAX_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, state, image):
             break  # nothing the integrator resolves is left to solve for
         if residual <= tol:
             if polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR:
                 break
-        jacobian = period_map.monodromy(state) - np.eye(2)
+        if residual <= tol:
+            if central is None or not _near(central[0], state):
+                central = (state, period_map.monodromy(state))
+            monodromy = central[1]
+        else:
+            monodromy = period_map.forward_monodromy(state, image)
+        jacobian = monodromy - np.eye(2)
         try:
             step = np.linalg.solve(jacobian, state - image)
         except np.linalg.LinAlgError:
@@ -368,7 +409,7 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
                 break
     reached = residual <= tol or _below_resolution(period_map, state, image)
     return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
-                          iterations=iterations)
+                          iterations=iterations, central=central)
 
 
 # -----------------------------------------------------------------------------------------
@@ -534,7 +575,7 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
         outcome = _newton(period_map, settled, tol)
         iterations += outcome.iterations
         if outcome.reached_tol:
-            monodromy = period_map.monodromy(outcome.state)
+            monodromy = outcome.monodromy(period_map)
             multipliers = _multipliers(monodromy)
             largest = max(abs(m) for m in multipliers)
             if outcome.residual < best[0]:
