@@ -1,0 +1,230 @@
+"""Speed of the sweep against C, and how sweeps scale (issue 13; part of ``sleigh bench``).
+
+* ``shooting``: :func:`harness.analysis.limit_cycle.find_limit_cycle` per ``(A, Omega)``
+  point (one reused plant, no harmonic balance, as a sweep's worker does) against the same
+  shooting written in C, ``fmu/tests_c/shooting_loop.c`` (compiled here with the system C
+  compiler and fmpy's FMI headers, run on the ``.so`` unpacked from the same FMU), over the
+  same points.  Runs are interleaved (Python, C, Python, C, ...) so that both see the same
+  machine load; medians per point are reported with the load average, the forcing periods
+  integrated per point by each, and the largest ``|u0|``, ``|v_net|`` difference between
+  the two (they run the same algorithm; ~1e-13).
+* ``scaling``: wall time and peak memory (``ru_maxrss``) of whole sweeps
+  (:func:`harness.sweeps.run.run_sweep`, CSV, journal and provenance included) of
+  ``1k, 10k, 100k`` points of a grid at small ``A`` and large ``Omega`` (every point a real
+  shooting), each in a fresh process, so the peak is that sweep's own; and the same grid
+  over a local Dask cluster of 2 single-threaded workers against 1 worker (parallel
+  efficiency ``t_1 / (2 t_2)``), with the load average.
+
+Targets (issue 13): the sweep <= 2x the C loop per point; time linear and memory flat in
+the points; Dask on 2 cores >= 80 % efficient on an idle machine.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .errors import HarnessError
+
+__all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_speed_table",
+           "TARGET_RATIO", "SCALING_COUNTS"]
+
+TARGET_RATIO = 2.0
+#: Points of the scaling sweeps.
+SCALING_COUNTS = (1_000, 10_000, 100_000)
+#: The scaling grid: ``n_A`` amplitudes in [SCALING_A_LO, SCALING_A_HI] N m times 100 omegas in
+#: [SCALING_OMEGA_LO, SCALING_OMEGA_HI] rad/s (small cycles, fast shootings).
+SCALING_A_LO, SCALING_A_HI = 0.01, 1.0
+SCALING_OMEGA_LO, SCALING_OMEGA_HI = 15.0, 20.0
+SCALING_OMEGAS = 100
+C_SOURCE = Path(__file__).resolve().parents[1] / "fmu" / "tests_c" / "shooting_loop.c"
+
+
+def _compile(folder: Path) -> Path:
+    """The C shooting loop, built from the repository's source with fmpy's FMI headers."""
+    import fmpy
+
+    if not C_SOURCE.is_file():
+        raise HarnessError(f"the C shooting loop needs the source tree ({C_SOURCE} not found)")
+    compiler = os.environ.get("CC", "cc")
+    if shutil.which(compiler) is None:
+        raise HarnessError(f"no C compiler {compiler!r} for the C shooting loop")
+    headers = Path(fmpy.__file__).parent / "c-code"
+    binary = folder / "shooting_loop"
+    done = subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
+                           f"-I{headers}", "-o", str(binary), str(C_SOURCE), "-ldl", "-lm"],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        raise HarnessError(f"compiling {C_SOURCE.name} failed: {done.stderr.strip()}")
+    return binary
+
+
+def fig9_points(resolution: tuple[int, int] = (41, 40)) -> list[tuple[float, float]]:
+    """The Fig. 9 grid ``A = 0:40:n_A x Omega = 0.5:20:n_Omega``, amplitude-major."""
+    return [(float(a), float(w)) for a in np.linspace(0.0, 40.0, resolution[0])
+            for w in np.linspace(0.5, 20.0, resolution[1])]
+
+
+def shooting_against_c(fmu_path: str | Path, points: Sequence[tuple[float, float]],
+                       repeats: int = 5) -> dict[str, Any]:
+    """Per-point cost of the shooting, harness vs C over the same .so, interleaved medians."""
+    from .analysis.limit_cycle import find_limit_cycle
+    from .fmu.plant import START_NAMES, STATE_NAMES, open_plant
+
+    with tempfile.TemporaryDirectory(prefix="sleigh-sweep-speed-") as tmp, \
+            open_plant(fmu_path) as plant:
+        folder = Path(tmp)
+        binary = _compile(folder)
+        np.asarray(points, dtype="<f8").tofile(folder / "points.bin")
+        p, tol = plant.params, plant.tolerances
+        vrs = ",".join(str(plant.vr[n]) for n in START_NAMES + STATE_NAMES)
+        parameters = ",".join(repr(float(v)) for v in (p.mass, p.inertia, p.rotor_inertia,
+                                                        p.wheel_offset, p.damping,
+                                                        tol.rel_tol, tol.abs_tol))
+        command = [str(binary), str(plant._binary_path()), plant.model_description.guid,
+                   str(folder / "points.bin"), str(folder / "out.bin"), "1", vrs, parameters]
+
+        def python_run() -> list[Any]:
+            return [find_limit_cycle(a, w, plant=plant, with_hb_error=False) for a, w in points]
+
+        cycles = python_run()  # warm-up
+        python_ms, c_ms, loads = [], [], [os.getloadavg()]
+        c_result: dict[str, Any] = {}
+        for _ in range(repeats):
+            start = time.perf_counter()
+            cycles = python_run()
+            python_ms.append((time.perf_counter() - start) / len(points) * 1e3)
+            done = subprocess.run(command, capture_output=True, text=True)
+            if done.returncode != 0:
+                raise HarnessError(f"the C shooting loop failed: {done.stderr.strip()}")
+            c_result = json.loads(done.stdout)
+            c_ms.append(float(c_result["median_ms"]))
+            loads.append(os.getloadavg())
+        c_rows = np.fromfile(folder / "out.bin", dtype="<f8").reshape(-1, 5)
+    converged = [bool(c.converged) and bool(row[0]) for c, row in zip(cycles, c_rows)]
+    mismatch = sum(bool(c.converged) != bool(row[0]) for c, row in zip(cycles, c_rows))
+    du0 = max((abs(c.u0 - row[1]) for c, row, ok in zip(cycles, c_rows, converged) if ok),
+              default=0.0)
+    dvnet = max((max(abs(c.vnet - row[2]), abs(c.vnet_signed - row[3]))
+                 for c, row, ok in zip(cycles, c_rows, converged) if ok), default=0.0)
+    python_median, c_median = statistics.median(python_ms), statistics.median(c_ms)
+    return {"points": len(points), "harness_ms": python_median, "c_ms": c_median,
+            "ratio": python_median / c_median, "target_ratio": TARGET_RATIO,
+            "harness_periods_per_point": sum(c.periods for c in cycles) / len(points),
+            "c_periods_per_point": float(c_result["periods_per_point"]),
+            "harness_samples_ms": python_ms, "c_samples_ms": c_ms,
+            "max_abs_u0_difference": float(du0), "max_abs_vnet_difference": float(dvnet),
+            "converged_mismatch": int(mismatch),
+            "load_average": os.getloadavg(), "load_averages": loads}
+
+
+def scaling_grid(points: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The scaling grid of ``points`` points (a multiple of SCALING_OMEGAS)."""
+    n_a = max(1, points // SCALING_OMEGAS)
+    return (tuple(float(a) for a in np.linspace(SCALING_A_LO, SCALING_A_HI, n_a)),
+            tuple(float(w) for w in np.linspace(SCALING_OMEGA_LO, SCALING_OMEGA_HI,
+                                                SCALING_OMEGAS)))
+
+
+#: One sweep in a fresh process: prints wall time, peak RSS and failures as JSON.
+_CHILD = """
+import json, resource, sys, time
+from harness.sweeps.run import run_sweep
+from harness.sweeps.spec import SweepGrid
+from harness.sweep_speed import scaling_grid
+points, workers, scheduler, out, fmu = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] or None, sys.argv[4], sys.argv[5] or None
+amplitudes, omegas = scaling_grid(points)
+grid = SweepGrid(amplitudes, omegas)
+start = time.perf_counter()
+result = run_sweep(grid, out, workers=workers, scheduler=scheduler, fmu_path=fmu, progress=False)
+wall = time.perf_counter() - start
+print(json.dumps({"points": grid.size, "wall_s": wall, "sweep_wall_s": result.wall_time,
+                  "failed": result.failed,
+                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
+"""
+
+
+def _child_sweep(points: int, workers: int, out: Path, fmu_path: str | Path | None,
+                 scheduler: str | None = None) -> dict[str, Any]:
+    loads = [os.getloadavg()]
+    done = subprocess.run([sys.executable, "-c", _CHILD, str(points), str(workers),
+                           scheduler or "", str(out), str(fmu_path or "")],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        raise HarnessError(f"the scaling sweep of {points} points failed: "
+                           f"{done.stderr.strip().splitlines()[-1:]}")
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    loads.append(os.getloadavg())
+    result["load_average"] = loads
+    result["ms_per_point"] = result["wall_s"] / result["points"] * 1e3
+    return result
+
+
+def sweep_scaling(counts: Sequence[int] = SCALING_COUNTS, *, workers: int = 1,
+                  fmu_path: str | Path | None = None) -> dict[str, Any]:
+    """Wall time and peak memory of the scaling sweeps of ``counts`` points (fresh processes)."""
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="sleigh-scaling-") as tmp:
+        for n in counts:
+            rows.append(_child_sweep(n, workers, Path(tmp) / f"sweep_{n}.csv", fmu_path))
+    return {"workers": workers, "grid": {"A": [SCALING_A_LO, SCALING_A_HI],
+                                         "Omega": [SCALING_OMEGA_LO, SCALING_OMEGA_HI],
+                                         "omegas": SCALING_OMEGAS},
+            "runs": rows}
+
+
+def dask_efficiency(points: int = 2_000, *, fmu_path: str | Path | None = None) -> dict[str, Any]:
+    """The same sweep on 1 local worker and on a local Dask cluster of 2 single-threaded
+    worker processes; parallel efficiency ``t_1 / (2 t_2)`` with the load average."""
+    from distributed import LocalCluster
+
+    with tempfile.TemporaryDirectory(prefix="sleigh-dask-") as tmp:
+        serial = _child_sweep(points, 1, Path(tmp) / "serial.csv", fmu_path)
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster:
+            parallel = _child_sweep(points, 0, Path(tmp) / "dask.csv", fmu_path,
+                                    scheduler=cluster.scheduler_address)
+        identical = (Path(tmp) / "serial.csv").read_text() == (Path(tmp) / "dask.csv").read_text()
+    return {"points": points, "serial_s": serial["wall_s"], "dask_2_workers_s": parallel["wall_s"],
+            "efficiency": serial["wall_s"] / (2.0 * parallel["wall_s"]),
+            "identical_csv": identical, "cores": os.cpu_count(),
+            "load_average_serial": serial["load_average"],
+            "load_average_dask": parallel["load_average"]}
+
+
+def sweep_speed_table(shooting: dict[str, Any], scaling: dict[str, Any] | None = None,
+                      dask: dict[str, Any] | None = None) -> list[str]:
+    """Lines for ``sleigh bench``: harness vs the C shooting loop; scaling when measured."""
+    load = ", ".join(f"{v:.2f}" for v in shooting["load_average"])
+    lines = [
+        f"sweep shooting against C (issue 13), {shooting['points']} points, load average {load}",
+        f"{'  per point, harness (find_limit_cycle)':<44}{shooting['harness_ms']:9.3f} ms "
+        f"({shooting['harness_periods_per_point']:.1f} periods)",
+        f"{'  per point, C over the same .so':<44}{shooting['c_ms']:9.3f} ms "
+        f"({shooting['c_periods_per_point']:.1f} periods)",
+        f"{'  ratio harness / C (target <= 2)':<44}{shooting['ratio']:9.2f}",
+        f"{'  max |u0|, |v_net| harness - C':<44}{shooting['max_abs_u0_difference']:9.1e}, "
+        f"{shooting['max_abs_vnet_difference']:.1e} m/s",
+    ]
+    if scaling is not None:
+        lines.append(f"sweep scaling, {scaling['workers']} worker(s), fresh process per sweep")
+        for run in scaling["runs"]:
+            lines.append(f"  {run['points']:>7} points {run['wall_s']:9.2f} s "
+                         f"{run['ms_per_point']:7.3f} ms/point  peak {run['peak_rss_mb']:7.1f} MB"
+                         f"  load {run['load_average'][-1][0]:.2f}")
+    if dask is not None:
+        lines.append(f"Dask, 2 workers on {dask['cores']} cores, {dask['points']} points: "
+                     f"{dask['serial_s']:.2f} s serial, {dask['dask_2_workers_s']:.2f} s Dask, "
+                     f"efficiency {dask['efficiency']:.0%} (load "
+                     f"{dask['load_average_dask'][-1][0]:.2f}), identical CSV "
+                     f"{dask['identical_csv']}")
+    return lines
