@@ -15,6 +15,9 @@ Measured side by side in one process (median of ``repeats`` runs after one warm-
   divided by its number of steps, and a bare ``Plant.step`` + ``outputs`` loop) against
   a bare fmpy ``FMU2Slave.doStep`` loop on the same FMU, same step, same forcing.
 * ``sweep``: :func:`benchmark_fig9` (unless ``BenchConfig.sweep`` is False).
+* ``sweep_vs_c``: the shooting per point against the same shooting in C
+  (:mod:`harness.sweep_speed`); ``sweep_scaling`` and ``sweep_dask``: sweeps of 1k, 10k,
+  100k points and Dask on 2 workers (only with ``BenchConfig.scaling_counts``, minutes).
 
 SI units: seconds for wall-clock times, microseconds where the key says ``_us``.
 """
@@ -141,6 +144,12 @@ class BenchConfig:
         sweep: also run :func:`benchmark_fig9`.
         sweep_workers: worker counts passed to it.
         fmu_path: the FMU (default ``dist/ChaplyginSleigh.fmu``).
+        shooting: also compare the shooting per point with the C loop
+            (:func:`harness.sweep_speed.shooting_against_c`) on the Fig. 9 grid thinned to
+            ``shooting_resolution`` = (n_A, n_Omega).
+        scaling_counts: sweep sizes of :func:`harness.sweep_speed.sweep_scaling` and the
+            Dask efficiency (:func:`harness.sweep_speed.dask_efficiency`, on the first
+            count); empty (the default) skips both (minutes).
     """
 
     repeats: int = defaults.BENCH_REPEATS
@@ -148,6 +157,9 @@ class BenchConfig:
     sweep: bool = True
     sweep_workers: tuple[int, ...] = (1, 2)
     fmu_path: str | Path | None = None
+    shooting: bool = True
+    shooting_resolution: tuple[int, int] = defaults.BENCH_SHOOTING_RESOLUTION
+    scaling_counts: tuple[int, ...] = ()
 
 
 def _timed(function: Callable[[], Any], repeats: int) -> tuple[list[float], Any]:
@@ -295,6 +307,16 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
 
     result["closed_loop_vs_c"] = closed_loop_against_c(fmu_path, amplitude, config.repeats)
     result["startup"] = startup_times(fmu_path, config.repeats)
+    if config.shooting:
+        from .sweep_speed import fig9_points, shooting_against_c
+
+        result["sweep_vs_c"] = shooting_against_c(
+            fmu_path, fig9_points(tuple(config.shooting_resolution)), config.repeats)
+    if config.scaling_counts:
+        from .sweep_speed import dask_efficiency, sweep_scaling
+
+        result["sweep_scaling"] = sweep_scaling(tuple(config.scaling_counts), fmu_path=fmu_path)
+        result["sweep_dask"] = dask_efficiency(min(config.scaling_counts), fmu_path=fmu_path)
     if config.sweep:
         result["sweep"] = benchmark_fig9(workers_list=tuple(config.sweep_workers),
                                          fmu_path=fmu_path)
@@ -353,6 +375,11 @@ def format_table(result: dict[str, Any]) -> str:
         from .speed import speed_table
 
         lines += [""] + speed_table(result["closed_loop_vs_c"], result["startup"])
+    if "sweep_vs_c" in result:
+        from .sweep_speed import sweep_speed_table
+
+        lines += [""] + sweep_speed_table(result["sweep_vs_c"], result.get("sweep_scaling"),
+                                          result.get("sweep_dask"))
     sweep = result.get("sweep")
     if sweep is not None:
         lines += ["", "Fig. 9 sweep (harness.bench.benchmark_fig9)"]

@@ -86,6 +86,10 @@ MAX_BENCH_REPEATS = 1_000
 # -- commands -------------------------------------------------------------------------------
 REPRODUCE_OUT = "results"
 BENCH_REPEATS = 5
+#: (n_A, n_Omega) of the Fig. 9 grid thinned for `sleigh bench`'s shooting against C.
+BENCH_SHOOTING_RESOLUTION = (11, 10)
+#: Points of the scaling sweeps of `sleigh bench --scaling` (time and peak memory).
+BENCH_SCALING_COUNTS = (1_000, 10_000, 100_000)
 FEEDFORWARD_MAX_AMPLITUDE = 1000.0  # N m, the feedforward searches 0 < |A| <= this
 FEEDFORWARD_EXACT_TOLERANCE = 1e-9  # m/s, |v_net - target| of the exact (shooting) feedforward
 TRUNCATION_WARNING = 0.01   # warn when the HB truncation estimate exceeds this fraction of v_net

@@ -12,8 +12,9 @@
   (:func:`harness.sweeps.run.run_sweep`, CSV, journal and provenance included) of
   ``1k, 10k, 100k`` points of a grid at small ``A`` and large ``Omega`` (every point a real
   shooting), each in a fresh process, so the peak is that sweep's own; and the same grid
-  over a local Dask cluster of 2 single-threaded workers against 1 worker (parallel
-  efficiency ``t_1 / (2 t_2)``), with the load average.
+  over a Dask cluster of 2 single-threaded workers (``dask scheduler`` and ``dask worker``
+  processes on 127.0.0.1) against 1 local worker (parallel efficiency ``t_1 / (2 t_2)``),
+  with the load average.
 
 Targets (issue 13): the sweep <= 2x the C loop per point; time linear and memory flat in
 the points; Dask on 2 cores >= 80 % efficient on an idle machine.
@@ -145,7 +146,7 @@ points, workers, scheduler, out, fmu = int(sys.argv[1]), int(sys.argv[2]), sys.a
 amplitudes, omegas = scaling_grid(points)
 grid = SweepGrid(amplitudes, omegas)
 start = time.perf_counter()
-result = run_sweep(grid, out, workers=workers, scheduler=scheduler, fmu_path=fmu, progress=False)
+result = run_sweep(grid, out, workers=None if scheduler else workers, scheduler=scheduler, fmu_path=fmu, progress=False)
 wall = time.perf_counter() - start
 print(json.dumps({"points": grid.size, "wall_s": wall, "sweep_wall_s": result.wall_time,
                   "failed": result.failed,
@@ -182,23 +183,64 @@ def sweep_scaling(counts: Sequence[int] = SCALING_COUNTS, *, workers: int = 1,
             "runs": rows}
 
 
-def dask_efficiency(points: int = 2_000, *, fmu_path: str | Path | None = None) -> dict[str, Any]:
-    """The same sweep on 1 local worker and on a local Dask cluster of 2 single-threaded
-    worker processes; parallel efficiency ``t_1 / (2 t_2)`` with the load average."""
-    from distributed import LocalCluster
+def _dask(args: list[str], cwd: Path) -> subprocess.Popen:
+    """A ``dask`` command-line process (scheduler or worker) in its own session."""
+    dask = Path(sys.executable).with_name("dask")
+    return subprocess.Popen([str(dask) if dask.exists() else "dask", *args], cwd=cwd,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def _stop(process: subprocess.Popen) -> None:
+    process.terminate()
+    try:
+        process.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+
+
+def dask_efficiency(points: int = 1_000, *, fmu_path: str | Path | None = None,
+                    timeout: float = 60.0) -> dict[str, Any]:
+    """The same sweep on 1 local worker and on a Dask cluster of 2 single-threaded workers
+    (``dask scheduler`` and 2 ``dask worker`` processes on 127.0.0.1, started and stopped
+    here); parallel efficiency ``t_1 / (2 t_2)``, cluster start-up excluded, with the load."""
+    from distributed import Client
 
     with tempfile.TemporaryDirectory(prefix="sleigh-dask-") as tmp:
-        serial = _child_sweep(points, 1, Path(tmp) / "serial.csv", fmu_path)
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster:
-            parallel = _child_sweep(points, 0, Path(tmp) / "dask.csv", fmu_path,
-                                    scheduler=cluster.scheduler_address)
-        identical = (Path(tmp) / "serial.csv").read_text() == (Path(tmp) / "dask.csv").read_text()
+        folder = Path(tmp)
+        serial = _child_sweep(points, 1, folder / "serial.csv", fmu_path)
+        info = folder / "scheduler.json"
+        processes = [_dask(["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                            "--scheduler-file", str(info)], folder)]
+        try:
+            deadline = time.monotonic() + timeout
+            while not (info.exists() and info.stat().st_size > 0):
+                if time.monotonic() > deadline or processes[0].poll() is not None:
+                    raise HarnessError("the Dask scheduler of the benchmark did not start")
+                time.sleep(0.05)
+            time.sleep(0.2)
+            address = json.loads(info.read_text())["address"]
+            for k in range(2):
+                processes.append(_dask(["worker", address, "--name", f"bench-{k}", "--nthreads",
+                                        "1", "--no-nanny", "--no-dashboard"], folder))
+            with Client(address, timeout=timeout, set_as_default=False) as client:
+                client.wait_for_workers(2, timeout=timeout)
+            parallel = _child_sweep(points, 0, folder / "dask.csv", fmu_path, scheduler=address)
+        finally:
+            for process in reversed(processes):
+                _stop(process)
+        identical = _rows(folder / "serial.csv") == _rows(folder / "dask.csv")
     return {"points": points, "serial_s": serial["wall_s"], "dask_2_workers_s": parallel["wall_s"],
             "efficiency": serial["wall_s"] / (2.0 * parallel["wall_s"]),
-            "identical_csv": identical, "cores": os.cpu_count(),
+            "identical_rows": identical, "cores": os.cpu_count(),
             "load_average_serial": serial["load_average"],
             "load_average_dask": parallel["load_average"]}
+
+
+def _rows(path: Path) -> list[str]:
+    """The CSV's data lines, sorted (a Dask sweep writes them in completion order)."""
+    return sorted(line for line in path.read_text().splitlines()[1:] if line.strip())
 
 
 def sweep_speed_table(shooting: dict[str, Any], scaling: dict[str, Any] | None = None,
@@ -225,6 +267,6 @@ def sweep_speed_table(shooting: dict[str, Any], scaling: dict[str, Any] | None =
         lines.append(f"Dask, 2 workers on {dask['cores']} cores, {dask['points']} points: "
                      f"{dask['serial_s']:.2f} s serial, {dask['dask_2_workers_s']:.2f} s Dask, "
                      f"efficiency {dask['efficiency']:.0%} (load "
-                     f"{dask['load_average_dask'][-1][0]:.2f}), identical CSV "
-                     f"{dask['identical_csv']}")
+                     f"{dask['load_average_dask'][-1][0]:.2f}), identical rows "
+                     f"{dask['identical_rows']}")
     return lines

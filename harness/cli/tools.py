@@ -75,8 +75,17 @@ def _regression_text(result: dict[str, Any]) -> str:
 def _bench(args: argparse.Namespace) -> dict[str, Any]:
     from ..bench import BenchConfig, run_benchmarks
 
+    scaling: tuple[int, ...] = ()
+    if args.scaling is not None:
+        scaling = tuple(n for n in defaults.BENCH_SCALING_COUNTS if n <= args.scaling)
+        if not scaling:
+            from ..errors import InputError
+
+            raise InputError(f"--scaling {args.scaling} is below the smallest sweep "
+                             f"({min(defaults.BENCH_SCALING_COUNTS)} points)")
     return run_benchmarks(BenchConfig(repeats=args.repeats, sweep=not args.no_sweep,
-                                      fmu_path=args.fmu))
+                                      shooting=not args.no_sweep, fmu_path=args.fmu,
+                                      scaling_counts=scaling))
 
 
 def _bench_text(result: dict[str, Any]) -> str:
@@ -100,7 +109,12 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("bench", help="FMU vs pure-Python closed loop; harness cost per step")
     p.add_argument("--repeats", type=capped_int(defaults.MAX_BENCH_REPEATS), default=defaults.BENCH_REPEATS, help="timed runs (median)")
-    p.add_argument("--no-sweep", action="store_true", help="skip the Fig. 9 sweep benchmark")
+    p.add_argument("--no-sweep", action="store_true",
+                   help="skip the Fig. 9 sweep benchmark and the shooting against C")
+    p.add_argument("--scaling", type=capped_int(defaults.MAX_GRID_POINTS), default=None,
+                   metavar="MAX_POINTS", nargs="?", const=max(defaults.BENCH_SCALING_COUNTS),
+                   help="also time sweeps of 1k, 10k, 100k points (those <= MAX_POINTS; "
+                        "minutes) and Dask on 2 workers")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_bench, text=_bench_text)
