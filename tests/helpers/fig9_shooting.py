@@ -3,6 +3,9 @@ every point's measures and counts as CSV lines, for comparing two versions of th
 
     python -m tests.helpers.fig9_shooting OUT.csv           # write
     python -m tests.helpers.fig9_shooting OUT.csv REF.csv   # write, then compare with REF
+
+``data/fig9_shooting_main.csv`` was written by main at e6b8a5c (before issue 13's cheaper
+shooting: central-difference Jacobians in every Newton iteration, 32.7 periods per point).
 """
 from __future__ import annotations
 
@@ -24,9 +27,9 @@ def fig9_grid(n_a: int = 41, n_omega: int = 40) -> list[tuple[float, float]]:
             for w in np.linspace(0.5, 20.0, n_omega)]
 
 
-def shoot(points) -> list[dict]:
+def shoot(points, fmu_path=None) -> list[dict]:
     rows = []
-    with open_plant() as plant:
+    with open_plant(fmu_path) as plant:
         for a, w in points:
             c = find_limit_cycle(a, w, plant=plant, with_hb_error=False)
             rows.append({"A": a, "Omega": w, "converged": int(c.converged), "u0": c.u0,
