@@ -308,9 +308,11 @@ def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> 
     ``tol``, while still far from the cycle; Newton's first step then raised the residual,
     the polishing stopped there, and the point was reported as not converged.
     """
-    if not (np.all(np.isfinite(image)) and np.all(np.isfinite(state))):
+    s0, s1, i0, i1 = float(state[0]), float(state[1]), float(image[0]), float(image[1])
+    if not (math.isfinite(i0) and math.isfinite(i1) and math.isfinite(s0) and math.isfinite(s1)):
         return math.inf
-    return float(np.max(np.abs(image - state))) / max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
+    # Scalar arithmetic (the same IEEE operations as numpy's max/abs, without its overhead).
+    return max(abs(i0 - s0), abs(i1 - s1)) / max(RESIDUAL_SCALE_FLOOR, max(abs(s0), abs(s1)))
 
 
 def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
@@ -325,12 +327,12 @@ def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
     params = getattr(period_map.plant, "params", None)
     if tolerances is None or params is None:
         return False
-    if not (np.all(np.isfinite(state)) and np.all(np.isfinite(image))):
+    s0, s1, i0, i1 = float(state[0]), float(state[1]), float(image[0]), float(image[1])
+    if not (math.isfinite(i0) and math.isfinite(i1) and math.isfinite(s0) and math.isfinite(s1)):
         return False
     limit = float(tolerances.abs_tol)
     forced = abs(period_map.forcing.amplitude) / (float(params.alpha) * period_map.forcing.frequency)
-    return (forced <= limit and float(np.max(np.abs(state))) <= limit
-            and float(np.max(np.abs(image))) <= limit)
+    return forced <= limit and max(abs(s0), abs(s1)) <= limit and max(abs(i0), abs(i1)) <= limit
 
 
 @dataclass(frozen=True)
