@@ -16,8 +16,12 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
 1. a short transient from ``(u, w) = (0, 0)`` through the FMU, one ``fmi2DoStep``
    per period (the FMU's integrator picks its own internal steps);
 2. Newton's method on ``P(x) - x = 0``, the Jacobian ``M = dP/dx`` (the monodromy
-   matrix) by central finite differences of ``P`` through the FMU (reset, set
-   ``(u, w)``, one period), with a backtracking line search;
+   matrix) by finite differences of ``P`` through the FMU (reset, set ``(u, w)``, one
+   period), with a backtracking line search: forward differences (2 periods, reusing
+   ``P(x)``) while the residual is above ``tol``, central differences (4 periods) once it
+   is at ``tol``; that central ``M`` serves the polishing iterations and the multipliers
+   while the state stays within ``MONODROMY_REUSE_DISTANCE`` of where it was computed
+   (issue 13: 22.8 instead of 32.7 periods per Fig. 9 point, the same cycles);
 3. if Newton stalls or lands on an unstable cycle (one not reached from rest), more
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
