@@ -148,8 +148,9 @@ class BenchConfig:
             (:func:`harness.sweep_speed.shooting_against_c`) on the Fig. 9 grid thinned to
             ``shooting_resolution`` = (n_A, n_Omega).
         scaling_counts: sweep sizes of :func:`harness.sweep_speed.sweep_scaling` and the
-            Dask efficiency (:func:`harness.sweep_speed.dask_efficiency`, on the first
-            count); empty (the default) skips both (minutes).
+            Dask efficiency (:func:`harness.sweep_speed.dask_efficiency`, on the largest
+            count up to ``defaults.BENCH_DASK_POINTS``); empty (the default) skips both
+            (minutes).
     """
 
     repeats: int = defaults.BENCH_REPEATS
@@ -316,7 +317,8 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
         from .sweep_speed import dask_efficiency, sweep_scaling
 
         result["sweep_scaling"] = sweep_scaling(tuple(config.scaling_counts), fmu_path=fmu_path)
-        result["sweep_dask"] = dask_efficiency(min(config.scaling_counts), fmu_path=fmu_path)
+        result["sweep_dask"] = dask_efficiency(
+            min(max(config.scaling_counts), defaults.BENCH_DASK_POINTS), fmu_path=fmu_path)
     if config.sweep:
         result["sweep"] = benchmark_fig9(workers_list=tuple(config.sweep_workers),
                                          fmu_path=fmu_path)
@@ -375,10 +377,10 @@ def format_table(result: dict[str, Any]) -> str:
         from .speed import speed_table
 
         lines += [""] + speed_table(result["closed_loop_vs_c"], result["startup"])
-    if "sweep_vs_c" in result:
+    if "sweep_vs_c" in result or "sweep_scaling" in result:
         from .sweep_speed import sweep_speed_table
 
-        lines += [""] + sweep_speed_table(result["sweep_vs_c"], result.get("sweep_scaling"),
+        lines += [""] + sweep_speed_table(result.get("sweep_vs_c"), result.get("sweep_scaling"),
                                           result.get("sweep_dask"))
     sweep = result.get("sweep")
     if sweep is not None:

@@ -8,8 +8,8 @@
   machine load; medians per point are reported with the load average, the forcing periods
   integrated per point by each, and the largest ``|u0|``, ``|v_net|`` difference between
   the two (they run the same algorithm; ~1e-13).
-* ``scaling``: wall time and peak memory (``ru_maxrss``) of whole sweeps
-  (:func:`harness.sweeps.run.run_sweep`, CSV, journal and provenance included) of
+* ``scaling``: wall time and peak memory (``VmHWM``, the process's own peak resident set)
+  of whole sweeps (:func:`harness.sweeps.run.run_sweep`, CSV, journal and provenance) of
   ``1k, 10k, 100k`` points of a grid at small ``A`` and large ``Omega`` (every point a real
   shooting), each in a fresh process, so the peak is that sweep's own; and the same grid
   over a Dask cluster of 2 single-threaded workers (``dask scheduler`` and ``dask worker``
@@ -142,15 +142,21 @@ import json, resource, sys, time
 from harness.sweeps.run import run_sweep
 from harness.sweeps.spec import SweepGrid
 from harness.sweep_speed import scaling_grid
-points, workers, scheduler, out, fmu = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] or None, sys.argv[4], sys.argv[5] or None
+points, workers = int(sys.argv[1]), int(sys.argv[2])
+scheduler, out, fmu = sys.argv[3] or None, sys.argv[4], sys.argv[5] or None
 amplitudes, omegas = scaling_grid(points)
 grid = SweepGrid(amplitudes, omegas)
 start = time.perf_counter()
-result = run_sweep(grid, out, workers=None if scheduler else workers, scheduler=scheduler, fmu_path=fmu, progress=False)
+result = run_sweep(grid, out, workers=None if scheduler else workers, scheduler=scheduler,
+                   fmu_path=fmu, progress=False)
 wall = time.perf_counter() - start
+try:  # this process's own peak (ru_maxrss would include the forked parent's, on Linux)
+    with open("/proc/self/status") as status:
+        peak = next(float(l.split()[1]) for l in status if l.startswith("VmHWM:")) / 1024.0
+except (OSError, StopIteration, ValueError):
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 print(json.dumps({"points": grid.size, "wall_s": wall, "sweep_wall_s": result.wall_time,
-                  "failed": result.failed,
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
+                  "failed": result.failed, "peak_rss_mb": peak}))
 """
 
 
@@ -243,20 +249,22 @@ def _rows(path: Path) -> list[str]:
     return sorted(line for line in path.read_text().splitlines()[1:] if line.strip())
 
 
-def sweep_speed_table(shooting: dict[str, Any], scaling: dict[str, Any] | None = None,
+def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] | None = None,
                       dask: dict[str, Any] | None = None) -> list[str]:
     """Lines for ``sleigh bench``: harness vs the C shooting loop; scaling when measured."""
-    load = ", ".join(f"{v:.2f}" for v in shooting["load_average"])
-    lines = [
-        f"sweep shooting against C (issue 13), {shooting['points']} points, load average {load}",
-        f"{'  per point, harness (find_limit_cycle)':<44}{shooting['harness_ms']:9.3f} ms "
-        f"({shooting['harness_periods_per_point']:.1f} periods)",
-        f"{'  per point, C over the same .so':<44}{shooting['c_ms']:9.3f} ms "
-        f"({shooting['c_periods_per_point']:.1f} periods)",
-        f"{'  ratio harness / C (target <= 2)':<44}{shooting['ratio']:9.2f}",
-        f"{'  max |u0|, |v_net| harness - C':<44}{shooting['max_abs_u0_difference']:9.1e}, "
-        f"{shooting['max_abs_vnet_difference']:.1e} m/s",
-    ]
+    lines: list[str] = []
+    if shooting is not None:
+        load = ", ".join(f"{v:.2f}" for v in shooting["load_average"])
+        lines += [
+            f"sweep shooting against C (issue 13), {shooting['points']} points, load average {load}",
+            f"{'  per point, harness (find_limit_cycle)':<44}{shooting['harness_ms']:9.3f} ms "
+            f"({shooting['harness_periods_per_point']:.1f} periods)",
+            f"{'  per point, C over the same .so':<44}{shooting['c_ms']:9.3f} ms "
+            f"({shooting['c_periods_per_point']:.1f} periods)",
+            f"{'  ratio harness / C (target <= 2)':<44}{shooting['ratio']:9.2f}",
+            f"{'  max |u0|, |v_net| harness - C':<44}{shooting['max_abs_u0_difference']:9.1e}, "
+            f"{shooting['max_abs_vnet_difference']:.1e} m/s",
+        ]
     if scaling is not None:
         lines.append(f"sweep scaling, {scaling['workers']} worker(s), fresh process per sweep")
         for run in scaling["runs"]:
