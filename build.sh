@@ -11,6 +11,7 @@
 #                          run the test suite against them (extra args: pytest's)
 #   ./build.sh valgrind    memcheck C hosts that dlopen the FMI 2.0 and 3.0
 #                          binaries (closed loop, FMU state, serialisation, reset)
+#                          and the native master over the plant and the controller
 #   ./build.sh fuzz [S]    libFuzzer campaigns over FMI 2.0 and over FMI 3.0
 #                          call sequences, S seconds each (default 60), and
 #                          their coverage per file; installs clang if missing
@@ -42,6 +43,9 @@ CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
 CTRL_FMU=dist/SleighController.fmu
 CTRL_FMU3=dist/SleighController-fmi3.fmu
 SSP=dist/SleighTurn.ssp
+# The native master (issue 13): the closed loop of plant + controller FMUs in C, package data.
+MASTER_SOURCE=harness/native/master.c
+MASTER_LIB=harness/data/sleigh_master.so
 
 log() { printf '[build] %s\n' "$*" >&2; }
 
@@ -77,6 +81,15 @@ compile_sources() {
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
     "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "${sources[@]}" -lm
+}
+
+# compile_master OUT [extra flags...]: the native master's shared library, if out of date.
+compile_master() {
+    local out=$1; shift
+    if [ -f "$out" ] && [ "$out" -nt "$MASTER_SOURCE" ] && [ "$out" -nt build.sh ]; then return 0; fi
+    mkdir -p "$(dirname "$out")"
+    log "compiling $out"
+    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$MASTER_SOURCE"
 }
 
 # compile OUT [extra flags...]: the FMI 2.0 shared library.
@@ -153,6 +166,11 @@ build_fmu() {
         fi
     done
     build_controller
+    # The controller FMU and the native master are package data too (sleigh turn's native path).
+    if ! cmp -s "$CTRL_FMU" "harness/data/$(basename "$CTRL_FMU")"; then
+        cp "$CTRL_FMU" "harness/data/$(basename "$CTRL_FMU")"
+    fi
+    compile_master "$MASTER_LIB"
     build_ssp
 }
 
@@ -176,6 +194,7 @@ build_sanitized() {
     pack_ctrl2 build/sanitize/ctrl/linux64/SleighController.so build/sanitize/SleighController.fmu
     compile_sources build/sanitize/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
     pack_ctrl3 build/sanitize/ctrl/x86_64-linux/SleighController.so build/sanitize/SleighController-fmi3.fmu
+    compile_master build/sanitize/master/sleigh_master.so "${SAN_FLAGS[@]}"
 }
 
 run_sanitized_tests() {
@@ -197,6 +216,7 @@ run_sanitized_tests() {
     SLEIGH_FMU3=$PWD/build/sanitize/ChaplyginSleigh-fmi3.fmu \
     SLEIGH_CTRL_FMU=$PWD/build/sanitize/SleighController.fmu \
     SLEIGH_CTRL_FMU3=$PWD/build/sanitize/SleighController-fmi3.fmu \
+    SLEIGH_MASTER_LIB=$PWD/build/sanitize/master/sleigh_master.so \
     SLEIGH_SANITIZED=1 PYTHONMALLOC=malloc \
     ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
@@ -206,14 +226,15 @@ run_sanitized_tests() {
 
 # --------------------------------------------------------------- valgrind
 
-# memcheck NAME DRIVER LIBRARY: run a C host under valgrind; fail on any
+# memcheck NAME DRIVER LIBRARY [MORE...]: run a C host under valgrind; fail on any
 # error or on memory definitely or indirectly lost.
 memcheck() {
     local name=$1 driver=$2 library=$3 status=0
+    local more=("${@:4}")
     valgrind --tool=memcheck --error-exitcode=99 --leak-check=full \
         --show-leak-kinds=definite,indirect --errors-for-leak-kinds=definite,indirect \
         --track-origins=yes --log-file="build/valgrind/$name.txt" \
-        "$driver" "$library" || status=$?
+        "$driver" "$library" "${more[@]}" || status=$?
     grep -E "ERROR SUMMARY|definitely lost|indirectly lost|All heap blocks" \
         "build/valgrind/$name.txt" | sed "s/^==[0-9]*== */[valgrind $name] /" >&2
     if [ "$status" -ne 0 ]; then
@@ -243,6 +264,11 @@ run_valgrind() {
     "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver fmu/tests_c/controller_driver.c -ldl -lm
     memcheck controller-fmi2 build/valgrind/controller_driver build/valgrind/ctrl2/SleighController.so
     memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
+    # The native master (issue 13): the turn's loop of both FMI 2.0 instances in one call.
+    compile_master build/valgrind/master/sleigh_master.so -g
+    "$CC" "${driver_flags[@]}" -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
+    memcheck native-master build/valgrind/master_driver build/valgrind/fmi2/ChaplyginSleigh.so \
+        build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so
 }
 
 # ---------------------------------------------------------------- fuzzing

@@ -33,6 +33,20 @@ def installed(tmp_path_factory) -> Path:
     return bin_dir
 
 
+def test_the_wheel_holds_every_module_and_the_package_data(installed):
+    """Every harness module of the source tree is in the wheel (a folder without
+    __init__.py is silently left out by setuptools' package discovery)."""
+    import zipfile
+
+    wheel = next((installed.parent.parent / "dist").glob("chaplygin_sleigh-*.whl"))
+    names = set(zipfile.ZipFile(wheel).namelist())
+    modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "harness").rglob("*.py")}
+    assert modules <= names, sorted(modules - names)
+    for data in ("harness/data/ChaplyginSleigh.fmu", "harness/data/ChaplyginSleigh-fmi3.fmu",
+                 "harness/data/regression/turn.csv", "harness/data/regression/tolerances.json"):
+        assert data in names, data
+
+
 def _run(command: list[str], cwd: Path, **env: str) -> subprocess.CompletedProcess:
     environment = {k: v for k, v in os.environ.items()
                    if k not in ("SLEIGH_FMU", "SLEIGH_FMU3", "PYTHONPATH")}
@@ -58,6 +72,17 @@ def test_installed_wheel_gives_the_repository_json(installed, fmu_path, tmp_path
                        "--json"], elsewhere)
     assert regression.returncode == 0 and json.loads(regression.stdout)["passed"], regression
     assert list(elsewhere.iterdir()) == []
+
+
+def test_installed_wheel_runs_the_turn_on_the_native_engine(installed, tmp_path):
+    """The wheel ships the native master and the controller FMU (issue 13): platform-tagged."""
+    done = _run([str(installed / "sleigh"), "turn", "--duration", "20", "--turn-time", "10"],
+                tmp_path, SLEIGH_CTRL_FMU="", SLEIGH_MASTER_LIB="")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1].split()[1] == "native"
+    where = _run([str(installed / "python"), "-c", "import harness.native.master as m; "
+                  "print(m.default_library_path())"], tmp_path)
+    assert not where.stdout.startswith(str(ROOT)), where.stdout
 
 
 def test_installed_wheel_reports_a_missing_fmu_in_one_line(installed, tmp_path):
