@@ -16,8 +16,12 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
 1. a short transient from ``(u, w) = (0, 0)`` through the FMU, one ``fmi2DoStep``
    per period (the FMU's integrator picks its own internal steps);
 2. Newton's method on ``P(x) - x = 0``, the Jacobian ``M = dP/dx`` (the monodromy
-   matrix) by central finite differences of ``P`` through the FMU (reset, set
-   ``(u, w)``, one period), with a backtracking line search;
+   matrix) by finite differences of ``P`` through the FMU (reset, set ``(u, w)``, one
+   period), with a backtracking line search: forward differences (2 periods, reusing
+   ``P(x)``) while the residual is above ``tol``, central differences (4 periods) once it
+   is at ``tol``; that central ``M`` serves the polishing iterations and the multipliers
+   while the state stays within ``MONODROMY_REUSE_DISTANCE`` of where it was computed
+   (issue 13: 22.8 instead of 32.7 periods per Fig. 9 point, the same cycles);
 3. if Newton stalls or lands on an unstable cycle (one not reached from rest), more
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
@@ -98,6 +102,13 @@ POLISH_FLOOR = 1e-14
 RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
 FD_RELATIVE_STEP = 1e-6
+#: Newton's Jacobian is a forward difference (2 periods, reusing ``P(x)``) while the
+#: residual is above ``tol``; once it is at ``tol`` (the polishing iterations) it is the
+#: central difference (4 periods) that also gives the multipliers (issue 13).
+#: A central monodromy is reused (by the next polishing iterations and for the multipliers)
+#: while the state has moved by at most this, relative to max(1, max|x|), since it was
+#: computed (far below the central difference's own error, ~1e-7 relative).
+MONODROMY_REUSE_DISTANCE = 1e-9
 #: Smallest line-search factor before an attempt is declared stalled.
 MIN_LINE_SEARCH_FACTOR = 1.0 / 256.0
 #: Largest Newton step, relative to max(1, max|x|) (a trust radius against wild steps).
@@ -280,6 +291,18 @@ class _PeriodMap:
             jacobian[:, j] = (self(state + delta) - self(state - delta)) / (2.0 * step)
         return jacobian
 
+    def forward_monodromy(self, state: NDArray[np.float64],
+                          image: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``dP/dx`` at ``state`` by forward differences from ``image = P(state)`` (2 periods):
+        first-order accurate, enough for Newton's steps far from the fixed point."""
+        step = FD_RELATIVE_STEP * max(1.0, float(np.max(np.abs(state))))
+        jacobian = np.empty((2, 2))
+        for j in range(2):
+            delta = np.zeros(2)
+            delta[j] = step
+            jacobian[:, j] = (self(state + delta) - image) / step
+        return jacobian
+
 
 def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> float:
     """``max|P(x) - x| / max|x|``, relative to the state's size; unchanged for ``max|x| >= 1``.
@@ -289,9 +312,11 @@ def _scaled_residual(state: NDArray[np.float64], image: NDArray[np.float64]) -> 
     ``tol``, while still far from the cycle; Newton's first step then raised the residual,
     the polishing stopped there, and the point was reported as not converged.
     """
-    if not (np.all(np.isfinite(image)) and np.all(np.isfinite(state))):
+    s0, s1, i0, i1 = float(state[0]), float(state[1]), float(image[0]), float(image[1])
+    if not (math.isfinite(i0) and math.isfinite(i1) and math.isfinite(s0) and math.isfinite(s1)):
         return math.inf
-    return float(np.max(np.abs(image - state))) / max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
+    # Scalar arithmetic (the same IEEE operations as numpy's max/abs, without its overhead).
+    return max(abs(i0 - s0), abs(i1 - s1)) / max(RESIDUAL_SCALE_FLOOR, max(abs(s0), abs(s1)))
 
 
 def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
@@ -306,12 +331,12 @@ def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
     params = getattr(period_map.plant, "params", None)
     if tolerances is None or params is None:
         return False
-    if not (np.all(np.isfinite(state)) and np.all(np.isfinite(image))):
+    s0, s1, i0, i1 = float(state[0]), float(state[1]), float(image[0]), float(image[1])
+    if not (math.isfinite(i0) and math.isfinite(i1) and math.isfinite(s0) and math.isfinite(s1)):
         return False
     limit = float(tolerances.abs_tol)
     forced = abs(period_map.forcing.amplitude) / (float(params.alpha) * period_map.forcing.frequency)
-    return (forced <= limit and float(np.max(np.abs(state))) <= limit
-            and float(np.max(np.abs(image))) <= limit)
+    return forced <= limit and max(abs(s0), abs(s1)) <= limit and max(abs(i0), abs(i1)) <= limit
 
 
 @dataclass(frozen=True)
@@ -320,6 +345,21 @@ class _NewtonOutcome:
     residual: float
     reached_tol: bool
     iterations: int
+    #: The last central-difference monodromy and the state it was computed at (or None).
+    central: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
+    def monodromy(self, period_map: "_PeriodMap") -> NDArray[np.float64]:
+        """The central monodromy at ``state``: the last one Newton computed when the state
+        has not moved since (beyond ``MONODROMY_REUSE_DISTANCE``), else a fresh one."""
+        if self.central is not None and _near(self.central[0], self.state):
+            return self.central[1]
+        return period_map.monodromy(self.state)
+
+
+def _near(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
+    """Whether ``state`` is within ``MONODROMY_REUSE_DISTANCE`` (relative) of ``at``."""
+    scale = max(1.0, float(np.max(np.abs(state))))
+    return float(np.max(np.abs(state - at))) <= MONODROMY_REUSE_DISTANCE * scale
 
 
 def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _NewtonOutcome:
@@ -329,13 +369,20 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
     residual = _scaled_residual(state, image)
     iterations = 0
     polish = 0
+    central: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
     while iterations < MAX_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, state, image):
             break  # nothing the integrator resolves is left to solve for
         if residual <= tol:
             if polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR:
                 break
-        jacobian = period_map.monodromy(state) - np.eye(2)
+        if residual <= tol:
+            if central is None or not _near(central[0], state):
+                central = (state, period_map.monodromy(state))
+            monodromy = central[1]
+        else:
+            monodromy = period_map.forward_monodromy(state, image)
+        jacobian = monodromy - np.eye(2)
         try:
             step = np.linalg.solve(jacobian, state - image)
         except np.linalg.LinAlgError:
@@ -368,7 +415,7 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
                 break
     reached = residual <= tol or _below_resolution(period_map, state, image)
     return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
-                          iterations=iterations)
+                          iterations=iterations, central=central)
 
 
 # -----------------------------------------------------------------------------------------
@@ -534,7 +581,7 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
         outcome = _newton(period_map, settled, tol)
         iterations += outcome.iterations
         if outcome.reached_tol:
-            monodromy = period_map.monodromy(outcome.state)
+            monodromy = outcome.monodromy(period_map)
             multipliers = _multipliers(monodromy)
             largest = max(abs(m) for m in multipliers)
             if outcome.residual < best[0]:
