@@ -311,7 +311,7 @@ fuzz_one() {
     local name=$1 seconds=$2 seeds=$3; shift 3
     local dir=build/fuzz/$name out=build/fuzz/$name/fuzzer newest
     mkdir -p "$dir"
-    newest=$(ls -t "$@" "${HEADERS[@]}" "${CTRL_HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h fuzz/fuzz_states.h build.sh | head -n 1)
+    newest=$(ls -t "$@" "${HEADERS[@]}" "${CTRL_HEADERS[@]}" "fuzz/$name.c" fuzz/fuzz_input.h fuzz/fuzz_reader.h fuzz/fuzz_states.h build.sh | head -n 1)
     if [ ! -f "$out" ] || [ "$newest" -nt "$out" ]; then
         log "compiling $out"
         clang -std=c99 -g -O1 -Wall -Wextra -Werror -fno-omit-frame-pointer \

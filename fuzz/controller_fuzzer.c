@@ -26,56 +26,14 @@
 #include "fmi2Functions.h"
 
 #include "controller_variables.h"
+#include "fuzz_reader.h"
 
 #define GUID "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
 #define N_SLOTS 2
 #define N_STATES 4
 
-typedef struct {
-    const uint8_t *data;
-    size_t size, pos;
-} Reader;
-
-static uint8_t take_u8(Reader *r) { return r->pos < r->size ? r->data[r->pos++] : 0; }
-static uint64_t take_u64(Reader *r)
-{
-    uint64_t v = 0;
-    int i;
-    for (i = 0; i < 8; ++i) v |= (uint64_t)take_u8(r) << (8 * i);
-    return v;
-}
-static int take_bool(Reader *r) { return take_u8(r) & 1; }
 static size_t take_count(Reader *r) { return take_u8(r) % 8; }
-
-static double take_real(Reader *r)
-{
-    const uint8_t s = take_u8(r);
-    switch (s % 16) {
-    case 0: return 0.0;
-    case 1: return -0.0;
-    case 2: return NAN;
-    case 3: return INFINITY;
-    case 4: return -INFINITY;
-    case 5: return DBL_MAX;
-    case 6: return -DBL_MAX;
-    case 7: return DBL_MIN;
-    case 8: return 4.9406564584124654e-324;
-    case 9: return 1e300;
-    case 10: return 0.05;
-    case 11: return (double)((int)take_u8(r) - 128);
-    case 12: {
-        const uint64_t bits = take_u64(r);
-        double d;
-        memcpy(&d, &bits, sizeof d);
-        return d;
-    }
-    case 13: return 1e-300;
-    default: {
-        const uint32_t lo = take_u8(r), hi = take_u8(r);
-        return (double)(int16_t)(uint16_t)(lo | (hi << 8)) / 100.0;
-    }
-    }
-}
+static double take_real(Reader *r) { return take_real_with(r, 0.05); }
 
 static const fmi2ValueReference VALID[] = {
     CVR_THETA, CVR_OMEGA, CVR_TAU, CVR_THETA_MEAN, CVR_HEADING_TORQUE, CVR_THETA_REFERENCE,

@@ -44,20 +44,24 @@ TARGET_HELP_S = 0.2
 C_SOURCE = Path(__file__).resolve().parents[1] / "fmu" / "tests_c" / "turn_loop.c"
 
 
-def _compile(folder: Path) -> Path:
-    """The C turn loop, built from the repository's source with fmpy's FMI headers."""
+def compile_reference_loop(source: Path, folder: Path) -> Path:
+    """A C reference loop of the bench (``fmu/tests_c/*.c``), built into ``folder`` with the
+    system C compiler and fmpy's FMI headers; HarnessError with one line if it cannot be."""
     import fmpy
 
-    if not C_SOURCE.is_file():
-        raise HarnessError(f"the C turn loop needs the source tree ({C_SOURCE} not found)")
+    if not source.is_file():
+        raise HarnessError(f"the C reference loop needs the source tree ({source} not found)")
     compiler = os.environ.get("CC", "cc")
     if shutil.which(compiler) is None:
-        raise HarnessError(f"no C compiler {compiler!r} for the C turn loop")
+        raise HarnessError(f"no C compiler {compiler!r} for the C reference loop {source.name}")
     headers = Path(fmpy.__file__).parent / "c-code"
-    binary = folder / "turn_loop"
-    subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{headers}",
-                    "-o", str(binary), str(C_SOURCE), "-ldl", "-lm"], check=True,
-                   capture_output=True)
+    binary = folder / source.stem
+    done = subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
+                           f"-I{headers}", "-o", str(binary), str(source), "-ldl", "-lm"],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        lines = done.stderr.strip().splitlines() or ["no message"]
+        raise HarnessError(f"compiling {source.name} failed: {lines[0]}")
     return binary
 
 
@@ -93,7 +97,7 @@ def closed_loop_against_c(fmu_path: str | Path, amplitude: float, repeats: int =
     with tempfile.TemporaryDirectory(prefix="sleigh-speed-") as tmp, \
             open_plant(fmu_path) as plant:
         folder = Path(tmp)
-        binary = _compile(folder)
+        binary = compile_reference_loop(C_SOURCE, folder)
         grid.astype("<f8").tofile(folder / "grid.bin")
         library = plant._binary_path()
         vr = plant.vr

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import statistics
 import subprocess
 import sys
@@ -35,6 +34,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import HarnessError
+from .speed import compile_reference_loop
 
 __all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_speed_table",
            "TARGET_RATIO", "SCALING_COUNTS"]
@@ -48,25 +48,6 @@ SCALING_A_LO, SCALING_A_HI = 0.01, 1.0
 SCALING_OMEGA_LO, SCALING_OMEGA_HI = 15.0, 20.0
 SCALING_OMEGAS = 100
 C_SOURCE = Path(__file__).resolve().parents[1] / "fmu" / "tests_c" / "shooting_loop.c"
-
-
-def _compile(folder: Path) -> Path:
-    """The C shooting loop, built from the repository's source with fmpy's FMI headers."""
-    import fmpy
-
-    if not C_SOURCE.is_file():
-        raise HarnessError(f"the C shooting loop needs the source tree ({C_SOURCE} not found)")
-    compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
-        raise HarnessError(f"no C compiler {compiler!r} for the C shooting loop")
-    headers = Path(fmpy.__file__).parent / "c-code"
-    binary = folder / "shooting_loop"
-    done = subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                           f"-I{headers}", "-o", str(binary), str(C_SOURCE), "-ldl", "-lm"],
-                          capture_output=True, text=True)
-    if done.returncode != 0:
-        raise HarnessError(f"compiling {C_SOURCE.name} failed: {done.stderr.strip()}")
-    return binary
 
 
 def fig9_points(resolution: tuple[int, int] = (41, 40)) -> list[tuple[float, float]]:
@@ -84,7 +65,7 @@ def shooting_against_c(fmu_path: str | Path, points: Sequence[tuple[float, float
     with tempfile.TemporaryDirectory(prefix="sleigh-sweep-speed-") as tmp, \
             open_plant(fmu_path) as plant:
         folder = Path(tmp)
-        binary = _compile(folder)
+        binary = compile_reference_loop(C_SOURCE, folder)
         np.asarray(points, dtype="<f8").tofile(folder / "points.bin")
         p, tol = plant.params, plant.tolerances
         vrs = ",".join(str(plant.vr[n]) for n in START_NAMES + STATE_NAMES)

@@ -35,6 +35,9 @@
 
 #include "fmi2Functions.h"
 
+#define PROGRAM "shooting_loop"
+#include "bench_common.h"
+
 #define MAX_REPEATS 64
 #define N_START 17
 #define SAMPLES 256
@@ -65,31 +68,9 @@ typedef struct {
     int initialized, periods;
 } Shooter;
 
-static void die(const char *message) {
-    fprintf(stderr, "shooting_loop: %s\n", message);
-    exit(2);
-}
-
-static void *symbol(void *library, const char *name) {
-    void *address = dlsym(library, name);
-    if (address == NULL) die(name);
-    return address;
-}
-
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
     (void)env; (void)name; (void)category; (void)status; (void)message;
-}
-
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int compare(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 static double max2(double a, double b) { return a > b ? a : b; }

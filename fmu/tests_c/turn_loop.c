@@ -23,6 +23,9 @@
 
 #include "fmi2Functions.h"
 
+#define PROGRAM "turn_loop"
+#include "bench_common.h"
+
 #define MAX_REPEATS 64
 
 typedef struct {
@@ -37,17 +40,6 @@ typedef struct {
     fmi2SetRealInputDerivativesTYPE *set_derivatives;
     fmi2DoStepTYPE *do_step;
 } Api;
-
-static void die(const char *message) {
-    fprintf(stderr, "turn_loop: %s\n", message);
-    exit(2);
-}
-
-static void *symbol(void *library, const char *name) {
-    void *address = dlsym(library, name);
-    if (address == NULL) die(name);
-    return address;
-}
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
@@ -108,17 +100,6 @@ static double ref_integral(const Reference *r, double a, double b) {
     double from = a > r->switch_time ? a : r->switch_time;
     double tail = b - from;
     return r->before * (b - a) + (r->after - r->before) * (tail > 0.0 ? tail : 0.0);
-}
-
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int compare(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 int main(int argc, char **argv) {
