@@ -193,10 +193,13 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                           disable=not show, desc="sweep", leave=False) as bar, \
                         contextlib.closing(batches):
                     for batch in batches:
-                        journal.append(batch)
+                        # Counted before it is journalled: an interrupt between the two must
+                        # not find rows in the journal that the save below does not know of
+                        # (it would then remove the journal and lose them).
                         for row in batch:
                             done[row.key] = row
                         computed += len(batch)
+                        journal.append(batch)
                         bar.update(len(batch))
                         if on_rows is not None:
                             on_rows(batch)
