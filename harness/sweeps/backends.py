@@ -1,4 +1,5 @@
-"""Execution back-ends of a sweep: in this process, a local process pool, or a Dask cluster.
+"""Execution back-ends of a sweep: in this process or a local process pool (a Dask cluster:
+:mod:`harness.sweeps.cluster`).
 Each yields lists of rows as they finish; a worker keeps one FMU instance per thread and
 resets it per point.
 
@@ -17,6 +18,7 @@ import atexit
 import concurrent.futures
 import ctypes
 import functools
+import itertools
 import math
 import multiprocessing
 import multiprocessing.util
@@ -29,7 +31,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator, Sequence
 
-from .. import defaults
 from ..analysis.limit_cycle import find_limit_cycle
 from ..errors import HarnessError, SweepError
 from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
@@ -44,14 +45,12 @@ __all__ = ["compute_point", "compute_chunk", "default_workers", "FmuSource", "MA
 MAX_CHUNK = 32
 #: Target number of tasks per worker (for load balance and streaming of rows).
 TASKS_PER_WORKER = 16
+#: Tasks queued or running per worker at any time (the rest are made as tasks finish).
+IN_FLIGHT_PER_WORKER = 4
 #: Seconds between a pool worker's checks that its sweep process is alive.
 WATCHDOG_INTERVAL = 0.5
 #: Seconds an interrupted sweep gives its workers to leave after SIGTERM, before SIGKILL.
 POOL_STOP_TIMEOUT = 1.0
-#: Seconds between checks of a Dask cluster's workers while waiting for rows.
-DASK_POLL_INTERVAL = 0.5
-#: Seconds between looks for finished Dask tasks.
-DASK_WAIT_STEP = 0.02
 
 
 @dataclass(frozen=True)
@@ -137,9 +136,15 @@ def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> l
                          f"{exc.strerror or exc}") from None
 
 
-def _chunks(points: Sequence[tuple[float, float]], workers: int) -> list[tuple[tuple[float, float], ...]]:
-    size = max(1, min(MAX_CHUNK, math.ceil(len(points) / max(1, workers * TASKS_PER_WORKER))))
-    return [tuple(points[i:i + size]) for i in range(0, len(points), size)]
+def _chunks(points: Sequence[tuple[float, float]], workers: int, *, max_chunk: int = None,
+            tasks_per_worker: int = None) -> Iterator[tuple[tuple[float, float], ...]]:
+    """The points in chunks of equal size (at most ``max_chunk``; about ``tasks_per_worker``
+    per worker), made one at a time."""
+    max_chunk = MAX_CHUNK if max_chunk is None else max_chunk
+    tasks_per_worker = TASKS_PER_WORKER if tasks_per_worker is None else tasks_per_worker
+    size = max(1, min(max_chunk, math.ceil(len(points) / max(1, workers * tasks_per_worker))))
+    for i in range(0, len(points), size):
+        yield tuple(points[i:i + size])
 
 
 def _run_serial(points: Sequence[tuple[float, float]], source: FmuSource) -> Iterator[list[SweepRow]]:
@@ -263,109 +268,28 @@ def _run_pool(points: Sequence[tuple[float, float]], source: FmuSource,
         initargs=(os.getpid(), _forkserver_pid()))
     finished = False
     try:
-        futures = [pool.submit(compute_chunk, source, chunk) for chunk in _chunks(points, workers)]
-        for future in concurrent.futures.as_completed(futures):
-            try:
-                rows = future.result()
-            except concurrent.futures.process.BrokenProcessPool:
-                raise SweepError("a worker process of the pool died (killed, or out of memory?)") from None
-            yield rows
+        chunks = _chunks(points, workers)
+        running: set[concurrent.futures.Future] = set()
+        while True:
+            # A bounded window of tasks: the points and rows in flight stay few.
+            for chunk in itertools.islice(chunks, max(0, IN_FLIGHT_PER_WORKER * workers - len(running))):
+                running.add(pool.submit(compute_chunk, source, chunk))
+            if not running:
+                break
+            done, running = concurrent.futures.wait(
+                running, return_when=concurrent.futures.FIRST_COMPLETED)
+            for future in done:
+                try:
+                    rows = future.result()
+                except concurrent.futures.process.BrokenProcessPool:
+                    raise SweepError("a worker process of the pool died (killed, or out of memory?)") from None
+                yield rows
         finished = True
     finally:
         if finished:
             pool.shutdown(wait=True)
         else:
             _kill_pool(pool)
-
-
-# -- Dask -------------------------------------------------------------------------------------
-
-def _connect(scheduler: str, timeout: float):
-    try:
-        from distributed import Client
-    except ImportError:  # pragma: no cover - a dependency of the project
-        raise SweepError("--scheduler needs the 'distributed' package (pip install distributed)") from None
-    _check_address(scheduler)
-    try:
-        return Client(scheduler, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SweepError(f"cannot reach the scheduler {scheduler!r}: {message}") from None
-
-
-def _check_address(scheduler: str) -> None:
-    """SweepError for an address a Client could not even parse (checked before a Client
-    exists: a Client that fails to parse it leaves a 4 s, 9-line ``__del__`` traceback)."""
-    from distributed.comm.addressing import parse_address, parse_host_port
-
-    text = str(scheduler).strip()
-    try:
-        if not text:
-            raise ValueError("empty address")
-        scheme, location = parse_address(text)
-        if scheme in ("tcp", "tls", "ws", "wss"):
-            host, port = parse_host_port(location)
-            if not host:
-                raise ValueError(f"no host in {text!r}")
-    except (ValueError, TypeError) as exc:
-        raise SweepError(f"bad scheduler address {scheduler!r} ({exc}); expected tcp://HOST:PORT") from None
-
-
-def _worker_count(client) -> int:
-    try:
-        return len(client.scheduler_info(n_workers=-1).get("workers", {}))
-    except Exception:  # the scheduler itself gone: no workers either
-        return 0
-
-
-def _run_dask(points: Sequence[tuple[float, float]], source: FmuSource, client,
-              worker_timeout: float = defaults.WORKER_TIMEOUT) -> Iterator[list[SweepRow]]:
-    """Rows from the Dask cluster of ``client``; SweepError once the cluster has had no
-    worker for ``worker_timeout`` seconds (the rows finished so far are kept)."""
-    from distributed import as_completed
-
-    futures = []
-    try:
-        workers = max(1, sum(client.nthreads().values()))
-        futures = [client.submit(compute_chunk, source, chunk, pure=False)
-                   for chunk in _chunks(points, workers)]
-        finished = as_completed(futures, loop=client.loop)
-        alone_since: float | None = None
-        last_check = time.monotonic()
-        while not finished.is_empty():
-            batch = finished.next_batch(block=False)
-            for future in batch:
-                try:
-                    rows = future.result()
-                except HarnessError:
-                    raise
-                except Exception as exc:
-                    message = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-                    raise SweepError(f"Dask task failed on {client.scheduler.address}: "
-                                     f"{type(exc).__name__}: {message}") from None
-                yield rows
-            if batch:
-                alone_since = None
-                continue
-            time.sleep(DASK_WAIT_STEP)
-            now = time.monotonic()
-            if now - last_check < DASK_POLL_INTERVAL:
-                continue
-            last_check = now
-            if _worker_count(client) > 0:
-                alone_since = None
-            elif alone_since is None:
-                alone_since = now
-            elif now - alone_since >= worker_timeout:
-                raise SweepError(f"no Dask worker at {client.scheduler.address} for "
-                                 f"{worker_timeout:g} s; {finished.count()} tasks unfinished "
-                                 "(finished rows are saved; --resume continues)")
-    finally:
-        try:
-            if futures:
-                client.cancel(futures)
-        finally:
-            client.close()
 
 
 def default_workers() -> int:

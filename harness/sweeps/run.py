@@ -34,13 +34,15 @@ import numpy as np
 
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
-from .backends import _check_address, _connect, _run_dask, _run_pool, _run_serial, default_workers
+from .backends import _run_pool, _run_serial, default_workers
+from .cluster import _check_address, _connect, _run_dask
 from . import storage
 from .backends import FmuSource
-from .rows import CSV_HEADER, SweepRow
+from .merge import RowIndex
+from .rows import SweepRow, read_rows
 from .spec import SweepGrid
 
-__all__ = ["SweepResult", "run_sweep", "PROGRESS_DELAY"]
+__all__ = ["SweepResult", "run_sweep", "sweep_provenance", "PROGRESS_DELAY"]
 
 #: Seconds a sweep runs before its progress bar appears.
 PROGRESS_DELAY = 1.0
@@ -48,28 +50,29 @@ PROGRESS_DELAY = 1.0
 
 @dataclass(frozen=True)
 class SweepResult:
-    """A finished sweep: rows in grid order and a summary.
+    """A finished sweep: a summary, and its rows read from its CSV on demand.
 
     Attributes:
-        grid: the grid; rows: one per grid point, grid order; csv_path: the CSV written;
-        computed: points computed by this run; resumed: points taken from the CSV;
-        wall_time: seconds for this run (including pool start-up).
+        grid: the grid; csv_path: the CSV written (grid order); computed: points computed
+        by this run; resumed: points taken from the CSV and journal; wall_time: seconds for
+        this run (including pool start-up); failed: points whose shooting failed.
     """
 
     grid: SweepGrid
-    rows: tuple[SweepRow, ...]
     csv_path: Path
     computed: int
     resumed: int
     wall_time: float
+    failed: int
 
     @property
-    def failed(self) -> int:
-        return sum(not row.converged for row in self.rows)
+    def rows(self) -> tuple[SweepRow, ...]:
+        """Every row, in grid order (read from the CSV: a large grid's rows fill memory)."""
+        return tuple(read_rows(self.csv_path))
 
     def column(self, name: str) -> np.ndarray:
         """A column as an array, shape ``(len(amplitudes), len(omegas))``."""
-        values = np.array([float(getattr(row, name)) for row in self.rows])
+        values = np.array([float(getattr(row, name)) for row in read_rows(self.csv_path)])
         return values.reshape(len(self.grid.amplitudes), len(self.grid.omegas))
 
     def summary(self) -> dict:
@@ -80,29 +83,31 @@ class SweepResult:
                 "points_per_second": self.computed / self.wall_time if self.wall_time > 0 else None}
 
 
-def _csv_text(grid: SweepGrid, rows: dict[tuple[float, float], SweepRow]) -> str:
-    return CSV_HEADER + "".join(rows[p].csv_line() for p in grid.points if p in rows)
-
-
-def _load_existing(csv_path: Path, record: dict, grid: SweepGrid) -> dict[tuple[float, float], SweepRow]:
-    """The rows of the CSV and of a killed sweep's journal, checked against ``record``."""
-    wanted = set(grid.points)
-    rows: dict[tuple[float, float], SweepRow] = {}
+def _index_existing(csv_path: Path, record: dict, index: RowIndex) -> None:
+    """Index the rows of the CSV and of a killed sweep's journal, checked against ``record``."""
     if csv_path.exists() and csv_path.stat().st_size > 0:
         storage.check_provenance(record, storage.read_provenance(storage.provenance_path(csv_path)),
                                  csv_path)
-        rows = {key: row for key, (_, row) in storage.read_csv_rows(csv_path, wanted).items()}
+        index.read_csv(csv_path)
     journal = storage.journal_path(csv_path)
     if journal.exists():
-        found, journal_rows = storage.read_journal(journal, wanted)
+        found = index.read_journal(journal)
         if found is not None:
             storage.check_provenance(record, found, journal)
-        for key, (number, row) in journal_rows.items():
-            if key in rows and rows[key] != row:
-                raise SweepError(f"{journal} line {number} gives A = {row.A!r}, Omega = "
-                                 f"{row.forcing_frequency!r} other values than {csv_path.name}")
-            rows[key] = row
-    return rows
+
+
+def sweep_provenance(grid: SweepGrid, fmu_sha: str, fmi_version: str) -> dict:
+    """The provenance record of a sweep of ``grid`` with the FMU of sha256 ``fmu_sha``
+    (today's parameters, tolerances and shooting settings; :func:`storage.provenance`)."""
+    from ..analysis import limit_cycle
+    from ..fmu.plant import SleighParameters, Tolerances
+
+    return storage.provenance(
+        grid, fmu_sha=fmu_sha, fmi_version=fmi_version, parameters=SleighParameters(),
+        tolerances=Tolerances(),
+        shooting={"tolerance": limit_cycle.DEFAULT_TOLERANCE,
+                  "transient_periods": limit_cycle.DEFAULT_TRANSIENT_PERIODS,
+                  "samples_per_period": limit_cycle.DEFAULT_SAMPLES_PER_PERIOD})
 
 
 @reports_os_errors
@@ -136,8 +141,7 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
             provenance, a duplicate or a non-finite converged row, or a folder in use by
             another sweep.  The rows finished before any failure or interrupt are saved.
     """
-    from ..analysis import limit_cycle
-    from ..fmu.plant import SleighParameters, Tolerances, _fmi_version, default_fmu_path
+    from ..fmu.plant import _fmi_version, default_fmu_path
 
     start = time.perf_counter()
     csv_path = Path(csv_path)
@@ -155,26 +159,21 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
         raise SweepError(f"FMU not found: {fmu}")
     fmi_version, _ = _fmi_version(fmu)
     source = FmuSource.from_path(fmu, ship=scheduler is not None)
-    record = storage.provenance(
-        grid, fmu_sha=source.sha256, fmi_version=fmi_version, parameters=SleighParameters(),
-        tolerances=Tolerances(),
-        shooting={"tolerance": limit_cycle.DEFAULT_TOLERANCE,
-                  "transient_periods": limit_cycle.DEFAULT_TRANSIENT_PERIODS,
-                  "samples_per_period": limit_cycle.DEFAULT_SAMPLES_PER_PERIOD})
+    record = sweep_provenance(grid, source.sha256, fmi_version)
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     journal_file = storage.journal_path(csv_path)
     with storage.SweepLock(csv_path):
         exists = (csv_path.exists() and csv_path.stat().st_size > 0) or journal_file.exists()
+        index = RowIndex(grid)
         if resume:
-            done = _load_existing(csv_path, record, grid)
+            _index_existing(csv_path, record, index)
         elif exists and not overwrite:
             raise SweepError(f"{csv_path} exists; pass --resume to continue it or --overwrite "
                              "to replace it")
-        else:
-            done = {}
-        resumed = len(done)
-        missing = [p for p in grid.points if p not in done]
+        resumed = index.count
+        missing = grid.subset(index.missing())
         computed = 0
+        failed = index.failed
         if missing:
             # Connect before touching any file, so an unreachable scheduler changes nothing.
             client = _connect(scheduler, scheduler_timeout) if scheduler is not None else None
@@ -194,34 +193,41 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                         contextlib.closing(batches):
                     for batch in batches:
                         # Counted before it is journalled: an interrupt between the two must
-                        # not find rows in the journal that the save below does not know of
-                        # (it would then remove the journal and lose them).
-                        for row in batch:
-                            done[row.key] = row
+                        # not leave rows in the journal while the save below thinks there is
+                        # nothing to save (it would then remove the journal and lose them).
                         computed += len(batch)
                         journal.append(batch)
                         bar.update(len(batch))
                         if on_rows is not None:
                             on_rows(batch)
             finally:
-                # Saved on success, failure and interrupt alike; a run that computed nothing
+                # Saved on success, failure and interrupt alike, from the files (the journal
+                # holds every counted row: see Journal.close); a run that computed nothing
                 # leaves the existing files as they were.
                 journal.close()
-                if computed or (resume and done):
-                    _save(csv_path, grid, done, record)
+                if computed or (resume and resumed):
+                    failed = _save(csv_path, grid, record, resume)
                     journal.remove()
                 elif not resume:
                     journal.remove()  # a fresh journal that holds no row
-        elif resume and (journal_file.exists() or csv_path.read_text() != _csv_text(grid, done)):
-            _save(csv_path, grid, done, record)
+        elif resume and (journal_file.exists() or not index.complete_csv()):
+            failed = _save(csv_path, grid, record, resume)
             journal_file.unlink(missing_ok=True)
-    rows = tuple(done[p] for p in grid.points)
-    return SweepResult(grid=grid, rows=rows, csv_path=csv_path, computed=computed,
-                       resumed=resumed, wall_time=time.perf_counter() - start)
+    return SweepResult(grid=grid, csv_path=csv_path, computed=computed, resumed=resumed,
+                       wall_time=time.perf_counter() - start, failed=failed)
 
 
-def _save(csv_path: Path, grid: SweepGrid, done: dict, record: dict) -> None:
-    """The CSV (grid order) and its provenance, each written to a temporary file and renamed."""
+def _save(csv_path: Path, grid: SweepGrid, record: dict, with_csv: bool) -> int:
+    """The CSV (grid order: the rows of the journal and, when ``with_csv``, of the CSV
+    continued) and its provenance, each written to a temporary file and renamed; returns
+    the number of failed points."""
+    index = RowIndex(grid)
+    if with_csv and csv_path.exists():
+        index.read_csv(csv_path)
+    journal = storage.journal_path(csv_path)
+    if journal.exists():
+        index.read_journal(journal)
     storage.write_atomically(storage.provenance_path(csv_path),
                              json.dumps(record, indent=1, sort_keys=True) + "\n")
-    storage.write_atomically(csv_path, _csv_text(grid, done))
+    index.write_csv(csv_path)
+    return index.failed

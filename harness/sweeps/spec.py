@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy as np
 from .. import defaults, validation
 from ..errors import SweepError
 
-__all__ = ["parse_spec", "SweepGrid"]
+__all__ = ["parse_spec", "SweepGrid", "GridPoints"]
 
 
 def _number(text: str, what: str) -> float:
@@ -83,6 +84,8 @@ class SweepGrid:
                              f"than the cap {defaults.MAX_GRID_POINTS}")
         object.__setattr__(self, "amplitudes", amplitudes)
         object.__setattr__(self, "omegas", omegas)
+        object.__setattr__(self, "_amplitude_index", {a: i for i, a in enumerate(amplitudes)})
+        object.__setattr__(self, "_omega_index", {w: j for j, w in enumerate(omegas)})
 
     @classmethod
     def from_specs(cls, amplitude_spec: str, omega_spec: str) -> "SweepGrid":
@@ -96,3 +99,33 @@ class SweepGrid:
     @property
     def size(self) -> int:
         return len(self.amplitudes) * len(self.omegas)
+
+    def point(self, index: int) -> tuple[float, float]:
+        """The ``(A, Omega)`` of grid index ``index`` (amplitude-major)."""
+        i, j = divmod(int(index), len(self.omegas))
+        return (self.amplitudes[i], self.omegas[j])
+
+    def index(self, key: tuple[float, float]) -> int | None:
+        """The grid index of ``(A, Omega)``, or None if it is not a point of the grid."""
+        i = self._amplitude_index.get(key[0])  # type: ignore[attr-defined]
+        j = self._omega_index.get(key[1])  # type: ignore[attr-defined]
+        return None if i is None or j is None else i * len(self.omegas) + j
+
+    def subset(self, indices: Sequence[int]) -> "GridPoints":
+        """The points of ``indices`` as a sequence made on demand (no list of them held)."""
+        return GridPoints(self, indices)
+
+
+class GridPoints(Sequence):
+    """Points of a grid by index: ``len``, indexing and slicing make ``(A, Omega)`` on demand."""
+
+    def __init__(self, grid: SweepGrid, indices: Sequence[int]) -> None:
+        self._grid, self._indices = grid, indices
+
+    def __len__(self) -> int:
+        return len(self._indices)
+
+    def __getitem__(self, item):
+        if isinstance(item, slice):
+            return tuple(self._grid.point(i) for i in self._indices[item])
+        return self._grid.point(self._indices[item])

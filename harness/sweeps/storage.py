@@ -23,6 +23,7 @@ Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
 """
 from __future__ import annotations
 
+import contextlib
 import datetime
 import errno
 import fcntl
@@ -35,13 +36,13 @@ import socket
 import sys
 from dataclasses import asdict
 from pathlib import Path
-from typing import Iterable
+from typing import BinaryIO, Container, Iterable, Iterator
 
 from ..errors import SweepError
 from .rows import CSV_HEADER, SweepRow
 
 __all__ = ["SweepLock", "provenance", "provenance_difference", "fmu_sha256", "harness_version",
-           "read_checked_rows", "Journal", "write_atomically", "lock_path", "journal_path",
+           "checked_lines", "open_csv", "open_journal", "read_csv_rows", "read_journal", "Journal", "write_atomically", "lock_path", "journal_path",
            "provenance_path", "PROVENANCE_FORMAT", "JOURNAL_MARK"]
 
 LOG = logging.getLogger("harness")
@@ -158,68 +159,117 @@ def check_provenance(wanted: dict, found: dict | None, source: Path) -> None:
 _MEASURES = ("u0", "vnet", "C_u", "C_w", "max_multiplier")
 
 
-def read_checked_rows(path: Path, lines: list[str], first_line: int, wanted: set,
-                      ) -> dict[tuple[float, float], tuple[int, SweepRow]]:
-    """Rows of ``lines`` (data lines of ``path``; ``first_line`` is the 1-based number of the
-    first) by grid point, with their line numbers.
+def checked_lines(path: Path, stream: BinaryIO, first_line: int, offset: int,
+                  ) -> Iterator[tuple[int, int, bytes, SweepRow]]:
+    """``(line number, byte offset, line, row)`` of each data line of the binary ``stream``
+    of ``path``, read one at a time (``first_line``: the 1-based number of the first, at byte
+    ``offset``).
 
     A last line without its newline (a sweep killed mid-write) is dropped.  Raises
-    SweepError naming the line for a malformed line elsewhere, a point outside the grid, a
-    point given twice, or a converged row with a non-finite measure.
+    SweepError naming the line for a malformed line or a converged row with a non-finite
+    measure; the grid and duplicates are the caller's (they need the grid).
     """
-    rows: dict[tuple[float, float], tuple[int, SweepRow]] = {}
-    for index, line in enumerate(lines):
-        number = first_line + index
-        if index == len(lines) - 1 and not line.endswith("\n"):
-            break
-        row = SweepRow.parse(line)
+    number = first_line
+    for raw in stream:
+        if not raw.endswith(b"\n"):
+            break  # only the last line can lack its newline
+        try:
+            row = SweepRow.parse(raw.decode("ascii"))
+        except UnicodeDecodeError:
+            row = None
         if row is None:
-            raise SweepError(f"{path} line {number} is not a sweep row: {line.strip()[:60]!r}")
-        if row.key not in wanted:
-            raise SweepError(f"{path} line {number}: A = {row.A!r}, Omega = "
-                             f"{row.forcing_frequency!r} is not a point of the grid")
-        if row.key in rows:
-            raise SweepError(f"{path} line {number} repeats A = {row.A!r}, Omega = "
-                             f"{row.forcing_frequency!r} of line {rows[row.key][0]}")
+            text = raw.decode("ascii", errors="replace").strip()[:60]
+            raise SweepError(f"{path} line {number} is not a sweep row: {text!r}")
         if row.converged:
             for name in _MEASURES:
                 value = getattr(row, name)
                 if not math.isfinite(value):
                     raise SweepError(f"{path} line {number}: a converged row with {name} = {value!r}")
+        yield number, offset, raw, row
+        number += 1
+        offset += len(raw)
+
+
+def not_in_grid(path: Path, number: int, row: SweepRow) -> SweepError:
+    return SweepError(f"{path} line {number}: A = {row.A!r}, Omega = {row.forcing_frequency!r} "
+                      "is not a point of the grid")
+
+
+def repeated(path: Path, number: int, row: SweepRow, first: int) -> SweepError:
+    return SweepError(f"{path} line {number} repeats A = {row.A!r}, Omega = "
+                      f"{row.forcing_frequency!r} of line {first}")
+
+
+@contextlib.contextmanager
+def open_csv(path: Path) -> Iterator[tuple[BinaryIO, int] | None]:
+    """The CSV ``path`` as ``(binary stream at its first data line, that line's byte offset)``,
+    or None if it is empty.  Raises SweepError if its header is not :data:`CSV_HEADER`."""
+    with open(path, "rb") as stream:
+        header = stream.readline()
+        if not header:
+            yield None
+            return
+        if header != CSV_HEADER.encode():
+            shown = header.decode("ascii", errors="replace").strip()
+            raise SweepError(f"{path} is not a sweep CSV (header {shown!r})")
+        yield stream, len(header)
+
+
+@contextlib.contextmanager
+def open_journal(path: Path) -> Iterator[tuple[dict, BinaryIO, int] | None]:
+    """A journal as ``(its provenance, binary stream at its first row, that row's byte
+    offset)``, or None for a journal killed before it held a row.  Raises SweepError if
+    ``path`` is not a journal."""
+    with open(path, "rb") as stream:
+        mark, header = stream.readline(), stream.readline()
+        try:
+            mark_text, header_text = mark.decode(), header.decode()
+        except UnicodeDecodeError:
+            raise SweepError(f"{path} is not a sweep journal (not text)") from None
+        if not (mark_text.startswith(JOURNAL_MARK) and mark_text.endswith("\n")
+                and header_text == CSV_HEADER):
+            if not stream.read(1) and (not mark_text or JOURNAL_MARK.startswith(mark_text)
+                                        or mark_text.startswith(JOURNAL_MARK)) \
+                    and CSV_HEADER.startswith(header_text):
+                yield None  # killed while writing its first lines: holds no row
+                return
+            raise SweepError(f"{path} is not a sweep journal")
+        try:
+            found = json.loads(mark_text[len(JOURNAL_MARK):])
+        except json.JSONDecodeError:
+            raise SweepError(f"{path} line 1 is not a journal's provenance") from None
+        yield found, stream, len(mark) + len(header)
+
+
+def _rows_by_point(path: Path, stream: BinaryIO, first_line: int, offset: int,
+                   wanted: Container) -> dict[tuple[float, float], tuple[int, SweepRow]]:
+    rows: dict[tuple[float, float], tuple[int, SweepRow]] = {}
+    for number, _, _, row in checked_lines(path, stream, first_line, offset):
+        if row.key not in wanted:
+            raise not_in_grid(path, number, row)
+        if row.key in rows:
+            raise repeated(path, number, row, rows[row.key][0])
         rows[row.key] = (number, row)
     return rows
 
 
-def read_csv_rows(path: Path, wanted: set) -> dict[tuple[float, float], tuple[int, SweepRow]]:
-    try:
-        text = path.read_text()
-    except UnicodeDecodeError:
-        raise SweepError(f"{path} is not a sweep CSV (not text)") from None
-    if not text:
-        return {}
-    lines = text.splitlines(keepends=True)
-    if lines[0] != CSV_HEADER:
-        raise SweepError(f"{path} is not a sweep CSV (header {lines[0].strip()!r})")
-    return read_checked_rows(path, lines[1:], 2, wanted)
+def read_csv_rows(path: Path, wanted: Container) -> dict[tuple[float, float], tuple[int, SweepRow]]:
+    """The rows of a sweep CSV (checked as by :func:`checked_lines`, each in ``wanted`` and
+    given once) by grid point, with their line numbers; all in memory (for small files)."""
+    with open_csv(path) as opened:
+        if opened is None:
+            return {}
+        stream, offset = opened
+        return _rows_by_point(path, stream, 2, offset, wanted)
 
 
-def read_journal(path: Path, wanted: set) -> tuple[dict | None, dict]:
-    """(provenance, rows) of a journal; (None, {}) for an empty or headless one."""
-    try:
-        text = path.read_text()
-    except UnicodeDecodeError:
-        raise SweepError(f"{path} is not a sweep journal (not text)") from None
-    lines = text.splitlines(keepends=True)
-    if len(lines) < 2 or not lines[0].startswith(JOURNAL_MARK) or lines[1] != CSV_HEADER:
-        if len(lines) <= 2 and all(line.startswith(JOURNAL_MARK) or CSV_HEADER.startswith(line)
-                                   for line in lines):
-            return None, {}  # killed while writing its first lines: holds no row
-        raise SweepError(f"{path} is not a sweep journal")
-    try:
-        found = json.loads(lines[0][len(JOURNAL_MARK):])
-    except json.JSONDecodeError:
-        raise SweepError(f"{path} line 1 is not a journal's provenance") from None
-    return found, read_checked_rows(path, lines[2:], 3, wanted)
+def read_journal(path: Path, wanted: Container) -> tuple[dict | None, dict]:
+    """(provenance, rows) of a journal as :func:`read_csv_rows`; (None, {}) if it holds no row."""
+    with open_journal(path) as opened:
+        if opened is None:
+            return None, {}
+        found, stream, offset = opened
+        return found, _rows_by_point(path, stream, 3, offset, wanted)
 
 
 # -- writing -------------------------------------------------------------------------------------
@@ -235,32 +285,52 @@ def write_atomically(path: Path, text: str) -> None:
 
 
 class Journal:
-    """The append-only journal of a running sweep (see the module notes)."""
+    """The append-only journal of a running sweep (see the module notes).
+
+    Each :meth:`append` is one batch of rows written with ``os.write``; a batch cut by an
+    interrupt (the signal's exception can leave part of it written) is written again, whole,
+    by :meth:`close`, so that every row counted by the sweep is in the journal.
+    """
 
     def __init__(self, path: Path, record: dict, *, fresh: bool) -> None:
         self.path = path
-        if fresh or not path.exists() or path.stat().st_size == 0:
-            self._stream = open(path, "w")
-            self._stream.write(JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER)
+        head = (JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER).encode()
+        self._fd: int | None = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        size = os.fstat(self._fd).st_size
+        if fresh or size == 0:
+            self._good = 0
+            self._rewrite(head)
         else:
             # Continue it; a row cut mid-write by a kill is dropped (it was never read).
-            data = path.read_bytes()
+            data = os.pread(self._fd, size, 0)
             cut = data.rfind(b"\n") + 1
-            self._stream = open(path, "r+")
-            self._stream.truncate(cut)
-            self._stream.seek(cut)
-            if cut == 0 or data.count(b"\n") < 2:
-                self._stream.seek(0)
-                self._stream.truncate(0)
-                self._stream.write(JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER)
-        self._stream.flush()
+            self._good = 0 if data.count(b"\n") < 2 else cut
+            self._rewrite(b"" if self._good else head)
+        self._pending: bytes | None = None
+
+    def _rewrite(self, data: bytes) -> None:
+        """Cut the file at the last whole batch and write ``data`` after it."""
+        os.ftruncate(self._fd, self._good)
+        view, written = memoryview(data), 0
+        while written < len(data):
+            written += os.pwrite(self._fd, view[written:], self._good + written)
+        self._good += len(data)
 
     def append(self, rows: Iterable[SweepRow]) -> None:
-        self._stream.write("".join(row.csv_line() for row in rows))
-        self._stream.flush()
+        self._pending = "".join(row.csv_line() for row in rows).encode()
+        self._rewrite(self._pending)
+        self._pending = None
 
     def close(self) -> None:
-        self._stream.close()
+        if self._fd is None:
+            return
+        try:
+            if self._pending is not None:  # a batch cut by an interrupt: write it whole
+                self._rewrite(self._pending)
+                self._pending = None
+        finally:
+            os.close(self._fd)
+            self._fd = None
 
     def remove(self) -> None:
         self.close()

@@ -1,0 +1,139 @@
+"""Where each grid point's row is on disk, and the grid-order CSV written from there.
+
+A sweep keeps no rows in memory: its rows are in the CSV it continues and in its journal
+(:mod:`harness.sweeps.storage`).  A :class:`RowIndex` holds, per grid point, which of the
+two files has its row, at which byte offset and of which length -- 12 bytes a point, so a
+sweep of 100k points holds 1.2 MB however large its rows -- and :meth:`RowIndex.write_csv`
+copies the rows into a new CSV in grid order, a row at a time.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SweepError
+from . import storage
+from .rows import CSV_HEADER
+from .spec import SweepGrid
+
+__all__ = ["RowIndex", "CSV_SOURCE", "JOURNAL_SOURCE"]
+
+#: Sources of a row: the CSV being continued, or the journal of this (or a killed) sweep.
+CSV_SOURCE, JOURNAL_SOURCE = 0, 1
+#: Bytes per buffered write of the merged CSV.
+WRITE_BUFFER = 1 << 20
+
+
+class RowIndex:
+    """Per grid point (grid order): the source file of its row (-1: none yet), the row's
+    byte offset and length, and whether it converged."""
+
+    def __init__(self, grid: SweepGrid) -> None:
+        self.grid = grid
+        self.source = np.full(grid.size, -1, dtype=np.int8)
+        self.offset = np.zeros(grid.size, dtype=np.int64)
+        self.length = np.zeros(grid.size, dtype=np.uint16)
+        self.converged = np.zeros(grid.size, dtype=bool)
+        self.paths: dict[int, Path] = {}
+        #: True while every row is from the CSV, in grid order and written as the sweep
+        #: writes it (then a resumed, complete CSV needs no rewrite).
+        self.csv_canonical = True
+
+    @property
+    def count(self) -> int:
+        return int(np.count_nonzero(self.source >= 0))
+
+    @property
+    def failed(self) -> int:
+        return int(np.count_nonzero((self.source >= 0) & ~self.converged))
+
+    def missing(self) -> np.ndarray:
+        """Grid indices of the points without a row, ascending."""
+        return np.flatnonzero(self.source < 0)
+
+    def _line(self, index: int) -> bytes:
+        path = self.paths[int(self.source[index])]
+        with open(path, "rb") as stream:
+            return os.pread(stream.fileno(), int(self.length[index]), int(self.offset[index]))
+
+    def _line_number(self, index: int) -> int:
+        """1-based line number of the row of grid point ``index`` (error messages only)."""
+        path, end = self.paths[int(self.source[index])], int(self.offset[index])
+        with open(path, "rb") as stream:
+            return stream.read(end).count(b"\n") + 1
+
+    def read_csv(self, path: Path) -> None:
+        """Index the rows of the sweep CSV ``path`` (checked: see :func:`storage.checked_lines`)."""
+        with storage.open_csv(path) as opened:
+            if opened is not None:
+                self._read(path, CSV_SOURCE, *opened, first_line=2)
+
+    def read_journal(self, path: Path) -> dict | None:
+        """Index the rows of the journal ``path`` (a row also in the CSV must equal it there);
+        returns the journal's provenance (None for a journal without rows)."""
+        with storage.open_journal(path) as opened:
+            if opened is None:
+                return None
+            found, stream, offset = opened
+            self._read(path, JOURNAL_SOURCE, stream, offset, first_line=3)
+            return found
+
+    def _read(self, path: Path, source: int, stream, offset: int, *, first_line: int) -> None:
+        self.paths[source] = path
+        previous = -1
+        for number, at, raw, row in storage.checked_lines(path, stream, first_line, offset):
+            index = self.grid.index(row.key)
+            if index is None:
+                raise storage.not_in_grid(path, number, row)
+            if len(raw) > np.iinfo(self.length.dtype).max:  # pragma: no cover - parse refuses
+                raise SweepError(f"{path} line {number} is too long for a sweep row")
+            held = int(self.source[index])
+            if held == source:
+                raise storage.repeated(path, number, row, self._line_number(index))
+            if held >= 0 and self._line(index) != raw:
+                other = self.paths[held]
+                raise SweepError(f"{path} line {number} gives A = {row.A!r}, Omega = "
+                                 f"{row.forcing_frequency!r} other values than {other.name}")
+            if source != CSV_SOURCE or index != previous + 1 or row.csv_line().encode() != raw:
+                self.csv_canonical = False
+            previous = index
+            self.source[index], self.offset[index], self.length[index] = source, at, len(raw)
+            self.converged[index] = row.converged
+
+    def complete_csv(self) -> bool:
+        """True if the CSV alone holds every point, in grid order, as a sweep writes it."""
+        return self.csv_canonical and bool(np.all(self.source == CSV_SOURCE))
+
+    def write_csv(self, path: Path) -> None:
+        """The indexed rows into ``path`` in grid order (through ``path.tmp``, fsynced, then
+        renamed over ``path``; the sources are read before the rename, so ``path`` may be
+        one of them), each row rewritten as the sweep writes it."""
+        from .rows import SweepRow
+
+        temporary = path.with_name(path.name + ".tmp")
+        descriptors: dict[int, int] = {}
+        try:
+            for source, source_path in self.paths.items():
+                descriptors[source] = os.open(source_path, os.O_RDONLY)
+            out = open(temporary, "wb", buffering=WRITE_BUFFER)
+            with out:
+                out.write(CSV_HEADER.encode())
+                for index in np.flatnonzero(self.source >= 0):
+                    raw = os.pread(descriptors[int(self.source[index])], int(self.length[index]),
+                                   int(self.offset[index]))
+                    row = SweepRow.parse(raw.decode("ascii"))
+                    if row is None:  # the file changed under the sweep
+                        raise SweepError(f"{self.paths[int(self.source[index])]} changed while "
+                                         "the sweep ran (a row is no longer where it was)")
+                    out.write(row.csv_line().encode())
+                out.flush()
+                os.fsync(out.fileno())
+        except BaseException:
+            temporary.unlink(missing_ok=True)
+            raise
+        finally:
+            for fd in descriptors.values():
+                os.close(fd)
+        os.replace(temporary, path)
