@@ -14,7 +14,9 @@
   shooting), each in a fresh process, so the peak is that sweep's own; and the same grid
   over a Dask cluster of 2 single-threaded workers (``dask scheduler`` and ``dask worker``
   processes on 127.0.0.1) against 1 local worker (parallel efficiency ``t_1 / (2 t_2)``),
-  with the load average.
+  twice: the first sweep on the new cluster (its workers import the harness and unpack the
+  FMU) and a second one, with the load average.  Each is a whole sweep in a fresh process
+  (connection, shipping of the FMU, CSV), so its fixed costs are in the efficiency.
 
 Targets (issue 13): the sweep <= 2x the C loop per point; time linear and memory flat in
 the points; Dask on 2 cores >= 80 % efficient on an idle machine.
@@ -40,6 +42,8 @@ __all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_spee
            "TARGET_RATIO", "SCALING_COUNTS"]
 
 TARGET_RATIO = 2.0
+#: Parallel efficiency ``t_1 / (2 t_2)`` of a sweep on 2 Dask workers, idle 2-core machine.
+TARGET_DASK_EFFICIENCY = 0.8
 #: Points of the scaling sweeps.
 SCALING_COUNTS = (1_000, 10_000, 100_000)
 #: The scaling grid: ``n_A`` amplitudes in [SCALING_A_LO, SCALING_A_HI] N m times 100 omegas in
@@ -214,20 +218,21 @@ def dask_efficiency(points: int = 1_000, *, fmu_path: str | Path | None = None,
             with Client(address, timeout=timeout, set_as_default=False) as client:
                 client.wait_for_workers(2, timeout=timeout)
             parallel = _child_sweep(points, 0, folder / "dask.csv", fmu_path, scheduler=address)
+            again = _child_sweep(points, 0, folder / "dask2.csv", fmu_path, scheduler=address)
         finally:
             for process in reversed(processes):
                 _stop(process)
-        identical = _rows(folder / "serial.csv") == _rows(folder / "dask.csv")
+        serial_text = (folder / "serial.csv").read_text()
+        identical = all((folder / name).read_text() == serial_text
+                        for name in ("dask.csv", "dask2.csv"))
     return {"points": points, "serial_s": serial["wall_s"], "dask_2_workers_s": parallel["wall_s"],
             "efficiency": serial["wall_s"] / (2.0 * parallel["wall_s"]),
+            "dask_2_workers_warm_s": again["wall_s"],
+            "efficiency_warm": serial["wall_s"] / (2.0 * again["wall_s"]),
             "identical_rows": identical, "cores": os.cpu_count(),
             "load_average_serial": serial["load_average"],
-            "load_average_dask": parallel["load_average"]}
-
-
-def _rows(path: Path) -> list[str]:
-    """The CSV's data lines, sorted (a Dask sweep writes them in completion order)."""
-    return sorted(line for line in path.read_text().splitlines()[1:] if line.strip())
+            "load_average_dask": parallel["load_average"],
+            "load_average_dask_warm": again["load_average"]}
 
 
 def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] | None = None,
@@ -253,9 +258,16 @@ def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] |
                          f"{run['ms_per_point']:7.3f} ms/point  peak {run['peak_rss_mb']:7.1f} MB"
                          f"  load {run['load_average'][-1][0]:.2f}")
     if dask is not None:
-        lines.append(f"Dask, 2 workers on {dask['cores']} cores, {dask['points']} points: "
-                     f"{dask['serial_s']:.2f} s serial, {dask['dask_2_workers_s']:.2f} s Dask, "
-                     f"efficiency {dask['efficiency']:.0%} (load "
-                     f"{dask['load_average_dask'][-1][0]:.2f}), identical rows "
-                     f"{dask['identical_rows']}")
+        lines += [
+            f"Dask, 2 single-threaded workers on {dask['cores']} cores, {dask['points']} points "
+            f"(target >= {TARGET_DASK_EFFICIENCY:.0%} on an idle machine)",
+            f"{'  1 local worker':<44}{dask['serial_s']:9.2f} s  load "
+            f"{dask['load_average_serial'][-1][0]:.2f}",
+            f"{'  Dask, first sweep on the new cluster':<44}{dask['dask_2_workers_s']:9.2f} s  "
+            f"efficiency {dask['efficiency']:.0%}  load {dask['load_average_dask'][-1][0]:.2f}",
+            f"{'  Dask, second sweep (workers warm)':<44}{dask['dask_2_workers_warm_s']:9.2f} s  "
+            f"efficiency {dask['efficiency_warm']:.0%}  load "
+            f"{dask['load_average_dask_warm'][-1][0]:.2f}",
+            f"{'  CSVs identical to the local one':<44}{dask['identical_rows']!s:>9}",
+        ]
     return lines

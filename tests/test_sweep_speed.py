@@ -75,3 +75,20 @@ def test_bench_scaling_below_the_smallest_sweep_is_refused(tmp_path):
                           capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 2, done.stderr
     assert "below the smallest sweep" in done.stderr
+
+
+def test_scaling_and_dask_benchmarks_run_and_their_table_shows_every_measure(fmu_path):
+    """Small sizes (the bench runs 1k..100k points): each sweep in a fresh process, the Dask
+    runs on a real scheduler and 2 workers, their CSVs byte-identical to the local one."""
+    from harness.sweep_speed import dask_efficiency, sweep_scaling
+
+    scaling = sweep_scaling((100, 200), fmu_path=fmu_path)
+    assert [run["points"] for run in scaling["runs"]] == [100, 200]
+    assert all(run["failed"] == 0 and run["peak_rss_mb"] > 0 for run in scaling["runs"])
+    dask = dask_efficiency(200, fmu_path=fmu_path)
+    assert dask["identical_rows"] is True
+    assert 0 < dask["efficiency"] and 0 < dask["efficiency_warm"]
+    text = "\n".join(sweep_speed_table(None, scaling, dask))
+    for needle in ("100 points", "200 points", "first sweep on the new cluster",
+                   "second sweep (workers warm)", "target >= 80%", "CSVs identical"):
+        assert needle in text, text
