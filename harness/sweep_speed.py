@@ -44,6 +44,11 @@ __all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_spee
 TARGET_RATIO = 2.0
 #: Parallel efficiency ``t_1 / (2 t_2)`` of a sweep on 2 Dask workers, idle 2-core machine.
 TARGET_DASK_EFFICIENCY = 0.8
+#: "Linear": the time per point of the largest scaling sweep over the smallest's within this.
+LINEAR_BAND = (0.8, 1.25)
+#: "Flat": the peak resident memory of the largest scaling sweep at most this above the
+#: smallest's [MB] (a sweep that held its rows would add ~85 MB at 100k points).
+FLAT_MB = 10.0
 #: Points of the scaling sweeps.
 SCALING_COUNTS = (1_000, 10_000, 100_000)
 #: The scaling grid: ``n_A`` amplitudes in [SCALING_A_LO, SCALING_A_HI] N m times 100 omegas in
@@ -235,6 +240,10 @@ def dask_efficiency(points: int = 1_000, *, fmu_path: str | Path | None = None,
             "load_average_dask_warm": again["load_average"]}
 
 
+def _met(ok: bool) -> str:
+    return "  met" if ok else "  NOT met"
+
+
 def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] | None = None,
                       dask: dict[str, Any] | None = None) -> list[str]:
     """Lines for ``sleigh bench``: harness vs the C shooting loop; scaling when measured."""
@@ -247,7 +256,8 @@ def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] |
             f"({shooting['harness_periods_per_point']:.1f} periods)",
             f"{'  per point, C over the same .so':<44}{shooting['c_ms']:9.3f} ms "
             f"({shooting['c_periods_per_point']:.1f} periods)",
-            f"{'  ratio harness / C (target <= 2)':<44}{shooting['ratio']:9.2f}",
+            f"{'  ratio harness / C (target <= 2)':<44}{shooting['ratio']:9.2f}"
+            f"{_met(shooting['ratio'] <= TARGET_RATIO)}",
             f"{'  max |u0|, |v_net| harness - C':<44}{shooting['max_abs_u0_difference']:9.1e}, "
             f"{shooting['max_abs_vnet_difference']:.1e} m/s",
         ]
@@ -257,6 +267,19 @@ def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] |
             lines.append(f"  {run['points']:>7} points {run['wall_s']:9.2f} s "
                          f"{run['ms_per_point']:7.3f} ms/point  peak {run['peak_rss_mb']:7.1f} MB"
                          f"  load {run['load_average'][-1][0]:.2f}")
+        runs = scaling["runs"]
+        if len(runs) > 1:
+            first, last = runs[0], runs[-1]
+            time_ratio = last["ms_per_point"] / first["ms_per_point"]
+            growth = last["peak_rss_mb"] - first["peak_rss_mb"]
+            lines += [
+                f"{'  time per point, largest / smallest':<44}{time_ratio:9.2f}"
+                f"{_met(LINEAR_BAND[0] <= time_ratio <= LINEAR_BAND[1])} (linear: "
+                f"{LINEAR_BAND[0]:g}..{LINEAR_BAND[1]:g})",
+                f"{'  peak memory, largest - smallest':<44}{growth:9.1f} MB"
+                f"{_met(growth <= FLAT_MB)} (flat: <= {FLAT_MB:g} MB over "
+                f"{last['points'] // first['points']}x the points)",
+            ]
     if dask is not None:
         lines += [
             f"Dask, 2 single-threaded workers on {dask['cores']} cores, {dask['points']} points "
@@ -264,9 +287,11 @@ def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] |
             f"{'  1 local worker':<44}{dask['serial_s']:9.2f} s  load "
             f"{dask['load_average_serial'][-1][0]:.2f}",
             f"{'  Dask, first sweep on the new cluster':<44}{dask['dask_2_workers_s']:9.2f} s  "
-            f"efficiency {dask['efficiency']:.0%}  load {dask['load_average_dask'][-1][0]:.2f}",
+            f"efficiency {dask['efficiency']:.0%}{_met(dask['efficiency'] >= TARGET_DASK_EFFICIENCY)}"
+            f"  load {dask['load_average_dask'][-1][0]:.2f}",
             f"{'  Dask, second sweep (workers warm)':<44}{dask['dask_2_workers_warm_s']:9.2f} s  "
-            f"efficiency {dask['efficiency_warm']:.0%}  load "
+            f"efficiency {dask['efficiency_warm']:.0%}"
+            f"{_met(dask['efficiency_warm'] >= TARGET_DASK_EFFICIENCY)}  load "
             f"{dask['load_average_dask_warm'][-1][0]:.2f}",
             f"{'  CSVs identical to the local one':<44}{dask['identical_rows']!s:>9}",
         ]
