@@ -6,7 +6,6 @@ import bisect
 import json
 import math
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import struct
-from ctypes import byref, c_char, c_double, c_int, c_uint
+from ctypes import byref, c_char, c_int
 
 import numpy as np
 import pytest

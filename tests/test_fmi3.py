@@ -6,23 +6,20 @@ logged fmi3Error from every function it does not support."""
 from __future__ import annotations
 
 import ctypes
-import itertools
 import re
 from ctypes import byref, c_bool, c_double, c_int32, c_size_t, c_uint32, c_void_p
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import fmpy
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi3 import FMU3Model, FMU3Slave, fmi3LogMessageCallback
+from fmpy.fmi3 import fmi3LogMessageCallback
 from lxml import etree
 
-from helpers.fmi3_host import DISCARD, ERROR, OK, WARNING, Host3, make_host3, robustness, run_cs3
-from helpers.fmu_host import STATE_VRS, STATES, VR, make_host, record_steps, run_cs
-from helpers.paths import FMU3_PATH, ROOT
+from helpers.fmi3_host import DISCARD, ERROR, OK, make_host3, robustness, run_cs3
+from helpers.fmu_host import STATE_VRS, STATES, VR, make_host, run_cs
+from helpers.paths import ROOT
 
 XML3 = ROOT / "fmu" / "fmi3" / "modelDescription.xml"
 BUILD3 = ROOT / "fmu" / "fmi3" / "buildDescription.xml"

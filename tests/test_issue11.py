@@ -22,7 +22,6 @@ import re
 import struct
 import subprocess
 import sys
-from ctypes import byref, c_bool, c_double
 from pathlib import Path
 
 import numpy as np
@@ -32,8 +31,8 @@ from fmpy.fmi2 import fmi2String
 from fmpy.fmi3 import fmi3String
 from lxml import etree
 
-from helpers.fmi3_host import make_host3, robustness
-from helpers.fmu_host import ERROR, VR, make_host, status_of
+from helpers.fmi3_host import make_host3
+from helpers.fmu_host import ERROR, make_host, status_of
 from helpers.paths import ROOT
 
 TESTS = Path(__file__).resolve().parent

@@ -281,3 +281,11 @@ def test_no_link_in_the_tree_leads_back_up():
             if path.is_symlink():
                 target = path.resolve()
                 assert not (ROOT == target or ROOT.is_relative_to(target)), f"{path} -> {target}"
+
+
+def test_no_unused_import_or_undefined_name():
+    """pyflakes over the harness and the tests: an unused import is a dependency nobody
+    needs (and slows start-up); an undefined name is a crash waiting for its branch."""
+    done = subprocess.run([sys.executable, "-m", "pyflakes", "harness", "tests"], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr

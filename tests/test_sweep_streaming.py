@@ -33,6 +33,9 @@ def _merge(points_a: int, folder) -> dict:
     return json.loads(done.stdout)
 
 
+@pytest.mark.skipif(os.environ.get("SLEIGH_SANITIZED") == "1",
+                    reason="AddressSanitizer's quarantine keeps freed memory resident: the peak "
+                           "measures the sanitizer, not the sweep")
 def test_a_100k_point_merge_runs_in_flat_memory_and_writes_every_row_in_grid_order(tmp_path):
     small, large = _merge(10, tmp_path / "small"), _merge(1000, tmp_path / "large")
     growth = {run["points"]: run["peak_after_mib"] - run["peak_before_mib"] for run in (small, large)}

@@ -38,7 +38,7 @@ import shutil
 import tempfile
 import time as clock
 import zipfile
-from ctypes import c_double, c_int, c_uint
+from ctypes import c_double, c_int
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping

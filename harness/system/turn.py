@@ -9,11 +9,9 @@ controller FMU itself knows no physics.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from .. import defaults
 from ..fmu.plant import Tolerances
 from ..parameters import SleighParameters
 from ..simulation.turn import TurnConfig

@@ -9,7 +9,6 @@ shooting: central-difference Jacobians in every Newton iteration, 32.7 periods p
 """
 from __future__ import annotations
 
-import math
 import sys
 import time
 
