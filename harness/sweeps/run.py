@@ -19,6 +19,8 @@ sweep per CSV, rows go to a journal as they finish, and the CSV and its provenan
 sidecar are replaced atomically (on success, failure or interrupt alike); an existing
 CSV is replaced only with ``overwrite=True`` and continued only with ``resume=True``,
 after its provenance (FMU sha256, parameters, tolerances, grid, version) is checked.
+No row is held in memory: the grid-order CSV is copied from the CSV continued and the
+journal (:mod:`harness.sweeps.merge`), so memory stays flat in the grid size.
 """
 from __future__ import annotations
 
