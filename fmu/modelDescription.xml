@@ -16,6 +16,7 @@
       <File name="dopri54.c"/>
       <File name="sleigh_instance.c"/>
       <File name="sleigh_host.c"/>
+      <File name="sleigh_plant.c"/>
       <File name="fmi2_glue.c"/>
     </SourceFiles>
   </ModelExchange>
@@ -27,6 +28,7 @@
       <File name="dopri54.c"/>
       <File name="sleigh_instance.c"/>
       <File name="sleigh_host.c"/>
+      <File name="sleigh_plant.c"/>
       <File name="fmi2_glue.c"/>
     </SourceFiles>
   </CoSimulation>

@@ -7,6 +7,7 @@
       <SourceFile name="dopri54.c"/>
       <SourceFile name="sleigh_instance.c"/>
       <SourceFile name="sleigh_host.c"/>
+      <SourceFile name="sleigh_plant.c"/>
       <SourceFile name="fmi3_glue.c"/>
     </SourceFileSet>
   </BuildConfiguration>

@@ -11,7 +11,7 @@
 #include "fmi2Functions.h"
 
 #include "sleigh_forward.h"
-#include "sleigh_host.h"
+#include "sleigh_plant.h"
 
 /* ------------------------------------------------------------ mask table */
 
@@ -92,13 +92,18 @@ static void emit(const SleighHost *h, SleighStatus s, const char *category, cons
     ((fmi2CallbackLogger)h->logger)(h->environment, h->instance_name, status(s), category, escaped);
 }
 
+static const SleighPlantDialect PLANT = {
+    {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
+    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
+    0};
+
 static const SleighHostDialect DIALECT = {
     {"Real", "step complete", "step failed",
-     "an input cannot be set after a discarded step or fmi2Terminate", "GUID"},
-    {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
+     "an input cannot be set after a discarded step or fmi2Terminate", "GUID", "Real"},
+    SLEIGH_GUID,
     0x534C4731u, /* "SLG1" */
-    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
-    N_LOG_CATEGORIES, 0, 0, 0, 0, emit};
+    SLEIGH_LOG_BIT(N_LOG_CATEGORIES) - 1u, /* every category */
+    0, 0, 0, emit, &SLEIGH_PLANT_MODEL, &PLANT};
 
 /* ------------------------------------- the functions forwarded alike */
 
@@ -145,8 +150,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     ENTER(c, fmi2SetupExperiment);
-    return status(sleigh_host_start(h, function, toleranceDefined, tolerance, startTime,
-                                    stopTimeDefined, stopTime));
+    return status(sleigh_plant_start(h, function, toleranceDefined, tolerance, startTime,
+                                     stopTimeDefined, stopTime));
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
@@ -160,14 +165,14 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     ENTER(c, fmi2GetReal);
-    return status(sleigh_host_get_real(h, function, vrs(vr), nvr, value));
+    return status(sleigh_plant_get_real(h, function, vrs(vr), nvr, value));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
 {
     ENTER(c, fmi2SetReal);
-    return status(sleigh_host_set_real(h, function, vrs(vr), nvr, value));
+    return status(sleigh_plant_set_real(h, function, vrs(vr), nvr, value));
 }
 
 /* The getters and setters of the types this FMU has no variable of. */
@@ -195,8 +200,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
     ENTER(c, fmi2GetDirectionalDerivative);
-    return status(sleigh_host_derivatives(h, function, 0, vrs(vUnknown_ref), nUnknown,
-                                          vrs(vKnown_ref), nKnown, dvKnown, dvUnknown));
+    return status(sleigh_plant_derivatives(h, function, 0, vrs(vUnknown_ref), nUnknown,
+                                           vrs(vKnown_ref), nKnown, dvKnown, dvUnknown));
 }
 
 /* --------------------------------------------------------- co-simulation */
@@ -205,16 +210,16 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
                                        const fmi2Integer order[], const fmi2Real value[])
 {
     ENTER(c, fmi2SetRealInputDerivatives);
-    return status(sleigh_host_set_input_derivatives(h, function, vrs(vr), nvr,
-                                                    (const int32_t *)order, value));
+    return status(sleigh_plant_set_input_derivatives(h, function, vrs(vr), nvr,
+                                                     (const int32_t *)order, value));
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
     ENTER(c, fmi2GetRealOutputDerivatives);
-    return status(sleigh_host_output_derivatives(h, function, vrs(vr), nvr,
-                                                 (const int32_t *)order, value));
+    return status(sleigh_plant_output_derivatives(h, function, vrs(vr), nvr,
+                                                  (const int32_t *)order, value));
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
@@ -222,8 +227,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 {
     ENTER(c, fmi2DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
-                                      communicationStepSize, NULL));
+    return status(sleigh_plant_do_step(h, function, currentCommunicationPoint,
+                                       communicationStepSize, NULL));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
@@ -237,7 +242,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
     ENTER(c, fmi2GetStatus);
     if (value == NULL) return FAIL("value is NULL");
     if (s != fmi2DoStepStatus) return FAIL("status kind %d is not an fmi2Status", (int)s);
-    *value = h->data.phase == PHASE_STEP_FAILED ? fmi2Discard : fmi2OK;
+    *value = sleigh_plant(h)->data.phase == PHASE_STEP_FAILED ? fmi2Discard : fmi2OK;
     return fmi2OK;
 }
 
@@ -246,7 +251,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     ENTER(c, fmi2GetRealStatus);
     if (value == NULL) return FAIL("value is NULL");
     if (s != fmi2LastSuccessfulTime) return FAIL("status kind %d is not a Real status", (int)s);
-    *value = h->data.last_successful_time;
+    *value = sleigh_plant(h)->data.last_successful_time;
     return fmi2OK;
 }
 
@@ -290,8 +295,8 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 {
     ENTER(c, fmi2CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (sleigh_host_completed_integrator_step(h, function, enterEventMode != NULL &&
-                                                               terminateSimulation != NULL))
+    if (sleigh_plant_completed_integrator_step(h, function, enterEventMode != NULL &&
+                                                                terminateSimulation != NULL))
         return fmi2Error;
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;

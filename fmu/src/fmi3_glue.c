@@ -26,7 +26,7 @@
 #include "fmi3Functions.h"
 
 #include "sleigh_forward.h"
-#include "sleigh_host.h"
+#include "sleigh_plant.h"
 
 /* The independent variable; not in the shared table (FMI 2.0 has none). */
 #define TIME_VR 1000u
@@ -99,13 +99,18 @@ static void *allocate(size_t n, size_t size) { return calloc(n, size); }
 /* Owner codes 1 (model exchange) and 2 (co-simulation); the layout of the
  * FMI 2.0 glue's with its own magic and the input alone (no input
  * derivatives in FMI 3.0).  No logStatistics in FMI 3.0. */
+static const SleighPlantDialect PLANT = {
+    {{'C', 'S', 'L', '3'}, 0, {1, 2}},
+    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES & ~PHASE_STEP_FAILED},
+    1};
+
 static const SleighHostDialect DIALECT = {
     {"Float64", "step mode", "step mode after a discarded step",
-     "an input can only be set before the simulation ends", "instantiationToken"},
-    {{'C', 'S', 'L', '3'}, 0, {1, 2}},
+     "an input can only be set before the simulation ends", "instantiationToken", "Float64"},
+    SLEIGH_GUID,
     0x534C4733u, /* "SLG3" */
-    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES & ~PHASE_STEP_FAILED},
-    LOG_STATISTICS, 1, 1, TIME_VR, 1, emit};
+    SLEIGH_LOG_BIT(LOG_STATISTICS) - 1u, /* the categories before logStatistics */
+    1, 1, TIME_VR, emit, &SLEIGH_PLANT_MODEL, &PLANT};
 
 /* Never called: a compile error (duplicate case) if TIME_VR collides with a
  * value reference of the table. */
@@ -229,8 +234,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
     ENTER(instance, fmi3EnterInitializationMode);
-    if (sleigh_host_start(h, function, toleranceDefined, tolerance, startTime, stopTimeDefined,
-                          stopTime) != SLEIGH_OK)
+    if (sleigh_plant_start(h, function, toleranceDefined, tolerance, startTime, stopTimeDefined,
+                           stopTime) != SLEIGH_OK)
         return fmi3Error;
     return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
 }
@@ -242,7 +247,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 {
     ENTER(instance, fmi3GetFloat64);
     CHECK_SCALARS(nValueReferences, nValues);
-    return status(sleigh_host_get_real(h, function, vrs(valueReferences), nValueReferences, values));
+    return status(sleigh_plant_get_real(h, function, vrs(valueReferences), nValueReferences, values));
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -250,7 +255,7 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 {
     ENTER(instance, fmi3SetFloat64);
     CHECK_SCALARS(nValueReferences, nValues);
-    return status(sleigh_host_set_real(h, function, vrs(valueReferences), nValueReferences, values));
+    return status(sleigh_plant_set_real(h, function, vrs(valueReferences), nValueReferences, values));
 }
 
 /* The getters and setters of the types this FMU has no variable of. */
@@ -312,8 +317,8 @@ static fmi3Status partial_derivatives(SleighHost *h, const char *function, int a
     if (nSeed != seeds || nSensitivity != results)
         return FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
                     nSeed, nSensitivity, seeds, results);
-    return status(sleigh_host_derivatives(h, function, adjoint, vrs(unknowns), nUnknowns,
-                                          vrs(knowns), nKnowns, seed, sensitivity));
+    return status(sleigh_plant_derivatives(h, function, adjoint, vrs(unknowns), nUnknowns,
+                                           vrs(knowns), nKnowns, seed, sensitivity));
 }
 
 #define PARTIAL_DERIVATIVES(fn, adjoint)                                                        \
@@ -355,7 +360,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
 {
     ENTER(instance, fmi3CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (sleigh_host_completed_integrator_step(h, function, enterEventMode && terminateSimulation))
+    if (sleigh_plant_completed_integrator_step(h, function, enterEventMode && terminateSimulation))
         return fmi3Error;
     *enterEventMode = *terminateSimulation = fmi3False;
     return fmi3OK;
@@ -381,8 +386,8 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
 {
     ENTER(instance, fmi3GetOutputDerivatives);
     CHECK_SCALARS(nValueReferences, nValues);
-    return status(sleigh_host_output_derivatives(h, function, vrs(valueReferences),
-                                                 nValueReferences, orders, values));
+    return status(sleigh_plant_output_derivatives(h, function, vrs(valueReferences),
+                                                  nValueReferences, orders, values));
 }
 
 /*
@@ -406,8 +411,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                                                    earlyReturn && lastSuccessfulTime))
         return fmi3Error;
     *eventHandlingNeeded = *terminateSimulation = *earlyReturn = fmi3False;
-    return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
-                                      communicationStepSize, lastSuccessfulTime));
+    return status(sleigh_plant_do_step(h, function, currentCommunicationPoint,
+                                       communicationStepSize, lastSuccessfulTime));
 }
 
 /* ------------------------------------------------ unsupported features */

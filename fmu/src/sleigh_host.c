@@ -1,23 +1,101 @@
 /*
- * The generic host layer behind both FMI versions; see sleigh_host.h.
- * No FMI types, no mutable global.
+ * The generic host layer behind both FMI versions and both models; see
+ * sleigh_host.h.  No FMI types, no model, no mutable global.
  */
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "sleigh_host.h"
 
-/* An FMU state: a copy of the model data.  The header words come first so
- * that a host passing the state itself where its address is expected makes
- * the FMU read two non-pointer words, never the registry link. */
+/* An FMU state: the model's payload after a header.  The header words come
+ * first so that a host passing the state itself where its address is
+ * expected makes the FMU read two non-pointer words, never the registry
+ * link. */
 struct SleighSavedState {
     uint32_t magic;
     uint32_t interface;
-    ModelData data;
     SleighSavedState *next;
+    union {
+        double d;
+        uint64_t u;
+        void *p;
+        long double ld;
+    } payload[1]; /* state_size bytes from here (the union: their alignment) */
 };
+
+#define PAYLOAD(s) ((void *)(s)->payload)
+#define STATE_BYTES(model) \
+    (offsetof(SleighSavedState, payload) + ((model)->state_size > 0 ? (model)->state_size : 1))
+
+/* ---------------------------------------------------------------- phases */
+
+const char *sleigh_phase_name(const SleighDialect *dialect, unsigned phase)
+{
+    switch (phase) {
+    case PHASE_INSTANTIATED: return "instantiated";
+    case PHASE_INITIALIZATION: return "initialization mode";
+    case PHASE_STEP: return dialect->step_phase;
+    case PHASE_STEP_FAILED: return dialect->step_failed_phase;
+    case PHASE_EVENT: return "event mode";
+    case PHASE_CONTINUOUS: return "continuous-time mode";
+    case PHASE_TERMINATED: return "terminated";
+    default: return "unknown";
+    }
+}
+
+int sleigh_is_phase(uint32_t phase, unsigned allowed)
+{
+    return !(phase == 0 || (phase & (phase - 1)) != 0 || !(phase & allowed));
+}
+
+/* ------------------------------------------------------- log categories */
+
+static const char *const LOG_CATEGORY_NAMES[N_LOG_CATEGORIES] = {
+    "logStatusError", "logStatusDiscard", "logStatusWarning", "logCalls", "logStatistics"};
+
+const char *sleigh_log_category_name(LogCategory category)
+{
+    return LOG_CATEGORY_NAMES[category];
+}
+
+void sleigh_log_defaults(int logging[N_LOG_CATEGORIES], unsigned on)
+{
+    int k;
+    for (k = 0; k < N_LOG_CATEGORIES; ++k) logging[k] = (on & SLEIGH_LOG_BIT(k)) ? 1 : 0;
+    logging[LOG_STATUS_ERROR] = 1;
+    logging[LOG_STATUS_DISCARD] = 1;
+}
+
+int sleigh_log_enabled(const int logging[N_LOG_CATEGORIES], LogCategory category)
+{
+    return logging[category] || category == LOG_STATUS_ERROR || category == LOG_STATUS_DISCARD;
+}
+
+SleighLogResult sleigh_set_logging(int logging[N_LOG_CATEGORIES], unsigned known, int on, size_t n,
+                                   const char *const categories[], size_t *bad)
+{
+    int enable[N_LOG_CATEGORIES];
+    size_t i;
+    int k;
+    for (k = 0; k < N_LOG_CATEGORIES; ++k) enable[k] = logging[k];
+    if (n == 0)
+        for (k = 0; k < N_LOG_CATEGORIES; ++k)
+            if (known & SLEIGH_LOG_BIT(k)) enable[k] = on ? 1 : 0;
+    for (i = 0; i < n; ++i) {
+        int found = 0;
+        *bad = i;
+        if (categories[i] == NULL) return SLEIGH_LOG_NULL_CATEGORY;
+        for (k = 0; k < N_LOG_CATEGORIES; ++k)
+            if ((known & SLEIGH_LOG_BIT(k)) && strcmp(categories[i], LOG_CATEGORY_NAMES[k]) == 0) {
+                enable[k] = on ? 1 : 0;
+                found = 1;
+            }
+        if (!found) return SLEIGH_LOG_UNKNOWN_CATEGORY;
+    }
+    for (k = 0; k < N_LOG_CATEGORIES; ++k) logging[k] = enable[k];
+    return SLEIGH_LOG_OK;
+}
 
 /* ---------------------------------------------------------------- logging */
 
@@ -64,13 +142,6 @@ SleighStatus sleigh_host_error(const SleighHost *h, const char *function, const 
     return SLEIGH_ERROR;
 }
 
-/* A message the instance core composed (already prefixed). */
-static SleighStatus core_error(const SleighHost *h, const char msg[SLEIGH_MESSAGE_SIZE])
-{
-    sleigh_host_log(h, SLEIGH_ERROR, LOG_STATUS_ERROR, "%s", msg);
-    return SLEIGH_ERROR;
-}
-
 const char *sleigh_interface_name(SleighInterface interface)
 {
     return interface == SLEIGH_CS ? "co-simulation" : "model-exchange";
@@ -109,6 +180,7 @@ void sleigh_host_refuse_instantiation(const SleighHostDialect *dialect,
 SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
                                     const SleighInstantiation *args)
 {
+    const SleighModel *model = dialect->model;
     SleighHost probe, *h;
     size_t name_length;
     make_probe(&probe, dialect, args);
@@ -116,18 +188,18 @@ SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
         sleigh_host_error(&probe, args->function, "instanceName is empty");
         return NULL;
     }
-    if (args->token == NULL || strcmp(args->token, SLEIGH_GUID) != 0) {
+    if (args->token == NULL || strcmp(args->token, dialect->token) != 0) {
         sleigh_host_error(&probe, args->function, "%s \"%s\" does not match this FMU's %s",
                           dialect->names.token_name,
-                          args->token != NULL ? args->token : "(null)", SLEIGH_GUID);
+                          args->token != NULL ? args->token : "(null)", dialect->token);
         return NULL;
     }
-    h = (SleighHost *)args->allocate(1, sizeof *h);
+    h = (SleighHost *)args->allocate(1, model->instance_size);
     if (h == NULL) {
         sleigh_host_error(&probe, args->function, "out of memory");
         return NULL;
     }
-    memset(h, 0, sizeof *h);
+    memset(h, 0, model->instance_size);
     name_length = strlen(args->instance_name);
     h->instance_name = (char *)args->allocate(name_length + 1, 1);
     if (h->instance_name == NULL) {
@@ -142,9 +214,18 @@ SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
     h->environment = args->environment;
     h->allocate = args->allocate;
     h->release = args->release;
-    sleigh_log_defaults(h->logging, args->logging_on);
-    sleigh_reset_data(&h->data);
+    sleigh_log_defaults(h->logging, args->logging_on ? model->logging_on : 0u);
+    model->init(h);
+    model->reset(h);
     return h;
+}
+
+/* Frees a state that is not (or no longer) in the registry. */
+static void discard_state(SleighHost *h, SleighSavedState *s, int drop_payload)
+{
+    if (drop_payload && h->dialect->model->drop != NULL) h->dialect->model->drop(h, PAYLOAD(s));
+    s->magic = 0;
+    h->release(s);
 }
 
 void sleigh_host_free(SleighHost *h)
@@ -153,9 +234,9 @@ void sleigh_host_free(SleighHost *h)
     if (h == NULL) return;
     for (s = h->states; s != NULL; s = next) {
         next = s->next;
-        s->magic = 0;
-        h->release(s);
+        discard_state(h, s, 1);
     }
+    if (h->dialect->model->release != NULL) h->dialect->model->release(h);
     h->release(h->instance_name);
     h->release(h);
 }
@@ -170,8 +251,8 @@ SleighHost *sleigh_host_enter(void *instance, const char *function, int interfac
                           interface == SLEIGH_CS ? "co-simulation" : "model exchange");
         return NULL;
     }
-    if (!(h->data.phase & allowed)) {
-        sleigh_host_error(h, function, "not allowed in %s", phase_name(h, h->data.phase));
+    if (!(*h->phase & allowed)) {
+        sleigh_host_error(h, function, "not allowed in %s", phase_name(h, *h->phase));
         return NULL;
     }
     return h;
@@ -182,7 +263,7 @@ SleighStatus sleigh_host_set_debug_logging(SleighHost *h, const char *function, 
 {
     size_t bad = 0;
     if (n > 0 && categories == NULL) return sleigh_host_error(h, function, "categories is NULL");
-    switch (sleigh_set_logging(h->logging, h->dialect->n_log_categories, on, n, categories, &bad)) {
+    switch (sleigh_set_logging(h->logging, h->dialect->log_categories, on, n, categories, &bad)) {
     case SLEIGH_LOG_NULL_CATEGORY: return sleigh_host_error(h, function, "category %zu is NULL", bad);
     case SLEIGH_LOG_UNKNOWN_CATEGORY:
         return sleigh_host_error(h, function, "unknown log category \"%s\"", categories[bad]);
@@ -190,96 +271,15 @@ SleighStatus sleigh_host_set_debug_logging(SleighHost *h, const char *function, 
     }
 }
 
-SleighStatus sleigh_host_start(SleighHost *h, const char *function, int tolerance_defined,
-                               double tolerance, double start_time, int stop_time_defined,
-                               double stop_time)
-{
-    if (tolerance_defined && (!isfinite(tolerance) || tolerance <= 0.0))
-        return sleigh_host_error(h, function, "tolerance %g must be finite and > 0", tolerance);
-    if (!isfinite(start_time))
-        return sleigh_host_error(h, function, "startTime %g is not finite", start_time);
-    if (stop_time_defined && !isfinite(stop_time))
-        return sleigh_host_error(h, function, "stopTime %g is not finite", stop_time);
-    if (stop_time_defined && stop_time < start_time)
-        return sleigh_host_error(h, function, "stopTime %g is before startTime %g", stop_time,
-                                 start_time);
-    if (tolerance_defined) h->data.params.rel_tol = tolerance;
-    h->data.time = start_time;
-    h->data.input_time = start_time;
-    h->data.last_successful_time = start_time;
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_exit_initialization(SleighHost *h, const char *function)
-{
-    char msg[SLEIGH_MESSAGE_SIZE];
-    if (sleigh_exit_initialization(&h->data, h->interface == SLEIGH_CS ? PHASE_STEP : PHASE_EVENT,
-                                   function, msg))
-        return core_error(h, msg);
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_terminate(SleighHost *h)
-{
-    sleigh_host_log(h, SLEIGH_OK, LOG_STATISTICS,
-                    "integrator statistics: %ld right-hand-side evaluations, %ld accepted and %ld "
-                    "rejected steps up to t = %.17g", h->stats.rhs_evaluations,
-                    h->stats.accepted_steps, h->stats.rejected_steps, h->data.time);
-    h->data.phase = PHASE_TERMINATED;
-    return SLEIGH_OK;
-}
-
 SleighStatus sleigh_host_reset(SleighHost *h)
 {
-    sleigh_reset_data(&h->data);
-    memset(&h->stats, 0, sizeof h->stats);
+    h->dialect->model->reset(h);
     return SLEIGH_OK;
 }
 
 SleighStatus sleigh_host_enter_phase(SleighHost *h, unsigned phase)
 {
-    h->data.phase = phase;
-    return SLEIGH_OK;
-}
-
-/* ------------------------------------------------------------ get and set */
-
-static int is_time(const SleighHost *h, unsigned vr)
-{
-    return h->dialect->has_time_variable && vr == h->dialect->time_vr;
-}
-
-SleighStatus sleigh_host_get_real(SleighHost *h, const char *function, const unsigned vr[],
-                                  size_t nvr, double value[])
-{
-    size_t i;
-    if (nvr > 0 && (vr == NULL || value == NULL))
-        return sleigh_host_error(h, function, "NULL array for %zu values", nvr);
-    for (i = 0; i < nvr; ++i)
-        if (!is_time(h, vr[i]) && sleigh_find_variable(vr[i]) == NULL)
-            return sleigh_host_error(h, function, "no %s variable has value reference %u",
-                                     h->dialect->names.real_type, vr[i]);
-    for (i = 0; i < nvr; ++i)
-        value[i] = is_time(h, vr[i]) ? h->data.time
-                                     : sleigh_real_value(&h->data, sleigh_find_variable(vr[i]));
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_set_real(SleighHost *h, const char *function, const unsigned vr[],
-                                  size_t nvr, const double value[])
-{
-    char msg[SLEIGH_MESSAGE_SIZE];
-    size_t i;
-    if (nvr > 0 && (vr == NULL || value == NULL))
-        return sleigh_host_error(h, function, "NULL array for %zu values", nvr);
-    for (i = 0; i < nvr; ++i) {
-        if (is_time(h, vr[i]))
-            return sleigh_host_error(h, function,
-                                     "time is the independent variable and cannot be set");
-        if (sleigh_check_set_real(&h->dialect->names, &h->data, vr[i], value[i], function, msg))
-            return core_error(h, msg);
-    }
-    for (i = 0; i < nvr; ++i) sleigh_set_real(&h->data, sleigh_find_variable(vr[i]), value[i]);
+    *h->phase = phase;
     return SLEIGH_OK;
 }
 
@@ -292,12 +292,18 @@ SleighStatus sleigh_host_no_such_variables(SleighHost *h, const char *function, 
         return sleigh_host_error(h, function, "NULL array or %zu values for %zu value references",
                                  n_values, nvr);
     return sleigh_host_error(h, function, "no %s variable has value reference %u (this FMU has "
-                             "only %s variables)", type, vr[0], h->dialect->names.real_type);
+                             "only %s variables)", type, vr[0], h->dialect->names.variable_types);
 }
 
 SleighStatus sleigh_host_unsupported(SleighHost *h, const char *function, const char *why)
 {
     return sleigh_host_error(h, function, "not supported: %s", why);
+}
+
+SleighStatus sleigh_host_check_outputs(SleighHost *h, const char *function, int outputs_given)
+{
+    if (!outputs_given) return sleigh_host_error(h, function, "NULL output argument");
+    return SLEIGH_OK;
 }
 
 /* ---------------------------------------------------------------- FMU state */
@@ -311,39 +317,52 @@ static SleighSavedState *live_state(const SleighHost *h, const void *p)
     return NULL;
 }
 
-static const char NOT_LIVE[] =
-    "not a state of this FMU instance (foreign, already freed or another instance's)";
-
-/* Into the live state *slot, or a new one; NULL after logging why. */
-static SleighSavedState *state_to_fill(SleighHost *h, const char *function, void **slot)
+static SleighStatus not_live(const SleighHost *h, const char *function, const char *what)
 {
-    SleighSavedState *s;
-    if (*slot != NULL) {
-        s = live_state(h, *slot);
-        if (s == NULL) sleigh_host_error(h, function, "the given state is %s", NOT_LIVE);
-        return s;
-    }
-    s = (SleighSavedState *)h->allocate(1, sizeof *s);
+    return sleigh_host_error(h, function, "%snot a state of this %s (foreign, already freed or "
+                             "another instance's)", what, h->dialect->model->instance_noun);
+}
+
+/* A new state, zeroed, not yet in the registry; NULL after logging why. */
+static SleighSavedState *new_state(SleighHost *h, const char *function)
+{
+    const size_t bytes = STATE_BYTES(h->dialect->model);
+    SleighSavedState *s = (SleighSavedState *)h->allocate(1, bytes);
     if (s == NULL) {
         sleigh_host_error(h, function, "out of memory");
         return NULL;
     }
-    memset(s, 0, sizeof *s);
+    memset(s, 0, bytes);
     s->magic = h->dialect->state_magic;
     s->interface = (uint32_t)h->interface;
+    return s;
+}
+
+static void link_state(SleighHost *h, SleighSavedState *s)
+{
     s->next = h->states;
     h->states = s;
-    return s;
 }
 
 SleighStatus sleigh_host_get_state(SleighHost *h, const char *function, void **state)
 {
     SleighSavedState *s;
     if (state == NULL) return sleigh_host_error(h, function, "FMUstate is NULL");
-    s = state_to_fill(h, function, state);
-    if (s == NULL) return SLEIGH_ERROR;
-    s->data = h->data;
-    *state = s;
+    if (*state != NULL) {
+        s = live_state(h, *state);
+        if (s == NULL) return not_live(h, function, "the given state is ");
+    } else {
+        s = new_state(h, function);
+        if (s == NULL) return SLEIGH_ERROR;
+    }
+    if (h->dialect->model->save(h, PAYLOAD(s)) != 0) {
+        if (*state == NULL) discard_state(h, s, 1);
+        return sleigh_host_error(h, function, "out of memory");
+    }
+    if (*state == NULL) {
+        link_state(h, s);
+        *state = s;
+    }
     return SLEIGH_OK;
 }
 
@@ -352,8 +371,9 @@ SleighStatus sleigh_host_set_state(SleighHost *h, const char *function, const vo
     const SleighSavedState *s;
     if (state == NULL) return sleigh_host_error(h, function, "FMUstate is NULL");
     s = live_state(h, state);
-    if (s == NULL) return sleigh_host_error(h, function, "%s", NOT_LIVE);
-    h->data = s->data;
+    if (s == NULL) return not_live(h, function, "");
+    if (h->dialect->model->restore(h, PAYLOAD(s)) != 0)
+        return sleigh_host_error(h, function, "out of memory");
     return SLEIGH_OK;
 }
 
@@ -366,262 +386,64 @@ SleighStatus sleigh_host_free_state(SleighHost *h, const char *function, void **
         if ((void *)*link == *state) {
             SleighSavedState *s = *link;
             *link = s->next;
-            s->magic = 0;
-            h->release(s);
+            discard_state(h, s, 1);
             *state = NULL;
             return SLEIGH_OK;
         }
-    return sleigh_host_error(h, function, "%s", NOT_LIVE);
+    return not_live(h, function, "");
 }
 
 SleighStatus sleigh_host_state_size(SleighHost *h, const char *function, const void *state,
                                     size_t *size)
 {
+    const SleighSavedState *s;
     if (state == NULL || size == NULL)
         return sleigh_host_error(h, function, "NULL FMUstate or size");
-    if (live_state(h, state) == NULL) return sleigh_host_error(h, function, "%s", NOT_LIVE);
-    *size = sleigh_serial_size(&h->dialect->format);
+    s = live_state(h, state);
+    if (s == NULL) return not_live(h, function, "");
+    *size = h->dialect->model->serial_size(h, PAYLOAD(s));
     return SLEIGH_OK;
 }
 
 SleighStatus sleigh_host_serialize(SleighHost *h, const char *function, const void *state,
                                    unsigned char *out, size_t size)
 {
-    const SleighSerialFormat *format = &h->dialect->format;
-    const size_t needed = sleigh_serial_size(format);
     const SleighSavedState *s;
     if (state == NULL || out == NULL)
         return sleigh_host_error(h, function, "NULL FMUstate or buffer");
     s = live_state(h, state);
-    if (s == NULL) return sleigh_host_error(h, function, "%s", NOT_LIVE);
-    if (size < needed)
-        return sleigh_host_error(h, function, "buffer of %zu bytes, %zu needed", size, needed);
-    sleigh_encode(format, format->owner_code[s->interface], &s->data, out);
-    return SLEIGH_OK;
-}
-
-/* Why a state of owner code and phase cannot be given to h, or NULL. */
-static SleighStatus check_owner_and_phase(SleighHost *h, const char *function, uint32_t owner,
-                                          uint32_t phase)
-{
-    const SleighSerialFormat *format = &h->dialect->format;
-    int k, interface = -1;
-    for (k = 0; k < SLEIGH_N_INTERFACES; ++k)
-        if (format->owner_code[k] == owner) interface = k;
-    if (interface < 0)
-        return sleigh_host_error(h, function, "a state of no interface type (owner code %u)",
-                                 (unsigned)owner);
-    if (interface != (int)h->interface)
-        return sleigh_host_error(h, function, "a %s state given to a %s instance",
-                                 sleigh_interface_name((SleighInterface)interface),
-                                 sleigh_interface_name(h->interface));
-    if (!sleigh_is_phase(phase, ALL_PHASES))
-        return sleigh_host_error(h, function, "invalid phase %u (not one phase)", (unsigned)phase);
-    if (!sleigh_is_phase(phase, h->dialect->state_phases[h->interface]))
-        return sleigh_host_error(h, function, "a state in %s is not a state of a %s instance",
-                                 phase_name(h, phase), sleigh_interface_name(h->interface));
-    return SLEIGH_OK;
+    if (s == NULL) return not_live(h, function, "");
+    return h->dialect->model->encode(h, function, (SleighInterface)s->interface, PAYLOAD(s), out,
+                                     size);
 }
 
 SleighStatus sleigh_host_deserialize(SleighHost *h, const char *function, const unsigned char *in,
                                      size_t size, void **state)
 {
-    const SleighSerialFormat *format = &h->dialect->format;
-    char msg[SLEIGH_MESSAGE_SIZE];
-    ModelData data;
-    SleighSavedState *s;
-    uint32_t owner, phase;
+    const SleighModel *model = h->dialect->model;
+    SleighSavedState *fresh, *s;
     if (in == NULL || state == NULL)
         return sleigh_host_error(h, function, "NULL buffer or FMUstate");
-    if (sleigh_decode_header(format, in, size, &owner, &phase, function, msg))
-        return core_error(h, msg);
-    if (check_owner_and_phase(h, function, owner, phase) != SLEIGH_OK) return SLEIGH_ERROR;
-    if (sleigh_decode_data(format, in, phase, &data, function, msg)) return core_error(h, msg);
-    s = state_to_fill(h, function, state);
-    if (s == NULL) return SLEIGH_ERROR;
-    s->data = data;
-    *state = s;
-    return SLEIGH_OK;
-}
-
-/* ------------------------------------------------- partial derivatives */
-
-SleighStatus sleigh_host_derivatives(SleighHost *h, const char *function, int adjoint,
-                                     const unsigned unknowns[], size_t n_unknowns,
-                                     const unsigned knowns[], size_t n_knowns,
-                                     const double seed[], double sensitivity[])
-{
-    const size_t n_seed = adjoint ? n_unknowns : n_knowns;
-    const size_t n_out = adjoint ? n_knowns : n_unknowns;
-    Sensitivities s;
-    size_t i, j;
-    if ((n_unknowns > 0 && unknowns == NULL) || (n_knowns > 0 && knowns == NULL) ||
-        (n_seed > 0 && seed == NULL) || (n_out > 0 && sensitivity == NULL))
-        return sleigh_host_error(h, function, "NULL array");
-    for (j = 0; j < n_knowns; ++j) {
-        const VariableInfo *v = sleigh_find_variable(knowns[j]);
-        if (v == NULL || (v->kind != VAR_STATE && v->kind != VAR_INPUT))
-            return sleigh_host_error(h, function, "known %u is not a continuous state or input",
-                                     knowns[j]);
+    fresh = new_state(h, function);
+    if (fresh == NULL) return SLEIGH_ERROR;
+    if (model->decode(h, function, in, size, PAYLOAD(fresh)) != SLEIGH_OK) {
+        discard_state(h, fresh, 0);
+        return SLEIGH_ERROR;
     }
-    for (i = 0; i < n_unknowns; ++i) {
-        const VariableInfo *v = sleigh_find_variable(unknowns[i]);
-        if (v == NULL || v->kind == VAR_PARAMETER || v->kind == VAR_INPUT)
-            return sleigh_host_error(h, function,
-                                     "unknown %u is not a derivative, state or output",
-                                     unknowns[i]);
-    }
-    for (i = 0; i < n_seed; ++i)
-        if (!isfinite(seed[i]))
-            return sleigh_host_error(h, function, "seed %zu for %s is not finite", i,
-                                     sleigh_find_variable(adjoint ? unknowns[i] : knowns[i])->name);
-    sleigh_sensitivities(&h->data, &s);
-    for (i = 0; i < n_out; ++i) sensitivity[i] = 0.0;
-    for (i = 0; i < n_unknowns; ++i)
-        for (j = 0; j < n_knowns; ++j) {
-            const double partial = sleigh_partial(&s, sleigh_find_variable(unknowns[i]),
-                                                  sleigh_find_variable(knowns[j]));
-            if (adjoint) sensitivity[j] += seed[i] * partial;
-            else sensitivity[i] += partial * seed[j];
-        }
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_output_derivatives(SleighHost *h, const char *function,
-                                            const unsigned vr[], size_t nvr,
-                                            const int32_t order[], double value[])
-{
-    char msg[SLEIGH_MESSAGE_SIZE];
-    const ModelData *d = &h->data;
-    double deriv[SLEIGH_N_STATES], torque_rate;
-    size_t i;
-    if (nvr > 0 && (vr == NULL || order == NULL || value == NULL))
-        return sleigh_host_error(h, function, "NULL array");
-    for (i = 0; i < nvr; ++i)
-        if (sleigh_check_output_derivative(vr[i], (int)order[i], function, msg))
-            return core_error(h, msg);
-    sleigh_state_derivatives(d, deriv);
-    /* The input's rate is zero where the input is held (FMI 3.0). */
-    torque_rate = sleigh_input_torque_rate(d, d->time) + sleigh_forcing_rate(&d->params, d->time);
-    for (i = 0; i < nvr; ++i)
-        value[i] = sleigh_output_derivative(d, sleigh_find_variable(vr[i]), deriv, torque_rate);
-    return SLEIGH_OK;
-}
-
-/* --------------------------------------------------------- co-simulation */
-
-SleighStatus sleigh_host_do_step(SleighHost *h, const char *function, double t, double step,
-                                 double *last_successful_time)
-{
-    char msg[SLEIGH_MESSAGE_SIZE];
-    int discarded;
-    if (sleigh_check_step(&h->data, t, step, function, msg)) return core_error(h, msg);
-    sleigh_host_log(h, SLEIGH_OK, LOG_CALLS, "%s: t = %.17g, h = %.17g", function, t, step);
-    discarded = sleigh_step(&h->data, t, step, h->dialect->discard_restores_step_start, &h->stats,
-                            function, msg);
-    if (last_successful_time != NULL) *last_successful_time = h->data.last_successful_time;
-    if (discarded) {
-        if (last_successful_time != NULL) *last_successful_time = h->data.time;
-        sleigh_host_log(h, SLEIGH_DISCARD, LOG_STATUS_DISCARD, "%s", msg);
-        return SLEIGH_DISCARD;
-    }
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_set_input_derivatives(SleighHost *h, const char *function,
-                                               const unsigned vr[], size_t nvr,
-                                               const int32_t order[], const double value[])
-{
-    ModelData *d = &h->data;
-    size_t i;
-    if (nvr > 0 && (vr == NULL || order == NULL || value == NULL))
-        return sleigh_host_error(h, function, "NULL array");
-    for (i = 0; i < nvr; ++i) {
-        const VariableInfo *v = sleigh_find_variable(vr[i]);
-        if (v == NULL || v->kind != VAR_INPUT)
-            return sleigh_host_error(h, function, "value reference %u is not an input", vr[i]);
-        if (order[i] != 1 && order[i] != 2)
-            return sleigh_host_error(h, function, "order %d of %s not supported (1 or 2)",
-                                     (int)order[i], v->name);
-        if (!isfinite(value[i]))
-            return sleigh_host_error(h, function,
-                                     "derivative %d of %s = %g is not finite; nothing was set",
-                                     (int)order[i], v->name, value[i]);
-    }
-    if (nvr > 0 && d->input_time != d->time) {
-        /* Re-expand the polynomial about the current time before replacing
-         * one of its coefficients. */
-        d->tau = sleigh_input_torque(d, d->time);
-        d->tau_rate = sleigh_input_torque_rate(d, d->time);
-        d->input_time = d->time;
-    }
-    for (i = 0; i < nvr; ++i) {
-        if (order[i] == 1) d->tau_rate = value[i];
-        else d->tau_accel = value[i];
-    }
-    return SLEIGH_OK;
-}
-
-/* -------------------------------------------------------- model exchange */
-
-SleighStatus sleigh_host_set_time(SleighHost *h, const char *function, double time)
-{
-    if (!isfinite(time)) return sleigh_host_error(h, function, "time %g is not finite", time);
-    h->data.time = time;
-    return SLEIGH_OK;
-}
-
-static SleighStatus check_vector(SleighHost *h, const char *function, const void *x, size_t nx)
-{
-    if (x == NULL) return sleigh_host_error(h, function, "array is NULL");
-    if (nx != SLEIGH_N_STATES)
-        return sleigh_host_error(h, function, "%zu states given, the model has %d", nx,
-                                 SLEIGH_N_STATES);
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_get_vector(SleighHost *h, const char *function, SleighStateVector which,
-                                    double x[], size_t nx)
-{
-    size_t i;
-    if (check_vector(h, function, x, nx) != SLEIGH_OK) return SLEIGH_ERROR;
-    if (which == SLEIGH_GET_DERIVATIVES) {
-        sleigh_state_derivatives(&h->data, x);
+    if (*state == NULL) {
+        link_state(h, fresh);
+        *state = fresh;
         return SLEIGH_OK;
     }
-    for (i = 0; i < nx; ++i) x[i] = which == SLEIGH_GET_STATES ? h->data.state[i] : 1.0;
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_set_states(SleighHost *h, const char *function, const double x[],
-                                    size_t nx)
-{
-    size_t i;
-    if (check_vector(h, function, x, nx) != SLEIGH_OK) return SLEIGH_ERROR;
-    for (i = 0; i < nx; ++i)
-        if (!isfinite(x[i]))
-            return sleigh_host_error(h, function, "%s = %g is not finite; nothing was set",
-                                     sleigh_state_name((int)i), x[i]);
-    for (i = 0; i < nx; ++i) h->data.state[i] = x[i];
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_event_indicators(SleighHost *h, const char *function, size_t ni)
-{
-    if (ni != 0) return sleigh_host_error(h, function, "%zu event indicators, the model has none", ni);
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_check_outputs(SleighHost *h, const char *function, int outputs_given)
-{
-    if (!outputs_given) return sleigh_host_error(h, function, "NULL output argument");
-    return SLEIGH_OK;
-}
-
-SleighStatus sleigh_host_completed_integrator_step(SleighHost *h, const char *function,
-                                                   int outputs_given)
-{
-    if (!outputs_given) return sleigh_host_error(h, function, "NULL output argument");
-    h->data.last_successful_time = h->data.time;
+    /* Into the live state *state: its payload replaced by the new one. */
+    s = live_state(h, *state);
+    if (s == NULL) {
+        discard_state(h, fresh, 1);
+        return not_live(h, function, "the given state is ");
+    }
+    if (model->drop != NULL) model->drop(h, PAYLOAD(s));
+    memcpy(PAYLOAD(s), PAYLOAD(fresh), model->state_size);
+    s->interface = fresh->interface;
+    discard_state(h, fresh, 0);
     return SLEIGH_OK;
 }

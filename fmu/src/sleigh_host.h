@@ -1,13 +1,17 @@
 /*
- * The generic host layer behind both FMI versions: everything the FMI 2.0
- * and FMI 3.0 glue (fmi2_glue.c, fmi3_glue.c) do alike, written once.
- * Instantiation and the instance name, the allocator pair, logging through
- * one message buffer, the phase check on entry, integrator statistics, the
- * registry of the FMU states an instance allocated and every FMU-state
- * function, and the bodies of the get/set, initialisation, stepping, model
- * exchange and derivative functions.  No FMI types: each glue describes
- * its version once (a SleighHostDialect), passes its mask (allowed phases
- * and interface) on entry and maps the returned SleighStatus to its own.
+ * The generic host layer behind both FMI versions and both models (the
+ * plant, fmu/src/sleigh_plant.c, and the heading controller,
+ * fmu/controller/controller_instance.c): everything their four glues
+ * (fmi2_glue.c, fmi3_glue.c, controller_fmi2.c, controller_fmi3.c) do
+ * alike, written once.  Instantiation and the instance name, the allocator
+ * pair, logging through one message buffer, log categories, the interface
+ * and phase check on entry, the registry of the FMU states an instance
+ * allocated and every FMU-state function.  No FMI types and no model: each
+ * model describes itself once (a SleighModel: its instance size, its FMU
+ * state's payload and how it is saved, restored, serialised and read back,
+ * its reset), each glue describes its FMI version once (a
+ * SleighHostDialect), passes its mask (allowed interface and phases) on
+ * entry and maps the returned SleighStatus to its own.
  *
  * Every function that can refuse validates all of its arguments first,
  * logs exactly one message (prefixed by the calling FMI function's name)
@@ -19,13 +23,32 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "sleigh_instance.h"
+/* Size of the message buffers (the log's, and those the plant's core fills). */
+#define SLEIGH_MESSAGE_SIZE 1024
 
 /* The numbers of fmi2Status and fmi3Status (each glue checks this at
  * compile time). */
 typedef enum { SLEIGH_OK = 0, SLEIGH_WARNING = 1, SLEIGH_DISCARD = 2, SLEIGH_ERROR = 3 } SleighStatus;
 
 typedef enum { SLEIGH_ME = 0, SLEIGH_CS = 1, SLEIGH_N_INTERFACES } SleighInterface;
+
+/* ---------------------------------------------------------------- phases */
+
+typedef enum {
+    PHASE_INSTANTIATED = 1 << 0,
+    PHASE_INITIALIZATION = 1 << 1,
+    PHASE_STEP = 1 << 2,        /* co-simulation: step complete / step mode */
+    PHASE_STEP_FAILED = 1 << 3, /* co-simulation, after a discarded step */
+    PHASE_EVENT = 1 << 4,       /* model exchange */
+    PHASE_CONTINUOUS = 1 << 5,  /* model exchange */
+    PHASE_TERMINATED = 1 << 6
+} Phase;
+
+#define ALL_PHASES 0x7F
+#define BEFORE_INIT_PHASES (PHASE_INSTANTIATED | PHASE_INITIALIZATION)
+#define INITIALIZED_PHASES \
+    (PHASE_STEP | PHASE_STEP_FAILED | PHASE_EVENT | PHASE_CONTINUOUS | PHASE_TERMINATED)
+#define GET_PHASES (PHASE_INITIALIZATION | INITIALIZED_PHASES)
 
 /* An entry mask: the interface a function belongs to (or any) and the
  * phases it is allowed in. */
@@ -34,6 +57,46 @@ typedef enum { SLEIGH_ME = 0, SLEIGH_CS = 1, SLEIGH_N_INTERFACES } SleighInterfa
 /* The phases of each interface's state machine. */
 #define SLEIGH_CS_PHASES (BEFORE_INIT_PHASES | PHASE_STEP | PHASE_STEP_FAILED | PHASE_TERMINATED)
 #define SLEIGH_ME_PHASES (BEFORE_INIT_PHASES | PHASE_EVENT | PHASE_CONTINUOUS | PHASE_TERMINATED)
+
+/* What the FMI versions (and models) call things differently. */
+typedef struct {
+    const char *real_type;         /* "Real", "Float64" */
+    const char *step_phase;        /* name of PHASE_STEP */
+    const char *step_failed_phase; /* name of PHASE_STEP_FAILED */
+    const char *input_refusal;     /* why the input cannot be set after the simulation */
+    const char *token_name;        /* "GUID", "instantiationToken" */
+    const char *variable_types;    /* the types the model has variables of */
+} SleighDialect;
+
+const char *sleigh_phase_name(const SleighDialect *dialect, unsigned phase);
+
+/* 1 when phase is exactly one phase bit and one of allowed. */
+int sleigh_is_phase(uint32_t phase, unsigned allowed);
+
+/* ------------------------------------------------------- log categories */
+
+typedef enum {
+    LOG_STATUS_ERROR, LOG_STATUS_DISCARD, LOG_STATUS_WARNING, LOG_CALLS, LOG_STATISTICS,
+    N_LOG_CATEGORIES
+} LogCategory;
+
+#define SLEIGH_LOG_BIT(category) (1u << (category))
+
+const char *sleigh_log_category_name(LogCategory category);
+
+/* Errors and discards always on, the categories in on (bits) too, the rest off. */
+void sleigh_log_defaults(int logging[N_LOG_CATEGORIES], unsigned on);
+int sleigh_log_enabled(const int logging[N_LOG_CATEGORIES], LogCategory category);
+
+typedef enum { SLEIGH_LOG_OK, SLEIGH_LOG_NULL_CATEGORY, SLEIGH_LOG_UNKNOWN_CATEGORY } SleighLogResult;
+
+/* known (bits): this FMU's categories.  n == 0: all of them to on; else
+ * those named.  On a NULL or unknown name (index in *bad) nothing
+ * changes. */
+SleighLogResult sleigh_set_logging(int logging[N_LOG_CATEGORIES], unsigned known, int on, size_t n,
+                                   const char *const categories[], size_t *bad);
+
+/* ------------------------------------------------------------ the host */
 
 typedef struct SleighHost SleighHost;
 typedef struct SleighSavedState SleighSavedState;
@@ -45,25 +108,54 @@ typedef void *(*SleighAllocate)(size_t n, size_t size);
 typedef void (*SleighRelease)(void *p);
 typedef void (*SleighGenericFunction)(void);
 
-/* What one FMI version is, once, in its glue. */
+/* What one model is, once, in its own file.  Its instance is a struct of
+ * instance_size bytes with a SleighHost first; an FMU state holds a
+ * payload of state_size bytes (zeroed when new) the model fills. */
+typedef struct {
+    const char *instance_noun;    /* "not a state of this <noun>" */
+    size_t instance_size;
+    size_t state_size;
+    unsigned logging_on;          /* the categories (bits) loggingOn switches on */
+    /* Once, on the zeroed instance: sets h->phase (it lives in the model's data). */
+    void (*init)(SleighHost *h);
+    /* At instantiation (after init) and on fmiReset. */
+    void (*reset)(SleighHost *h);
+    /* Frees what the instance holds (NULL: nothing). */
+    void (*release)(SleighHost *h);
+    /* The instance into a payload (new or saved before): 0, or nonzero when
+     * out of memory (the payload as it was). */
+    int (*save)(SleighHost *h, void *payload);
+    /* A payload into the instance: 0, or nonzero when out of memory (the
+     * instance as it was). */
+    int (*restore)(SleighHost *h, const void *payload);
+    /* Frees what a payload holds (NULL: nothing). */
+    void (*drop)(SleighHost *h, void *payload);
+    size_t (*serial_size)(const SleighHost *h, const void *payload);
+    /* A payload saved by an instance of interface into out[size]; checks
+     * size (logs and returns SLEIGH_ERROR). */
+    SleighStatus (*encode)(SleighHost *h, const char *function, SleighInterface interface,
+                           const void *payload, unsigned char *out, size_t size);
+    /* in[size] into a zeroed payload for h; on refusal logs once, returns
+     * SLEIGH_ERROR and leaves the payload holding nothing. */
+    SleighStatus (*decode)(SleighHost *h, const char *function, const unsigned char *in,
+                           size_t size, void *payload);
+} SleighModel;
+
+/* What one FMI version of one model is, once, in its glue. */
 typedef struct {
     SleighDialect names;
-    SleighSerialFormat format;
-    uint32_t state_magic;                        /* first word of an in-memory FMU state */
-    unsigned state_phases[SLEIGH_N_INTERFACES];  /* phases a deserialised state may have */
-    int n_log_categories;                        /* the first n of LogCategory */
-    int prefix_instance_name;                    /* the logger is not given the name */
-    int has_time_variable;                       /* "time" readable at time_vr */
+    const char *token;            /* the model description's GUID / instantiationToken */
+    uint32_t state_magic;         /* first word of an in-memory FMU state */
+    unsigned log_categories;      /* the LogCategory bits this version knows */
+    int prefix_instance_name;     /* the logger is not given the name */
+    int has_time_variable;        /* "time" readable at time_vr */
     unsigned time_vr;
-    /* fmi3Discard: "the FMU is in the same state as before the call";
-     * otherwise (FMI 2.0) the state is kept at the last good time and the
-     * instance enters PHASE_STEP_FAILED. */
-    int discard_restores_step_start;
     SleighEmit emit;
+    const SleighModel *model;
+    const void *model_dialect;    /* what the model needs to know of the version, or NULL */
 } SleighHostDialect;
 
 struct SleighHost {
-    ModelData data;
     SleighInterface interface;
     const SleighHostDialect *dialect;
     SleighGenericFunction logger; /* the glue's own logger type, cast back by its emit */
@@ -72,7 +164,7 @@ struct SleighHost {
     SleighRelease release;
     char *instance_name;
     int logging[N_LOG_CATEGORIES];
-    DopriStats stats;
+    unsigned *phase;          /* the model's phase, in its data (set by its init) */
     SleighSavedState *states; /* every FMU state this instance allocated and has not freed */
 };
 
@@ -133,26 +225,18 @@ SleighHost *sleigh_host_enter(void *instance, const char *function, int interfac
 
 SleighStatus sleigh_host_set_debug_logging(SleighHost *h, const char *function, int on, size_t n,
                                            const char *const categories[]);
-SleighStatus sleigh_host_start(SleighHost *h, const char *function, int tolerance_defined,
-                               double tolerance, double start_time, int stop_time_defined,
-                               double stop_time);
-SleighStatus sleigh_host_exit_initialization(SleighHost *h, const char *function);
-SleighStatus sleigh_host_terminate(SleighHost *h);
+/* The model's reset. */
 SleighStatus sleigh_host_reset(SleighHost *h);
 /* Moves to phase (a transition the mask has already allowed). */
 SleighStatus sleigh_host_enter_phase(SleighHost *h, unsigned phase);
 
-/* ------------------------------------------------------------ get and set */
-
-SleighStatus sleigh_host_get_real(SleighHost *h, const char *function, const unsigned vr[],
-                                  size_t nvr, double value[]);
-SleighStatus sleigh_host_set_real(SleighHost *h, const char *function, const unsigned vr[],
-                                  size_t nvr, const double value[]);
 /* A getter or setter of a type the FMU has no variable of. */
 SleighStatus sleigh_host_no_such_variables(SleighHost *h, const char *function, const char *type,
                                            const unsigned vr[], size_t nvr, const void *values,
                                            size_t n_values);
 SleighStatus sleigh_host_unsupported(SleighHost *h, const char *function, const char *why);
+/* outputs_given: the glue's output pointers are all non-NULL. */
+SleighStatus sleigh_host_check_outputs(SleighHost *h, const char *function, int outputs_given);
 
 /* ---------------------------------------------------------------- FMU state */
 
@@ -168,41 +252,5 @@ SleighStatus sleigh_host_serialize(SleighHost *h, const char *function, const vo
                                    unsigned char *out, size_t size);
 SleighStatus sleigh_host_deserialize(SleighHost *h, const char *function, const unsigned char *in,
                                      size_t size, void **state);
-
-/* ------------------------------------------------- partial derivatives */
-
-/* sensitivity[i] = sum_j d unknown_i / d known_j seed[j] (adjoint: 0,
- * sensitivity[j] = sum_i seed[i] d unknown_i / d known_j). */
-SleighStatus sleigh_host_derivatives(SleighHost *h, const char *function, int adjoint,
-                                     const unsigned unknowns[], size_t n_unknowns,
-                                     const unsigned knowns[], size_t n_knowns,
-                                     const double seed[], double sensitivity[]);
-SleighStatus sleigh_host_output_derivatives(SleighHost *h, const char *function,
-                                            const unsigned vr[], size_t nvr,
-                                            const int32_t order[], double value[]);
-
-/* --------------------------------------------------------- co-simulation */
-
-/* *last_successful_time: the time the instance is at afterwards. */
-SleighStatus sleigh_host_do_step(SleighHost *h, const char *function, double t, double step,
-                                 double *last_successful_time);
-SleighStatus sleigh_host_set_input_derivatives(SleighHost *h, const char *function,
-                                               const unsigned vr[], size_t nvr,
-                                               const int32_t order[], const double value[]);
-
-/* -------------------------------------------------------- model exchange */
-
-SleighStatus sleigh_host_set_time(SleighHost *h, const char *function, double time);
-typedef enum { SLEIGH_GET_STATES, SLEIGH_GET_DERIVATIVES, SLEIGH_GET_NOMINALS } SleighStateVector;
-SleighStatus sleigh_host_get_vector(SleighHost *h, const char *function, SleighStateVector which,
-                                    double x[], size_t nx);
-SleighStatus sleigh_host_set_states(SleighHost *h, const char *function, const double x[],
-                                    size_t nx);
-SleighStatus sleigh_host_event_indicators(SleighHost *h, const char *function, size_t ni);
-/* outputs_given: the glue's output pointers are all non-NULL (it then
- * writes false to them on SLEIGH_OK). */
-SleighStatus sleigh_host_check_outputs(SleighHost *h, const char *function, int outputs_given);
-SleighStatus sleigh_host_completed_integrator_step(SleighHost *h, const char *function,
-                                                   int outputs_given);
 
 #endif

@@ -16,64 +16,13 @@
 #include <stdint.h>
 
 #include "dopri54.h"
+#include "sleigh_host.h"
 #include "sleigh_model.h"
 #include "sleigh_variables.h"
 
-/* Size of the message buffers the functions below fill. */
-#define SLEIGH_MESSAGE_SIZE 1024
-
-/* ---------------------------------------------------------------- phases */
-
-typedef enum {
-    PHASE_INSTANTIATED = 1 << 0,
-    PHASE_INITIALIZATION = 1 << 1,
-    PHASE_STEP = 1 << 2,        /* co-simulation: step complete / step mode */
-    PHASE_STEP_FAILED = 1 << 3, /* co-simulation, after a discarded step */
-    PHASE_EVENT = 1 << 4,       /* model exchange */
-    PHASE_CONTINUOUS = 1 << 5,  /* model exchange */
-    PHASE_TERMINATED = 1 << 6
-} Phase;
-
-#define ALL_PHASES 0x7F
-#define BEFORE_INIT_PHASES (PHASE_INSTANTIATED | PHASE_INITIALIZATION)
-#define INITIALIZED_PHASES \
-    (PHASE_STEP | PHASE_STEP_FAILED | PHASE_EVENT | PHASE_CONTINUOUS | PHASE_TERMINATED)
-#define GET_PHASES (PHASE_INITIALIZATION | INITIALIZED_PHASES)
-
-/* What the two FMI versions call things differently. */
-typedef struct {
-    const char *real_type;         /* "Real", "Float64" */
-    const char *step_phase;        /* name of PHASE_STEP */
-    const char *step_failed_phase; /* name of PHASE_STEP_FAILED */
-    const char *input_refusal;     /* why the input cannot be set after the simulation */
-    const char *token_name;        /* "GUID", "instantiationToken" */
-} SleighDialect;
-
-const char *sleigh_phase_name(const SleighDialect *dialect, unsigned phase);
-
-/* 1 when phase is exactly one phase bit and one of allowed. */
-int sleigh_is_phase(uint32_t phase, unsigned allowed);
-
-/* ------------------------------------------------------------ logging */
-
-typedef enum {
-    LOG_STATUS_ERROR, LOG_STATUS_DISCARD, LOG_STATUS_WARNING, LOG_CALLS, LOG_STATISTICS,
-    N_LOG_CATEGORIES
-} LogCategory;
-
-const char *sleigh_log_category_name(LogCategory category);
-
-/* Errors and discards always on, warnings as asked, the rest off. */
-void sleigh_log_defaults(int logging[N_LOG_CATEGORIES], int warnings_on);
-int sleigh_log_enabled(const int logging[N_LOG_CATEGORIES], LogCategory category);
-
-typedef enum { SLEIGH_LOG_OK, SLEIGH_LOG_NULL_CATEGORY, SLEIGH_LOG_UNKNOWN_CATEGORY } SleighLogResult;
-
-/* The first n_known categories are this FMU's.  n == 0: all of them to on;
- * else those named.  On a NULL or unknown name (index in *bad) nothing
- * changes. */
-SleighLogResult sleigh_set_logging(int logging[N_LOG_CATEGORIES], int n_known, int on, size_t n,
-                                   const char *const categories[], size_t *bad);
+/* Phases, the names of things per FMI version, log categories and
+ * SLEIGH_MESSAGE_SIZE (the size of the message buffers the functions below
+ * fill) are the generic host layer's. */
 
 /* ----------------------------------------------------- variable registry */
 

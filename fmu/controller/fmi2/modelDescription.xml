@@ -13,6 +13,7 @@
     <SourceFiles>
       <File name="controller_core.c"/>
       <File name="controller_instance.c"/>
+      <File name="sleigh_host.c"/>
       <File name="controller_fmi2.c"/>
     </SourceFiles>
   </CoSimulation>

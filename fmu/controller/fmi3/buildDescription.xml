@@ -4,6 +4,7 @@
     <SourceFileSet language="C99">
       <SourceFile name="controller_core.c"/>
       <SourceFile name="controller_instance.c"/>
+      <SourceFile name="sleigh_host.c"/>
       <SourceFile name="controller_fmi3.c"/>
     </SourceFileSet>
   </BuildConfiguration>
