@@ -32,7 +32,7 @@ CFLAGS_STRICT=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -fPIC -fvisibility=
 COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/sleigh_math.c fmu/src/dopri54.c fmu/src/sleigh_instance.c fmu/src/sleigh_host.c fmu/src/sleigh_plant.c)
 SOURCES=("${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c)
 SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
-HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_plant.h fmu/src/sleigh_forward.h fmu/src/sleigh_parameters.h)
+HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_plant.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h fmu/src/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
 # The controller FMU (issue 12): its own physics-free core and model, over the plant's generic
@@ -40,7 +40,7 @@ FMU3=dist/ChaplyginSleigh-fmi3.fmu
 CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c fmu/src/sleigh_host.c)
 CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
 CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h
-              fmu/src/sleigh_host.h fmu/src/sleigh_forward.h)
+              fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h)
 CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
 CTRL_FMU=dist/SleighController.fmu
 CTRL_FMU3=dist/SleighController-fmi3.fmu

@@ -2,23 +2,18 @@
  * FMI 2.0 co-simulation glue of the sleigh controller: translation only,
  * over the plant's generic host layer (fmu/src/sleigh_host.c) with the
  * controller as its model (controller_instance.c).  The mask table says,
- * per function, which interface and phases it is allowed in; ENTER checks
- * it and names the function; every body then maps FMI 2.0 types and
- * statuses.
+ * per function, which interface and phases it is allowed in; ENTER
+ * (fmu/src/sleigh_fmi2_glue.h, shared with the plant's FMI 2.0 glue)
+ * checks it and names the function; every body then maps FMI 2.0 types
+ * and statuses.
  */
-#include <stdint.h>
-
-#include "fmi2Functions.h"
-
 #include "controller_instance.h"
-#include "sleigh_forward.h"
+#include "sleigh_fmi2_glue.h"
 
 #define GUID "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
 
 /* ------------------------------------------------------------ mask table */
 
-#define ANY SLEIGH_ANY_INTERFACE
-#define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
 #define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
@@ -51,38 +46,7 @@
 #define MASK_fmi2GetBooleanStatus CS, ALL_PHASES
 #define MASK_fmi2GetStringStatus CS, ALL_PHASES
 
-/* Declares the function's name and its checked instance h; returns
- * fmi2Error (after the host logged why) when the call is not allowed. */
-#define ENTER(c, fn)                                                        \
-    const char *const function = #fn;                                       \
-    SleighHost *const h = sleigh_host_enter((c), function, MASK_##fn);      \
-    if (h == NULL) return fmi2Error
-
-#define FAIL(...) ((fmi2Status)sleigh_host_error(h, function, __VA_ARGS__))
-
-/* --------------------------------------------------------- translation */
-
-typedef char statuses_agree[(fmi2OK == (int)SLEIGH_OK && fmi2Warning == (int)SLEIGH_WARNING &&
-                             fmi2Discard == (int)SLEIGH_DISCARD &&
-                             fmi2Error == (int)SLEIGH_ERROR) ? 1 : -1];
-typedef char types_agree[(sizeof(fmi2ValueReference) == sizeof(unsigned) &&
-                          sizeof(fmi2Integer) == sizeof(int32_t)) ? 1 : -1];
-
-static fmi2Status status(SleighStatus s) { return (fmi2Status)s; }
-static const unsigned *vrs(const fmi2ValueReference vr[]) { return (const unsigned *)vr; }
-
-/* The FMI 2.0 logger takes a printf format: escape any '%'. */
-static void emit(const SleighHost *h, SleighStatus s, const char *category, const char *message)
-{
-    char escaped[2 * SLEIGH_LOG_SIZE];
-    size_t i, j = 0;
-    for (i = 0; message[i] != '\0' && j + 2 < sizeof escaped; ++i) {
-        if (message[i] == '%') escaped[j++] = '%';
-        escaped[j++] = message[i];
-    }
-    escaped[j] = '\0';
-    ((fmi2CallbackLogger)h->logger)(h->environment, h->instance_name, status(s), category, escaped);
-}
+/* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
     {"Real", "step mode", "step mode", "an input cannot be set after termination", "GUID",
@@ -94,16 +58,9 @@ static const SleighHostDialect DIALECT = {
 
 /* ------------------------------------- the functions forwarded alike */
 
-typedef fmi2Component INSTANCE_T; typedef fmi2FMUstate STATE_T; typedef fmi2Byte BYTE_T;
-typedef fmi2Real REAL_T; typedef fmi2Boolean BOOLEAN_T; typedef fmi2String STRING_T;
-#define AS_FMI2_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
-    SLEIGH_FORWARD_FUNCTION(fmi2Status, fmi2_name, parameters, call)
 SLEIGH_FORWARDED_HOST(AS_FMI2_FUNCTION)
 
 /* ------------------------------------------------------- common functions */
-
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation,
@@ -113,17 +70,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     SleighInstantiation args;
     (void)fmuResourceLocation;
     (void)visible;
-    if (functions == NULL || functions->allocateMemory == NULL || functions->freeMemory == NULL)
-        return NULL;
-    args.function = "fmi2Instantiate";
-    args.interface = SLEIGH_CS;
-    args.instance_name = instanceName;
-    args.token = fmuGUID;
-    args.logging_on = loggingOn;
-    args.logger = (SleighGenericFunction)functions->logger;
-    args.environment = functions->componentEnvironment;
-    args.allocate = functions->allocateMemory;
-    args.release = functions->freeMemory;
+    if (!instantiation(&args, instanceName, fmuType, fmuGUID, functions, loggingOn)) return NULL;
     if (fmuType != fmi2CoSimulation) {
         sleigh_host_refuse_instantiation(&DIALECT, &args, "fmuType %d: this FMU is co-simulation "
                                          "only", (int)fmuType);
@@ -131,8 +78,6 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     return sleigh_host_instantiate(&DIALECT, &args);
 }
-
-void fmi2FreeInstance(fmi2Component c) { sleigh_host_free((SleighHost *)c); }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
@@ -191,14 +136,6 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 }
 
 /* The getters and setters of the types this FMU has no variable of. */
-#define NO_SUCH_TYPE(access, Type, CType, constness)                                         \
-    fmi2Status fmi2##access##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, \
-                                  constness CType value[])                                   \
-    {                                                                                        \
-        ENTER(c, fmi2##access##Type);                                                        \
-        return status(sleigh_host_no_such_variables(h, function, #Type, vrs(vr), nvr, value, \
-                                                    nvr));                                   \
-    }
 NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
 NO_SUCH_TYPE(Get, String, fmi2String, )
 NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)

@@ -1,23 +1,18 @@
 /*
  * FMI 2.0 glue for the Chaplygin sleigh: translation only.  The mask table
  * below says, per function, which interface and phases it is allowed in;
- * ENTER checks it (through the host layer, sleigh_host.c, shared with the
- * FMI 3.0 glue) and names the function; every body then translates FMI 2.0
- * types and statuses to the host layer, which does the work.
+ * ENTER (sleigh_fmi2_glue.h, shared with the controller's FMI 2.0 glue)
+ * checks it through the host layer (sleigh_host.c) and names the function;
+ * every body then translates FMI 2.0 types and statuses to the plant's
+ * functions (sleigh_plant.c), which do the work.
  */
-#include <stdint.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-
-#include "sleigh_forward.h"
+#include "sleigh_fmi2_glue.h"
 #include "sleigh_plant.h"
 
 /* ------------------------------------------------------------ mask table */
 
-#define ANY SLEIGH_ANY_INTERFACE
-#define ME SLEIGH_ME
-#define CS SLEIGH_CS
 #define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
@@ -59,38 +54,7 @@
 #define MASK_fmi2GetContinuousStates ME, GET_PHASES
 #define MASK_fmi2GetNominalsOfContinuousStates ME, ALL_PHASES
 
-/* Declares the function's name and its checked instance h; returns
- * fmi2Error (after the host logged why) when the call is not allowed. */
-#define ENTER(c, fn)                                                        \
-    const char *const function = #fn;                                       \
-    SleighHost *const h = sleigh_host_enter((c), function, MASK_##fn);      \
-    if (h == NULL) return fmi2Error
-
-#define FAIL(...) ((fmi2Status)sleigh_host_error(h, function, __VA_ARGS__))
-
-/* --------------------------------------------------------- translation */
-
-typedef char statuses_agree[(fmi2OK == (int)SLEIGH_OK && fmi2Warning == (int)SLEIGH_WARNING &&
-                             fmi2Discard == (int)SLEIGH_DISCARD &&
-                             fmi2Error == (int)SLEIGH_ERROR) ? 1 : -1];
-typedef char types_agree[(sizeof(fmi2ValueReference) == sizeof(unsigned) &&
-                          sizeof(fmi2Integer) == sizeof(int32_t)) ? 1 : -1];
-
-static fmi2Status status(SleighStatus s) { return (fmi2Status)s; }
-static const unsigned *vrs(const fmi2ValueReference vr[]) { return (const unsigned *)vr; }
-
-/* The FMI 2.0 logger takes a printf format: escape any '%'. */
-static void emit(const SleighHost *h, SleighStatus s, const char *category, const char *message)
-{
-    char escaped[2 * SLEIGH_LOG_SIZE];
-    size_t i, j = 0;
-    for (i = 0; message[i] != '\0' && j + 2 < sizeof escaped; ++i) {
-        if (message[i] == '%') escaped[j++] = '%';
-        escaped[j++] = message[i];
-    }
-    escaped[j] = '\0';
-    ((fmi2CallbackLogger)h->logger)(h->environment, h->instance_name, status(s), category, escaped);
-}
+/* --------------------------------------------------------- the version */
 
 static const SleighPlantDialect PLANT = {
     {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
@@ -107,16 +71,9 @@ static const SleighHostDialect DIALECT = {
 
 /* ------------------------------------- the functions forwarded alike */
 
-typedef fmi2Component INSTANCE_T; typedef fmi2FMUstate STATE_T; typedef fmi2Byte BYTE_T;
-typedef fmi2Real REAL_T; typedef fmi2Boolean BOOLEAN_T; typedef fmi2String STRING_T;
-#define AS_FMI2_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
-    SLEIGH_FORWARD_FUNCTION(fmi2Status, fmi2_name, parameters, call)
 SLEIGH_FORWARDED(AS_FMI2_FUNCTION)
 
 /* ------------------------------------------------------- common functions */
-
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation,
@@ -126,25 +83,13 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     SleighInstantiation args;
     (void)fmuResourceLocation;
     (void)visible;
-    if (functions == NULL || functions->allocateMemory == NULL || functions->freeMemory == NULL)
-        return NULL;
-    args.function = "fmi2Instantiate";
-    args.interface = fmuType == fmi2CoSimulation ? SLEIGH_CS : SLEIGH_ME;
-    args.instance_name = instanceName;
-    args.token = fmuGUID;
-    args.logging_on = loggingOn;
-    args.logger = (SleighGenericFunction)functions->logger;
-    args.environment = functions->componentEnvironment;
-    args.allocate = functions->allocateMemory;
-    args.release = functions->freeMemory;
+    if (!instantiation(&args, instanceName, fmuType, fmuGUID, functions, loggingOn)) return NULL;
     if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
         sleigh_host_refuse_instantiation(&DIALECT, &args, "unknown fmuType %d", (int)fmuType);
         return NULL;
     }
     return sleigh_host_instantiate(&DIALECT, &args);
 }
-
-void fmi2FreeInstance(fmi2Component c) { sleigh_host_free((SleighHost *)c); }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
@@ -176,14 +121,6 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 }
 
 /* The getters and setters of the types this FMU has no variable of. */
-#define NO_SUCH_TYPE(access, Type, CType, constness)                                         \
-    fmi2Status fmi2##access##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, \
-                                  constness CType value[])                                   \
-    {                                                                                        \
-        ENTER(c, fmi2##access##Type);                                                        \
-        return status(sleigh_host_no_such_variables(h, function, #Type, vrs(vr), nvr, value, \
-                                                    nvr));                                   \
-    }
 NO_SUCH_TYPE(Get, Integer, fmi2Integer, )
 NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
 NO_SUCH_TYPE(Get, String, fmi2String, )

@@ -1,9 +1,11 @@
 /*
  * FMI 3.0 glue for the Chaplygin sleigh: translation only, over the same
- * host layer (sleigh_host.c) as the FMI 2.0 glue.  The mask table below
- * says, per function, which interface and phases it is allowed in; ENTER
- * checks it and names the function; every body translates FMI 3.0 types
- * and statuses to the host layer, which does the work.
+ * host layer (sleigh_host.c) and plant (sleigh_plant.c) as the FMI 2.0
+ * glue.  The mask table below says, per function, which interface and
+ * phases it is allowed in; ENTER (sleigh_fmi3_glue.h, shared with the
+ * controller's FMI 3.0 glue) checks it and names the function; every body
+ * translates FMI 3.0 types and statuses to the plant's functions, which do
+ * the work.
  *
  * Implemented: instantiation (ME, CS), the ME and CS state machines,
  * Float64 get/set, FMU state with serialisation, directional and adjoint
@@ -20,12 +22,7 @@
  * as before the call" (so step mode goes on; FMI 2.0 keeps the last good
  * time and enters "step failed").
  */
-#include <stdint.h>
-#include <stdlib.h>
-
-#include "fmi3Functions.h"
-
-#include "sleigh_forward.h"
+#include "sleigh_fmi3_glue.h"
 #include "sleigh_plant.h"
 
 /* The independent variable; not in the shared table (FMI 2.0 has none). */
@@ -33,9 +30,6 @@
 
 /* ------------------------------------------------------------ mask table */
 
-#define ANY SLEIGH_ANY_INTERFACE
-#define ME SLEIGH_ME
-#define CS SLEIGH_CS
 #define CS_STEP (PHASE_STEP | PHASE_TERMINATED) /* no "step failed" in FMI 3.0 */
 #define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
@@ -66,35 +60,8 @@
 #define MASK_fmi3GetNumberOfContinuousStates ME, ALL_PHASES
 #define MASK_fmi3GetOutputDerivatives CS, CS_STEP
 #define MASK_fmi3DoStep CS, PHASE_STEP
-/* Not supported (any phase; the message says why). */
-#define MASK_UNSUPPORTED ANY, ALL_PHASES
 
-/* Declares the function's name and its checked instance h; returns
- * fmi3Error (after the host logged why) when the call is not allowed. */
-#define ENTER_MASK(instance, fn, mask)                                  \
-    const char *const function = #fn;                                   \
-    SleighHost *const h = sleigh_host_enter((instance), function, mask); \
-    if (h == NULL) return fmi3Error
-#define ENTER(instance, fn) ENTER_MASK(instance, fn, MASK_##fn)
-
-#define FAIL(...) ((fmi3Status)sleigh_host_error(h, function, __VA_ARGS__))
-
-/* --------------------------------------------------------- translation */
-
-typedef char statuses_agree[(fmi3OK == (int)SLEIGH_OK && fmi3Warning == (int)SLEIGH_WARNING &&
-                             fmi3Discard == (int)SLEIGH_DISCARD &&
-                             fmi3Error == (int)SLEIGH_ERROR) ? 1 : -1];
-typedef char types_agree[(sizeof(fmi3ValueReference) == sizeof(unsigned)) ? 1 : -1];
-
-static fmi3Status status(SleighStatus s) { return (fmi3Status)s; }
-static const unsigned *vrs(const fmi3ValueReference vr[]) { return (const unsigned *)vr; }
-
-static void emit(const SleighHost *h, SleighStatus s, const char *category, const char *message)
-{
-    ((fmi3LogMessageCallback)h->logger)(h->environment, status(s), category, message);
-}
-
-static void *allocate(size_t n, size_t size) { return calloc(n, size); }
+/* --------------------------------------------------------- the version */
 
 /* Owner codes 1 (model exchange) and 2 (co-simulation); the layout of the
  * FMI 2.0 glue's with its own magic and the input alone (no input
@@ -127,36 +94,7 @@ int sleigh_fmi3_time_vr_is_unique(unsigned vr)
     }
 }
 
-/* Every variable is a scalar: nValues must equal nValueReferences. */
-#define CHECK_SCALARS(nvr, nv)                                                               \
-    do {                                                                                     \
-        if ((nv) != (nvr))                                                                   \
-            return FAIL("nValues = %zu for %zu value references (all scalars)", (size_t)(nv), \
-                        (size_t)(nvr));                                                      \
-    } while (0)
-
 /* ------------------------------------------------------- common functions */
-
-const char *fmi3GetVersion(void) { return fmi3Version; }
-
-static SleighInstantiation instantiation(const char *function, SleighInterface interface,
-                                         fmi3String instanceName, fmi3String token,
-                                         fmi3Boolean loggingOn,
-                                         fmi3InstanceEnvironment environment,
-                                         fmi3LogMessageCallback logger)
-{
-    SleighInstantiation args;
-    args.function = function;
-    args.interface = interface;
-    args.instance_name = instanceName;
-    args.token = token;
-    args.logging_on = loggingOn;
-    args.logger = (SleighGenericFunction)logger;
-    args.environment = environment;
-    args.allocate = allocate;
-    args.release = free;
-    return args;
-}
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
                                           fmi3String resourcePath, fmi3Boolean visible,
@@ -227,8 +165,6 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName,
     return NULL;
 }
 
-void fmi3FreeInstance(fmi3Instance instance) { sleigh_host_free((SleighHost *)instance); }
-
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
                                        fmi3Float64 tolerance, fmi3Float64 startTime,
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
@@ -258,52 +194,9 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     return status(sleigh_plant_set_real(h, function, vrs(valueReferences), nValueReferences, values));
 }
 
-/* The getters and setters of the types this FMU has no variable of. */
-#define NO_SUCH_ACCESS(access, Type, CType, constness)                                        \
-    fmi3Status fmi3##access##Type(fmi3Instance instance,                                     \
-                                  const fmi3ValueReference valueReferences[],                \
-                                  size_t nValueReferences, constness CType values[],         \
-                                  size_t nValues)                                            \
-    {                                                                                        \
-        ENTER_MASK(instance, fmi3##access##Type, MASK_UNSUPPORTED);                          \
-        return status(sleigh_host_no_such_variables(h, function, #Type, vrs(valueReferences), \
-                                                    nValueReferences, values, nValues));     \
-    }
-#define NO_SUCH_TYPE(Type, CType) NO_SUCH_ACCESS(Get, Type, CType, ) NO_SUCH_ACCESS(Set, Type, CType, const)
-
-NO_SUCH_TYPE(Float32, fmi3Float32)
-NO_SUCH_TYPE(Int8, fmi3Int8)
-NO_SUCH_TYPE(UInt8, fmi3UInt8)
-NO_SUCH_TYPE(Int16, fmi3Int16)
-NO_SUCH_TYPE(UInt16, fmi3UInt16)
+/* The getters and setters of the types this FMU has no variable of (the
+ * others: sleigh_fmi3_glue.h). */
 NO_SUCH_TYPE(Int32, fmi3Int32)
-NO_SUCH_TYPE(UInt32, fmi3UInt32)
-NO_SUCH_TYPE(Int64, fmi3Int64)
-NO_SUCH_TYPE(UInt64, fmi3UInt64)
-NO_SUCH_TYPE(Boolean, fmi3Boolean)
-NO_SUCH_TYPE(String, fmi3String)
-
-fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                         size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
-                         size_t nValues)
-{
-    ENTER_MASK(instance, fmi3GetBinary, MASK_UNSUPPORTED);
-    if (nValueReferences > 0 && valueSizes == NULL)
-        return FAIL("not supported: valueSizes is NULL and there is no Binary variable");
-    return status(sleigh_host_no_such_variables(h, function, "Binary", vrs(valueReferences),
-                                                nValueReferences, values, nValues));
-}
-
-fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                         size_t nValueReferences, const size_t valueSizes[],
-                         const fmi3Binary values[], size_t nValues)
-{
-    ENTER_MASK(instance, fmi3SetBinary, MASK_UNSUPPORTED);
-    if (nValueReferences > 0 && valueSizes == NULL)
-        return FAIL("not supported: valueSizes is NULL and there is no Binary variable");
-    return status(sleigh_host_no_such_variables(h, function, "Binary", vrs(valueReferences),
-                                                nValueReferences, values, nValues));
-}
 
 /* ------------------------------------------------- partial derivatives */
 
@@ -415,127 +308,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                                        communicationStepSize, lastSuccessfulTime));
 }
 
-/* ------------------------------------------------ unsupported features */
-
-#define UNSUPPORTED(fn, why)                                     \
-    {                                                            \
-        ENTER_MASK(instance, fn, MASK_UNSUPPORTED);              \
-        return status(sleigh_host_unsupported(h, function, why)); \
-    }
-#define NO_CLOCKS "this FMU has no clocks"
-#define NO_STRUCTURAL "this FMU has no structural parameters"
-#define IN_XML "the dependencies are in <ModelStructure> of modelDescription.xml"
-/* The arguments of these functions are not used: the instance is enough. */
-#define VR_ARGS const fmi3ValueReference valueReferences[], size_t nValueReferences
-#define UNUSED_VR_ARGS (void)valueReferences, (void)nValueReferences
-
-fmi3Status fmi3EnterStepMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterStepMode, "without event mode (hasEventMode=\"false\") "
-            "fmi3ExitInitializationMode enters step mode")
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterConfigurationMode, NO_STRUCTURAL)
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
-UNSUPPORTED(fmi3ExitConfigurationMode, NO_STRUCTURAL)
-fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
-UNSUPPORTED(fmi3EvaluateDiscreteStates,
-            "this FMU has no discrete states (providesEvaluateDiscreteStates=\"false\")")
-
-fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
-                                               fmi3ValueReference valueReference,
-                                               size_t *nDependencies)
-{
-    (void)valueReference, (void)nDependencies;
-    UNSUPPORTED(fmi3GetNumberOfVariableDependencies, IN_XML)
-}
-
-fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
-                                       size_t elementIndicesOfDependent[],
-                                       fmi3ValueReference independents[],
-                                       size_t elementIndicesOfIndependents[],
-                                       fmi3DependencyKind dependencyKinds[], size_t nDependencies)
-{
-    (void)dependent, (void)elementIndicesOfDependent, (void)independents;
-    (void)elementIndicesOfIndependents, (void)dependencyKinds, (void)nDependencies;
-    UNSUPPORTED(fmi3GetVariableDependencies, IN_XML)
-}
-
-fmi3Status fmi3GetClock(fmi3Instance instance, VR_ARGS, fmi3Clock values[])
-{
-    UNUSED_VR_ARGS, (void)values;
-    UNSUPPORTED(fmi3GetClock, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetClock(fmi3Instance instance, VR_ARGS, const fmi3Clock values[])
-{
-    UNUSED_VR_ARGS, (void)values;
-    UNSUPPORTED(fmi3SetClock, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, VR_ARGS, fmi3Float64 intervals[],
-                                  fmi3IntervalQualifier qualifiers[])
-{
-    UNUSED_VR_ARGS, (void)intervals, (void)qualifiers;
-    UNSUPPORTED(fmi3GetIntervalDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, VR_ARGS, fmi3UInt64 counters[],
-                                   fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions, (void)qualifiers;
-    UNSUPPORTED(fmi3GetIntervalFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, VR_ARGS, fmi3Float64 shifts[])
-{
-    UNUSED_VR_ARGS, (void)shifts;
-    UNSUPPORTED(fmi3GetShiftDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetShiftFraction(fmi3Instance instance, VR_ARGS, fmi3UInt64 counters[],
-                                fmi3UInt64 resolutions[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
-    UNSUPPORTED(fmi3GetShiftFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, VR_ARGS, const fmi3Float64 intervals[])
-{
-    UNUSED_VR_ARGS, (void)intervals;
-    UNSUPPORTED(fmi3SetIntervalDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, VR_ARGS, const fmi3UInt64 counters[],
-                                   const fmi3UInt64 resolutions[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
-    UNSUPPORTED(fmi3SetIntervalFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, VR_ARGS, const fmi3Float64 shifts[])
-{
-    UNUSED_VR_ARGS, (void)shifts;
-    UNSUPPORTED(fmi3SetShiftDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetShiftFraction(fmi3Instance instance, VR_ARGS, const fmi3UInt64 counters[],
-                                const fmi3UInt64 resolutions[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
-    UNSUPPORTED(fmi3SetShiftFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
-                                      fmi3Float64 activationTime)
-{
-    (void)clockReference, (void)activationTime;
-    UNSUPPORTED(fmi3ActivateModelPartition, "this FMU implements no scheduled execution")
-}
-
 /* ------------------------------------------- forwarded as in FMI 2.0 */
 
 /* sleigh_forward.h's functions under their FMI 3.0 names and types. */
-typedef fmi3Instance INSTANCE_T; typedef fmi3FMUState STATE_T; typedef fmi3Byte BYTE_T;
-typedef fmi3Float64 REAL_T; typedef fmi3Boolean BOOLEAN_T; typedef fmi3String STRING_T;
-#define AS_FMI3_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
-    SLEIGH_FORWARD_FUNCTION(fmi3Status, fmi3_name, parameters, call)
 SLEIGH_FORWARDED(AS_FMI3_FUNCTION)

@@ -1,9 +1,9 @@
 /*
  * The FMI-version-independent core of one FMU instance, shared by the FMI
- * 2.0 and FMI 3.0 glue (fmi2_glue.c, fmi3_glue.c): the instance's data and
- * phase, the variable registry, reading and setting values, the state
- * machine's phase masks, log-category switches, the FMU-state serialisation
- * codec, partial derivatives and the co-simulation step.  No FMI types and
+ * 2.0 and FMI 3.0 glue (fmi2_glue.c, fmi3_glue.c) through sleigh_plant.c:
+ * the instance's data and phase, the variable registry, reading and setting
+ * values, the FMU-state serialisation codec, partial derivatives and the
+ * co-simulation step.  No FMI types and
  * no globals but constant tables: every function works on the ModelData it
  * is given.  Functions that can refuse return 0 on success, else nonzero
  * with the complete message (prefixed by the calling FMI function's name)

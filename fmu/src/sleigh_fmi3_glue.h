@@ -1,0 +1,258 @@
+/*
+ * What every FMI 3.0 glue has alike (the plant's fmi3_glue.c and the
+ * controller's controller_fmi3.c), written once: the entry macros over the
+ * glue's mask table, the translation of statuses and value references, the
+ * logger and allocator, the instantiation arguments, the scalar check, the
+ * functions forwarded alike (sleigh_forward.h) under FMI 3.0 names and
+ * types, the getters and setters of the types neither FMU has variables
+ * of, and the functions of the features neither has (clocks, configuration
+ * mode, scheduled execution, discrete states, per-element dependencies),
+ * each returning fmi3Error with a message saying why.  It defines
+ * functions: one glue of a binary includes it.
+ */
+#ifndef SLEIGH_FMI3_GLUE_H
+#define SLEIGH_FMI3_GLUE_H
+
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "fmi3Functions.h"
+
+#include "sleigh_forward.h"
+#include "sleigh_host.h"
+
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
+/* Not supported (any phase; the message says why). */
+#define MASK_UNSUPPORTED ANY, ALL_PHASES
+
+/* Declares the function's name and its checked instance h; returns
+ * fmi3Error (after the host logged why) when the call is not allowed by
+ * mask (ENTER: the glue's MASK_<fn>). */
+#define ENTER_MASK(instance, fn, mask)                                  \
+    const char *const function = #fn;                                   \
+    SleighHost *const h = sleigh_host_enter((instance), function, mask); \
+    if (h == NULL) return fmi3Error
+#define ENTER(instance, fn) ENTER_MASK(instance, fn, MASK_##fn)
+
+#define FAIL(...) ((fmi3Status)sleigh_host_error(h, function, __VA_ARGS__))
+
+typedef char statuses_agree[(fmi3OK == (int)SLEIGH_OK && fmi3Warning == (int)SLEIGH_WARNING &&
+                             fmi3Discard == (int)SLEIGH_DISCARD &&
+                             fmi3Error == (int)SLEIGH_ERROR) ? 1 : -1];
+typedef char types_agree[(sizeof(fmi3ValueReference) == sizeof(unsigned) &&
+                          sizeof(fmi3Int32) == sizeof(int32_t)) ? 1 : -1];
+
+static fmi3Status status(SleighStatus s) { return (fmi3Status)s; }
+static const unsigned *vrs(const fmi3ValueReference vr[]) { return (const unsigned *)vr; }
+
+static void emit(const SleighHost *h, SleighStatus s, const char *category, const char *message)
+{
+    ((fmi3LogMessageCallback)h->logger)(h->environment, status(s), category, message);
+}
+
+/* FMI 3.0 has no allocator callbacks. */
+static void *allocate(size_t n, size_t size) { return calloc(n, size); }
+
+static SleighInstantiation instantiation(const char *function, SleighInterface interface,
+                                         fmi3String instanceName, fmi3String token,
+                                         fmi3Boolean loggingOn,
+                                         fmi3InstanceEnvironment environment,
+                                         fmi3LogMessageCallback logger)
+{
+    SleighInstantiation args;
+    args.function = function;
+    args.interface = interface;
+    args.instance_name = instanceName;
+    args.token = token;
+    args.logging_on = loggingOn;
+    args.logger = (SleighGenericFunction)logger;
+    args.environment = environment;
+    args.allocate = allocate;
+    args.release = free;
+    return args;
+}
+
+/* Every variable is a scalar: nValues must equal nValueReferences. */
+#define CHECK_SCALARS(nvr, nv)                                                               \
+    do {                                                                                     \
+        if ((nv) != (nvr))                                                                   \
+            return FAIL("nValues = %zu for %zu value references (all scalars)", (size_t)(nv), \
+                        (size_t)(nvr));                                                      \
+    } while (0)
+
+/* sleigh_forward.h's lists under FMI 3.0 names and types. */
+typedef fmi3Instance INSTANCE_T; typedef fmi3FMUState STATE_T; typedef fmi3Byte BYTE_T;
+typedef fmi3Float64 REAL_T; typedef fmi3Boolean BOOLEAN_T; typedef fmi3String STRING_T;
+#define AS_FMI3_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
+    SLEIGH_FORWARD_FUNCTION(fmi3Status, fmi3_name, parameters, call)
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+void fmi3FreeInstance(fmi3Instance instance) { sleigh_host_free((SleighHost *)instance); }
+
+/* ------------------------------------------- types without variables */
+
+/* The getters and setters of a type the FMU has no variable of. */
+#define NO_SUCH_ACCESS(access, Type, CType, constness)                                        \
+    fmi3Status fmi3##access##Type(fmi3Instance instance,                                     \
+                                  const fmi3ValueReference valueReferences[],                \
+                                  size_t nValueReferences, constness CType values[],         \
+                                  size_t nValues)                                            \
+    {                                                                                        \
+        ENTER_MASK(instance, fmi3##access##Type, MASK_UNSUPPORTED);                          \
+        return status(sleigh_host_no_such_variables(h, function, #Type, vrs(valueReferences), \
+                                                    nValueReferences, values, nValues));     \
+    }
+#define NO_SUCH_TYPE(Type, CType) NO_SUCH_ACCESS(Get, Type, CType, ) NO_SUCH_ACCESS(Set, Type, CType, const)
+
+NO_SUCH_TYPE(Float32, fmi3Float32)
+NO_SUCH_TYPE(Int8, fmi3Int8)
+NO_SUCH_TYPE(UInt8, fmi3UInt8)
+NO_SUCH_TYPE(Int16, fmi3Int16)
+NO_SUCH_TYPE(UInt16, fmi3UInt16)
+NO_SUCH_TYPE(UInt32, fmi3UInt32)
+NO_SUCH_TYPE(Int64, fmi3Int64)
+NO_SUCH_TYPE(UInt64, fmi3UInt64)
+NO_SUCH_TYPE(Boolean, fmi3Boolean)
+NO_SUCH_TYPE(String, fmi3String)
+
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                         size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
+                         size_t nValues)
+{
+    ENTER_MASK(instance, fmi3GetBinary, MASK_UNSUPPORTED);
+    if (nValueReferences > 0 && valueSizes == NULL)
+        return FAIL("not supported: valueSizes is NULL and there is no Binary variable");
+    return status(sleigh_host_no_such_variables(h, function, "Binary", vrs(valueReferences),
+                                                nValueReferences, values, nValues));
+}
+
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                         size_t nValueReferences, const size_t valueSizes[],
+                         const fmi3Binary values[], size_t nValues)
+{
+    ENTER_MASK(instance, fmi3SetBinary, MASK_UNSUPPORTED);
+    if (nValueReferences > 0 && valueSizes == NULL)
+        return FAIL("not supported: valueSizes is NULL and there is no Binary variable");
+    return status(sleigh_host_no_such_variables(h, function, "Binary", vrs(valueReferences),
+                                                nValueReferences, values, nValues));
+}
+
+/* ------------------------------------------------ unsupported features */
+
+#define UNSUPPORTED(fn, why)                                     \
+    {                                                            \
+        ENTER_MASK(instance, fn, MASK_UNSUPPORTED);              \
+        return status(sleigh_host_unsupported(h, function, why)); \
+    }
+#define NO_CLOCKS "this FMU has no clocks"
+#define NO_STRUCTURAL "this FMU has no structural parameters"
+#define IN_XML "the dependencies are in <ModelStructure> of modelDescription.xml"
+/* The arguments of these functions are not used: the instance is enough. */
+#define VR_ARGS const fmi3ValueReference valueReferences[], size_t nValueReferences
+#define UNUSED_VR_ARGS (void)valueReferences, (void)nValueReferences
+
+fmi3Status fmi3EnterStepMode(fmi3Instance instance)
+UNSUPPORTED(fmi3EnterStepMode, "without event mode (hasEventMode=\"false\") "
+            "fmi3ExitInitializationMode enters step mode")
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
+UNSUPPORTED(fmi3EnterConfigurationMode, NO_STRUCTURAL)
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
+UNSUPPORTED(fmi3ExitConfigurationMode, NO_STRUCTURAL)
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
+UNSUPPORTED(fmi3EvaluateDiscreteStates,
+            "this FMU has no discrete states (providesEvaluateDiscreteStates=\"false\")")
+
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
+                                               fmi3ValueReference valueReference,
+                                               size_t *nDependencies)
+{
+    (void)valueReference, (void)nDependencies;
+    UNSUPPORTED(fmi3GetNumberOfVariableDependencies, IN_XML)
+}
+
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
+                                       size_t elementIndicesOfDependent[],
+                                       fmi3ValueReference independents[],
+                                       size_t elementIndicesOfIndependents[],
+                                       fmi3DependencyKind dependencyKinds[], size_t nDependencies)
+{
+    (void)dependent, (void)elementIndicesOfDependent, (void)independents;
+    (void)elementIndicesOfIndependents, (void)dependencyKinds, (void)nDependencies;
+    UNSUPPORTED(fmi3GetVariableDependencies, IN_XML)
+}
+
+fmi3Status fmi3GetClock(fmi3Instance instance, VR_ARGS, fmi3Clock values[])
+{
+    UNUSED_VR_ARGS, (void)values;
+    UNSUPPORTED(fmi3GetClock, NO_CLOCKS)
+}
+
+fmi3Status fmi3SetClock(fmi3Instance instance, VR_ARGS, const fmi3Clock values[])
+{
+    UNUSED_VR_ARGS, (void)values;
+    UNSUPPORTED(fmi3SetClock, NO_CLOCKS)
+}
+
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, VR_ARGS, fmi3Float64 intervals[],
+                                  fmi3IntervalQualifier qualifiers[])
+{
+    UNUSED_VR_ARGS, (void)intervals, (void)qualifiers;
+    UNSUPPORTED(fmi3GetIntervalDecimal, NO_CLOCKS)
+}
+
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, VR_ARGS, fmi3UInt64 counters[],
+                                   fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
+{
+    UNUSED_VR_ARGS, (void)counters, (void)resolutions, (void)qualifiers;
+    UNSUPPORTED(fmi3GetIntervalFraction, NO_CLOCKS)
+}
+
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, VR_ARGS, fmi3Float64 shifts[])
+{
+    UNUSED_VR_ARGS, (void)shifts;
+    UNSUPPORTED(fmi3GetShiftDecimal, NO_CLOCKS)
+}
+
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, VR_ARGS, fmi3UInt64 counters[],
+                                fmi3UInt64 resolutions[])
+{
+    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
+    UNSUPPORTED(fmi3GetShiftFraction, NO_CLOCKS)
+}
+
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, VR_ARGS, const fmi3Float64 intervals[])
+{
+    UNUSED_VR_ARGS, (void)intervals;
+    UNSUPPORTED(fmi3SetIntervalDecimal, NO_CLOCKS)
+}
+
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, VR_ARGS, const fmi3UInt64 counters[],
+                                   const fmi3UInt64 resolutions[])
+{
+    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
+    UNSUPPORTED(fmi3SetIntervalFraction, NO_CLOCKS)
+}
+
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, VR_ARGS, const fmi3Float64 shifts[])
+{
+    UNUSED_VR_ARGS, (void)shifts;
+    UNSUPPORTED(fmi3SetShiftDecimal, NO_CLOCKS)
+}
+
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, VR_ARGS, const fmi3UInt64 counters[],
+                                const fmi3UInt64 resolutions[])
+{
+    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
+    UNSUPPORTED(fmi3SetShiftFraction, NO_CLOCKS)
+}
+
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+                                      fmi3Float64 activationTime)
+{
+    (void)clockReference, (void)activationTime;
+    UNSUPPORTED(fmi3ActivateModelPartition, "this FMU implements no scheduled execution")
+}
+
+#endif
