@@ -108,32 +108,10 @@ fmi2Status fmi2Terminate(fmi2Component c)
 
 /* ------------------------------------------------------------ get and set */
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{
-    ENTER(c, fmi2GetReal);
-    return status(ctrl_get_real(h, function, vrs(vr), nvr, value));
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       const fmi2Real value[])
-{
-    ENTER(c, fmi2SetReal);
-    return status(ctrl_set_real(h, function, vrs(vr), nvr, value));
-}
-
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Integer value[])
-{
-    ENTER(c, fmi2GetInteger);
-    return status(ctrl_get_integer(h, function, vrs(vr), nvr, (int32_t *)value));
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                          const fmi2Integer value[])
-{
-    ENTER(c, fmi2SetInteger);
-    return status(ctrl_set_integer(h, function, vrs(vr), nvr, (const int32_t *)value));
-}
+VALUE_ACCESS(fmi2GetReal, fmi2Real, , ctrl_get_real)
+VALUE_ACCESS(fmi2SetReal, fmi2Real, const, ctrl_set_real)
+VALUE_ACCESS(fmi2GetInteger, fmi2Integer, , ctrl_get_integer)
+VALUE_ACCESS(fmi2SetInteger, fmi2Integer, const, ctrl_set_integer)
 
 /* The getters and setters of the types this FMU has no variable of. */
 NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )

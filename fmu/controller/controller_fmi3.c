@@ -138,37 +138,10 @@ fmi3Status fmi3Terminate(fmi3Instance instance)
 
 /* ------------------------------------------------------------ get and set */
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                          size_t nValueReferences, fmi3Float64 values[], size_t nValues)
-{
-    ENTER(instance, fmi3GetFloat64);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(ctrl_get_real(h, function, vrs(valueReferences), nValueReferences, values));
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                          size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
-{
-    ENTER(instance, fmi3SetFloat64);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(ctrl_set_real(h, function, vrs(valueReferences), nValueReferences, values));
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                        size_t nValueReferences, fmi3Int32 values[], size_t nValues)
-{
-    ENTER(instance, fmi3GetInt32);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(ctrl_get_integer(h, function, vrs(valueReferences), nValueReferences, values));
-}
-
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                        size_t nValueReferences, const fmi3Int32 values[], size_t nValues)
-{
-    ENTER(instance, fmi3SetInt32);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(ctrl_set_integer(h, function, vrs(valueReferences), nValueReferences, values));
-}
+SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , ctrl_get_real)
+SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, ctrl_set_real)
+SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
+SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
 
 /* --------------------------------------------------------- co-simulation */
 

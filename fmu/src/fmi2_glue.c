@@ -107,18 +107,8 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 
 /* ------------------------------------------------------------ get and set */
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{
-    ENTER(c, fmi2GetReal);
-    return status(sleigh_plant_get_real(h, function, vrs(vr), nvr, value));
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       const fmi2Real value[])
-{
-    ENTER(c, fmi2SetReal);
-    return status(sleigh_plant_set_real(h, function, vrs(vr), nvr, value));
-}
+VALUE_ACCESS(fmi2GetReal, fmi2Real, , sleigh_plant_get_real)
+VALUE_ACCESS(fmi2SetReal, fmi2Real, const, sleigh_plant_set_real)
 
 /* The getters and setters of the types this FMU has no variable of. */
 NO_SUCH_TYPE(Get, Integer, fmi2Integer, )

@@ -178,21 +178,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
 
 /* ------------------------------------------------------------ get and set */
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                          size_t nValueReferences, fmi3Float64 values[], size_t nValues)
-{
-    ENTER(instance, fmi3GetFloat64);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(sleigh_plant_get_real(h, function, vrs(valueReferences), nValueReferences, values));
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                          size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
-{
-    ENTER(instance, fmi3SetFloat64);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(sleigh_plant_set_real(h, function, vrs(valueReferences), nValueReferences, values));
-}
+SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , sleigh_plant_get_real)
+SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, sleigh_plant_set_real)
 
 /* The getters and setters of the types this FMU has no variable of (the
  * others: sleigh_fmi3_glue.h). */

@@ -72,6 +72,16 @@ static int instantiation(SleighInstantiation *args, fmi2String instanceName, fmi
     return 1;
 }
 
+/* A getter or setter of one type: the glue's mask, then call(h, function,
+ * value references, n, values). */
+#define VALUE_ACCESS(fn, CType, constness, call)                                            \
+    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,              \
+                  constness CType value[])                                                 \
+    {                                                                                      \
+        ENTER(c, fn);                                                                      \
+        return status(call(h, function, vrs(vr), nvr, value));                             \
+    }
+
 /* The getters and setters of a type the FMU has no variable of. */
 #define NO_SUCH_TYPE(access, Type, CType, constness)                                         \
     fmi2Status fmi2##access##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, \

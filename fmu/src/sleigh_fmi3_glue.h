@@ -82,6 +82,17 @@ static SleighInstantiation instantiation(const char *function, SleighInterface i
                         (size_t)(nvr));                                                      \
     } while (0)
 
+/* A getter or setter of scalars of one type: the glue's mask, the scalar
+ * check, then call(h, function, value references, n, values). */
+#define SCALAR_ACCESS(fn, CType, constness, call)                                          \
+    fmi3Status fn(fmi3Instance instance, const fmi3ValueReference valueReferences[],     \
+                  size_t nValueReferences, constness CType values[], size_t nValues)      \
+    {                                                                                     \
+        ENTER(instance, fn);                                                              \
+        CHECK_SCALARS(nValueReferences, nValues);                                         \
+        return status(call(h, function, vrs(valueReferences), nValueReferences, values)); \
+    }
+
 /* sleigh_forward.h's lists under FMI 3.0 names and types. */
 typedef fmi3Instance INSTANCE_T; typedef fmi3FMUState STATE_T; typedef fmi3Byte BYTE_T;
 typedef fmi3Float64 REAL_T; typedef fmi3Boolean BOOLEAN_T; typedef fmi3String STRING_T;
