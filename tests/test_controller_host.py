@@ -15,14 +15,13 @@ H = 0.05
 
 
 def steps(host, t0: float, n: int) -> tuple[list[list[float]], float]:
-    rows, t = [], t0
-    for _ in range(n):
-        theta, omega = heading_signal(t)
-        host.set(theta=theta, omega=omega)
+    """n communication steps from t0 along the heading signal: the outputs before each."""
+    rows = []
+    for t in (t0 + k * H for k in range(n)):
+        host.set(**dict(zip(("theta", "omega"), heading_signal(t))))
         rows.append(host.get(*OUTPUTS) + host.derivatives())
         host.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-        t = t + H
-    return rows, t
+    return rows, t0 + n * H
 
 
 def deserialize_into(f, blob: bytes, state) -> int:
