@@ -62,23 +62,6 @@ SLEIGH_FORWARDED_HOST(AS_FMI2_FUNCTION)
 
 /* ------------------------------------------------------- common functions */
 
-fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
-                              fmi2String fmuResourceLocation,
-                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
-                              fmi2Boolean loggingOn)
-{
-    SleighInstantiation args;
-    (void)fmuResourceLocation;
-    (void)visible;
-    if (!instantiation(&args, instanceName, fmuType, fmuGUID, functions, loggingOn)) return NULL;
-    if (fmuType != fmi2CoSimulation) {
-        sleigh_host_refuse_instantiation(&DIALECT, &args, "fmuType %d: this FMU is co-simulation "
-                                         "only", (int)fmuType);
-        return NULL;
-    }
-    return sleigh_host_instantiate(&DIALECT, &args);
-}
-
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {

@@ -53,65 +53,6 @@ static const SleighHostDialect DIALECT = {
 
 /* ------------------------------------------------------- common functions */
 
-fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
-                                         fmi3String resourcePath, fmi3Boolean visible,
-                                         fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
-                                         fmi3Boolean earlyReturnAllowed,
-                                         const fmi3ValueReference requiredIntermediateVariables[],
-                                         size_t nRequiredIntermediateVariables,
-                                         fmi3InstanceEnvironment instanceEnvironment,
-                                         fmi3LogMessageCallback logMessage,
-                                         fmi3IntermediateUpdateCallback intermediateUpdate)
-{
-    const SleighInstantiation args =
-        instantiation("fmi3InstantiateCoSimulation", SLEIGH_CS, instanceName, instantiationToken,
-                      loggingOn, instanceEnvironment, logMessage);
-    (void)resourcePath, (void)visible, (void)earlyReturnAllowed;
-    (void)requiredIntermediateVariables, (void)intermediateUpdate;
-    if (eventModeUsed) {
-        sleigh_host_refuse_instantiation(&DIALECT, &args, "eventModeUsed: this FMU has no event "
-                                         "mode (hasEventMode=\"false\")");
-        return NULL;
-    }
-    if (nRequiredIntermediateVariables > 0) {
-        sleigh_host_refuse_instantiation(&DIALECT, &args, "no intermediate variables are provided");
-        return NULL;
-    }
-    return sleigh_host_instantiate(&DIALECT, &args);
-}
-
-/* The other interfaces: refused (co-simulation only). */
-#define REFUSE_INTERFACE(fn)                                                                  \
-    {                                                                                         \
-        const SleighInstantiation args = instantiation(#fn, SLEIGH_CS, instanceName,          \
-                                                       instantiationToken, loggingOn,         \
-                                                       instanceEnvironment, logMessage);      \
-        (void)resourcePath, (void)visible;                                                    \
-        sleigh_host_refuse_instantiation(&DIALECT, &args, "this FMU is co-simulation only");  \
-        return NULL;                                                                          \
-    }
-
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
-                                          fmi3String resourcePath, fmi3Boolean visible,
-                                          fmi3Boolean loggingOn,
-                                          fmi3InstanceEnvironment instanceEnvironment,
-                                          fmi3LogMessageCallback logMessage)
-REFUSE_INTERFACE(fmi3InstantiateModelExchange)
-
-fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName,
-                                               fmi3String instantiationToken,
-                                               fmi3String resourcePath, fmi3Boolean visible,
-                                               fmi3Boolean loggingOn,
-                                               fmi3InstanceEnvironment instanceEnvironment,
-                                               fmi3LogMessageCallback logMessage,
-                                               fmi3ClockUpdateCallback clockUpdate,
-                                               fmi3LockPreemptionCallback lockPreemption,
-                                               fmi3UnlockPreemptionCallback unlockPreemption)
-{
-    (void)clockUpdate, (void)lockPreemption, (void)unlockPreemption;
-    REFUSE_INTERFACE(fmi3InstantiateScheduledExecution)
-}
-
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
                                        fmi3Float64 tolerance, fmi3Float64 startTime,
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)

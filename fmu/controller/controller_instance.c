@@ -273,7 +273,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
 }
 
 const SleighModel CTRL_MODEL = {
-    "instance", sizeof(CtrlInstance), sizeof(CtrlData),
+    "instance", SLEIGH_INTERFACE_BIT(SLEIGH_CS), sizeof(CtrlInstance), sizeof(CtrlData),
     SLEIGH_LOG_BIT(LOG_CALLS),
     ctrl_init, ctrl_reset, ctrl_release,
     ctrl_save, ctrl_restore, ctrl_drop,

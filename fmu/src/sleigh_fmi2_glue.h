@@ -2,9 +2,9 @@
  * What every FMI 2.0 glue has alike (the plant's fmi2_glue.c and the
  * controller's controller_fmi2.c), written once: the entry macro over the
  * glue's mask table, the translation of statuses and value references, the
- * logger, the functions forwarded alike (sleigh_forward.h) under FMI 2.0
- * names and types, and the functions that only name the version or free
- * the instance.  It defines functions: one glue of a binary includes it.
+ * logger, instantiation (of the glue's DIALECT), the functions forwarded
+ * alike (sleigh_forward.h) under FMI 2.0 names and types, and the functions
+ * that only name the version or free the instance.  It defines functions: one glue of a binary includes it.
  */
 #ifndef SLEIGH_FMI2_GLUE_H
 #define SLEIGH_FMI2_GLUE_H
@@ -97,6 +97,25 @@ typedef fmi2Component INSTANCE_T; typedef fmi2FMUstate STATE_T; typedef fmi2Byte
 typedef fmi2Real REAL_T; typedef fmi2Boolean BOOLEAN_T; typedef fmi2String STRING_T;
 #define AS_FMI2_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
     SLEIGH_FORWARD_FUNCTION(fmi2Status, fmi2_name, parameters, call)
+
+/* Each glue defines its version's dialect under this name. */
+static const SleighHostDialect DIALECT;
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                              fmi2Boolean loggingOn)
+{
+    SleighInstantiation args;
+    (void)fmuResourceLocation;
+    (void)visible;
+    if (!instantiation(&args, instanceName, fmuType, fmuGUID, functions, loggingOn)) return NULL;
+    if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
+        sleigh_host_refuse_instantiation(&DIALECT, &args, "unknown fmuType %d", (int)fmuType);
+        return NULL;
+    }
+    return sleigh_host_instantiate(&DIALECT, &args);
+}
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }

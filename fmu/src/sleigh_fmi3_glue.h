@@ -2,8 +2,8 @@
  * What every FMI 3.0 glue has alike (the plant's fmi3_glue.c and the
  * controller's controller_fmi3.c), written once: the entry macros over the
  * glue's mask table, the translation of statuses and value references, the
- * logger and allocator, the instantiation arguments, the scalar check, the
- * functions forwarded alike (sleigh_forward.h) under FMI 3.0 names and
+ * logger and allocator, instantiation (of the glue's DIALECT), the scalar
+ * check, the functions forwarded alike (sleigh_forward.h) under FMI 3.0 names and
  * types, the getters and setters of the types neither FMU has variables
  * of, and the functions of the features neither has (clocks, configuration
  * mode, scheduled execution, discrete states, per-element dependencies),
@@ -98,6 +98,80 @@ typedef fmi3Instance INSTANCE_T; typedef fmi3FMUState STATE_T; typedef fmi3Byte 
 typedef fmi3Float64 REAL_T; typedef fmi3Boolean BOOLEAN_T; typedef fmi3String STRING_T;
 #define AS_FMI3_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
     SLEIGH_FORWARD_FUNCTION(fmi3Status, fmi3_name, parameters, call)
+
+/* ----------------------------------------------------- instantiation */
+
+/* Each glue defines its version's dialect under this name. */
+static const SleighHostDialect DIALECT;
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible,
+                                          fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage)
+{
+    const SleighInstantiation args =
+        instantiation("fmi3InstantiateModelExchange", SLEIGH_ME, instanceName, instantiationToken,
+                      loggingOn, instanceEnvironment, logMessage);
+    (void)resourcePath;
+    (void)visible;
+    return sleigh_host_instantiate(&DIALECT, &args);
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible,
+                                         fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
+                                         fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment,
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate)
+{
+    const SleighInstantiation args =
+        instantiation("fmi3InstantiateCoSimulation", SLEIGH_CS, instanceName, instantiationToken,
+                      loggingOn, instanceEnvironment, logMessage);
+    (void)resourcePath;
+    (void)visible;
+    (void)earlyReturnAllowed; /* allowed, never used: the FMU does not return early */
+    (void)requiredIntermediateVariables;
+    (void)intermediateUpdate;
+    if (eventModeUsed) {
+        sleigh_host_refuse_instantiation(&DIALECT, &args, "eventModeUsed, but this FMU has no "
+                                         "event mode (hasEventMode=\"false\")");
+        return NULL;
+    }
+    if (nRequiredIntermediateVariables > 0) {
+        sleigh_host_refuse_instantiation(&DIALECT, &args, "%zu required intermediate variables, "
+                                         "but this FMU provides no intermediate update",
+                                         nRequiredIntermediateVariables);
+        return NULL;
+    }
+    return sleigh_host_instantiate(&DIALECT, &args);
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName,
+                                               fmi3String instantiationToken,
+                                               fmi3String resourcePath, fmi3Boolean visible,
+                                               fmi3Boolean loggingOn,
+                                               fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3LogMessageCallback logMessage,
+                                               fmi3ClockUpdateCallback clockUpdate,
+                                               fmi3LockPreemptionCallback lockPreemption,
+                                               fmi3UnlockPreemptionCallback unlockPreemption)
+{
+    const SleighInstantiation args =
+        instantiation("fmi3InstantiateScheduledExecution", SLEIGH_CS, instanceName,
+                      instantiationToken, loggingOn, instanceEnvironment, logMessage);
+    (void)resourcePath;
+    (void)visible;
+    (void)clockUpdate;
+    (void)lockPreemption;
+    (void)unlockPreemption;
+    sleigh_host_refuse_instantiation(&DIALECT, &args, "not supported: this FMU implements %s only",
+                                     sleigh_interfaces_name(DIALECT.model->interfaces));
+    return NULL;
+}
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 void fmi3FreeInstance(fmi3Instance instance) { sleigh_host_free((SleighHost *)instance); }

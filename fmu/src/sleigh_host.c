@@ -147,6 +147,15 @@ const char *sleigh_interface_name(SleighInterface interface)
     return interface == SLEIGH_CS ? "co-simulation" : "model-exchange";
 }
 
+const char *sleigh_interfaces_name(unsigned interfaces)
+{
+    switch (interfaces) {
+    case SLEIGH_INTERFACE_BIT(SLEIGH_ME): return "model exchange";
+    case SLEIGH_INTERFACE_BIT(SLEIGH_CS): return "co-simulation";
+    default: return "model exchange and co-simulation";
+    }
+}
+
 static const char *phase_name(const SleighHost *h, unsigned phase)
 {
     return sleigh_phase_name(&h->dialect->names, phase);
@@ -184,6 +193,11 @@ SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
     SleighHost probe, *h;
     size_t name_length;
     make_probe(&probe, dialect, args);
+    if (!(model->interfaces & SLEIGH_INTERFACE_BIT(args->interface))) {
+        sleigh_host_error(&probe, args->function, "this FMU is %s only",
+                          sleigh_interfaces_name(model->interfaces));
+        return NULL;
+    }
     if (args->instance_name == NULL || args->instance_name[0] == '\0') {
         sleigh_host_error(&probe, args->function, "instanceName is empty");
         return NULL;

@@ -32,6 +32,8 @@ typedef enum { SLEIGH_OK = 0, SLEIGH_WARNING = 1, SLEIGH_DISCARD = 2, SLEIGH_ERR
 
 typedef enum { SLEIGH_ME = 0, SLEIGH_CS = 1, SLEIGH_N_INTERFACES } SleighInterface;
 
+#define SLEIGH_INTERFACE_BIT(interface) (1u << (interface))
+
 /* ---------------------------------------------------------------- phases */
 
 typedef enum {
@@ -113,6 +115,7 @@ typedef void (*SleighGenericFunction)(void);
  * payload of state_size bytes (zeroed when new) the model fills. */
 typedef struct {
     const char *instance_noun;    /* "not a state of this <noun>" */
+    unsigned interfaces;          /* the SLEIGH_INTERFACE_BITs it implements */
     size_t instance_size;
     size_t state_size;
     unsigned logging_on;          /* the categories (bits) loggingOn switches on */
@@ -193,6 +196,8 @@ SleighStatus sleigh_host_error(const SleighHost *h, const char *function, const 
     SLEIGH_PRINTF(3, 4);
 
 const char *sleigh_interface_name(SleighInterface interface);
+/* "model exchange and co-simulation", "co-simulation" (interfaces: bits). */
+const char *sleigh_interfaces_name(unsigned interfaces);
 
 /* ---------------------------------------------------------- lifecycle */
 
@@ -208,7 +213,9 @@ typedef struct {
     SleighRelease release;
 } SleighInstantiation;
 
-/* A new instance, or NULL after logging why (through the given logger). */
+/* A new instance, or NULL after logging why (through the given logger):
+ * an interface the model does not implement, an empty name, a wrong token,
+ * no memory. */
 SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
                                     const SleighInstantiation *args);
 /* Logs through a would-be instance's logger (refusals before instantiate). */

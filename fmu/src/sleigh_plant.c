@@ -98,7 +98,8 @@ static SleighStatus plant_decode(SleighHost *h, const char *function, const unsi
 }
 
 const SleighModel SLEIGH_PLANT_MODEL = {
-    "FMU instance", sizeof(SleighPlant), sizeof(ModelData),
+    "FMU instance", SLEIGH_INTERFACE_BIT(SLEIGH_ME) | SLEIGH_INTERFACE_BIT(SLEIGH_CS),
+    sizeof(SleighPlant), sizeof(ModelData),
     SLEIGH_LOG_BIT(LOG_STATUS_WARNING),
     plant_init, plant_reset, NULL,
     plant_save, plant_restore, NULL,
