@@ -8,7 +8,6 @@
  * and statuses.
  */
 #include "controller_instance.h"
-#include "sleigh_fmi2_glue.h"
 
 #define GUID "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
 
@@ -46,6 +45,9 @@
 #define MASK_fmi2GetBooleanStatus CS, ALL_PHASES
 #define MASK_fmi2GetStringStatus CS, ALL_PHASES
 
+/* The functions every FMI 2.0 glue has alike (they check the table above). */
+#include "sleigh_fmi2_glue.h"
+
 /* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
@@ -55,39 +57,6 @@ static const SleighHostDialect DIALECT = {
     0x43544C32u, /* "CTL2", also the first word of a serialised state */
     SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_CALLS),
     0, 0, 0, emit, &CTRL_MODEL, NULL};
-
-/* ------------------------------------- the functions forwarded alike */
-
-SLEIGH_FORWARDED_HOST(AS_FMI2_FUNCTION)
-
-/* ------------------------------------------------------- common functions */
-
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
-{
-    ENTER(c, fmi2SetupExperiment);
-    (void)toleranceDefined;
-    (void)tolerance;
-    return status(ctrl_setup(h, function, startTime, stopTimeDefined, stopTime));
-}
-
-fmi2Status fmi2EnterInitializationMode(fmi2Component c)
-{
-    ENTER(c, fmi2EnterInitializationMode);
-    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
-}
-
-fmi2Status fmi2ExitInitializationMode(fmi2Component c)
-{
-    ENTER(c, fmi2ExitInitializationMode);
-    return status(ctrl_exit_initialization(h, function));
-}
-
-fmi2Status fmi2Terminate(fmi2Component c)
-{
-    ENTER(c, fmi2Terminate);
-    return status(ctrl_terminate(h));
-}
 
 /* ------------------------------------------------------------ get and set */
 
@@ -123,23 +92,6 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
     (void)vr, (void)nvr, (void)order, (void)value;
     return status(sleigh_host_unsupported(h, function, "canInterpolateInputs=\"false\": the "
                                           "controller samples its inputs"));
-}
-
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                        const fmi2Integer order[], fmi2Real value[])
-{
-    ENTER(c, fmi2GetRealOutputDerivatives);
-    return status(ctrl_output_derivatives(h, function, vrs(vr), nvr, (const int32_t *)order,
-                                          value));
-}
-
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
-                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
-{
-    ENTER(c, fmi2DoStep);
-    (void)noSetFMUStatePriorToCurrentPoint;
-    return status(ctrl_do_step(h, function, currentCommunicationPoint, communicationStepSize,
-                               NULL));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)

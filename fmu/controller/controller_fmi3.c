@@ -16,7 +16,6 @@
  */
 #include "controller_instance.h"
 #include "controller_variables.h"
-#include "sleigh_fmi3_glue.h"
 
 #define TOKEN "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
 
@@ -41,6 +40,9 @@
 #define MASK_fmi3GetOutputDerivatives CS, OUTPUT_PHASES
 #define MASK_fmi3DoStep CS, PHASE_STEP
 
+/* The functions every FMI 3.0 glue has alike (they check the table above). */
+#include "sleigh_fmi3_glue.h"
+
 /* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
@@ -51,66 +53,12 @@ static const SleighHostDialect DIALECT = {
     SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_CALLS),
     1, 1, CVR_TIME, emit, &CTRL_MODEL, NULL};
 
-/* ------------------------------------------------------- common functions */
-
-fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
-                                       fmi3Float64 tolerance, fmi3Float64 startTime,
-                                       fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
-{
-    ENTER(instance, fmi3EnterInitializationMode);
-    (void)toleranceDefined;
-    (void)tolerance;
-    if (ctrl_setup(h, function, startTime, stopTimeDefined, stopTime) != SLEIGH_OK)
-        return fmi3Error;
-    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
-}
-
-fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
-{
-    ENTER(instance, fmi3ExitInitializationMode);
-    return status(ctrl_exit_initialization(h, function));
-}
-
-fmi3Status fmi3Terminate(fmi3Instance instance)
-{
-    ENTER(instance, fmi3Terminate);
-    return status(ctrl_terminate(h));
-}
-
 /* ------------------------------------------------------------ get and set */
 
 SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , ctrl_get_real)
 SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, ctrl_set_real)
 SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
 SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
-
-/* --------------------------------------------------------- co-simulation */
-
-fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                    size_t nValueReferences, const fmi3Int32 orders[],
-                                    fmi3Float64 values[], size_t nValues)
-{
-    ENTER(instance, fmi3GetOutputDerivatives);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(ctrl_output_derivatives(h, function, vrs(valueReferences), nValueReferences,
-                                          orders, values));
-}
-
-fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
-                      fmi3Float64 communicationStepSize,
-                      fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                      fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
-                      fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
-{
-    ENTER(instance, fmi3DoStep);
-    (void)noSetFMUStatePriorToCurrentPoint;
-    if (sleigh_host_check_outputs(h, function, eventHandlingNeeded && terminateSimulation &&
-                                                   earlyReturn && lastSuccessfulTime))
-        return fmi3Error;
-    *eventHandlingNeeded = *terminateSimulation = *earlyReturn = fmi3False;
-    return status(ctrl_do_step(h, function, currentCommunicationPoint, communicationStepSize,
-                               lastSuccessfulTime));
-}
 
 /* ------------------------------------------------ unsupported features */
 
@@ -193,8 +141,3 @@ ME_VECTOR(fmi3GetNominalsOfContinuousStates, )
     }
 ME_NUMBER(fmi3GetNumberOfEventIndicators)
 ME_NUMBER(fmi3GetNumberOfContinuousStates)
-
-/* ------------------------------------------- forwarded as in FMI 2.0 */
-
-/* sleigh_forward.h's host functions under their FMI 3.0 names and types. */
-SLEIGH_FORWARDED_HOST(AS_FMI3_FUNCTION)

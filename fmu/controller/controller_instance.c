@@ -272,19 +272,16 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     return SLEIGH_OK;
 }
 
-const SleighModel CTRL_MODEL = {
-    "instance", SLEIGH_INTERFACE_BIT(SLEIGH_CS), sizeof(CtrlInstance), sizeof(CtrlData),
-    SLEIGH_LOG_BIT(LOG_CALLS),
-    ctrl_init, ctrl_reset, ctrl_release,
-    ctrl_save, ctrl_restore, ctrl_drop,
-    ctrl_serial_size, ctrl_encode, ctrl_decode};
 
 /* ---------------------------------------------------------- lifecycle */
 
-SleighStatus ctrl_setup(SleighHost *h, const char *function, double start_time,
-                        int stop_time_defined, double stop_time)
+SleighStatus ctrl_setup(SleighHost *h, const char *function, int tolerance_defined,
+                        double tolerance, double start_time, int stop_time_defined,
+                        double stop_time)
 {
     CtrlInstance *const c = CTRL(h);
+    (void)tolerance_defined; /* the controller integrates nothing */
+    (void)tolerance;
     if (!isfinite(start_time))
         return sleigh_host_error(h, function, "startTime must be finite, got %g", start_time);
     if (stop_time_defined && !(isfinite(stop_time) && stop_time > start_time))
@@ -505,3 +502,13 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     if (last_successful_time != NULL) *last_successful_time = c->d.time;
     return SLEIGH_OK;
 }
+
+/* ------------------------------------------------------------ the model */
+
+const SleighModel CTRL_MODEL = {
+    "instance", SLEIGH_INTERFACE_BIT(SLEIGH_CS), sizeof(CtrlInstance), sizeof(CtrlData),
+    SLEIGH_LOG_BIT(LOG_CALLS),
+    ctrl_init, ctrl_reset, ctrl_release,
+    ctrl_save, ctrl_restore, ctrl_drop,
+    ctrl_serial_size, ctrl_encode, ctrl_decode,
+    ctrl_setup, ctrl_exit_initialization, ctrl_terminate, ctrl_do_step, ctrl_output_derivatives};

@@ -40,8 +40,9 @@ typedef struct {
 
 extern const SleighModel CTRL_MODEL;
 
-SleighStatus ctrl_setup(SleighHost *h, const char *function, double start_time,
-                        int stop_time_defined, double stop_time);
+SleighStatus ctrl_setup(SleighHost *h, const char *function, int tolerance_defined,
+                        double tolerance, double start_time, int stop_time_defined,
+                        double stop_time);
 SleighStatus ctrl_exit_initialization(SleighHost *h, const char *function);
 SleighStatus ctrl_terminate(SleighHost *h);
 

@@ -8,7 +8,6 @@
  */
 #include <string.h>
 
-#include "sleigh_fmi2_glue.h"
 #include "sleigh_plant.h"
 
 /* ------------------------------------------------------------ mask table */
@@ -54,6 +53,9 @@
 #define MASK_fmi2GetContinuousStates ME, GET_PHASES
 #define MASK_fmi2GetNominalsOfContinuousStates ME, ALL_PHASES
 
+/* The functions every FMI 2.0 glue has alike (they check the table above). */
+#include "sleigh_fmi2_glue.h"
+
 /* --------------------------------------------------------- the version */
 
 static const SleighPlantDialect PLANT = {
@@ -71,23 +73,7 @@ static const SleighHostDialect DIALECT = {
 
 /* ------------------------------------- the functions forwarded alike */
 
-SLEIGH_FORWARDED(AS_FMI2_FUNCTION)
-
-/* ------------------------------------------------------- common functions */
-
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
-{
-    ENTER(c, fmi2SetupExperiment);
-    return status(sleigh_plant_start(h, function, toleranceDefined, tolerance, startTime,
-                                     stopTimeDefined, stopTime));
-}
-
-fmi2Status fmi2EnterInitializationMode(fmi2Component c)
-{
-    ENTER(c, fmi2EnterInitializationMode);
-    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
-}
+SLEIGH_FORWARDED_PLANT(AS_FMI2_FUNCTION)
 
 /* ------------------------------------------------------------ get and set */
 
@@ -101,8 +87,6 @@ NO_SUCH_TYPE(Get, String, fmi2String, )
 NO_SUCH_TYPE(Set, Integer, fmi2Integer, const)
 NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
 NO_SUCH_TYPE(Set, String, fmi2String, const)
-
-/* ---------------------------------------------------------------- FMU state */
 
 /* ------------------------------------------------- directional derivatives */
 
@@ -123,23 +107,6 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
     ENTER(c, fmi2SetRealInputDerivatives);
     return status(sleigh_plant_set_input_derivatives(h, function, vrs(vr), nvr,
                                                      (const int32_t *)order, value));
-}
-
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                        const fmi2Integer order[], fmi2Real value[])
-{
-    ENTER(c, fmi2GetRealOutputDerivatives);
-    return status(sleigh_plant_output_derivatives(h, function, vrs(vr), nvr,
-                                                  (const int32_t *)order, value));
-}
-
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
-                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
-{
-    ENTER(c, fmi2DoStep);
-    (void)noSetFMUStatePriorToCurrentPoint;
-    return status(sleigh_plant_do_step(h, function, currentCommunicationPoint,
-                                       communicationStepSize, NULL));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
@@ -213,4 +180,3 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     *terminateSimulation = fmi2False;
     return fmi2OK;
 }
-

@@ -22,7 +22,6 @@
  * as before the call" (so step mode goes on; FMI 2.0 keeps the last good
  * time and enters "step failed").
  */
-#include "sleigh_fmi3_glue.h"
 #include "sleigh_plant.h"
 
 /* The independent variable; not in the shared table (FMI 2.0 has none). */
@@ -61,6 +60,9 @@
 #define MASK_fmi3GetOutputDerivatives CS, CS_STEP
 #define MASK_fmi3DoStep CS, PHASE_STEP
 
+/* The functions every FMI 3.0 glue has alike (they check the table above). */
+#include "sleigh_fmi3_glue.h"
+
 /* --------------------------------------------------------- the version */
 
 /* Owner codes 1 (model exchange) and 2 (co-simulation); the layout of the
@@ -92,19 +94,6 @@ int sleigh_fmi3_time_vr_is_unique(unsigned vr)
     case TIME_VR: return 1;
     default: return 0;
     }
-}
-
-/* ------------------------------------------------------- common functions */
-
-fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
-                                       fmi3Float64 tolerance, fmi3Float64 startTime,
-                                       fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
-{
-    ENTER(instance, fmi3EnterInitializationMode);
-    if (sleigh_plant_start(h, function, toleranceDefined, tolerance, startTime, stopTimeDefined,
-                           stopTime) != SLEIGH_OK)
-        return fmi3Error;
-    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
 }
 
 /* ------------------------------------------------------------ get and set */
@@ -189,44 +178,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
 GET_NUMBER(fmi3GetNumberOfEventIndicators, nEventIndicators, 0)
 GET_NUMBER(fmi3GetNumberOfContinuousStates, nContinuousStates, SLEIGH_N_STATES)
 
-/* --------------------------------------------------------- co-simulation */
-
-fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                    size_t nValueReferences, const fmi3Int32 orders[],
-                                    fmi3Float64 values[], size_t nValues)
-{
-    ENTER(instance, fmi3GetOutputDerivatives);
-    CHECK_SCALARS(nValueReferences, nValues);
-    return status(sleigh_plant_output_derivatives(h, function, vrs(valueReferences),
-                                                  nValueReferences, orders, values));
-}
-
-/*
- * FMI 3.0, fmi3DoStep, earlyReturn: "earlyReturn = fmi3True must not be
- * used to signal that the requested step was not completed due to an
- * error. [...] Alternatively, the function can return with fmi3Discard, if
- * the FMU is in the same state as before the call, i.e. the output argument
- * values are undefined, but the computation may continue."  So a failed
- * step restores the state at currentCommunicationPoint and stays in step
- * mode; lastSuccessfulTime is set to that time all the same.
- */
-fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
-                      fmi3Float64 communicationStepSize,
-                      fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                      fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
-                      fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
-{
-    ENTER(instance, fmi3DoStep);
-    (void)noSetFMUStatePriorToCurrentPoint;
-    if (sleigh_host_check_outputs(h, function, eventHandlingNeeded && terminateSimulation &&
-                                                   earlyReturn && lastSuccessfulTime))
-        return fmi3Error;
-    *eventHandlingNeeded = *terminateSimulation = *earlyReturn = fmi3False;
-    return status(sleigh_plant_do_step(h, function, currentCommunicationPoint,
-                                       communicationStepSize, lastSuccessfulTime));
-}
-
 /* ------------------------------------------- forwarded as in FMI 2.0 */
 
-/* sleigh_forward.h's functions under their FMI 3.0 names and types. */
-SLEIGH_FORWARDED(AS_FMI3_FUNCTION)
+/* sleigh_forward.h's plant functions under their FMI 3.0 names and types. */
+SLEIGH_FORWARDED_PLANT(AS_FMI3_FUNCTION)

@@ -3,8 +3,11 @@
  * controller's controller_fmi2.c), written once: the entry macro over the
  * glue's mask table, the translation of statuses and value references, the
  * logger, instantiation (of the glue's DIALECT), the functions forwarded
- * alike (sleigh_forward.h) under FMI 2.0 names and types, and the functions
- * that only name the version or free the instance.  It defines functions: one glue of a binary includes it.
+ * alike (sleigh_forward.h's host list, the experiment setup, the step and
+ * output derivatives) under FMI 2.0 names and types, and the functions that
+ * only name the version or free the instance.  It defines functions that
+ * check the glue's mask table (MASK_<name>): one glue of a binary includes
+ * it, after that table.
  */
 #ifndef SLEIGH_FMI2_GLUE_H
 #define SLEIGH_FMI2_GLUE_H
@@ -120,5 +123,40 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 void fmi2FreeInstance(fmi2Component c) { sleigh_host_free((SleighHost *)c); }
+
+/* ---------------------------------------------- forwarded to the model */
+
+SLEIGH_FORWARDED_HOST(AS_FMI2_FUNCTION)
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    ENTER(c, fmi2SetupExperiment);
+    return status(sleigh_host_start(h, function, toleranceDefined, tolerance, startTime,
+                                    stopTimeDefined, stopTime));
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    ENTER(c, fmi2EnterInitializationMode);
+    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
+{
+    ENTER(c, fmi2GetRealOutputDerivatives);
+    return status(sleigh_host_output_derivatives(h, function, vrs(vr), nvr,
+                                                 (const int32_t *)order, value));
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    ENTER(c, fmi2DoStep);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
+                                      communicationStepSize, NULL));
+}
 
 #endif

@@ -3,12 +3,14 @@
  * controller's controller_fmi3.c), written once: the entry macros over the
  * glue's mask table, the translation of statuses and value references, the
  * logger and allocator, instantiation (of the glue's DIALECT), the scalar
- * check, the functions forwarded alike (sleigh_forward.h) under FMI 3.0 names and
- * types, the getters and setters of the types neither FMU has variables
- * of, and the functions of the features neither has (clocks, configuration
- * mode, scheduled execution, discrete states, per-element dependencies),
- * each returning fmi3Error with a message saying why.  It defines
- * functions: one glue of a binary includes it.
+ * check, the functions forwarded alike (sleigh_forward.h's host list, the
+ * start of initialisation, the step and output derivatives) under FMI 3.0
+ * names and types, the getters and setters of the types neither FMU has
+ * variables of, and the functions of the features neither has (clocks,
+ * configuration mode, scheduled execution, discrete states, per-element
+ * dependencies), each returning fmi3Error with a message saying why.  It
+ * defines functions that check the glue's mask table (MASK_<name>): one
+ * glue of a binary includes it, after that table.
  */
 #ifndef SLEIGH_FMI3_GLUE_H
 #define SLEIGH_FMI3_GLUE_H
@@ -175,6 +177,56 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName,
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 void fmi3FreeInstance(fmi3Instance instance) { sleigh_host_free((SleighHost *)instance); }
+
+/* ---------------------------------------------- forwarded to the model */
+
+SLEIGH_FORWARDED_HOST(AS_FMI3_FUNCTION)
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
+                                       fmi3Float64 tolerance, fmi3Float64 startTime,
+                                       fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
+{
+    ENTER(instance, fmi3EnterInitializationMode);
+    if (sleigh_host_start(h, function, toleranceDefined, tolerance, startTime, stopTimeDefined,
+                          stopTime) != SLEIGH_OK)
+        return fmi3Error;
+    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
+}
+
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Int32 orders[],
+                                    fmi3Float64 values[], size_t nValues)
+{
+    ENTER(instance, fmi3GetOutputDerivatives);
+    CHECK_SCALARS(nValueReferences, nValues);
+    return status(sleigh_host_output_derivatives(h, function, vrs(valueReferences),
+                                                 nValueReferences, orders, values));
+}
+
+/*
+ * FMI 3.0, fmi3DoStep, earlyReturn: "earlyReturn = fmi3True must not be
+ * used to signal that the requested step was not completed due to an
+ * error. [...] Alternatively, the function can return with fmi3Discard, if
+ * the FMU is in the same state as before the call, i.e. the output argument
+ * values are undefined, but the computation may continue."  So a failed
+ * step restores the state at currentCommunicationPoint and stays in step
+ * mode; lastSuccessfulTime is set to that time all the same.
+ */
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
+                      fmi3Float64 communicationStepSize,
+                      fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                      fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
+                      fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
+{
+    ENTER(instance, fmi3DoStep);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (sleigh_host_check_outputs(h, function, eventHandlingNeeded && terminateSimulation &&
+                                                   earlyReturn && lastSuccessfulTime))
+        return fmi3Error;
+    *eventHandlingNeeded = *terminateSimulation = *earlyReturn = fmi3False;
+    return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
+                                      communicationStepSize, lastSuccessfulTime));
+}
 
 /* ------------------------------------------- types without variables */
 

@@ -8,9 +8,9 @@
  *   X(FMI 2.0 name, FMI 3.0 name, parameters, host call)
  *
  * SLEIGH_FORWARDED_HOST: the generic host layer's (sleigh_host.h), in all
- * four glues (the plant's and the controller's, FMI 2.0 and 3.0);
- * SLEIGH_FORWARDED: those and the plant's (sleigh_plant.h), in the plant's
- * two glues.
+ * four glues (the plant's and the controller's, FMI 2.0 and 3.0: expanded
+ * by sleigh_fmi2_glue.h and sleigh_fmi3_glue.h); SLEIGH_FORWARDED_PLANT:
+ * the plant's model exchange (sleigh_plant.h), in the plant's two glues.
  *
  * The parameters use the glue's type names INSTANCE_T, STATE_T, BYTE_T,
  * REAL_T, BOOLEAN_T, STRING_T; the instance parameter is c; the host call
@@ -31,6 +31,9 @@
     X(fmi2SetDebugLogging, fmi3SetDebugLogging,                                                 \
       (INSTANCE_T c, BOOLEAN_T on, size_t n, const STRING_T categories[]),                      \
       sleigh_host_set_debug_logging(h, function, on, n, categories))                            \
+    X(fmi2ExitInitializationMode, fmi3ExitInitializationMode, (INSTANCE_T c),                   \
+      sleigh_host_exit_initialization(h, function))                                             \
+    X(fmi2Terminate, fmi3Terminate, (INSTANCE_T c), sleigh_host_terminate(h))                   \
     X(fmi2Reset, fmi3Reset, (INSTANCE_T c), sleigh_host_reset(h))                               \
     X(fmi2GetFMUstate, fmi3GetFMUState, (INSTANCE_T c, STATE_T *state),                         \
       sleigh_host_get_state(h, function, state))                                                \
@@ -47,11 +50,7 @@
       (INSTANCE_T c, const BYTE_T in[], size_t size, STATE_T *state),                           \
       sleigh_host_deserialize(h, function, (const unsigned char *)in, size, state))
 
-#define SLEIGH_FORWARDED(X)                                                                     \
-    SLEIGH_FORWARDED_HOST(X)                                                                    \
-    X(fmi2ExitInitializationMode, fmi3ExitInitializationMode, (INSTANCE_T c),                   \
-      sleigh_plant_exit_initialization(h, function))                                            \
-    X(fmi2Terminate, fmi3Terminate, (INSTANCE_T c), sleigh_plant_terminate(h))                  \
+#define SLEIGH_FORWARDED_PLANT(X)                                                               \
     X(fmi2EnterEventMode, fmi3EnterEventMode, (INSTANCE_T c),                                   \
       sleigh_host_enter_phase(h, PHASE_EVENT))                                                  \
     X(fmi2EnterContinuousTimeMode, fmi3EnterContinuousTimeMode, (INSTANCE_T c),                 \

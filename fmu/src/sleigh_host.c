@@ -291,6 +291,34 @@ SleighStatus sleigh_host_reset(SleighHost *h)
     return SLEIGH_OK;
 }
 
+SleighStatus sleigh_host_start(SleighHost *h, const char *function, int tolerance_defined,
+                               double tolerance, double start_time, int stop_time_defined,
+                               double stop_time)
+{
+    return h->dialect->model->start(h, function, tolerance_defined, tolerance, start_time,
+                                    stop_time_defined, stop_time);
+}
+
+SleighStatus sleigh_host_exit_initialization(SleighHost *h, const char *function)
+{
+    return h->dialect->model->exit_initialization(h, function);
+}
+
+SleighStatus sleigh_host_terminate(SleighHost *h) { return h->dialect->model->terminate(h); }
+
+SleighStatus sleigh_host_do_step(SleighHost *h, const char *function, double t, double step,
+                                 double *last_successful_time)
+{
+    return h->dialect->model->do_step(h, function, t, step, last_successful_time);
+}
+
+SleighStatus sleigh_host_output_derivatives(SleighHost *h, const char *function,
+                                            const unsigned vr[], size_t nvr,
+                                            const int32_t order[], double value[])
+{
+    return h->dialect->model->output_derivatives(h, function, vr, nvr, order, value);
+}
+
 SleighStatus sleigh_host_enter_phase(SleighHost *h, unsigned phase)
 {
     *h->phase = phase;

@@ -142,6 +142,17 @@ typedef struct {
      * SLEIGH_ERROR and leaves the payload holding nothing. */
     SleighStatus (*decode)(SleighHost *h, const char *function, const unsigned char *in,
                            size_t size, void *payload);
+    /* The model's lifecycle and co-simulation functions (sleigh_host_start
+     * ... sleigh_host_output_derivatives forward to them). */
+    SleighStatus (*start)(SleighHost *h, const char *function, int tolerance_defined,
+                          double tolerance, double start_time, int stop_time_defined,
+                          double stop_time);
+    SleighStatus (*exit_initialization)(SleighHost *h, const char *function);
+    SleighStatus (*terminate)(SleighHost *h);
+    SleighStatus (*do_step)(SleighHost *h, const char *function, double t, double step,
+                            double *last_successful_time);
+    SleighStatus (*output_derivatives)(SleighHost *h, const char *function, const unsigned vr[],
+                                       size_t nvr, const int32_t order[], double value[]);
 } SleighModel;
 
 /* What one FMI version of one model is, once, in its glue. */
@@ -232,8 +243,20 @@ SleighHost *sleigh_host_enter(void *instance, const char *function, int interfac
 
 SleighStatus sleigh_host_set_debug_logging(SleighHost *h, const char *function, int on, size_t n,
                                            const char *const categories[]);
-/* The model's reset. */
+/* The model's reset, start (setup of the experiment), end of
+ * initialisation, termination, step and output derivatives. */
 SleighStatus sleigh_host_reset(SleighHost *h);
+SleighStatus sleigh_host_start(SleighHost *h, const char *function, int tolerance_defined,
+                               double tolerance, double start_time, int stop_time_defined,
+                               double stop_time);
+SleighStatus sleigh_host_exit_initialization(SleighHost *h, const char *function);
+SleighStatus sleigh_host_terminate(SleighHost *h);
+/* *last_successful_time (if not NULL): the time the instance is at afterwards. */
+SleighStatus sleigh_host_do_step(SleighHost *h, const char *function, double t, double step,
+                                 double *last_successful_time);
+SleighStatus sleigh_host_output_derivatives(SleighHost *h, const char *function,
+                                            const unsigned vr[], size_t nvr,
+                                            const int32_t order[], double value[]);
 /* Moves to phase (a transition the mask has already allowed). */
 SleighStatus sleigh_host_enter_phase(SleighHost *h, unsigned phase);
 

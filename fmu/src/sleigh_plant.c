@@ -19,7 +19,7 @@ static SleighStatus core_error(const SleighHost *h, const char msg[SLEIGH_MESSAG
     return SLEIGH_ERROR;
 }
 
-/* ------------------------------------------------------- the model */
+/* ------------------------------------------------ the model's hooks */
 
 static void plant_init(SleighHost *h) { h->phase = &P(h)->data.phase; }
 
@@ -96,14 +96,6 @@ static SleighStatus plant_decode(SleighHost *h, const char *function, const unsi
         return core_error(h, msg);
     return SLEIGH_OK;
 }
-
-const SleighModel SLEIGH_PLANT_MODEL = {
-    "FMU instance", SLEIGH_INTERFACE_BIT(SLEIGH_ME) | SLEIGH_INTERFACE_BIT(SLEIGH_CS),
-    sizeof(SleighPlant), sizeof(ModelData),
-    SLEIGH_LOG_BIT(LOG_STATUS_WARNING),
-    plant_init, plant_reset, NULL,
-    plant_save, plant_restore, NULL,
-    plant_serial_size, plant_encode, plant_decode};
 
 /* ---------------------------------------------------------- lifecycle */
 
@@ -362,3 +354,15 @@ SleighStatus sleigh_plant_completed_integrator_step(SleighHost *h, const char *f
     P(h)->data.last_successful_time = P(h)->data.time;
     return SLEIGH_OK;
 }
+
+/* ------------------------------------------------------------ the model */
+
+const SleighModel SLEIGH_PLANT_MODEL = {
+    "FMU instance", SLEIGH_INTERFACE_BIT(SLEIGH_ME) | SLEIGH_INTERFACE_BIT(SLEIGH_CS),
+    sizeof(SleighPlant), sizeof(ModelData),
+    SLEIGH_LOG_BIT(LOG_STATUS_WARNING),
+    plant_init, plant_reset, NULL,
+    plant_save, plant_restore, NULL,
+    plant_serial_size, plant_encode, plant_decode,
+    sleigh_plant_start, sleigh_plant_exit_initialization, sleigh_plant_terminate,
+    sleigh_plant_do_step, sleigh_plant_output_derivatives};
