@@ -51,14 +51,12 @@ def test_deserialising_into_a_live_state_overwrites_it_in_place():
 
 
 def test_deserialising_into_a_foreign_handle_is_refused_and_allocates_nothing():
-    host = make_controller(TURN)
-    other = make_controller(TURN)
+    host, other = make_controller(TURN), make_controller(TURN)
     try:
         steps(host, 0.0, 10)
         f = host.fmu
-        state = f.getFMUstate()
+        state, foreign = f.getFMUstate(), other.fmu.getFMUstate()
         blob = bytes(f.serializeFMUstate(state))
-        foreign = other.fmu.getFMUstate()
         target = fmi2FMUstate(foreign.value)
         host.log.clear()
         assert status_of(lambda: deserialize_into(f, blob, target)) == ERROR
