@@ -1,23 +1,17 @@
 /*
  * FMI 2.0 glue for the Chaplygin sleigh: translation only.  The mask table
  * below says, per function, which interface and phases it is allowed in;
- * ENTER checks it (through the host layer, sleigh_host.c, shared with the
- * FMI 3.0 glue) and names the function; every body then translates FMI 2.0
- * types and statuses to the host layer, which does the work.
+ * ENTER (sleigh_fmi2_glue.h, shared with the controller's FMI 2.0 glue)
+ * checks it through the host layer (sleigh_host.c) and names the function;
+ * every body then translates FMI 2.0 types and statuses to the plant's
+ * functions (sleigh_plant.c), which do the work.
  */
-#include <stdint.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-
-#include "sleigh_forward.h"
-#include "sleigh_host.h"
+#include "sleigh_plant.h"
 
 /* ------------------------------------------------------------ mask table */
 
-#define ANY SLEIGH_ANY_INTERFACE
-#define ME SLEIGH_ME
-#define CS SLEIGH_CS
 #define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
@@ -59,134 +53,40 @@
 #define MASK_fmi2GetContinuousStates ME, GET_PHASES
 #define MASK_fmi2GetNominalsOfContinuousStates ME, ALL_PHASES
 
-/* Declares the function's name and its checked instance h; returns
- * fmi2Error (after the host logged why) when the call is not allowed. */
-#define ENTER(c, fn)                                                        \
-    const char *const function = #fn;                                       \
-    SleighHost *const h = sleigh_host_enter((c), function, MASK_##fn);      \
-    if (h == NULL) return fmi2Error
+/* The functions every FMI 2.0 glue has alike (they check the table above). */
+#include "sleigh_fmi2_glue.h"
 
-#define FAIL(...) ((fmi2Status)sleigh_host_error(h, function, __VA_ARGS__))
+/* --------------------------------------------------------- the version */
 
-/* --------------------------------------------------------- translation */
-
-typedef char statuses_agree[(fmi2OK == (int)SLEIGH_OK && fmi2Warning == (int)SLEIGH_WARNING &&
-                             fmi2Discard == (int)SLEIGH_DISCARD &&
-                             fmi2Error == (int)SLEIGH_ERROR) ? 1 : -1];
-typedef char types_agree[(sizeof(fmi2ValueReference) == sizeof(unsigned) &&
-                          sizeof(fmi2Integer) == sizeof(int32_t)) ? 1 : -1];
-
-static fmi2Status status(SleighStatus s) { return (fmi2Status)s; }
-static const unsigned *vrs(const fmi2ValueReference vr[]) { return (const unsigned *)vr; }
-
-/* The FMI 2.0 logger takes a printf format: escape any '%'. */
-static void emit(const SleighHost *h, SleighStatus s, const char *category, const char *message)
-{
-    char escaped[2 * SLEIGH_LOG_SIZE];
-    size_t i, j = 0;
-    for (i = 0; message[i] != '\0' && j + 2 < sizeof escaped; ++i) {
-        if (message[i] == '%') escaped[j++] = '%';
-        escaped[j++] = message[i];
-    }
-    escaped[j] = '\0';
-    ((fmi2CallbackLogger)h->logger)(h->environment, h->instance_name, status(s), category, escaped);
-}
+static const SleighPlantDialect PLANT = {
+    {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
+    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
+    0};
 
 static const SleighHostDialect DIALECT = {
     {"Real", "step complete", "step failed",
-     "an input cannot be set after a discarded step or fmi2Terminate", "GUID"},
-    {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
+     "an input cannot be set after a discarded step or fmi2Terminate", "GUID", "Real"},
+    SLEIGH_GUID,
     0x534C4731u, /* "SLG1" */
-    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
-    N_LOG_CATEGORIES, 0, 0, 0, 0, emit};
+    SLEIGH_LOG_BIT(N_LOG_CATEGORIES) - 1u, /* every category */
+    0, 0, 0, emit, &SLEIGH_PLANT_MODEL, &PLANT};
 
 /* ------------------------------------- the functions forwarded alike */
 
-typedef fmi2Component INSTANCE_T; typedef fmi2FMUstate STATE_T; typedef fmi2Byte BYTE_T;
-typedef fmi2Real REAL_T; typedef fmi2Boolean BOOLEAN_T; typedef fmi2String STRING_T;
-#define AS_FMI2_FUNCTION(fmi2_name, fmi3_name, parameters, call) \
-    SLEIGH_FORWARD_FUNCTION(fmi2Status, fmi2_name, parameters, call)
-SLEIGH_FORWARDED(AS_FMI2_FUNCTION)
-
-/* ------------------------------------------------------- common functions */
-
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
-
-fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
-                              fmi2String fmuResourceLocation,
-                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
-                              fmi2Boolean loggingOn)
-{
-    SleighInstantiation args;
-    (void)fmuResourceLocation;
-    (void)visible;
-    if (functions == NULL || functions->allocateMemory == NULL || functions->freeMemory == NULL)
-        return NULL;
-    args.function = "fmi2Instantiate";
-    args.interface = fmuType == fmi2CoSimulation ? SLEIGH_CS : SLEIGH_ME;
-    args.instance_name = instanceName;
-    args.token = fmuGUID;
-    args.logging_on = loggingOn;
-    args.logger = (SleighGenericFunction)functions->logger;
-    args.environment = functions->componentEnvironment;
-    args.allocate = functions->allocateMemory;
-    args.release = functions->freeMemory;
-    if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
-        sleigh_host_refuse_instantiation(&DIALECT, &args, "unknown fmuType %d", (int)fmuType);
-        return NULL;
-    }
-    return sleigh_host_instantiate(&DIALECT, &args);
-}
-
-void fmi2FreeInstance(fmi2Component c) { sleigh_host_free((SleighHost *)c); }
-
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
-{
-    ENTER(c, fmi2SetupExperiment);
-    return status(sleigh_host_start(h, function, toleranceDefined, tolerance, startTime,
-                                    stopTimeDefined, stopTime));
-}
-
-fmi2Status fmi2EnterInitializationMode(fmi2Component c)
-{
-    ENTER(c, fmi2EnterInitializationMode);
-    return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
-}
+SLEIGH_FORWARDED_PLANT(AS_FMI2_FUNCTION)
 
 /* ------------------------------------------------------------ get and set */
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{
-    ENTER(c, fmi2GetReal);
-    return status(sleigh_host_get_real(h, function, vrs(vr), nvr, value));
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                       const fmi2Real value[])
-{
-    ENTER(c, fmi2SetReal);
-    return status(sleigh_host_set_real(h, function, vrs(vr), nvr, value));
-}
+VALUE_ACCESS(fmi2GetReal, fmi2Real, , sleigh_plant_get_real)
+VALUE_ACCESS(fmi2SetReal, fmi2Real, const, sleigh_plant_set_real)
 
 /* The getters and setters of the types this FMU has no variable of. */
-#define NO_SUCH_TYPE(access, Type, CType, constness)                                         \
-    fmi2Status fmi2##access##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, \
-                                  constness CType value[])                                   \
-    {                                                                                        \
-        ENTER(c, fmi2##access##Type);                                                        \
-        return status(sleigh_host_no_such_variables(h, function, #Type, vrs(vr), nvr, value, \
-                                                    nvr));                                   \
-    }
 NO_SUCH_TYPE(Get, Integer, fmi2Integer, )
 NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
 NO_SUCH_TYPE(Get, String, fmi2String, )
 NO_SUCH_TYPE(Set, Integer, fmi2Integer, const)
 NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
 NO_SUCH_TYPE(Set, String, fmi2String, const)
-
-/* ---------------------------------------------------------------- FMU state */
 
 /* ------------------------------------------------- directional derivatives */
 
@@ -195,8 +95,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
     ENTER(c, fmi2GetDirectionalDerivative);
-    return status(sleigh_host_derivatives(h, function, 0, vrs(vUnknown_ref), nUnknown,
-                                          vrs(vKnown_ref), nKnown, dvKnown, dvUnknown));
+    return status(sleigh_plant_derivatives(h, function, 0, vrs(vUnknown_ref), nUnknown,
+                                           vrs(vKnown_ref), nKnown, dvKnown, dvUnknown));
 }
 
 /* --------------------------------------------------------- co-simulation */
@@ -205,25 +105,8 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
                                        const fmi2Integer order[], const fmi2Real value[])
 {
     ENTER(c, fmi2SetRealInputDerivatives);
-    return status(sleigh_host_set_input_derivatives(h, function, vrs(vr), nvr,
-                                                    (const int32_t *)order, value));
-}
-
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                        const fmi2Integer order[], fmi2Real value[])
-{
-    ENTER(c, fmi2GetRealOutputDerivatives);
-    return status(sleigh_host_output_derivatives(h, function, vrs(vr), nvr,
-                                                 (const int32_t *)order, value));
-}
-
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
-                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
-{
-    ENTER(c, fmi2DoStep);
-    (void)noSetFMUStatePriorToCurrentPoint;
-    return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
-                                      communicationStepSize, NULL));
+    return status(sleigh_plant_set_input_derivatives(h, function, vrs(vr), nvr,
+                                                     (const int32_t *)order, value));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
@@ -237,7 +120,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
     ENTER(c, fmi2GetStatus);
     if (value == NULL) return FAIL("value is NULL");
     if (s != fmi2DoStepStatus) return FAIL("status kind %d is not an fmi2Status", (int)s);
-    *value = h->data.phase == PHASE_STEP_FAILED ? fmi2Discard : fmi2OK;
+    *value = sleigh_plant(h)->data.phase == PHASE_STEP_FAILED ? fmi2Discard : fmi2OK;
     return fmi2OK;
 }
 
@@ -246,7 +129,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     ENTER(c, fmi2GetRealStatus);
     if (value == NULL) return FAIL("value is NULL");
     if (s != fmi2LastSuccessfulTime) return FAIL("status kind %d is not a Real status", (int)s);
-    *value = h->data.last_successful_time;
+    *value = sleigh_plant(h)->data.last_successful_time;
     return fmi2OK;
 }
 
@@ -290,11 +173,10 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 {
     ENTER(c, fmi2CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (sleigh_host_completed_integrator_step(h, function, enterEventMode != NULL &&
-                                                               terminateSimulation != NULL))
+    if (sleigh_plant_completed_integrator_step(h, function, enterEventMode != NULL &&
+                                                                terminateSimulation != NULL))
         return fmi2Error;
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
     return fmi2OK;
 }
-
