@@ -1,7 +1,7 @@
 """Execution back-ends of a sweep: in this process or a local process pool (a Dask cluster:
-:mod:`harness.sweeps.cluster`).
-Each yields lists of rows as they finish; a worker keeps one FMU instance per thread and
-resets it per point.
+:mod:`harness.sweeps.cluster`).  Each yields lists of rows as they finish, with a bounded
+window of tasks in flight (the points are made into chunks only as tasks finish); a
+worker keeps one FMU instance per thread and resets it per point.
 
 The FMU travels as an :class:`FmuSource`: its sha256 and either a path (the local pool:
 the same machine) or its bytes (Dask: the workers need no shared path).  A worker checks
@@ -136,8 +136,8 @@ def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> l
                          f"{exc.strerror or exc}") from None
 
 
-def _chunks(points: Sequence[tuple[float, float]], workers: int, *, max_chunk: int = None,
-            tasks_per_worker: int = None) -> Iterator[tuple[tuple[float, float], ...]]:
+def _chunks(points: Sequence[tuple[float, float]], workers: int, *, max_chunk: int | None = None,
+            tasks_per_worker: int | None = None) -> Iterator[tuple[tuple[float, float], ...]]:
     """The points in chunks of equal size (at most ``max_chunk``; about ``tasks_per_worker``
     per worker), made one at a time."""
     max_chunk = MAX_CHUNK if max_chunk is None else max_chunk

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import SweepError
 from . import storage
-from .rows import CSV_HEADER
+from .rows import CSV_HEADER, SweepRow
 from .spec import SweepGrid
 
 __all__ = ["RowIndex", "CSV_SOURCE", "JOURNAL_SOURCE"]
@@ -53,10 +53,13 @@ class RowIndex:
         """Grid indices of the points without a row, ascending."""
         return np.flatnonzero(self.source < 0)
 
-    def _line(self, index: int) -> bytes:
-        path = self.paths[int(self.source[index])]
-        with open(path, "rb") as stream:
-            return os.pread(stream.fileno(), int(self.length[index]), int(self.offset[index]))
+    def _line(self, index: int, descriptors: dict[int, int]) -> bytes:
+        """The row of grid point ``index`` as it is in its file (``descriptors``: the files
+        opened so far, by source, opened here when needed)."""
+        source = int(self.source[index])
+        if source not in descriptors:
+            descriptors[source] = os.open(self.paths[source], os.O_RDONLY)
+        return os.pread(descriptors[source], int(self.length[index]), int(self.offset[index]))
 
     def _line_number(self, index: int) -> int:
         """1-based line number of the row of grid point ``index`` (error messages only)."""
@@ -82,17 +85,26 @@ class RowIndex:
 
     def _read(self, path: Path, source: int, stream, offset: int, *, first_line: int) -> None:
         self.paths[source] = path
+        descriptors: dict[int, int] = {}
+        try:
+            self._read_lines(path, source, stream, offset, first_line, descriptors)
+        finally:
+            for fd in descriptors.values():
+                os.close(fd)
+
+    def _read_lines(self, path: Path, source: int, stream, offset: int, first_line: int,
+                    descriptors: dict[int, int]) -> None:
         previous = -1
         for number, at, raw, row in storage.checked_lines(path, stream, first_line, offset):
             index = self.grid.index(row.key)
             if index is None:
                 raise storage.not_in_grid(path, number, row)
-            if len(raw) > np.iinfo(self.length.dtype).max:  # pragma: no cover - parse refuses
+            if len(raw) > np.iinfo(self.length.dtype).max:  # a row the sweep wrote is ~150 bytes
                 raise SweepError(f"{path} line {number} is too long for a sweep row")
             held = int(self.source[index])
             if held == source:
                 raise storage.repeated(path, number, row, self._line_number(index))
-            if held >= 0 and self._line(index) != raw:
+            if held >= 0 and self._line(index, descriptors) != raw:
                 other = self.paths[held]
                 raise SweepError(f"{path} line {number} gives A = {row.A!r}, Omega = "
                                  f"{row.forcing_frequency!r} other values than {other.name}")
@@ -110,20 +122,14 @@ class RowIndex:
         """The indexed rows into ``path`` in grid order (through ``path.tmp``, fsynced, then
         renamed over ``path``; the sources are read before the rename, so ``path`` may be
         one of them), each row rewritten as the sweep writes it."""
-        from .rows import SweepRow
-
         temporary = path.with_name(path.name + ".tmp")
         descriptors: dict[int, int] = {}
         try:
-            for source, source_path in self.paths.items():
-                descriptors[source] = os.open(source_path, os.O_RDONLY)
             out = open(temporary, "wb", buffering=WRITE_BUFFER)
             with out:
                 out.write(CSV_HEADER.encode())
                 for index in np.flatnonzero(self.source >= 0):
-                    raw = os.pread(descriptors[int(self.source[index])], int(self.length[index]),
-                                   int(self.offset[index]))
-                    row = SweepRow.parse(raw.decode("ascii"))
+                    row = SweepRow.parse(self._line(int(index), descriptors).decode("ascii", "replace"))
                     if row is None:  # the file changed under the sweep
                         raise SweepError(f"{self.paths[int(self.source[index])]} changed while "
                                          "the sweep ran (a row is no longer where it was)")
