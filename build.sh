@@ -88,7 +88,8 @@ compile_sources() {
 # compile_master OUT [extra flags...]: the native master's shared library, if out of date.
 compile_master() {
     local out=$1; shift
-    if [ -f "$out" ] && [ "$out" -nt "$MASTER_SOURCE" ] && [ "$out" -nt build.sh ]; then return 0; fi
+    if [ -f "$out" ] && [ "$out" -nt "$MASTER_SOURCE" ] && [ "$out" -nt "${MASTER_SOURCE%.c}.h" ] \
+        && [ "$out" -nt build.sh ]; then return 0; fi
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
     "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$MASTER_SOURCE"
@@ -268,7 +269,7 @@ run_valgrind() {
     memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
     # The native master (issue 13): the turn's loop of both FMI 2.0 instances in one call.
     compile_master build/valgrind/master/sleigh_master.so -g
-    "$CC" "${driver_flags[@]}" -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
     memcheck native-master build/valgrind/master_driver build/valgrind/fmi2/ChaplyginSleigh.so \
         build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so
 }

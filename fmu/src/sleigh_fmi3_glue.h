@@ -320,70 +320,30 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
     UNSUPPORTED(fmi3GetVariableDependencies, IN_XML)
 }
 
-fmi3Status fmi3GetClock(fmi3Instance instance, VR_ARGS, fmi3Clock values[])
-{
-    UNUSED_VR_ARGS, (void)values;
-    UNSUPPORTED(fmi3GetClock, NO_CLOCKS)
-}
+/* A clock function of this FMU, which has no clocks: its name, the (void) casts of its own
+ * parameters, then those parameters (after the value references). */
+#define NO_CLOCK(fn, unused, ...)                                  \
+    fmi3Status fn(fmi3Instance instance, VR_ARGS, __VA_ARGS__) \
+    {                                                          \
+        UNUSED_VR_ARGS, unused;                                \
+        UNSUPPORTED(fn, NO_CLOCKS)                             \
+    }
 
-fmi3Status fmi3SetClock(fmi3Instance instance, VR_ARGS, const fmi3Clock values[])
-{
-    UNUSED_VR_ARGS, (void)values;
-    UNSUPPORTED(fmi3SetClock, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, VR_ARGS, fmi3Float64 intervals[],
-                                  fmi3IntervalQualifier qualifiers[])
-{
-    UNUSED_VR_ARGS, (void)intervals, (void)qualifiers;
-    UNSUPPORTED(fmi3GetIntervalDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, VR_ARGS, fmi3UInt64 counters[],
-                                   fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions, (void)qualifiers;
-    UNSUPPORTED(fmi3GetIntervalFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, VR_ARGS, fmi3Float64 shifts[])
-{
-    UNUSED_VR_ARGS, (void)shifts;
-    UNSUPPORTED(fmi3GetShiftDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3GetShiftFraction(fmi3Instance instance, VR_ARGS, fmi3UInt64 counters[],
-                                fmi3UInt64 resolutions[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
-    UNSUPPORTED(fmi3GetShiftFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, VR_ARGS, const fmi3Float64 intervals[])
-{
-    UNUSED_VR_ARGS, (void)intervals;
-    UNSUPPORTED(fmi3SetIntervalDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, VR_ARGS, const fmi3UInt64 counters[],
-                                   const fmi3UInt64 resolutions[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
-    UNSUPPORTED(fmi3SetIntervalFraction, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, VR_ARGS, const fmi3Float64 shifts[])
-{
-    UNUSED_VR_ARGS, (void)shifts;
-    UNSUPPORTED(fmi3SetShiftDecimal, NO_CLOCKS)
-}
-
-fmi3Status fmi3SetShiftFraction(fmi3Instance instance, VR_ARGS, const fmi3UInt64 counters[],
-                                const fmi3UInt64 resolutions[])
-{
-    UNUSED_VR_ARGS, (void)counters, (void)resolutions;
-    UNSUPPORTED(fmi3SetShiftFraction, NO_CLOCKS)
-}
+NO_CLOCK(fmi3GetClock, (void)values, fmi3Clock values[])
+NO_CLOCK(fmi3SetClock, (void)values, const fmi3Clock values[])
+NO_CLOCK(fmi3GetIntervalDecimal, ((void)intervals, (void)qualifiers),
+         fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
+NO_CLOCK(fmi3GetIntervalFraction, ((void)counters, (void)resolutions, (void)qualifiers),
+         fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
+NO_CLOCK(fmi3GetShiftDecimal, (void)shifts, fmi3Float64 shifts[])
+NO_CLOCK(fmi3GetShiftFraction, ((void)counters, (void)resolutions),
+         fmi3UInt64 counters[], fmi3UInt64 resolutions[])
+NO_CLOCK(fmi3SetIntervalDecimal, (void)intervals, const fmi3Float64 intervals[])
+NO_CLOCK(fmi3SetIntervalFraction, ((void)counters, (void)resolutions),
+         const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
+NO_CLOCK(fmi3SetShiftDecimal, (void)shifts, const fmi3Float64 shifts[])
+NO_CLOCK(fmi3SetShiftFraction, ((void)counters, (void)resolutions),
+         const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
 
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
                                       fmi3Float64 activationTime)

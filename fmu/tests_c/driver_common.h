@@ -18,15 +18,7 @@
 
 #include "sleigh_variables.h" /* SLEIGH_GUID: the FMI 2.0 GUID, the FMI 3.0 token */
 
-static int failures = 0;
-
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            ++failures;                                                              \
-        }                                                                            \
-    } while (0)
+#include "driver_check.h"
 
 static void *symbol(void *lib, const char *name)
 {

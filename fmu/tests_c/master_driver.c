@@ -13,6 +13,8 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "driver_check.h"
+#include "master.h" /* the structures and the entry points of harness/native/master.c */
 #include "sleigh_variables.h" /* SLEIGH_GUID */
 
 #define CONTROLLER_GUID "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
@@ -21,31 +23,7 @@
 #define CONTROLLER_WIDTH 3
 
 typedef struct {
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2SetRealInputDerivativesTYPE *set_input_derivatives;
-    fmi2GetRealOutputDerivativesTYPE *get_output_derivatives;
-    fmi2DoStepTYPE *do_step;
-} MasterApi;
-
-typedef struct {
-    int status, instance, call;
-    size_t point;
-    double time;
-} MasterFailure;
-
-typedef struct {
-    fmi2ValueReference plant_theta, plant_omega, plant_tau;
-    fmi2ValueReference controller_theta, controller_omega, controller_tau;
-} MasterLinks;
-
-typedef int RunTYPE(const MasterApi *, fmi2Component, const MasterApi *, fmi2Component,
-                    const MasterLinks *, int, const double *, size_t, const fmi2ValueReference *,
-                    size_t, double *, const fmi2ValueReference *, size_t, double *,
-                    MasterFailure *);
-
-typedef struct {
-    MasterApi loop;
+    SleighMasterApi loop;
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2SetupExperimentTYPE *setup_experiment;
@@ -56,15 +34,6 @@ typedef struct {
     fmi2SetIntegerTYPE *set_integer;
 } Fmi2;
 
-static int failures = 0;
-
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            ++failures;                                                              \
-        }                                                                            \
-    } while (0)
 
 static void *open_or_die(const char *path) {
     void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
@@ -127,12 +96,12 @@ int main(int argc, char **argv) {
     static double controller_rows[POINTS * CONTROLLER_WIDTH];
     const fmi2ValueReference plant_recorded[PLANT_WIDTH] = {1, 2, 3, 4, 5, 6, 7, 15, 16};
     const fmi2ValueReference controller_recorded[CONTROLLER_WIDTH] = {2, 3, 4};
-    const MasterLinks links = {3, 2, 0, 0, 1, 2};
+    const SleighMasterLinks links = {3, 2, 0, 0, 1, 2};
     const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     Fmi2 plant_api, controller_api;
-    RunTYPE *run;
+    SleighMasterRunTYPE *run;
     int (*abi)(void);
-    MasterFailure failure;
+    SleighMasterFailure failure;
     double first_theta_mean;
     size_t k;
     int round;

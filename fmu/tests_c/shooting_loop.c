@@ -48,18 +48,6 @@ static const int MAX_ITERATIONS = 40, POLISH_ITERATIONS = 3, TRANSIENT = 4;
 static const int FALLBACKS[3] = {28, 224, 1792};
 
 typedef struct {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup_experiment;
-    fmi2EnterInitializationModeTYPE *enter_init;
-    fmi2ExitInitializationModeTYPE *exit_init;
-    fmi2ResetTYPE *reset;
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2DoStepTYPE *do_step;
-} Api;
-
-typedef struct {
     Api api;
     fmi2Component c;
     fmi2ValueReference start_vr[N_START], state_vr[5];
@@ -285,18 +273,7 @@ int main(int argc, char **argv) {
 
     void *library = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (library == NULL) die(dlerror());
-#define LOAD(field, name) do { void *address = symbol(library, name); \
-        memcpy(&s.api.field, &address, sizeof address); } while (0)
-    LOAD(instantiate, "fmi2Instantiate");
-    LOAD(free_instance, "fmi2FreeInstance");
-    LOAD(setup_experiment, "fmi2SetupExperiment");
-    LOAD(enter_init, "fmi2EnterInitializationMode");
-    LOAD(exit_init, "fmi2ExitInitializationMode");
-    LOAD(reset, "fmi2Reset");
-    LOAD(set_real, "fmi2SetReal");
-    LOAD(get_real, "fmi2GetReal");
-    LOAD(do_step, "fmi2DoStep");
-#undef LOAD
+    s.api = load_api(library);
     const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     s.c = s.api.instantiate("shooting_loop", fmi2CoSimulation, argv[2], "", &callbacks,
                             fmi2False, fmi2False);

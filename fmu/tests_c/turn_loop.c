@@ -28,19 +28,6 @@
 
 #define MAX_REPEATS 64
 
-typedef struct {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup_experiment;
-    fmi2EnterInitializationModeTYPE *enter_init;
-    fmi2ExitInitializationModeTYPE *exit_init;
-    fmi2ResetTYPE *reset;
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2SetRealInputDerivativesTYPE *set_derivatives;
-    fmi2DoStepTYPE *do_step;
-} Api;
-
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
     (void)env; (void)name; (void)category;
@@ -128,21 +115,7 @@ int main(int argc, char **argv) {
 
     void *library = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (library == NULL) die(dlerror());
-    /* POSIX guarantees the object-to-function pointer conversion of dlsym. */
-    Api api;
-#define LOAD(field, name) do { void *address = symbol(library, name); \
-        memcpy(&api.field, &address, sizeof address); } while (0)
-    LOAD(instantiate, "fmi2Instantiate");
-    LOAD(free_instance, "fmi2FreeInstance");
-    LOAD(setup_experiment, "fmi2SetupExperiment");
-    LOAD(enter_init, "fmi2EnterInitializationMode");
-    LOAD(exit_init, "fmi2ExitInitializationMode");
-    LOAD(reset, "fmi2Reset");
-    LOAD(set_real, "fmi2SetReal");
-    LOAD(get_real, "fmi2GetReal");
-    LOAD(set_derivatives, "fmi2SetRealInputDerivatives");
-    LOAD(do_step, "fmi2DoStep");
-#undef LOAD
+    Api api = load_api(library);
     const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     fmi2Component c = api.instantiate("turn_loop", fmi2CoSimulation, guid, "", &callbacks,
                                       fmi2False, fmi2False);

@@ -19,52 +19,9 @@
  * instance, which call, the point index and its time go into *failure and the status is
  * returned (the FMU's own message went to its logger, i.e. to the harness).
  */
-#include <stddef.h>
-
-#include "fmi2Functions.h"
-
-#if defined(_WIN32)
-#define SLEIGH_MASTER_EXPORT __declspec(dllexport)
-#else
-#define SLEIGH_MASTER_EXPORT __attribute__((visibility("default")))
-#endif
-
-/* Bumped whenever a structure or signature below changes (checked by the binding). */
-#define SLEIGH_MASTER_ABI 1
-
-/* The FMI 2.0 entry points the loop calls, per instance. */
-typedef struct {
-    fmi2SetRealTYPE *set_real;
-    fmi2GetRealTYPE *get_real;
-    fmi2SetRealInputDerivativesTYPE *set_input_derivatives;
-    fmi2GetRealOutputDerivativesTYPE *get_output_derivatives;
-    fmi2DoStepTYPE *do_step;
-} SleighMasterApi;
-
-/* What failed: instance 0 plant, 1 controller; call one of SleighMasterCall. */
-typedef struct {
-    int status;
-    int instance;
-    int call;
-    size_t point;
-    double time;
-} SleighMasterFailure;
-
-enum SleighMasterCall {
-    CALL_GET_REAL = 0,
-    CALL_SET_REAL = 1,
-    CALL_GET_OUTPUT_DERIVATIVES = 2,
-    CALL_SET_INPUT_DERIVATIVES = 3,
-    CALL_DO_STEP = 4
-};
+#include "master.h"
 
 enum { PLANT = 0, CONTROLLER = 1 };
-
-/* The value references of the three connections. */
-typedef struct {
-    fmi2ValueReference plant_theta, plant_omega, plant_tau;
-    fmi2ValueReference controller_theta, controller_omega, controller_tau;
-} SleighMasterLinks;
 
 SLEIGH_MASTER_EXPORT int sleigh_master_abi(void) { return SLEIGH_MASTER_ABI; }
 

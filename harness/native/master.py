@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
+from ..fmu.release import release_fmi2_instance
 
 __all__ = ["ControllerFmu", "run_native", "native_available", "default_library_path",
            "default_controller_path", "load_library", "CONTROLLER_RECORDED", "ABI"]
@@ -227,16 +228,7 @@ class ControllerFmu:
         if not self._open:
             return
         self._open = False
-        try:
-            if self._initialized:
-                self.fmu.terminate()
-        except Exception:  # a failed step: freeing is all that is left
-            pass
-        self.fmu.freeInstance()
-        try:
-            self.fmu.freeLibrary()
-        except Exception:
-            pass
+        release_fmi2_instance(self.fmu, terminate=self._initialized)
         self._cleanup()
 
     def __enter__(self) -> "ControllerFmu":

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from ..errors import SspError
+from ..fmu.release import release_fmi2_instance
 
 __all__ = ["Fmi2Slave"]
 
@@ -165,15 +166,7 @@ class Fmi2Slave:
         if not self._open:
             return
         self._open = False
-        try:
-            self.fmu.terminate()
-        except Exception:
-            pass
-        self.fmu.freeInstance()
-        try:
-            self.fmu.freeLibrary()
-        except Exception:
-            pass
+        release_fmi2_instance(self.fmu, terminate=True)
         self._cleanup()
 
     def __enter__(self) -> "Fmi2Slave":
