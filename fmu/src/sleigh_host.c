@@ -1,9 +1,11 @@
 /*
  * The generic host layer behind both FMI versions and both models; see
- * sleigh_host.h.  No FMI types, no model, no mutable global.
+ * sleigh_host.h.  No FMI types, no model; one mutable global, the
+ * registry of live instances (below).
  */
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "sleigh_host.h"
@@ -161,6 +163,114 @@ static const char *phase_name(const SleighHost *h, unsigned phase)
     return sleigh_phase_name(&h->dialect->names, phase);
 }
 
+/* ------------------------------------------------------ live instances */
+
+/*
+ * Every instance this binary instantiated and has not freed: a set of
+ * addresses (open addressing, linear probing, at most half full), shared by
+ * all instances and threads, behind a spin lock made of GCC atomics (no
+ * thread library: the binaries need nothing newer than their libc).  A
+ * pointer is looked up, never dereferenced, before anything reads the
+ * instance: a freed, foreign or wild pointer is refused.  A lookup is a
+ * hash and, at half load, one or two compares.  The table is the process's
+ * (calloc/free), gone with the last instance.
+ */
+static struct {
+    unsigned char lock;
+    size_t capacity; /* 0 or a power of two */
+    size_t count;
+    const void **slots;
+} live_instances;
+
+static void registry_lock(void)
+{
+    while (__atomic_test_and_set(&live_instances.lock, __ATOMIC_ACQUIRE))
+        while (__atomic_load_n(&live_instances.lock, __ATOMIC_RELAXED)) {
+        }
+}
+
+static void registry_unlock(void) { __atomic_clear(&live_instances.lock, __ATOMIC_RELEASE); }
+
+static size_t address_hash(const void *p, size_t capacity)
+{
+    uint64_t x = (uint64_t)(uintptr_t)p;
+    x ^= x >> 29;
+    x *= 0x9E3779B97F4A7C15ull;
+    return (size_t)(x >> 32) & (capacity - 1u);
+}
+
+/* The slot holding p, or the empty slot where it would go (lock held, capacity > 0). */
+static size_t registry_slot(const void *p)
+{
+    size_t i = address_hash(p, live_instances.capacity);
+    while (live_instances.slots[i] != NULL && live_instances.slots[i] != p)
+        i = (i + 1u) & (live_instances.capacity - 1u);
+    return i;
+}
+
+static int registry_contains(const void *p)
+{
+    int found;
+    registry_lock();
+    found = live_instances.capacity > 0 && live_instances.slots[registry_slot(p)] == p;
+    registry_unlock();
+    return found;
+}
+
+/* 0, or -1 when out of memory (nothing changed). */
+static int registry_add(const void *p)
+{
+    registry_lock();
+    if (2u * (live_instances.count + 1u) > live_instances.capacity) {
+        const size_t capacity = live_instances.capacity ? 2u * live_instances.capacity : 16u;
+        const void **old = live_instances.slots, **slots =
+            (const void **)calloc(capacity, sizeof *slots);
+        const size_t old_capacity = live_instances.capacity;
+        size_t k;
+        if (slots == NULL) {
+            registry_unlock();
+            return -1;
+        }
+        live_instances.slots = slots;
+        live_instances.capacity = capacity;
+        for (k = 0; k < old_capacity; ++k)
+            if (old[k] != NULL) slots[registry_slot(old[k])] = old[k];
+        free((void *)old);
+    }
+    live_instances.slots[registry_slot(p)] = p;
+    live_instances.count++;
+    registry_unlock();
+    return 0;
+}
+
+/* 1 if p was live (it is no longer), else 0. */
+static int registry_remove(const void *p)
+{
+    size_t i, j, mask;
+    registry_lock();
+    if (live_instances.capacity == 0 || live_instances.slots[i = registry_slot(p)] != p) {
+        registry_unlock();
+        return 0;
+    }
+    mask = live_instances.capacity - 1u;
+    /* Backward-shift deletion: every later entry of the run stays findable. */
+    for (j = (i + 1u) & mask; live_instances.slots[j] != NULL; j = (j + 1u) & mask) {
+        const size_t home = address_hash(live_instances.slots[j], live_instances.capacity);
+        if (((j - home) & mask) >= ((j - i) & mask)) {
+            live_instances.slots[i] = live_instances.slots[j];
+            i = j;
+        }
+    }
+    live_instances.slots[i] = NULL;
+    if (--live_instances.count == 0) {
+        free((void *)live_instances.slots);
+        live_instances.slots = NULL;
+        live_instances.capacity = 0;
+    }
+    registry_unlock();
+    return 1;
+}
+
 /* ---------------------------------------------------------- lifecycle */
 
 /* A stand-in instance whose only use is the host's logger. */
@@ -231,6 +341,13 @@ SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
     sleigh_log_defaults(h->logging, args->logging_on ? model->logging_on : 0u);
     model->init(h);
     model->reset(h);
+    if (registry_add(h) != 0) {
+        if (model->release != NULL) model->release(h);
+        h->release(h->instance_name);
+        h->release(h);
+        sleigh_host_error(&probe, args->function, "out of memory");
+        return NULL;
+    }
     return h;
 }
 
@@ -245,7 +362,7 @@ static void discard_state(SleighHost *h, SleighSavedState *s, int drop_payload)
 void sleigh_host_free(SleighHost *h)
 {
     SleighSavedState *s, *next;
-    if (h == NULL) return;
+    if (h == NULL || !registry_remove(h)) return; /* already freed, or never an instance */
     for (s = h->states; s != NULL; s = next) {
         next = s->next;
         discard_state(h, s, 1);
@@ -259,7 +376,8 @@ SleighHost *sleigh_host_enter(void *instance, const char *function, int interfac
                               unsigned allowed)
 {
     SleighHost *h = (SleighHost *)instance;
-    if (h == NULL) return NULL;
+    /* Unknown (freed, foreign, wild): nothing to log through. */
+    if (h == NULL || !registry_contains(h)) return NULL;
     if (interface != SLEIGH_ANY_INTERFACE && (int)h->interface != interface) {
         sleigh_host_error(h, function, "only for %s",
                           interface == SLEIGH_CS ? "co-simulation" : "model exchange");

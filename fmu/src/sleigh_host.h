@@ -5,7 +5,9 @@
  * (fmi2_glue.c, fmi3_glue.c, controller_fmi2.c, controller_fmi3.c) do
  * alike, written once.  Instantiation and the instance name, the allocator
  * pair, logging through one message buffer, log categories, the interface
- * and phase check on entry, the registry of the FMU states an instance
+ * and phase check on entry (of an instance found in the registry of live
+ * instances: a freed, foreign or wild pointer is refused, never
+ * dereferenced), the registry of the FMU states an instance
  * allocated and every FMU-state function.  No FMI types and no model: each
  * model describes itself once (a SleighModel: its instance size, its FMU
  * state's payload and how it is saved, restored, serialised and read back,
@@ -233,11 +235,16 @@ SleighHost *sleigh_host_instantiate(const SleighHostDialect *dialect,
 void sleigh_host_refuse_instantiation(const SleighHostDialect *dialect,
                                       const SleighInstantiation *args, const char *format, ...)
     SLEIGH_PRINTF(3, 4);
-/* Frees the instance and every FMU state it still holds. */
+/* Frees the instance and every FMU state it still holds; a pointer that is
+ * not a live instance of this binary (freed already, foreign, wild) is left
+ * alone. */
 void sleigh_host_free(SleighHost *h);
 
-/* The instance, or NULL (after logging why) when the call is not allowed
- * now: a NULL instance, the wrong interface, a phase outside allowed. */
+/* The instance, or NULL when the call is not allowed now: a NULL pointer or
+ * one that is not a live instance (looked up in the registry of live
+ * instances before anything is read through it; nothing is logged, there
+ * is no logger to log through), or, after logging why, the wrong interface
+ * or a phase outside allowed. */
 SleighHost *sleigh_host_enter(void *instance, const char *function, int interface,
                               unsigned allowed);
 
