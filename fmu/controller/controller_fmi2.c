@@ -55,7 +55,7 @@ static const SleighHostDialect DIALECT = {
      "Real and Integer"},
     GUID,
     0x43544C32u, /* "CTL2", also the first word of a serialised state */
-    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_CALLS),
+    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) | SLEIGH_LOG_BIT(LOG_CALLS),
     0, 0, 0, emit, &CTRL_MODEL, NULL};
 
 /* ------------------------------------------------------------ get and set */

@@ -50,7 +50,7 @@ static const SleighHostDialect DIALECT = {
      "instantiationToken", "Float64 and Int32"},
     TOKEN,
     0x43544C33u, /* "CTL3", also the first word of a serialised state */
-    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_CALLS),
+    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) | SLEIGH_LOG_BIT(LOG_CALLS),
     1, 1, CVR_TIME, emit, &CTRL_MODEL, NULL};
 
 /* ------------------------------------------------------------ get and set */

@@ -507,7 +507,9 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
 
 const SleighModel CTRL_MODEL = {
     "instance", SLEIGH_INTERFACE_BIT(SLEIGH_CS), sizeof(CtrlInstance), sizeof(CtrlData),
-    SLEIGH_LOG_BIT(LOG_CALLS),
+    /* loggingOn alone: errors and discards only; the per-step lines of
+     * logCalls only when named in SetDebugLogging (a line costs ~20 times a step). */
+    0u,
     ctrl_init, ctrl_reset, ctrl_release,
     ctrl_save, ctrl_restore, ctrl_drop,
     ctrl_serial_size, ctrl_encode, ctrl_decode,

@@ -37,7 +37,8 @@
 
   <LogCategories>
     <Category name="logStatusError" description="Errors (always logged)"/>
-    <Category name="logCalls" description="Every fmi2DoStep (the sample it commits)"/>
+    <Category name="logStatusDiscard" description="A step or output refused as non-finite (always logged)"/>
+    <Category name="logCalls" description="Every fmi2DoStep (the sample it commits); off unless named in fmi2SetDebugLogging, even with loggingOn"/>
   </LogCategories>
 
   <DefaultExperiment startTime="0" stopTime="300" stepSize="0.05"/>

@@ -36,7 +36,8 @@
 
   <LogCategories>
     <Category name="logStatusError" description="Errors (always logged)"/>
-    <Category name="logCalls" description="Every fmi3DoStep (the sample it commits)"/>
+    <Category name="logStatusDiscard" description="A step or output refused as non-finite (always logged)"/>
+    <Category name="logCalls" description="Every fmi3DoStep (the sample it commits); off unless named in fmi3SetDebugLogging, even with loggingOn"/>
   </LogCategories>
 
   <DefaultExperiment startTime="0" stopTime="300" stepSize="0.05"/>
