@@ -18,6 +18,7 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
 
 from helpers.controller_host import (ERROR, GUID, OUTPUTS, VR, heading_signal,
                                      make_controller, status_of, unzipped)
+from helpers.state_format import sealed
 
 TURN = {"forcing_amplitude": -1.1403, "ki": 0.003}
 H = 0.05
@@ -219,23 +220,31 @@ def test_bad_fmu_states_are_refused():
         bad[0] ^= 0xFF
         expect(host, "fmi2DeSerializeFMUstate wrong magic", lambda: deserialize(bytes(bad)), "magic")
         expect(host, "fmi2DeSerializeFMUstate truncated by one sample",
-               lambda: deserialize(bytes(blob[:-32])), "samples")
+               lambda: deserialize(sealed(blob[:-40] + bytes(8))), "samples")
         header = 16 + 15 * 8 + 32 + 32
         bad = bytearray(blob)
         bad[header:header + 8] = struct.pack("d", math.nan)
         expect(host, "fmi2DeSerializeFMUstate a NaN sample time",
-               lambda: deserialize(bytes(bad)), "sample")
+               lambda: deserialize(sealed(bad)), "sample")
         bad = bytearray(blob)
         bad[16 + 15 * 8 + 16:16 + 15 * 8 + 24] = struct.pack("Q", 2**62)
         expect(host, "fmi2DeSerializeFMUstate inconsistent sample counters",
-               lambda: deserialize(bytes(bad)), "counters")
+               lambda: deserialize(sealed(bad)), "counters")
         bad = bytearray(blob)
         bad[16 + 5 * 8:16 + 6 * 8] = struct.pack("d", -1.0)  # forcing_frequency (after 4 doubles, A)
         expect(host, "fmi2DeSerializeFMUstate an invalid parameter",
-               lambda: deserialize(bytes(bad)), "forcing_frequency")
+               lambda: deserialize(sealed(bad)), "forcing_frequency")
         bad = bytearray(blob)
         bad[8:12] = struct.pack("I", 64)
-        expect(host, "fmi2DeSerializeFMUstate bad phase", lambda: deserialize(bytes(bad)), "phase")
+        expect(host, "fmi2DeSerializeFMUstate bad phase", lambda: deserialize(sealed(bad)), "phase")
+        bad = bytearray(blob)
+        bad[4:8] = struct.pack("I", 1)
+        expect(host, "fmi2DeSerializeFMUstate format version 1 (no checksum)",
+               lambda: deserialize(bytes(bad)), "format version 1")
+        bad = bytearray(blob)
+        bad[100] ^= 0x01
+        expect(host, "fmi2DeSerializeFMUstate one bit changed", lambda: deserialize(bytes(bad)),
+               "checksum mismatch")
         f.freeFMUstate(state)
         other.fmu.freeFMUstate(foreign)
     finally:

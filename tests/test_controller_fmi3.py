@@ -4,60 +4,24 @@ same outputs and output derivatives bit for bit; the same state discipline; bad 
 fmi3Error and one message ("ROBUSTNESS | SleighController fmi3..." rows)."""
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 import pytest
 from fmpy import extract
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi3 import FMU3Slave
 
 from harness.simulation.grid import communication_grid
-from helpers.controller_host import GUID, OUTPUTS, VR, heading_signal, make_controller
+from helpers.controller_host import OUTPUTS, VR, heading_signal, make_controller
+from helpers.controller_host3 import Host3
 from helpers.paths import CONTROLLER_FMU3_PATH
 
 TURN = {"forcing_amplitude": -1.1403, "ki": 0.003}
 ERROR = 3
-_names = itertools.count()
 
 
 @pytest.fixture(scope="module")
 def unzipped3(tmp_path_factory):
     return extract(str(CONTROLLER_FMU3_PATH), unzipdir=str(tmp_path_factory.mktemp("ctrl3")))
-
-
-class Host3:
-    def __init__(self, unzipped, parameters=None, stop_time=None, initialize=True):
-        self.log = []
-        self.fmu = FMU3Slave(guid=GUID, unzipDirectory=unzipped,
-                             modelIdentifier="SleighController",
-                             instanceName=f"ctrl3_{next(_names)}")
-        self.fmu.instantiate(logMessage=lambda env, status, category, message: self.log.append(
-            (int(status), category.decode(), message.decode())))
-        if initialize:
-            self.fmu.enterInitializationMode(startTime=0.0, stopTime=stop_time)
-            for name, value in (parameters or {}).items():
-                if name == "law":
-                    self.fmu.setInt32([VR[name]], [int(value)])
-                else:
-                    self.fmu.setFloat64([VR[name]], [float(value)])
-            self.fmu.exitInitializationMode()
-
-    def expect(self, case, call, *words):
-        self.log.clear()
-        try:
-            call()
-            status = 0
-        except FMICallException as exc:
-            status = exc.status
-        assert status == ERROR, (case, status, self.log)
-        assert len(self.log) == 1, (case, self.log)
-        got, category, message = self.log[0]
-        assert got == ERROR and category == "logStatusError"
-        for word in words:
-            assert word in message, (case, word, message)
-        print(f"ROBUSTNESS | SleighController {case} | {ERROR} | {category} | {message}")
 
 
 def test_fmi3_equals_fmi2_bit_for_bit(unzipped3):

@@ -7,7 +7,7 @@
 #include "controller_variables.h"
 
 #define CTRL(h) ((CtrlInstance *)(h))
-#define STATE_VERSION 1u
+#define STATE_VERSION 2u /* 2: the checksum at the end */
 
 /* ------------------------------------------------------------- the data */
 
@@ -93,12 +93,14 @@ static void ctrl_drop(SleighHost *h, void *payload)
 /* The serialised layout: 4 words (magic, version, phase, law), 15 doubles
  * (time, stop_time, theta, omega, the 11 real parameters), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
- * then per stored sample t, v, s, w.  Host byte order.  The phase as
- * version 1 numbers it: 1 instantiated, 2 initialization, 4 step, 8
- * terminated. */
+ * then per stored sample t, v, s, w, host byte order; last, the checksum
+ * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
+ * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
+ * initialization, 4 step, 8 terminated. */
 #define N_REAL_PARAMETERS 11
 #define HEADER_SIZE (4 * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8)
 #define SAMPLE_SIZE (4 * 8)
+#define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
 
 static double *real_parameter(ControllerParameters *p, unsigned vr);
@@ -126,13 +128,27 @@ static size_t ctrl_serial_size(const SleighHost *h, const void *payload)
 {
     const CtrlData *s = (const CtrlData *)payload;
     (void)h;
-    return HEADER_SIZE + (size_t)(s->window.n - s->window.base) * SAMPLE_SIZE;
+    return HEADER_SIZE + (size_t)(s->window.n - s->window.base) * SAMPLE_SIZE + CHECKSUM_SIZE;
 }
 
 static unsigned char *put(unsigned char *p, const void *x, size_t n)
 {
     memcpy(p, x, n);
     return p + n;
+}
+
+static void put_checksum(unsigned char *p, uint64_t checksum)
+{
+    int i;
+    for (i = 0; i < CHECKSUM_SIZE; ++i) p[i] = (unsigned char)(checksum >> (8 * i));
+}
+
+static uint64_t stored_checksum(const unsigned char *p)
+{
+    uint64_t checksum = 0;
+    int i;
+    for (i = 0; i < CHECKSUM_SIZE; ++i) checksum |= (uint64_t)p[i] << (8 * i);
+    return checksum;
 }
 
 static const unsigned char *take(const unsigned char *p, void *x, size_t n)
@@ -146,6 +162,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
 {
     const CtrlData *s = (const CtrlData *)payload;
     const size_t needed = ctrl_serial_size(h, payload);
+    unsigned char *const start = out;
     uint32_t words[4];
     uint64_t counters[4], k;
     double reals[4 + N_REAL_PARAMETERS], sums[4];
@@ -186,6 +203,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
         sample[3] = s->window.w[j];
         out = put(out, sample, sizeof sample);
     }
+    put_checksum(out, sleigh_checksum(start, needed - CHECKSUM_SIZE));
     return SLEIGH_OK;
 }
 
@@ -199,16 +217,22 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     const unsigned char *p = in, *samples;
     const char *problem;
     int i;
-    if (size < HEADER_SIZE)
+    if (size < HEADER_SIZE + CHECKSUM_SIZE)
         return sleigh_host_error(h, function, "%zu bytes are too few for a state (at least %d)",
-                                 size, HEADER_SIZE);
+                                 size, HEADER_SIZE + CHECKSUM_SIZE);
     p = take(p, words, sizeof words);
     p = take(p, reals, sizeof reals);
     p = take(p, counters, sizeof counters);
     p = take(p, sums, sizeof sums);
     samples = p;
-    if (words[0] != h->dialect->state_magic || words[1] != STATE_VERSION)
-        return sleigh_host_error(h, function, "not a serialized state of this FMU (magic or version)");
+    if (words[0] != h->dialect->state_magic)
+        return sleigh_host_error(h, function, "not a serialized state of this FMU (magic)");
+    if (words[1] != STATE_VERSION)
+        return sleigh_host_error(h, function, "format version %u, this FMU reads %u",
+                                 (unsigned)words[1], STATE_VERSION);
+    size -= CHECKSUM_SIZE;
+    if (stored_checksum(in + size) != sleigh_checksum(in, size))
+        return sleigh_host_error(h, function, "checksum mismatch (corrupted state)");
     if (phase_of_code(words[2]) == 0)
         return sleigh_host_error(h, function, "bad phase %u in the serialized state",
                                  (unsigned)words[2]);

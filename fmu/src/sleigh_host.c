@@ -468,6 +468,17 @@ SleighStatus sleigh_host_check_outputs(SleighHost *h, const char *function, int 
 
 /* ---------------------------------------------------------------- FMU state */
 
+uint64_t sleigh_checksum(const unsigned char *p, size_t n)
+{
+    uint64_t h = 1469598103934665603ull;
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
 /* The live state at address p, or NULL; p is compared, never dereferenced. */
 static SleighSavedState *live_state(const SleighHost *h, const void *p)
 {

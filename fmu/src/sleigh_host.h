@@ -277,6 +277,11 @@ SleighStatus sleigh_host_check_outputs(SleighHost *h, const char *function, int 
 
 /* ---------------------------------------------------------------- FMU state */
 
+/* The checksum of both FMUs' serialised states (the last 8 bytes of each,
+ * little-endian): 64-bit FNV-1a of the n bytes at p.  Every step is a
+ * bijection of the running hash, so any change to one byte changes it. */
+uint64_t sleigh_checksum(const unsigned char *p, size_t n);
+
 /* Each checks that a handle is one of this instance's live states (by
  * address, in its registry: a foreign, freed or other instance's handle is
  * never dereferenced). */

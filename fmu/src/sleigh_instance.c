@@ -323,16 +323,6 @@ static uint64_t get_le(const unsigned char *p, int bytes)
     for (i = 0; i < bytes; ++i) v |= (uint64_t)p[i] << (8 * i);
     return v;
 }
-static uint64_t fnv1a(const unsigned char *p, size_t n)
-{
-    uint64_t h = 1469598103934665603ull;
-    size_t i;
-    for (i = 0; i < n; ++i) {
-        h ^= p[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
 
 /* The doubles of ModelData in their serialised order; their number. */
 static int serial_fields(const SleighSerialFormat *format, ModelData *d,
@@ -386,7 +376,7 @@ void sleigh_encode(const SleighSerialFormat *format, uint32_t owner, const Model
         memcpy(&bits, fields[k], 8);
         put_le(out + SERIAL_HEADER + 8u * (unsigned)k, bits, 8);
     }
-    put_le(out + size - 8u, fnv1a(out, size - 8u), 8);
+    put_le(out + size - 8u, sleigh_checksum(out, size - 8u), 8);
 }
 
 int sleigh_decode_header(const SleighSerialFormat *format, const unsigned char *in, size_t size,
@@ -413,7 +403,7 @@ int sleigh_decode_header(const SleighSerialFormat *format, const unsigned char *
                  (unsigned)get_le(in + 8, 4));
         return 1;
     }
-    if (get_le(in + expected - 8u, 8) != fnv1a(in, expected - 8u)) {
+    if (get_le(in + expected - 8u, 8) != sleigh_checksum(in, expected - 8u)) {
         snprintf(msg, SLEIGH_MESSAGE_SIZE, "%s: checksum mismatch (corrupted state)", function);
         return 1;
     }

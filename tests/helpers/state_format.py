@@ -5,3 +5,16 @@ FIELDS = (["time", "u", "omega", "theta", "x", "y", "phi", "phi_dot", "tau", "ta
            "tau_accel", "input_time", "m", "I", "I_r", "b", "c", "forcing_amplitude",
            "forcing_frequency", "forcing_phase", "rel_tol", "abs_tol", "step_hint",
            "last_successful_time"])
+
+
+def fnv1a(data: bytes) -> int:
+    """The checksum of both FMUs' serialised states (sleigh_checksum in fmu/src/sleigh_host.c)."""
+    h = 1469598103934665603
+    for byte in data:
+        h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def sealed(data: bytes) -> bytes:
+    """data with its last 8 bytes replaced by the checksum of the rest (little-endian)."""
+    return bytes(data[:-8]) + fnv1a(bytes(data[:-8])).to_bytes(8, "little")
