@@ -21,7 +21,7 @@ DOC = ROOT / "docs" / "robustness.md"
 TEST_FILES = ["tests/test_bad_input.py", "tests/test_fmi3.py", "tests/test_fuzz_findings.py",
               "tests/test_issue11.py", "tests/test_controller_bad_input.py",
               "tests/test_controller_fmi3.py", "tests/test_instance_registry.py",
-              "tests/test_controller_state_checksum.py"]
+              "tests/test_controller_state_checksum.py", "tests/test_controller_finite_outputs.py"]
 #: A case that starts with this names the controller FMU (issue 12): its own tables.
 CONTROLLER = "SleighController "
 BEGIN = "<!-- BEGIN GENERATED TABLES (docs/make_robustness.py) -->"

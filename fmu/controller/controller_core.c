@@ -1,6 +1,7 @@
 /* The controller's law and window (see controller_core.h). */
 #include "controller_core.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -45,6 +46,17 @@ const char *controller_check_parameters(const ControllerParameters *p)
     if (!(isfinite(p->communication_step) && p->communication_step >= 0.0))
         return "communication_step must be finite and >= 0";
     if (!isfinite(2.0 * PI / p->forcing_frequency)) return "forcing_frequency is too small";
+    /* Each valid alone, together they would overflow the law's arithmetic. */
+    if (p->communication_step > 0.0 && !(p->communication_step * p->communication_step >= DBL_MIN))
+        return "communication_step must be 0 or at least 1.5e-154 s (the output derivatives divide "
+               "by the square of the coming step)";
+    if (!isfinite((p->heading_after - p->heading_before) * controller_period(p)))
+        return "heading_after - heading_before times the period 2 pi / forcing_frequency overflows";
+    if (!isfinite(p->heading_before * controller_period(p)) ||
+        !isfinite(p->heading_after * controller_period(p)))
+        return "heading_before or heading_after times the period 2 pi / forcing_frequency overflows";
+    if (!isfinite(p->turn_time + controller_period(p)))
+        return "turn_time + the period 2 pi / forcing_frequency overflows";
     return NULL;
 }
 

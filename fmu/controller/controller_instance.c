@@ -346,6 +346,34 @@ static SleighStatus update_outputs(CtrlInstance *c, const char *function)
     return SLEIGH_OK;
 }
 
+/* The name of the first non-finite output of o (with the derivatives if
+ * derivatives), or NULL. */
+static const char *non_finite_output(const ControllerOutputs *o, int derivatives)
+{
+    if (!isfinite(o->tau)) return "tau";
+    if (!isfinite(o->theta_mean)) return "theta_mean";
+    if (!isfinite(o->heading_torque)) return "heading_torque";
+    if (!isfinite(o->theta_reference)) return "theta_reference";
+    if (!isfinite(o->feedforward_torque)) return "feedforward_torque";
+    if (derivatives && !isfinite(o->tau_rate)) return "the first derivative of tau";
+    if (derivatives && !isfinite(o->tau_accel)) return "the second derivative of tau";
+    return NULL;
+}
+
+/* Logs why the outputs are not returned (or the step not taken): one
+ * message; returns SLEIGH_DISCARD.  The instance is left as it was. */
+static SleighStatus discard_non_finite(CtrlInstance *c, const char *function, const char *output)
+{
+    const CtrlData *d = &c->d;
+    sleigh_host_log(&c->host, SLEIGH_DISCARD, LOG_STATUS_DISCARD,
+                    "%s: %s would not be finite at t = %.17g (theta = %.17g, omega = %.17g, ki = %g, "
+                    "kp = %g, kd = %g, heading_before = %g, heading_after = %g, communication_step "
+                    "= %g): nothing returned, the instance is as it was", function, output, d->time,
+                    d->theta, d->omega, d->params.ki, d->params.kp, d->params.kd,
+                    d->params.heading_before, d->params.heading_after, d->params.communication_step);
+    return SLEIGH_DISCARD;
+}
+
 static double *real_parameter(ControllerParameters *p, unsigned vr)
 {
     switch (vr) {
@@ -384,6 +412,10 @@ SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned v
             return sleigh_host_error(h, function, "no Real variable has value reference %u", vr[i]);
     }
     if (need_outputs && update_outputs(c, function) != SLEIGH_OK) return SLEIGH_ERROR;
+    if (need_outputs) {
+        const char *bad = non_finite_output(&c->outputs, 0);
+        if (bad != NULL) return discard_non_finite(c, function, bad);
+    }
     for (i = 0; i < nvr; ++i) {
         const ControllerOutputs *o = &c->outputs;
         switch (vr[i]) {
@@ -495,6 +527,10 @@ SleighStatus ctrl_output_derivatives(SleighHost *h, const char *function, const 
                                      (int)order[i]);
     }
     if (update_outputs(c, function) != SLEIGH_OK) return SLEIGH_ERROR;
+    for (i = 0; i < nvr; ++i)
+        if (!isfinite(order[i] == 1 ? c->outputs.tau_rate : c->outputs.tau_accel))
+            return discard_non_finite(c, function, order[i] == 1 ? "the first derivative of tau"
+                                                                 : "the second derivative of tau");
     for (i = 0; i < nvr; ++i) value[i] = order[i] == 1 ? c->outputs.tau_rate : c->outputs.tau_accel;
     return SLEIGH_OK;
 }
@@ -506,6 +542,8 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
 {
     CtrlInstance *const c = CTRL(h);
     const double tolerance = 1e-9 * (fabs(c->d.time) > 1.0 ? fabs(c->d.time) : 1.0);
+    const char *bad;
+    Window before;
     if (last_successful_time != NULL) *last_successful_time = c->d.time;
     if (!isfinite(t) || fabs(t - c->d.time) > tolerance)
         return sleigh_host_error(h, function, "currentCommunicationPoint %.17g is not the instance's time %.17g",
@@ -517,7 +555,16 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0)
         return sleigh_host_error(h, function, "out of memory (sample window of %llu samples)",
                                  (unsigned long long)window_stored(&c->d.window));
+    if (update_outputs(c, function) != SLEIGH_OK) return SLEIGH_ERROR;
+    /* The outputs of the sample the step commits, and the window sum after it. */
+    bad = non_finite_output(&c->outputs, 0);
+    if (bad != NULL) return discard_non_finite(c, function, bad);
+    before = c->d.window; /* committing writes only the scratch slot: this undoes it */
     controller_commit(&c->d.window, &c->d.params, c->d.time, c->d.theta, c->d.omega);
+    if (!isfinite(c->d.window.cursor.sum + c->d.window.cursor.compensation)) {
+        c->d.window = before;
+        return discard_non_finite(c, function, "the window's integral of theta");
+    }
     sleigh_host_log(h, SLEIGH_OK, LOG_CALLS,
                     "%s: sample (t = %.17g, theta = %.17g, omega = %.17g), step %.17g", function,
                     c->d.time, c->d.theta, c->d.omega, step);
