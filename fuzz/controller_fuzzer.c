@@ -9,9 +9,13 @@
  * shared between them, and deserialisation of arbitrary bytes or of a real
  * serialised state with a few bytes changed.
  *
- * Findings: a crash or sanitizer report; a status outside fmi2OK..fmi2Error;
- * an fmi2Error without exactly one logged message, or a message with an
- * fmi2OK; a leak at the end of an input (the harness frees what is left).
+ * Findings: a crash or sanitizer report; a status other than fmi2OK,
+ * fmi2Discard or fmi2Error; an fmi2Error or fmi2Discard without exactly one
+ * logged message, or a message with an fmi2OK; a value that is not finite
+ * returned with fmi2OK (an output, an input, the time or an output
+ * derivative: the plant fuzzers' oracle); a call on a freed instance that is
+ * not refused silently; a leak at the end of an input (the harness frees
+ * what is left).
  *
  * Byte code (reading past the end yields zeros: every input is valid):
  *   op u8 % N_OPS; slot u8 % 3 (instance 0, 1, NULL); then the op's arguments.
@@ -27,6 +31,7 @@
 
 #include "controller_variables.h"
 #include "fuzz_reader.h"
+#include "sleigh_host.h" /* sleigh_checksum, to reseal changed states */
 
 #define GUID "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
 #define N_SLOTS 2
@@ -70,9 +75,44 @@ static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL
  * with no error message (a NULL instance logs nothing). */
 static void checked(fmi2Component c, fmi2Status s)
 {
-    if (s != fmi2OK && s != fmi2Error) abort();
-    if (c != NULL && s == fmi2Error && g_errors != 1) abort();
+    if (s != fmi2OK && s != fmi2Discard && s != fmi2Error) abort();
+    if (c != NULL && s != fmi2OK && g_errors != 1) abort();
     if (s == fmi2OK && g_errors != 0) abort();
+}
+
+/* Every Real but the parameters (torque_limit may be INF) is finite when returned with OK. */
+static int must_be_finite(fmi2ValueReference vr)
+{
+    return vr == CVR_THETA || vr == CVR_OMEGA || (vr >= CVR_TAU && vr <= CVR_FEEDFORWARD_TORQUE) ||
+           vr == CVR_TIME;
+}
+
+static void check_finite(fmi2Status s, const fmi2ValueReference vr[], size_t n, const double x[],
+                         int derivatives)
+{
+    size_t k;
+    if (s != fmi2OK || x == NULL) return;
+    for (k = 0; k < n; ++k)
+        if ((derivatives || must_be_finite(vr[k])) && !isfinite(x[k])) {
+            fprintf(stderr, "%s of value reference %u = %g returned with fmi2OK\n",
+                    derivatives ? "derivative" : "value", (unsigned)vr[k], x[k]);
+            abort();
+        }
+}
+
+/* A freed instance (not reused by a live one): refused, nothing logged and,
+ * under AddressSanitizer, nothing read through it; freeing it again too. */
+static void check_freed(fmi2Component freed)
+{
+    const fmi2ValueReference vr = CVR_TAU;
+    double value;
+    g_errors = g_messages = 0;
+    if (fmi2DoStep(freed, 0.0, 0.05, fmi2True) != fmi2Error ||
+        fmi2GetReal(freed, &vr, 1, &value) != fmi2Error || g_messages != 0) {
+        fprintf(stderr, "a call on a freed instance was not refused silently\n");
+        abort();
+    }
+    fmi2FreeInstance(freed);
 }
 #define CALL(c, expr) do { g_errors = 0; g_messages = 0; checked((c), (expr)); } while (0)
 
@@ -86,13 +126,15 @@ typedef struct {
 
 static void free_slot(Host *host, int i)
 {
+    fmi2Component freed = host->slot[i];
     int k;
-    if (host->slot[i] == NULL) return;
+    if (freed == NULL) return;
     for (k = 0; k < N_STATES; ++k)
-        if (host->states[i][k] != NULL) fmi2FreeFMUstate(host->slot[i], &host->states[i][k]);
-    fmi2FreeInstance(host->slot[i]);
+        if (host->states[i][k] != NULL) fmi2FreeFMUstate(freed, &host->states[i][k]);
+    fmi2FreeInstance(freed);
     host->slot[i] = NULL;
     memset(host->states[i], 0, sizeof host->states[i]);
+    if (freed != host->slot[1 - i]) check_freed(freed);
 }
 
 enum { OP_INSTANTIATE, OP_FREE, OP_SETUP, OP_ENTER_INIT, OP_EXIT_INIT, OP_TERMINATE, OP_RESET,
@@ -145,6 +187,10 @@ static void op_deserialize(Host *host, Reader *r, int i)
         for (k = take_count(r); k > 0; --k)
             copy[(size_t)take_u64(r) % host->serialized_size] ^= take_u8(r);
         n = host->serialized_size - (take_bool(r) ? take_u8(r) % (host->serialized_size + 1) : 0);
+        if (take_bool(r) && n >= 8) { /* resealed: the checks behind the checksum */
+            const uint64_t checksum = sleigh_checksum(copy, n - 8);
+            for (k = 0; k < 8; ++k) copy[n - 8 + k] = (unsigned char)(checksum >> (8 * k));
+        }
         CALL(c, fmi2DeSerializeFMUstate(c, (const fmi2Byte *)copy, n, s));
         free(copy);
     } else {
@@ -231,11 +277,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             for (k = 0; k < n; ++k) { vr[k] = take_vr(r); x[k] = take_real(r); }
             CALL(c, fmi2SetReal(c, take_bool(r) && n ? NULL : vr, n, x));
             break;
-        case OP_GET_REAL:
+        case OP_GET_REAL: {
+            double *out;
+            fmi2Status st;
             n = take_count(r);
             for (k = 0; k < n; ++k) vr[k] = take_vr(r);
-            CALL(c, fmi2GetReal(c, vr, n, take_bool(r) && n ? NULL : x));
+            out = take_bool(r) && n ? NULL : x;
+            g_errors = 0;
+            st = fmi2GetReal(c, vr, n, out);
+            checked(c, st);
+            check_finite(st, vr, n, out, 0);
             break;
+        }
         case OP_SET_INTEGER:
             n = take_count(r);
             for (k = 0; k < n; ++k) { vr[k] = take_bool(r) ? CVR_LAW : take_vr(r); iv[k] = (fmi2Integer)take_u64(r) % 5 - 1; }
@@ -250,9 +303,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         case OP_INPUT_DERIVATIVES:
             n = take_count(r);
             for (k = 0; k < n; ++k) { vr[k] = take_bool(r) ? CVR_TAU : take_vr(r); iv[k] = take_u8(r) % 4; x[k] = take_real(r); }
-            if (op == OP_OUTPUT_DERIVATIVES)
-                CALL(c, fmi2GetRealOutputDerivatives(c, vr, n, take_bool(r) && n ? NULL : iv, x));
-            else
+            if (op == OP_OUTPUT_DERIVATIVES) {
+                fmi2Status st;
+                g_errors = 0;
+                st = fmi2GetRealOutputDerivatives(c, vr, n, take_bool(r) && n ? NULL : iv, x);
+                checked(c, st);
+                check_finite(st, vr, n, x, 1);
+            } else
                 CALL(c, fmi2SetRealInputDerivatives(c, vr, n, iv, x));
             break;
         case OP_DO_STEP: {
@@ -274,6 +331,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     v[0] = sin(t) + 0.01 * t;
                     v[1] = cos(t) + 0.01;
                     if (fmi2SetReal(c, in, 2, v) != fmi2OK) break;
+                    {
+                        const fmi2ValueReference out[2] = {CVR_TAU, CVR_THETA_MEAN};
+                        double y[2];
+                        check_finite(fmi2GetReal(c, out, 2, y), out, 2, y, 0);
+                    }
                     if (fmi2DoStep(c, t, h, fmi2True) != fmi2OK) break;
                     t += h;
                     host.time[i0] = t;

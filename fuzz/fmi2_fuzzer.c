@@ -119,6 +119,21 @@ static fmi2Status check_call(fmi2Component c, fmi2Status s)
     return s;
 }
 
+/* A freed instance (not reused by a live one): refused, nothing logged and,
+ * under AddressSanitizer, nothing read through it; freeing it again too. */
+static void check_freed(fmi2Component freed)
+{
+    const fmi2ValueReference vr = 1;
+    double value;
+    g_error_messages = 0;
+    if (fmi2DoStep(freed, 0.0, 0.1, fmi2True) != fmi2Error ||
+        fmi2GetReal(freed, &vr, 1, &value) != fmi2Error || g_error_messages != 0) {
+        fprintf(stderr, "a call on a freed instance was not refused silently\n");
+        abort();
+    }
+    fmi2FreeInstance(freed);
+}
+
 /* An array of exactly n elements, or NULL. */
 static void *array(size_t n, size_t element, int null)
 {
@@ -441,6 +456,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 host.slot[slot_of(&host, c)] = NULL;
             }
             fmi2FreeInstance(c);
+            if (c != NULL && slot_of(&host, c) < 0) check_freed(c);
             break;
         case OP_SETUP: {
             const int tol = take_bool(r), stop = take_bool(r);

@@ -112,11 +112,32 @@ static void own(Host *h, fmi3FMUState *s, fmi3Instance c, int status)
     book_own(&h->book, s, slot_of(h, c), status == fmi3OK);
 }
 
+/* A freed instance (not reused by a live one): refused, nothing logged and,
+ * under AddressSanitizer, nothing read through it; freeing it again too. */
+static void check_freed(const Host *h, fmi3Instance freed)
+{
+    const fmi3ValueReference vr = 1;
+    double value, last;
+    fmi3Boolean flags[3];
+    int k;
+    for (k = 0; k < N_SLOTS; ++k)
+        if (h->slot[k] == freed) return;
+    g_error_messages = 0;
+    if (fmi3DoStep(freed, 0.0, 0.1, fmi3True, &flags[0], &flags[1], &flags[2], &last) != fmi3Error ||
+        fmi3GetFloat64(freed, &vr, 1, &value, 1) != fmi3Error || g_error_messages != 0) {
+        fprintf(stderr, "a call on a freed instance was not refused silently\n");
+        abort();
+    }
+    fmi3FreeInstance(freed);
+}
+
 static void free_instance(Host *h, int slot)
 {
+    fmi3Instance freed = h->slot[slot];
     book_forget(&h->book, slot);
-    fmi3FreeInstance(h->slot[slot]);
+    fmi3FreeInstance(freed);
     h->slot[slot] = NULL;
+    if (freed != NULL) check_freed(h, freed);
 }
 
 /* ------------------------------------------------------------------ ops */
