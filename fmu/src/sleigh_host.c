@@ -167,19 +167,28 @@ static const char *phase_name(const SleighHost *h, unsigned phase)
 
 /*
  * Every instance this binary instantiated and has not freed: a set of
- * addresses (open addressing, linear probing, at most half full), shared by
- * all instances and threads, behind a spin lock made of GCC atomics (no
- * thread library: the binaries need nothing newer than their libc).  A
- * pointer is looked up, never dereferenced, before anything reads the
- * instance: a freed, foreign or wild pointer is refused.  A lookup is a
- * hash and, at half load, one or two compares.  The table is the process's
- * (calloc/free), gone with the last instance.
+ * addresses (open addressing, linear probing, at most half full) shared by
+ * all instances and threads.  A pointer is looked up, never dereferenced,
+ * before anything reads the instance: a freed, foreign or wild pointer is
+ * refused.  Made of GCC atomics (no thread library: the binaries need
+ * nothing newer than their libc).  Instantiation and free change the set
+ * under a spin lock, inside a sequence count made odd while they do; a
+ * lookup takes no lock (an atomic read-modify-write per call costs as much
+ * as the call): it reads the count, probes, and probes again if the count
+ * moved meanwhile.  A table outgrown stays allocated (a late reader may
+ * still probe it) until the last instance is freed, when every table is.
  */
+typedef struct AddressTable {
+    struct AddressTable *older; /* the tables outgrown before this one */
+    size_t capacity;            /* a power of two */
+    const void *slot[1];        /* capacity of them */
+} AddressTable;
+
 static struct {
     unsigned char lock;
-    size_t capacity; /* 0 or a power of two */
+    unsigned long sequence; /* odd while the set changes */
+    AddressTable *table;    /* NULL while there is no instance */
     size_t count;
-    const void **slots;
 } live_instances;
 
 static void registry_lock(void)
@@ -187,9 +196,15 @@ static void registry_lock(void)
     while (__atomic_test_and_set(&live_instances.lock, __ATOMIC_ACQUIRE))
         while (__atomic_load_n(&live_instances.lock, __ATOMIC_RELAXED)) {
         }
+    __atomic_store_n(&live_instances.sequence, live_instances.sequence + 1u, __ATOMIC_RELAXED);
+    __atomic_thread_fence(__ATOMIC_RELEASE);
 }
 
-static void registry_unlock(void) { __atomic_clear(&live_instances.lock, __ATOMIC_RELEASE); }
+static void registry_unlock(void)
+{
+    __atomic_store_n(&live_instances.sequence, live_instances.sequence + 1u, __ATOMIC_RELEASE);
+    __atomic_clear(&live_instances.lock, __ATOMIC_RELEASE);
+}
 
 static size_t address_hash(const void *p, size_t capacity)
 {
@@ -199,45 +214,69 @@ static size_t address_hash(const void *p, size_t capacity)
     return (size_t)(x >> 32) & (capacity - 1u);
 }
 
-/* The slot holding p, or the empty slot where it would go (lock held, capacity > 0). */
-static size_t registry_slot(const void *p)
+static const void *slot_at(const AddressTable *t, size_t i)
 {
-    size_t i = address_hash(p, live_instances.capacity);
-    while (live_instances.slots[i] != NULL && live_instances.slots[i] != p)
-        i = (i + 1u) & (live_instances.capacity - 1u);
+    return __atomic_load_n(&t->slot[i], __ATOMIC_RELAXED);
+}
+
+static void set_slot(AddressTable *t, size_t i, const void *p)
+{
+    __atomic_store_n(&t->slot[i], p, __ATOMIC_RELAXED);
+}
+
+/* The slot holding p, or the empty slot where it would go (at most
+ * capacity probes: a table read while it changes may have no empty slot). */
+static size_t table_slot(const AddressTable *t, const void *p)
+{
+    size_t i = address_hash(p, t->capacity), n;
+    for (n = 0; n < t->capacity; ++n, i = (i + 1u) & (t->capacity - 1u)) {
+        const void *s = slot_at(t, i);
+        if (s == NULL || s == p) break;
+    }
     return i;
 }
 
 static int registry_contains(const void *p)
 {
-    int found;
-    registry_lock();
-    found = live_instances.capacity > 0 && live_instances.slots[registry_slot(p)] == p;
-    registry_unlock();
-    return found;
+    for (;;) {
+        const unsigned long before = __atomic_load_n(&live_instances.sequence, __ATOMIC_ACQUIRE);
+        const AddressTable *t = __atomic_load_n(&live_instances.table, __ATOMIC_ACQUIRE);
+        /* Mostly found at its home slot, at most half full. */
+        const int found = t != NULL && (slot_at(t, address_hash(p, t->capacity)) == p ||
+                                        slot_at(t, table_slot(t, p)) == p);
+        __atomic_thread_fence(__ATOMIC_ACQUIRE);
+        if (!(before & 1u) && __atomic_load_n(&live_instances.sequence, __ATOMIC_RELAXED) == before)
+            return found;
+    }
+}
+
+static AddressTable *new_table(size_t capacity)
+{
+    AddressTable *t = (AddressTable *)calloc(1, offsetof(AddressTable, slot) + capacity * sizeof(void *));
+    if (t != NULL) t->capacity = capacity;
+    return t;
 }
 
 /* 0, or -1 when out of memory (nothing changed). */
 static int registry_add(const void *p)
 {
+    AddressTable *t;
     registry_lock();
-    if (2u * (live_instances.count + 1u) > live_instances.capacity) {
-        const size_t capacity = live_instances.capacity ? 2u * live_instances.capacity : 16u;
-        const void **old = live_instances.slots, **slots =
-            (const void **)calloc(capacity, sizeof *slots);
-        const size_t old_capacity = live_instances.capacity;
+    t = live_instances.table;
+    if (t == NULL || 2u * (live_instances.count + 1u) > t->capacity) {
+        AddressTable *bigger = new_table(t != NULL ? 2u * t->capacity : 16u);
         size_t k;
-        if (slots == NULL) {
+        if (bigger == NULL) {
             registry_unlock();
             return -1;
         }
-        live_instances.slots = slots;
-        live_instances.capacity = capacity;
-        for (k = 0; k < old_capacity; ++k)
-            if (old[k] != NULL) slots[registry_slot(old[k])] = old[k];
-        free((void *)old);
+        for (k = 0; t != NULL && k < t->capacity; ++k)
+            if (t->slot[k] != NULL) set_slot(bigger, table_slot(bigger, t->slot[k]), t->slot[k]);
+        bigger->older = t;
+        __atomic_store_n(&live_instances.table, bigger, __ATOMIC_RELEASE);
+        t = bigger;
     }
-    live_instances.slots[registry_slot(p)] = p;
+    set_slot(t, table_slot(t, p), p);
     live_instances.count++;
     registry_unlock();
     return 0;
@@ -246,26 +285,31 @@ static int registry_add(const void *p)
 /* 1 if p was live (it is no longer), else 0. */
 static int registry_remove(const void *p)
 {
+    AddressTable *t;
     size_t i, j, mask;
     registry_lock();
-    if (live_instances.capacity == 0 || live_instances.slots[i = registry_slot(p)] != p) {
+    t = live_instances.table;
+    if (t == NULL || t->slot[i = table_slot(t, p)] != p) {
         registry_unlock();
         return 0;
     }
-    mask = live_instances.capacity - 1u;
+    mask = t->capacity - 1u;
     /* Backward-shift deletion: every later entry of the run stays findable. */
-    for (j = (i + 1u) & mask; live_instances.slots[j] != NULL; j = (j + 1u) & mask) {
-        const size_t home = address_hash(live_instances.slots[j], live_instances.capacity);
+    for (j = (i + 1u) & mask; t->slot[j] != NULL; j = (j + 1u) & mask) {
+        const size_t home = address_hash(t->slot[j], t->capacity);
         if (((j - home) & mask) >= ((j - i) & mask)) {
-            live_instances.slots[i] = live_instances.slots[j];
+            set_slot(t, i, t->slot[j]);
             i = j;
         }
     }
-    live_instances.slots[i] = NULL;
+    set_slot(t, i, NULL);
     if (--live_instances.count == 0) {
-        free((void *)live_instances.slots);
-        live_instances.slots = NULL;
-        live_instances.capacity = 0;
+        __atomic_store_n(&live_instances.table, NULL, __ATOMIC_RELEASE);
+        while (t != NULL) {
+            AddressTable *older = t->older;
+            free(t);
+            t = older;
+        }
     }
     registry_unlock();
     return 1;
