@@ -189,6 +189,10 @@ int main(int argc, char **argv)
         check(RESET() == OK, "reset");
     }
     FREE();
+    /* A freed instance: refused without a read through it (memcheck would
+     * report one), and a second free does nothing. */
+    check(STEP(0.0) == ERR && SET_IN(v) == ERR && RESET() == ERR, "refuse a freed instance");
+    FREE();
     dlclose(library);
     if (failures) return 1;
     printf("controller_driver: OK\n");

@@ -225,6 +225,11 @@ static void lifecycle_and_bad_input(void)
     CHECK(same(before, after));
     CHECK(api.Terminate(c) == fmi3OK);
     api.FreeInstance(c);
+    /* A freed instance: refused without a read through it (memcheck would
+     * report one), nothing logged; a second free does nothing. */
+    CHECK(step(c, 0.0, 0.5) == fmi3Error && api.Reset(c) == fmi3Error);
+    CHECK(errors_logged == 13);
+    api.FreeInstance(c);
     api.FreeInstance(NULL);
     CHECK(api.InstantiateCoSimulation("x", "{wrong}", "", 0, 0, 0, 0, NULL, 0, NULL, logger, NULL) == NULL);
     CHECK(api.InstantiateCoSimulation("x", TOKEN, "", 0, 0, fmi3True, 0, NULL, 0, NULL, logger, NULL) == NULL);

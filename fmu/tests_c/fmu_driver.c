@@ -267,6 +267,11 @@ static void lifecycle(void)
     CHECK(api.Terminate(c) == fmi2OK);
     CHECK(api.Reset(c) == fmi2OK); /* reset after terminate */
     api.FreeInstance(c);
+    /* A freed instance: refused without a read through it (memcheck would
+     * report one); a second free does nothing. */
+    CHECK(api.DoStep(c, 0.0, 0.5, fmi2True) == fmi2Error);
+    CHECK(api.Reset(c) == fmi2Error);
+    api.FreeInstance(c);
     for (k = 0; k < 20; ++k) { /* instantiate/free cycles, never initialised */
         fmi2Component d = api.Instantiate("short", fmi2CoSimulation, GUID, "", &CALLBACKS,
                                           fmi2False, fmi2True);
