@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2FMUstate
 
-from helpers.state_format import FIELDS, N_DOUBLES
+from helpers.state_format import FIELDS, N_DOUBLES, fnv1a, sealed
 from helpers.fmu_host import DISCARD, ERROR, OK, STATE_VRS, STATES, VR, make_host, status_of
 
 # tau, states, derivatives, kinetic_energy, constraint_force; the parameters
@@ -26,16 +26,9 @@ H = 0.1
 HEADER = struct.Struct("<4sIIII")
 
 
-def fnv1a(data: bytes) -> int:
-    h = 1469598103934665603
-    for byte in data:
-        h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
-    return h
-
-
 def reseal(data: bytes) -> bytes:
     """Recompute the checksum after a deliberate edit."""
-    return data[:-8] + struct.pack("<Q", fnv1a(data[:-8]))
+    return sealed(data)
 
 
 def edit_double(data: bytes, name: str, value: float) -> bytes:

@@ -34,6 +34,7 @@ from lxml import etree
 from helpers.fmi3_host import make_host3
 from helpers.fmu_host import ERROR, make_host, status_of
 from helpers.paths import ROOT
+from helpers.state_format import fnv1a
 
 TESTS = Path(__file__).resolve().parent
 XML2 = ROOT / "fmu" / "modelDescription.xml"
@@ -101,16 +102,9 @@ PHASES = {"instantiated": 1, "initialization mode": 2, "step": 4, "step failed":
           "event mode": 16, "continuous-time mode": 32, "terminated": 64}
 
 
-def _fnv1a(data: bytes) -> int:
-    h = 1469598103934665603
-    for byte in data:
-        h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
-    return h
-
-
 def _with_phase(blob: bytes, phase: int) -> bytes:
     data = blob[:16] + struct.pack("<I", phase) + blob[20:-8]
-    return data + struct.pack("<Q", _fnv1a(data))
+    return data + struct.pack("<Q", fnv1a(data))
 
 
 WRONG_PHASES = {"CS": ["event mode", "continuous-time mode"], "ME": ["step", "step failed"]}

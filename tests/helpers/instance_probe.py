@@ -14,7 +14,7 @@ from __future__ import annotations
 import ctypes
 import json
 import sys
-from ctypes import (CFUNCTYPE, POINTER, byref, c_bool, c_char_p, c_double, c_int, c_size_t,
+from ctypes import (CFUNCTYPE, byref, c_bool, c_char_p, c_double, c_int, c_size_t,
                     c_uint, c_void_p, create_string_buffer)
 from pathlib import Path
 from xml.etree import ElementTree
