@@ -32,7 +32,7 @@ CFLAGS_STRICT=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -fPIC -fvisibility=
 COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/sleigh_math.c fmu/src/dopri54.c fmu/src/sleigh_instance.c fmu/src/sleigh_host.c fmu/src/sleigh_plant.c)
 SOURCES=("${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c)
 SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
-HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_plant.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h fmu/src/sleigh_parameters.h)
+HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/sleigh_glibc.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_plant.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h fmu/src/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
 # The controller FMU (issue 12): its own physics-free core and model, over the plant's generic
@@ -149,6 +149,7 @@ build_controller() {
     pack_ctrl2 build/ctrl/linux64/SleighController.so "$CTRL_FMU"
     compile_sources build/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" --
     pack_ctrl3 build/ctrl/x86_64-linux/SleighController.so "$CTRL_FMU3"
+    pack_controller_cross_binaries
 }
 
 # The turn as an SSP system: both FMUs under resources/ (issue 12).
@@ -370,8 +371,12 @@ ensure_cross_tools() {
     fi
 }
 
-CROSS_BINARIES=(build/win64/ChaplyginSleigh.dll build/x86_64-windows/ChaplyginSleigh.dll
-                build/aarch64-linux/ChaplyginSleigh.so)
+# PLATFORM=FILE pairs of the cross-compiled binaries of each FMU.  FMI 2.0 has names for x86
+# only; for aarch64 its section 2.3 (2.0.4) says to use FMI 3.0's platform tuple.
+PLANT_CROSS2=(win64=build/win64/ChaplyginSleigh.dll aarch64-linux=build/aarch64-linux-fmi2/ChaplyginSleigh.so)
+PLANT_CROSS3=(x86_64-windows=build/x86_64-windows/ChaplyginSleigh.dll aarch64-linux=build/aarch64-linux/ChaplyginSleigh.so)
+CTRL_CROSS2=(win64=build/ctrl/win64/SleighController.dll aarch64-linux=build/ctrl/aarch64-linux-fmi2/SleighController.so)
+CTRL_CROSS3=(x86_64-windows=build/ctrl/x86_64-windows/SleighController.dll aarch64-linux=build/ctrl/aarch64-linux/SleighController.so)
 
 # cross_compile CC OUT SOURCE... -- [flags]: a shared library for another platform.
 cross_compile() {
@@ -385,63 +390,108 @@ cross_compile() {
         -o "$out" "${sources[@]}" -lm
 }
 
-# The cross binaries in the dist FMUs, when they are up to date (built by
-# ./build.sh cross after the last change to a source).
-pack_cross_binaries() {
-    local newest b
-    newest=$(ls -t "${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c fmu/src/fmi3_glue.c "${HEADERS[@]}" | head -n 1)
-    for b in "${CROSS_BINARIES[@]}"; do
-        if [ ! -f "$b" ] || [ "$newest" -nt "$b" ]; then return 0; fi
+# add_cross FMU NEWEST PLATFORM=FILE...: the binaries into FMU when every one is newer than
+# NEWEST (the newest of its sources: built by ./build.sh cross after the last change).
+add_cross() {
+    local fmu=$1 newest=$2 pair; shift 2
+    for pair in "$@"; do
+        if [ ! -f "${pair#*=}" ] || [ "$newest" -nt "${pair#*=}" ]; then return 0; fi
     done
-    .venv/bin/python fmu/tools/add_binaries.py "$FMU" win64=build/win64/ChaplyginSleigh.dll
-    .venv/bin/python fmu/tools/add_binaries.py "$FMU3" x86_64-windows=build/x86_64-windows/ChaplyginSleigh.dll \
-        aarch64-linux=build/aarch64-linux/ChaplyginSleigh.so
+    .venv/bin/python fmu/tools/add_binaries.py "$fmu" "$@"
 }
 
-# Build the win64 (mingw-w64) and aarch64-linux binaries, run each in a C
-# host for its platform (wine, qemu-user): the open loop A = 2, Omega = 1,
-# 50 s at 0.1 s must match the linux64 run to 1e-12; then pack them.
+# The cross binaries in the dist FMUs, when they are up to date.
+pack_cross_binaries() {
+    local newest
+    newest=$(ls -t "${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c fmu/src/fmi3_glue.c "${HEADERS[@]}" | head -n 1)
+    add_cross "$FMU" "$newest" "${PLANT_CROSS2[@]}"
+    add_cross "$FMU3" "$newest" "${PLANT_CROSS3[@]}"
+}
+pack_controller_cross_binaries() {
+    local newest
+    newest=$(ls -t "${CTRL_COMMON[@]}" "${CTRL_SOURCES[@]}" "${CTRL_SOURCES3[@]}" "${CTRL_HEADERS[@]}" | head -n 1)
+    add_cross "$CTRL_FMU" "$newest" "${CTRL_CROSS2[@]}"
+    add_cross "$CTRL_FMU3" "$newest" "${CTRL_CROSS3[@]}"
+}
+
+# Build the win64 (mingw-w64) and aarch64-linux binaries of both FMUs, FMI 2.0 and 3.0, run
+# each in a C host for its platform (wine, qemu-user) against the linux64 run, to 1e-12: the
+# plant's open loop A = 2, Omega = 1, 50 s at 0.1 s, and the turn (plant and controller in
+# closed loop, 50 s at 0.05 s); then pack them.
 run_cross() {
-    local host_flags=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src)
+    local host_flags=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller)
     local win=(-D__USE_MINGW_ANSI_STDIO=1 -static-libgcc)
+    local arm=(-fPIC -fvisibility=hidden)
     ensure_cross_tools
     cross_compile x86_64-w64-mingw32-gcc build/win64/ChaplyginSleigh.dll "${SOURCES[@]}" -- "${win[@]}"
     cross_compile x86_64-w64-mingw32-gcc build/x86_64-windows/ChaplyginSleigh.dll "${SOURCES3[@]}" -- "${win[@]}"
-    cross_compile aarch64-linux-gnu-gcc build/aarch64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- \
-        -fPIC -fvisibility=hidden
+    cross_compile aarch64-linux-gnu-gcc build/aarch64-linux-fmi2/ChaplyginSleigh.so "${SOURCES[@]}" -- "${arm[@]}"
+    cross_compile aarch64-linux-gnu-gcc build/aarch64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- "${arm[@]}"
+    cross_compile x86_64-w64-mingw32-gcc build/ctrl/win64/SleighController.dll "${CTRL_SOURCES[@]}" -- "${win[@]}" -Ifmu/src
+    cross_compile x86_64-w64-mingw32-gcc build/ctrl/x86_64-windows/SleighController.dll "${CTRL_SOURCES3[@]}" -- "${win[@]}" -Ifmu/src
+    cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux-fmi2/SleighController.so "${CTRL_SOURCES[@]}" -- "${arm[@]}" -Ifmu/src
+    cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${arm[@]}" -Ifmu/src
     mkdir -p build/cross
     "$CC" "${host_flags[@]}" -o build/cross/cross_host fmu/tests_c/cross_host.c -ldl
     x86_64-w64-mingw32-gcc "${host_flags[@]}" "${win[@]}" -o build/cross/cross_host.exe fmu/tests_c/cross_host.c
     aarch64-linux-gnu-gcc "${host_flags[@]}" -o build/cross/cross_host_aarch64 fmu/tests_c/cross_host.c -ldl
-    log "running linux64, win64 (wine) and aarch64-linux (qemu-user): open loop A = 2, Omega = 1, 50 s"
+    log "running linux64, win64 (wine) and aarch64-linux (qemu-user): the plant's open loop and the turn"
     build/cross/cross_host 2 build/linux64/ChaplyginSleigh.so > build/cross/linux64-fmi2.txt
     build/cross/cross_host 3 build/x86_64-linux/ChaplyginSleigh.so > build/cross/linux64-fmi3.txt
+    build/cross/cross_host turn 2 build/linux64/ChaplyginSleigh.so build/ctrl/linux64/SleighController.so \
+        > build/cross/linux64-turn2.txt
+    build/cross/cross_host turn 3 build/x86_64-linux/ChaplyginSleigh.so build/ctrl/x86_64-linux/SleighController.so \
+        > build/cross/linux64-turn3.txt
     # The wine prefix lives outside the source tree: its dosdevices/z: is a link to /, and
     # setuptools' file discovery (pip install -e ., pip wheel .) would walk the whole disk.
-    local wine_env=(env WINEDEBUG=-all WINEPREFIX="${XDG_CACHE_HOME:-$HOME/.cache}/sleigh-wineprefix")
+    local prefix="${XDG_CACHE_HOME:-$HOME/.cache}/sleigh-wineprefix"
+    mkdir -p "$(dirname "$prefix")"
+    local wine_env=(env WINEDEBUG=-all WINEPREFIX="$prefix")
     (cd build/win64 && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 2 ChaplyginSleigh.dll) \
         > build/cross/win64-fmi2.txt 2> build/cross/wine.log
     (cd build/x86_64-windows && "${wine_env[@]}" "$WINE" ../cross/cross_host.exe 3 ChaplyginSleigh.dll) \
         > build/cross/win64-fmi3.txt 2>> build/cross/wine.log
-    qemu-aarch64 -L /usr/aarch64-linux-gnu build/cross/cross_host_aarch64 3 \
-        build/aarch64-linux/ChaplyginSleigh.so > build/cross/aarch64-fmi3.txt
+    (cd build && "${wine_env[@]}" "$WINE" cross/cross_host.exe turn 2 win64/ChaplyginSleigh.dll \
+        ctrl/win64/SleighController.dll) > build/cross/win64-turn2.txt 2>> build/cross/wine.log
+    (cd build && "${wine_env[@]}" "$WINE" cross/cross_host.exe turn 3 x86_64-windows/ChaplyginSleigh.dll \
+        ctrl/x86_64-windows/SleighController.dll) > build/cross/win64-turn3.txt 2>> build/cross/wine.log
+    local qemu=(qemu-aarch64 -L /usr/aarch64-linux-gnu build/cross/cross_host_aarch64)
+    "${qemu[@]}" 2 build/aarch64-linux-fmi2/ChaplyginSleigh.so > build/cross/aarch64-fmi2.txt
+    "${qemu[@]}" 3 build/aarch64-linux/ChaplyginSleigh.so > build/cross/aarch64-fmi3.txt
+    "${qemu[@]}" turn 2 build/aarch64-linux-fmi2/ChaplyginSleigh.so build/ctrl/aarch64-linux-fmi2/SleighController.so \
+        > build/cross/aarch64-turn2.txt
+    "${qemu[@]}" turn 3 build/aarch64-linux/ChaplyginSleigh.so build/ctrl/aarch64-linux/SleighController.so \
+        > build/cross/aarch64-turn3.txt
     .venv/bin/python - <<'PY'
 import sys
 import numpy as np
-runs = [("win64, FMI 2.0", "win64-fmi2", "linux64-fmi2"), ("x86_64-windows, FMI 3.0", "win64-fmi3", "linux64-fmi3"),
-        ("aarch64-linux, FMI 3.0", "aarch64-fmi3", "linux64-fmi3")]
+open_loop, turn = (501, 8), (1001, 12)
+runs = [("win64, FMI 2.0, open loop", "win64-fmi2", "linux64-fmi2", open_loop),
+        ("x86_64-windows, FMI 3.0, open loop", "win64-fmi3", "linux64-fmi3", open_loop),
+        ("aarch64-linux, FMI 2.0, open loop", "aarch64-fmi2", "linux64-fmi2", open_loop),
+        ("aarch64-linux, FMI 3.0, open loop", "aarch64-fmi3", "linux64-fmi3", open_loop),
+        ("win64, FMI 2.0, turn", "win64-turn2", "linux64-turn2", turn),
+        ("x86_64-windows, FMI 3.0, turn", "win64-turn3", "linux64-turn3", turn),
+        ("aarch64-linux, FMI 2.0, turn", "aarch64-turn2", "linux64-turn2", turn),
+        ("aarch64-linux, FMI 3.0, turn", "aarch64-turn3", "linux64-turn3", turn)]
 bad = False
-for label, run, ref in runs:
-    a, b = (np.loadtxt(f"build/cross/{n}.txt") for n in (run, ref))
-    if a.shape != b.shape or a.shape != (501, 8):
+for label, run, ref, shape in runs:
+    a, b = (np.loadtxt(f"build/cross/{n}.txt", ndmin=2) for n in (run, ref))
+    if a.shape != b.shape or a.shape != shape:
         print(f"[cross] {label}: {a.shape} rows against {b.shape}", file=sys.stderr); bad = True; continue
     d = float(np.max(np.abs(a - b)))
-    print(f"[cross] {label}: largest difference from linux64 {d:.3g} (501 points x 7 states)", file=sys.stderr)
+    print(f"[cross] {label}: largest difference from linux64 {d:.3g} ({shape[0]} points x {shape[1] - 1} signals)",
+          file=sys.stderr)
     bad |= not d <= 1e-12
 sys.exit(1 if bad else 0)
 PY
     pack_cross_binaries
-    log "packed: $FMU (linux64, win64), $FMU3 (x86_64-linux, x86_64-windows, aarch64-linux)"
+    pack_controller_cross_binaries
+    for fmu in "$FMU" "$FMU3" "$CTRL_FMU"; do
+        if ! cmp -s "$fmu" "harness/data/$(basename "$fmu")"; then cp "$fmu" "harness/data/$(basename "$fmu")"; fi
+    done
+    build_ssp
+    log "packed: $FMU, $CTRL_FMU (linux64, win64, aarch64-linux), $FMU3, $CTRL_FMU3 (x86_64-linux, x86_64-windows, aarch64-linux), $SSP"
 }
 
 main() {

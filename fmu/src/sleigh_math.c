@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#include "sleigh_glibc.h"
+
 /* pi/2 = PIO2_A + PIO2_B + PIO2_C, the first two of 30 significant bits, so
  * that n * PIO2_A and n * PIO2_B are exact for |n| < 2^23. */
 static const double PIO2_A = 1.5707963276654482;
