@@ -33,6 +33,9 @@
     <SimpleType name="Torque"><Real quantity="Torque" unit="N.m"/></SimpleType>
     <SimpleType name="Angle"><Real quantity="Angle" unit="rad"/></SimpleType>
     <SimpleType name="AngularVelocity"><Real quantity="AngularVelocity" unit="rad/s"/></SimpleType>
+    <SimpleType name="IntegralGain"><Real unit="N.m/(rad.s)"/></SimpleType>
+    <SimpleType name="ProportionalGain"><Real unit="N.m/rad"/></SimpleType>
+    <SimpleType name="DerivativeGain"><Real unit="N.m.s/rad"/></SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -54,9 +57,9 @@
     <!-- index 9 --><ScalarVariable name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" initial="exact" description="Forcing frequency Omega; the window is T = 2 pi / Omega"><Real declaredType="AngularVelocity" start="1" min="0"/></ScalarVariable>
     <!-- index 10 --><ScalarVariable name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="Feedforward phase"><Real declaredType="Angle" start="0"/></ScalarVariable>
     <!-- index 11 --><ScalarVariable name="law" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means"><Integer start="1" min="0" max="2"/></ScalarVariable>
-    <!-- index 12 --><ScalarVariable name="ki" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Integral gain K_I (law 1)"><Real unit="N.m/(rad.s)" start="0.003" min="0"/></ScalarVariable>
-    <!-- index 13 --><ScalarVariable name="kp" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Proportional gain on theta_mean - theta_r (law 2)"><Real unit="N.m/rad" start="0.12" min="0"/></ScalarVariable>
-    <!-- index 14 --><ScalarVariable name="kd" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Gain on the period-mean yaw rate (theta(t) - theta(t-T))/T (law 2)"><Real unit="N.m.s/rad" start="0.6" min="0"/></ScalarVariable>
+    <!-- index 12 --><ScalarVariable name="ki" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Integral gain K_I (law 1)"><Real declaredType="IntegralGain" start="0.003" min="0"/></ScalarVariable>
+    <!-- index 13 --><ScalarVariable name="kp" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Proportional gain on theta_mean - theta_r (law 2)"><Real declaredType="ProportionalGain" start="0.12" min="0"/></ScalarVariable>
+    <!-- index 14 --><ScalarVariable name="kd" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="Gain on the period-mean yaw rate (theta(t) - theta(t-T))/T (law 2)"><Real declaredType="DerivativeGain" start="0.6" min="0"/></ScalarVariable>
     <!-- index 15 --><ScalarVariable name="torque_limit" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="|T_I| saturation (INF: none)"><Real declaredType="Torque" start="INF"/></ScalarVariable>
     <!-- index 16 --><ScalarVariable name="turn_time" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="Time the reference switches to heading_after"><Real declaredType="Time" start="150"/></ScalarVariable>
     <!-- index 17 --><ScalarVariable name="heading_before" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Reference before turn_time"><Real declaredType="Angle" start="0"/></ScalarVariable>

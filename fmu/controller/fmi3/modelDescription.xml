@@ -32,6 +32,9 @@
     <Float64Type name="Torque" quantity="Torque" unit="N.m"/>
     <Float64Type name="Angle" quantity="Angle" unit="rad"/>
     <Float64Type name="AngularVelocity" quantity="AngularVelocity" unit="rad/s"/>
+    <Float64Type name="IntegralGain" unit="N.m/(rad.s)"/>
+    <Float64Type name="ProportionalGain" unit="N.m/rad"/>
+    <Float64Type name="DerivativeGain" unit="N.m.s/rad"/>
   </TypeDefinitions>
 
   <LogCategories>
@@ -54,9 +57,9 @@
     <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="0" description="Forcing frequency Omega; the window is T = 2 pi / Omega"/>
     <Float64 name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Feedforward phase"/>
     <Int32 name="law" valueReference="13" causality="parameter" variability="fixed" start="1" min="0" max="2" description="Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means"/>
-    <Float64 name="ki" valueReference="14" causality="parameter" variability="fixed" unit="N.m/(rad.s)" start="0.003" min="0" description="Integral gain K_I (law 1)"/>
-    <Float64 name="kp" valueReference="15" causality="parameter" variability="fixed" unit="N.m/rad" start="0.12" min="0" description="Proportional gain (law 2)"/>
-    <Float64 name="kd" valueReference="16" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.6" min="0" description="Gain on the period-mean yaw rate (law 2)"/>
+    <Float64 name="ki" valueReference="14" causality="parameter" variability="fixed" declaredType="IntegralGain" start="0.003" min="0" description="Integral gain K_I (law 1)"/>
+    <Float64 name="kp" valueReference="15" causality="parameter" variability="fixed" declaredType="ProportionalGain" start="0.12" min="0" description="Proportional gain (law 2)"/>
+    <Float64 name="kd" valueReference="16" causality="parameter" variability="fixed" declaredType="DerivativeGain" start="0.6" min="0" description="Gain on the period-mean yaw rate (law 2)"/>
     <Float64 name="torque_limit" valueReference="17" causality="parameter" variability="fixed" declaredType="Torque" start="INF" description="|T_I| saturation (INF: none)"/>
     <Float64 name="turn_time" valueReference="18" causality="parameter" variability="fixed" declaredType="Time" start="150" description="Time the reference switches to heading_after"/>
     <Float64 name="heading_before" valueReference="19" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Reference before turn_time"/>
