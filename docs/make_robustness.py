@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "robustness.md"
 TEST_FILES = ["tests/test_bad_input.py", "tests/test_fmi3.py", "tests/test_fuzz_findings.py",
               "tests/test_issue11.py", "tests/test_controller_bad_input.py",
-              "tests/test_controller_fmi3.py"]
+              "tests/test_controller_fmi3.py", "tests/test_declared_ranges.py"]
 #: A case that starts with this names the controller FMU (issue 12): its own tables.
 CONTROLLER = "SleighController "
 BEGIN = "<!-- BEGIN GENERATED TABLES (docs/make_robustness.py) -->"

@@ -79,9 +79,12 @@ def test_c_defaults_are_the_table_starts(table):
 
 
 def test_rules_agree_with_the_xml_min(table):
-    """A rule >= 0 or > 0 is declared as min="0"; a finite-only one has no min."""
+    """A rule >= 0 is declared as min="0", a rule > 0 as min="5e-324" (the smallest positive
+    double: FMI's min is inclusive); a finite-only one has no min."""
+    expected = {"POSITIVE": "5e-324", "NONNEGATIVE": "0", "FINITE": ""}
+    assert float("5e-324") == math.ulp(0.0)
     for row in table:
-        assert (row["min"] == "0") == (row["rule"] in ("POSITIVE", "NONNEGATIVE")), row["name"]
+        assert row["min"] == expected[row["rule"]], row["name"]
         if row["rule"] == "POSITIVE":
             assert float(row["start"]) > 0
         if row["min"]:

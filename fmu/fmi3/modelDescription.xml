@@ -88,15 +88,15 @@
     <Float64 name="der(phi_dot)" valueReference="14" causality="local" variability="continuous" initial="calculated" declaredType="AngularAcceleration" derivative="7"/>
     <Float64 name="kinetic_energy" valueReference="15" causality="output" variability="continuous" initial="calculated" description="Paper (1): 0.5 m (u^2 + b^2 omega^2) + 0.5 I omega^2 + 0.5 I_r (omega + phi_dot)^2" declaredType="Energy"/>
     <Float64 name="constraint_force" valueReference="16" causality="output" variability="continuous" initial="calculated" description="Lateral knife-edge force (multiplier of (3)): m (u omega + b der(omega))" declaredType="Force"/>
-    <Float64 name="m" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Sleigh mass" declaredType="Mass" start="1" min="0"/>
+    <Float64 name="m" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Sleigh mass" declaredType="Mass" start="1" min="5e-324"/>
     <Float64 name="I" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Sleigh moment of inertia about the centre of mass" declaredType="MomentOfInertia" start="1" min="0"/>
-    <Float64 name="I_r" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Rotor moment of inertia" declaredType="MomentOfInertia" start="0.5" min="0"/>
+    <Float64 name="I_r" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Rotor moment of inertia" declaredType="MomentOfInertia" start="0.5" min="5e-324"/>
     <Float64 name="b" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Distance from the contact point to the centre of mass" declaredType="Length" start="1" min="0"/>
     <Float64 name="c" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Viscous damping along the body axis" declaredType="DampingCoefficient" start="0.5" min="0"/>
     <Float64 name="forcing_amplitude" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="Built-in torque A sin(Omega t + phase) added to tau" declaredType="Torque" start="0"/>
-    <Float64 name="forcing_frequency" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Omega of the built-in torque" declaredType="AngularVelocity" start="1"/>
+    <Float64 name="forcing_frequency" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="Omega of the built-in torque (0: the constant torque A sin(phase))" declaredType="AngularVelocity" start="1"/>
     <Float64 name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque" declaredType="Angle" start="0"/>
-    <Float64 name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))" declaredType="Tolerance" start="1e-10" min="0"/>
+    <Float64 name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))" declaredType="Tolerance" start="1e-10" min="5e-324"/>
     <Float64 name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator" declaredType="Tolerance" start="1e-12" min="0"/>
   </ModelVariables>
 
