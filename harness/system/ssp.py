@@ -6,8 +6,11 @@ The archive (SSP 1.0, validated against the SSP 1.0.1 schemas by a test):
 * ``SystemStructure.ssd``: one system of two components, ``plant`` (the sleigh FMU) and
   ``controller`` (the controller FMU), the three connections ``plant.theta ->
   controller.theta``, ``plant.omega -> controller.omega``, ``controller.tau -> plant.tau``,
-  each component's parameters as an inline ``ParameterValues`` binding, and a
-  ``DefaultExperiment`` (0 to 300 s) whose annotation gives libcosim its base step;
+  each component's parameters as an inline ``ParameterValues`` binding (one parameter-set
+  name for every component), the units of every connector and Real parameter (``ssc:Real
+  unit=``, ``ssv:Real unit=``, defined with their SI exponents in ``ssd:Units`` and in each
+  set's ``ssv:Units``), and a ``DefaultExperiment`` (0 to 300 s) whose OSP annotation gives
+  libcosim its base step (SSP 1.0 has no element for a step);
 * ``resources/ChaplyginSleigh.fmu`` and ``resources/SleighController.fmu``.
 
 Connectors are declared for every output a master records (``u, omega, theta, x, y`` of
@@ -26,7 +29,7 @@ from xml.etree import ElementTree as ET
 from ..errors import SspError
 from ..fmu.packaging import deterministic_zip
 
-__all__ = ["SSD", "SSC", "SSV", "OSP", "Component", "Connection", "SystemDescription",
+__all__ = ["SSD", "SSC", "SSV", "OSP", "Unit", "Component", "Connection", "SystemDescription",
            "write_ssp", "read_ssp", "ssd_bytes", "PLANT_CONNECTORS", "CONTROLLER_CONNECTORS"]
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -43,16 +46,32 @@ CONTROLLER_CONNECTORS = (("theta", "input"), ("omega", "input"), ("tau", "output
                          ("theta_reference", "output"))
 
 
+#: The SI base units of ``ssc:BaseUnit``, as the schema names them.
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+
+@dataclass(frozen=True)
+class Unit:
+    """A unit definition: ``name`` and its SI base-unit ``exponents`` (base unit -> nonzero
+    exponent), value in SI = ``factor`` * value + ``offset``."""
+
+    name: str
+    exponents: Mapping[str, int] = field(default_factory=dict)
+    factor: float = 1.0
+    offset: float = 0.0
+
+
 @dataclass(frozen=True)
 class Component:
     """One FMU component: ``name``, ``source`` (path inside the archive), declared
-    ``connectors`` ((name, kind) pairs) and its bound ``parameters`` (name -> float or
-    int)."""
+    ``connectors`` ((name, kind) pairs), its bound ``parameters`` (name -> float or
+    int) and the ``units`` of its connectors and Real parameters (name -> unit name)."""
 
     name: str
     source: str
     connectors: tuple[tuple[str, str], ...] = ()
     parameters: Mapping[str, float | int] = field(default_factory=dict)
+    units: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -73,6 +92,8 @@ class SystemDescription:
     start_time: float = 0.0
     stop_time: float = 300.0
     step: float | None = None   # libcosim's base step from the annotation, if any
+    units: tuple[Unit, ...] = ()   # the definitions of the components' units
+    parameter_set: str | None = None   # the one name of every component's set (None: name)
 
     def component(self, name: str) -> Component:
         for component in self.components:
@@ -97,10 +118,38 @@ def _number(value: float | int) -> tuple[str, str]:
     return "Real", repr(value)
 
 
+def _units_element(parent: ET.Element, namespace: str, units: list[Unit]) -> None:
+    """``Units`` (of ``namespace``: ssd or ssv) with an ``ssc:Unit`` per unit."""
+    if not units:
+        return
+    element = ET.SubElement(parent, _q(namespace, "Units"))
+    for unit in units:
+        u = ET.SubElement(element, _q(SSC, "Unit"), {"name": unit.name})
+        base = {k: str(unit.exponents[k]) for k in BASE_UNITS if unit.exponents.get(k)}
+        if unit.factor != 1.0:
+            base["factor"] = repr(float(unit.factor))
+        if unit.offset != 0.0:
+            base["offset"] = repr(float(unit.offset))
+        ET.SubElement(u, _q(SSC, "BaseUnit"), base)
+
+
 def ssd_bytes(system: SystemDescription) -> bytes:
     """The ``SystemStructure.ssd`` of ``system`` (UTF-8 XML)."""
     for prefix, uri in (("ssd", SSD), ("ssc", SSC), ("ssv", SSV), ("osp", OSP)):
         ET.register_namespace(prefix, uri)
+    definitions = {unit.name: unit for unit in system.units}
+    for component in system.components:
+        for name, unit in component.units.items():
+            if unit not in definitions:
+                raise SspError(f"component {component.name!r}: {name} has the unit {unit!r}, "
+                               "which the system does not define")
+
+    def defined(names) -> list[Unit]:
+        used = set(names)
+        return [unit for unit in system.units if unit.name in used]
+
+    set_name = system.parameter_set or system.name
+    used_units: set[str] = set()
     root = ET.Element(_q(SSD, "SystemStructureDescription"),
                       {"version": "1.0", "name": system.name})
     sys_element = ET.SubElement(root, _q(SSD, "System"), {"name": system.name})
@@ -111,23 +160,33 @@ def ssd_bytes(system: SystemDescription) -> bytes:
         connectors = ET.SubElement(c, _q(SSD, "Connectors"))
         for name, kind in component.connectors:
             connector = ET.SubElement(connectors, _q(SSD, "Connector"), {"name": name, "kind": kind})
-            ET.SubElement(connector, _q(SSC, "Real"))
+            unit = component.units.get(name)
+            ET.SubElement(connector, _q(SSC, "Real"), {"unit": unit} if unit else {})
+            used_units.update([unit] if unit else [])
         if component.parameters:
             bindings = ET.SubElement(c, _q(SSD, "ParameterBindings"))
             binding = ET.SubElement(bindings, _q(SSD, "ParameterBinding"))
             values = ET.SubElement(binding, _q(SSD, "ParameterValues"))
             parameter_set = ET.SubElement(values, _q(SSV, "ParameterSet"),
-                                          {"version": "1.0", "name": f"{component.name}-parameters"})
+                                          {"version": "1.0", "name": set_name})
             parameters = ET.SubElement(parameter_set, _q(SSV, "Parameters"))
+            set_units = []
             for name, value in component.parameters.items():
                 kind, text = _number(value)
                 parameter = ET.SubElement(parameters, _q(SSV, "Parameter"), {"name": name})
-                ET.SubElement(parameter, _q(SSV, kind), {"value": text})
+                attributes = {"value": text}
+                if kind == "Real" and component.units.get(name):
+                    attributes["unit"] = component.units[name]
+                    set_units.append(component.units[name])
+                ET.SubElement(parameter, _q(SSV, kind), attributes)
+            _units_element(parameter_set, SSV, defined(set_units))
+            used_units.update(set_units)
     connections = ET.SubElement(sys_element, _q(SSD, "Connections"))
     for link in system.connections:
         ET.SubElement(connections, _q(SSD, "Connection"), {
             "startElement": link.start_element, "startConnector": link.start_connector,
             "endElement": link.end_element, "endConnector": link.end_connector})
+    _units_element(root, SSD, defined(used_units))
     experiment = ET.SubElement(root, _q(SSD, "DefaultExperiment"),
                                {"startTime": repr(float(system.start_time)),
                                 "stopTime": repr(float(system.stop_time))})

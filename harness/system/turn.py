@@ -5,21 +5,28 @@ three connections and the turn's parameters (:func:`turn_system`), written to
 The feedforward amplitude is computed here (harmonic balance (16)+(23) for ``vnet``, or
 ``TurnConfig.amplitude``) and written into the controller's parameter values: the
 controller FMU itself knows no physics.
+
+The units of the connectors and parameters are the FMUs' own (:func:`with_fmu_units`: each
+variable's unit, through its declared type, and its definition in the model description's
+``UnitDefinitions``); both components' parameter sets are named ``SleighTurn``.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
+from typing import Mapping
 
 from ..fmu.plant import Tolerances
 from ..parameters import SleighParameters
 from ..simulation.turn import TurnConfig
-from .ssp import (CONTROLLER_CONNECTORS, PLANT_CONNECTORS, Component, Connection,
-                  SystemDescription, write_ssp)
+from ..errors import SspError
+from .ssp import (BASE_UNITS, CONTROLLER_CONNECTORS, PLANT_CONNECTORS, Component, Connection,
+                  SystemDescription, Unit, write_ssp)
 
-__all__ = ["turn_system", "write_turn_ssp", "PLANT_SOURCE", "CONTROLLER_SOURCE",
-           "LAW_INTEGRAL"]
+__all__ = ["turn_system", "write_turn_ssp", "with_fmu_units", "fmu_units", "PLANT_SOURCE",
+           "CONTROLLER_SOURCE", "LAW_INTEGRAL"]
 
 PLANT_SOURCE = "resources/ChaplyginSleigh.fmu"
 CONTROLLER_SOURCE = "resources/SleighController.fmu"
@@ -47,11 +54,53 @@ def turn_system(config: TurnConfig = TurnConfig(),
                              config.duration, config.step)
 
 
+def fmu_units(fmu: str | Path) -> tuple[dict[str, str], dict[str, Unit]]:
+    """(variable name -> unit name, unit name -> definition) from the FMU's model
+    description: a variable's own unit, else its declared type's."""
+    from fmpy import read_model_description
+
+    try:
+        md = read_model_description(str(fmu), validate=False)
+    except Exception as exc:  # fmpy raises bare exceptions for a bad archive or XML
+        raise SspError(f"{fmu}: cannot read its model description ({exc})") from None
+    units = {}
+    for v in md.modelVariables:
+        unit = v.unit or getattr(v.declaredType, "unit", None)
+        if unit:
+            units[v.name] = unit
+    definitions = {}
+    for u in md.unitDefinitions:
+        base = u.baseUnit
+        exponents = {k: int(getattr(base, k)) for k in BASE_UNITS if base and getattr(base, k)}
+        definitions[u.name] = Unit(u.name, exponents, float(base.factor) if base else 1.0,
+                                   float(base.offset) if base else 0.0)
+    return units, definitions
+
+
+def with_fmu_units(system: SystemDescription,
+                   fmus: Mapping[str, str | Path]) -> SystemDescription:
+    """``system`` with the units of every component's connectors and parameters, read from
+    its FMU (``fmus``: component name -> FMU file)."""
+    components, definitions = [], {}
+    for component in system.components:
+        units, known = fmu_units(fmus[component.name])
+        names = [n for n, _ in component.connectors] + list(component.parameters)
+        mine = {n: units[n] for n in names if n in units}
+        for unit in mine.values():
+            if unit not in known:
+                raise SspError(f"{fmus[component.name]}: the unit {unit!r} is not defined")
+            if definitions.setdefault(unit, known[unit]) != known[unit]:
+                raise SspError(f"the FMUs define the unit {unit!r} differently")
+        components.append(dataclasses.replace(component, units=mine))
+    return dataclasses.replace(system, components=tuple(components),
+                               units=tuple(definitions.values()))
+
+
 def write_turn_ssp(out: str | Path, plant_fmu: str | Path, controller_fmu: str | Path,
                    config: TurnConfig = TurnConfig()) -> Path:
-    """Write the turn's SSP archive with both FMUs under ``resources/``."""
-    return write_ssp(out, turn_system(config), {PLANT_SOURCE: plant_fmu,
-                                                CONTROLLER_SOURCE: controller_fmu})
+    """Write the turn's SSP archive with both FMUs under ``resources/``, the units theirs."""
+    system = with_fmu_units(turn_system(config), {"plant": plant_fmu, "controller": controller_fmu})
+    return write_ssp(out, system, {PLANT_SOURCE: plant_fmu, CONTROLLER_SOURCE: controller_fmu})
 
 
 def main(argv: list[str] | None = None) -> int:
