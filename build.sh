@@ -185,6 +185,17 @@ build_wheel() {
     log "wrote $(ls dist/chaplygin_sleigh-*.whl)"
 }
 
+# The Rust fmi crate's check of every model description (tests/helpers/fmi_crate.py) runs
+# when cargo is installed; its fmi-sys runs bindgen, which loads libclang.
+ensure_libclang_for_cargo() {
+    command -v cargo >/dev/null || [ -x "$HOME/.cargo/bin/cargo" ] || return 0
+    if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so'; then
+        log "installing libclang from Debian's packages (for the Rust fmi crate's check)"
+        { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+            --no-install-recommends libclang1 >/dev/null; } || log "libclang not installed: that check is skipped"
+    fi
+}
+
 # ------------------------------------------------------------- sanitizers
 
 SAN_FLAGS=(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -g -O1)
@@ -499,10 +510,10 @@ main() {
     case "$command" in
         build) setup_venv; build_fmu ;;
         reproduce) setup_venv; build_fmu; shift || true; .venv/bin/sleigh reproduce "$@" ;;
-        test) setup_venv; build_fmu; shift || true; .venv/bin/python -m pytest tests "$@" ;;
+        test) setup_venv; build_fmu; ensure_libclang_for_cargo; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
         wheel) setup_venv; build_fmu; build_wheel ;;
-        sanitize) setup_venv; build_sanitized; shift || true; run_sanitized_tests "$@" ;;
+        sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
         cross) setup_venv; build_fmu; run_cross ;;
