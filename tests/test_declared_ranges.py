@@ -107,7 +107,8 @@ def test_forcing_frequency_zero_is_the_plants_constant_torque(unzipped, model_de
     ["feedforward", "--vnet", "0.2", "--omega", "0"],
     ["closed-paths", "--omega", "0"],
     ["sweep", "--amplitude", "1", "--omega", "0,1", "--out", "never-written"],
-], ids=["hb", "limit-cycle", "feedforward", "closed-paths", "sweep"])
+    ["paths", "--omega", "0", "--amplitude", "1", "--out", "never-written"],
+], ids=["hb", "limit-cycle", "feedforward", "closed-paths", "sweep", "paths"])
 def test_the_analysis_commands_still_refuse_forcing_frequency_zero(command, tmp_path):
     """Their period is T = 2 pi / Omega: one line naming --omega and the value, exit 2."""
     run = subprocess.run([str(ROOT / ".venv" / "bin" / "sleigh"), *command], capture_output=True,

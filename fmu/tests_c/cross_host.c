@@ -45,7 +45,8 @@ static Function symbol(Library lib, const char *name)
 #include "controller_variables.h" /* the controller's value references */
 #include "sleigh_variables.h"     /* SLEIGH_GUID: the FMI 2.0 GUID, the FMI 3.0 token */
 
-/* The controller's FMI 2.0 GUID and FMI 3.0 token (held against its XML by its tests). */
+/* The controller's FMI 2.0 GUID and FMI 3.0 token (controller_fmi2.c, controller_fmi3.c: it
+ * refuses any other, so a stale copy here fails ./build.sh cross). */
 #define CONTROLLER_GUID "{5d1c7f0e-2b8a-4c63-9f47-0a6e3b9d2c18}"
 
 #define STOP_TIME 50.0
