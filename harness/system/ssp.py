@@ -29,7 +29,7 @@ from xml.etree import ElementTree as ET
 from ..errors import SspError
 from ..fmu.packaging import deterministic_zip
 
-__all__ = ["SSD", "SSC", "SSV", "OSP", "Unit", "Component", "Connection", "SystemDescription",
+__all__ = ["SSD", "SSC", "SSV", "OSP", "BASE_UNITS", "Unit", "Component", "Connection", "SystemDescription",
            "write_ssp", "read_ssp", "ssd_bytes", "PLANT_CONNECTORS", "CONTROLLER_CONNECTORS"]
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
