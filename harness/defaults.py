@@ -104,6 +104,12 @@ RUN_OUT = "runs"            # `sleigh run` output folder
 SCENARIO_DIRECTORY = "scenarios"   # the scenario files `sleigh regression` checks
 SCENARIO_REGRESSION_ABS = 1e-8     # default band of a scenario's [regression] reference
 SCENARIO_REGRESSION_REL = 1e-8
+#: At most this many samples (duration / [regression] interval) in a scenario's reference.
+MAX_REGRESSION_SAMPLES = 100_000
+#: At most this many (time, heading) points in a scenario's heading reference schedule.
+MAX_REFERENCE_POINTS = 10_000
+#: The longest file name (bytes) a scenario may make, its temporary included (ext4, xfs, ...).
+MAX_FILE_NAME_BYTES = 255
 
 # -- the native master (harness.native, issue 13) -------------------------------------------
 #: Environment variables naming the controller FMU and the native master library used when

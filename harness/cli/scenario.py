@@ -10,7 +10,8 @@ from .. import defaults
 
 
 def _run(args: argparse.Namespace) -> None:
-    from ..scenarios.output import METRIC_COLUMNS, metrics_line, write_index, write_outputs
+    from ..scenarios.output import METRIC_COLUMNS, INDEX_NAME, existing_output, metrics_line, \
+        write_outputs
     from ..scenarios.run import prepare, run_scenario
     from ..scenarios.spec import load_scenario
     from ..errors import ScenarioError
@@ -27,18 +28,22 @@ def _run(args: argparse.Namespace) -> None:
             raise ScenarioError(f"{scenario.path}: scenario.name: {scenario.name!r} is also the "
                                 f"name of {seen[scenario.name]} (outputs would collide)")
         seen[scenario.name] = scenario.path
-    setups = [prepare(scenario) for scenario in scenarios]
     out = Path(args.out)
-    all_metrics = []
+    if out.exists() and not out.is_dir():
+        raise ScenarioError(f"--out {out} exists and is not a folder")
+    taken = None if args.overwrite else existing_output(out, list(seen))
+    if taken is not None:
+        raise ScenarioError(f"{taken} exists (an earlier run of scenario {taken.stem!r}); "
+                            "pass --overwrite to replace it")
+    setups = [prepare(scenario) for scenario in scenarios]
     for scenario, setup in zip(scenarios, setups):
         result = run_scenario(scenario, setup)
         write_outputs(out, result)
-        all_metrics.append(result.metrics)
         if args.json:
             print(metrics_line(result.metrics), flush=True)
         else:
             print(_text(result.metrics, METRIC_COLUMNS), flush=True)
-    index = write_index(out, all_metrics)
+    index = out / INDEX_NAME
     if not args.json:
         sys.stdout.write(f"wrote {index}\n")
 
@@ -66,4 +71,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                         "$SLEIGH_FMU, else the FMU packaged with the harness)")
     p.add_argument("--json", action="store_true",
                    help="one JSON line of metrics per scenario on stdout")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the outputs of earlier runs of the same names in DIR (without "
+                        "it, an existing NAME.csv, NAME.png or NAME.json is refused)")
     p.set_defaults(handler=_run)

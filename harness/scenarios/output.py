@@ -3,7 +3,11 @@
 Per scenario ``NAME``: ``NAME.csv`` (time and every signal of
 :class:`~harness.scenarios.run.ScenarioResult`, SI units, ``%.17g``), ``NAME.png`` (heading
 with theta_bar and theta_r, v_net over sliding windows, the path with its waypoints, the
-torques), ``NAME.json`` (the metrics line).  ``index.html`` links them all with a metrics table.
+torques), ``NAME.json`` (the metrics line).  ``index.html`` links every run of the folder
+(rebuilt from its ``NAME.json`` files at each write) with a metrics table.
+
+A scenario's three files and the index are written to temporary names and renamed together
+(:func:`harness.fileio.atomic_paths`), so an interrupted run leaves the earlier complete set.
 """
 from __future__ import annotations
 
@@ -11,16 +15,20 @@ import html
 import json
 import math
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterable, Mapping, Sequence
+from urllib.parse import quote
 
 import numpy as np
 
 from ..errors import reports_os_errors
+from ..fileio import atomic_paths, atomic_write_text, is_temporary
 from ..validation import finite_json, json_default
 from .run import ScenarioResult
+from .spec import OUTPUT_SUFFIXES
 
-__all__ = ["write_csv", "write_plot", "write_outputs", "write_index", "metrics_line",
-           "window_vnet", "METRIC_COLUMNS"]
+__all__ = ["write_csv", "write_plot", "write_outputs", "write_index", "index_page", "folder_runs",
+           "output_paths", "existing_output", "metrics_line", "window_vnet", "METRIC_COLUMNS",
+           "OUTPUT_SUFFIXES", "INDEX_NAME"]
 
 #: The metrics shown in index.html and the CLI's text table, in order.
 METRIC_COLUMNS = ("amplitude", "heading_final", "settling_time", "overshoot", "vnet_final",
@@ -84,20 +92,61 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
     d.set(xlabel="t (s)", ylabel="torque (N m)", title="torques")
     d.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, format="png")
     plt.close(fig)
     return path
 
 
+INDEX_NAME = "index.html"
+
+
+def output_paths(directory: Path, name: str) -> list[Path]:
+    """NAME.csv, NAME.png and NAME.json in ``directory``."""
+    return [directory / f"{name}{suffix}" for suffix in OUTPUT_SUFFIXES]
+
+
+def existing_output(directory: Path, names: Sequence[str]) -> Path | None:
+    """The first output file of one of the scenarios ``names`` already in ``directory``."""
+    for name in names:
+        for path in output_paths(directory, name):
+            if path.exists() or path.is_symlink():
+                return path
+    return None
+
+
 @reports_os_errors
 def write_outputs(directory: Path, result: ScenarioResult) -> list[Path]:
-    """NAME.csv, NAME.png and NAME.json of one scenario in ``directory``."""
+    """NAME.csv, NAME.png and NAME.json of one scenario, and ``index.html`` rebuilt for the
+    folder, committed together (:func:`harness.fileio.atomic_paths`): an interrupted or
+    failed write leaves the folder's earlier complete files as they were."""
     directory.mkdir(parents=True, exist_ok=True)
     name = result.scenario.name
-    json_path = directory / f"{name}.json"
-    json_path.write_text(metrics_line(result.metrics) + "\n")
-    return [write_csv(directory / f"{name}.csv", result),
-            write_plot(directory / f"{name}.png", result), json_path]
+    csv_path, png_path, json_path = paths = output_paths(directory, name)
+    line = metrics_line(result.metrics)
+    with atomic_paths(paths + [directory / INDEX_NAME]) as (csv_tmp, png_tmp, json_tmp, index_tmp):
+        write_csv(csv_tmp, result)
+        write_plot(png_tmp, result)
+        json_tmp.write_text(line + "\n")
+        runs = folder_runs(directory)
+        runs[name] = json.loads(line)
+        index_tmp.write_text(index_page(runs.values()))
+    return paths
+
+
+def folder_runs(directory: Path) -> dict[str, dict[str, Any]]:
+    """The metrics of every run in ``directory`` by name, sorted by name: each ``NAME.json``
+    that holds a JSON object whose ``name`` is NAME (other JSON files are not runs)."""
+    runs: dict[str, dict[str, Any]] = {}
+    for path in sorted(directory.glob("*.json")):
+        if is_temporary(path.name) or not path.is_file():
+            continue
+        try:
+            metrics = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            continue
+        if isinstance(metrics, dict) and metrics.get("name") == path.stem:
+            runs[path.stem] = metrics
+    return runs
 
 
 def _cell(value: Any) -> str:
@@ -110,24 +159,28 @@ def _cell(value: Any) -> str:
     return html.escape(str(value))
 
 
-@reports_os_errors
-def write_index(directory: Path, results: Sequence[Mapping[str, Any]]) -> Path:
-    """``index.html``: one row per scenario (metrics, links to its CSV, PNG and JSON), then
-    the plots."""
+def index_page(results: Iterable[Mapping[str, Any]]) -> str:
+    """The HTML of ``index.html``: one row per scenario (metrics, links to its CSV, PNG
+    and JSON), then the plots."""
     head = "".join(f"<th>{html.escape(c)}</th>" for c in ("name",) + METRIC_COLUMNS + ("files",))
     rows, figures = [], []
     for metrics in results:
         name = html.escape(str(metrics["name"]))
+        link = quote(str(metrics["name"]))
         cells = "".join(f"<td>{_cell(metrics.get(c))}</td>" for c in METRIC_COLUMNS)
-        links = " ".join(f'<a href="{name}.{ext}">{ext}</a>' for ext in ("csv", "png", "json"))
+        links = " ".join(f'<a href="{link}.{ext}">{ext}</a>' for ext in ("csv", "png", "json"))
         rows.append(f"<tr><td>{name}</td>{cells}<td>{links}</td></tr>")
-        figures.append(f'<h2 id="{name}">{name}</h2><img src="{name}.png" alt="{name}">')
-    page = ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>sleigh run</title>"
+        figures.append(f'<h2 id="{name}">{name}</h2><img src="{link}.png" alt="{name}">')
+    return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>sleigh run</title>"
             "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
             "td,th{border:1px solid #999;padding:3px 6px;text-align:right}</style></head><body>"
             "<h1>Scenarios</h1><p>SI units: rad, s, m/s, N m, J. settling_time: 2 % of the last "
             "reference step, from its time; overshoot: fraction of that step.</p>"
             f"<table><tr>{head}</tr>{''.join(rows)}</table>{''.join(figures)}</body></html>\n")
-    path = directory / "index.html"
-    path.write_text(page)
-    return path
+
+
+@reports_os_errors
+def write_index(directory: Path) -> Path:
+    """``index.html`` rebuilt from the runs in ``directory`` (:func:`folder_runs`),
+    atomically."""
+    return atomic_write_text(directory / INDEX_NAME, index_page(folder_runs(directory).values()))

@@ -24,17 +24,21 @@ import difflib
 import importlib
 import math
 import tomllib
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 from .. import defaults
 from ..errors import ScenarioError
+from ..fileio import temporary_name_bytes
 from ..parameters import SleighParameters
 
 __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
            "load_scenario", "parse_scenario", "LAWS"]
 
+#: What ``sleigh run`` writes per scenario NAME: NAME.csv, NAME.png, NAME.json.
+OUTPUT_SUFFIXES = (".csv", ".png", ".json")
 #: The built-in heading laws (anything else must be "package.module:Class").
 LAWS = ("integral", "pd", "none")
 _PARAMETER_KEYS = {"m": "mass", "I": "inertia", "I_r": "rotor_inertia", "b": "wheel_offset",
@@ -288,6 +292,48 @@ def _heading(reader: _Reader, duration: float) -> HeadingSettings:
         options=dict(options))
 
 
+#: Characters a file name may not hold on any common system (besides control characters).
+_FILE_NAME_FORBIDDEN = '/\\<>:"|?*'
+
+
+def _check_file_name(reader: _Reader, key: str, value: str, derived: list[str]) -> None:
+    """Refuse a ``value`` that cannot be a file name everywhere (a separator, a reserved or
+    control character, a leading dot, surrounding blanks), or whose longest ``derived``
+    file name, written through its temporary (:mod:`harness.fileio`), is over
+    ``MAX_FILE_NAME_BYTES``."""
+    bad = next((ch for ch in value if ch in _FILE_NAME_FORBIDDEN
+                or unicodedata.category(ch) in ("Cc", "Cf", "Cs", "Zl", "Zp")), None)
+    if bad is not None:
+        raise reader.fail(key, f"must be usable as a file name, got {value!r} (holds {bad!r})")
+    if value.startswith(".") or value != value.strip():
+        raise reader.fail(key, f"must be usable as a file name (no leading dot or surrounding "
+                               f"blanks), got {value!r}")
+    longest = max(derived, key=temporary_name_bytes)
+    size = temporary_name_bytes(longest)
+    if size > defaults.MAX_FILE_NAME_BYTES:
+        shown = value if len(value) <= 40 else value[:40] + "..."
+        raise reader.fail(key, f"is too long: {shown!r} makes the file name {longest[:40]!r}... of "
+                               f"{size} bytes (with its temporary), more than "
+                               f"{defaults.MAX_FILE_NAME_BYTES}")
+
+
+def _reference_file(reader: _Reader, path: Path, reference: str) -> Path:
+    """The ``[regression] reference`` CSV: resolved (symbolic links followed) against the
+    scenario's folder, and refused unless it stays inside that folder (``--update`` writes
+    it), is not the scenario file itself, and has a usable file name."""
+    folder = path.parent.resolve()
+    if "\0" in reference:
+        raise reader.fail("reference", f"must be a file name, got {reference!r}")
+    target = (folder / reference).resolve()
+    if not target.is_relative_to(folder) or target == folder:
+        raise reader.fail("reference", f"{reference!r} leaves the scenario's folder {folder} "
+                                       f"(it would write {target}); give a path inside it")
+    if target == path.resolve():
+        raise reader.fail("reference", f"{reference!r} is the scenario file itself")
+    _check_file_name(reader, "reference", target.name, [target.name])
+    return target
+
+
 def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
     """Validate a parsed TOML ``document`` read from ``path`` (relative paths resolve
     against its folder)."""
@@ -297,8 +343,7 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
     head = section("scenario")
     name = head.string("name", path.stem)
     assert name is not None
-    if any(ch in name for ch in '/\\<>:"|?*') or name.startswith("."):
-        raise head.fail("name", f"must be usable as a file name, got {name!r}")
+    _check_file_name(head, "name", name, [name + suffix for suffix in OUTPUT_SUFFIXES])
     duration = head.number("duration", minimum=0.0, strictly=True)
     step = head.number("step", defaults.COMMUNICATION_STEP, minimum=0.0, strictly=True)
     fmu = head.string("fmu")
@@ -319,9 +364,17 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
         reference = reg.string("reference")
         if reference is None:
             raise reg.fail("reference", "missing (the reference CSV, relative to the file)")
+        interval = reg.number("interval", 1.0, minimum=0.0, strictly=True)
+        if interval < step * (1.0 - 1e-9):
+            raise reg.fail("interval", f"must be >= scenario.step = {step!r} s (each sample is a "
+                                       f"communication point), got {interval!r}")
+        if duration / interval > defaults.MAX_REGRESSION_SAMPLES:
+            raise reg.fail("interval", f"duration {duration!r} s / interval {interval!r} s is "
+                                       f"{duration / interval:.3g} samples, more than the cap "
+                                       f"{defaults.MAX_REGRESSION_SAMPLES}")
         regression = RegressionSettings(
-            reference=(path.parent / reference).resolve(),
-            interval=reg.number("interval", 1.0, minimum=0.0, strictly=True),
+            reference=_reference_file(reg, path, reference),
+            interval=interval,
             abs=reg.number("abs", defaults.SCENARIO_REGRESSION_ABS, minimum=0.0),
             rel=reg.number("rel", defaults.SCENARIO_REGRESSION_REL, minimum=0.0))
         if regression.abs == 0.0 and regression.rel == 0.0:

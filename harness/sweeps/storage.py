@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import BinaryIO, Container, Iterable, Iterator
 
 from ..errors import SweepError
+from ..fileio import atomic_write_text
 from .rows import CSV_HEADER, SweepRow
 
 __all__ = ["SweepLock", "provenance", "provenance_difference", "fmu_sha256", "harness_version",
@@ -275,13 +276,9 @@ def read_journal(path: Path, wanted: Container) -> tuple[dict | None, dict]:
 # -- writing -------------------------------------------------------------------------------------
 
 def write_atomically(path: Path, text: str) -> None:
-    """``text`` into ``path`` through ``path.tmp``, fsynced, then renamed over ``path``."""
-    temporary = path.with_name(path.name + ".tmp")
-    with open(temporary, "w") as stream:
-        stream.write(text)
-        stream.flush()
-        os.fsync(stream.fileno())
-    os.replace(temporary, path)
+    """``text`` into ``path`` through a temporary beside it, fsynced, then renamed over
+    ``path`` (:func:`harness.fileio.atomic_write_text`, the one atomic writer)."""
+    atomic_write_text(path, text)
 
 
 class Journal:
