@@ -106,8 +106,8 @@ SCENARIO_REGRESSION_ABS = 1e-8     # default band of a scenario's [regression] r
 SCENARIO_REGRESSION_REL = 1e-8
 #: At most this many samples (duration / [regression] interval) in a scenario's reference.
 MAX_REGRESSION_SAMPLES = 100_000
-#: At most this many (time, heading) points in a scenario's heading reference schedule.
-MAX_REFERENCE_POINTS = 10_000
+#: At most this many points in a heading reference schedule or a waypoint list.
+MAX_SCHEDULE_POINTS = 10_000
 #: The longest file name (bytes) a scenario may make, its temporary included (ext4, xfs, ...).
 MAX_FILE_NAME_BYTES = 255
 

@@ -13,7 +13,8 @@ from typing import Callable, TypeVar
 
 __all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError", "SspError",
            "RegressionError", "HarmonicBalanceError", "FeedforwardError", "LimitCycleError",
-           "ScenarioError", "SweepError", "ControllerError", "reports_os_errors"]
+           "ScenarioError", "SweepError", "ControllerError", "reports_os_errors", "Terminated",
+           "INTERRUPTS"]
 
 
 class HarnessError(Exception):
@@ -75,6 +76,16 @@ class ScenarioError(InputError):
 
 class SweepError(InputError):
     """Invalid sweep input (SPEC, Omega, scheduler, CSV) or a failed sweep."""
+
+
+class Terminated(BaseException):
+    """Raised in the main thread by SIGTERM (the CLI's handler), so that cleanup (saving a
+    sweep's rows, stopping its workers, removing unpacked FMUs) runs as for Ctrl-C."""
+
+
+#: The exceptions that stop a command from outside (Ctrl-C, SIGTERM): code that turns a
+#: user's code's BaseException into a one-line error lets these through.
+INTERRUPTS = (KeyboardInterrupt, Terminated)
 
 
 F = TypeVar("F", bound=Callable)

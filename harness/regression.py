@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from . import defaults
 from .errors import RegressionError, reports_os_errors
+from .fileio import atomic_path
 from .simulation.open_loop import simulate_open_loop
 
 __all__ = ["RegressionError", "Band", "Deviation", "ScenarioComparison", "RegressionReport",
@@ -193,11 +194,12 @@ class RegressionReport:
 # -- files --------------------------------------------------------------------
 
 def write_table(path: Path, table: SignalTable) -> None:
-    """Write ``time`` and the signals as CSV, full double precision (``%.17g``)."""
+    """Write ``time`` and the signals as CSV, full double precision (``%.17g``), atomically
+    (:func:`harness.fileio.atomic_path`: an interrupted update leaves the old file)."""
     names = list(table.signals)
     columns = [np.asarray(table.time)] + [np.asarray(table.signals[n]) for n in names]
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
+    with atomic_path(path) as temporary, temporary.open("w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(["time"] + names)
         for row in zip(*columns):

@@ -18,7 +18,7 @@ import sys
 from typing import Any, Callable
 
 from .. import defaults, validation
-from ..errors import HarnessError, InputError
+from ..errors import HarnessError, InputError, Terminated
 from ..validation import finite_json, json_default
 
 COMMAND_MODULES = (
@@ -163,11 +163,6 @@ def _configure_logging() -> None:
         logger.addHandler(handler)
         logger.setLevel(logging.INFO)
         logger.propagate = False
-
-
-class Terminated(BaseException):
-    """Raised in the main thread by SIGTERM, so that cleanup (saving a sweep's rows,
-    stopping its workers, removing unpacked FMUs) runs as for Ctrl-C."""
 
 
 def _on_sigterm(signum: int, frame: Any) -> None:

@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
+from .. import defaults
 from ..errors import ControllerError
 from .integral import HermiteHistory, TrailingWindow
 
@@ -29,12 +30,17 @@ __all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState"]
 class ReferenceSchedule:
     """A heading reference of steps: ``theta_r(t) = theta_i`` for ``t_i <= t < t_{i+1}``
     (and ``theta_0`` before ``t_0``); ``points`` are ``(t_i [s], theta_i [rad])`` with
-    strictly increasing times.  Duck-compatible with
-    :class:`~harness.control.integral.HeadingReference` (``value``, ``integral``)."""
+    strictly increasing times, at most ``MAX_SCHEDULE_POINTS``.  Duck-compatible with
+    :class:`~harness.control.integral.HeadingReference` (``value``, ``integral``).
+
+    Both lookups are binary searches, O(log m) for m points, whatever the run's length."""
 
     def __init__(self, points: Sequence[Sequence[float]]) -> None:
         if not points:
             raise ControllerError("a reference schedule needs at least one (time, heading) point")
+        if len(points) > defaults.MAX_SCHEDULE_POINTS:
+            raise ControllerError(f"a reference schedule of {len(points)} points is longer than "
+                                  f"the cap {defaults.MAX_SCHEDULE_POINTS}")
         times = [float(p[0]) for p in points]
         values = [float(p[1]) for p in points]
         for a, b in zip(times, times[1:]):
@@ -42,6 +48,18 @@ class ReferenceSchedule:
                 raise ControllerError(f"reference times must increase: {b!r} after {a!r}")
         self.times = tuple(times)
         self.values = tuple(values)
+        # cumulative[j] = int_{t_0}^{t_j} theta_r dt, summed with compensation (Neumaier)
+        cumulative, running, compensation = [0.0], 0.0, 0.0
+        for j in range(1, len(times)):
+            piece = values[j - 1] * (times[j] - times[j - 1])
+            new = running + piece
+            if abs(running) >= abs(piece):
+                compensation += (running - new) + piece
+            else:
+                compensation += (piece - new) + running
+            running = new
+            cumulative.append(running + compensation)
+        self._cumulative = tuple(cumulative)
 
     def value(self, time: float) -> float:
         """theta_r(time) [rad] (right-continuous at each step)."""
@@ -49,12 +67,26 @@ class ReferenceSchedule:
         return self.values[max(index, 0)]
 
     def integral(self, start: float, end: float) -> float:
-        """int_start^end theta_r dt [rad s], exactly (for two points the same arithmetic as
-        HeadingReference.integral)."""
-        total = self.values[0] * (end - start)
-        for i in range(1, len(self.times)):
-            total += (self.values[i] - self.values[i - 1]) * max(
-                0.0, end - max(start, self.times[i]))
+        """int_start^end theta_r dt [rad s], O(log m).
+
+        ``theta_0 L + (theta_a - theta_0) L`` (``L = end - start``, ``a`` the entry in force
+        at ``start``), plus the steps inside ``(start, end)``: one step exactly as
+        ``(theta_b - theta_a)(end - t_b)``, more from the compensated cumulative integrals
+        (rounding ~ eps |int_{t_0}^{end} theta_r|).  For two points this is the arithmetic
+        of HeadingReference.integral, bit for bit."""
+        times, values = self.times, self.values
+        length = end - start
+        a = max(bisect.bisect_right(times, start) - 1, 0)
+        b = max(bisect.bisect_left(times, end) - 1, a)
+        total = values[0] * length
+        if a >= 1:
+            total += (values[a] - values[0]) * length
+        if b == a + 1:
+            total += (values[b] - values[a]) * (end - times[b])
+        elif b > a + 1:
+            cumulative = self._cumulative
+            total += ((cumulative[b] - cumulative[a + 1]) - values[a] * (times[b] - times[a + 1])
+                      + (values[b] - values[a]) * (end - times[b]))
         return total
 
     @property

@@ -22,6 +22,7 @@ from .. import defaults
 from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
 from ..errors import InputError, OutputError, reports_os_errors
+from ..fileio import atomic_write_text
 from ..simulation.open_loop import Trajectory, simulate_open_loop
 from ..validation import json_default
 from . import plots
@@ -250,9 +251,7 @@ harness, beside the value the paper publishes (Fedonyuk &amp; Tallapragada). See
 {''.join(figures)}
 </body></html>
 """
-    path = report.out_dir / "index.html"
-    path.write_text(page)
-    return path
+    return atomic_write_text(report.out_dir / "index.html", page)
 
 
 def _fmt(value) -> str:
@@ -338,7 +337,7 @@ def _reproduce_into(out: Path, fmu_path: str | Path | None, include_sweeps: bool
     for _label, task in _progress(tasks, quiet):
         task()
     report.extra["wall_time_s"] = wallclock.perf_counter() - started
-    (out / "summary.json").write_text(json.dumps(report.summary(), indent=2, default=json_default))
+    atomic_write_text(out / "summary.json", json.dumps(report.summary(), indent=2, default=json_default))
     write_index(report)
     return report
 

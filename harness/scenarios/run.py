@@ -34,10 +34,11 @@ Metrics (:func:`metrics`; definitions of issue 10):
 """
 from __future__ import annotations
 
+import contextlib
 import importlib
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,12 +47,12 @@ from .. import defaults
 from ..control import (Controller, IntegralHeadingController, PDHeadingController, PeriodMeans,
                        ReferenceSchedule, SaturatedHeading, SinusoidalFeedforward,
                        SpeedLoopFeedforward, SumOfControllers, TorqueNoise, WaypointController)
-from ..errors import ControllerError, HarnessError, ScenarioError
+from ..errors import INTERRUPTS, ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
 from ..simulation.grid import communication_grid
 from ..simulation.loop import ClosedLoopRun, run_closed_loop
 from ..simulation.metrics import net_speed_last_period, settling_time
-from .spec import Scenario
+from .spec import LAWS, Scenario
 
 __all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
            "feedforward_amplitude"]
@@ -105,15 +106,35 @@ def feedforward_amplitude(scenario: Scenario) -> float:
                              params=scenario.model, sign=defaults.FEEDFORWARD_SIGN).amplitude
 
 
+def _first_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else ""
+
+
+@contextlib.contextmanager
+def _naming_file(scenario: Scenario) -> Iterator[None]:
+    """A HarnessError raised inside (the grid's cap, an unreachable vnet, a failing plant,
+    a non-finite torque) names the scenario file: its message gets ``FILE: `` in front."""
+    try:
+        yield
+    except HarnessError as exc:
+        prefix = f"{scenario.path}: "
+        if not str(exc).startswith(prefix) and len(exc.args) >= 1 and isinstance(exc.args[0], str):
+            exc.args = (prefix + exc.args[0],) + exc.args[1:]
+        raise
+
+
 def _custom_law(scenario: Scenario) -> Controller:
     law = scenario.heading.law
     module_name, _, class_name = law.partition(":")
-    cls = getattr(importlib.import_module(module_name), class_name)
     try:
+        cls = getattr(importlib.import_module(module_name), class_name)
         controller = cls(**scenario.heading.options)
-    except Exception as exc:
+    except INTERRUPTS:
+        raise
+    except BaseException as exc:   # SystemExit too: a user's code cannot end the command
         raise ScenarioError(f"{scenario.path}: heading.law: {law}(**options) failed "
-                            f"({type(exc).__name__}: {exc})") from None
+                            f"({type(exc).__name__}: {_first_line(exc)})") from None
     if not (isinstance(controller, Controller) and callable(getattr(controller, "reset", None))
             and callable(getattr(controller, "command", None))):
         raise ScenarioError(f"{scenario.path}: heading.law: {law} is not a Controller "
@@ -124,10 +145,16 @@ def _custom_law(scenario: Scenario) -> Controller:
 def prepare(scenario: Scenario) -> ScenarioSetup:
     """Build the controllers and grid (solving the feedforward); nothing is run or written.
 
-    Raises:
-        ScenarioError: a custom law that cannot be built or is not a Controller.
+    Raises (each message naming the scenario file):
+        ScenarioError: a custom law that cannot be built or is not a Controller; a grid
+            over the step cap.
         FeedforwardError: the target v_net cannot be reached.
     """
+    with _naming_file(scenario):
+        return _prepare(scenario)
+
+
+def _prepare(scenario: Scenario) -> ScenarioSetup:
     heading = scenario.heading
     period = scenario.period
     b = scenario.model.wheel_offset
@@ -168,20 +195,23 @@ def prepare(scenario: Scenario) -> ScenarioSetup:
 def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> ScenarioResult:
     """Run ``scenario`` through the FMU (its ``fmu`` or the default) on the [plant]."""
     setup = setup if setup is not None else prepare(scenario)
-    with open_plant(scenario.fmu, parameters=scenario.plant) as plant:
+    custom = scenario.heading.law not in LAWS
+    with _naming_file(scenario), open_plant(scenario.fmu, parameters=scenario.plant) as plant:
         try:
             run = run_closed_loop(plant, setup.controller, setup.grid)
-        except HarnessError:
+        except (HarnessError, *INTERRUPTS):
             raise
-        except Exception as exc:   # a user's "module:Class" law that raised
+        except BaseException as exc:   # a user's "module:Class" law that raised (even SystemExit)
+            if not custom:
+                raise
             raise ControllerError(f"{scenario.path}: heading.law {scenario.heading.law!r} raised "
-                                  f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
-                                  ) from None
-    signals = _signals(setup, run)
-    setup.input_derivatives = run.input_derivatives
-    waypoints = scenario.heading.waypoints or ()
-    reached = list(getattr(setup.heading, "reached_times", []))
-    return ScenarioResult(scenario, run, signals, metrics(setup, signals, reached), waypoints)
+                                  f"{type(exc).__name__}: {_first_line(exc)}") from None
+    with _naming_file(scenario):
+        signals = _signals(setup, run)
+        setup.input_derivatives = run.input_derivatives
+        waypoints = scenario.heading.waypoints or ()
+        reached = list(getattr(setup.heading, "reached_times", []))
+        return ScenarioResult(scenario, run, signals, metrics(setup, signals, reached), waypoints)
 
 
 def _heading_torque(setup: ScenarioSetup, run: ClosedLoopRun) -> NDArray[np.float64]:
@@ -204,9 +234,12 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
     reference = run.observations.get("theta_reference")
     if reference is None:
         schedule = scenario.heading.reference
-        reference = (np.array([ReferenceSchedule(schedule).value(t) for t in run.time])
-                     if schedule is not None and scenario.heading.law != "none"
-                     else np.full(run.time.size, math.nan))
+        if schedule is not None and scenario.heading.law != "none":
+            steps = ReferenceSchedule(schedule)   # its value() at every point, vectorised
+            index = np.searchsorted(np.asarray(steps.times), run.time, side="right") - 1
+            reference = np.asarray(steps.values)[np.maximum(index, 0)]
+        else:
+            reference = np.full(run.time.size, math.nan)
     p = scenario.plant
     omega_rate = (run.torque - p.mass * p.wheel_offset * columns["u"] * columns["omega"]) / p.alpha
     motor_torque = p.rotor_inertia * omega_rate - run.torque

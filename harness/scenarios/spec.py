@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from .. import defaults
-from ..errors import ScenarioError
+from ..errors import INTERRUPTS, ScenarioError
 from ..fileio import temporary_name_bytes
 from ..parameters import SleighParameters
 
@@ -168,6 +168,9 @@ class _Reader:
         value = self.table[key]
         if not isinstance(value, list) or not value:
             raise self.fail(key, f"must be a non-empty array of [a, b] pairs, got {_show(value)}")
+        if len(value) > defaults.MAX_SCHEDULE_POINTS:
+            raise self.fail(key, f"has {len(value)} entries, more than the cap "
+                                 f"{defaults.MAX_SCHEDULE_POINTS}")
         pairs = []
         for i, item in enumerate(value):
             if (not isinstance(item, list) or len(item) != 2
@@ -247,7 +250,9 @@ def _law(reader: _Reader) -> str:
     module_name, _, class_name = law.partition(":")
     try:
         module = importlib.import_module(module_name)
-    except Exception as exc:   # any import failure is the file's problem, in one line
+    except INTERRUPTS:
+        raise
+    except BaseException as exc:   # any import failure (SystemExit too) is the file's problem
         raise reader.fail("law", f"cannot import {module_name!r} ({type(exc).__name__}: "
                                  f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
     if not hasattr(module, class_name):

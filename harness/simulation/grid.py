@@ -1,6 +1,7 @@
 """Communication grids: the points at which a closed loop exchanges values with the FMU."""
 from __future__ import annotations
 
+import bisect
 import math
 from typing import Iterable
 
@@ -30,29 +31,38 @@ def communication_grid(duration: float, step: float,
     shortened to end exactly at ``duration``.  Breakpoints (instants where an input has a
     kink, e.g. the heading reference's jump) are inserted so that no step straddles
     them; one closer than ``GRID_MERGE_FRACTION * step`` to a grid point replaces that
-    point instead (no sliver steps).
+    point instead (no sliver steps), a later one replacing an earlier one the same way.
+
+    The breakpoints are taken in increasing order and merged with the base grid in one
+    pass (a binary search per breakpoint): O(steps + breakpoints log steps).
     """
     steps = duration / step
     if not steps <= defaults.MAX_LOOP_STEPS:
         raise _CapError(f"duration {duration!r} s / step {step!r} s is {steps:.3g} steps, more "
                             f"than the cap {defaults.MAX_LOOP_STEPS}")
     count = int(math.floor(steps * (1.0 + 1e-12)))
-    grid = [k * step for k in range(count + 1)]
-    if duration - grid[-1] > GRID_MERGE_TOLERANCE * max(1.0, duration):
-        grid.append(duration)
+    base = (np.arange(count + 1, dtype=float) * step).tolist()
+    if duration - base[-1] > GRID_MERGE_TOLERANCE * max(1.0, duration):
+        base.append(duration)
     else:
-        grid[-1] = duration
-    for point in breakpoints:
+        base[-1] = duration
+    scale = GRID_MERGE_FRACTION * step
+    merged: list[float] = []   # the grid below the current breakpoint (final)
+    taken = 0                  # base[:taken] are in merged (or were replaced)
+    for point in sorted(breakpoints):
         if not 0.0 < point < duration:
             continue
-        index = int(np.searchsorted(grid, point))
-        scale = GRID_MERGE_FRACTION * step
-        if index < len(grid) and abs(grid[index] - point) <= scale:
-            grid[index] = point
-        elif index > 0 and abs(grid[index - 1] - point) <= scale:
-            grid[index - 1] = point
+        if merged and merged[-1] == point:
+            continue           # already a grid point
+        below = bisect.bisect_left(base, point, lo=taken)
+        merged.extend(base[taken:below])
+        taken = below
+        if taken < len(base) and abs(base[taken] - point) <= scale:
+            merged.append(point)   # moves the next grid point onto the breakpoint
+            taken += 1
+        elif merged and abs(merged[-1] - point) <= scale:
+            merged[-1] = point     # moves the previous one
         else:
-            grid.insert(index, point)
-    return np.asarray(grid, dtype=float)
-
-
+            merged.append(point)
+    merged.extend(base[taken:])
+    return np.asarray(merged, dtype=float)

@@ -35,3 +35,26 @@ class BrokenInstance:
 
     def __init__(self) -> None:
         self.command = None
+
+
+class ExitsInCommand:
+    """A Controller whose command() raises SystemExit(0) (as a script's sys.exit() would)."""
+
+    def reset(self) -> None:
+        pass
+
+    def command(self, t, outputs, step):
+        raise SystemExit(0)
+
+
+class ExitsOnInit:
+    """A Controller class whose constructor raises SystemExit(0)."""
+
+    def __init__(self) -> None:
+        raise SystemExit(0)
+
+    def reset(self) -> None:
+        pass
+
+    def command(self, t, outputs, step):
+        raise AssertionError
