@@ -37,7 +37,7 @@ def scenario_table(result: ScenarioResult, interval: float) -> SignalTable:
     wanted = np.arange(0.0, time[-1] + 0.5 * interval, interval)
     index = np.clip(np.searchsorted(time, wanted - 1e-9 * np.maximum(1.0, wanted)), 0, time.size - 1)
     if np.any(np.abs(time[index] - wanted) > 1e-6):
-        raise RegressionError(f"{result.scenario.path}: regression.interval {interval:g} s is not "
+        raise RegressionError(f"{result.scenario.file}: regression.interval {interval:g} s is not "
                               "on the communication grid")
     names = [n for n in REGRESSION_SIGNALS
              if n != "theta_reference" or result.scenario.heading.law != "none"]
@@ -47,7 +47,7 @@ def scenario_table(result: ScenarioResult, interval: float) -> SignalTable:
 
 def _settings(scenario: Scenario):
     if scenario.regression is None:
-        raise RegressionError(f"{scenario.path}: no [regression] table")
+        raise RegressionError(f"{scenario.file}: no [regression] table")
     return scenario.regression
 
 

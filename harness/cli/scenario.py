@@ -13,7 +13,7 @@ def _run(args: argparse.Namespace) -> None:
     from ..scenarios.output import METRIC_COLUMNS, INDEX_NAME, existing_output, metrics_line, \
         write_outputs
     from ..scenarios.run import prepare, run_scenario
-    from ..scenarios.spec import load_scenario
+    from ..scenarios.spec import load_scenario, shown_path
     from ..errors import ScenarioError
 
     # Validate and prepare every file before running or writing anything.
@@ -25,15 +25,15 @@ def _run(args: argparse.Namespace) -> None:
     seen: dict[str, Path] = {}
     for scenario in scenarios:
         if scenario.name in seen:
-            raise ScenarioError(f"{scenario.path}: scenario.name: {scenario.name!r} is also the "
-                                f"name of {seen[scenario.name]} (outputs would collide)")
+            raise ScenarioError(f"{scenario.file}: scenario.name: {scenario.name!r} is also the "
+                                f"name of {shown_path(seen[scenario.name])} (outputs would collide)")
         seen[scenario.name] = scenario.path
     out = Path(args.out)
     if out.exists() and not out.is_dir():
-        raise ScenarioError(f"--out {out} exists and is not a folder")
+        raise ScenarioError(f"--out {shown_path(out)} exists and is not a folder")
     taken = None if args.overwrite else existing_output(out, list(seen))
     if taken is not None:
-        raise ScenarioError(f"{taken} exists (an earlier run of scenario {taken.stem!r}); "
+        raise ScenarioError(f"{shown_path(taken)} exists (an earlier run of scenario {taken.stem!r}); "
                             "pass --overwrite to replace it")
     setups = [prepare(scenario) for scenario in scenarios]
     for scenario, setup in zip(scenarios, setups):

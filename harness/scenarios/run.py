@@ -118,7 +118,7 @@ def _naming_file(scenario: Scenario) -> Iterator[None]:
     try:
         yield
     except HarnessError as exc:
-        prefix = f"{scenario.path}: "
+        prefix = f"{scenario.file}: "
         if not str(exc).startswith(prefix) and len(exc.args) >= 1 and isinstance(exc.args[0], str):
             exc.args = (prefix + exc.args[0],) + exc.args[1:]
         raise
@@ -133,11 +133,11 @@ def _custom_law(scenario: Scenario) -> Controller:
     except INTERRUPTS:
         raise
     except BaseException as exc:   # SystemExit too: a user's code cannot end the command
-        raise ScenarioError(f"{scenario.path}: heading.law: {law}(**options) failed "
+        raise ScenarioError(f"{scenario.file}: heading.law: {law}(**options) failed "
                             f"({type(exc).__name__}: {_first_line(exc)})") from None
     if not (isinstance(controller, Controller) and callable(getattr(controller, "reset", None))
             and callable(getattr(controller, "command", None))):
-        raise ScenarioError(f"{scenario.path}: heading.law: {law} is not a Controller "
+        raise ScenarioError(f"{scenario.file}: heading.law: {law} is not a Controller "
                             "(needs reset() and command(t, outputs, step))")
     return controller
 
@@ -204,7 +204,7 @@ def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> Scen
         except BaseException as exc:   # a user's "module:Class" law that raised (even SystemExit)
             if not custom:
                 raise
-            raise ControllerError(f"{scenario.path}: heading.law {scenario.heading.law!r} raised "
+            raise ControllerError(f"{scenario.file}: heading.law {scenario.heading.law!r} raised "
                                   f"{type(exc).__name__}: {_first_line(exc)}") from None
     with _naming_file(scenario):
         signals = _signals(setup, run)

@@ -35,7 +35,7 @@ from ..fileio import temporary_name_bytes
 from ..parameters import SleighParameters
 
 __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
-           "load_scenario", "parse_scenario", "LAWS"]
+           "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES"]
 
 #: What ``sleigh run`` writes per scenario NAME: NAME.csv, NAME.png, NAME.json.
 OUTPUT_SUFFIXES = (".csv", ".png", ".json")
@@ -113,9 +113,21 @@ class Scenario:
     regression: RegressionSettings | None
 
     @property
+    def file(self) -> str:
+        """The scenario file's path as messages show it (:func:`shown_path`)."""
+        return shown_path(self.path)
+
+    @property
     def period(self) -> float:
         """T = 2 pi / Omega [s]."""
         return 2.0 * math.pi / self.forcing.omega
+
+
+def shown_path(path: str | Path) -> str:
+    """``path`` for a one-line message: characters that are not printable (a newline, an
+    escape) shown as Python escapes."""
+    text = str(path)
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
 
 
 class _Reader:
@@ -331,8 +343,9 @@ def _reference_file(reader: _Reader, path: Path, reference: str) -> Path:
         raise reader.fail("reference", f"must be a file name, got {reference!r}")
     target = (folder / reference).resolve()
     if not target.is_relative_to(folder) or target == folder:
-        raise reader.fail("reference", f"{reference!r} leaves the scenario's folder {folder} "
-                                       f"(it would write {target}); give a path inside it")
+        raise reader.fail("reference", f"{reference!r} leaves the scenario's folder "
+                                       f"{shown_path(folder)} (it would write "
+                                       f"{shown_path(target)}); give a path inside it")
     if target == path.resolve():
         raise reader.fail("reference", f"{reference!r} is the scenario file itself")
     _check_file_name(reader, "reference", target.name, [target.name])
@@ -342,7 +355,7 @@ def _reference_file(reader: _Reader, path: Path, reference: str) -> Path:
 def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
     """Validate a parsed TOML ``document`` read from ``path`` (relative paths resolve
     against its folder)."""
-    file = str(path)
+    file = shown_path(path)
     _check_keys(file, document)
     section = lambda name: _Reader(file, name, document.get(name, {}))  # noqa: E731
     head = section("scenario")
@@ -402,11 +415,11 @@ def load_scenario(path: str | Path) -> Scenario:
     try:
         text = path.read_bytes()
     except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        raise ScenarioError(f"{shown_path(path)}: cannot read ({exc.strerror or exc})") from None
     try:
         document = tomllib.loads(text.decode("utf-8"))
     except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: not UTF-8 text") from None
+        raise ScenarioError(f"{shown_path(path)}: not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: invalid TOML ({exc})") from None
+        raise ScenarioError(f"{shown_path(path)}: invalid TOML ({exc})") from None
     return parse_scenario(document, path)
