@@ -60,7 +60,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -79,6 +79,7 @@ __all__ = [
     "sample_cycle",
     "limit_cycle_samples",
     "steady_path",
+    "steady_path_pieces",
     "half_peak_to_peak",
 ]
 
@@ -698,6 +699,27 @@ def steady_path(amplitude: float, forcing_frequency: float, periods: int, *,
                 f"no converged limit cycle at A = {amplitude!r}, Omega = {forcing_frequency!r}")
         s = sample_cycle(plant, amplitude, forcing_frequency, cycle.initial_state, n, periods)
         return SteadyPath(t=s.t, x=s.x, y=s.y, theta=s.theta, u=s.u, w=s.w)
+    pieces = list(steady_path_pieces(amplitude, forcing_frequency, periods, plant=plant,
+                                     settle_periods=settle_periods, samples_per_period=n,
+                                     piece_periods=periods))
+    (piece,) = pieces
+    return piece
+
+
+def steady_path_pieces(amplitude: float, forcing_frequency: float, periods: int, *,
+                       plant: Plant, settle_periods: int = 4,
+                       samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
+                       piece_periods: int = 64) -> Iterator[SteadyPath]:
+    """The path from rest of :func:`steady_path` (``on_cycle=False``) in consecutive pieces
+    of ``piece_periods`` periods (the first holds the sample at ``settle_periods T``, each
+    next one starts at the sample after the previous one's last): the same FMU calls and
+    samples, in memory one piece at a time."""
+    amplitude = _checked_amplitude(amplitude)
+    forcing_frequency = _checked_omega(forcing_frequency)
+    periods = _checked_count(periods, "periods", 1)
+    settle_periods = _checked_count(settle_periods, "settle_periods", 0)
+    n = _checked_count(samples_per_period, "samples_per_period", 3)
+    piece_periods = _checked_count(piece_periods, "piece_periods", 1)
     period = 2.0 * math.pi / forcing_frequency
     plant.reset(initial_state=(0.0, 0.0),
                 forcing=ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0), start_time=0.0)
@@ -705,7 +727,15 @@ def steady_path(amplitude: float, forcing_frequency: float, periods: int, *,
         plant.advance(period)
     start = plant.time
     total = n * periods
-    times = start + np.arange(total + 1, dtype=float) * (period / n)
-    states = plant.sample(times, outputs=False)
-    return SteadyPath(t=times, x=states[:, 3], y=states[:, 4], theta=states[:, 2],
-                      u=states[:, 0], w=states[:, 1])
+    first = 0
+    while True:
+        last = min(first + n * piece_periods, total)
+        # sample() reads at times[0] (the current time) then advances to each later one
+        times = start + np.arange(first, last + 1, dtype=float) * (period / n)
+        states = plant.sample(times, outputs=False)
+        keep = slice(0 if first == 0 else 1, None)
+        yield SteadyPath(t=times[keep], x=states[keep, 3], y=states[keep, 4],
+                         theta=states[keep, 2], u=states[keep, 0], w=states[keep, 1])
+        if last == total:
+            return
+        first = last

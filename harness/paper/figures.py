@@ -9,8 +9,9 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .. import defaults
-from ..analysis.limit_cycle import find_limit_cycle, sample_cycle, steady_path
+from ..analysis.limit_cycle import find_limit_cycle, sample_cycle, steady_path_pieces
 from ..errors import reports_os_errors
+from ..fileio import atomic_path, atomic_paths
 from ..fmu.plant import open_plant
 from ..sweeps.closed_paths import closed_path_amplitudes
 from ..sweeps.run import run_sweep
@@ -33,6 +34,10 @@ FIG10_MAX_AMPLITUDE = 1000.0
 FIG11_AMPLITUDES = (5.0, 10.0, 16.82, 20.0)
 FIG11_SETTLE_PERIODS = defaults.TRANSIENT_PERIODS
 FIG11_PERIODS = defaults.PATH_PERIODS
+#: At most this many points of each Fig. 11 path are drawn (every k-th sample; the CSV has
+#: them all): at 10 000 periods a period is under a pixel wide, and the plot's memory stays
+#: bounded.
+FIG11_PLOT_POINTS = 100_000
 
 
 def _finite_max(values: Iterable[float]) -> float | None:
@@ -100,12 +105,16 @@ def figure_10(out_dir: str | Path, resolution: int = 201, *, fmu_path: str | Pat
             "wall_time_s": result.wall_time}
 
 
+def _write_rows(stream, block: np.ndarray) -> None:
+    for row in block.tolist():
+        stream.write(",".join(repr(v) for v in row) + "\n")
+
+
 def _write_long_csv(path: Path, header: Sequence[str], blocks: Iterable[np.ndarray]) -> None:
-    with open(path, "w") as stream:
+    with atomic_path(path) as temporary, open(temporary, "w") as stream:
         stream.write(",".join(header) + "\n")
         for block in blocks:
-            for row in block:
-                stream.write(",".join(repr(float(v)) for v in row) + "\n")
+            _write_rows(stream, block)
 
 
 @reports_os_errors
@@ -121,18 +130,36 @@ def figure_11(out_dir: str | Path, amplitudes: Sequence[float] = FIG11_AMPLITUDE
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     result: dict = {"png": str(out / png_name), "csv": str(out / csv_name)}
-    panels, blocks = [], []
-    with open_plant(fmu_path) as plant:
-        for a in amplitudes:
-            path = steady_path(a, forcing_frequency, periods, plant=plant, settle_periods=FIG11_SETTLE_PERIODS)
-            cycle = find_limit_cycle(a, forcing_frequency, plant=plant, with_hb_error=False)
-            panels.append((f"A = {a:g}, $\\Omega$ = {forcing_frequency:g}: $v_{{net}}$ = {cycle.vnet_signed:.4g} m/s",
-                           path.x, path.y))
-            blocks.append(np.column_stack([np.full(path.t.size, a), path.t, path.x, path.y, path.theta]))
-            result[f"vnet_signed_A={a:g}"] = cycle.vnet_signed
-    _write_long_csv(out / csv_name, ("A", "t", "x", "y", "theta"), blocks)
-    plot_paths(panels, out / png_name,
-                f"Fig. 11: paths from rest for t $\\geq$ {FIG11_SETTLE_PERIODS}T ({periods} periods)")
+    panels = []
+    with open_plant(fmu_path) as plant, \
+            atomic_paths([out / csv_name, out / png_name]) as (csv_temporary, png_temporary):
+        with open(csv_temporary, "w") as stream:
+            stream.write("A,t,x,y,theta\n")
+            samples = periods * defaults.SAMPLES_PER_PERIOD + 1
+            stride = -(-samples // FIG11_PLOT_POINTS)   # ceil
+            for a in amplitudes:
+                # Streamed: the CSV gets each piece as it is sampled; the plot keeps every
+                # stride-th sample of x and y (and the last).
+                xs, ys, index = [], [], 0
+                for piece in steady_path_pieces(a, forcing_frequency, periods, plant=plant,
+                                                settle_periods=FIG11_SETTLE_PERIODS,
+                                                samples_per_period=defaults.SAMPLES_PER_PERIOD):
+                    _write_rows(stream, np.column_stack([np.full(piece.t.size, a), piece.t,
+                                                         piece.x, piece.y, piece.theta]))
+                    kept = slice((-index) % stride, None, stride)
+                    xs.append(piece.x[kept].copy())
+                    ys.append(piece.y[kept].copy())
+                    index += piece.t.size
+                    last = (piece.x[-1:].copy(), piece.y[-1:].copy())
+                if (index - 1) % stride:
+                    xs.append(last[0])
+                    ys.append(last[1])
+                cycle = find_limit_cycle(a, forcing_frequency, plant=plant, with_hb_error=False)
+                panels.append((f"A = {a:g}, $\\Omega$ = {forcing_frequency:g}: $v_{{net}}$ = {cycle.vnet_signed:.4g} m/s",
+                               np.concatenate(xs), np.concatenate(ys)))
+                result[f"vnet_signed_A={a:g}"] = cycle.vnet_signed
+        plot_paths(panels, png_temporary,
+                   f"Fig. 11: paths from rest for t $\\geq$ {FIG11_SETTLE_PERIODS}T ({periods} periods)")
     return result
 
 

@@ -169,7 +169,7 @@ def plot_sweep(result: "SweepResult", png_path: str | Path, title: str = "") -> 
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(png_path, dpi=110)
+    fig.savefig(png_path, dpi=110, format="png")
     plt.close(fig)
     return png_path
 
@@ -189,5 +189,5 @@ def plot_paths(paths: Sequence[tuple[str, np.ndarray, np.ndarray]], png_path: Pa
         ax.axis("off")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(png_path, dpi=110)
+    fig.savefig(png_path, dpi=110, format="png")
     plt.close(fig)
