@@ -199,5 +199,6 @@ def figure_12(out_dir: str | Path, forcing_frequency: float = 1.0,
     result["amplitudes"] = list(found)
     _write_long_csv(out / csv_name, ("A", "t", "x", "y", "theta"), blocks)
     if panels:
-        plot_paths(panels, out / png_name, "Fig. 12: closed paths ($v_{net}$ = 0)")
+        with atomic_path(out / png_name) as png_temporary:
+            plot_paths(panels, png_temporary, "Fig. 12: closed paths ($v_{net}$ = 0)")
     return result
