@@ -136,7 +136,7 @@ def test_item4_resume_refuses_another_fmu(tmp_path, complete):
     assert complete.read_bytes() == before
     record = json.loads((complete.parent / "sweep.csv.provenance.json").read_text())
     assert set(record) == {"format", "fmu_sha256", "fmi_version", "parameters", "tolerances",
-                           "shooting", "grid", "harness_version"}
+                           "shooting", "grid", "harness_version", "row_digests"}
     # The same FMU resumes (nothing to compute, nothing changed).
     proc = sleigh("sweep", *GRID, "--out", "out", "--resume", "--workers", "1",
                   "--fmu", str(FMU_PATH), cwd=tmp_path)

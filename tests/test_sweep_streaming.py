@@ -65,7 +65,7 @@ def test_the_index_refuses_a_journal_row_that_differs_from_the_csv(tmp_path):
     changed = SweepRow(*grid.point(0), *(getattr(other, n) for n in
                                          ("u0", "vnet", "C_u", "C_w", "periods", "max_multiplier",
                                           "converged")))
-    journal.write_text(storage.JOURNAL_MARK + "{}\n" + CSV_HEADER + changed.csv_line())
+    journal.write_text(storage.JOURNAL_MARK + "{}\n" + CSV_HEADER + storage.journal_line(changed))
     index = RowIndex(grid)
     index.read_csv(csv)
     with pytest.raises(Exception, match=r"sweep.csv.partial line 3 gives A = 1.0, Omega = 0.5 "
@@ -80,7 +80,7 @@ def test_a_row_in_both_files_with_equal_values_is_kept_once_even_when_nan(tmp_pa
     assert not rows[0].converged and math.isnan(rows[0].u0)  # index 0: a failed point
     csv.write_text(CSV_HEADER + rows[0].csv_line() + rows[1].csv_line())
     journal.write_text(storage.JOURNAL_MARK + "{}\n" + CSV_HEADER
-                       + "".join(r.csv_line() for r in reversed(rows)))
+                       + "".join(storage.journal_line(r) for r in reversed(rows)))
     index = RowIndex(grid)
     index.read_csv(csv)
     index.read_journal(journal)
@@ -130,4 +130,4 @@ def test_a_batch_cut_by_an_interrupt_is_written_whole_when_the_journal_closes(tm
     journal.close()
     _, rows = storage.read_journal(path, set(grid.points))
     assert sorted(rows) == sorted(grid.point(i) for i in (0, 1, 2, 3))
-    assert path.read_text().endswith("".join(r.csv_line() for r in batch))
+    assert path.read_text().endswith("".join(storage.journal_line(r) for r in batch))

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -67,38 +68,48 @@ class RowIndex:
         with open(path, "rb") as stream:
             return stream.read(end).count(b"\n") + 1
 
-    def read_csv(self, path: Path) -> None:
-        """Index the rows of the sweep CSV ``path`` (checked: see :func:`storage.checked_lines`)."""
+    def read_csv(self, path: Path, digests: np.ndarray | None = None) -> None:
+        """Index the rows of the sweep CSV ``path`` (checked: see :func:`storage.checked_lines`;
+        with ``digests``, the ``row_digests`` of its provenance, each row's digest too)."""
         with storage.open_csv(path) as opened:
             if opened is not None:
-                self._read(path, CSV_SOURCE, *opened, first_line=2)
+                self._read(path, CSV_SOURCE, *opened, first_line=2, digests=digests)
 
-    def read_journal(self, path: Path) -> dict | None:
-        """Index the rows of the journal ``path`` (a row also in the CSV must equal it there);
-        returns the journal's provenance (None for a journal without rows)."""
+    def read_journal(self, path: Path, record: dict | None = None) -> dict | None:
+        """Index the rows of the journal ``path`` (each row's digest checked; a row also in
+        the CSV must equal it there), after checking its provenance against ``record`` if
+        given; returns the journal's provenance (None for a journal without rows)."""
         with storage.open_journal(path) as opened:
             if opened is None:
                 return None
             found, stream, offset = opened
+            if record is not None:
+                storage.check_provenance(record, found, path)
             self._read(path, JOURNAL_SOURCE, stream, offset, first_line=3)
             return found
 
-    def _read(self, path: Path, source: int, stream, offset: int, *, first_line: int) -> None:
+    def _read(self, path: Path, source: int, stream, offset: int, *, first_line: int,
+              digests: np.ndarray | None = None) -> None:
         self.paths[source] = path
         descriptors: dict[int, int] = {}
         try:
-            self._read_lines(path, source, stream, offset, first_line, descriptors)
+            self._read_lines(path, source, stream, offset, first_line, descriptors, digests)
         finally:
             for fd in descriptors.values():
                 os.close(fd)
 
     def _read_lines(self, path: Path, source: int, stream, offset: int, first_line: int,
-                    descriptors: dict[int, int]) -> None:
+                    descriptors: dict[int, int], digests: np.ndarray | None) -> None:
         previous = -1
-        for number, at, raw, row in storage.checked_lines(path, stream, first_line, offset):
+        for number, at, raw, row in storage.checked_lines(path, stream, first_line, offset,
+                                                          digested=source == JOURNAL_SOURCE):
             index = self.grid.index(row.key)
             if index is None:
                 raise storage.not_in_grid(path, number, row)
+            if digests is not None:
+                expected = digests[index].tobytes()
+                if storage.row_digest(row.csv_line().encode()) != expected:
+                    raise storage.edited(path, number, row, expected)
             if len(raw) > np.iinfo(self.length.dtype).max:  # a row the sweep wrote is ~150 bytes
                 raise SweepError(f"{path} line {number} is too long for a sweep row")
             held = int(self.source[index])
@@ -118,12 +129,16 @@ class RowIndex:
         """True if the CSV alone holds every point, in grid order, as a sweep writes it."""
         return self.csv_canonical and bool(np.all(self.source == CSV_SOURCE))
 
-    def write_csv(self, path: Path) -> None:
+    def write_csv(self, path: Path,
+                  before_replace: Callable[[np.ndarray], None] | None = None) -> None:
         """The indexed rows into ``path`` in grid order (through ``path.tmp``, fsynced, then
         renamed over ``path``; the sources are read before the rename, so ``path`` may be
-        one of them), each row rewritten as the sweep writes it."""
+        one of them), each row rewritten as the sweep writes it.  ``before_replace`` is
+        called with the rows' digests (:func:`storage.row_digest`, one row of bytes per
+        grid point, zeros where none) once ``path.tmp`` is complete, before the rename."""
         temporary = path.with_name(path.name + ".tmp")
         descriptors: dict[int, int] = {}
+        digests = np.zeros((self.grid.size, storage.DIGEST_SIZE), dtype=np.uint8)
         try:
             out = open(temporary, "wb", buffering=WRITE_BUFFER)
             with out:
@@ -133,9 +148,13 @@ class RowIndex:
                     if row is None:  # the file changed under the sweep
                         raise SweepError(f"{self.paths[int(self.source[index])]} changed while "
                                          "the sweep ran (a row is no longer where it was)")
-                    out.write(row.csv_line().encode())
+                    line = row.csv_line().encode()
+                    digests[index] = np.frombuffer(storage.row_digest(line), dtype=np.uint8)
+                    out.write(line)
                 out.flush()
                 os.fsync(out.fileno())
+            if before_replace is not None:
+                before_replace(digests)
         except BaseException:
             temporary.unlink(missing_ok=True)
             raise

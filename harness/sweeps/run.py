@@ -88,14 +88,12 @@ class SweepResult:
 def _index_existing(csv_path: Path, record: dict, index: RowIndex) -> None:
     """Index the rows of the CSV and of a killed sweep's journal, checked against ``record``."""
     if csv_path.exists() and csv_path.stat().st_size > 0:
-        storage.check_provenance(record, storage.read_provenance(storage.provenance_path(csv_path)),
-                                 csv_path)
-        index.read_csv(csv_path)
+        found = storage.read_provenance(storage.provenance_path(csv_path))
+        storage.check_provenance(record, found, csv_path)
+        index.read_csv(csv_path, storage.row_digests(found, index.grid.size, csv_path))
     journal = storage.journal_path(csv_path)
     if journal.exists():
-        found = index.read_journal(journal)
-        if found is not None:
-            storage.check_provenance(record, found, journal)
+        index.read_journal(journal, record)
 
 
 def sweep_provenance(grid: SweepGrid, fmu_sha: str, fmi_version: str) -> dict:
@@ -221,15 +219,20 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
 
 def _save(csv_path: Path, grid: SweepGrid, record: dict, with_csv: bool) -> int:
     """The CSV (grid order: the rows of the journal and, when ``with_csv``, of the CSV
-    continued) and its provenance, each written to a temporary file and renamed; returns
-    the number of failed points."""
+    continued) and its provenance with the rows' digests, each written to a temporary file
+    and renamed (the provenance first); returns the number of failed points."""
     index = RowIndex(grid)
     if with_csv and csv_path.exists():
         index.read_csv(csv_path)
     journal = storage.journal_path(csv_path)
     if journal.exists():
         index.read_journal(journal)
-    storage.write_atomically(storage.provenance_path(csv_path),
-                             json.dumps(record, indent=1, sort_keys=True) + "\n")
-    index.write_csv(csv_path)
+
+    def write_provenance(digests: np.ndarray) -> None:
+        # Before the CSV is renamed: a kill between the two renames leaves digests of a
+        # superset of the CSV's rows, which --resume accepts.
+        storage.write_atomically(storage.provenance_path(csv_path), json.dumps(
+            storage.with_row_digests(record, digests), indent=1, sort_keys=True) + "\n")
+
+    index.write_csv(csv_path, before_replace=write_provenance)
     return index.failed

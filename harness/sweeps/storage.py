@@ -14,10 +14,14 @@ Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
     FMI version, the sleigh parameters, the integrator tolerances, the shooting settings,
     the grid (sizes, ends and sha256 of its exact values) and the harness version.
     Written with ``P``; ``--resume`` refuses to mix rows of another provenance and names
-    the first difference in one line.
+    the first difference in one line.  Its ``row_digests`` hold the :func:`row_digest` of
+    each grid point's row in ``P`` (grid order, 8 bytes a point as hex, zeros for a point
+    without a row): ``--resume`` refuses a row whose digest differs (edited by hand, or
+    damaged) or a row of a point without one, naming the line.
 ``P.partial``
     The journal of a running sweep: one line ``# sleigh-sweep-journal {provenance}``, the
-    CSV header, then every row as it finishes (flushed).  On every exit the sweep merges
+    CSV header, then every row as it finishes (flushed), each as :func:`journal_line`: the
+    hex :func:`row_digest` of the row, a comma, the row as in ``P``.  On every exit the sweep merges
     the journal into ``P`` (written to ``P.tmp`` and renamed) and removes it; after a
     SIGKILL it stays, and ``--resume`` continues from it.
 """
@@ -38,17 +42,22 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import BinaryIO, Container, Iterable, Iterator
 
+import numpy as np
 from ..errors import SweepError
 from .rows import CSV_HEADER, SweepRow
 
-__all__ = ["SweepLock", "provenance", "provenance_difference", "fmu_sha256", "harness_version",
+__all__ = ["SweepLock", "provenance", "row_digest", "journal_line", "with_row_digests", "row_digests", "provenance_difference", "fmu_sha256", "harness_version",
            "checked_lines", "open_csv", "open_journal", "read_csv_rows", "read_journal", "Journal", "write_atomically", "lock_path", "journal_path",
            "provenance_path", "PROVENANCE_FORMAT", "JOURNAL_MARK"]
 
 LOG = logging.getLogger("harness")
 
-PROVENANCE_FORMAT = "sleigh-sweep-provenance/1"
+#: 2: rows carry digests (issue 18, item 6); a folder of format 1 cannot be checked.
+PROVENANCE_FORMAT = "sleigh-sweep-provenance/2"
 JOURNAL_MARK = "# sleigh-sweep-journal "
+#: Bytes of a row's digest (blake2b): a hand edit is caught but for a chance of 2**-64.
+DIGEST_SIZE = 8
+_DIGEST_HEX = 2 * DIGEST_SIZE
 #: Version of the shooting's convergence test (part of the provenance: rows found with
 #: another test are not mixed).  2: scale-aware noise floor (issue 9, item 8).
 SHOOTING_CONVERGENCE_TEST = 2
@@ -148,10 +157,59 @@ def check_provenance(wanted: dict, found: dict | None, source: Path) -> None:
     if found is None:
         raise SweepError(f"{source} has no provenance ({provenance_path(source).name} missing), "
                          "so --resume cannot check it; pass --overwrite to recompute")
+    if found.get("format") == "sleigh-sweep-provenance/1":
+        raise SweepError(f"{source} was written by an older sleigh, without row digests, so "
+                         "--resume cannot check its rows; pass --overwrite to recompute")
     difference = provenance_difference(wanted, found)
     if difference is not None:
         raise SweepError(f"--resume refuses to mix results: {difference} ({source}); "
                          "pass --overwrite to recompute")
+
+
+# -- row digests -------------------------------------------------------------------------------
+
+def row_digest(line: bytes) -> bytes:
+    """The digest of a row's canonical line (:meth:`SweepRow.csv_line`, with its newline)."""
+    return hashlib.blake2b(line, digest_size=DIGEST_SIZE).digest()
+
+
+def journal_line(row: SweepRow) -> str:
+    """A row as the journal holds it: its hex digest, a comma, its CSV line."""
+    line = row.csv_line()
+    return row_digest(line.encode()).hex() + "," + line
+
+
+def with_row_digests(record: dict, digests: np.ndarray) -> dict:
+    """``record`` with the ``row_digests`` of a CSV (``digests``: one row of
+    :data:`DIGEST_SIZE` bytes per grid point, zeros for a point without a row)."""
+    return dict(record, row_digests=digests.tobytes().hex())
+
+
+def row_digests(found: dict, points: int, source: Path) -> np.ndarray:
+    """The ``row_digests`` of the provenance ``found`` (of the CSV ``source``) as an array
+    ``(points, DIGEST_SIZE)``; SweepError if they are missing or damaged."""
+    text = found.get("row_digests")
+    try:
+        if not isinstance(text, str) or len(text) != points * _DIGEST_HEX:
+            raise ValueError
+        data = bytes.fromhex(text)
+    except ValueError:
+        raise SweepError(f"{provenance_path(source)}: row_digests missing or damaged (not "
+                         f"{points} digests), so --resume cannot check {source.name}; pass "
+                         "--overwrite to recompute") from None
+    return np.frombuffer(data, dtype=np.uint8).reshape(points, DIGEST_SIZE)
+
+
+def edited(path: Path, number: int, row: SweepRow, expected: bytes | None) -> SweepError:
+    """The error for line ``number`` of ``path`` whose row's digest is not ``expected``
+    (None or zeros: the sweep wrote no row of that point)."""
+    point = f"A = {row.A!r}, Omega = {row.forcing_frequency!r}"
+    if expected is None or not any(expected):
+        what = f"holds a row of {point} that the sweep did not write"
+    else:
+        what = f"({point}) is not the row the sweep wrote (edited or damaged)"
+    return SweepError(f"{path} line {number} {what}; --resume refuses it: restore the file, "
+                      "or pass --overwrite to recompute")
 
 
 # -- reading rows strictly -----------------------------------------------------------------------
@@ -159,35 +217,42 @@ def check_provenance(wanted: dict, found: dict | None, source: Path) -> None:
 _MEASURES = ("u0", "vnet", "C_u", "C_w", "max_multiplier")
 
 
-def checked_lines(path: Path, stream: BinaryIO, first_line: int, offset: int,
-                  ) -> Iterator[tuple[int, int, bytes, SweepRow]]:
+def checked_lines(path: Path, stream: BinaryIO, first_line: int, offset: int, *,
+                  digested: bool = False) -> Iterator[tuple[int, int, bytes, SweepRow]]:
     """``(line number, byte offset, line, row)`` of each data line of the binary ``stream``
     of ``path``, read one at a time (``first_line``: the 1-based number of the first, at byte
-    ``offset``).
+    ``offset``).  ``digested``: lines of a journal (:func:`journal_line`), whose digest is
+    checked; the offset and line given are then the row's, after the digest.
 
     A last line without its newline (a sweep killed mid-write) is dropped.  Raises
-    SweepError naming the line for a malformed line or a converged row with a non-finite
-    measure; the grid and duplicates are the caller's (they need the grid).
+    SweepError naming the line for a malformed line, a converged row with a non-finite
+    measure or a journal row whose digest differs; the grid and duplicates are the
+    caller's (they need the grid).
     """
     number = first_line
-    for raw in stream:
-        if not raw.endswith(b"\n"):
+    skip = _DIGEST_HEX + 1 if digested else 0
+    for whole in stream:
+        if not whole.endswith(b"\n"):
             break  # only the last line can lack its newline
+        raw = whole[skip:]
         try:
             row = SweepRow.parse(raw.decode("ascii"))
-        except UnicodeDecodeError:
+            digest = bytes.fromhex(whole[:_DIGEST_HEX].decode("ascii")) if digested else b""
+        except (UnicodeDecodeError, ValueError):
             row = None
-        if row is None:
-            text = raw.decode("ascii", errors="replace").strip()[:60]
+        if row is None or (digested and whole[_DIGEST_HEX:skip] != b","):
+            text = whole.decode("ascii", errors="replace").strip()[:60]
             raise SweepError(f"{path} line {number} is not a sweep row: {text!r}")
         if row.converged:
             for name in _MEASURES:
                 value = getattr(row, name)
                 if not math.isfinite(value):
                     raise SweepError(f"{path} line {number}: a converged row with {name} = {value!r}")
-        yield number, offset, raw, row
+        if digested and row_digest(row.csv_line().encode()) != digest:
+            raise edited(path, number, row, digest)
+        yield number, offset + skip, raw, row
         number += 1
-        offset += len(raw)
+        offset += len(whole)
 
 
 def not_in_grid(path: Path, number: int, row: SweepRow) -> SweepError:
@@ -242,9 +307,10 @@ def open_journal(path: Path) -> Iterator[tuple[dict, BinaryIO, int] | None]:
 
 
 def _rows_by_point(path: Path, stream: BinaryIO, first_line: int, offset: int,
-                   wanted: Container) -> dict[tuple[float, float], tuple[int, SweepRow]]:
+                   wanted: Container, digested: bool = False
+                   ) -> dict[tuple[float, float], tuple[int, SweepRow]]:
     rows: dict[tuple[float, float], tuple[int, SweepRow]] = {}
-    for number, _, _, row in checked_lines(path, stream, first_line, offset):
+    for number, _, _, row in checked_lines(path, stream, first_line, offset, digested=digested):
         if row.key not in wanted:
             raise not_in_grid(path, number, row)
         if row.key in rows:
@@ -269,7 +335,7 @@ def read_journal(path: Path, wanted: Container) -> tuple[dict | None, dict]:
         if opened is None:
             return None, {}
         found, stream, offset = opened
-        return found, _rows_by_point(path, stream, 3, offset, wanted)
+        return found, _rows_by_point(path, stream, 3, offset, wanted, digested=True)
 
 
 # -- writing -------------------------------------------------------------------------------------
@@ -317,7 +383,7 @@ class Journal:
         self._good += len(data)
 
     def append(self, rows: Iterable[SweepRow]) -> None:
-        self._pending = "".join(row.csv_line() for row in rows).encode()
+        self._pending = "".join(journal_line(row) for row in rows).encode()
         self._rewrite(self._pending)
         self._pending = None
 

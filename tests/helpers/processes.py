@@ -84,8 +84,8 @@ def data_lines(path: Path) -> int:
         text = path.read_text()
     except FileNotFoundError:
         return 0
-    return sum(1 for line in text.splitlines(keepends=True)
-               if line.endswith("\n") and (line[:1].isdigit() or line[:1] == "-"))
+    return sum(1 for line in text.splitlines(keepends=True)  # not the mark, nor the header
+               if line.endswith("\n") and not line.startswith(("#", "A,")))
 
 
 def wait_until(condition, timeout: float = 60.0, step: float = 0.02) -> bool:

@@ -11,6 +11,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from harness.fmu.plant import _fmi_version
 from harness.sweeps import storage
 from harness.sweeps.rows import CSV_HEADER, SweepRow
@@ -45,15 +47,20 @@ def main() -> None:
     data = Path(fmu).read_bytes()
     record = sweep_provenance(grid, storage.fmu_sha256(data), _fmi_version(Path(fmu))[0])
     csv = folder / "sweep.csv"
+    digests = np.zeros((grid.size, storage.DIGEST_SIZE), dtype=np.uint8)
     with open(csv, "w") as stream:
         stream.write(CSV_HEADER)
         for index in range(0, grid.size, 2):
-            stream.write(synthetic_row_or_nan(grid, index).csv_line())
-    storage.write_atomically(storage.provenance_path(csv), json.dumps(record) + "\n")
+            line = synthetic_row_or_nan(grid, index).csv_line()
+            digests[index] = np.frombuffer(storage.row_digest(line.encode()), dtype=np.uint8)
+            stream.write(line)
+    storage.write_atomically(storage.provenance_path(csv),
+                             json.dumps(storage.with_row_digests(record, digests)) + "\n")
+    del digests
     with open(storage.journal_path(csv), "w") as stream:
         stream.write(storage.JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER)
         for index in range(grid.size - 1 if grid.size % 2 == 0 else grid.size - 2, 0, -2):
-            stream.write(synthetic_row_or_nan(grid, index).csv_line())
+            stream.write(storage.journal_line(synthetic_row_or_nan(grid, index)))
     before = peak_mib()
     result = run_sweep(grid, csv, resume=True, fmu_path=fmu, progress=False)
     print(json.dumps({"points": grid.size, "computed": result.computed, "resumed": result.resumed,
