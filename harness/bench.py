@@ -39,6 +39,8 @@ from numpy.typing import NDArray
 
 from . import defaults
 from .control import HeadingReference, sample_interpolating_derivatives
+from .errors import PlantError
+from .fmu.binary import check_fmu_library
 from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant
 from .parameters import SleighParameters
 from .simulation.turn import TurnConfig, run_turn
@@ -184,6 +186,8 @@ def _bare_fmpy_loop(fmu_path: Path, amplitude: float, grid: NDArray[np.float64],
     description = read_model_description(str(fmu_path))
     unzipped = extract(str(fmu_path), unzipdir=tempfile.mkdtemp(prefix="sleigh-bench-"))
     refs = {v.name: v.valueReference for v in description.modelVariables}
+    check_fmu_library(unzipped, description.coSimulation.modelIdentifier, "2.0", fmu_path,
+                      PlantError)
     fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
                     modelIdentifier=description.coSimulation.modelIdentifier,
                     instanceName="bare")

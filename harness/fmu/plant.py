@@ -43,6 +43,7 @@ import numpy as np
 from .. import defaults
 from ..errors import PlantError
 from ..parameters import SleighParameters
+from .binary import check_library, fmu_library_path
 
 __all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path", "remove_unpacked_fmus",
            "remove_stale_unpacked",
@@ -266,6 +267,8 @@ class Plant:
             if not binary.is_file():
                 raise PlantError(f"{path} has no binary for this platform ({binary.parent.name}/"
                                  f"{binary.name} missing)")
+            check_library(binary, PlantError,
+                          f"{path} (binaries/{binary.parent.name}/{binary.name})")
             self._instantiate(instance_name)
         except BaseException:
             self._cleanup()
@@ -500,10 +503,8 @@ class Fmi2Plant(Plant):
     _do_step_name = "fmi2DoStep"
 
     def _binary_path(self) -> Path:
-        from fmpy import platform, sharedLibraryExtension
-
-        identifier = self.model_description.coSimulation.modelIdentifier
-        return Path(self._unzip_dir) / "binaries" / platform / (identifier + sharedLibraryExtension)
+        return fmu_library_path(self._unzip_dir, self.model_description.coSimulation.modelIdentifier,
+                                "2.0")
 
     def _instantiate(self, instance_name: str) -> None:
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
@@ -608,11 +609,8 @@ class Fmi3Plant(Plant):
     _do_step_name = "fmi3DoStep"
 
     def _binary_path(self) -> Path:
-        from fmpy import platform_tuple, sharedLibraryExtension
-
-        identifier = self.model_description.coSimulation.modelIdentifier
-        return (Path(self._unzip_dir) / "binaries" / platform_tuple
-                / (identifier + sharedLibraryExtension))
+        return fmu_library_path(self._unzip_dir, self.model_description.coSimulation.modelIdentifier,
+                                "3.0")
 
     def _instantiate(self, instance_name: str) -> None:
         from fmpy.fmi3 import FMU3Slave

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
+from ..fmu.binary import check_fmu_library, check_library
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["ControllerFmu", "run_native", "native_available", "default_library_path",
@@ -109,6 +110,7 @@ def load_library(path: str | Path | None = None) -> Any:
         return _LIBRARIES[key]
     if not path.is_file():
         raise NativeMasterError(f"the native master library is missing: {path} (run ./build.sh)")
+    check_library(path, NativeMasterError)
     try:
         library = CDLL(str(path))
         abi = library.sleigh_master_abi
@@ -163,6 +165,8 @@ class ControllerFmu:
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
             extract(str(self.path), unzipdir=self._dir)
+            check_fmu_library(self._dir, description.coSimulation.modelIdentifier, "2.0",
+                              self.path, NativeMasterError)
             self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
                                  modelIdentifier=description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from ..errors import SspError
+from ..fmu.binary import check_fmu_library
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["Fmi2Slave"]
@@ -53,6 +54,8 @@ class Fmi2Slave:
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
             extract(str(self.path), unzipdir=self._dir)
+            check_fmu_library(self._dir, description.coSimulation.modelIdentifier, "2.0",
+                              self.path, SspError)
             self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
                                  modelIdentifier=description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)

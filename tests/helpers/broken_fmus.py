@@ -44,3 +44,24 @@ def fmi3_labelled_fmi2(fmu3: Path, folder: Path) -> Path:
 def no_binaries(fmu: Path, folder: Path) -> Path:
     """The archive without its binaries/ folder."""
     return _rewrite(fmu, folder / "nobinaries.fmu", keep=lambda name: not name.startswith("binaries/"))
+
+
+def truncated_binaries(fmu: Path, target: Path) -> Path:
+    """The archive with every shared library under binaries/ cut to half its size (a
+    download or a copy cut short)."""
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(target, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename.startswith("binaries/") and not item.is_dir():
+                data = data[:len(data) // 2]
+            zout.writestr(item, data)
+    return target
+
+
+def ssp_with(ssp: Path, target: Path, entry: str, fmu: Path) -> Path:
+    """The SSP archive with its entry ``entry`` (e.g. ``resources/SleighController.fmu``)
+    replaced by the file ``fmu``."""
+    with zipfile.ZipFile(ssp) as zin, zipfile.ZipFile(target, "w") as zout:
+        for item in zin.infolist():
+            zout.writestr(item, fmu.read_bytes() if item.filename == entry else zin.read(item.filename))
+    return target
