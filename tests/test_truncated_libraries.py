@@ -3,7 +3,6 @@
 (exit status 135, nothing printed).  Each command exits 2 with one line naming the file."""
 from __future__ import annotations
 
-
 import pytest
 
 from harness.errors import PlantError

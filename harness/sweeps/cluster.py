@@ -4,6 +4,7 @@ flight, and a clear error once the cluster has had no worker for a while."""
 from __future__ import annotations
 
 import itertools
+import threading
 import time
 from typing import Iterator, Sequence
 
@@ -22,19 +23,75 @@ DASK_TASKS_PER_WORKER = 8
 DASK_POLL_INTERVAL = 0.5
 #: Seconds between looks for finished Dask tasks.
 DASK_WAIT_STEP = 0.02
+#: Seconds a Client is given beyond the scheduler timeout to finish starting.
+CONNECT_GRACE = 1.0
 
 
 def _connect(scheduler: str, timeout: float):
+    """A Client of the scheduler at ``scheduler``, within ``timeout`` seconds or SweepError.
+
+    ``Client(timeout=...)`` is no deadline: against a peer that accepts the connection and
+    never answers it waits for ever (and a Client that failed prints a traceback when it is
+    collected).  So the scheduler is first asked for its identity on a connection of our
+    own, under ``asyncio.wait_for``; only a peer that answers gets a Client, which is made
+    in a thread given the same deadline."""
     try:
         from distributed import Client
     except ImportError:  # pragma: no cover - a dependency of the project
         raise SweepError("--scheduler needs the 'distributed' package (pip install distributed)") from None
     _check_address(scheduler)
+    start = time.monotonic()
+    _probe(scheduler, timeout)
+    made: dict = {}
+
+    def make() -> None:
+        try:
+            made["client"] = Client(scheduler, timeout=timeout, set_as_default=False)
+        except BaseException as exc:  # handed to the sweep's thread
+            made["error"] = exc
+
+    thread = threading.Thread(target=make, name="sleigh-dask-connect", daemon=True)
+    thread.start()
+    thread.join(max(0.0, timeout - (time.monotonic() - start)) + CONNECT_GRACE)
+    if thread.is_alive():
+        raise SweepError(f"cannot reach the scheduler {scheduler!r}: no answer within "
+                         f"{timeout:g} s (--scheduler-timeout)")
+    exc = made.get("error")
+    if exc is None:
+        return made["client"]
+    if isinstance(exc, (OSError, TimeoutError, ValueError, TypeError)):
+        raise SweepError(f"cannot reach the scheduler {scheduler!r}: {_first_line(exc)}") from None
+    raise exc
+
+
+def _first_line(exc: BaseException) -> str:
+    return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+
+
+def _probe(scheduler: str, timeout: float) -> None:
+    """SweepError unless the scheduler answers an ``identity`` request within ``timeout`` s
+    (connection, handshake and reply), on a connection closed before this returns."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def identity() -> None:
+        comm = await connect(scheduler, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            reply = await comm.read()
+        finally:
+            comm.abort()
+        if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+            raise ValueError(f"the peer is not a Dask scheduler (answered {str(reply)[:60]!r})")
+
     try:
-        return Client(scheduler, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SweepError(f"cannot reach the scheduler {scheduler!r}: {message}") from None
+        asyncio.run(asyncio.wait_for(identity(), timeout))
+    except asyncio.TimeoutError:
+        raise SweepError(f"cannot reach the scheduler {scheduler!r}: no answer within "
+                         f"{timeout:g} s (--scheduler-timeout)") from None
+    except (OSError, ValueError, TypeError) as exc:
+        raise SweepError(f"cannot reach the scheduler {scheduler!r}: {_first_line(exc)}") from None
 
 
 def _check_address(scheduler: str) -> None:

@@ -106,15 +106,15 @@ class RowIndex:
             index = self.grid.index(row.key)
             if index is None:
                 raise storage.not_in_grid(path, number, row)
-            if digests is not None:
-                expected = digests[index].tobytes()
-                if storage.row_digest(row.csv_line().encode()) != expected:
-                    raise storage.edited(path, number, row, expected)
             if len(raw) > np.iinfo(self.length.dtype).max:  # a row the sweep wrote is ~150 bytes
                 raise SweepError(f"{path} line {number} is too long for a sweep row")
             held = int(self.source[index])
             if held == source:
                 raise storage.repeated(path, number, row, self._line_number(index))
+            if digests is not None:
+                expected = digests[index].tobytes()
+                if storage.row_digest(row.csv_line().encode()) != expected:
+                    raise storage.edited(path, number, row, expected)
             if held >= 0 and self._line(index, descriptors) != raw:
                 other = self.paths[held]
                 raise SweepError(f"{path} line {number} gives A = {row.A!r}, Omega = "

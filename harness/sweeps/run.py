@@ -177,39 +177,42 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
         if missing:
             # Connect before touching any file, so an unreachable scheduler changes nothing.
             client = _connect(scheduler, scheduler_timeout) if scheduler is not None else None
-            journal = storage.Journal(journal_file, record, fresh=not resume)
-            try:
-                if client is not None:
-                    batches = _run_dask(missing, source, client, worker_timeout)
-                elif n_workers == 1 or len(missing) == 1:
-                    batches = _run_serial(missing, source)
-                else:
-                    batches = _run_pool(missing, source, min(n_workers, len(missing)))
-                from tqdm import tqdm
+            # Closed explicitly on every exit (a Client left to the collector prints a
+            # traceback at exit); _run_dask closes it too, once it has run.
+            with contextlib.closing(client) if client is not None else contextlib.nullcontext():
+                journal = storage.Journal(journal_file, record, fresh=not resume)
+                try:
+                    if client is not None:
+                        batches = _run_dask(missing, source, client, worker_timeout)
+                    elif n_workers == 1 or len(missing) == 1:
+                        batches = _run_serial(missing, source)
+                    else:
+                        batches = _run_pool(missing, source, min(n_workers, len(missing)))
+                    from tqdm import tqdm
 
-                show = progress and sys.stderr.isatty()
-                with tqdm(total=len(missing), file=sys.stderr, delay=PROGRESS_DELAY, unit="pt",
-                          disable=not show, desc="sweep", leave=False) as bar, \
-                        contextlib.closing(batches):
-                    for batch in batches:
-                        # Counted before it is journalled: an interrupt between the two must
-                        # not leave rows in the journal while the save below thinks there is
-                        # nothing to save (it would then remove the journal and lose them).
-                        computed += len(batch)
-                        journal.append(batch)
-                        bar.update(len(batch))
-                        if on_rows is not None:
-                            on_rows(batch)
-            finally:
-                # Saved on success, failure and interrupt alike, from the files (the journal
-                # holds every counted row: see Journal.close); a run that computed nothing
-                # leaves the existing files as they were.
-                journal.close()
-                if computed or (resume and resumed):
-                    failed = _save(csv_path, grid, record, resume)
-                    journal.remove()
-                elif not resume:
-                    journal.remove()  # a fresh journal that holds no row
+                    show = progress and sys.stderr.isatty()
+                    with tqdm(total=len(missing), file=sys.stderr, delay=PROGRESS_DELAY, unit="pt",
+                              disable=not show, desc="sweep", leave=False) as bar, \
+                            contextlib.closing(batches):
+                        for batch in batches:
+                            # Counted before it is journalled: an interrupt between the two must
+                            # not leave rows in the journal while the save below thinks there is
+                            # nothing to save (it would then remove the journal and lose them).
+                            computed += len(batch)
+                            journal.append(batch)
+                            bar.update(len(batch))
+                            if on_rows is not None:
+                                on_rows(batch)
+                finally:
+                    # Saved on success, failure and interrupt alike, from the files (the journal
+                    # holds every counted row: see Journal.close); a run that computed nothing
+                    # leaves the existing files as they were.
+                    journal.close()
+                    if computed or (resume and resumed):
+                        failed = _save(csv_path, grid, record, resume)
+                        journal.remove()
+                    elif not resume:
+                        journal.remove()  # a fresh journal that holds no row
         elif resume and (journal_file.exists() or not index.complete_csv()):
             failed = _save(csv_path, grid, record, resume)
             journal_file.unlink(missing_ok=True)
