@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import bisect
 import math
+import os
 import shutil
 import statistics
 import tempfile
@@ -41,7 +42,7 @@ from . import defaults
 from .control import HeadingReference, sample_interpolating_derivatives
 from .errors import PlantError
 from .fmu.binary import check_fmu_library
-from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant
+from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
 from .parameters import SleighParameters
 from .simulation.turn import TurnConfig, run_turn
 from .sweeps.run import run_sweep
@@ -184,7 +185,7 @@ def _bare_fmpy_loop(fmu_path: Path, amplitude: float, grid: NDArray[np.float64],
     from fmpy.fmi2 import FMU2Slave
 
     description = read_model_description(str(fmu_path))
-    unzipped = extract(str(fmu_path), unzipdir=tempfile.mkdtemp(prefix="sleigh-bench-"))
+    unzipped = extract(str(fmu_path), unzipdir=temporary_folder("sleigh-bench-"))
     refs = {v.name: v.valueReference for v in description.modelVariables}
     check_fmu_library(unzipped, description.coSimulation.modelIdentifier, "2.0", fmu_path,
                       PlantError)
@@ -341,7 +342,7 @@ def benchmark_fig9(workers_list: Sequence[int] = (1, 2), *,
     grid = SweepGrid(tuple(np.linspace(0.0, 40.0, resolution[0])),
                      tuple(np.linspace(0.5, 20.0, resolution[1])))
     runs, texts = [], []
-    with tempfile.TemporaryDirectory(prefix="sleigh-bench-") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"sleigh-bench-{os.getpid()}-") as tmp:
         for n in workers_list:
             path = Path(tmp) / f"sweep_{n}.csv"
             result = run_sweep(grid, path, workers=n, fmu_path=fmu_path, progress=False)

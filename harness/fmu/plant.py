@@ -46,7 +46,7 @@ from ..parameters import SleighParameters
 from .binary import check_library, fmu_library_path
 
 __all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path", "remove_unpacked_fmus",
-           "remove_stale_unpacked",
+           "remove_stale_unpacked", "temporary_folder", "TEMPORARY_PREFIXES",
            "ForcingSpec", "Tolerances", "STATE_NAMES", "OUTPUT_NAMES", "START_NAMES"]
 
 LOG = logging.getLogger("harness")
@@ -113,6 +113,10 @@ class Tolerances:
 #: Prefix of the folders FMUs are unpacked into (``sleigh-fmu-PID-XXXX`` in the temporary
 #: directory): the pid lets a later process remove the folders of a killed one.
 UNPACK_PREFIX = "sleigh-fmu-"
+#: Prefixes of every temporary folder the harness makes (:func:`temporary_folder`): plants,
+#: the native master's controller, the SSP slaves, the SSP master's archive, the bench.
+TEMPORARY_PREFIXES = (UNPACK_PREFIX, "sleigh-ctrl-", "sleigh-ssp-", "sleigh-system-",
+                      "sleigh-bench-")
 #: Unpacked folders of this process's open plants.
 _LIVE_UNPACKED: set[str] = set()
 _stale_checked = False
@@ -156,16 +160,27 @@ def _remove_stale_unpacked() -> None:
         remove_stale_unpacked()
 
 
+def temporary_folder(prefix: str) -> str:
+    """A new folder ``PREFIX{pid}-XXXX`` in the temporary directory (``prefix`` one of
+    :data:`TEMPORARY_PREFIXES`), after removing, once per process, the folders that dead
+    processes left (:func:`remove_stale_unpacked`)."""
+    assert prefix in TEMPORARY_PREFIXES, prefix
+    _remove_stale_unpacked()
+    return tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-")
+
+
 def remove_stale_unpacked() -> None:
-    """Remove the unpacked FMUs of processes that no longer exist (e.g. sweep workers
-    killed with SIGKILL, which no cleanup of their own survives)."""
+    """Remove the temporary folders (:data:`TEMPORARY_PREFIXES`) of processes that no
+    longer exist (e.g. processes killed with SIGKILL, which no cleanup of their own
+    survives); a folder of a live process, or of another user, is left alone."""
     root = Path(tempfile.gettempdir())
     try:
-        entries = list(root.glob(UNPACK_PREFIX + "*-*"))
+        entries = [(prefix, entry) for prefix in TEMPORARY_PREFIXES
+                   for entry in root.glob(prefix + "*-*")]
     except OSError:
         return
-    for entry in entries:
-        pid_text = entry.name[len(UNPACK_PREFIX):].split("-", 1)[0]
+    for prefix, entry in entries:
+        pid_text = entry.name[len(prefix):].split("-", 1)[0]
         if not pid_text.isdigit() or int(pid_text) == os.getpid() or _pid_alive(int(pid_text)):
             continue
         try:
@@ -253,8 +268,7 @@ class Plant:
                              + ", ".join(repr(n) for n in missing))
         self._closed = True
         self._failure_message: str | None = None
-        _remove_stale_unpacked()
-        self._unzip_dir = tempfile.mkdtemp(prefix=f"{UNPACK_PREFIX}{os.getpid()}-")
+        self._unzip_dir = temporary_folder(UNPACK_PREFIX)
         _LIVE_UNPACKED.add(self._unzip_dir)
         # Removes the unpacked FMU even if close() is never called (at exit at the latest).
         self._cleanup = weakref.finalize(self, _remove_unpacked, self._unzip_dir)

@@ -19,7 +19,6 @@ from __future__ import annotations
 import os
 import shutil
 import sys
-import tempfile
 import weakref
 from ctypes import CDLL, POINTER, Structure, c_double, c_int, c_size_t, c_uint, c_void_p, cast
 from importlib import resources
@@ -32,6 +31,7 @@ from numpy.typing import NDArray
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
 from ..fmu.binary import check_fmu_library, check_library
+from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["ControllerFmu", "run_native", "native_available", "default_library_path",
@@ -161,7 +161,7 @@ class ControllerFmu:
         self.message: str | None = None
         self._open = False
         self._initialized = False
-        self._dir = tempfile.mkdtemp(prefix="sleigh-ctrl-")
+        self._dir = temporary_folder("sleigh-ctrl-")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
             extract(str(self.path), unzipdir=self._dir)

@@ -23,7 +23,7 @@ DASK_TASKS_PER_WORKER = 8
 DASK_POLL_INTERVAL = 0.5
 #: Seconds between looks for finished Dask tasks.
 DASK_WAIT_STEP = 0.02
-#: Seconds a Client is given beyond the scheduler timeout to finish starting.
+#: Seconds the scheduler's probe and Client are given beyond the scheduler timeout.
 CONNECT_GRACE = 1.0
 
 
@@ -78,15 +78,16 @@ def _probe(scheduler: str, timeout: float) -> None:
     async def identity() -> None:
         comm = await connect(scheduler, timeout=timeout)
         try:
-            await comm.write({"op": "identity", "reply": True})
+            await comm.write({"op": "identity", "n_workers": 0, "reply": True})
             reply = await comm.read()
         finally:
             comm.abort()
-        if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        if not isinstance(reply, dict) or "type" not in reply:
             raise ValueError(f"the peer is not a Dask scheduler (answered {str(reply)[:60]!r})")
 
     try:
-        asyncio.run(asyncio.wait_for(identity(), timeout))
+        # The grace lets a connection refused until the timeout say so itself.
+        asyncio.run(asyncio.wait_for(identity(), timeout + CONNECT_GRACE))
     except asyncio.TimeoutError:
         raise SweepError(f"cannot reach the scheduler {scheduler!r}: no answer within "
                          f"{timeout:g} s (--scheduler-timeout)") from None

@@ -21,9 +21,10 @@ Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
 ``P.partial``
     The journal of a running sweep: one line ``# sleigh-sweep-journal {provenance}``, the
     CSV header, then every row as it finishes (flushed), each as :func:`journal_line`: the
-    hex :func:`row_digest` of the row, a comma, the row as in ``P``.  On every exit the sweep merges
-    the journal into ``P`` (written to ``P.tmp`` and renamed) and removes it; after a
-    SIGKILL it stays, and ``--resume`` continues from it.
+    hex :func:`row_digest` of the row, a comma, the row as in ``P``.  On every exit the
+    sweep merges the journal into ``P`` (written to ``P.tmp`` and renamed) and removes it;
+    after a SIGKILL it stays, and ``--resume`` continues from it (refusing a row whose
+    digest differs).
 """
 from __future__ import annotations
 
@@ -43,10 +44,12 @@ from pathlib import Path
 from typing import BinaryIO, Container, Iterable, Iterator
 
 import numpy as np
+
 from ..errors import SweepError
 from .rows import CSV_HEADER, SweepRow
 
-__all__ = ["SweepLock", "provenance", "row_digest", "journal_line", "with_row_digests", "row_digests", "provenance_difference", "fmu_sha256", "harness_version",
+__all__ = ["SweepLock", "provenance", "row_digest", "journal_line", "with_row_digests",
+           "row_digests", "provenance_difference", "fmu_sha256", "harness_version",
            "checked_lines", "open_csv", "open_journal", "read_csv_rows", "read_journal", "Journal", "write_atomically", "lock_path", "journal_path",
            "provenance_path", "PROVENANCE_FORMAT", "JOURNAL_MARK"]
 

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import math
 import shutil
-import tempfile
 import time as clock
 import zipfile
 from ctypes import c_double, c_int
@@ -48,6 +47,7 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import SspError
+from ..fmu.plant import temporary_folder
 from ..simulation.grid import communication_grid
 from ..simulation.metrics import net_speed_last_period, settling_time
 from .slave import Fmi2Slave
@@ -119,7 +119,7 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
     else:
         grid = system.start_time + communication_grid(duration, step)
         derivatives = False
-    directory = tempfile.mkdtemp(prefix="sleigh-system-")
+    directory = temporary_folder("sleigh-system-")
     slaves: dict[str, Fmi2Slave] = {}
     try:
         paths = _extract(ssp_path, system, directory)

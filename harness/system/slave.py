@@ -9,7 +9,6 @@
 from __future__ import annotations
 
 import shutil
-import tempfile
 import weakref
 from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
@@ -17,6 +16,7 @@ from typing import Mapping, Sequence
 
 from ..errors import SspError
 from ..fmu.binary import check_fmu_library
+from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["Fmi2Slave"]
@@ -50,7 +50,7 @@ class Fmi2Slave:
             getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
         self.can_interpolate_inputs = bool(description.coSimulation.canInterpolateInputs)
         self._message: str | None = None
-        self._dir = tempfile.mkdtemp(prefix="sleigh-ssp-")
+        self._dir = temporary_folder("sleigh-ssp-")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
             extract(str(self.path), unzipdir=self._dir)
