@@ -61,3 +61,17 @@ def test_a_scheduler_that_never_answers_is_one_line_exit_2_within_the_deadline(t
     assert elapsed < 2 + LIMIT, elapsed
     assert not (tmp_path / "out" / "sweep.csv").exists()
     assert not (tmp_path / "out" / "sweep.csv.partial").exists()
+
+
+def test_a_refused_connection_is_one_line_exit_2_naming_the_cause(tmp_path):
+    closed = socket.create_server(("127.0.0.1", 0))
+    port = closed.getsockname()[1]
+    closed.close()  # nothing listens there now
+    done = sleigh("sweep", "--amplitude", "1:2:2", "--omega", "1", "--out", "out",
+                  "--scheduler", f"tcp://127.0.0.1:{port}", "--scheduler-timeout", "1",
+                  cwd=tmp_path, timeout=60)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(
+        f"sleigh sweep: error: cannot reach the scheduler 'tcp://127.0.0.1:{port}': Timed out "
+        "trying to connect"), done.stderr
