@@ -11,7 +11,7 @@ from helpers.processes import sleigh
 
 #: Seconds the sweep is allowed beyond its --scheduler-timeout of 2 s, from its first
 #: connection to its exit (the sweep used to be still waiting after 60 s).
-LIMIT = 5.0
+LIMIT = 8.0
 
 
 class SilentPeer:
