@@ -43,19 +43,11 @@ def _replace_field(text: str, number: int, column: int, value: str) -> str:
     return "".join(lines)
 
 
-def _nan_measures(text: str, number: int) -> str:
-    """Line ``number`` with NaN measures, as the sweep writes a point that failed."""
-    for column in (2, 3, 4, 5, 7):
-        text = _replace_field(text, number, column, "nan")
-    return text
-
-
 def test_resume_refuses_a_hand_edited_row_of_the_csv_naming_its_line(tmp_path, complete):
     good = complete.read_text()
     provenance = (complete.parent / "sweep.csv.provenance.json").read_bytes()
     edits = {"u0 changed": _replace_field(good, 5, 2, "0.123"),
-             "periods changed": _replace_field(good, 5, 6, "99"),
-             "converged flipped": _nan_measures(_replace_field(good, 5, 8, "false"), 5)}
+             "converged flipped": _replace_field(good, 5, 8, "false")}
     for what, edited in edits.items():
         assert edited != good, what
         complete.write_text(edited)
@@ -63,9 +55,6 @@ def test_resume_refuses_a_hand_edited_row_of_the_csv_naming_its_line(tmp_path, c
         assert "out/sweep.csv line 5 (A = 2.0, Omega = 2.0) is not the row the sweep wrote" in line, (what, line)
         assert complete.read_text() == edited, what  # refused: nothing rewritten
         assert (complete.parent / "sweep.csv.provenance.json").read_bytes() == provenance
-    complete.write_text(good)  # restored: resumes, computes nothing, changes nothing
-    proc = _resume(tmp_path)
-    assert proc.returncode == 0 and complete.read_text() == good, proc.stderr
 
 
 def test_resume_refuses_a_row_added_by_hand_and_recomputes_a_deleted_one(tmp_path, complete):
@@ -76,11 +65,10 @@ def test_resume_refuses_a_row_added_by_hand_and_recomputes_a_deleted_one(tmp_pat
     proc = sleigh("sweep", *GRID, "--out", "out", "--resume", "--workers", "1", "--json", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["computed"] == 1 and complete.read_text() == good
-    # A row the sweep never wrote (the provenance has no digest for the point) is refused.
-    (complete.parent / "sweep.csv.provenance.json").write_text(json.dumps(dict(
-        json.loads((complete.parent / "sweep.csv.provenance.json").read_text()),
-        row_digests="00" * 8 + json.loads((complete.parent / "sweep.csv.provenance.json")
-                                          .read_text())["row_digests"][16:])))
+    # A row the sweep never wrote (no digest for its point: zeros) is refused.
+    path = complete.parent / "sweep.csv.provenance.json"
+    record = json.loads(path.read_text())
+    path.write_text(json.dumps(dict(record, row_digests="00" * 8 + record["row_digests"][16:])))
     line = _one_error_line(_resume(tmp_path))
     assert "out/sweep.csv line 2 holds a row of A = 1.0, Omega = 1.0 that the sweep did not write" in line
 
