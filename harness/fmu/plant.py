@@ -43,9 +43,10 @@ import numpy as np
 from .. import defaults
 from ..errors import PlantError
 from ..parameters import SleighParameters
+from .binary import check_library, fmu_library_path
 
 __all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path", "remove_unpacked_fmus",
-           "remove_stale_unpacked",
+           "remove_stale_unpacked", "temporary_folder", "TEMPORARY_PREFIXES",
            "ForcingSpec", "Tolerances", "STATE_NAMES", "OUTPUT_NAMES", "START_NAMES"]
 
 LOG = logging.getLogger("harness")
@@ -112,6 +113,10 @@ class Tolerances:
 #: Prefix of the folders FMUs are unpacked into (``sleigh-fmu-PID-XXXX`` in the temporary
 #: directory): the pid lets a later process remove the folders of a killed one.
 UNPACK_PREFIX = "sleigh-fmu-"
+#: Prefixes of every temporary folder the harness makes (:func:`temporary_folder`): plants,
+#: the native master's controller, the SSP slaves, the SSP master's archive, the bench.
+TEMPORARY_PREFIXES = (UNPACK_PREFIX, "sleigh-ctrl-", "sleigh-ssp-", "sleigh-system-",
+                      "sleigh-bench-")
 #: Unpacked folders of this process's open plants.
 _LIVE_UNPACKED: set[str] = set()
 _stale_checked = False
@@ -155,16 +160,27 @@ def _remove_stale_unpacked() -> None:
         remove_stale_unpacked()
 
 
+def temporary_folder(prefix: str) -> str:
+    """A new folder ``PREFIX{pid}-XXXX`` in the temporary directory (``prefix`` one of
+    :data:`TEMPORARY_PREFIXES`), after removing, once per process, the folders that dead
+    processes left (:func:`remove_stale_unpacked`)."""
+    assert prefix in TEMPORARY_PREFIXES, prefix
+    _remove_stale_unpacked()
+    return tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-")
+
+
 def remove_stale_unpacked() -> None:
-    """Remove the unpacked FMUs of processes that no longer exist (e.g. sweep workers
-    killed with SIGKILL, which no cleanup of their own survives)."""
+    """Remove the temporary folders (:data:`TEMPORARY_PREFIXES`) of processes that no
+    longer exist (e.g. processes killed with SIGKILL, which no cleanup of their own
+    survives); a folder of a live process, or of another user, is left alone."""
     root = Path(tempfile.gettempdir())
     try:
-        entries = list(root.glob(UNPACK_PREFIX + "*-*"))
+        entries = [(prefix, entry) for prefix in TEMPORARY_PREFIXES
+                   for entry in root.glob(prefix + "*-*")]
     except OSError:
         return
-    for entry in entries:
-        pid_text = entry.name[len(UNPACK_PREFIX):].split("-", 1)[0]
+    for prefix, entry in entries:
+        pid_text = entry.name[len(prefix):].split("-", 1)[0]
         if not pid_text.isdigit() or int(pid_text) == os.getpid() or _pid_alive(int(pid_text)):
             continue
         try:
@@ -252,8 +268,7 @@ class Plant:
                              + ", ".join(repr(n) for n in missing))
         self._closed = True
         self._failure_message: str | None = None
-        _remove_stale_unpacked()
-        self._unzip_dir = tempfile.mkdtemp(prefix=f"{UNPACK_PREFIX}{os.getpid()}-")
+        self._unzip_dir = temporary_folder(UNPACK_PREFIX)
         _LIVE_UNPACKED.add(self._unzip_dir)
         # Removes the unpacked FMU even if close() is never called (at exit at the latest).
         self._cleanup = weakref.finalize(self, _remove_unpacked, self._unzip_dir)
@@ -266,6 +281,8 @@ class Plant:
             if not binary.is_file():
                 raise PlantError(f"{path} has no binary for this platform ({binary.parent.name}/"
                                  f"{binary.name} missing)")
+            check_library(binary, PlantError,
+                          f"{path} (binaries/{binary.parent.name}/{binary.name})")
             self._instantiate(instance_name)
         except BaseException:
             self._cleanup()
@@ -500,10 +517,8 @@ class Fmi2Plant(Plant):
     _do_step_name = "fmi2DoStep"
 
     def _binary_path(self) -> Path:
-        from fmpy import platform, sharedLibraryExtension
-
-        identifier = self.model_description.coSimulation.modelIdentifier
-        return Path(self._unzip_dir) / "binaries" / platform / (identifier + sharedLibraryExtension)
+        return fmu_library_path(self._unzip_dir, self.model_description.coSimulation.modelIdentifier,
+                                "2.0")
 
     def _instantiate(self, instance_name: str) -> None:
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
@@ -608,11 +623,8 @@ class Fmi3Plant(Plant):
     _do_step_name = "fmi3DoStep"
 
     def _binary_path(self) -> Path:
-        from fmpy import platform_tuple, sharedLibraryExtension
-
-        identifier = self.model_description.coSimulation.modelIdentifier
-        return (Path(self._unzip_dir) / "binaries" / platform_tuple
-                / (identifier + sharedLibraryExtension))
+        return fmu_library_path(self._unzip_dir, self.model_description.coSimulation.modelIdentifier,
+                                "3.0")
 
     def _instantiate(self, instance_name: str) -> None:
         from fmpy.fmi3 import FMU3Slave

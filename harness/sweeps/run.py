@@ -88,14 +88,12 @@ class SweepResult:
 def _index_existing(csv_path: Path, record: dict, index: RowIndex) -> None:
     """Index the rows of the CSV and of a killed sweep's journal, checked against ``record``."""
     if csv_path.exists() and csv_path.stat().st_size > 0:
-        storage.check_provenance(record, storage.read_provenance(storage.provenance_path(csv_path)),
-                                 csv_path)
-        index.read_csv(csv_path)
+        found = storage.read_provenance(storage.provenance_path(csv_path))
+        storage.check_provenance(record, found, csv_path)
+        index.read_csv(csv_path, storage.row_digests(found, index.grid.size, csv_path))
     journal = storage.journal_path(csv_path)
     if journal.exists():
-        found = index.read_journal(journal)
-        if found is not None:
-            storage.check_provenance(record, found, journal)
+        index.read_journal(journal, record)
 
 
 def sweep_provenance(grid: SweepGrid, fmu_sha: str, fmi_version: str) -> dict:
@@ -179,39 +177,42 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
         if missing:
             # Connect before touching any file, so an unreachable scheduler changes nothing.
             client = _connect(scheduler, scheduler_timeout) if scheduler is not None else None
-            journal = storage.Journal(journal_file, record, fresh=not resume)
-            try:
-                if client is not None:
-                    batches = _run_dask(missing, source, client, worker_timeout)
-                elif n_workers == 1 or len(missing) == 1:
-                    batches = _run_serial(missing, source)
-                else:
-                    batches = _run_pool(missing, source, min(n_workers, len(missing)))
-                from tqdm import tqdm
+            # Closed explicitly on every exit (a Client left to the collector prints a
+            # traceback at exit); _run_dask closes it too, once it has run.
+            with contextlib.closing(client) if client is not None else contextlib.nullcontext():
+                journal = storage.Journal(journal_file, record, fresh=not resume)
+                try:
+                    if client is not None:
+                        batches = _run_dask(missing, source, client, worker_timeout)
+                    elif n_workers == 1 or len(missing) == 1:
+                        batches = _run_serial(missing, source)
+                    else:
+                        batches = _run_pool(missing, source, min(n_workers, len(missing)))
+                    from tqdm import tqdm
 
-                show = progress and sys.stderr.isatty()
-                with tqdm(total=len(missing), file=sys.stderr, delay=PROGRESS_DELAY, unit="pt",
-                          disable=not show, desc="sweep", leave=False) as bar, \
-                        contextlib.closing(batches):
-                    for batch in batches:
-                        # Counted before it is journalled: an interrupt between the two must
-                        # not leave rows in the journal while the save below thinks there is
-                        # nothing to save (it would then remove the journal and lose them).
-                        computed += len(batch)
-                        journal.append(batch)
-                        bar.update(len(batch))
-                        if on_rows is not None:
-                            on_rows(batch)
-            finally:
-                # Saved on success, failure and interrupt alike, from the files (the journal
-                # holds every counted row: see Journal.close); a run that computed nothing
-                # leaves the existing files as they were.
-                journal.close()
-                if computed or (resume and resumed):
-                    failed = _save(csv_path, grid, record, resume)
-                    journal.remove()
-                elif not resume:
-                    journal.remove()  # a fresh journal that holds no row
+                    show = progress and sys.stderr.isatty()
+                    with tqdm(total=len(missing), file=sys.stderr, delay=PROGRESS_DELAY, unit="pt",
+                              disable=not show, desc="sweep", leave=False) as bar, \
+                            contextlib.closing(batches):
+                        for batch in batches:
+                            # Counted before it is journalled: an interrupt between the two must
+                            # not leave rows in the journal while the save below thinks there is
+                            # nothing to save (it would then remove the journal and lose them).
+                            computed += len(batch)
+                            journal.append(batch)
+                            bar.update(len(batch))
+                            if on_rows is not None:
+                                on_rows(batch)
+                finally:
+                    # Saved on success, failure and interrupt alike, from the files (the journal
+                    # holds every counted row: see Journal.close); a run that computed nothing
+                    # leaves the existing files as they were.
+                    journal.close()
+                    if computed or (resume and resumed):
+                        failed = _save(csv_path, grid, record, resume)
+                        journal.remove()
+                    elif not resume:
+                        journal.remove()  # a fresh journal that holds no row
         elif resume and (journal_file.exists() or not index.complete_csv()):
             failed = _save(csv_path, grid, record, resume)
             journal_file.unlink(missing_ok=True)
@@ -221,15 +222,20 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
 
 def _save(csv_path: Path, grid: SweepGrid, record: dict, with_csv: bool) -> int:
     """The CSV (grid order: the rows of the journal and, when ``with_csv``, of the CSV
-    continued) and its provenance, each written to a temporary file and renamed; returns
-    the number of failed points."""
+    continued) and its provenance with the rows' digests, each written to a temporary file
+    and renamed (the provenance first); returns the number of failed points."""
     index = RowIndex(grid)
     if with_csv and csv_path.exists():
         index.read_csv(csv_path)
     journal = storage.journal_path(csv_path)
     if journal.exists():
         index.read_journal(journal)
-    storage.write_atomically(storage.provenance_path(csv_path),
-                             json.dumps(record, indent=1, sort_keys=True) + "\n")
-    index.write_csv(csv_path)
+
+    def write_provenance(digests: np.ndarray) -> None:
+        # Before the CSV is renamed: a kill between the two renames leaves digests of a
+        # superset of the CSV's rows, which --resume accepts.
+        storage.write_atomically(storage.provenance_path(csv_path), json.dumps(
+            storage.with_row_digests(record, digests), indent=1, sort_keys=True) + "\n")
+
+    index.write_csv(csv_path, before_replace=write_provenance)
     return index.failed
