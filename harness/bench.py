@@ -178,11 +178,14 @@ def _timed(function: Callable[[], Any], repeats: int) -> tuple[list[float], Any]
 def _bare_fmpy_loop(fmu_path: Path, amplitude: float, grid: NDArray[np.float64],
                     tolerances: Tolerances = Tolerances()) -> Callable[[], None]:
     """A closure stepping a bare fmpy FMU2Slave over ``grid`` (built-in forcing A sin t)."""
-    from fmpy import extract, read_model_description
+    from fmpy import read_model_description
+
+    from .errors import PlantError
+    from .fmu.archive import safe_extract
     from fmpy.fmi2 import FMU2Slave
 
     description = read_model_description(str(fmu_path))
-    unzipped = extract(str(fmu_path), unzipdir=tempfile.mkdtemp(prefix="sleigh-bench-"))
+    unzipped = str(safe_extract(fmu_path, tempfile.mkdtemp(prefix="sleigh-bench-"), PlantError))
     refs = {v.name: v.valueReference for v in description.modelVariables}
     fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
                     modelIdentifier=description.coSimulation.modelIdentifier,

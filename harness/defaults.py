@@ -83,6 +83,20 @@ MAX_REGRESSION_BAND_REL = 1e-3
 #: Timed repeats of a benchmark (each a few seconds).
 MAX_BENCH_REPEATS = 1_000
 
+# -- archives (FMUs and SSP archives): checked before anything is read or unpacked --------
+# The shipped FMUs hold ~230 kB uncompressed and the SSP ~130 kB; a vendor FMU's binaries
+# may reach ~100 MB.  A bomb (1 MB deflating to 1 GB) is refused from these before any
+# byte is inflated, and the reader stops at them even when the headers lie.
+#: Entries of one archive.
+MAX_ARCHIVE_ENTRIES = 10_000
+#: Uncompressed bytes of one entry.
+MAX_ARCHIVE_ENTRY_BYTES = 256 * 2**20
+#: Uncompressed bytes of all entries of one archive (what an unpack writes).
+MAX_ARCHIVE_BYTES = 512 * 2**20
+#: Uncompressed bytes of an XML entry read into memory (``SystemStructure.ssd``,
+#: ``modelDescription.xml``, ``.ssv``): a parsed tree holds ~10 times its text.
+MAX_ARCHIVE_XML_BYTES = 16 * 2**20
+
 # -- commands -------------------------------------------------------------------------------
 REPRODUCE_OUT = "results"
 BENCH_REPEATS = 5

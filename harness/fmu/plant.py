@@ -42,6 +42,7 @@ import numpy as np
 
 from .. import defaults
 from ..errors import PlantError
+from .archive import check_archive, safe_extract
 from ..parameters import SleighParameters
 
 __all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path", "remove_unpacked_fmus",
@@ -180,6 +181,7 @@ def _fmi_version(path: Path) -> tuple[str, Any]:
 
     if not path.is_file():
         raise PlantError(f"FMU not found: {path} (run ./build.sh to build it, or pass --fmu)")
+    check_archive(path, PlantError)
     try:
         description = read_model_description(str(path))
     except Exception as exc:  # fmpy raises bare Exceptions on bad archives and XML
@@ -231,8 +233,6 @@ class Plant:
                  params: SleighParameters = SleighParameters(),
                  tolerances: Tolerances = Tolerances(), instance_name: str = "sleigh",
                  *, _description: Any = None) -> None:
-        from fmpy import extract
-
         path = Path(fmu_path) if fmu_path is not None else default_fmu_path(self.fmi_version)
         if _description is None:
             version, _description = _fmi_version(path)
@@ -259,9 +259,9 @@ class Plant:
         self._cleanup = weakref.finalize(self, _remove_unpacked, self._unzip_dir)
         try:
             try:
-                extract(str(path), unzipdir=self._unzip_dir)
-            except Exception as exc:
-                raise PlantError(f"cannot unpack {path}: {exc}") from None
+                safe_extract(path, self._unzip_dir, PlantError)
+            except OSError as exc:
+                raise PlantError(f"cannot unpack {path}: {exc.strerror or exc}") from None
             binary = self._binary_path()
             if not binary.is_file():
                 raise PlantError(f"{path} has no binary for this platform ({binary.parent.name}/"

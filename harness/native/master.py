@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
+from ..fmu.archive import check_archive, safe_extract
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["ControllerFmu", "run_native", "native_available", "default_library_path",
@@ -135,7 +136,7 @@ class ControllerFmu:
     with parameter values (fmi2Reset from the second time on).  A context manager."""
 
     def __init__(self, path: str | Path | None = None, instance_name: str = "controller") -> None:
-        from fmpy import extract, read_model_description
+        from fmpy import read_model_description
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                                fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE, free)
@@ -143,6 +144,7 @@ class ControllerFmu:
         self.path = Path(path) if path is not None else default_controller_path()
         if not self.path.is_file():
             raise NativeMasterError(f"controller FMU not found: {self.path} (run ./build.sh)")
+        check_archive(self.path, NativeMasterError)
         try:
             description = read_model_description(str(self.path))
         except Exception as exc:  # fmpy raises bare Exceptions on bad archives
@@ -162,7 +164,7 @@ class ControllerFmu:
         self._dir = tempfile.mkdtemp(prefix="sleigh-ctrl-")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
-            extract(str(self.path), unzipdir=self._dir)
+            safe_extract(self.path, self._dir, NativeMasterError)
             self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
                                  modelIdentifier=description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)

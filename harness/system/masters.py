@@ -34,10 +34,15 @@ them would scatter one comparison over several modules.
 from __future__ import annotations
 
 import math
+import os
+import pickle
 import shutil
+import signal
+import subprocess
+import sys
 import tempfile
 import time as clock
-import zipfile
+from contextlib import contextmanager
 from ctypes import c_double, c_int
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,10 +53,11 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import SspError
+from ..fmu.archive import safe_extract
 from ..simulation.grid import communication_grid
 from ..simulation.metrics import net_speed_last_period, settling_time
 from .slave import Fmi2Slave
-from .ssp import SystemDescription, read_ssp
+from .ssp import INT32_MAX, INT32_MIN, SystemDescription, read_ssp
 
 __all__ = ["SystemRun", "run_harness", "run_libcosim", "run_fmpy", "turn_metrics",
            "MASTERS", "EXCHANGE_ORDERS", "RECORDED"]
@@ -91,15 +97,105 @@ def _period(system: SystemDescription) -> float:
     return 2.0 * math.pi / frequency
 
 
+#: Prefix of the temporary folders of a system run (``sleigh-system-PID-XXXX``).
+SYSTEM_PREFIX = "sleigh-system-"
+
+
+def _scratch() -> str:
+    return tempfile.mkdtemp(prefix=f"{SYSTEM_PREFIX}{os.getpid()}-")
+
+
 def _extract(ssp_path: Path, system: SystemDescription, into: str) -> dict[str, Path]:
-    with zipfile.ZipFile(ssp_path) as archive:
-        paths = {}
-        for component in system.components:
-            target = Path(into) / component.source
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(archive.read(component.source))
-            paths[component.name] = target
-    return paths
+    safe_extract(ssp_path, into, SspError, members=[c.source for c in system.components])
+    return {c.name: Path(into) / c.source for c in system.components}
+
+
+def _declared(variable, bound: str):
+    value = getattr(variable, bound, None)
+    if value is None and getattr(variable, "declaredType", None) is not None:
+        value = getattr(variable.declaredType, bound, None)
+    return value
+
+
+def check_bindings(ssp_path: Path, system: SystemDescription) -> None:
+    """Refuse a binding that names no variable of its component's FMU, has another type,
+    or lies outside the 32-bit range (Integer, Enumeration) or the variable's declared
+    ``min``/``max``, before any master hands it to an FMU (one line naming the binding and
+    the archive)."""
+    import zipfile
+
+    from fmpy import read_model_description
+
+    for component in system.components:
+        if not component.parameters:
+            continue
+        try:
+            with zipfile.ZipFile(ssp_path) as archive, archive.open(component.source) as fmu:
+                description = read_model_description(fmu)
+        except Exception as exc:  # fmpy raises bare Exceptions on bad archives and XML
+            detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise SspError(f"{ssp_path}: component {component.name!r}: cannot read the model "
+                           f"description of {component.source}: {detail}") from None
+        variables = {v.name: v for v in description.modelVariables}
+        for name, value in component.parameters.items():
+            where = f"{ssp_path}: binding {component.name}.{name} = {value!r}"
+            variable = variables.get(name)
+            if variable is None:
+                raise SspError(f"{where}: {component.source} has no variable {name!r}")
+            kind = variable.type
+            if kind == "Boolean":
+                if not isinstance(value, bool):
+                    raise SspError(f"{where}: the variable is Boolean")
+                continue
+            if isinstance(value, bool) or (kind in ("Integer", "Enumeration")
+                                           and not isinstance(value, int)):
+                raise SspError(f"{where}: the variable is {kind}")
+            if kind in ("Integer", "Enumeration"):
+                if not INT32_MIN <= value <= INT32_MAX:
+                    raise SspError(f"{where}: outside the 32-bit range of an FMI {kind}")
+                number: float = value
+            elif kind == "Real":
+                number = float(value)
+                if math.isnan(number):
+                    raise SspError(f"{where}: not a number")
+            else:
+                continue
+            low, high = _declared(variable, "min"), _declared(variable, "max")
+            if low is not None and number < float(low):
+                raise SspError(f"{where}: below the declared min {low} of {component.source}")
+            if high is not None and number > float(high):
+                raise SspError(f"{where}: above the declared max {high} of {component.source}")
+
+
+def load_system(ssp_path: str | Path, step: float | None) -> tuple[SystemDescription, float]:
+    """The checked system and communication step [s] every master runs: the archive read
+    (:func:`read_ssp`: names, sizes, times), the bindings checked against the FMUs
+    (:func:`check_bindings`), the turn's forcing frequency > 0 (its metrics average over a
+    forcing period), and the step finite, > 0 and within ``MAX_LOOP_STEPS`` of the
+    experiment's duration."""
+    ssp_path = Path(ssp_path)
+    system = read_ssp(ssp_path)
+    check_bindings(ssp_path, system)
+    controller = next((c for c in system.components if c.name == "controller"), None)
+    if controller is not None and "forcing_frequency" in controller.parameters:
+        frequency = controller.parameters["forcing_frequency"]
+        if not float(frequency) > 0.0 or not math.isfinite(float(frequency)):
+            raise SspError(f"{ssp_path}: binding controller.forcing_frequency = {frequency!r}: "
+                           "the turn needs a finite forcing frequency > 0 rad/s (its metrics "
+                           "average over the forcing period)")
+    step = step if step is not None else (system.step or defaults.COMMUNICATION_STEP)
+    try:
+        step = float(step)
+    except (TypeError, ValueError):
+        raise SspError(f"the communication step must be a number, got {step!r}") from None
+    if not (math.isfinite(step) and step > 0.0):
+        raise SspError(f"the communication step must be finite and > 0 s, got {step!r}")
+    duration = system.stop_time - system.start_time
+    steps = duration / step
+    if not steps <= defaults.MAX_LOOP_STEPS:
+        raise SspError(f"{ssp_path}: {duration!r} s in steps of {step!r} s is {steps:.3g} "
+                       f"steps, more than the cap {defaults.MAX_LOOP_STEPS}")
+    return system, step
 
 
 def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives: bool = True,
@@ -108,8 +204,7 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
     if exchange not in EXCHANGE_ORDERS:
         raise SspError(f"exchange must be one of {', '.join(EXCHANGE_ORDERS)}, got {exchange!r}")
     ssp_path = Path(ssp_path)
-    system = read_ssp(ssp_path)
-    step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
+    system, step = load_system(ssp_path, step)
     duration = system.stop_time - system.start_time
     if exchange == "gauss-seidel":
         controller = system.component("controller").parameters
@@ -119,7 +214,7 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
     else:
         grid = system.start_time + communication_grid(duration, step)
         derivatives = False
-    directory = tempfile.mkdtemp(prefix="sleigh-system-")
+    directory = _scratch()
     slaves: dict[str, Fmi2Slave] = {}
     try:
         paths = _extract(ssp_path, system, directory)
@@ -239,20 +334,89 @@ def _step_loop(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
 
 
 def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
-    """Run the archive with OSP libcosim from the SSP alone (fixed step, its own exchange)."""
-    try:
-        from libcosimpy.CosimExecution import CosimExecution
-        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-        from libcosimpy.CosimObserver import CosimObserver
-    except ImportError:
-        raise SspError("libcosim is not installed (pip install libcosimpy)") from None
+    """Run the archive with OSP libcosim from the SSP alone (fixed step, its own exchange).
+
+    libcosim runs in a child process (``python -m harness.system.cosim_child``): its
+    uncaught C++ exceptions abort (SIGABRT) and its C calls do not return to Python for
+    signals, so the parent waits for the child, turns its death into one line, and kills
+    it on SIGINT/SIGTERM (the CLI then exits 130/143).  Its temporary files (the child's
+    TMPDIR) are removed with it."""
+    import importlib.util
+
     ssp_path = Path(ssp_path)
-    system = read_ssp(ssp_path)
-    step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
+    system, step = load_system(ssp_path, step)
+    _libcosim_steps(system, step)
+    if importlib.util.find_spec("libcosimpy") is None:
+        raise SspError("libcosim is not installed (pip install libcosimpy)")
+    directory = Path(_scratch())
+    try:
+        result, log = directory / "run.pickle", directory / "libcosim.log"
+        package_root = str(Path(__file__).resolve().parents[2])
+        env = {**os.environ, "TMPDIR": str(directory),
+               "PYTHONPATH": os.pathsep.join(
+                   [package_root] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH")
+                                     else []))}
+        with open(log, "wb") as output:
+            process = subprocess.Popen(
+                [sys.executable, "-m", "harness.system.cosim_child", str(ssp_path.resolve()),
+                 repr(step), str(result)], stdin=subprocess.DEVNULL, stdout=output,
+                stderr=output, env=env)
+        try:
+            status = process.wait()
+        finally:
+            if process.poll() is None:  # a signal (KeyboardInterrupt, Terminated) came
+                process.kill()
+                process.wait()
+        if status == 0 and result.is_file():
+            with open(result, "rb") as stream:
+                outcome, value = pickle.load(stream)
+            if outcome == "run":
+                return value
+            raise SspError(value)
+        raise SspError(f"libcosim failed on {ssp_path}: {_crash_detail(log, status)}")
+    finally:
+        shutil.rmtree(directory, ignore_errors=True)
+
+
+def _crash_detail(log: Path, status: int) -> str:
+    """One line from a dead libcosim child: the C++ exception's ``what()``, else its last
+    line, and how the process ended."""
+    try:
+        with open(log, "rb") as stream:
+            stream.seek(max(0, os.path.getsize(log) - 65536))
+            lines = [line.strip() for line in stream.read().decode("utf-8", "replace")
+                     .splitlines() if line.strip()]
+    except OSError:
+        lines = []
+    what = [line.split("what():", 1)[1].strip() for line in lines if "what():" in line]
+    detail = what[-1] if what else (lines[-1] if lines else "no message")
+    if status < 0:
+        try:
+            ended = signal.Signals(-status).name
+        except ValueError:
+            ended = f"signal {-status}"
+        return f"{detail} (the libcosim process was killed by {ended})"
+    return f"{detail} (the libcosim process exited with status {status})"
+
+
+def _libcosim_steps(system: SystemDescription, step: float) -> tuple[int, int]:
+    """(step [ns], steps) of a libcosim run; the step must be whole nanoseconds."""
     step_ns = round(step * NS)
     if step_ns <= 0 or abs(step_ns - step * NS) > 1e-6 * step * NS:
         raise SspError(f"libcosim needs a step of whole nanoseconds, got {step!r} s")
-    steps = int(round((system.stop_time - system.start_time) / step))
+    return step_ns, int(round((system.stop_time - system.start_time) / step))
+
+
+def run_libcosim_here(ssp_path: str | Path, step: float) -> SystemRun:
+    """:func:`run_libcosim`'s work, in this process (the child's; an error in libcosim's
+    initialisation aborts the process)."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ssp_path = Path(ssp_path)
+    system = read_ssp(ssp_path)
+    step_ns, steps = _libcosim_steps(system, step)
     log_output_level(CosimLogLevel.FATAL)  # its own errors become the one-line SspError
     try:
         execution = CosimExecution.from_ssp_file(str(ssp_path), step_size=step_ns)
@@ -322,14 +486,27 @@ def _real_type():
     return CosimVariableType.REAL
 
 
+@contextmanager
+def _temporary_files_in(directory: str):
+    """Point ``tempfile``'s default folder at ``directory`` for the block, then remove the
+    folder: fmpy's ``simulate_ssp`` unpacks the archive and every FMU into folders of its
+    own (``mkdtemp()``) and removes them only when the run succeeds."""
+    previous = tempfile.tempdir
+    tempfile.tempdir = directory
+    try:
+        yield
+    finally:
+        tempfile.tempdir = previous
+        shutil.rmtree(directory, ignore_errors=True)
+
+
 def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
     """Run the archive with ``fmpy.ssp.simulation.simulate_ssp`` (see the module docstring)."""
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import ParameterSet, find_components, read_ssd
 
     ssp_path = Path(ssp_path)
-    system = read_ssp(ssp_path)
-    step = float(step if step is not None else (system.step or defaults.COMMUNICATION_STEP))
+    system, step = load_system(ssp_path, step)
     try:
         ssd = read_ssd(str(ssp_path))
     except Exception as exc:
@@ -343,8 +520,10 @@ def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
                     parameters.parameters.append(parameter)
     start = clock.perf_counter()
     try:
-        result = simulate_ssp(str(ssp_path), start_time=system.start_time,
-                              stop_time=system.stop_time, step_size=step, parameter_set=parameters)
+        with _temporary_files_in(_scratch()):
+            result = simulate_ssp(str(ssp_path), start_time=system.start_time,
+                                  stop_time=system.stop_time, step_size=step,
+                                  parameter_set=parameters)
     except Exception as exc:  # fmpy raises its own exceptions (FMICallException, OSError, ...)
         detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise SspError(f"fmpy's simulate_ssp failed on {ssp_path}: {detail}") from None

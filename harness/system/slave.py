@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from ..errors import SspError
+from ..fmu.archive import check_archive, safe_extract
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["Fmi2Slave"]
@@ -28,13 +29,14 @@ class Fmi2Slave:
     ``types`` maps them to ``Real``/``Integer``/``Boolean``/``String``."""
 
     def __init__(self, fmu_path: str | Path, instance_name: str) -> None:
-        from fmpy import extract, read_model_description
+        from fmpy import read_model_description
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                                fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE, free)
 
         self.path = Path(fmu_path)
         self.name = instance_name
+        check_archive(self.path, SspError)
         try:
             description = read_model_description(str(self.path))
         except Exception as exc:
@@ -52,10 +54,13 @@ class Fmi2Slave:
         self._dir = tempfile.mkdtemp(prefix="sleigh-ssp-")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
-            extract(str(self.path), unzipdir=self._dir)
+            safe_extract(self.path, self._dir, SspError)
             self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
                                  modelIdentifier=description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
+        except SspError:
+            self._cleanup()
+            raise
         except Exception as exc:
             self._cleanup()
             detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

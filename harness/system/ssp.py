@@ -24,6 +24,7 @@ from typing import Mapping
 from xml.etree import ElementTree as ET
 
 from ..errors import SspError
+from ..fmu.archive import check_archive, check_member_name, read_member
 from ..fmu.packaging import deterministic_zip
 
 __all__ = ["SSD", "SSC", "SSV", "OSP", "Component", "Connection", "SystemDescription",
@@ -166,6 +167,10 @@ def write_ssp(path: str | Path, system: SystemDescription,
     return out
 
 
+#: The range of an SSV Integer (xs:int) and of an FMI 2.0 fmi2Integer (C int).
+INT32_MIN, INT32_MAX = -2**31, 2**31 - 1
+
+
 def _parse_value(kind: str, text: str | None, where: str) -> float | int:
     if text is None:
         raise SspError(f"{where}: no value")
@@ -173,7 +178,11 @@ def _parse_value(kind: str, text: str | None, where: str) -> float | int:
         if kind == "Real":
             return float(text)
         if kind == "Integer":
-            return int(text)
+            number = int(text)
+            if not INT32_MIN <= number <= INT32_MAX:
+                raise SspError(f"{where}: Integer value {text!r} is outside the 32-bit range "
+                               f"[{INT32_MIN}, {INT32_MAX}]")
+            return number
         if kind == "Boolean":
             return text.strip() in ("true", "1")
     except ValueError:
@@ -181,16 +190,33 @@ def _parse_value(kind: str, text: str | None, where: str) -> float | int:
     raise SspError(f"{where}: cannot read {kind} value {text!r}")
 
 
+def _time(text: str | None, default: float, where: str) -> float:
+    """A finite time [s] from an attribute (``default`` when absent)."""
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        raise SspError(f"{where}: cannot read {text!r} as a number of seconds") from None
+    if not math.isfinite(value):
+        raise SspError(f"{where} must be finite, got {text!r}")
+    return value
+
+
 def read_ssp(path: str | Path) -> SystemDescription:
     """The system in the archive's ``SystemStructure.ssd`` (FMU components with inline
-    ParameterValues bindings, connections, DefaultExperiment)."""
+    ParameterValues bindings, connections, DefaultExperiment).
+
+    The archive and each component's FMU inside it are checked first
+    (:func:`harness.fmu.archive.check_archive`: names inside the folder, no symlinks, sizes
+    capped, also while inflating), so that a master handed the archive afterwards (fmpy,
+    libcosim) unpacks nothing hostile."""
     path = Path(path)
-    try:
-        with zipfile.ZipFile(path) as archive:
-            text = archive.read("SystemStructure.ssd")
-            names = set(archive.namelist())
-    except (OSError, zipfile.BadZipFile, KeyError) as exc:
-        raise SspError(f"{path}: not an SSP archive with a SystemStructure.ssd ({exc})") from None
+    infos = check_archive(path, SspError)
+    names = {info.filename for info in infos}
+    if "SystemStructure.ssd" not in names:
+        raise SspError(f"{path}: not an SSP archive with a SystemStructure.ssd")
+    text = read_member(path, "SystemStructure.ssd", SspError)
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
@@ -204,8 +230,11 @@ def read_ssp(path: str | Path) -> SystemDescription:
         name, source = c.get("name"), c.get("source")
         if not name or not source:
             raise SspError(f"{path}: a component without name or source")
+        check_member_name(source, path, SspError, f"component {name!r} source")
         if source not in names:
             raise SspError(f"{path}: component {name!r}: {source} is not in the archive")
+        with zipfile.ZipFile(path) as archive, archive.open(source) as fmu:
+            check_archive(fmu, SspError, label=f"{path}: {source}")
         connectors = tuple((k.get("name", ""), k.get("kind", ""))
                            for k in c.findall("ssd:Connectors/ssd:Connector", ns))
         parameters: dict[str, float | int] = {}
@@ -231,12 +260,18 @@ def read_ssp(path: str | Path) -> SystemDescription:
             if element not in known:
                 raise SspError(f"{path}: a connection names the unknown component {element!r}")
     experiment = root.find("ssd:DefaultExperiment", ns)
-    start = float(experiment.get("startTime", 0.0)) if experiment is not None else 0.0
-    stop = float(experiment.get("stopTime", 300.0)) if experiment is not None else 300.0
+    attributes = experiment.attrib if experiment is not None else {}
+    start = _time(attributes.get("startTime"), 0.0, f"{path}: DefaultExperiment startTime")
+    stop = _time(attributes.get("stopTime"), 300.0, f"{path}: DefaultExperiment stopTime")
+    if not stop > start:
+        raise SspError(f"{path}: DefaultExperiment stopTime {stop!r} s is not after startTime "
+                       f"{start!r} s")
     step = None
     fixed = root.find("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/osp:Algorithm/"
                       "osp:FixedStepAlgorithm", ns)
     if fixed is not None and fixed.get("baseStepSize"):
-        step = float(fixed.get("baseStepSize"))
+        step = _time(fixed.get("baseStepSize"), 0.0, f"{path}: baseStepSize")
+        if not step > 0.0:
+            raise SspError(f"{path}: baseStepSize must be > 0 s, got {fixed.get('baseStepSize')!r}")
     return SystemDescription(root.get("name", system.get("name", "system")), tuple(components),
                              connections, start, stop, step)
