@@ -17,10 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import defaults
 from ..errors import SspError
-from .masters import SystemRun, run_fmpy, run_harness, run_libcosim, turn_metrics
-from .ssp import read_ssp
+from .masters import SystemRun, load_system, run_fmpy, run_harness, run_libcosim, turn_metrics
 
 __all__ = ["compare_masters", "python_loop_run"]
 
@@ -34,10 +32,9 @@ def python_loop_run(ssp_path: str | Path) -> tuple[np.ndarray, np.ndarray, float
     from ..simulation.grid import communication_grid
     from ..simulation.loop import run_closed_loop
 
-    system = read_ssp(ssp_path)
+    system, step = load_system(ssp_path, None)
     c = system.component("controller").parameters
     period = 2.0 * math.pi / float(c["forcing_frequency"])
-    step = system.step or defaults.COMMUNICATION_STEP
     turn = float(c["turn_time"])
     grid = communication_grid(system.stop_time - system.start_time, step,
                               breakpoints=(turn, turn + period))
@@ -74,6 +71,7 @@ def compare_masters(ssp_path: str | Path, *, fmpy: bool = True, libcosim: bool =
     the median over the rounds."""
     if repeats < 1:
         raise SspError(f"repeats must be >= 1, got {repeats!r}")
+    load_system(ssp_path, None)  # every check before the first master runs
     costs: dict[str, list[float]] = {}
     first: dict[str, Any] | None = None
     for _ in range(repeats):

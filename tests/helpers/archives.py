@@ -4,6 +4,7 @@ SSDs with edited experiment times and bindings.  Every archive is built from the
 (``dist/``), so that a master that does not refuse it really runs it."""
 from __future__ import annotations
 
+import functools
 import re
 import stat
 import struct
@@ -74,16 +75,18 @@ def symlink_entry_ssp(path: Path, link_name: str, target: str) -> Path:
     return turn_ssp(path, extra=[(info, target.encode())])
 
 
+@functools.lru_cache(maxsize=None)
 def _deflated_zeros(size: int) -> tuple[bytes, int]:
-    """(raw deflate stream of ``size`` zero bytes, its CRC-32), built a MiB at a time."""
+    """(raw deflate stream of ``size`` zero bytes (whole MiB), its CRC-32): one MiB
+    compressed with a full flush (byte-aligned, no back references across it), repeated,
+    then a final empty block; cheap to build at any size."""
     compressor = zlib.compressobj(9, zlib.DEFLATED, -15)
-    chunk = bytes(MIB)
-    parts, crc = [], 0
+    block = compressor.compress(bytes(MIB)) + compressor.flush(zlib.Z_FULL_FLUSH)
+    end = zlib.compressobj(9, zlib.DEFLATED, -15).flush()
+    crc, chunk = 0, bytes(MIB)
     for _ in range(size // MIB):
-        parts.append(compressor.compress(chunk))
         crc = zlib.crc32(chunk, crc)
-    parts.append(compressor.flush())
-    return b"".join(parts), crc
+    return block * (size // MIB) + end, crc
 
 
 def _raw_entry(archive: zipfile.ZipFile, name: str, stream: bytes, crc: int, size: int,
