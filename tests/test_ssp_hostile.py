@@ -168,3 +168,23 @@ def test_the_checks_accept_the_shipped_turn(tmp_path):
     assert step == 0.05 and system.stop_time == 300.0
     assert system.component("controller").parameters["law"] == 1
     assert FMU_PATH.is_file()
+
+
+@pytest.mark.parametrize("name, reason", [
+    ("../escaped.fmu", "a '..' component (leaves the archive's folder)"),
+    ("resources/../../escaped.fmu", "a '..' component (leaves the archive's folder)"),
+    ("/tmp/escaped.fmu", "an absolute path"),
+    ("C:/escaped.fmu", "a drive letter or URI scheme"),
+    ("C:escaped.fmu", "a drive letter or URI scheme"),
+    ("..\\escaped.fmu", "a backslash in the path"),
+])
+@pytest.mark.parametrize("master", ["harness", "libcosim"])
+def test_an_extra_hostile_entry_is_refused_even_if_no_component_names_it(name, reason, master,
+                                                                         tmp_path, scratch,
+                                                                         capsys):
+    """libcosim unzips the whole archive, so every entry is checked, not only the sources."""
+    ssp = archives.turn_ssp(tmp_path / "extra.ssp", extra=[(name, b"#!/bin/sh\necho owned\n")])
+    status, err = _system(ssp, master, capsys)
+    assert status == 2
+    assert err == [f"sleigh system: error: {ssp}: refused entry {name!r}: {reason}"]
+    assert _written(tmp_path) == [ssp]

@@ -181,7 +181,7 @@ def _fmi_version(path: Path) -> tuple[str, Any]:
 
     if not path.is_file():
         raise PlantError(f"FMU not found: {path} (run ./build.sh to build it, or pass --fmu)")
-    check_archive(path, PlantError)
+    check_archive(path, PlantError, verify=False)  # safe_extract enforces while inflating
     try:
         description = read_model_description(str(path))
     except Exception as exc:  # fmpy raises bare Exceptions on bad archives and XML

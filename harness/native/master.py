@@ -144,7 +144,7 @@ class ControllerFmu:
         self.path = Path(path) if path is not None else default_controller_path()
         if not self.path.is_file():
             raise NativeMasterError(f"controller FMU not found: {self.path} (run ./build.sh)")
-        check_archive(self.path, NativeMasterError)
+        check_archive(self.path, NativeMasterError, verify=False)
         try:
             description = read_model_description(str(self.path))
         except Exception as exc:  # fmpy raises bare Exceptions on bad archives

@@ -36,7 +36,7 @@ class Fmi2Slave:
 
         self.path = Path(fmu_path)
         self.name = instance_name
-        check_archive(self.path, SspError)
+        check_archive(self.path, SspError, verify=False)  # safe_extract enforces
         try:
             description = read_model_description(str(self.path))
         except Exception as exc:
