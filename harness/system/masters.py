@@ -18,13 +18,18 @@
     inserted, no derivatives (as libcosim).
 
 * :func:`run_libcosim`: OSP libcosim (libcosimpy) from the archive alone
-  (``CosimExecution.from_ssp_file``), a time-series observer on the recorded outputs.
+  (``CosimExecution.from_ssp_file``), a time-series observer on the recorded outputs, in a
+  child process (:mod:`harness.system.cosim_child`: libcosim aborts on an initialisation
+  error and does not return to Python for signals during its C calls).
 * :func:`run_fmpy`: ``fmpy.ssp.simulation.simulate_ssp``.  It runs the archive, but it
   ignores the SSD's ParameterBindings (it applies only its ``parameter_set`` argument), so
   the bindings it parsed itself (``read_ssd``) are passed back to it; it keeps time as a
   running sum ``t += h`` and labels each row with the step's start time although the
   values are those at its end (both handled here).
 
+Every master first calls :func:`load_system`: the archive checked (names, symlinks, sizes),
+the experiment's times finite and increasing, the bindings checked against the FMUs' model
+descriptions (32-bit integers, declared min/max), the step within ``MAX_LOOP_STEPS``.
 Every master returns a :class:`SystemRun` sampled at the communication points.
 
 Why this module is long: the three masters share the run record, the recorded signal list
@@ -60,6 +65,7 @@ from .slave import Fmi2Slave
 from .ssp import INT32_MAX, INT32_MIN, SystemDescription, read_ssp
 
 __all__ = ["SystemRun", "run_harness", "run_libcosim", "run_fmpy", "turn_metrics",
+           "load_system", "check_bindings", "run_libcosim_here",
            "MASTERS", "EXCHANGE_ORDERS", "RECORDED"]
 
 MASTERS = ("harness", "libcosim", "fmpy")
