@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from . import defaults
 from .control import HeadingReference, sample_interpolating_derivatives
 from .errors import PlantError
-from .fmu.binary import check_fmu_library
+from .fmu.archive import unpack_fmu
 from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
 from .parameters import SleighParameters
 from .simulation.turn import TurnConfig, run_turn
@@ -181,14 +181,14 @@ def _timed(function: Callable[[], Any], repeats: int) -> tuple[list[float], Any]
 def _bare_fmpy_loop(fmu_path: Path, amplitude: float, grid: NDArray[np.float64],
                     tolerances: Tolerances = Tolerances()) -> Callable[[], None]:
     """A closure stepping a bare fmpy FMU2Slave over ``grid`` (built-in forcing A sin t)."""
-    from fmpy import extract, read_model_description
+    from fmpy import read_model_description
+
     from fmpy.fmi2 import FMU2Slave
 
     description = read_model_description(str(fmu_path))
-    unzipped = extract(str(fmu_path), unzipdir=temporary_folder("sleigh-bench-"))
+    unzipped = str(unpack_fmu(fmu_path, temporary_folder("sleigh-bench-"), description,
+                              PlantError))
     refs = {v.name: v.valueReference for v in description.modelVariables}
-    check_fmu_library(unzipped, description.coSimulation.modelIdentifier, "2.0", fmu_path,
-                      PlantError)
     fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
                     modelIdentifier=description.coSimulation.modelIdentifier,
                     instanceName="bare")

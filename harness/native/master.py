@@ -30,7 +30,8 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
-from ..fmu.binary import check_fmu_library, check_library
+from ..fmu.archive import check_archive, unpack_fmu
+from ..fmu.binary import check_library
 from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
@@ -137,7 +138,7 @@ class ControllerFmu:
     with parameter values (fmi2Reset from the second time on).  A context manager."""
 
     def __init__(self, path: str | Path | None = None, instance_name: str = "controller") -> None:
-        from fmpy import extract, read_model_description
+        from fmpy import read_model_description
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                                fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE, free)
@@ -145,6 +146,7 @@ class ControllerFmu:
         self.path = Path(path) if path is not None else default_controller_path()
         if not self.path.is_file():
             raise NativeMasterError(f"controller FMU not found: {self.path} (run ./build.sh)")
+        check_archive(self.path, NativeMasterError, verify=False)
         try:
             description = read_model_description(str(self.path))
         except Exception as exc:  # fmpy raises bare Exceptions on bad archives
@@ -164,9 +166,7 @@ class ControllerFmu:
         self._dir = temporary_folder("sleigh-ctrl-")
         self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
         try:
-            extract(str(self.path), unzipdir=self._dir)
-            check_fmu_library(self._dir, description.coSimulation.modelIdentifier, "2.0",
-                              self.path, NativeMasterError)
+            unpack_fmu(self.path, self._dir, description, NativeMasterError)
             self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
                                  modelIdentifier=description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
