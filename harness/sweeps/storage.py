@@ -9,6 +9,7 @@ Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
     ends.  Its content is one JSON object ``{"pid", "host", "started", "argv"}`` naming the
     holder.  The kernel releases an ``flock`` when its holder dies, so a lock file left by a
     killed sweep is *stale*: the next sweep takes it over (and says so in the log).
+    (:mod:`harness.sweeps.lock`.)
 ``P.provenance.json``
     What the rows of ``P`` were computed with (:func:`provenance`): the FMU's sha256 and
     FMI version, the sleigh parameters, the integrator tolerances, the shooting settings,
@@ -17,7 +18,7 @@ Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
     the first difference in one line.  Its ``row_digests`` hold the :func:`row_digest` of
     each grid point's row in ``P`` (grid order, 8 bytes a point as hex, zeros for a point
     without a row): ``--resume`` refuses a row whose digest differs (edited by hand, or
-    damaged) or a row of a point without one, naming the line.
+    damaged) or a row of a point without one, naming the line (:mod:`harness.sweeps.digests`).
 ``P.partial``
     The journal of a running sweep: one line ``# sleigh-sweep-journal {provenance}``, the
     CSV header, then every row as it finishes (flushed), each as :func:`journal_line`: the
@@ -29,45 +30,32 @@ Files beside ``DIR/sweep.csv`` (``P`` = the CSV's path):
 from __future__ import annotations
 
 import contextlib
-import datetime
-import errno
-import fcntl
 import hashlib
 import json
-import logging
 import math
 import os
-import socket
-import sys
 from dataclasses import asdict
 from pathlib import Path
 from typing import BinaryIO, Container, Iterable, Iterator
 
-import numpy as np
-
 from ..errors import SweepError
+from .digests import (DIGEST_HEX, DIGEST_SIZE, edited, journal_line, row_digest, row_digests,
+                      with_row_digests)
+from .lock import SweepLock, lock_path
 from .rows import CSV_HEADER, SweepRow
 
-__all__ = ["SweepLock", "provenance", "row_digest", "journal_line", "with_row_digests",
-           "row_digests", "provenance_difference", "fmu_sha256", "harness_version",
+__all__ = ["SweepLock", "provenance", "provenance_difference", "fmu_sha256", "harness_version",
            "checked_lines", "open_csv", "open_journal", "read_csv_rows", "read_journal", "Journal", "write_atomically", "lock_path", "journal_path",
-           "provenance_path", "PROVENANCE_FORMAT", "JOURNAL_MARK"]
-
-LOG = logging.getLogger("harness")
+           "provenance_path", "PROVENANCE_FORMAT", "JOURNAL_MARK",
+           # the row digests (harness.sweeps.digests), part of the format
+           "DIGEST_SIZE", "edited", "journal_line", "row_digest", "row_digests", "with_row_digests"]
 
 #: 2: rows carry digests (issue 18, item 6); a folder of format 1 cannot be checked.
 PROVENANCE_FORMAT = "sleigh-sweep-provenance/2"
 JOURNAL_MARK = "# sleigh-sweep-journal "
-#: Bytes of a row's digest (blake2b): a hand edit is caught but for a chance of 2**-64.
-DIGEST_SIZE = 8
-_DIGEST_HEX = 2 * DIGEST_SIZE
 #: Version of the shooting's convergence test (part of the provenance: rows found with
 #: another test are not mixed).  2: scale-aware noise floor (issue 9, item 8).
 SHOOTING_CONVERGENCE_TEST = 2
-
-
-def lock_path(csv_path: Path) -> Path:
-    return csv_path.with_name(csv_path.name + ".lock")
 
 
 def journal_path(csv_path: Path) -> Path:
@@ -169,52 +157,6 @@ def check_provenance(wanted: dict, found: dict | None, source: Path) -> None:
                          "pass --overwrite to recompute")
 
 
-# -- row digests -------------------------------------------------------------------------------
-
-def row_digest(line: bytes) -> bytes:
-    """The digest of a row's canonical line (:meth:`SweepRow.csv_line`, with its newline)."""
-    return hashlib.blake2b(line, digest_size=DIGEST_SIZE).digest()
-
-
-def journal_line(row: SweepRow) -> str:
-    """A row as the journal holds it: its hex digest, a comma, its CSV line."""
-    line = row.csv_line()
-    return row_digest(line.encode()).hex() + "," + line
-
-
-def with_row_digests(record: dict, digests: np.ndarray) -> dict:
-    """``record`` with the ``row_digests`` of a CSV (``digests``: one row of
-    :data:`DIGEST_SIZE` bytes per grid point, zeros for a point without a row)."""
-    return dict(record, row_digests=digests.tobytes().hex())
-
-
-def row_digests(found: dict, points: int, source: Path) -> np.ndarray:
-    """The ``row_digests`` of the provenance ``found`` (of the CSV ``source``) as an array
-    ``(points, DIGEST_SIZE)``; SweepError if they are missing or damaged."""
-    text = found.get("row_digests")
-    try:
-        if not isinstance(text, str) or len(text) != points * _DIGEST_HEX:
-            raise ValueError
-        data = bytes.fromhex(text)
-    except ValueError:
-        raise SweepError(f"{provenance_path(source)}: row_digests missing or damaged (not "
-                         f"{points} digests), so --resume cannot check {source.name}; pass "
-                         "--overwrite to recompute") from None
-    return np.frombuffer(data, dtype=np.uint8).reshape(points, DIGEST_SIZE)
-
-
-def edited(path: Path, number: int, row: SweepRow, expected: bytes | None) -> SweepError:
-    """The error for line ``number`` of ``path`` whose row's digest is not ``expected``
-    (None or zeros: the sweep wrote no row of that point)."""
-    point = f"A = {row.A!r}, Omega = {row.forcing_frequency!r}"
-    if expected is None or not any(expected):
-        what = f"holds a row of {point} that the sweep did not write"
-    else:
-        what = f"({point}) is not the row the sweep wrote (edited or damaged)"
-    return SweepError(f"{path} line {number} {what}; --resume refuses it: restore the file, "
-                      "or pass --overwrite to recompute")
-
-
 # -- reading rows strictly -----------------------------------------------------------------------
 
 _MEASURES = ("u0", "vnet", "C_u", "C_w", "max_multiplier")
@@ -233,17 +175,17 @@ def checked_lines(path: Path, stream: BinaryIO, first_line: int, offset: int, *,
     caller's (they need the grid).
     """
     number = first_line
-    skip = _DIGEST_HEX + 1 if digested else 0
+    skip = DIGEST_HEX + 1 if digested else 0
     for whole in stream:
         if not whole.endswith(b"\n"):
             break  # only the last line can lack its newline
         raw = whole[skip:]
         try:
             row = SweepRow.parse(raw.decode("ascii"))
-            digest = bytes.fromhex(whole[:_DIGEST_HEX].decode("ascii")) if digested else b""
+            digest = bytes.fromhex(whole[:DIGEST_HEX].decode("ascii")) if digested else b""
         except (UnicodeDecodeError, ValueError):
             row = None
-        if row is None or (digested and whole[_DIGEST_HEX:skip] != b","):
+        if row is None or (digested and whole[DIGEST_HEX:skip] != b","):
             text = whole.decode("ascii", errors="replace").strip()[:60]
             raise SweepError(f"{path} line {number} is not a sweep row: {text!r}")
         if row.converged:
@@ -404,63 +346,3 @@ class Journal:
     def remove(self) -> None:
         self.close()
         self.path.unlink(missing_ok=True)
-
-
-# -- the lock ------------------------------------------------------------------------------------
-
-def _holder(text: str) -> str:
-    try:
-        info = json.loads(text)
-        return f"pid {info['pid']} on {info['host']}, since {info['started']}"
-    except (json.JSONDecodeError, KeyError, TypeError):
-        return "an unknown process"
-
-
-class SweepLock:
-    """One sweep per CSV at a time: ``flock`` on ``P.lock`` holding the holder's pid."""
-
-    def __init__(self, csv_path: Path) -> None:
-        self.path = lock_path(csv_path)
-        self._fd: int | None = None
-
-    def __enter__(self) -> "SweepLock":
-        while True:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError as exc:
-                os.close(fd)
-                if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                    raise
-                try:
-                    text = self.path.read_text()
-                except OSError:
-                    text = ""
-                raise SweepError(f"{self.path.parent} is in use by another sweep ({_holder(text)}; "
-                                 f"lock {self.path})") from None
-            # The holder may have removed the file between our open and flock: retry.
-            try:
-                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
-            except FileNotFoundError:
-                same = False
-            if same:
-                break
-            os.close(fd)
-        previous = os.read(fd, 4096).decode(errors="replace")
-        if previous.strip():
-            LOG.info("took over the stale lock %s (%s, no longer running)", self.path, _holder(previous))
-        info = {"pid": os.getpid(), "host": socket.gethostname(),
-                "started": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-                "argv": sys.argv}
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, (json.dumps(info) + "\n").encode(), 0)
-        self._fd = fd
-        return self
-
-    def __exit__(self, *exc_info) -> None:
-        if self._fd is not None:
-            try:
-                self.path.unlink(missing_ok=True)
-            finally:
-                os.close(self._fd)
-                self._fd = None
