@@ -13,8 +13,9 @@ from typing import Callable, TypeVar
 
 __all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError", "SspError",
            "RegressionError", "HarmonicBalanceError", "FeedforwardError", "LimitCycleError",
-           "ScenarioError", "SweepError", "ControllerError", "reports_os_errors", "Terminated",
-           "INTERRUPTS"]
+           "ScenarioError", "SweepError", "ControllerError", "reports_os_errors", "INTERRUPTS"]
+# Terminated (below) is importable but not listed: it is an interrupt, not an error of the
+# harness (every class listed here derives from HarnessError).
 
 
 class HarnessError(Exception):

@@ -110,9 +110,9 @@ def test_bad_values_and_calls_are_refused_and_change_nothing():
 
 
 @pytest.mark.parametrize("name, value, words", [
-    ("forcing_frequency", 0.0, ("forcing_frequency", "> 0")),
+    ("forcing_frequency", 0.0, ("forcing_frequency", ">= 1e-6 rad/s")),
     ("forcing_frequency", -1.0, ("forcing_frequency",)),
-    ("forcing_frequency", 1e-320, ("forcing_frequency", "too small")),
+    ("forcing_frequency", 1e-320, ("forcing_frequency", ">= 1e-6 rad/s")),
     ("forcing_amplitude", math.inf, ("forcing_amplitude", "finite")),
     ("forcing_phase", math.nan, ("forcing_phase",)),
     ("ki", -0.003, ("ki", ">= 0")),

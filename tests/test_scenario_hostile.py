@@ -65,7 +65,7 @@ LONGEST = defaults.MAX_FILE_NAME_BYTES - len(".json") - len("..") - 8 - len(".tm
     ("sub/dir", "holds '/'"),
     (" padded", "surrounding blanks"),
     (".hidden", "no leading dot"),
-    ("x" * (LONGEST + 1), f"makes the file name 'xxxx"),
+    ("x" * (LONGEST + 1), "makes the file name 'xxxx"),
     ("é" * 120, "more than 255"),
 ], ids=["NUL", "newline", "escape", "tab", "DEL", "bidi override", "slash", "blank", "dot",
         "one byte too long", "multibyte too long"])

@@ -119,8 +119,8 @@ READER_CASES = [
     ("steps over the cap", _experiment(stopTime="1e9"),
      "1000000000.0 s in steps of 0.05 s is 2e+10 steps, more than the cap 2000000"),
     ("forcing_frequency 0", _binding("controller", "forcing_frequency", "Real", "0"),
-     "binding controller.forcing_frequency = 0.0: the turn needs a finite forcing frequency "
-     "> 0 rad/s (its metrics average over the forcing period)"),
+     "binding controller.forcing_frequency = 0.0: below the declared min 1e-06 of "
+     "resources/SleighController.fmu"),
     ("law 2**32 + 2", _binding("controller", "law", "Integer", "4294967298"),
      "controller.law: Integer value '4294967298' is outside the 32-bit range "
      "[-2147483648, 2147483647]"),
@@ -132,7 +132,7 @@ READER_CASES = [
     ("law as Real", _binding("controller", "law", "Real", "1.5"),
      "binding controller.law = 1.5: the variable is Integer"),
     ("m -1", _binding("plant", "m", "Real", "-1"),
-     "binding plant.m = -1.0: below the declared min 0 of resources/ChaplyginSleigh.fmu"),
+     "binding plant.m = -1.0: below the declared min 5e-324 of resources/ChaplyginSleigh.fmu"),
     ("m nan", _binding("plant", "m", "Real", "NaN"), "binding plant.m = nan: not a number"),
 ]
 

@@ -18,33 +18,37 @@ pytestmark = pytest.mark.skipif(bool(os.environ.get("SLEIGH_SANITIZED")),
                                 reason="libcosim itself is not built for the sanitizers")
 
 
-def _m_zero(tmp_path):
-    """m = 0: inside the declared range (min 0), refused by the plant at initialisation."""
-    ssd = archives.turn_ssd(lambda text: archives.set_binding(text, "plant", "m", "Real", "0"))
-    return archives.turn_ssp(tmp_path / "m0.ssp", ssd=ssd)
+def _overflowing_headings(tmp_path):
+    """heading_before = -1e308, heading_after = 1e308: each inside its declared range (none),
+    together refused by the controller when libcosim sets them (a cosim::error it does not
+    catch)."""
+    def edit(text):
+        text = archives.set_binding(text, "controller", "heading_before", "Real", "-1e308")
+        return archives.set_binding(text, "controller", "heading_after", "Real", "1e308")
+    return archives.turn_ssp(tmp_path / "headings.ssp", ssd=archives.turn_ssd(edit))
 
 
 def test_a_libcosim_initialisation_error_is_one_line_not_an_abort(tmp_path):
-    ssp = _m_zero(tmp_path)
+    ssp = _overflowing_headings(tmp_path)
     env = environment(tmp_path)
     done = sleigh("system", "--ssp", str(ssp), "--master", "libcosim", cwd=tmp_path, env=env)
     assert done.returncode == 2, done.stderr
     assert done.stderr.splitlines() == [
         f"sleigh system: error: libcosim failed on {ssp}: Model error: "
-        "fmi2ExitInitializationMode: invalid parameter: m must be finite and > 0 "
-        "(the libcosim process was killed by SIGABRT)"]
+        "fmi2SetReal: heading_after - heading_before times the period 2 pi / forcing_frequency "
+        "overflows (the libcosim process was killed by SIGABRT)"]
     assert list((tmp_path / "scratch").iterdir()) == []
 
 
 def test_a_failing_fmpy_run_leaves_no_temporary_folder(tmp_path):
     """fmpy's simulate_ssp unpacked the archive and each FMU into mkdtemp() folders and
     left them when a call failed (three folders a run)."""
-    ssp = _m_zero(tmp_path)
+    ssp = _overflowing_headings(tmp_path)
     done = sleigh("system", "--ssp", str(ssp), "--master", "fmpy", cwd=tmp_path)
     assert done.returncode == 2, done.stderr
     assert done.stderr.splitlines() == [
         f"sleigh system: error: fmpy's simulate_ssp failed on {ssp}: "
-        "fmi2ExitInitializationMode failed with status 3 (error)."]
+        "fmi2SetReal failed with status 3 (error)."]
     assert list((tmp_path / "scratch").iterdir()) == []
 
 

@@ -44,11 +44,14 @@ def test_a_truncated_native_master_library_is_one_line_exit_2(tmp_path):
     assert line.startswith(f"sleigh turn: error: the shared library {cut} is truncated ("), line
 
 
-def test_an_ssp_component_with_a_truncated_library_is_one_line_exit_2(tmp_path):
+@pytest.mark.parametrize("master", ["harness", "fmpy", "libcosim", "all"])
+def test_an_ssp_component_with_a_truncated_library_is_one_line_exit_2(tmp_path, master):
+    """fmpy and libcosim unpack the archive themselves: the check runs before any master."""
     cut = broken_fmus.truncated_binaries(CONTROLLER_FMU_PATH, tmp_path / "SleighController.fmu")
     ssp = broken_fmus.ssp_with(SSP_PATH, tmp_path / "cut.ssp", "resources/SleighController.fmu", cut)
-    line = _one_line(sleigh("system", "--ssp", str(ssp), "--master", "harness", "--json"))
-    assert "(binaries/linux64/SleighController.so) is truncated (" in line, line
+    line = _one_line(sleigh("system", "--ssp", str(ssp), "--master", master, "--json"))
+    assert f"{ssp} (resources/SleighController.fmu) (binaries/linux64/SleighController.so) " \
+           "is truncated (" in line, line
 
 
 def test_the_check_passes_whole_libraries_and_unknown_formats_and_refuses_another_machine(tmp_path):

@@ -31,8 +31,8 @@ void controller_default_parameters(ControllerParameters *p)
 const char *controller_check_parameters(const ControllerParameters *p)
 {
     if (!isfinite(p->forcing_amplitude)) return "forcing_amplitude must be finite";
-    if (!(isfinite(p->forcing_frequency) && p->forcing_frequency > 0.0))
-        return "forcing_frequency must be finite and > 0";
+    if (!(isfinite(p->forcing_frequency) && p->forcing_frequency >= CONTROLLER_MIN_FORCING_FREQUENCY))
+        return "forcing_frequency must be finite and >= 1e-6 rad/s";
     if (!isfinite(p->forcing_phase)) return "forcing_phase must be finite";
     if (p->law < LAW_NONE || p->law > LAW_PD) return "law must be 0 (none), 1 (integral) or 2 (PD)";
     if (!(isfinite(p->ki) && p->ki >= 0.0)) return "ki must be finite and >= 0";
@@ -45,7 +45,6 @@ const char *controller_check_parameters(const ControllerParameters *p)
     if (!isfinite(p->heading_after)) return "heading_after must be finite";
     if (!(isfinite(p->communication_step) && p->communication_step >= 0.0))
         return "communication_step must be finite and >= 0";
-    if (!isfinite(2.0 * PI / p->forcing_frequency)) return "forcing_frequency is too small";
     /* Each valid alone, together they would overflow the law's arithmetic. */
     if (p->communication_step > 0.0 && !(p->communication_step * p->communication_step >= DBL_MIN))
         return "communication_step must be 0 or at least 1.5e-154 s (the output derivatives divide "

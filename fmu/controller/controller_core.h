@@ -37,6 +37,10 @@
 #include <stdint.h>
 
 #define CONTROLLER_REANCHOR_INTERVAL 256u
+/* The smallest forcing frequency accepted, rad/s (a window 2 pi / Omega of 73 days): the
+ * declared min of forcing_frequency in both XMLs.  Smaller values would let the window, and
+ * the heading times the window, overflow for headings of ordinary size. */
+#define CONTROLLER_MIN_FORCING_FREQUENCY 1e-6
 
 typedef enum { LAW_NONE = 0, LAW_INTEGRAL = 1, LAW_PD = 2 } ControllerLaw;
 

@@ -210,12 +210,14 @@ def safe_extract(path: str | os.PathLike, into: str | os.PathLike, error: type[E
 
 
 def unpack_fmu(path: str | os.PathLike, into: str | os.PathLike, description: object,
-               error: type[Exception], fmi_version: str = "2.0") -> Path:
+               error: type[Exception], fmi_version: str = "2.0", label: object = None) -> Path:
     """Unpack the FMU ``path`` into ``into`` (:func:`safe_extract`) and check the shared
     library of ``description``'s co-simulation interface before anything loads it (a
-    truncated library would be a SIGBUS in ``dlopen``); returns ``into``."""
+    truncated library would be a SIGBUS in ``dlopen``); returns ``into``.  Messages name
+    the FMU as ``label`` (default ``path``)."""
     from .binary import check_fmu_library
 
     root = safe_extract(path, into, error)
-    check_fmu_library(root, description.coSimulation.modelIdentifier, fmi_version, path, error)
+    check_fmu_library(root, description.coSimulation.modelIdentifier, fmi_version,
+                      path if label is None else label, error)
     return root

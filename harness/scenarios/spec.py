@@ -17,6 +17,11 @@ A scenario file (SI units; see ``docs/scenarios.md`` and ``scenarios/*.toml``)::
 
 Every problem is a :class:`~harness.errors.ScenarioError` whose one line names the file, the
 key and the problem, e.g. ``square.toml: forcing.omgea: unknown key (did you mean omega?)``.
+
+Why this module is long: it is the one reader of the format -- every table, its keys, their
+types and ranges, and the checks of what a file may name (scenario names that become file
+names, the regression reference that must stay in the file's folder, the caps on schedules
+and samples) -- so that a rule is checked in one place before anything runs or is written.
 """
 from __future__ import annotations
 

@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import SspError
-from ..fmu.archive import safe_extract
+from ..fmu.archive import safe_extract, unpack_fmu
 from ..fmu.plant import temporary_folder
 from ..simulation.grid import communication_grid
 from ..simulation.metrics import net_speed_last_period, settling_time
@@ -171,15 +171,43 @@ def check_bindings(ssp_path: Path, system: SystemDescription) -> None:
                 raise SspError(f"{where}: above the declared max {high} of {component.source}")
 
 
+def check_component_libraries(ssp_path: Path, system: SystemDescription) -> None:
+    """Unpack each component's FMU into a scratch folder and check the shared library a
+    master would load (:func:`~harness.fmu.archive.unpack_fmu`), so that a truncated one is
+    one line for every master -- fmpy and libcosim unpack the archive themselves, and a
+    truncated library is a SIGBUS inside ``dlopen``."""
+    from fmpy import read_model_description
+
+    scratch = Path(_scratch())
+    try:
+        for index, component in enumerate(system.components):
+            safe_extract(ssp_path, scratch, SspError, members=[component.source])
+            inner = scratch / component.source
+            try:
+                description = read_model_description(str(inner))
+            except Exception as exc:  # fmpy raises bare Exceptions on bad archives and XML
+                detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                raise SspError(f"{ssp_path}: component {component.name!r}: cannot read the "
+                               f"model description of {component.source}: {detail}") from None
+            if description.coSimulation is None:
+                continue  # refused by the masters with their own message
+            unpack_fmu(inner, scratch / f"unpacked-{index}", description, SspError,
+                       description.fmiVersion, f"{ssp_path} ({component.source})")
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
 def load_system(ssp_path: str | Path, step: float | None) -> tuple[SystemDescription, float]:
     """The checked system and communication step [s] every master runs: the archive read
     (:func:`read_ssp`: names, sizes, times), the bindings checked against the FMUs
-    (:func:`check_bindings`), the turn's forcing frequency > 0 (its metrics average over a
+    (:func:`check_bindings`), each component's shared library (:func:`check_component_libraries`),
+    the turn's forcing frequency > 0 (its metrics average over a
     forcing period), and the step finite, > 0 and within ``MAX_LOOP_STEPS`` of the
     experiment's duration."""
     ssp_path = Path(ssp_path)
     system = read_ssp(ssp_path)
     check_bindings(ssp_path, system)
+    check_component_libraries(ssp_path, system)
     controller = next((c for c in system.components if c.name == "controller"), None)
     if controller is not None and "forcing_frequency" in controller.parameters:
         frequency = controller.parameters["forcing_frequency"]

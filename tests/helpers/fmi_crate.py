@@ -14,7 +14,7 @@ from .paths import ROOT
 
 CRATE = ROOT / "tests" / "helpers" / "fmi_crate_check"
 TARGET = ROOT / "build" / "fmi-crate-check"
-BUILD_TIMEOUT = 3600  # s: the first build compiles the crate and its ~160 dependencies
+BUILD_TIMEOUT = 1200  # s: the first build compiles the crate and its ~160 dependencies (~7 CPU-min)
 
 
 def cargo() -> str | None:

@@ -55,7 +55,7 @@
     <Float64 name="theta_reference" valueReference="5" causality="output" variability="discrete" declaredType="Angle" description="Heading reference theta_r"/>
     <Float64 name="feedforward_torque" valueReference="6" causality="output" variability="continuous" declaredType="Torque" description="Feedforward A sin(Omega t + phase)"/>
     <Float64 name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" declaredType="Torque" start="0" description="Feedforward amplitude A (computed by the harness)"/>
-    <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="3.49513784379046e-308" description="Forcing frequency Omega, &gt; 0; the window is T = 2 pi / Omega (min: the smallest Omega for which T is a finite double)"/>
+    <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="1e-06" description="Forcing frequency Omega, at least 1e-6 rad/s; the window is T = 2 pi / Omega"/>
     <Float64 name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Feedforward phase"/>
     <Int32 name="law" valueReference="13" causality="parameter" variability="fixed" start="1" min="0" max="2" description="Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means"/>
     <Float64 name="ki" valueReference="14" causality="parameter" variability="fixed" declaredType="IntegralGain" start="0.003" min="0" description="Integral gain K_I (law 1)"/>
