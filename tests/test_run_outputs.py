@@ -14,26 +14,12 @@ import pytest
 from harness.cli.main import main
 from harness.regression import SignalTable, read_table, write_table
 from helpers.processes import environment, start
-
-SCENARIO = """\
-[scenario]
-name = "{name}"
-duration = {duration}
-step = 0.05
-
-[forcing]
-omega = 1.0
-vnet = 0.2
-
-[heading]
-law = "integral"
-reference = [[0.0, 0.0], [10.0, 1.0]]
-"""
+from helpers.scenario_texts import replaced, scenario
 
 
 def _scenario(folder: Path, name: str, duration: float = 20.0, extra: str = "") -> Path:
     path = folder / f"{name}.toml"
-    path.write_text(SCENARIO.format(name=name, duration=duration) + extra)
+    path.write_text(scenario(name, duration) + extra)
     return path
 
 
@@ -93,8 +79,7 @@ def test_an_earlier_run_is_refused_without_overwrite(tmp_path, capsys):
     # the feedforward is solved or anything runs.
     again = tmp_path / "again"
     again.mkdir()
-    (again / "turn.toml").write_text(SCENARIO.format(name="turn", duration=20.0)
-                                     .replace("vnet = 0.2", "vnet = 50.0"))
+    (again / "turn.toml").write_text(replaced("vnet = 0.2", "vnet = 50.0", scenario("turn")))
     status = main(["run", str(again / "turn.toml"), "--out", str(out)])
     captured = capsys.readouterr()
     assert status == 2

@@ -5,67 +5,49 @@ from __future__ import annotations
 import pytest
 
 from harness.cli.main import main
+from helpers.scenario_texts import GOOD, replaced
 
-GOOD = """\
-[scenario]
-name = "ok"
-duration = 20.0
-step = 0.05
-
-[forcing]
-omega = 1.0
-vnet = 0.2
-
-[heading]
-law = "integral"
-reference = [[0.0, 0.0], [10.0, 1.0]]
-"""
-
-
-def _replace(old: str, new: str) -> str:
-    assert old in GOOD
-    return GOOD.replace(old, new)
 
 
 CASES = {
-    "unknown key": (_replace("omega = 1.0", "omgea = 1.0"),
+    "unknown key": (replaced("omega = 1.0", "omgea = 1.0"),
                     "forcing.omgea: unknown key (did you mean omega?)"),
-    "unknown key, heading": (_replace('law = "integral"', 'law = "integral"\nkpp = 0.1'),
+    "unknown key, heading": (replaced('law = "integral"', 'law = "integral"\nkpp = 0.1'),
                              "heading.kpp: unknown key (did you mean kp?)"),
     "unknown section": (GOOD + "[plnat]\nm = 1.0\n", "[plnat]: unknown section (did you mean plant?)"),
-    "wrong type": (_replace("vnet = 0.2", 'vnet = "fast"'),
+    "wrong type": (replaced("vnet = 0.2", 'vnet = "fast"'),
                    "forcing.vnet: must be a number, got str 'fast'"),
-    "wrong type, waypoints": (_replace("reference = [[0.0, 0.0], [10.0, 1.0]]",
+    "wrong type, waypoints": (replaced("reference = [[0.0, 0.0], [10.0, 1.0]]",
                                        'reference = [[0.0, "north"]]'),
                               "heading.reference: entry 0 must be a pair of numbers"),
-    "both vnet and amplitude": (_replace("vnet = 0.2", "vnet = 0.2\namplitude = -1.14"),
+    "both vnet and amplitude": (replaced("vnet = 0.2", "vnet = 0.2\namplitude = -1.14"),
                                 "forcing.vnet: give exactly one of vnet and amplitude, not both"),
-    "neither vnet nor amplitude": (_replace("vnet = 0.2", ""),
+    "neither vnet nor amplitude": (replaced("vnet = 0.2", ""),
                                    "forcing.vnet: missing: give exactly one of vnet (m/s) and amplitude (N m)"),
     "both reference and waypoints": (
-        _replace('law = "integral"', 'law = "pd"\nwaypoints = [[10.0, 0.0]]'),
+        replaced('law = "integral"', 'law = "pd"\nwaypoints = [[10.0, 0.0]]'),
         "heading.waypoints: give at most one of reference and waypoints, not both"),
     "non-increasing reference times": (
-        _replace("[[0.0, 0.0], [10.0, 1.0]]", "[[0.0, 0.0], [10.0, 1.0], [10.0, 2.0]]"),
+        replaced("[[0.0, 0.0], [10.0, 1.0]]", "[[0.0, 0.0], [10.0, 1.0], [10.0, 2.0]]"),
         "heading.reference: times must increase: 10 after 10"),
-    "non-finite number": (_replace("duration = 20.0", "duration = inf"),
+    "non-finite number": (replaced("duration = 20.0", "duration = inf"),
                           "scenario.duration: must be a finite number, got inf"),
-    "non-finite number, nan": (_replace("vnet = 0.2", "vnet = nan"),
+    "non-finite number, nan": (replaced("vnet = 0.2", "vnet = nan"),
                                "forcing.vnet: must be a finite number, got nan"),
-    "non-finite in reference": (_replace("[10.0, 1.0]", "[10.0, nan]"),
+    "non-finite in reference": (replaced("[10.0, 1.0]", "[10.0, nan]"),
                                 "heading.reference: entry 1 must be finite numbers"),
-    "unimportable module": (_replace('law = "integral"', 'law = "no_such_package.laws:Law"'),
+    "unimportable module": (replaced('law = "integral"', 'law = "no_such_package.laws:Law"'),
                             "heading.law: cannot import 'no_such_package.laws' (ModuleNotFoundError"),
-    "missing class": (_replace('law = "integral"', 'law = "helpers.custom_laws:Missing"'),
+    "missing class": (replaced('law = "integral"', 'law = "helpers.custom_laws:Missing"'),
                       "heading.law: module 'helpers.custom_laws' has no 'Missing'"),
     "class that is not a Controller": (
-        _replace('law = "integral"', 'law = "helpers.custom_laws:NotAController"'),
+        replaced('law = "integral"', 'law = "helpers.custom_laws:NotAController"'),
         "heading.law: helpers.custom_laws:NotAController is not a Controller (needs reset() and "
         "command(t, outputs, step))"),
     "instance that is not a Controller": (
-        _replace('law = "integral"', 'law = "helpers.custom_laws:BrokenInstance"'),
+        replaced('law = "integral"', 'law = "helpers.custom_laws:BrokenInstance"'),
         "heading.law: helpers.custom_laws:BrokenInstance is not a Controller"),
-    "unknown law": (_replace('law = "integral"', 'law = "integrall"'),
+    "unknown law": (replaced('law = "integral"', 'law = "integrall"'),
                     "heading.law: unknown law 'integrall'"),
     "invalid TOML": ("[scenario\nname = 1\n", "invalid TOML"),
 }
@@ -93,7 +75,7 @@ def test_bad_file_one_line_exit_2_nothing_written(case, tmp_path, capsys, monkey
 
 def test_unreachable_vnet_is_one_line_exit_2(tmp_path, capsys):
     bad = tmp_path / "fast.toml"
-    bad.write_text(_replace("vnet = 0.2", "vnet = 50.0"))
+    bad.write_text(replaced("vnet = 0.2", "vnet = 50.0"))
     status = main(["run", str(bad), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.splitlines()
     assert status == 2 and len(err) == 1

@@ -11,28 +11,10 @@ import pytest
 
 from harness import defaults
 from harness.cli.main import main
+from helpers.scenario_texts import GOOD, replaced
 from helpers.paths import ROOT
 from helpers.processes import SLEIGH, environment
 
-GOOD = """\
-[scenario]
-name = "ok"
-duration = 20.0
-step = 0.05
-
-[forcing]
-omega = 1.0
-vnet = 0.2
-
-[heading]
-law = "integral"
-reference = [[0.0, 0.0], [10.0, 1.0]]
-"""
-
-
-def _with(old: str, new: str) -> str:
-    assert old in GOOD
-    return GOOD.replace(old, new)
 
 
 def _run_refused(tmp_path, capsys, text: str, file_name: str = "bad.toml") -> str:
@@ -70,7 +52,7 @@ LONGEST = defaults.MAX_FILE_NAME_BYTES - len(".json") - len("..") - 8 - len(".tm
 ], ids=["NUL", "newline", "escape", "tab", "DEL", "bidi override", "slash", "blank", "dot",
         "one byte too long", "multibyte too long"])
 def test_bad_name_is_refused_at_load(tmp_path, capsys, name, shown):
-    line = _run_refused(tmp_path, capsys, _with('name = "ok"', f'name = "{name}"'))
+    line = _run_refused(tmp_path, capsys, replaced('name = "ok"', f'name = "{name}"'))
     assert "scenario.name: " in line and shown in line, line
 
 
@@ -83,7 +65,7 @@ def test_bad_default_name_from_the_file_name_is_refused(tmp_path, capsys):
 def test_longest_name_is_written(tmp_path, capsys):
     name = "n" * LONGEST
     toml = tmp_path / "long.toml"
-    toml.write_text(_with('name = "ok"', f'name = "{name}"'))
+    toml.write_text(replaced('name = "ok"', f'name = "{name}"'))
     assert main(["run", str(toml), "--out", str(tmp_path / "out"), "--json"]) == 0
     capsys.readouterr()
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted(
@@ -144,15 +126,15 @@ def test_reference_in_a_subfolder_is_accepted(tmp_path):
     (GOOD + "\n[regression]\nreference = \"ok.csv\"\ninterval = 1e-9\n",
      "regression.interval: must be >= scenario.step = 0.05 s (each sample is a communication "
      "point), got 1e-09"),
-    (_with("duration = 20.0\nstep = 0.05", "duration = 200.0\nstep = 0.001")
+    (replaced("duration = 20.0\nstep = 0.05", "duration = 200.0\nstep = 0.001")
      + "\n[regression]\nreference = \"ok.csv\"\ninterval = 0.001\n",
      f"regression.interval: duration 200.0 s / interval 0.001 s is 2e+05 samples, more than the "
      f"cap {defaults.MAX_REGRESSION_SAMPLES}"),
-    (_with("[[0.0, 0.0], [10.0, 1.0]]", "[" + ", ".join(
+    (replaced("[[0.0, 0.0], [10.0, 1.0]]", "[" + ", ".join(
         f"[{k * 1e-3!r}, 0.0]" for k in range(defaults.MAX_SCHEDULE_POINTS + 1)) + "]"),
      f"heading.reference: has {defaults.MAX_SCHEDULE_POINTS + 1} entries, more than the cap "
      f"{defaults.MAX_SCHEDULE_POINTS}"),
-    (_with("duration = 20.0", "duration = 1e6"),
+    (replaced("duration = 20.0", "duration = 1e6"),
      f"duration 1000000.0 s / step 0.05 s is 2e+07 steps, more than the cap "
      f"{defaults.MAX_LOOP_STEPS}"),
 ], ids=["interval floor", "interval cap", "schedule cap", "step cap"])
@@ -162,12 +144,12 @@ def test_unbounded_work_is_refused_naming_the_file(tmp_path, capsys, text, expec
 
 
 def test_unreachable_vnet_names_the_file(tmp_path, capsys):
-    line = _run_refused(tmp_path, capsys, _with("vnet = 0.2", "vnet = 50.0"))
+    line = _run_refused(tmp_path, capsys, replaced("vnet = 0.2", "vnet = 50.0"))
     assert "|v_net| = 50 m/s is not reached" in line
 
 
 def test_non_finite_torque_names_the_file(tmp_path, capsys):
-    line = _run_refused(tmp_path, capsys, _with(
+    line = _run_refused(tmp_path, capsys, replaced(
         'law = "integral"\nreference = [[0.0, 0.0], [10.0, 1.0]]',
         'law = "helpers.custom_laws:ConstantTorque"\noptions = {value = inf}'))
     assert "commanded a non-finite torque" in line
@@ -185,7 +167,7 @@ def test_non_finite_torque_names_the_file(tmp_path, capsys):
 ], ids=["in command", "in the constructor", "at import"])
 def test_custom_law_exiting_is_a_one_line_error(tmp_path, law, expected):
     bad = tmp_path / "bad.toml"
-    bad.write_text(_with('law = "integral"\nreference = [[0.0, 0.0], [10.0, 1.0]]',
+    bad.write_text(replaced('law = "integral"\nreference = [[0.0, 0.0], [10.0, 1.0]]',
                          f'law = "{law}"'))
     env = environment(tmp_path, PYTHONPATH=f"{ROOT}{os.pathsep}{ROOT / 'tests'}")
     run = subprocess.run([*SLEIGH, "run", str(bad), "--out", str(tmp_path / "out")], cwd=tmp_path,
