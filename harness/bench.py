@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from . import defaults
 from .control import HeadingReference, sample_interpolating_derivatives
 from .errors import PlantError
-from .fmu.archive import unpack_fmu
+from .fmu.archive import check_archive, unpack_fmu
 from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
 from .parameters import SleighParameters
 from .simulation.turn import TurnConfig, run_turn
@@ -182,9 +182,9 @@ def _bare_fmpy_loop(fmu_path: Path, amplitude: float, grid: NDArray[np.float64],
                     tolerances: Tolerances = Tolerances()) -> Callable[[], None]:
     """A closure stepping a bare fmpy FMU2Slave over ``grid`` (built-in forcing A sin t)."""
     from fmpy import read_model_description
-
     from fmpy.fmi2 import FMU2Slave
 
+    check_archive(fmu_path, PlantError, verify=False)  # before fmpy reads the description
     description = read_model_description(str(fmu_path))
     unzipped = str(unpack_fmu(fmu_path, temporary_folder("sleigh-bench-"), description,
                               PlantError))

@@ -151,7 +151,7 @@ def set_binding(ssd: str, component: str, parameter: str, kind: str, value: str)
     end = ssd.index("</ssd:Component>", start)
     block = ssd[start:end]
     edited, count = re.subn(
-        rf'(<ssv:Parameter name="{re.escape(parameter)}">\s*)<ssv:\w+ value="[^"]*" ?/>',
+        rf'(<ssv:Parameter name="{re.escape(parameter)}">\s*)<ssv:\w+\b[^>]*/>',
         rf'\g<1><ssv:{kind} value="{value}" />', block)
     assert count == 1, (component, parameter)
     return ssd[:start] + edited + ssd[end:]
