@@ -54,7 +54,10 @@ _EXPORTS = {
     "closed_path_amplitudes": "harness.sweeps.closed_paths",
 }
 
-__all__ = sorted(_EXPORTS)
+#: The version of the harness and its FMUs (also the distribution's: pyproject.toml reads it).
+__version__ = "1.1.0"
+
+__all__ = sorted(_EXPORTS) + ["__version__"]
 
 
 def __getattr__(name: str) -> Any:

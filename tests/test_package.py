@@ -118,6 +118,25 @@ def test_library_errors_derive_from_harness_error():
             assert issubclass(value, errors.HarnessError), name
 
 
+def test_version_is_one_number_everywhere():
+    """`sleigh --version`, harness.__version__, the installed distribution's metadata, the
+    sweeps' provenance, CITATION.cff and the newest CHANGELOG entry say the same version."""
+    import re
+    from importlib import metadata
+
+    import harness
+    from harness.sweeps.storage import harness_version
+
+    sleigh = Path(sys.executable).with_name("sleigh")
+    printed = subprocess.run([str(sleigh), "--version"], capture_output=True, text=True, check=True)
+    assert printed.stdout == f"sleigh {harness.__version__}\n"
+    assert re.fullmatch(r"\d+\.\d+\.\d+", harness.__version__)
+    assert metadata.version("chaplygin-sleigh") == harness.__version__ == harness_version()
+    assert f'version: "{harness.__version__}"' in (ROOT / "CITATION.cff").read_text()
+    newest = re.search(r"^## (\S+)", (ROOT / "CHANGELOG.md").read_text(), re.M)
+    assert newest and newest.group(1) == harness.__version__
+
+
 def test_python_m_harness_is_sleigh():
     sleigh = Path(sys.executable).with_name("sleigh")
     outputs = [subprocess.run(command, capture_output=True, text=True, check=True).stdout

@@ -131,6 +131,9 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sleigh", description="The Chaplygin-sleigh co-simulation harness: "
                      "the paper's analyses, the closed loop, sweeps and regression.")
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"sleigh {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMAND_MODULES:

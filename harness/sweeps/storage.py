@@ -74,13 +74,10 @@ def fmu_sha256(data: bytes) -> str:
 
 
 def harness_version() -> str:
-    """The installed distribution's version (``chaplygin-sleigh``), else ``"unknown"``."""
-    from importlib import metadata
+    """The harness's version (:data:`harness.__version__`)."""
+    from .. import __version__
 
-    try:
-        return metadata.version("chaplygin-sleigh")
-    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "unknown"
+    return __version__
 
 
 def _values_sha256(values: Iterable[float]) -> str:
