@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -24,16 +25,35 @@ MIB = archives.MIB
 MEMORY_BOUND_KB = 150_000
 
 
+#: Runs ``sleigh ARGS`` from a small interpreter and prints its exit status and peak RSS.
+#: Linux counts in a child's ru_maxrss the resident size of the process it was forked from
+#: (the memory it shares until exec), so a child forked from the test process itself would
+#: report at least the test process's size; forked from this small parent it reports its own.
+_MEASURE = """\
+import os, subprocess, sys
+child = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+err = child.stderr.read()
+_, status, usage = os.wait4(child.pid, 0)
+sys.stderr.buffer.write(err)
+print(os.waitstatus_to_exitcode(status), usage.ru_maxrss)
+"""
+
+
 def _run_measured(args: list[str], cwd: Path) -> tuple[int, str, int, float]:
-    """(exit status, stderr, peak RSS [kB], seconds) of ``sleigh ARGS`` (os.wait4: this
-    child's own rusage, not the maximum over every child of the test process)."""
+    """(exit status, stderr, peak RSS [kB], seconds) of ``sleigh ARGS``."""
     start = time.monotonic()
-    process = subprocess.Popen([*SLEIGH, *args], cwd=cwd, env=environment(cwd),
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    err = process.stderr.read().decode()
-    _, status, usage = os.wait4(process.pid, 0)
-    process.returncode = os.waitstatus_to_exitcode(status)
-    return process.returncode, err, usage.ru_maxrss, time.monotonic() - start
+    done = subprocess.run([sys.executable, "-c", _MEASURE, *SLEIGH, *args], cwd=cwd,
+                          env=environment(cwd), capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    status, rss = (int(word) for word in done.stdout.split())
+    return status, done.stderr, rss, time.monotonic() - start
+
+
+def _check_memory(rss: int) -> None:
+    # Under ./build.sh sanitize the interpreter runs with ASan's allocator and quarantine
+    # (PYTHONMALLOC=malloc), whose resident memory says nothing about the archive's.
+    if not os.environ.get("SLEIGH_SANITIZED"):
+        assert rss < MEMORY_BOUND_KB, rss
 
 
 def test_an_ssd_bomb_is_refused_with_bounded_memory(tmp_path):
@@ -44,7 +64,7 @@ def test_an_ssd_bomb_is_refused_with_bounded_memory(tmp_path):
     assert status == 2
     assert err.splitlines() == [f"sleigh system: error: {ssp}: entry 'SystemStructure.ssd' "
                                 "inflates to 256 MiB, more than the cap 16 MiB"]
-    assert rss < MEMORY_BOUND_KB, rss
+    _check_memory(rss)
     assert seconds < 20
     assert list((tmp_path / "scratch").iterdir()) == []
 
@@ -58,7 +78,7 @@ def test_an_fmu_bomb_is_refused_before_unpacking(tmp_path):
     assert status == 2
     assert err.splitlines() == [f"sleigh turn: error: {fmu}: entry 'documentation/bomb.bin' "
                                 "inflates to 300 MiB, more than the cap 256 MiB"]
-    assert rss < MEMORY_BOUND_KB, rss
+    _check_memory(rss)
     assert list((tmp_path / "scratch").iterdir()) == []
 
 
