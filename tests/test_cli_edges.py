@@ -33,21 +33,25 @@ def _unpacked(tmp: Path) -> list[Path]:
 
 @pytest.mark.parametrize("address", ["nonsense", "", "tcp://:8786"])
 def test_item11_bad_scheduler_is_one_line_at_once(tmp_path, address):
-    """One line, and no extra wait: measured against a sweep refused for another bad value
-    in the same run (the same imports and start-up), so machine load cancels out.  Before
-    the fix Client.__del__ added about 4 s."""
-    begun = time.monotonic()
-    baseline = sleigh("sweep", "--amplitude", "1", "--omega", "-1", "--out", "out", cwd=tmp_path)
-    baseline_s = time.monotonic() - begun
-    assert baseline.returncode == 2
-    begun = time.monotonic()
-    proc = sleigh("sweep", "--amplitude", "1", "--omega", "1", "--out", "out", "--scheduler", address,
-                  cwd=tmp_path)
-    elapsed = time.monotonic() - begun
-    lines = proc.stderr.strip().splitlines()
-    assert proc.returncode == 2 and len(lines) == 1, proc.stderr  # was: + 9-line __del__ traceback
-    assert lines[0].startswith(f"sleigh sweep: error: bad scheduler address {address!r}")
-    assert elapsed < baseline_s + 2.0, (elapsed, baseline_s)  # was: a further 4 s in Client.__del__
+    """One line, and no wait after it: the process ends within 2 s of printing its
+    error (before the fix Client.__del__ added about 4 s and a 9-line traceback at exit).
+    Timed from the line, not from the start, so the import of distributed, 1.5-3 s on a
+    loaded machine, does not count."""
+    proc = subprocess.Popen([*SLEIGH, "sweep", "--amplitude", "1", "--omega", "1", "--out", "out",
+                             "--scheduler", address], cwd=tmp_path, env=environment(tmp_path),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        first = proc.stderr.readline()
+        printed = time.monotonic()
+        rest = proc.stderr.read()
+        proc.wait(timeout=60)
+        after = time.monotonic() - printed
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == 2 and rest == "", first + rest
+    assert first.startswith(f"sleigh sweep: error: bad scheduler address {address!r}"), first
+    assert after < 2.0, after  # was: a further 4 s in Client.__del__ (the margin as before)
     assert not (tmp_path / "out").exists()
 
 
