@@ -140,7 +140,11 @@ def main(unzipped: str, version: str) -> None:
     assert live and doomed and api.initialize(live) == 0 and api.initialize(doomed) == 0
     # Wild: the first 512 bytes of a live instance (its dialect, logger and
     # phase pointers, as a magic number would be) in memory the FMU never made.
-    wild = create_string_buffer(ctypes.string_at(live, 512), 4096)
+    # No more than the instance's allocation holds (AddressSanitizer, under ./build.sh
+    # sanitize, stops a read past it).
+    usable = ctypes.CDLL(None).malloc_usable_size
+    usable.restype, usable.argtypes = ctypes.c_size_t, [c_void_p]
+    wild = create_string_buffer(ctypes.string_at(live, min(512, usable(live))), 4096)
     wild_before = wild.raw
     LOGGED.clear()
 
