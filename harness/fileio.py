@@ -50,7 +50,12 @@ def _temporary(path: Path) -> Path:
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(name, 0o666 & ~umask)  # as open() would create it, not mkstemp's 0600
+    try:
+        os.chmod(name, 0o666 & ~umask)  # as open() would create it, not mkstemp's 0600
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(name)
+        raise
     return Path(name)
 
 
@@ -96,8 +101,11 @@ def atomic_paths(paths: Sequence[Path | str]) -> Iterator[list[Path]]:
     finals = [Path(p) for p in paths]
     temporaries: list[Path] = []
     try:
-        for final in finals:
-            temporaries.append(_temporary(final))
+        # Held while they are created: a signal between mkstemp and the append would
+        # otherwise leave a temporary that no handler knows of.
+        with _signals_held():
+            for final in finals:
+                temporaries.append(_temporary(final))
         yield list(temporaries)
         for temporary in temporaries:
             _fsync(temporary)
