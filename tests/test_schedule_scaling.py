@@ -1,7 +1,8 @@
 """The communication grid and the reference schedule scale with their sizes, not their
 product: the grid merges its breakpoints in one pass, the schedule's lookups are binary
-searches.  Their results are those of the straightforward implementations
-(tests/helpers/straightforward_schedules.py), exactly."""
+searches.  The grid and the two-point integral are those of the straightforward
+implementations (tests/helpers/straightforward_schedules.py) exactly; every integral is
+the exact rational one (``fractions.Fraction``) to rounding."""
 from __future__ import annotations
 
 import math
@@ -19,7 +20,7 @@ from harness.errors import ControllerError
 from harness.scenarios.run import prepare
 from harness.scenarios.spec import parse_scenario
 from harness.simulation.grid import communication_grid
-from helpers.straightforward_schedules import insertion_grid, loop_integral, scan_integral
+from helpers.straightforward_schedules import insertion_grid, loop_integral
 
 PERIOD = 2.0 * math.pi
 
@@ -102,14 +103,13 @@ def test_two_point_integral_is_the_former_loop_bit_for_bit():
         assert schedule.integral(start, end) == loop_integral(times, values, start, end)
 
 
-def test_integral_is_the_scanned_formula_exactly_and_the_exact_integral_closely():
+def test_integral_is_the_exact_rational_integral_to_rounding():
     rng = random.Random(12)
     for _ in range(600):
         times, values = _random_schedule(rng, rng.choice((1, 3, 5, 20, 60)))
         schedule = ReferenceSchedule(list(zip(times, values)))
         start, end = _window(rng, times)
         got = schedule.integral(start, end)
-        assert got == scan_integral(times, values, start, end)
         exact = _exact_integral(times, values, start, end)
         scale = max(abs(v) for v in values) * (abs(end) + abs(start) + 1.0)
         assert abs(got - float(exact)) <= 1e-13 * scale, (times, values, start, end)

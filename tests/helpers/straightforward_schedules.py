@@ -4,8 +4,9 @@ reference schedule's integral, to compare the harness's O(log m) ones with, exac
 ``insertion_grid`` is the harness's former ``communication_grid``: the base grid
 ``k h`` with each breakpoint inserted into (or moved onto) the list one at a time, an
 O(steps) search and insertion per breakpoint.  ``loop_integral`` is the former
-``ReferenceSchedule.integral``: every entry visited at every call.  ``scan_integral``
-evaluates the harness's present formula by scanning the entries one by one.  The merge
+``ReferenceSchedule.integral``: every entry visited at every call.  The present integral is
+checked against the exact rational integral (``fractions.Fraction``) instead of a copy of
+its formula.  The merge
 tolerances are copied, not imported, so a change to the harness's shows here.
 """
 from __future__ import annotations
@@ -67,41 +68,4 @@ def loop_integral(times, values, start: float, end: float) -> float:
     total = values[0] * (end - start)
     for i in range(1, len(times)):
         total += (values[i] - values[i - 1]) * max(0.0, end - max(start, times[i]))
-    return total
-
-
-def scan_integral(times, values, start: float, end: float) -> float:
-    """int_start^end of the step function: ``values[0] L`` (``L = end - start``), plus
-    ``(values[a] - values[0]) L`` for the entry ``a`` in force at ``start`` (if a step
-    came before it), plus the integral over ``[times[a+1], end]`` of ``theta_r - values[a]``:
-    a single step's ``(values[b] - values[a]) (end - times[b])``, else the cumulative
-    integrals ``C_j = int_{times[0]}^{times[j]}`` (summed entry by entry, compensated)
-    differenced."""
-    length = end - start
-    a = 0
-    while a + 1 < len(times) and times[a + 1] <= start:
-        a += 1
-    b = a
-    while b + 1 < len(times) and times[b + 1] < end:
-        b += 1
-    total = values[0] * length
-    if a >= 1:
-        total += (values[a] - values[0]) * length
-    if b == a + 1:
-        total += (values[b] - values[a]) * (end - times[b])
-    elif b > a + 1:
-        cumulative = [0.0]
-        running, compensation = 0.0, 0.0
-        for j in range(1, len(times)):
-            piece = values[j - 1] * (times[j] - times[j - 1])
-            new = running + piece
-            if abs(running) >= abs(piece):
-                compensation += (running - new) + piece
-            else:
-                compensation += (piece - new) + running
-            running = new
-            cumulative.append(running + compensation)
-        inside = ((cumulative[b] - cumulative[a + 1]) - values[a] * (times[b] - times[a + 1])
-                  + (values[b] - values[a]) * (end - times[b]))
-        total += inside
     return total
