@@ -14,12 +14,10 @@ from ctypes import byref
 
 import numpy as np
 import pytest
-from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, fmi2EventInfo, fmi2FMUstate, fmi2Integer, fmi2Real,
-                       fmi2String, fmi2ValueReference)
-from fmpy.fmi2 import calloc, free
+from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2Boolean, fmi2CallbackFunctions, fmi2EventInfo,
+                       fmi2FMUstate, fmi2Integer, fmi2Real, fmi2String, fmi2ValueReference)
 
+from helpers.fmi2_callbacks import recording_callbacks
 from helpers.fmu_host import DISCARD, ERROR, OK, STATES, VR, initialize_with, make_host, status_of
 
 START = {"forcing_amplitude": 2.0}
@@ -676,14 +674,7 @@ def test_bad_instantiate_returns_null(unzipped, model_description):
     lib = FMU2Slave(guid=model_description.guid, unzipDirectory=unzipped,
                     modelIdentifier="ChaplyginSleigh", instanceName="probe")
     log = []
-
-    def logger(env, instance, status, category, message):
-        log.append((int(status), category.decode(), message.decode()))
-
-    good = fmi2CallbackFunctions()
-    good.logger = fmi2CallbackLoggerTYPE(logger)
-    good.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    good.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    good = recording_callbacks(log)
     no_alloc = fmi2CallbackFunctions()
     no_alloc.logger = good.logger
     no_alloc.freeMemory = good.freeMemory

@@ -10,10 +10,10 @@ from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, free)
+from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
+
+from helpers.fmi2_callbacks import recording_callbacks
 
 OK, ERROR = 0, 3
 
@@ -52,13 +52,7 @@ def probe(path: Path, name: str, value: float | int) -> Outcome:
                  (f"fmi3S{setter[1:]}", lambda: getattr(fmu, setter)([variable.valueReference], [value])),
                  ("fmi3ExitInitializationMode", fmu.exitInitializationMode)]
     else:
-        def logger2(env, instance_name, status, category, message):
-            log.append((int(status), category.decode(), message.decode()))
-
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger2)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        callbacks = recording_callbacks(log)
         fmu.instantiate(callbacks=callbacks)
         setter = {"Real": "setReal", "Integer": "setInteger"}[variable.type]
         calls = [("fmi2SetupExperiment", lambda: fmu.setupExperiment(startTime=0.0)),
