@@ -7,7 +7,6 @@ import random
 import signal
 import subprocess
 import sys
-from pathlib import Path
 
 from harness.fileio import atomic_write_text, is_temporary
 from helpers.paths import ROOT
