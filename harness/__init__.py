@@ -52,6 +52,8 @@ _EXPORTS = {
     # sweeps
     "SweepGrid": "harness.sweeps.spec", "run_sweep": "harness.sweeps.run",
     "closed_path_amplitudes": "harness.sweeps.closed_paths",
+    # reinforcement learning
+    "SleighEnv": "harness.environment",
 }
 
 #: The version of the harness and its FMUs (also the distribution's: pyproject.toml reads it).
