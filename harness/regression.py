@@ -12,6 +12,28 @@ with the band ``(abs, rel)`` of that signal from ``<directory>/tolerances.json``
 why the numbers are what they are).  ``update_references`` rewrites the CSVs
 deliberately (``sleigh regression --update``).
 
+The comparison is a tolerance funnel, as in Modelica's library tests (csv-compare, and LBL's
+``pyfunnel``, which BuildingsPy uses): around each reference sample ``(t_i, y_i)`` the
+funnel spans ``[y_i - w_i, y_i + w_i]``, its bounds joined linearly from sample to sample, and a
+signal fails where the actual curve leaves it (:func:`funnel`, :func:`funnel_errors`).  The
+choice, against calling pyfunnel itself:
+
+* pyfunnel's funnel is the envelope of rectangles of half-widths ``(tol_x, tol_y)`` around
+  the reference points.  Here ``tol_x = 0``: the actual samples are taken at the reference's
+  own times (the same communication points, checked to 1e-9 s), so no time tolerance is
+  needed and the rectangles reduce to vertical segments;
+* pyfunnel's ``tol_y`` is ``max(atoly, ltoly |y_i|, rtoly range(y))``; here it is today's band
+  ``w_i = abs + rel |y_i|`` (a sum), so that the committed bands keep their meaning.  The two
+  coincide when ``abs`` or ``rel`` is 0 (``atoly = abs``, ``ltoly = rel``; tests check the
+  bounds against pyfunnel's own ``lowerBound.csv``/``upperBound.csv``); otherwise pyfunnel
+  with ``atoly = abs, ltoly = rel`` is stricter by at most a factor 2;
+* the funnel is computed here with numpy: pyfunnel's binary (linux64, win64, darwin64 only)
+  writes five CSVs per signal into a folder of its own, outside :mod:`harness.fileio`.
+
+``sleigh regression --report DIR`` draws every failing signal (reference, actual, funnel)
+into ``DIR/index.html`` and ``--junit FILE`` writes JUnit XML
+(:mod:`harness.regression_report`).
+
 A failure names the scenario, the signal, the first time it left its band and by how
 much, and the worst excursion, e.g.::
 
@@ -26,7 +48,7 @@ import csv
 from importlib import resources
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -39,6 +61,7 @@ from .fileio import atomic_path
 from .simulation.open_loop import simulate_open_loop
 
 __all__ = ["RegressionError", "Band", "Deviation", "ScenarioComparison", "RegressionReport",
+           "SignalFunnel", "funnel", "funnel_errors",
            "DEFAULT_DIRECTORY", "TOLERANCE_FILE", "SignalTable", "REGRESSION_SCENARIOS",
            "run_regression_scenario", "read_table", "write_table", "load_bands",
            "compare_tables", "check_references", "update_references"]
@@ -122,6 +145,46 @@ class Band:
         return self.abs + self.rel * np.abs(reference)
 
 
+@dataclass(frozen=True, eq=False)
+class SignalFunnel:
+    """One signal against its funnel, at the reference's sample times.
+
+    Attributes:
+        time [s]; reference, actual, lower, upper (the funnel's bounds), error (how far
+        ``actual`` lies outside the funnel, 0 inside), all in the signal's units.
+    """
+
+    time: NDArray[np.float64]
+    reference: NDArray[np.float64]
+    actual: NDArray[np.float64]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    error: NDArray[np.float64]
+
+    @property
+    def passed(self) -> bool:
+        return bool(np.all(self.error == 0.0))
+
+
+def funnel(reference: NDArray[np.float64], band: Band) -> tuple[NDArray[np.float64],
+                                                                NDArray[np.float64]]:
+    """The funnel's (lower, upper) bounds at the reference samples: ``y_i -/+ (abs + rel
+    |y_i|)`` (pyfunnel's funnel with no time tolerance; see the module docstring)."""
+    ref = np.asarray(reference, dtype=float)
+    width = band.width(ref)
+    return ref - width, ref + width
+
+
+def funnel_errors(actual: NDArray[np.float64], lower: NDArray[np.float64],
+                  upper: NDArray[np.float64]) -> NDArray[np.float64]:
+    """How far each actual sample lies outside ``[lower, upper]`` (0 inside; inf for a
+    non-finite sample), in the signal's units, as pyfunnel's ``errors.csv``."""
+    act = np.asarray(actual, dtype=float)
+    with np.errstate(invalid="ignore"):
+        error = np.maximum(np.maximum(act - upper, lower - act), 0.0)
+    return np.where(np.isfinite(act), error, np.inf)
+
+
 @dataclass(frozen=True)
 class Deviation:
     """One signal outside its band.
@@ -162,12 +225,15 @@ class ScenarioComparison:
         problems: structural mismatches (time grid, missing signals), one line each.
         deviations: signals outside their bands.
         worst_ratio: per signal, max |difference| / band (< 1 passes).
+        funnels: per compared signal, the reference, actual and funnel
+            (:class:`SignalFunnel`) for the reports.
     """
 
     scenario: str
     problems: tuple[str, ...]
     deviations: tuple[Deviation, ...]
     worst_ratio: Mapping[str, float]
+    funnels: Mapping[str, SignalFunnel] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -277,16 +343,21 @@ def compare_tables(scenario: str, reference: SignalTable, actual: SignalTable,
                             "(run 'sleigh regression --update')")
     deviations: list[Deviation] = []
     worst: dict[str, float] = {}
+    funnels: dict[str, SignalFunnel] = {}
     for name, ref in reference.signals.items():
         if name not in actual.signals:
             continue
         ref = np.asarray(ref, dtype=float)
         act = np.asarray(actual.signals[name], dtype=float)
-        width = bands.get(name, bands["*"]).width(ref)
+        band = bands.get(name, bands["*"])
+        width = band.width(ref)
+        lower, upper = funnel(ref, band)
+        errors = funnel_errors(act, lower, upper)
+        funnels[name] = SignalFunnel(ref_time, ref, act, lower, upper, errors)
         difference = act - ref
         ratio = np.where(np.isfinite(difference), np.abs(difference) / width, np.inf)
         worst[name] = float(np.max(ratio))
-        outside = np.flatnonzero(ratio > 1.0)
+        outside = np.flatnonzero(errors > 0.0)
         if outside.size == 0:
             continue
         i, j = int(outside[0]), int(np.argmax(ratio))
@@ -295,7 +366,7 @@ def compare_tables(scenario: str, reference: SignalTable, actual: SignalTable,
             reference=float(ref[i]), difference=float(difference[i]), band=float(width[i]),
             worst_time=float(ref_time[j]), worst_difference=float(difference[j]),
             worst_ratio=float(ratio[j])))
-    return ScenarioComparison(scenario, tuple(problems), tuple(deviations), worst)
+    return ScenarioComparison(scenario, tuple(problems), tuple(deviations), worst, funnels)
 
 
 def _scenario_names(names: Iterable[str] | None) -> list[str]:

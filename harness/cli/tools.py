@@ -18,7 +18,18 @@ def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
     from ..scenario_regression import check_scenario, scenario_files, update_scenario, \
         with_references
 
+    from ..regression_report import REPORT_INDEX, refuse_existing, write_html_report, write_junit
+
     directory = Path(args.dir) if args.dir is not None else None
+    if args.update and (args.report is not None or args.junit is not None):
+        from ..errors import InputError
+
+        raise InputError("--report and --junit report a comparison; they do not go with --update")
+    # Refused before any work: an existing page or XML file without --overwrite.
+    if args.report is not None:
+        refuse_existing(Path(args.report) / REPORT_INDEX, args.overwrite, "--report")
+    if args.junit is not None:
+        refuse_existing(Path(args.junit), args.overwrite, "--junit")
     files = with_references(scenario_files(Path(args.scenarios)))
     if args.scenario is None:
         packaged, chosen_files = None, files
@@ -49,6 +60,10 @@ def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
                       for c in report.comparisons},
         "failures": report.messages(),
     }
+    if args.report is not None:
+        result["report"] = str(write_html_report(report, Path(args.report), args.overwrite))
+    if args.junit is not None:
+        result["junit"] = str(write_junit(report, Path(args.junit), args.overwrite))
     if report.passed:
         return result
     emit(result, args.json, _regression_text)
@@ -69,6 +84,9 @@ def _regression_text(result: dict[str, Any]) -> str:
             lines.append(f"{status} {name:<22} every signal equals its reference exactly")
         else:
             lines.append(f"{status} {name:<22} worst signal {worst[0]} at {worst[1]:.2g}x its band")
+    for key in ("report", "junit"):
+        if key in result:
+            lines.append(f"wrote {result[key]}")
     return "\n".join(lines)
 
 
@@ -103,6 +121,13 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scenarios", default=defaults.SCENARIO_DIRECTORY, metavar="DIR",
                    help="also check every scenario file in DIR with a [regression] reference "
                         "(none if DIR does not exist)")
+    p.add_argument("--report", default=None, metavar="DIR",
+                   help="write DIR/index.html: every failing signal against its funnel "
+                        "(reference, actual, abs + rel |reference|), a PNG each")
+    p.add_argument("--junit", default=None, metavar="FILE",
+                   help="write JUnit XML: one testsuite, a testcase per scenario and signal")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --report page or --junit file")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_regression, text=_regression_text)
