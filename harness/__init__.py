@@ -52,6 +52,9 @@ _EXPORTS = {
     # sweeps
     "SweepGrid": "harness.sweeps.spec", "run_sweep": "harness.sweeps.run",
     "closed_path_amplitudes": "harness.sweeps.closed_paths",
+    # scenario files (sleigh run)
+    "load_scenario": "harness.scenarios.spec", "run_scenario": "harness.scenarios.run",
+    "Scenario": "harness.scenarios.spec", "ScenarioResult": "harness.scenarios.run",
     # reinforcement learning
     "SleighEnv": "harness.environment",
 }
