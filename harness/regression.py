@@ -13,26 +13,15 @@ why the numbers are what they are).  ``update_references`` rewrites the CSVs
 deliberately (``sleigh regression --update``).
 
 The comparison is a tolerance funnel, as in Modelica's library tests (csv-compare, and LBL's
-``pyfunnel``, which BuildingsPy uses): around each reference sample ``(t_i, y_i)`` the
-funnel spans ``[y_i - w_i, y_i + w_i]``, its bounds joined linearly from sample to sample, and a
-signal fails where the actual curve leaves it (:func:`funnel`, :func:`funnel_errors`).  The
-choice, against calling pyfunnel itself:
-
-* pyfunnel's funnel is the envelope of rectangles of half-widths ``(tol_x, tol_y)`` around
-  the reference points.  Here ``tol_x = 0``: the actual samples are taken at the reference's
-  own times (the same communication points, checked to 1e-9 s), so no time tolerance is
-  needed and the rectangles reduce to vertical segments;
-* pyfunnel's ``tol_y`` is ``max(atoly, ltoly |y_i|, rtoly range(y))``; here it is today's band
-  ``w_i = abs + rel |y_i|`` (a sum), so that the committed bands keep their meaning.  The two
-  coincide when ``abs`` or ``rel`` is 0 (``atoly = abs``, ``ltoly = rel``; tests check the
-  bounds against pyfunnel's own ``lowerBound.csv``/``upperBound.csv``); otherwise pyfunnel
-  with ``atoly = abs, ltoly = rel`` is stricter by at most a factor 2;
-* the funnel is computed here with numpy: pyfunnel's binary (linux64, win64, darwin64 only)
-  writes five CSVs per signal into a folder of its own, outside :mod:`harness.fileio`.
-
-``sleigh regression --report DIR`` draws every failing signal (reference, actual, funnel)
-into ``DIR/index.html`` and ``--junit FILE`` writes JUnit XML
-(:mod:`harness.regression_report`).
+``pyfunnel``, which BuildingsPy uses): around each reference sample ``y_i`` the funnel spans
+``y_i -/+ w_i``, its bounds joined linearly, and a signal fails where the actual curve leaves it
+(:func:`funnel`, :func:`funnel_errors`).  It is pyfunnel's funnel with no time tolerance (the
+actual samples are taken at the reference's own times, checked to 1e-9 s) and with today's band
+``w_i = abs + rel |y_i|`` as its y tolerance, where pyfunnel takes ``max(atoly, ltoly |y_i|)``:
+the two coincide when ``abs`` or ``rel`` is 0 (tests check the bounds against pyfunnel's
+own); otherwise pyfunnel is stricter by at most 2x.  Computed here with numpy rather than by
+pyfunnel's binary, which writes five CSVs per signal outside :mod:`harness.fileio`
+(``docs/scenarios.md``, "Regression").  Reports: :mod:`harness.regression_report`.
 
 A failure names the scenario, the signal, the first time it left its band and by how
 much, and the worst excursion, e.g.::
