@@ -33,6 +33,10 @@ modes.  ``mean_step(tau^2)`` [N^2 m^2] is exact: ``tau^2`` in the torque mode,
 ``A^2/2 + T_I^2`` over a forcing period.  Episodes are never terminated; they are
 truncated when the time reaches ``max_duration`` [s].
 
+Registered with Gymnasium as ``harness/Sleigh-v0`` (:data:`ENV_ID`) when this module is
+imported, so ``gymnasium.make("harness.environment:harness/Sleigh-v0", action_mode="forcing")``
+works from a fresh interpreter.
+
 ``reset(seed=..., options=...)`` starts from rest at the origin with the heading drawn
 uniformly in ``[-initial_heading_spread, initial_heading_spread]`` from the seeded
 generator; ``options`` may give ``initial_state`` (a prefix of
@@ -54,12 +58,14 @@ from .errors import InputError
 from .fmu.plant import OUTPUT_NAMES, Plant, Tolerances, open_plant
 from .parameters import SleighParameters
 
-__all__ = ["SleighEnv", "OBSERVATION_NAMES", "ACTION_MODES", "heading_speed_reward"]
+__all__ = ["SleighEnv", "OBSERVATION_NAMES", "ACTION_MODES", "ENV_ID", "heading_speed_reward"]
 
 #: The observation vector's entries, in order (SI units).
 OBSERVATION_NAMES = ("u", "omega", "theta", "x", "y", "phi_dot", "theta_mean", "net_speed",
                      "heading_error")
 ACTION_MODES = ("torque", "forcing")
+#: The environment's Gymnasium id.
+ENV_ID = "harness/Sleigh-v0"
 _OPTION_KEYS = ("initial_state", "target_heading", "target_speed")
 _INDEX = {name: OUTPUT_NAMES.index(name) for name in OUTPUT_NAMES}
 
@@ -274,3 +280,7 @@ class SleighEnv(gymnasium.Env):
                 "mean_square_torque": mean_square_torque,
                 "target_heading": self._episode_targets[0],
                 "target_speed": self._episode_targets[1]}
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=ENV_ID, entry_point="harness.environment:SleighEnv")

@@ -173,3 +173,16 @@ def test_the_environment_is_exported_lazily():
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                          text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_gymnasium_make_builds_it_from_its_id():
+    """``gymnasium.make`` with the module-qualified id imports and builds it in a fresh
+    interpreter (keyword arguments passed through)."""
+    code = ("import gymnasium\n"
+            "env = gymnasium.make('harness.environment:harness/Sleigh-v0', action_mode='forcing')\n"
+            "observation, _ = env.reset(seed=3)\n"
+            "print(type(env.unwrapped).__name__, env.unwrapped.action_mode, observation.shape)\n"
+            "env.close()\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.split() == ["SleighEnv", "forcing", "(9,)"]
