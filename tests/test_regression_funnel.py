@@ -4,6 +4,7 @@ bounds and errors of LBL's pyfunnel itself where the definitions coincide, and
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import subprocess
 import xml.etree.ElementTree as ElementTree
@@ -36,6 +37,8 @@ def test_the_funnel_of_a_hand_computed_case():
     assert (deviation.time, deviation.worst_time) == (1.0, 1.0)  # 0.7/0.6 > 1.2/1.1
 
 
+@pytest.mark.skipif(os.environ.get("SLEIGH_SANITIZED") == "1",
+                    reason="pyfunnel's own binary is not the code under ./build.sh sanitize")
 @pytest.mark.parametrize("band", [Band(1e-3, 0.0), Band(0.0, 1e-2)])
 def test_the_funnel_is_pyfunnels_where_the_definitions_coincide(tmp_path, band):
     """With abs or rel zero, pyfunnel's tolerance max(atoly, ltoly |y|) is the band abs + rel
