@@ -155,6 +155,10 @@ build_controller() {
 # The turn as an SSP system: both FMUs under resources/ (issue 12).
 build_ssp() {
     .venv/bin/python -m harness.system.turn --plant "$FMU" --controller "$CTRL_FMU" --out "$SSP"
+    # The SSP and the FMI 3.0 controller are package data too (sleigh system outside the tree).
+    for file in "$SSP" "$CTRL_FMU3"; do
+        if ! cmp -s "$file" "harness/data/$(basename "$file")"; then cp "$file" "harness/data/$(basename "$file")"; fi
+    done
 }
 
 build_fmu() {

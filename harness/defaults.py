@@ -133,6 +133,8 @@ MASTER_LIBRARY_ENVIRONMENT_VARIABLE = "SLEIGH_MASTER_LIB"
 #: File names of the controller FMU and of the native master packaged in ``harness/data/``.
 CONTROLLER_FMU_FILE_NAME = "SleighController.fmu"
 MASTER_LIBRARY_STEM = "sleigh_master"
+#: The turn's SSP archive packaged in ``harness/data/`` (``sleigh system``'s default archive).
+SSP_FILE_NAME = "SleighTurn.ssp"
 #: Closed-loop engines of the turn: the native master with the controller FMU, or the
 #: Python controllers through run_closed_loop; None chooses native when it is available.
 TURN_ENGINES = ("native", "python")

@@ -6,7 +6,7 @@ same FMU binary, and the start-up of whole ``sleigh`` processes (part of ``sleig
   engine (the Python controllers, ``harness_us``), on the native engine (the controller
   FMU and the plant stepped by the native master of :mod:`harness.native`, ``native_us``:
   the whole ``run_turn`` call, resets and metrics included; ``native_master_us``: the one C
-  call of the loop alone), and ``fmu/tests_c/turn_loop.c`` (compiled here with the system C
+  call of the loop alone), and ``harness/data/bench/turn_loop.c`` (compiled here with the system C
   compiler and fmpy's FMI headers, run on the ``.so`` unpacked from the same FMU,
   ``c_us``).  Runs are interleaved (Python, native, C, Python, ...) so that all see the
   same machine load; medians are reported with the load average before and after.  The C
@@ -27,6 +27,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -41,20 +42,39 @@ __all__ = ["closed_loop_against_c", "startup_times", "speed_table", "TARGET_RATI
 TARGET_RATIO = 3.0
 TARGET_TURN_S = 0.4
 TARGET_HELP_S = 0.2
-C_SOURCE = Path(__file__).resolve().parents[1] / "fmu" / "tests_c" / "turn_loop.c"
+#: The C sources of the bench's reference loops: package data (shipped in the wheel), compiled
+#: at run time with the system C compiler (``$CC``, else ``cc``) and fmpy's FMI headers.
+C_SOURCE_FOLDER = Path(str(resources.files("harness") / "data" / "bench"))
+C_SOURCE = C_SOURCE_FOLDER / "turn_loop.c"
+
+
+def check_reference_loops(*sources: Path) -> Path:
+    """The FMI headers folder, once the C reference loops ``sources`` (default: both of the
+    bench's) and a C compiler are found; HarnessError with one line before any work if not
+    (``sleigh bench`` calls it first)."""
+    import fmpy
+
+    for source in sources or (C_SOURCE, C_SOURCE_FOLDER / "shooting_loop.c"):
+        if not source.is_file():
+            raise HarnessError(f"the C reference loop {source} is not there (reinstall the "
+                               "harness)")
+    compiler = os.environ.get("CC", "cc")
+    if shutil.which(compiler) is None:
+        raise HarnessError(f"sleigh bench compares with C loops it compiles: no C compiler "
+                           f"{compiler!r} found (install one, or set $CC)")
+    headers = Path(fmpy.__file__).parent / "c-code"
+    if not (headers / "fmi2Functions.h").is_file():
+        raise HarnessError(f"fmpy's FMI headers are not there ({headers}): the C reference "
+                           "loops cannot be compiled")
+    return headers
 
 
 def compile_reference_loop(source: Path, folder: Path) -> Path:
-    """A C reference loop of the bench (``fmu/tests_c/*.c``), built into ``folder`` with the
-    system C compiler and fmpy's FMI headers; HarnessError with one line if it cannot be."""
-    import fmpy
-
-    if not source.is_file():
-        raise HarnessError(f"the C reference loop needs the source tree ({source} not found)")
+    """A C reference loop of the bench (``harness/data/bench/*.c``), built into ``folder``
+    with the system C compiler and fmpy's FMI headers; HarnessError with one line if it
+    cannot be."""
+    headers = check_reference_loops(source)
     compiler = os.environ.get("CC", "cc")
-    if shutil.which(compiler) is None:
-        raise HarnessError(f"no C compiler {compiler!r} for the C reference loop {source.name}")
-    headers = Path(fmpy.__file__).parent / "c-code"
     binary = folder / source.stem
     done = subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
                            f"-I{headers}", "-o", str(binary), str(source), "-ldl", "-lm"],
@@ -195,7 +215,7 @@ def speed_table(closed_loop: dict[str, Any], startup: dict[str, Any]) -> list[st
         "(run_turn: Python controllers)",
         *native,
         f"{'  closed loop per step, C over the same .so':<44}{c['c_us']:9.2f} us "
-        "(fmu/tests_c/turn_loop.c)",
+        "(harness/data/bench/turn_loop.c)",
         f"{'  ratio python engine / C':<44}{c['ratio']:9.2f}",
         *ratios,
         f"{'  |theta_mean(end)| python - C':<44}{c['theta_mean_difference_rad']:9.1e} rad",

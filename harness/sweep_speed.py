@@ -2,7 +2,7 @@
 
 * ``shooting``: :func:`harness.analysis.limit_cycle.find_limit_cycle` per ``(A, Omega)``
   point (one reused plant, no harmonic balance, as a sweep's worker does) against the same
-  shooting written in C, ``fmu/tests_c/shooting_loop.c`` (compiled here with the system C
+  shooting written in C, ``harness/data/bench/shooting_loop.c`` (compiled here with the system C
   compiler and fmpy's FMI headers, run on the ``.so`` unpacked from the same FMU), over the
   same points.  Runs are interleaved (Python, C, Python, C, ...) so that both see the same
   machine load; medians per point are reported with the load average, the forcing periods
@@ -36,7 +36,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import HarnessError
-from .speed import compile_reference_loop
+from .speed import C_SOURCE_FOLDER, compile_reference_loop
 
 __all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_speed_table",
            "TARGET_RATIO", "SCALING_COUNTS"]
@@ -56,7 +56,7 @@ SCALING_COUNTS = (1_000, 10_000, 100_000)
 SCALING_A_LO, SCALING_A_HI = 0.01, 1.0
 SCALING_OMEGA_LO, SCALING_OMEGA_HI = 15.0, 20.0
 SCALING_OMEGAS = 100
-C_SOURCE = Path(__file__).resolve().parents[1] / "fmu" / "tests_c" / "shooting_loop.c"
+C_SOURCE = C_SOURCE_FOLDER / "shooting_loop.c"
 
 
 def fig9_points(resolution: tuple[int, int] = (41, 40)) -> list[tuple[float, float]]:

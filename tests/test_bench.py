@@ -40,3 +40,26 @@ def test_c_turn_loop_agrees_with_the_harness(fmu_path):
                                  "help_target_s": 0.2})
     assert any(line.startswith("  ratio native engine / C (target <= 3)") for line in lines)
     assert any("native master alone" in line for line in lines)
+
+
+def test_bench_without_a_c_compiler_stops_before_any_work(tmp_path):
+    """The bench compiles its C reference loops (package data, harness/data/bench/) at run
+    time: without a compiler it says so in one line, exit 2, before measuring anything (the
+    measurements before the C comparison take 17-40 s)."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    environment = dict(os.environ, CC=str(tmp_path / "no-such-cc"))
+    start = time.monotonic()
+    done = subprocess.run([sys.executable, "-m", "harness", "bench", "--no-sweep"],
+                          cwd=tmp_path, env=environment, capture_output=True, text=True,
+                          timeout=120)
+    elapsed = time.monotonic() - start
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.strip().splitlines() == [
+        f"sleigh bench: error: sleigh bench compares with C loops it compiles: no C compiler "
+        f"'{tmp_path / 'no-such-cc'}' found (install one, or set $CC)"]
+    assert elapsed < 10.0, elapsed
+    assert list(tmp_path.iterdir()) == []

@@ -145,6 +145,22 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     assert len(bad.stderr.strip().splitlines()) == 1 and "missing.ssp" in bad.stderr
 
 
+
+def test_sleigh_system_defaults_to_the_packaged_archive_in_any_folder(tmp_path, turn):
+    """Without --ssp, `sleigh system` runs the turn's archive packaged in harness/data/ (not
+    dist/SleighTurn.ssp relative to the working folder), from a folder outside the tree."""
+    from harness.system.turn import default_ssp_path
+
+    packaged = default_ssp_path()
+    assert packaged.parent == ROOT / "harness" / "data"
+    assert packaged.read_bytes() == SSP_PATH.read_bytes()
+    done = subprocess.run([sys.executable, "-m", "harness", "system", "--json"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["heading_final"] == pytest.approx(turn.heading_final,
+                                                                     abs=1e-10)
+    assert list(tmp_path.iterdir()) == []
+
 @no_libcosim_under_sanitizers
 def test_the_readme_runs_the_turn_in_libcosim_in_three_lines():
     readme = (ROOT / "README.md").read_text()

@@ -47,6 +47,9 @@ def test_the_wheel_holds_every_module_and_the_package_data(installed):
     modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "harness").rglob("*.py")}
     assert modules <= names, sorted(modules - names)
     for data in ("harness/data/ChaplyginSleigh.fmu", "harness/data/ChaplyginSleigh-fmi3.fmu",
+                 "harness/data/SleighController.fmu", "harness/data/SleighController-fmi3.fmu",
+                 "harness/data/SleighTurn.ssp", "harness/data/bench/turn_loop.c",
+                 "harness/data/bench/shooting_loop.c", "harness/data/bench/bench_common.h",
                  "harness/data/regression/turn.csv", "harness/data/regression/tolerances.json"):
         assert data in names, data
 

@@ -1,4 +1,5 @@
-"""Command ``system``: run an SSP system (the turn, ``dist/SleighTurn.ssp``) with a master."""
+"""Command ``system``: run an SSP system (by default the turn's, ``SleighTurn.ssp``, packaged
+with the harness) with a master."""
 from __future__ import annotations
 
 import argparse
@@ -33,7 +34,10 @@ def _write(out: Path, run, result: dict[str, Any]) -> None:
 def _system(args: argparse.Namespace) -> dict[str, Any]:
     from ..system.compare import compare_masters
     from ..system.masters import run_fmpy, run_harness, run_libcosim, turn_metrics
+    from ..system.turn import default_ssp_path
 
+    if args.ssp is None:
+        args.ssp = default_ssp_path()
     if args.master == "all":
         result = compare_masters(args.ssp, repeats=args.repeats)
         if args.out is not None:
@@ -81,7 +85,9 @@ def _system_text(result: dict[str, Any]) -> str:
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("system", help="run an SSP system (the turn as two FMUs) with a master")
-    p.add_argument("--ssp", type=Path, default=Path("dist/SleighTurn.ssp"), help="the SSP archive")
+    p.add_argument("--ssp", type=Path, default=None,
+                   help="the SSP archive (default: the turn's, SleighTurn.ssp, packaged with "
+                        "the harness)")
     p.add_argument("--master", choices=("harness", "libcosim", "fmpy", "all"), default="harness",
                    help="who steps the FMUs (all: every master side by side, with costs)")
     p.add_argument("--exchange", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",

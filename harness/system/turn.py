@@ -1,6 +1,7 @@
 """The paper's turn (Section 6.2) as an SSP system: the plant FMU, the controller FMU, the
 three connections and the turn's parameters (:func:`turn_system`), written to
-``dist/SleighTurn.ssp`` by ``build.sh`` (``python -m harness.system.turn``).
+``dist/SleighTurn.ssp`` by ``build.sh`` (``python -m harness.system.turn``) and copied into
+``harness/data/`` (shipped in the wheel: :func:`default_ssp_path`).
 
 The feedforward amplitude is computed here (harmonic balance (16)+(23) for ``vnet``, or
 ``TurnConfig.amplitude``) and written into the controller's parameter values: the
@@ -15,9 +16,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
+from importlib import resources
 from pathlib import Path
 from typing import Mapping
 
+from .. import defaults
 from ..fmu.plant import Tolerances
 from ..parameters import SleighParameters
 from ..simulation.turn import TurnConfig
@@ -25,12 +28,19 @@ from ..errors import SspError
 from .ssp import (BASE_UNITS, CONTROLLER_CONNECTORS, PLANT_CONNECTORS, Component, Connection,
                   SystemDescription, Unit, write_ssp)
 
-__all__ = ["turn_system", "write_turn_ssp", "with_fmu_units", "fmu_units", "PLANT_SOURCE",
+__all__ = ["turn_system", "write_turn_ssp", "default_ssp_path", "with_fmu_units", "fmu_units", "PLANT_SOURCE",
            "CONTROLLER_SOURCE", "LAW_INTEGRAL"]
 
 PLANT_SOURCE = "resources/ChaplyginSleigh.fmu"
 CONTROLLER_SOURCE = "resources/SleighController.fmu"
 LAW_INTEGRAL = 1
+
+
+def default_ssp_path() -> Path:
+    """The turn's SSP archive packaged as data of the ``harness`` package (``harness/data/``,
+    copied there by ``./build.sh`` and shipped inside the wheel): ``sleigh system``'s
+    default, wherever it is run from."""
+    return Path(str(resources.files("harness") / "data" / defaults.SSP_FILE_NAME))
 
 
 def turn_system(config: TurnConfig = TurnConfig(),
