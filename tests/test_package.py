@@ -261,12 +261,12 @@ def test_a_closed_plant_refuses_every_call(which, request):
             call()
 
 
-def test_the_readme_layout_table_matches_the_tree():
-    """Every path the README's layout table names exists, and every harness module or
-    subpackage is named there."""
+def test_the_layout_table_matches_the_tree():
+    """Every path the layout table of docs/architecture.md names exists, and every harness
+    module or subpackage is named there."""
     import re
 
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "architecture.md").read_text()
     table = readme.split("## Layout", 1)[1].split("\n## ", 1)[0]
     named = set()
     for cell in re.findall(r"^\| ([^|]+) \|", table, flags=re.M):
@@ -280,12 +280,12 @@ def test_the_readme_layout_table_matches_the_tree():
                 else:
                     candidates = [expanded]
                 for candidate in candidates:
-                    assert (ROOT / candidate).exists(), f"README names {candidate}, not in the tree"
+                    assert (ROOT / candidate).exists(), f"docs/architecture.md names {candidate}, not in the tree"
     for item in sorted(PACKAGE.iterdir()):
         if item.name.startswith("__") or item.suffix not in ("", ".py") or item.name == "data":
             continue
         label = f"harness/{item.name}/" if item.is_dir() else f"harness/{item.name}"
-        assert any(label in path for path in named), f"README's layout does not name {label}"
+        assert any(label in path for path in named), f"docs/architecture.md's layout does not name {label}"
 
 
 def test_no_link_in_the_tree_leads_back_up():
