@@ -6,6 +6,9 @@
 #   ./build.sh test        ... then run the whole test suite
 #   ./build.sh bench       ... then run the benchmarks
 #   ./build.sh wheel       ... then write the wheel (harness + both FMUs) to dist/
+#   ./build.sh docs        the documentation site with the API reference from the
+#                          docstrings (MkDocs + mkdocstrings, warnings as errors)
+#                          into build/site/; installs the docs extra if missing
 #   ./build.sh sanitize    build both FMUs with AddressSanitizer and
 #                          UndefinedBehaviorSanitizer into build/sanitize/ and
 #                          run the test suite against them (extra args: pytest's)
@@ -187,6 +190,17 @@ build_wheel() {
     rm -f dist/chaplygin_sleigh-*.whl
     .venv/bin/python -m pip wheel --quiet --no-deps -w dist . >&2
     log "wrote $(ls dist/chaplygin_sleigh-*.whl)"
+}
+
+# The documentation site (mkdocs.yml) into build/site/, every warning an error.
+build_docs() {
+    if [ ! -f .venv/.installed-docs ] || [ pyproject.toml -nt .venv/.installed-docs ]; then
+        log "installing the documentation tools (the docs extra)"
+        .venv/bin/python -m pip install --quiet -e '.[test,docs]'
+        touch .venv/.installed-docs
+    fi
+    .venv/bin/mkdocs build --strict --quiet
+    log "wrote build/site/index.html (API reference: build/site/api.html)"
 }
 
 # The Rust fmi crate's check of every model description (tests/helpers/fmi_crate.py) runs
@@ -517,12 +531,13 @@ main() {
         test) setup_venv; build_fmu; ensure_libclang_for_cargo; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
         wheel) setup_venv; build_fmu; build_wheel ;;
+        docs) setup_venv; build_docs ;;
         sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
         cross) setup_venv; build_fmu; run_cross ;;
         clean) rm -rf build dist ;;
-        *) echo "usage: ./build.sh [build|reproduce|test|bench|wheel|sanitize|valgrind|fuzz [seconds]|cross|clean]" >&2; exit 2 ;;
+        *) echo "usage: ./build.sh [build|reproduce|test|bench|wheel|docs|sanitize|valgrind|fuzz [seconds]|cross|clean]" >&2; exit 2 ;;
     esac
 }
 

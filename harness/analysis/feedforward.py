@@ -169,6 +169,17 @@ def solve_feedforward(
     Raises:
         FeedforwardError: invalid input, no convergence, or ``vnet`` not reached for
             ``|A| <= max_amplitude``.
+
+    Examples:
+        The paper's Section 5: the amplitude ``A`` [N m] that drives the sleigh at
+        ``v_net = 0.2`` m/s with ``Omega = 1`` rad/s (the paper prints -1.1403).
+
+        >>> from harness import solve_feedforward
+        >>> feedforward = solve_feedforward(0.2, 1.0)
+        >>> round(feedforward.amplitude, 5)
+        -1.14033
+        >>> round(feedforward.u_mean, 4), round(feedforward.vnet_predicted, 12)
+        (0.2106, 0.2)
     """
     v = validation.positive(vnet, "vnet", FeedforwardError, " m/s")
     frequency = validation.positive(forcing_frequency, "omega", FeedforwardError, " rad/s")

@@ -743,6 +743,17 @@ def solve_harmonic_balance(
 
     Raises:
         HarmonicBalanceError: invalid input or no convergence.
+
+    Examples:
+        The paper's Section 4 case, ``A = 2`` N m at ``Omega = 1`` rad/s: the mean speed
+        ``u_c`` [m/s] and the first harmonics of ``u`` and ``omega`` of (16a)-(16e).
+
+        >>> from harness import solve_harmonic_balance
+        >>> cycle = solve_harmonic_balance(2.0, 1.0)
+        >>> round(cycle.u_mean, 4)
+        0.6341
+        >>> [round(float(c), 4) for c in (*cycle.u_harmonics[0], *cycle.omega_harmonics[0])]
+        [0.1103, 0.1071, 0.2069, -0.7689]
     """
     a = validation.finite(amplitude, "amplitude", HarmonicBalanceError)
     frequency = _validate_omega(forcing_frequency)

@@ -195,8 +195,12 @@ class CycleSamples:
     """``N + 1`` uniform samples ``t_j = j T / N``, ``j = 0..N``, of one period (endpoint included).
 
     Attributes:
-        t: time [s]; u [m/s]; w [rad/s]; theta [rad]; x, y [m], starting from
-        ``theta = x = y = 0`` at ``t = 0``.
+        t: time [s].
+        u: speed [m/s].
+        w: yaw rate [rad/s].
+        theta: heading [rad], starting from ``theta = 0`` at ``t = 0``.
+        x: position [m], starting from ``x = 0`` at ``t = 0``.
+        y: position [m], starting from ``y = 0`` at ``t = 0``.
     """
 
     t: NDArray[np.float64]

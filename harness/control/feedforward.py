@@ -25,6 +25,12 @@ def sample_interpolating_derivatives(torque: Callable[[float], float], t: float,
     For a signal known ahead (the feedforward sinusoid) this beats the exact
     Taylor derivatives: the quadratic's error integrates to O(h^5) over the
     step, the Taylor polynomial's to O(h^4).
+
+    Examples:
+        A quadratic torque is reproduced exactly (value, rate, acceleration):
+
+        >>> sample_interpolating_derivatives(lambda t: t * t, 1.0, 0.5)
+        (1.0, 2.0, 2.0)
     """
     f0 = torque(t)
     f1 = torque(t + 0.5 * step)

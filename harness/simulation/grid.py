@@ -35,6 +35,15 @@ def communication_grid(duration: float, step: float,
 
     The breakpoints are taken in increasing order and merged with the base grid in one
     pass (a binary search per breakpoint): O(steps + breakpoints log steps).
+
+    Examples:
+        >>> from harness import communication_grid
+        >>> communication_grid(1.0, 0.25).tolist()
+        [0.0, 0.25, 0.5, 0.75, 1.0]
+        >>> communication_grid(1.0, 0.25, breakpoints=(0.6,)).tolist()
+        [0.0, 0.25, 0.5, 0.6, 0.75, 1.0]
+        >>> communication_grid(1.0, 0.3).tolist()  # the last step ends at the duration
+        [0.0, 0.3, 0.6, 0.8999999999999999, 1.0]
     """
     steps = duration / step
     if not steps <= defaults.MAX_LOOP_STEPS:

@@ -120,7 +120,7 @@ class TurnResult:
         settling_time: time after turn_time [s] from which theta_mean stays within
             2 % of the step of theta_after (linear interpolation between samples); NaN if
             it never settles within the run.
-        vnet: net speed (12) over the last period [duration - T, duration] [m/s].
+        vnet: net speed (12) over the last period, from duration - T to duration [m/s].
         peak_integral_torque: max |T_I| over the whole run [N m] (the start-up transient).
         peak_integral_torque_after_turn: max |T_I| for t >= turn_time [N m].
         final_integral_torque: T_I at the end [N m].
