@@ -99,3 +99,17 @@ def test_installed_wheel_reports_a_missing_fmu_in_one_line(installed, tmp_path):
     assert done.stderr.strip().splitlines() == [
         f"sleigh turn: error: FMU not found: {tmp_path / 'missing.fmu'} (run ./build.sh to "
         "build it, or pass --fmu)"]
+
+
+def test_installed_wheel_compiles_the_bench_c_loops(installed, tmp_path):
+    """`sleigh bench` outside the tree: its C reference loops are package data of the wheel
+    and compile there (with the system C compiler), not looked up in a source tree."""
+    code = ("import sys, tempfile; from pathlib import Path; import harness.speed as s, "
+            "harness.sweep_speed as w; print(s.C_SOURCE); "
+            "[print(s.compile_reference_loop(c, Path(sys.argv[1]))) for c in (s.C_SOURCE, w.C_SOURCE)]")
+    done = _run([str(installed / "python"), "-c", code, str(tmp_path)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    source, *binaries = done.stdout.split()
+    assert not source.startswith(str(ROOT)) and "site-packages" in source, source
+    assert [Path(b).name for b in binaries] == ["turn_loop", "shooting_loop"]
+    assert all(os.access(b, os.X_OK) for b in binaries)
