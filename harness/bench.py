@@ -251,12 +251,8 @@ def _matching_tolerance(turn_config: TurnConfig, amplitude: float, grid: NDArray
 
 
 def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
-    """Run all measurements; a JSON-ready dict (see the module docstring for the keys).
-
-    The C reference loops are compiled at run time: without a C compiler this raises
-    :class:`~harness.errors.HarnessError` before any measurement."""
+    """All measurements, a JSON-ready dict (module docstring); first, the C loops' compiler."""
     from .speed import check_reference_loops
-
     check_reference_loops()
     fmu_path = Path(config.fmu_path) if config.fmu_path is not None else default_fmu_path()
     amplitude = config.turn.resolved_amplitude()

@@ -6,8 +6,6 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import pytest
-
 from helpers.paths import ROOT
 
 MODULES = sorted(path.relative_to(ROOT).as_posix()
