@@ -171,3 +171,19 @@ def test_the_wheel_commands_run_as_written_outside_the_tree(clone, tmp_path):
     assert sorted(p.name for p in home.iterdir() if not p.name.startswith(".")) == [
         bin_dir.parent.name], "a command wrote into ~"
     assert "heading_final" in done.stdout or "period-mean heading" in done.stdout
+
+
+def test_the_readme_is_for_users():
+    """The README cites the paper by its DOI (a clone has no copy of it), names no issue and no
+    internals (those are in docs/), and every local file it links to exists."""
+    text = README.read_text()
+    assert "10.1007/s11071-018-4230-1" in text and "Nonlinear Dynamics (2018)" in text
+    for internal in ("shared/paper", "glue", "mask table"):
+        assert internal not in text, internal
+    assert not re.search(r"\bissues? #?\d+", text, re.I)
+    assert len(text) < 12_000, len(text)
+    # The tutorial notebook and the Gymnasium page come with their own features: linked
+    # already, checked here as soon as they are in the tree.
+    coming = {"docs/tutorial.ipynb", "docs/gym.md"}
+    for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", text):
+        assert (ROOT / target).exists() or target in coming, target
