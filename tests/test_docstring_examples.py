@@ -3,10 +3,16 @@
 so an example added anywhere is run, and a wrong one fails."""
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
+import pytest
+
 from helpers.paths import ROOT
+
+pytestmark = pytest.mark.skipif(os.environ.get("SLEIGH_SANITIZED") == "1",
+                                reason="documentation, not memory: not under ./build.sh sanitize")
 
 MODULES = sorted(path.relative_to(ROOT).as_posix()
                  for path in (ROOT / "harness").rglob("*.py") if ">>> " in path.read_text())
