@@ -251,7 +251,9 @@ def _matching_tolerance(turn_config: TurnConfig, amplitude: float, grid: NDArray
 
 
 def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
-    """Run all measurements; a JSON-ready dict (see the module docstring for the keys)."""
+    """All measurements, a JSON-ready dict (module docstring); first, the C loops' compiler."""
+    from .speed import check_reference_loops
+    check_reference_loops()
     fmu_path = Path(config.fmu_path) if config.fmu_path is not None else default_fmu_path()
     amplitude = config.turn.resolved_amplitude()
     turn_config = replace(config.turn, amplitude=amplitude)
