@@ -146,9 +146,14 @@ def test_plant_directional_derivative_matches_the_equations(fmu_path):
 
 
 def test_plant_errors_carry_the_fmus_own_message(fmu_path, capfd):
-    """SleighParameters allows I_r = 0, the FMU does not: its message, one line, nothing on
-    stdout (fmpy's default logger would print it there)."""
-    with open_plant(fmu_path, parameters=SleighParameters(rotor_inertia=0.0)) as plant:
+    """A parameter set the FMU refuses (I_r = 0; SleighParameters refuses it too, so a plain
+    object with the same attributes carries it past the Python check): the FMU's message,
+    one line, nothing on stdout (fmpy's default logger would print it there)."""
+    from dataclasses import asdict
+    from types import SimpleNamespace
+
+    refused = SimpleNamespace(**{**asdict(SleighParameters()), "rotor_inertia": 0.0})
+    with open_plant(fmu_path, parameters=refused) as plant:
         with pytest.raises(PlantError) as info:
             plant.reset()
         assert "I_r" in str(info.value) and "\n" not in str(info.value)

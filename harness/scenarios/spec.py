@@ -37,7 +37,7 @@ from typing import Any, Mapping
 from .. import defaults
 from ..errors import INTERRUPTS, ScenarioError
 from ..fileio import temporary_name_bytes
-from ..parameters import SleighParameters
+from ..parameters import FMU_NAMES, POSITIVE_FIELDS, SleighParameters
 
 __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
            "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES"]
@@ -46,8 +46,7 @@ __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings
 OUTPUT_SUFFIXES = (".csv", ".png", ".json")
 #: The built-in heading laws (anything else must be "package.module:Class").
 LAWS = ("integral", "pd", "none")
-_PARAMETER_KEYS = {"m": "mass", "I": "inertia", "I_r": "rotor_inertia", "b": "wheel_offset",
-                   "c": "damping"}
+_PARAMETER_KEYS = {key: attribute for attribute, key in FMU_NAMES.items()}  # m -> mass, ...
 _KEYS: dict[str, tuple[str, ...]] = {
     "scenario": ("name", "duration", "step", "fmu"),
     "plant": tuple(_PARAMETER_KEYS),
@@ -225,7 +224,7 @@ def _check_keys(file: str, document: Mapping[str, Any]) -> None:
 def _parameters(reader: _Reader, base: SleighParameters) -> SleighParameters:
     values = {}
     for key, attribute in _PARAMETER_KEYS.items():
-        strictly = key == "m"
+        strictly = attribute in POSITIVE_FIELDS   # the C model's rules (m, I_r > 0)
         values[attribute] = reader.number(key, getattr(base, attribute), minimum=0.0,
                                           strictly=strictly)
     return SleighParameters(**values)
