@@ -25,7 +25,8 @@ from ..fmu.plant import Plant, open_plant
 from .feedforward import FeedforwardSolution, solve_feedforward
 from .limit_cycle import LimitCycle, find_limit_cycle
 
-__all__ = ["ExactFeedforward", "solve_exact_feedforward", "truncation_estimate"]
+__all__ = ["ExactFeedforward", "solve_exact_feedforward", "truncation_estimate",
+           "truncation_warning"]
 
 #: Secant iterations allowed.
 MAX_SECANT_ITERATIONS = 30
@@ -75,6 +76,19 @@ def truncation_estimate(hb: FeedforwardSolution, plant: Plant) -> tuple[float, L
     """``v_exact(A_HB) - vnet`` [m/s] and the exact cycle at the HB amplitude."""
     cycle = _exact_vnet(plant, hb.amplitude, hb.forcing_frequency)
     return cycle.vnet - hb.vnet, cycle
+
+
+def truncation_warning(estimate: float, vnet: float, harmonics: int, amplitude: float,
+                       hint: str = "") -> str | None:
+    """The warning (one line) when the truncation estimate ``v_exact(A_HB) - vnet`` [m/s]
+    of the ``harmonics``-harmonic amplitude ``amplitude`` [N m] exceeds
+    ``defaults.TRUNCATION_WARNING`` of the target ``vnet`` [m/s]; None when it does not.
+    ``hint`` ends the line (how to remove the truncation)."""
+    if not abs(estimate) > defaults.TRUNCATION_WARNING * vnet:
+        return None
+    return (f"harmonic-balance truncation estimate {estimate:+.4g} m/s ({abs(estimate) / vnet:.1%} "
+            f"of the target): the exact v_net at the K={harmonics} amplitude {amplitude:.6g} N m "
+            f"is {vnet + estimate:.6g} m/s" + (f"; {hint}" if hint else ""))
 
 
 def solve_exact_feedforward(vnet: float, forcing_frequency: float, *, harmonics: int = defaults.HARMONICS,

@@ -25,7 +25,8 @@ def _hb(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _feedforward(args: argparse.Namespace) -> dict[str, Any]:
-    from ..analysis.exact_feedforward import solve_exact_feedforward, truncation_estimate
+    from ..analysis.exact_feedforward import (solve_exact_feedforward, truncation_estimate,
+                                              truncation_warning)
     from ..analysis.feedforward import solve_feedforward
     from ..fmu.plant import open_plant
 
@@ -40,12 +41,10 @@ def _feedforward(args: argparse.Namespace) -> dict[str, Any]:
             sol = solve_feedforward(args.vnet, args.omega, harmonics=args.harmonics, sign=sign)
             estimate, cycle = truncation_estimate(sol, plant)
             amplitude = sol.amplitude
-    if abs(estimate) > defaults.TRUNCATION_WARNING * args.vnet:
-        sys.stderr.write(
-            f"sleigh feedforward: warning: harmonic-balance truncation estimate "
-            f"{estimate:+.4g} m/s ({abs(estimate) / args.vnet:.1%} of the target): the exact "
-            f"v_net at the K={args.harmonics} amplitude {sol.amplitude:.6g} N m is "
-            f"{sol.vnet + estimate:.6g} m/s" + ("" if args.exact else "; use --exact") + "\n")
+    warning = truncation_warning(estimate, sol.vnet, args.harmonics, sol.amplitude,
+                                 "" if args.exact else "use --exact")
+    if warning is not None:
+        sys.stderr.write(f"sleigh feedforward: warning: {warning}\n")
     return {
         "A": amplitude, "u_c": sol.u_c, "A_u": sol.A_u, "B_u": sol.B_u, "A_w": sol.A_w,
         "B_w": sol.B_w, "iterations": sol.iterations, "vnet_predicted": sol.vnet_predicted,

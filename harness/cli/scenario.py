@@ -36,6 +36,9 @@ def _run(args: argparse.Namespace) -> None:
         raise ScenarioError(f"{shown_path(taken)} exists (an earlier run of scenario {taken.stem!r}); "
                             "pass --overwrite to replace it")
     setups = [prepare(scenario) for scenario in scenarios]
+    for setup in setups:
+        for warning in setup.warnings:
+            sys.stderr.write(f"sleigh run: warning: {warning}\n")
     for scenario, setup in zip(scenarios, setups):
         result = run_scenario(scenario, setup)
         write_outputs(out, result)

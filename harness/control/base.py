@@ -23,7 +23,8 @@ from typing import Mapping, Protocol, Sequence, runtime_checkable
 
 from ..errors import ControllerError
 
-__all__ = ["TorqueCommand", "Controller", "ZeroTorque", "SumOfControllers", "observations_of"]
+__all__ = ["TorqueCommand", "Controller", "ZeroTorque", "SumOfControllers", "observations_of",
+           "checked_command"]
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,18 @@ class TorqueCommand:
     def __add__(self, other: "TorqueCommand") -> "TorqueCommand":
         return TorqueCommand(self.value + other.value, self.rate + other.rate,
                              self.accel + other.accel)
+
+
+def checked_command(result: object, who: str) -> TorqueCommand:
+    """``result`` if it is a :class:`TorqueCommand`; else a :class:`ControllerError` naming
+    ``who`` (the controller) and the type it returned (a bare float, a tuple, None)."""
+    if type(result) is TorqueCommand or isinstance(result, TorqueCommand):
+        return result
+    shown = repr(result)
+    shown = shown if len(shown) <= 40 else shown[:37] + "..."
+    raise ControllerError(f"{who}: command() returned {type(result).__name__} {shown}, not a "
+                          "TorqueCommand (return harness.TorqueCommand(value, rate, accel): "
+                          "N m, N m/s, N m/s^2; rate and accel default to 0)")
 
 
 @runtime_checkable
@@ -86,6 +99,9 @@ class SumOfControllers:
 
     def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
         commands = [part.command(t, outputs, step) for part in self.parts]
+        for part, command in zip(self.parts, commands):
+            if type(command) is not TorqueCommand:
+                checked_command(command, type(part).__name__)
         value, rate, accel = commands[0].value, commands[0].rate, commands[0].accel
         for command in commands[1:]:
             value, rate, accel = value + command.value, rate + command.rate, accel + command.accel

@@ -18,7 +18,7 @@ import math
 from typing import Mapping
 
 from ..errors import ControllerError
-from .base import TorqueCommand
+from .base import TorqueCommand, checked_command
 from .schedule import MeanState, PeriodMeans, ReferenceSchedule
 
 __all__ = ["PDHeadingController", "SaturatedHeading", "saturate", "check_gains"]
@@ -93,6 +93,8 @@ class SaturatedHeading:
 
     def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
         raw = self.inner.command(t, outputs, step)
+        if type(raw) is not TorqueCommand:
+            raw = checked_command(raw, type(self.inner).__name__)
         command = raw if math.isinf(self.torque_limit) else saturate(
             raw.value, raw.rate, raw.accel, self.torque_limit)
         self._last = command.value

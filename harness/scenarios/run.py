@@ -35,7 +35,6 @@ Metrics (:func:`metrics`; definitions of issue 10):
 from __future__ import annotations
 
 import contextlib
-import importlib
 import math
 from dataclasses import dataclass
 from typing import Any, Iterator, Mapping
@@ -46,16 +45,18 @@ from numpy.typing import NDArray
 from .. import defaults
 from ..control import (Controller, IntegralHeadingController, PDHeadingController, PeriodMeans,
                        ReferenceSchedule, SaturatedHeading, SinusoidalFeedforward,
-                       SpeedLoopFeedforward, SumOfControllers, TorqueNoise, WaypointController)
+                       SpeedLoopFeedforward, SumOfControllers, TorqueCommand, TorqueNoise,
+                       WaypointController)
+from ..control.base import checked_command, observations_of
 from ..errors import INTERRUPTS, ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
 from ..simulation.grid import communication_grid
 from ..simulation.loop import ClosedLoopRun, run_closed_loop
 from ..simulation.metrics import net_speed_last_period, settling_time
-from .spec import LAWS, Scenario
+from .spec import LAWS, Scenario, law_class
 
 __all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
-           "feedforward_amplitude"]
+           "feedforward_amplitude", "feedforward_design"]
 
 
 @dataclass
@@ -70,6 +71,8 @@ class ScenarioSetup:
     grid: NDArray[np.float64]
     #: whether the plant integrated the torque's Taylor polynomial (set by run_scenario)
     input_derivatives: bool = True
+    #: one-line warnings found while preparing (harmonic-balance truncation)
+    warnings: tuple[str, ...] = ()
 
     @property
     def controller(self) -> SumOfControllers:
@@ -90,20 +93,34 @@ class ScenarioResult:
 
 def feedforward_amplitude(scenario: Scenario) -> float:
     """``A`` [N m]: the fixed amplitude, or the feedforward for ``vnet`` on the [model]."""
+    return feedforward_design(scenario)[0]
+
+
+def feedforward_design(scenario: Scenario) -> tuple[float, list[str]]:
+    """(``A`` [N m], warnings): the fixed amplitude, or the feedforward for ``vnet`` on the
+    [model]; a K-harmonic feedforward is shot through the FMU on the [model] parameters
+    and warned of (one line, :func:`~harness.analysis.exact_feedforward.truncation_warning`,
+    as ``sleigh feedforward`` does) when its exact v_net misses the target by more than
+    ``defaults.TRUNCATION_WARNING``."""
     forcing = scenario.forcing
     if forcing.amplitude is not None:
-        return forcing.amplitude
+        return forcing.amplitude, []
     assert forcing.vnet is not None
-    if forcing.harmonics == "exact":
-        from ..analysis.exact_feedforward import solve_exact_feedforward
+    from ..analysis.exact_feedforward import (solve_exact_feedforward, truncation_estimate,
+                                              truncation_warning)
 
-        with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
+    with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
+        if forcing.harmonics == "exact":
             return solve_exact_feedforward(forcing.vnet, forcing.omega, plant=model_plant,
-                                           sign=defaults.FEEDFORWARD_SIGN).amplitude
-    from ..analysis.feedforward import solve_feedforward
+                                           sign=defaults.FEEDFORWARD_SIGN).amplitude, []
+        from ..analysis.feedforward import solve_feedforward
 
-    return solve_feedforward(forcing.vnet, forcing.omega, harmonics=int(forcing.harmonics),
-                             params=scenario.model, sign=defaults.FEEDFORWARD_SIGN).amplitude
+        sol = solve_feedforward(forcing.vnet, forcing.omega, harmonics=int(forcing.harmonics),
+                                params=scenario.model, sign=defaults.FEEDFORWARD_SIGN)
+        estimate, _ = truncation_estimate(sol, model_plant)
+    warning = truncation_warning(estimate, sol.vnet, int(forcing.harmonics), sol.amplitude,
+                                 'set [forcing] harmonics = "exact"')
+    return sol.amplitude, ([] if warning is None else [f"{scenario.file}: {warning}"])
 
 
 def _first_line(exc: BaseException) -> str:
@@ -124,22 +141,41 @@ def _naming_file(scenario: Scenario) -> Iterator[None]:
         raise
 
 
+class _NamedLaw:
+    """A scenario's ``"module:Class"`` law, whose ``command()`` must return a
+    :class:`~harness.control.TorqueCommand`: anything else is a ControllerError naming the
+    law (as the file wrote it) and the type returned."""
+
+    def __init__(self, inner: Controller, law: str) -> None:
+        self.inner, self.who = inner, f"heading.law {law!r}"
+        self._command = inner.command
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
+        result = self._command(t, outputs, step)
+        return result if type(result) is TorqueCommand else checked_command(result, self.who)
+
+    def observations(self) -> Mapping[str, float]:
+        return observations_of(self.inner)
+
+
 def _custom_law(scenario: Scenario) -> Controller:
     law = scenario.heading.law
-    module_name, _, class_name = law.partition(":")
+    fail = lambda problem: ScenarioError(f"{scenario.file}: heading.law: {problem}")  # noqa: E731
+    cls = law_class(law, scenario.path.parent, fail)
     try:
-        cls = getattr(importlib.import_module(module_name), class_name)
         controller = cls(**scenario.heading.options)
     except INTERRUPTS:
         raise
     except BaseException as exc:   # SystemExit too: a user's code cannot end the command
-        raise ScenarioError(f"{scenario.file}: heading.law: {law}(**options) failed "
-                            f"({type(exc).__name__}: {_first_line(exc)})") from None
+        raise fail(f"{law}(**options) failed ({type(exc).__name__}: {_first_line(exc)})") from None
     if not (isinstance(controller, Controller) and callable(getattr(controller, "reset", None))
             and callable(getattr(controller, "command", None))):
         raise ScenarioError(f"{scenario.file}: heading.law: {law} is not a Controller "
-                            "(needs reset() and command(t, outputs, step))")
-    return controller
+                            "(needs reset() and command(t, outputs, step) -> TorqueCommand)")
+    return _NamedLaw(controller, law)
 
 
 def prepare(scenario: Scenario) -> ScenarioSetup:
@@ -178,7 +214,7 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
         controller = None
     else:
         controller = SaturatedHeading(_custom_law(scenario), heading.torque_limit)
-    amplitude = feedforward_amplitude(scenario)
+    amplitude, warnings = feedforward_design(scenario)
     forcing = scenario.forcing
     if forcing.speed_gain > 0.0:
         assert forcing.vnet is not None
@@ -189,7 +225,8 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
         feedforward = SinusoidalFeedforward(amplitude, forcing.omega)
     noise = TorqueNoise(scenario.torque_noise, scenario.seed) if scenario.torque_noise > 0 else None
     grid = communication_grid(scenario.duration, scenario.step, breakpoints=sorted(breakpoints))
-    return ScenarioSetup(scenario, amplitude, feedforward, controller, noise, grid)
+    return ScenarioSetup(scenario, amplitude, feedforward, controller, noise, grid,
+                         warnings=tuple(warnings))
 
 
 def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> ScenarioResult:
@@ -334,6 +371,7 @@ def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
         "waypoint_times": [float(t) for t in waypoint_times],
         "energy": motor_work(scenario, time, signals, setup.input_derivatives),
         "dissipated": dissipated_energy(scenario, time, signals),
+        "warnings": list(setup.warnings),
     }
     if scenario.heading.waypoints is not None:
         result["waypoints_reached"] = len(waypoint_times)

@@ -25,9 +25,13 @@ and samples) -- so that a rule is checked in one place before anything runs or i
 """
 from __future__ import annotations
 
+import ast
 import difflib
 import importlib
+import importlib.machinery
 import math
+import re
+import sys
 import tomllib
 import unicodedata
 from dataclasses import dataclass, field
@@ -40,7 +44,8 @@ from ..fileio import temporary_name_bytes
 from ..parameters import FMU_NAMES, POSITIVE_FIELDS, SleighParameters
 
 __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
-           "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES"]
+           "load_scenario", "parse_scenario", "shown_path", "law_class", "LAWS",
+           "OUTPUT_SUFFIXES"]
 
 #: What ``sleigh run`` writes per scenario NAME: NAME.csv, NAME.png, NAME.json.
 OUTPUT_SUFFIXES = (".csv", ".png", ".json")
@@ -255,7 +260,100 @@ def _forcing(reader: _Reader) -> ForcingSettings:
                            reader.number("speed_start", 0.0, minimum=0.0))
 
 
-def _law(reader: _Reader) -> str:
+#: Top-level module name -> the scenario folder it was imported from (see law_class).
+_FOLDER_MODULES: dict[str, Path] = {}
+
+
+def _beside(folder: Path, top: str) -> Path | None:
+    """``folder/top/__init__.py`` or ``folder/top.py``, if either is a file."""
+    for candidate in (folder / top / "__init__.py", folder / f"{top}.py"):
+        if candidate.is_file():
+            return candidate.resolve()
+    return None
+
+
+def _same_folder(entry: str, folder: Path) -> bool:
+    try:
+        return Path(entry or ".").resolve() == folder
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
+def _import_law_module(module_name: str, folder: Path):
+    """The module of a ``"module:Class"`` law, the scenario's ``folder`` searched first.
+
+    If the folder holds the law's top-level module (``mylaw.py`` or ``mylaw/``), that is
+    what is imported (the folder is on ``sys.path`` during the import only, so its
+    siblings import too), whatever the working folder and ``PYTHONPATH``.  So that the
+    outcome never depends on what was imported before, a folder module whose name is also
+    another module (the standard library's, an installed package's, one on ``PYTHONPATH``)
+    is refused; a name imported earlier from another scenario's folder is imported afresh.
+    A name the folder does not hold is imported from ``sys.path`` as usual."""
+    top = module_name.partition(".")[0]
+    folder = folder.resolve()
+    local = _beside(folder, top) if top and top.isidentifier() else None
+    if local is None:
+        return importlib.import_module(module_name)
+    elsewhere = None
+    if top in sys.builtin_module_names:
+        elsewhere = f"the built-in module {top!r}"
+    elif _FOLDER_MODULES.get(top) is None and top in sys.modules:
+        origin = getattr(sys.modules[top], "__file__", None)
+        if origin is None or Path(origin).resolve() != local:
+            elsewhere = f"the module {top!r} already imported from {shown_path(origin or '?')}"
+    else:
+        spec = importlib.machinery.PathFinder.find_spec(
+            top, [entry for entry in sys.path if not _same_folder(entry, folder)])
+        if spec is not None:
+            origin = spec.origin or (list(spec.submodule_search_locations or []) or ["?"])[0]
+            elsewhere = f"the module {top!r} at {shown_path(origin)}"
+    if elsewhere is not None:
+        raise _LawShadows(f"{shown_path(local)} beside the scenario has the name of {elsewhere}: "
+                          "rename the file")
+    previous = _FOLDER_MODULES.get(top)
+    if previous is not None and previous != folder:
+        for name in [n for n in sys.modules if n == top or n.startswith(top + ".")]:
+            del sys.modules[name]
+    entry = str(folder)
+    sys.path.insert(0, entry)
+    try:
+        importlib.invalidate_caches()
+        module = importlib.import_module(module_name)
+    finally:
+        try:
+            sys.path.remove(entry)
+        except ValueError:
+            pass
+    _FOLDER_MODULES[top] = folder
+    return module
+
+
+class _LawShadows(Exception):
+    """A law's module beside the scenario that has the name of another module."""
+
+
+def law_class(law: str, folder: Path, fail) -> type:
+    """The class named by a ``"package.module:Class"`` law of a scenario in ``folder``
+    (:func:`_import_law_module`: the folder first).  ``fail(problem)`` makes the error
+    (a :class:`~harness.errors.ScenarioError` naming the file and ``heading.law``)."""
+    module_name, _, class_name = law.partition(":")
+    try:
+        module = _import_law_module(module_name, folder)
+    except INTERRUPTS:
+        raise
+    except _LawShadows as exc:
+        raise fail(str(exc)) from None
+    except BaseException as exc:   # any import failure (SystemExit too) is the file's problem
+        raise fail(f"cannot import {module_name!r} ({type(exc).__name__}: "
+                   f"{str(exc).splitlines()[0] if str(exc) else ''}); a module beside the "
+                   f"scenario file is found without PYTHONPATH") from None
+    if not hasattr(module, class_name):
+        raise fail(f"module {module_name!r} ({shown_path(getattr(module, '__file__', '?'))}) "
+                   f"has no {class_name!r}")
+    return getattr(module, class_name)
+
+
+def _law(reader: _Reader, folder: Path) -> str:
     law = reader.string("law", "integral")
     assert law is not None
     if law in LAWS:
@@ -263,26 +361,16 @@ def _law(reader: _Reader) -> str:
     if ":" not in law:
         raise reader.fail("law", f"unknown law {law!r}: use one of {', '.join(LAWS)} or "
                                  f'"package.module:Class"{_closest(law, LAWS)}')
-    module_name, _, class_name = law.partition(":")
-    try:
-        module = importlib.import_module(module_name)
-    except INTERRUPTS:
-        raise
-    except BaseException as exc:   # any import failure (SystemExit too) is the file's problem
-        raise reader.fail("law", f"cannot import {module_name!r} ({type(exc).__name__}: "
-                                 f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
-    if not hasattr(module, class_name):
-        raise reader.fail("law", f"module {module_name!r} has no {class_name!r}")
-    cls = getattr(module, class_name)
+    cls = law_class(law, folder, lambda problem: reader.fail("law", problem))
     if not (callable(cls) and callable(getattr(cls, "reset", None))
             and callable(getattr(cls, "command", None))):
         raise reader.fail("law", f"{law} is not a Controller (needs reset() and "
-                                 "command(t, outputs, step))")
+                                 "command(t, outputs, step) -> TorqueCommand)")
     return law
 
 
-def _heading(reader: _Reader, duration: float) -> HeadingSettings:
-    law = _law(reader)
+def _heading(reader: _Reader, duration: float, folder: Path) -> HeadingSettings:
+    law = _law(reader, folder)
     reference, waypoints = reader.pairs("reference"), reader.pairs("waypoints")
     if reference is not None and waypoints is not None:
         raise reader.fail("waypoints", "give at most one of reference and waypoints, not both")
@@ -292,6 +380,12 @@ def _heading(reader: _Reader, duration: float) -> HeadingSettings:
                 raise reader.fail("reference", f"times must increase: {t1:g} after {t0:g}")
         if reference[0][0] < 0.0 or reference[-1][0] >= duration:
             raise reader.fail("reference", f"times must lie in [0, duration = {duration:g} s)")
+        for i, (_, theta) in enumerate(reference):
+            if abs(theta) > defaults.MAX_REFERENCE_HEADING:
+                raise reader.fail("reference", f"entry {i} heading {theta!r} rad is beyond "
+                                               f"+-4 pi = {defaults.MAX_REFERENCE_HEADING:.6g} "
+                                               "rad: headings are in radians (135 degrees is "
+                                               f"{math.radians(135.0)!r})")
     if waypoints is not None and law != "pd":
         raise reader.fail("waypoints", f'waypoints are followed by law = "pd", not {law!r}')
     if law in ("integral", "pd") and reference is None and waypoints is None:
@@ -378,7 +472,7 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
                                 f"needs samples), got {step!r}")
     if duration < period:
         raise head.fail("duration", f"must be at least one period T = {period:.4g} s, got {duration!r}")
-    heading = _heading(section("heading"), duration)
+    heading = _heading(section("heading"), duration, path.parent)
     noise = section("disturbance")
     regression = None
     reg = section("regression")
@@ -401,9 +495,16 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
             rel=reg.number("rel", defaults.SCENARIO_REGRESSION_REL, minimum=0.0))
         if regression.abs == 0.0 and regression.rel == 0.0:
             raise reg.fail("abs", "the band abs + rel |reference| must not be empty")
+    fmu_path = None
+    if fmu is not None:
+        fmu_path = (path.parent / fmu).resolve()
+        if not fmu_path.is_file():
+            raise head.fail("fmu", f"{fmu!r} is {shown_path(fmu_path)} (relative to the file's "
+                                   "folder), which " + ("is not a file" if fmu_path.exists()
+                                                        else "does not exist"))
     return Scenario(
         path=path, name=name, duration=duration, step=step,
-        fmu=(path.parent / fmu).resolve() if fmu is not None else None,
+        fmu=fmu_path,
         plant=plant, model=model, forcing=forcing, heading=heading,
         torque_noise=noise.number("torque_noise", 0.0, minimum=0.0),
         seed=noise.integer("seed", 0), regression=regression)
@@ -425,5 +526,65 @@ def load_scenario(path: str | Path) -> Scenario:
     except UnicodeDecodeError:
         raise ScenarioError(f"{shown_path(path)}: not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{shown_path(path)}: invalid TOML ({exc})") from None
+        raise ScenarioError(f"{shown_path(path)}: invalid TOML ({exc})"
+                            f"{_toml_hint(text.decode('utf-8'), str(exc))}") from None
     return parse_scenario(document, path)
+
+
+#: What a value holds when a user wrote arithmetic or a constant where TOML wants a number.
+_ARITHMETIC = re.compile(r"pi|tau|π|[*/]|\d\s*[-+]\s*[\d.(]|\(")
+_CONSTANTS = {"pi": math.pi, "tau": math.tau}
+
+
+def _evaluate(expression: str) -> float | None:
+    """The value of ``expression`` if it is arithmetic (+ - * /) on numbers, ``pi`` and
+    ``tau`` (``π`` is ``pi``, ``math.pi`` too); else None.  Nothing is executed."""
+    if len(expression) > 80:
+        return None
+    text = expression.replace("π", "pi").replace("math.", "")
+    try:
+        tree = ast.parse(text, mode="eval")
+    except (SyntaxError, ValueError):
+        return None
+
+    def value(node):
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) \
+                and not isinstance(node.value, bool):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id in _CONSTANTS:
+            return _CONSTANTS[node.id]
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+            inner = value(node.operand)
+            return -inner if isinstance(node.op, ast.USub) else inner
+        if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult,
+                                                                 ast.Div)):
+            left, right = value(node.left), value(node.right)
+            return {ast.Add: left + right, ast.Sub: left - right, ast.Mult: left * right,
+                    ast.Div: left / right if right != 0.0 else math.nan}[type(node.op)]
+        raise ValueError(node)
+
+    try:
+        number = value(tree.body)
+    except (ValueError, OverflowError):
+        return None
+    return number if math.isfinite(number) else None
+
+
+def _toml_hint(text: str, message: str) -> str:
+    """A hint for a TOML error on a line that holds arithmetic or a constant (``3*pi/4``):
+    TOML values are literals, so name the number to write."""
+    found = re.search(r"at line (\d+)", message)
+    lines = text.splitlines()
+    if found is None or not 1 <= int(found.group(1)) <= len(lines):
+        return ""
+    line = lines[int(found.group(1)) - 1].split("#", 1)[0]
+    value = line.split("=", 1)[1] if "=" in line else line
+    for chunk in re.split(r"[,\[\]{}]", value):
+        chunk = chunk.strip()
+        if chunk and _ARITHMETIC.search(chunk):
+            number = _evaluate(chunk)
+            if number is not None:
+                return (f"; TOML has no arithmetic or constants: write the number, "
+                        f"{number!r} for {chunk}")
+            return "; TOML has no arithmetic or constants: write a number (e.g. 2.356194490192345)"
+    return ""

@@ -16,7 +16,7 @@ from typing import Mapping, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..control.base import Controller
+from ..control.base import Controller, TorqueCommand, checked_command
 from ..errors import ControllerError, InputError
 from ..fmu.plant import OUTPUT_NAMES, ForcingSpec, Plant
 
@@ -104,6 +104,8 @@ def run_closed_loop(plant: Plant, controller: Controller | None, grid: ArrayLike
         rows.append(values)
         h = points[k + 1] - t if k < last else 0.0
         torque_command = command(t, dict(zip(names, values)), h)
+        if type(torque_command) is not TorqueCommand:
+            torque_command = checked_command(torque_command, type(controller).__name__)
         value, rate, accel = torque_command.value, torque_command.rate, torque_command.accel
         if not isfinite(value + rate + accel):  # any inf or NaN makes the sum non-finite
             raise ControllerError(f"{type(controller).__name__} commanded a non-finite torque "
