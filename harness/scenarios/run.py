@@ -174,7 +174,7 @@ def _custom_law(scenario: Scenario) -> Controller:
     if not (isinstance(controller, Controller) and callable(getattr(controller, "reset", None))
             and callable(getattr(controller, "command", None))):
         raise ScenarioError(f"{scenario.file}: heading.law: {law} is not a Controller "
-                            "(needs reset() and command(t, outputs, step) -> TorqueCommand)")
+                            "(needs reset() and command(t, outputs, step))")
     return _NamedLaw(controller, law)
 
 

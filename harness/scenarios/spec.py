@@ -348,8 +348,8 @@ def law_class(law: str, folder: Path, fail) -> type:
                    f"{str(exc).splitlines()[0] if str(exc) else ''}); a module beside the "
                    f"scenario file is found without PYTHONPATH") from None
     if not hasattr(module, class_name):
-        raise fail(f"module {module_name!r} ({shown_path(getattr(module, '__file__', '?'))}) "
-                   f"has no {class_name!r}")
+        raise fail(f"module {module_name!r} has no {class_name!r} (the module is "
+                   f"{shown_path(getattr(module, '__file__', None) or '?')})")
     return getattr(module, class_name)
 
 
@@ -365,7 +365,7 @@ def _law(reader: _Reader, folder: Path) -> str:
     if not (callable(cls) and callable(getattr(cls, "reset", None))
             and callable(getattr(cls, "command", None))):
         raise reader.fail("law", f"{law} is not a Controller (needs reset() and "
-                                 "command(t, outputs, step) -> TorqueCommand)")
+                                 "command(t, outputs, step))")
     return law
 
 
