@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +37,8 @@ def _system(args: argparse.Namespace) -> dict[str, Any]:
 
     if args.master == "all":
         result = compare_masters(args.ssp, repeats=args.repeats)
+        for master, reason in result.get("skipped", {}).items():
+            sys.stderr.write(f"sleigh system: note: {master} skipped: {reason}\n")
         if args.out is not None:
             try:
                 args.out.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import SspError
-from .masters import SystemRun, load_system, run_fmpy, run_harness, run_libcosim, turn_metrics
+from .masters import (LibcosimUnavailable, SystemRun, load_system, run_fmpy, run_harness,
+                      run_libcosim, turn_metrics)
 
 __all__ = ["compare_masters", "python_loop_run"]
 
@@ -68,11 +69,13 @@ def compare_masters(ssp_path: str | Path, *, fmpy: bool = True, libcosim: bool =
                     repeats: int = 3) -> dict[str, Any]:
     """Run every master on the archive ``repeats`` times, interleaved (one round runs each
     once); metrics and agreements from the first round, the cost per communication step as
-    the median over the rounds."""
+    the median over the rounds.  libcosim, if libcosimpy is missing or does not import, is
+    skipped: ``result["skipped"]`` maps it to the reason (the other masters still run)."""
     if repeats < 1:
         raise SspError(f"repeats must be >= 1, got {repeats!r}")
     load_system(ssp_path, None)  # every check before the first master runs
     costs: dict[str, list[float]] = {}
+    skipped: dict[str, str] = {}
     first: dict[str, Any] | None = None
     for _ in range(repeats):
         grid, python_theta_mean, python_seconds, python_steps = python_loop_run(ssp_path)
@@ -81,7 +84,11 @@ def compare_masters(ssp_path: str | Path, *, fmpy: bool = True, libcosim: bool =
         jacobi = run_harness(ssp_path, exchange="jacobi")
         runs = [gs, zoh, jacobi]
         if libcosim:
-            runs.append(run_libcosim(ssp_path))
+            try:
+                runs.append(run_libcosim(ssp_path))
+            except LibcosimUnavailable as exc:   # skipped, with a note: the others still run
+                skipped["libcosim"] = str(exc)
+                libcosim = False
         if fmpy:
             runs.append(run_fmpy(ssp_path))
         costs.setdefault("python", []).append(python_seconds / python_steps * 1e6)
@@ -120,7 +127,7 @@ def compare_masters(ssp_path: str | Path, *, fmpy: bool = True, libcosim: bool =
             "python_loop": {"master": "python controller (sleigh turn)",
                             "steps": first["python_steps"],
                             "us_per_step": float(np.median(costs["python"]))},
-            "agreements": agreements}
+            "agreements": agreements, "skipped": skipped}
 
 
 def _key(run: SystemRun) -> str:

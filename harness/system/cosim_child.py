@@ -2,7 +2,8 @@
 ``python -m harness.system.cosim_child SSP STEP RESULT``.
 
 Runs libcosim on the archive ``SSP`` (already checked by the parent) with the step ``STEP``
-[s] and writes ``("run", SystemRun)`` or ``("error", one-line message)`` to ``RESULT``
+[s] and writes ``("run", SystemRun)``, ``("error", one-line message)`` or
+``("unavailable", one-line message)`` (libcosimpy does not import) to ``RESULT``
 (pickled, written to a temporary name and renamed).  If libcosim aborts, nothing is
 written and the parent reports the death.  The child dies with its parent (Linux
 PR_SET_PDEATHSIG), so a parent killed with SIGKILL leaves no libcosim running."""
@@ -35,7 +36,16 @@ def main(argv: list[str]) -> int:
     from .masters import run_libcosim_here
 
     try:
-        outcome = ("run", run_libcosim_here(ssp, float(step)))
+        import libcosimpy.CosimExecution  # noqa: F401  (an import that fails is "unavailable")
+    except ImportError as exc:
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        outcome = ("unavailable", f"libcosimpy cannot be imported ({type(exc).__name__}: "
+                                  f"{detail})")
+    else:
+        outcome = None
+    try:
+        if outcome is None:
+            outcome = ("run", run_libcosim_here(ssp, float(step)))
     except HarnessError as exc:
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         outcome = ("error", message)

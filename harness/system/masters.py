@@ -66,6 +66,7 @@ from .slave import Fmi2Slave
 from .ssp import INT32_MAX, INT32_MIN, SystemDescription, read_ssp
 
 __all__ = ["SystemRun", "run_harness", "run_libcosim", "run_fmpy", "turn_metrics",
+           "LibcosimUnavailable",
            "load_system", "check_bindings", "run_libcosim_here",
            "MASTERS", "EXCHANGE_ORDERS", "RECORDED"]
 
@@ -365,6 +366,11 @@ def _step_loop(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
                      {c.name: dict(c.parameters) for c in system.components})
 
 
+class LibcosimUnavailable(SspError):
+    """libcosimpy is not installed or cannot be imported (``sleigh system --master all``
+    skips libcosim with a note)."""
+
+
 def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
     """Run the archive with OSP libcosim from the SSP alone (fixed step, its own exchange).
 
@@ -379,7 +385,7 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
     system, step = load_system(ssp_path, step)
     _libcosim_steps(system, step)
     if importlib.util.find_spec("libcosimpy") is None:
-        raise SspError("libcosim is not installed (pip install libcosimpy)")
+        raise LibcosimUnavailable("libcosim is not installed (pip install libcosimpy)")
     directory = Path(_scratch())
     try:
         result, log = directory / "run.pickle", directory / "libcosim.log"
@@ -404,6 +410,8 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
                 outcome, value = pickle.load(stream)
             if outcome == "run":
                 return value
+            if outcome == "unavailable":
+                raise LibcosimUnavailable(value)
             raise SspError(value)
         raise SspError(f"libcosim failed on {ssp_path}: {_crash_detail(log, status)}")
     finally:
