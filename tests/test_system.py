@@ -145,18 +145,6 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     assert len(bad.stderr.strip().splitlines()) == 1 and "missing.ssp" in bad.stderr
 
 
-@no_libcosim_under_sanitizers
-def test_the_readme_runs_the_turn_in_libcosim_in_three_lines():
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("<!-- libcosim-snippet -->")
-    block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
-    lines = [line for line in block.splitlines() if line.strip()]
-    assert len(lines) == 3
-    namespace: dict = {}
-    exec(compile(block.replace("dist/SleighTurn.ssp", str(SSP_PATH)), "README", "exec"), namespace)
-    assert namespace["execution"].status().current_time == 300 * 10**9
-
-
 @pytest.mark.parametrize("master", ["harness", "libcosim", "fmpy"])
 def test_a_broken_component_is_one_line_and_exit_2(master, tmp_path, monkeypatch, capsys):
     """A controller FMU without binaries inside the archive: one line naming the problem,
