@@ -9,6 +9,7 @@ written and the parent reports the death.  The child dies with its parent (Linux
 PR_SET_PDEATHSIG), so a parent killed with SIGKILL leaves no libcosim running."""
 from __future__ import annotations
 
+import importlib
 import os
 import pickle
 import signal
@@ -36,7 +37,7 @@ def main(argv: list[str]) -> int:
     from .masters import run_libcosim_here
 
     try:
-        import libcosimpy.CosimExecution  # noqa: F401  (an import that fails is "unavailable")
+        importlib.import_module("libcosimpy.CosimExecution")  # failing: "unavailable"
     except ImportError as exc:
         detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         outcome = ("unavailable", f"libcosimpy cannot be imported ({type(exc).__name__}: "
