@@ -260,8 +260,8 @@ def _forcing(reader: _Reader) -> ForcingSettings:
                            reader.number("speed_start", 0.0, minimum=0.0))
 
 
-#: Top-level module name -> the scenario folder it was imported from (see law_class).
-_FOLDER_MODULES: dict[str, Path] = {}
+#: Scenario folder -> the names of the modules imported from it (see law_class).
+_FOLDER_MODULES: dict[Path, set[str]] = {}
 
 
 def _beside(folder: Path, top: str) -> Path | None:
@@ -287,17 +287,19 @@ def _import_law_module(module_name: str, folder: Path):
     siblings import too), whatever the working folder and ``PYTHONPATH``.  So that the
     outcome never depends on what was imported before, a folder module whose name is also
     another module (the standard library's, an installed package's, one on ``PYTHONPATH``)
-    is refused; a name imported earlier from another scenario's folder is imported afresh.
+    is refused; the modules imported from another scenario's folder (the law's and its
+    siblings) are forgotten first, so each scenario gets its own folder's.
     A name the folder does not hold is imported from ``sys.path`` as usual."""
     top = module_name.partition(".")[0]
     folder = folder.resolve()
     local = _beside(folder, top) if top and top.isidentifier() else None
     if local is None:
         return importlib.import_module(module_name)
+    ours = set().union(*_FOLDER_MODULES.values())
     elsewhere = None
     if top in sys.builtin_module_names:
         elsewhere = f"the built-in module {top!r}"
-    elif _FOLDER_MODULES.get(top) is None and top in sys.modules:
+    elif top in sys.modules and top not in ours:
         origin = getattr(sys.modules[top], "__file__", None)
         if origin is None or Path(origin).resolve() != local:
             elsewhere = f"the module {top!r} already imported from {shown_path(origin or '?')}"
@@ -310,10 +312,10 @@ def _import_law_module(module_name: str, folder: Path):
     if elsewhere is not None:
         raise _LawShadows(f"{shown_path(local)} beside the scenario has the name of {elsewhere}: "
                           "rename the file")
-    previous = _FOLDER_MODULES.get(top)
-    if previous is not None and previous != folder:
-        for name in [n for n in sys.modules if n == top or n.startswith(top + ".")]:
-            del sys.modules[name]
+    for other in [f for f in _FOLDER_MODULES if f != folder]:   # another scenario's modules
+        for name in _FOLDER_MODULES.pop(other):
+            sys.modules.pop(name, None)
+    before = set(sys.modules)
     entry = str(folder)
     sys.path.insert(0, entry)
     try:
@@ -324,8 +326,17 @@ def _import_law_module(module_name: str, folder: Path):
             sys.path.remove(entry)
         except ValueError:
             pass
-    _FOLDER_MODULES[top] = folder
+        _FOLDER_MODULES.setdefault(folder, set()).update(
+            name for name in set(sys.modules) - before if _inside(sys.modules[name], folder))
     return module
+
+
+def _inside(module, folder: Path) -> bool:
+    origin = getattr(module, "__file__", None)
+    try:
+        return origin is not None and Path(origin).resolve().is_relative_to(folder)
+    except (OSError, RuntimeError, ValueError):
+        return False
 
 
 class _LawShadows(Exception):
