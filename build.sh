@@ -19,7 +19,9 @@
 #                          binaries, run each in a C host under wine /
 #                          qemu-user against the linux64 run (to 1e-12) and
 #                          pack them into dist/; installs the tools if missing
-#   ./build.sh clean       remove build/, dist/ (keeps .venv)
+#   ./build.sh clean       remove build/, dist/ and the package data copied into
+#                          harness/data/ (*.fmu, *.so, *.ssp not in git); says what
+#                          it removes (keeps .venv and harness/data/regression/)
 # Only python3 (3.11+) and a C compiler are assumed; everything else is
 # installed into .venv (clang for `fuzz` from Debian's packages).  Re-running
 # is idempotent and skips work already done.
@@ -505,6 +507,27 @@ PY
     log "packed: $FMU, $CTRL_FMU (linux64, win64, aarch64-linux), $FMU3, $CTRL_FMU3 (x86_64-linux, x86_64-windows, aarch64-linux), $SSP"
 }
 
+clean() {
+    # Build outputs only: build/, dist/ and what build_fmu copies into harness/data/ (the
+    # FMUs, the native master, an SSP); a file there that git tracks (the regression
+    # references, anything committed) stays.
+    local targets=() path
+    for path in build dist; do
+        if [[ -e $path ]]; then targets+=("$path/"); fi
+    done
+    for path in harness/data/*.fmu harness/data/*.so harness/data/*.ssp; do
+        [[ -e $path ]] || continue
+        if git ls-files --error-unmatch -- "$path" >/dev/null 2>&1; then continue; fi
+        targets+=("$path")
+    done
+    if ((${#targets[@]} == 0)); then
+        echo "clean: nothing to remove (no build/, dist/ or built package data in harness/data/)"
+        return
+    fi
+    echo "clean: removing ${targets[*]} (.venv and the committed files of harness/data/ stay)"
+    rm -rf -- "${targets[@]}"
+}
+
 main() {
     local command=${1:-build}
     case "$command" in
@@ -517,7 +540,7 @@ main() {
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
         cross) setup_venv; build_fmu; run_cross ;;
-        clean) rm -rf build dist ;;
+        clean) clean ;;
         *) echo "usage: ./build.sh [build|reproduce|test|bench|wheel|sanitize|valgrind|fuzz [seconds]|cross|clean]" >&2; exit 2 ;;
     esac
 }
