@@ -122,6 +122,8 @@ SCENARIO_REGRESSION_REL = 1e-8
 MAX_REGRESSION_SAMPLES = 100_000
 #: At most this many points in a heading reference schedule or a waypoint list.
 MAX_SCHEDULE_POINTS = 10_000
+#: The time column of every CSV the project writes (FMI's name of the independent variable).
+TIME_COLUMN = "time"
 MAX_REFERENCE_HEADING = 4.0 * 3.141592653589793  # rad: |theta_r| above this is refused (degrees by mistake?)
 #: The longest file name (bytes) a scenario may make, its temporary included (ext4, xfs, ...).
 MAX_FILE_NAME_BYTES = 255

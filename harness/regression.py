@@ -201,7 +201,7 @@ def write_table(path: Path, table: SignalTable) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as temporary, temporary.open("w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(["time"] + names)
+        writer.writerow([defaults.TIME_COLUMN] + names)
         for row in zip(*columns):
             writer.writerow([format(float(v), ".17g") for v in row])
 

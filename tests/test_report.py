@@ -24,8 +24,9 @@ def test_every_figure_has_its_png_and_csv(summary):
     assert names == {f"figure_{n}.png" for n in range(2, 9)}
     for png, csv, _ in report.figures:
         assert (out / png).stat().st_size > 10_000, png
-        header = (out / csv).read_text().splitlines()[0]
-        assert header.startswith("t"), csv
+    # every CSV (figure_2b.csv too) names its time column "time", as every writer does
+    for csv in sorted(out.glob("*.csv")):
+        assert csv.read_text().split("\n", 1)[0].split(",")[0] == "time", csv.name
     page = (out / "index.html").read_text()
     assert all(f'src="figure_{n}.png"' in page for n in range(2, 9))
 

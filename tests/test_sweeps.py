@@ -239,6 +239,8 @@ def test_figures_write_png_and_csv(tmp_path):
     assert fig11["vnet_signed_A=5"] > 0 > fig11["vnet_signed_A=20"]
     assert fig12["closed_path_1"]["paper"] == 16.82 and fig12["vnet_at_closed_path_1"] < 1e-6
     assert (tmp_path / "figure_9.csv").read_text().startswith(CSV_HEADER)
+    for name in ("figure_11.csv", "figure_12.csv"):   # the time column is "time" everywhere
+        assert (tmp_path / name).read_text().startswith("A,time,x,y,theta\n"), name
 
 
 def test_cli_paths(tmp_path, capsys):

@@ -137,7 +137,7 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     result = json.loads(done.stdout)
     assert result["master"] == "harness" and result["derivatives"] is True
     assert result["heading_final"] == pytest.approx(turn.heading_final, abs=1e-10)
-    assert (tmp_path / "system-harness.csv").is_file()
+    assert (tmp_path / "system-harness.csv").read_text().startswith("time,")
     bad = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp",
                           str(tmp_path / "missing.ssp")], capture_output=True, text=True,
                          timeout=60)

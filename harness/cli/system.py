@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .. import defaults
 from ..errors import OutputError
 from ..validation import finite_json, finite_or_none
 from .main import add_json_option, positive_float, positive_int
@@ -22,7 +23,7 @@ def _write(out: Path, run, result: dict[str, Any]) -> None:
         names = sorted(run.signals)
         with open(out / f"system-{run.master}.csv", "w", newline="") as handle:
             writer = csv.writer(handle)
-            writer.writerow(["time"] + names)
+            writer.writerow([defaults.TIME_COLUMN] + names)
             for k, t in enumerate(run.time):
                 writer.writerow([repr(float(t))] + [repr(float(run.signals[n][k])) for n in names])
         (out / f"system-{run.master}.json").write_text(

@@ -124,7 +124,7 @@ def figure_11(out_dir: str | Path, amplitudes: Sequence[float] = FIG11_AMPLITUDE
               csv_name: str = "figure_11.csv") -> dict:
     """Fig. 11: steady paths from rest for ``t >= 4 T`` (``periods`` periods shown).
 
-    Writes a long CSV ``A,t,x,y,theta`` and a PNG with one panel per amplitude; returns
+    Writes a long CSV ``A,time,x,y,theta`` and a PNG with one panel per amplitude; returns
     the exact cycle's signed v_net for each amplitude (``vnet_signed_A=...``).
     """
     out = Path(out_dir)
@@ -134,7 +134,7 @@ def figure_11(out_dir: str | Path, amplitudes: Sequence[float] = FIG11_AMPLITUDE
     with open_plant(fmu_path) as plant, \
             atomic_paths([out / csv_name, out / png_name]) as (csv_temporary, png_temporary):
         with open(csv_temporary, "w") as stream:
-            stream.write("A,t,x,y,theta\n")
+            stream.write(f"A,{defaults.TIME_COLUMN},x,y,theta\n")
             samples = periods * defaults.SAMPLES_PER_PERIOD + 1
             stride = -(-samples // FIG11_PLOT_POINTS)   # ceil
             for a in amplitudes:
@@ -173,7 +173,7 @@ def figure_12(out_dir: str | Path, forcing_frequency: float = 1.0,
     vanishes (found by :func:`closed_path_amplitudes` unless ``amplitudes`` is given).
 
     Each path is drawn on the exact limit cycle for ``periods`` periods (it retraces
-    itself).  Writes a long CSV ``A,t,x,y,theta`` and a PNG; returns the amplitudes with
+    itself).  Writes a long CSV ``A,time,x,y,theta`` and a PNG; returns the amplitudes with
     the paper's values for comparison and the closure gap ``|displacement| / T`` there.
     """
     out = Path(out_dir)
@@ -197,7 +197,7 @@ def figure_12(out_dir: str | Path, forcing_frequency: float = 1.0,
                                                       f"{forcing_frequency:g} (Brent, 1e-7 in A)"}
             result[f"vnet_at_closed_path_{k + 1}"] = cycle.vnet
     result["amplitudes"] = list(found)
-    _write_long_csv(out / csv_name, ("A", "t", "x", "y", "theta"), blocks)
+    _write_long_csv(out / csv_name, ("A", defaults.TIME_COLUMN, "x", "y", "theta"), blocks)
     if panels:
         with atomic_path(out / png_name) as png_temporary:
             plot_paths(panels, png_temporary, "Fig. 12: closed paths ($v_{net}$ = 0)")

@@ -104,8 +104,8 @@ def _hb_and_open_loop(report: Report, fmu_path) -> None:
     n = SAMPLES_PER_PERIOD
     strobe = np.arange(0, len(t), n)
     strobe = strobe[t[strobe] >= 50.0]
-    _write_csv(out / "figure_2.csv", {"t": t, "kinetic_energy": energy})
-    _write_csv(out / "figure_2b.csv", {"t": t[strobe], "kinetic_energy": energy[strobe]})
+    _write_csv(out / "figure_2.csv", {defaults.TIME_COLUMN: t, "kinetic_energy": energy})
+    _write_csv(out / "figure_2b.csv", {defaults.TIME_COLUMN: t[strobe], "kinetic_energy": energy[strobe]})
     plots.figure_2(out / "figure_2.png", t, energy, t[strobe], energy[strobe])
     report.figures.append(("figure_2.png", "figure_2.csv",
                            "Fig. 2: kinetic energy from rest, A = 2, Omega = 1; (b) at t0 + kT"))
@@ -113,13 +113,13 @@ def _hb_and_open_loop(report: Report, fmu_path) -> None:
                "peak-to-peak of L(t0 + kT) over the last 5 periods")
 
     cols = {name: getattr(run, name) for name in ("u", "omega", "theta", "x", "y")}
-    _write_csv(out / "figure_3.csv", {"t": t, **cols})
+    _write_csv(out / "figure_3.csv", {defaults.TIME_COLUMN: t, **cols})
     plots.figure_3(out / "figure_3.png", t, title="A = 2, $\\Omega$ = 1 from rest", **cols)
     report.figures.append(("figure_3.png", "figure_3.csv",
                            "Fig. 3: u, omega, theta and the path, A = 2, Omega = 1"))
 
     phase = np.linspace(0.0, 2.0 * math.pi / omega, 400)
-    _write_csv(out / "figure_4.csv", {"t": t, "u": cols["u"], "omega": cols["omega"]})
+    _write_csv(out / "figure_4.csv", {defaults.TIME_COLUMN: t, "u": cols["u"], "omega": cols["omega"]})
     plots.figure_4(out / "figure_4.png", cols["u"], cols["omega"], sol.u(phase), sol.w(phase),
                    "A = 2, $\\Omega$ = 1")
     report.figures.append(("figure_4.png", "figure_4.csv",
@@ -153,14 +153,14 @@ def _feedforward(report: Report, fmu_path) -> None:
     run = open_loop_run(sol.amplitude, omega, periods=32, fmu_path=fmu_path)
     t = run.time
     cols = {name: getattr(run, name) for name in ("u", "omega", "theta", "x", "y")}
-    _write_csv(out / "figure_5.csv", {"t": t, **cols})
+    _write_csv(out / "figure_5.csv", {defaults.TIME_COLUMN: t, **cols})
     plots.figure_3(out / "figure_5.png", t, title=f"A = {sol.amplitude:.4f}, $\\Omega$ = 1 from rest",
                    **cols)
     report.figures.append(("figure_5.png", "figure_5.csv",
                            "Fig. 5: feedforward A = -1.1403 from rest: u, omega, theta, path"))
     t2, vnet_star = windowed_vnet(run)
     error = np.abs(sol.vnet_predicted - vnet_star)
-    _write_csv(out / "figure_6.csv", {"t2": t2, "vnet_star": vnet_star, "error": error})
+    _write_csv(out / "figure_6.csv", {defaults.TIME_COLUMN: t2, "vnet_star": vnet_star, "error": error})
     plots.figure_6(out / "figure_6.png", t2, error, "A = -1.1403, $\\Omega$ = 1")
     report.figures.append(("figure_6.png", "figure_6.csv",
                            "Fig. 6: error e_v(t2) of (24) between HB v_net and the simulated one"))
@@ -188,13 +188,13 @@ def _turn(report: Report, fmu_path) -> None:
     vnet_t = t[mask]
     vnet = np.hypot(x[mask] - np.interp(vnet_t - period, t, x),
                     y[mask] - np.interp(vnet_t - period, t, y)) / period
-    _write_csv(out / "figure_7.csv", {"t": t, "theta": result.theta, "theta_mean": result.theta_mean,
+    _write_csv(out / "figure_7.csv", {defaults.TIME_COLUMN: t, "theta": result.theta, "theta_mean": result.theta_mean,
                                       "x": x, "y": y})
     plots.figure_7(out / "figure_7.png", t, np.asarray(result.theta), np.asarray(result.theta_mean),
                    vnet_t, vnet, config.vnet, x, y, config.turn_time)
     report.figures.append(("figure_7.png", "figure_7.csv",
                            "Fig. 7: the turn, K_I = 0.003: heading, v_net, path"))
-    _write_csv(out / "figure_8.csv", {"t": t, "integral_torque": result.integral_torque,
+    _write_csv(out / "figure_8.csv", {defaults.TIME_COLUMN: t, "integral_torque": result.integral_torque,
                                       "torque": result.torque})
     plots.figure_8(out / "figure_8.png", t, np.asarray(result.integral_torque),
                    np.asarray(result.torque))

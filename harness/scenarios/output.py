@@ -20,6 +20,7 @@ from urllib.parse import quote
 
 import numpy as np
 
+from .. import defaults
 from ..errors import reports_os_errors
 from ..fileio import atomic_paths, atomic_write_text, is_temporary
 from ..validation import finite_json, json_default
@@ -44,7 +45,7 @@ def metrics_line(metrics: Mapping[str, Any]) -> str:
 def write_csv(path: Path, result: ScenarioResult) -> Path:
     names = list(result.signals)
     data = np.column_stack([result.run.time] + [result.signals[n] for n in names])
-    np.savetxt(path, data, delimiter=",", fmt="%.17g", header=",".join(["time"] + names),
+    np.savetxt(path, data, delimiter=",", fmt="%.17g", header=",".join([defaults.TIME_COLUMN] + names),
                comments="")
     return path
 
