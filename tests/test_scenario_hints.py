@@ -66,3 +66,24 @@ def test_a_missing_fmu_names_the_file_the_key_and_the_resolved_path(tmp_path):
     path, line = _refused(tmp_path, '[scenario]\nduration = 300.0\nfmu = "folder.fmu"\n\n'
                                     '[forcing]\nvnet = 0.2\n')
     assert "scenario.fmu: 'folder.fmu'" in line and "is not a file" in line
+
+
+def test_the_documented_defaults_are_the_defaults(tmp_path):
+    """docs/scenarios.md's block of every key at its default loads to the same scenario as
+    a file with only the required keys (same values)."""
+    from dataclasses import replace
+
+    from helpers.paths import ROOT
+
+    page = (ROOT / "docs" / "scenarios.md").read_text()
+    block = page.split("<!-- scenario-defaults -->\n```toml\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "documented").mkdir()
+    (tmp_path / "minimal").mkdir()
+    documented = tmp_path / "documented" / "s.toml"
+    documented.write_text(block)
+    minimal = tmp_path / "minimal" / "s.toml"
+    minimal.write_text(HEAD)
+    ours, theirs = load_scenario(documented), load_scenario(minimal)
+    assert replace(ours, path=minimal) == theirs
+    # and the paper's example turn is not the default: the default holds heading 0
+    assert theirs.heading.reference == ((0.0, 0.0),)
