@@ -8,7 +8,8 @@ A scenario file (SI units; see ``docs/scenarios.md`` and ``scenarios/*.toml``)::
     [forcing]      omega [rad/s] (1), vnet [m/s] | amplitude [N m] (exactly one),
                    harmonics (K >= 1 or "exact"), speed_gain [N m/(m/s)] (0),
                    speed_start [s] (0: the speed loop acts from the first period boundary)
-    [heading]      law ("integral" | "pd" | "none" | "package.module:Class"),
+    [heading]      law ("integral" | "pd" | "none" | "package.module:Class", the module
+                   looked for beside the file first: law_class),
                    ki, kp, kd, torque_limit [N m] (inf), reference [[t, theta], ...] |
                    waypoints [[x, y], ...], acceptance_radius [m] (1), options (a table:
                    keyword arguments of a "module:Class" law)

@@ -38,8 +38,7 @@ def turn_system(config: TurnConfig = TurnConfig(),
                 tolerances: Tolerances = Tolerances()) -> SystemDescription:
     """The SSP system of the turn ``config`` (from rest, the plant's built-in forcing 0)."""
     plant = Component("plant", PLANT_SOURCE, PLANT_CONNECTORS, {
-        "m": params.mass, "I": params.inertia, "I_r": params.rotor_inertia,
-        "b": params.wheel_offset, "c": params.damping,
+        **params.fmu_values(),   # m, I, I_r, b, c
         "forcing_amplitude": 0.0, "rel_tol": tolerances.rel_tol, "abs_tol": tolerances.abs_tol})
     controller = Component("controller", CONTROLLER_SOURCE, CONTROLLER_CONNECTORS, {
         "forcing_amplitude": config.resolved_amplitude(),
