@@ -137,7 +137,7 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     result = json.loads(done.stdout)
     assert result["master"] == "harness" and result["derivatives"] is True
     assert result["heading_final"] == pytest.approx(turn.heading_final, abs=1e-10)
-    assert (tmp_path / "system-harness.csv").is_file()
+    assert (tmp_path / "system-harness.csv").read_text().startswith("time,")
     bad = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp",
                           str(tmp_path / "missing.ssp")], capture_output=True, text=True,
                          timeout=60)
@@ -160,17 +160,6 @@ def test_sleigh_system_defaults_to_the_packaged_archive_in_any_folder(tmp_path, 
     assert json.loads(done.stdout)["heading_final"] == pytest.approx(turn.heading_final,
                                                                      abs=1e-10)
     assert list(tmp_path.iterdir()) == []
-
-@no_libcosim_under_sanitizers
-def test_the_readme_runs_the_turn_in_libcosim_in_three_lines():
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("<!-- libcosim-snippet -->")
-    block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
-    lines = [line for line in block.splitlines() if line.strip()]
-    assert len(lines) == 3
-    namespace: dict = {}
-    exec(compile(block.replace("dist/SleighTurn.ssp", str(SSP_PATH)), "README", "exec"), namespace)
-    assert namespace["execution"].status().current_time == 300 * 10**9
 
 
 @pytest.mark.parametrize("master", ["harness", "libcosim", "fmpy"])

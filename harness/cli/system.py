@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
+from .. import defaults
 from ..errors import OutputError
 from ..validation import finite_json, finite_or_none
 from .main import add_json_option, positive_float, positive_int
@@ -22,7 +24,7 @@ def _write(out: Path, run, result: dict[str, Any]) -> None:
         names = sorted(run.signals)
         with open(out / f"system-{run.master}.csv", "w", newline="") as handle:
             writer = csv.writer(handle)
-            writer.writerow(["time"] + names)
+            writer.writerow([defaults.TIME_COLUMN] + names)
             for k, t in enumerate(run.time):
                 writer.writerow([repr(float(t))] + [repr(float(run.signals[n][k])) for n in names])
         (out / f"system-{run.master}.json").write_text(
@@ -40,6 +42,8 @@ def _system(args: argparse.Namespace) -> dict[str, Any]:
         args.ssp = default_ssp_path()
     if args.master == "all":
         result = compare_masters(args.ssp, repeats=args.repeats)
+        for master, reason in result.get("skipped", {}).items():
+            sys.stderr.write(f"sleigh system: note: {master} skipped: {reason}\n")
         if args.out is not None:
             try:
                 args.out.mkdir(parents=True, exist_ok=True)
