@@ -138,6 +138,20 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     assert result["master"] == "harness" and result["derivatives"] is True
     assert result["heading_final"] == pytest.approx(turn.heading_final, abs=1e-10)
     assert (tmp_path / "system-harness.csv").read_text().startswith("time,")
+    # An earlier result is kept without --overwrite: refused before any work, nothing changed.
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    again = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp", str(ssp),
+                            "--master", "harness", "--out", str(tmp_path)],
+                           capture_output=True, text=True, timeout=300)
+    assert again.returncode == 2 and "--overwrite" in again.stderr, again.stderr
+    assert len(again.stderr.strip().splitlines()) == 1
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+    replaced = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp", str(ssp),
+                               "--master", "harness", "--out", str(tmp_path), "--overwrite"],
+                              capture_output=True, text=True, timeout=300)
+    assert replaced.returncode == 0, replaced.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["system-harness.csv",
+                                                          "system-harness.json"]
     bad = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp",
                           str(tmp_path / "missing.ssp")], capture_output=True, text=True,
                          timeout=60)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import sys
 from pathlib import Path
@@ -11,6 +12,7 @@ from typing import Any
 
 from .. import defaults
 from ..errors import OutputError
+from ..fileio import atomic_paths
 from ..validation import finite_json, finite_or_none
 from .main import add_json_option, positive_float, positive_int
 
@@ -18,19 +20,44 @@ TURN_KEYS = ("heading_before_turn", "heading_final", "settling_time", "vnet",
              "peak_integral_torque")
 
 
-def _write(out: Path, run, result: dict[str, Any]) -> None:
+def _output_files(out: Path, master: str) -> list[Path]:
+    """What ``--out DIR`` receives for ``master``."""
+    if master == "all":
+        return [out / "system-all.json"]
+    return [out / f"system-{master}.csv", out / f"system-{master}.json"]
+
+
+def _refuse_existing(out: Path, master: str, overwrite: bool) -> None:
+    """Before any work: an earlier result in ``out`` is kept unless ``--overwrite``."""
+    if overwrite:
+        return
+    for path in _output_files(out, master):
+        if path.exists():
+            raise OutputError(f"{path} exists (an earlier run): pass --overwrite to replace it")
+
+
+def _commit(out: Path, contents: dict[Path, str]) -> None:
+    """Write ``contents`` (path -> text) into ``out`` as one set, through temporaries."""
     try:
         out.mkdir(parents=True, exist_ok=True)
-        names = sorted(run.signals)
-        with open(out / f"system-{run.master}.csv", "w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow([defaults.TIME_COLUMN] + names)
-            for k, t in enumerate(run.time):
-                writer.writerow([repr(float(t))] + [repr(float(run.signals[n][k])) for n in names])
-        (out / f"system-{run.master}.json").write_text(
-            json.dumps(finite_json(result), allow_nan=False) + "\n")
+        paths = list(contents)
+        with atomic_paths(paths) as temporaries:
+            for temporary, path in zip(temporaries, paths):
+                temporary.write_text(contents[path], newline="" if path.suffix == ".csv" else None)
     except OSError as exc:
         raise OutputError(f"cannot write to {out}: {exc.strerror}") from None
+
+
+def _write(out: Path, run, result: dict[str, Any]) -> None:
+    names = sorted(run.signals)
+    table = io.StringIO(newline="")
+    writer = csv.writer(table)
+    writer.writerow([defaults.TIME_COLUMN] + names)
+    for k, t in enumerate(run.time):
+        writer.writerow([repr(float(t))] + [repr(float(run.signals[n][k])) for n in names])
+    csv_path, json_path = _output_files(out, run.master)
+    _commit(out, {csv_path: table.getvalue(),
+                  json_path: json.dumps(finite_json(result), allow_nan=False) + "\n"})
 
 
 def _system(args: argparse.Namespace) -> dict[str, Any]:
@@ -40,17 +67,15 @@ def _system(args: argparse.Namespace) -> dict[str, Any]:
 
     if args.ssp is None:
         args.ssp = default_ssp_path()
+    if args.out is not None:
+        _refuse_existing(args.out, args.master, args.overwrite)
     if args.master == "all":
         result = compare_masters(args.ssp, repeats=args.repeats)
         for master, reason in result.get("skipped", {}).items():
             sys.stderr.write(f"sleigh system: note: {master} skipped: {reason}\n")
         if args.out is not None:
-            try:
-                args.out.mkdir(parents=True, exist_ok=True)
-                (args.out / "system-all.json").write_text(
-                    json.dumps(finite_json(result), allow_nan=False) + "\n")
-            except OSError as exc:
-                raise OutputError(f"cannot write to {args.out}: {exc.strerror}") from None
+            _commit(args.out, {_output_files(args.out, "all")[0]:
+                               json.dumps(finite_json(result), allow_nan=False) + "\n"})
         return result
     if args.master == "harness":
         run = run_harness(args.ssp, step=args.step, derivatives=not args.no_derivatives,
@@ -104,5 +129,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="communication step, s (default: the archive's)")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="write the sampled signals (CSV) and the metrics (JSON) here")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier result of the same master in --out")
     add_json_option(p)
     p.set_defaults(handler=_system, text=_system_text)
