@@ -8,7 +8,7 @@ never a truncated one.
   removed on any exception (KeyboardInterrupt included).
 * :func:`atomic_write_text`, :func:`atomic_write_bytes` -- one call each.
 * :func:`atomic_paths` -- several files committed together: all are written to temporary
-  names first, then renamed one after the other with SIGINT and SIGTERM held back (blocked,
+  names first, then renamed one after the other with SIGINT and SIGTERM held back (deferred,
   delivered right after), so an interrupted command leaves the earlier complete set.
 
 Temporary names are ``.NAME.XXXXXXXX.tmp`` (hidden, unique per writer: two processes
@@ -82,15 +82,40 @@ def _fsync_folder(folder: Path) -> None:
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """SIGINT and SIGTERM blocked in the block (delivered when it ends), main thread only."""
+    """SIGINT and SIGTERM deferred in the block: their Python handlers are replaced by one that
+    records the signal, and the first one recorded is handed to the previous handler when the
+    block ends (main thread only; an ignored signal stays ignored).
+
+    Blocking the signals with ``pthread_sigmask`` is not enough: the kernel then delivers a
+    signal sent to the process to another thread (numpy's BLAS threads), and Python raises it
+    in the main thread all the same."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
+    caught: list[int] = []
+
+    def defer(signum, frame):
+        caught.append(signum)
+
+    previous = {}
+    for signum in _HELD_SIGNALS:
+        handler = signal.getsignal(signum)
+        if handler in (signal.SIG_IGN, None):
+            continue  # ignored, or set outside Python: left alone
+        previous[signum] = handler
+        signal.signal(signum, defer)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if caught:
+            signum = caught[0]
+            handler = previous[signum]
+            if callable(handler):
+                handler(signum, None)
+            else:  # SIG_DFL: what the signal would have done
+                os.kill(os.getpid(), signum)
 
 
 @contextlib.contextmanager

@@ -1,9 +1,13 @@
 """A process that commits a set of four files with :func:`harness.fileio.atomic_paths` in
-a loop until a signal stops it; prints ``ready`` once the first set is in place."""
+a loop until a signal stops it; prints ``ready`` once the first set is in place.  It has a
+second thread, as ``sleigh`` has (numpy's BLAS threads): a signal the main thread blocks is
+then delivered to another thread, and Python still raises it in the main thread."""
 from __future__ import annotations
 
 import signal
 import sys
+import threading
+import time
 from pathlib import Path
 
 from harness.fileio import atomic_paths
@@ -11,6 +15,7 @@ from harness.fileio import atomic_paths
 
 def main(folder: str) -> None:
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # as the CLI turns it into an exception
+    threading.Thread(target=time.sleep, args=(3600,), daemon=True).start()
     names = [Path(folder) / f"file{k}.txt" for k in range(4)]
     count = 0
     while True:
