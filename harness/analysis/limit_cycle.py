@@ -26,6 +26,13 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
 
+A constant bias torque ``T_b`` (``tau = A sin(Omega t) + T_b``, issue 19's turning orbits)
+enters through the FMU's input ``tau`` (added to the built-in forcing inside the FMU; a
+constant input is integrated exactly by FMI 2.0 and 3.0 alike).  The reduced dynamics
+still do not depend on ``theta, x, y``, so the same shooting finds the orbit; its mean yaw
+rate is then non-zero and each period is the same rigid motion of the plane (rotation
+``heading_change``, displacement ``displacement``), see :mod:`harness.motion.turning`.
+
 The residual is ``max|P(x) - x| / max|x|``, relative to the state's size at every
 amplitude (an absolute residual for small states let the transient from rest at
 ``A ~ 1e-3`` look converged; issue 9).
@@ -178,6 +185,13 @@ class LimitCycle:
     newton_iterations: int = 0
     monodromy: tuple[tuple[float, float], tuple[float, float]] = field(
         default=((math.nan, math.nan), (math.nan, math.nan)))
+    #: the constant bias torque ``T_b`` [N m] added to ``A sin(Omega t)``.
+    bias: float = 0.0
+    #: ``theta(T) - theta(0)`` on the cycle [rad] (0 on the half-period-symmetric cycle).
+    heading_change: float = math.nan
+    #: ``x(T) - x(0)``, ``y(T) - y(0)`` of the centre of mass from ``theta(0) = 0`` [m].
+    displacement_x: float = math.nan
+    displacement_y: float = math.nan
 
     @property
     def period(self) -> float:
@@ -250,11 +264,20 @@ def _checked_count(value: int, name: str, minimum: int) -> int:
 class _PeriodMap:
     """``P(u, w)``: one forcing period through the FMU, counting the periods integrated."""
 
-    def __init__(self, plant: Plant, amplitude: float, forcing_frequency: float) -> None:
+    def __init__(self, plant: Plant, amplitude: float, forcing_frequency: float,
+                 bias: float = 0.0) -> None:
         self.plant = plant
         self.forcing = ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0)
         self.period = 2.0 * math.pi / forcing_frequency
+        self.bias = float(bias)
         self.periods = 0
+
+    def _advance(self) -> None:
+        """One period with the input ``tau = bias`` (held constant: exact in both FMI versions)."""
+        if self.bias == 0.0:
+            self.plant.advance(self.period)
+        else:
+            self.plant.step(self.period, self.bias, 0.0, 0.0)
 
     def __call__(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
         """``(u(T), w(T))`` from ``(u(0), w(0)) = state``; NaN if the FMU fails."""
@@ -262,7 +285,7 @@ class _PeriodMap:
         try:
             self.plant.reset(initial_state=(float(state[0]), float(state[1])),
                              forcing=self.forcing, start_time=0.0)
-            self.plant.advance(self.period)
+            self._advance()
         except PlantError:
             return np.full(2, math.nan)
         return self.plant.state()[:2]
@@ -276,7 +299,7 @@ class _PeriodMap:
         """Continue the running simulation by ``periods`` periods (brute-force settling)."""
         try:
             for _ in range(periods):
-                self.plant.advance(self.period)
+                self._advance()
                 self.periods += 1
         except PlantError:
             return np.full(2, math.nan)
@@ -336,7 +359,8 @@ def _below_resolution(period_map: _PeriodMap, state: NDArray[np.float64],
     if not (math.isfinite(i0) and math.isfinite(i1) and math.isfinite(s0) and math.isfinite(s1)):
         return False
     limit = float(tolerances.abs_tol)
-    forced = abs(period_map.forcing.amplitude) / (float(params.alpha) * period_map.forcing.frequency)
+    forced = (max(abs(period_map.forcing.amplitude), abs(period_map.bias))
+              / (float(params.alpha) * period_map.forcing.frequency))
     return forced <= limit and max(abs(s0), abs(s1)) <= limit and max(abs(i0), abs(i1)) <= limit
 
 
@@ -473,11 +497,12 @@ def half_peak_to_peak(periodic_samples: Sequence[float]) -> float:
 
 def sample_cycle(plant: Plant, amplitude: float, forcing_frequency: float, initial_state: Sequence[float],
                  samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
-                 periods: int = 1) -> CycleSamples:
+                 periods: int = 1, bias: float = 0.0) -> CycleSamples:
     """Samples of ``periods`` periods from ``(u, w) = initial_state`` at forcing phase 0.
 
     ``samples_per_period`` uniform communication points per period (each an exact FMU
-    point), endpoint included; ``theta = x = y = 0`` at ``t = 0``.
+    point), endpoint included; ``theta = x = y = 0`` at ``t = 0``; ``bias`` [N m] the
+    constant input torque added to ``A sin(Omega t)``.
     """
     amplitude = _checked_amplitude(amplitude)
     forcing_frequency = _checked_omega(forcing_frequency)
@@ -488,7 +513,13 @@ def sample_cycle(plant: Plant, amplitude: float, forcing_frequency: float, initi
     times = np.arange(total + 1, dtype=float) * (period / n)
     plant.reset(initial_state=(float(initial_state[0]), float(initial_state[1])),
                 forcing=ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0), start_time=0.0)
-    states = plant.sample(times, outputs=False)
+    bias = validation.finite(bias, "bias", LimitCycleError)
+    if bias == 0.0:
+        states = plant.sample(times, outputs=False)
+    else:   # the first step sets tau = bias, which later doSteps keep
+        first = plant.state()
+        plant.step(float(times[1]) - plant.time, bias, 0.0, 0.0)
+        states = np.vstack([first, plant.sample(times[1:], outputs=False)])
     return CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
                         x=states[:, 3], y=states[:, 4])
 
@@ -501,6 +532,9 @@ class _Measures:
     vnet: float
     vnet_signed: float
     mean_heading: float
+    heading_change: float
+    displacement_x: float
+    displacement_y: float
 
 
 def _measure(samples: CycleSamples, period: float) -> _Measures:
@@ -519,11 +553,14 @@ def _measure(samples: CycleSamples, period: float) -> _Measures:
         vnet=math.hypot(dx, dy) / period,
         vnet_signed=(dx * math.cos(mean_heading) + dy * math.sin(mean_heading)) / period,
         mean_heading=mean_heading,
+        heading_change=float(theta[-1] - theta[0]),
+        displacement_x=dx, displacement_y=dy,
     )
 
 
-_ZERO_MEASURES = _Measures(u0=0.0, C_u=0.0, C_w=0.0, vnet=0.0, vnet_signed=0.0, mean_heading=0.0)
-_NAN_MEASURES = _Measures(*(math.nan,) * 6)
+_ZERO_MEASURES = _Measures(u0=0.0, C_u=0.0, C_w=0.0, vnet=0.0, vnet_signed=0.0, mean_heading=0.0,
+                           heading_change=0.0, displacement_x=0.0, displacement_y=0.0)
+_NAN_MEASURES = _Measures(*(math.nan,) * 9)
 
 
 def _hb_error(amplitude: float, forcing_frequency: float, params: SleighParameters,
@@ -566,9 +603,10 @@ def _rest_point(amplitude: float, forcing_frequency: float, params: SleighParame
 
 
 def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, transient_periods: int,
-                tol: float, samples_per_period: int, with_hb_error: bool) -> LimitCycle:
+                tol: float, samples_per_period: int, with_hb_error: bool,
+                bias: float = 0.0) -> LimitCycle:
     """Transient from rest, Newton shooting (with fallbacks), then the sampled period."""
-    period_map = _PeriodMap(plant, amplitude, forcing_frequency)
+    period_map = _PeriodMap(plant, amplitude, forcing_frequency, bias)
     iterations = 0
     best: tuple[float, NDArray[np.float64], NDArray[np.float64] | None] = (math.inf, np.zeros(2), None)
     settled = period_map.from_rest(transient_periods)
@@ -588,17 +626,19 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
             if outcome.residual < best[0]:
                 best = (outcome.residual, outcome.state, monodromy)
             if largest <= 1.0 + STABILITY_SLACK:
-                samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period)
+                samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period,
+                                       bias=bias)
                 period_map.periods += 1
                 measures = _measure(samples, period_map.period)
-                hb = _hb_error(amplitude, forcing_frequency, plant.params, measures) if with_hb_error else None
+                hb = (_hb_error(amplitude, forcing_frequency, plant.params, measures)
+                      if with_hb_error and bias == 0.0 else None)
                 return LimitCycle(
                     amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(measures), periods=period_map.periods,
                     converged=True, multipliers=multipliers, max_multiplier=float(largest),
                     residual=outcome.residual,
                     initial_state=(float(outcome.state[0]), float(outcome.state[1])),
                     hb_error=hb, newton_iterations=iterations,
-                    monodromy=tuple(tuple(float(v) for v in row) for row in monodromy))
+                    monodromy=tuple(tuple(float(v) for v in row) for row in monodromy), bias=bias)
         elif outcome.residual < best[0]:
             best = (outcome.residual, outcome.state, None)
     residual, state, monodromy = best
@@ -611,7 +651,7 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
                       periods=period_map.periods,
                       converged=False, multipliers=multipliers, max_multiplier=largest,
                       residual=residual, initial_state=(float(state[0]), float(state[1])),
-                      hb_error=None, newton_iterations=iterations)
+                      hb_error=None, newton_iterations=iterations, bias=bias)
 
 
 def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: str | Path | None = None,
@@ -619,8 +659,9 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
                      transient_periods: int = DEFAULT_TRANSIENT_PERIODS,
                      tol: float = DEFAULT_TOLERANCE,
                      samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
-                     with_hb_error: bool = True) -> LimitCycle:
-    """The limit cycle reached from rest under ``tau = A sin(Omega t)`` (see the module notes).
+                     with_hb_error: bool = True, bias: float = 0.0) -> LimitCycle:
+    """The limit cycle reached from rest under ``tau = A sin(Omega t) + T_b`` (see the module
+    notes; ``T_b = bias`` [N m], 0 for the paper's cycles).
 
     Args:
         amplitude: ``A`` [N m] (any sign; ``A = 0`` gives the rest point exactly).
@@ -631,7 +672,9 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
         transient_periods: periods from rest before Newton starts.
         tol: residual target ``max|P(x) - x| / max|x|``.
         samples_per_period: uniform samples of the measured period.
-        with_hb_error: also solve the K = 1 harmonic balance for ``hb_error`` (paper (17)).
+        with_hb_error: also solve the K = 1 harmonic balance for ``hb_error`` (paper (17));
+            only without a bias (the harmonic balance has none).
+        bias: ``T_b`` [N m], the constant torque through the FMU's input ``tau``.
 
     Returns:
         A :class:`LimitCycle`; ``converged=False`` (NaN measures) if the shooting failed.
@@ -644,15 +687,16 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
     transient_periods = _checked_count(transient_periods, "transient_periods", 1)
     samples_per_period = _checked_count(samples_per_period, "samples_per_period", 8)
     tol = validation.positive(tol, "tol", LimitCycleError)
+    bias = validation.finite(bias, "bias", LimitCycleError)
     if plant is None:
         with open_plant(fmu_path) as own:
             return find_limit_cycle(amplitude, forcing_frequency, plant=own, transient_periods=transient_periods,
                                     tol=tol, samples_per_period=samples_per_period,
-                                    with_hb_error=with_hb_error)
-    if amplitude == 0.0:
+                                    with_hb_error=with_hb_error, bias=bias)
+    if amplitude == 0.0 and bias == 0.0:
         return _rest_point(amplitude, forcing_frequency, plant.params, with_hb_error)
     return _solve_with(plant, amplitude, forcing_frequency, transient_periods=transient_periods, tol=tol,
-                       samples_per_period=samples_per_period, with_hb_error=with_hb_error)
+                       samples_per_period=samples_per_period, with_hb_error=with_hb_error, bias=bias)
 
 
 def limit_cycle_samples(cycle: LimitCycle, *, fmu_path: str | Path | None = None,
