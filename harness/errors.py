@@ -13,7 +13,7 @@ from typing import Callable, TypeVar
 
 __all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError", "SspError",
            "RegressionError", "HarmonicBalanceError", "FeedforwardError", "LimitCycleError",
-           "ScenarioError", "SweepError", "ControllerError", "reports_os_errors", "INTERRUPTS"]
+           "ScenarioError", "SweepError", "PathError", "ControllerError", "reports_os_errors", "INTERRUPTS"]
 # Terminated (below) is importable but not listed: it is an interrupt, not an error of the
 # harness (every class listed here derives from HarnessError).
 
@@ -69,6 +69,10 @@ class FeedforwardError(InputError):
 
 class LimitCycleError(InputError):
     """Invalid input to the limit-cycle computation (one line naming the bad value)."""
+
+
+class PathError(InputError):
+    """Invalid reference path (points, radius, direction) or turning-orbit request (issue 19)."""
 
 
 class ScenarioError(InputError):

@@ -80,6 +80,10 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
         b.axhline(target, ls="--", color="0.4", lw=1, label="target")
         b.legend(fontsize=8)
     b.set(xlabel="t (s)", ylabel=r"$v_{net}$ over [t-T, t] (m/s)", title="net speed (12)")
+    reference_path = result.scenario.reference_path
+    if reference_path is not None:
+        px, py = reference_path.path.samples()
+        c.plot(px, py, "--", lw=1.0, color="k", label=f"reference ({reference_path.type})")
     c.plot(s["x"], s["y"], lw=0.6, color="0.6", label="path")
     c.plot(s["x_mean"], s["y_mean"], lw=1.2, label="period mean")
     if result.waypoints:

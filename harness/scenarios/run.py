@@ -19,6 +19,10 @@ Metrics (:func:`metrics`; definitions of issue 10):
   * ``vnet_final``: net speed (12) over the last period [m/s];
   * ``peak_heading_torque``: max |T_I| over the run [N m];
   * ``waypoint_times``: times the waypoints were reached [s];
+  * ``cross_track_rms``, ``cross_track_max`` (a ``[path]`` scenario): the RMS (time-weighted,
+    trapezoid) and the largest absolute value of the signed distance ``cross_track`` of the
+    period-mean position ``(x_bar, y_bar)`` from the reference path [m], for ``t >= T`` (after
+    the first period on it: the sleigh starts on the path and ``x_bar`` needs one period);
   * ``energy``: work of the rotor's motor, int tau_m phi_dot dt [J], ``tau_m = I_r (omega' +
     phi'')`` the torque the motor applies to the rotor and ``phi_dot`` the rotor's rate
     relative to the sleigh.  With ``-I_r phi'' = tau`` integration by parts gives exactly
@@ -51,7 +55,7 @@ from ..errors import INTERRUPTS, ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
 from ..simulation.grid import communication_grid
 from ..simulation.loop import ClosedLoopRun, run_closed_loop
-from ..simulation.metrics import net_speed_last_period, settling_time
+from ..simulation.metrics import cross_track_stats, net_speed_last_period, settling_time
 from .spec import LAWS, Scenario
 
 __all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
@@ -88,22 +92,77 @@ class ScenarioResult:
     waypoints: tuple[tuple[float, float], ...]
 
 
-def feedforward_amplitude(scenario: Scenario) -> float:
-    """``A`` [N m]: the fixed amplitude, or the feedforward for ``vnet`` on the [model]."""
+def feedforward_amplitude(scenario: Scenario, vnet: float | None = None) -> float:
+    """``A`` [N m]: the fixed amplitude, or the feedforward for ``vnet`` (default: the
+    scenario's) on the [model]."""
     forcing = scenario.forcing
-    if forcing.amplitude is not None:
+    if forcing.amplitude is not None and vnet is None:
         return forcing.amplitude
-    assert forcing.vnet is not None
+    vnet = forcing.vnet if vnet is None else vnet
+    assert vnet is not None
     if forcing.harmonics == "exact":
         from ..analysis.exact_feedforward import solve_exact_feedforward
 
         with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
-            return solve_exact_feedforward(forcing.vnet, forcing.omega, plant=model_plant,
+            return solve_exact_feedforward(vnet, forcing.omega, plant=model_plant,
                                            sign=defaults.FEEDFORWARD_SIGN).amplitude
     from ..analysis.feedforward import solve_feedforward
 
-    return solve_feedforward(forcing.vnet, forcing.omega, harmonics=int(forcing.harmonics),
+    return solve_feedforward(vnet, forcing.omega, harmonics=int(forcing.harmonics),
                              params=scenario.model, sign=defaults.FEEDFORWARD_SIGN).amplitude
+
+
+#: Bias nodes of a path scenario's averaged model (a cubic spline in T_b between them).
+PATH_MAP_BIASES = 17
+#: The map's bias range covers this multiple of the path's largest curvature.
+PATH_MAP_CURVATURE_MARGIN = 1.5
+
+
+def _path_curvature(path) -> float:
+    """The largest |curvature| of the path [1/m] (on the plot's samples)."""
+    from ..motion import CirclePath, SplinePath
+
+    if isinstance(path, CirclePath):
+        return 1.0 / path.radius
+    if isinstance(path, SplinePath):
+        s = np.linspace(0.0, path.length, 2001)
+        return float(max(abs(path.curvature(float(v))) for v in s))
+    return 0.0
+
+
+def _path_follower(scenario: Scenario, amplitude: float):
+    """The path follower of a [path] scenario and, with speeds, its scheduled feedforward."""
+    from ..motion import PathFollower, ScheduledFeedforward, averaged_model, solve_bias
+
+    settings = scenario.reference_path
+    assert settings is not None
+    heading = scenario.heading
+    segment_amplitudes = (None if settings.speed is None
+                          else [feedforward_amplitude(scenario, v) for v in settings.speed])
+    model = None
+    if settings.curvature_feedforward:
+        amplitudes = sorted(set([amplitude] + (segment_amplitudes or [])))
+        search = min(heading.torque_limit, max(abs(a) for a in amplitudes))
+        kappa = _path_curvature(settings.path) * PATH_MAP_CURVATURE_MARGIN
+        with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
+            reach = 0.0
+            for a in amplitudes:
+                if kappa == 0.0:
+                    break
+                try:
+                    reach = max(reach, abs(solve_bias(a, scenario.forcing.omega, radius=1.0 / kappa,
+                                                      torque_limit=search, plant=model_plant).bias))
+                except HarnessError:
+                    reach = search
+            reach = reach if reach > 0.0 else 0.1 * search
+            model = averaged_model(scenario.forcing.omega, amplitudes,
+                                   np.linspace(-reach, reach, PATH_MAP_BIASES), plant=model_plant)
+    follower = PathFollower(settings.path, model, amplitude, scenario.period,
+                            scenario.model.wheel_offset, heading.kp, heading.kd, settings.lookahead,
+                            heading.torque_limit, settings.curvature_feedforward, segment_amplitudes)
+    feedforward = (None if segment_amplitudes is None
+                   else ScheduledFeedforward(follower, scenario.forcing.omega))
+    return follower, feedforward
 
 
 def _first_line(exc: BaseException) -> str:
@@ -160,7 +219,10 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
     b = scenario.model.wheel_offset
     breakpoints: list[float] = []
     controller: Controller | None
-    if heading.law == "integral":
+    path_feedforward = None
+    if scenario.reference_path is not None:
+        controller, path_feedforward = _path_follower(scenario, feedforward_amplitude(scenario))
+    elif heading.law == "integral":
         reference = ReferenceSchedule(heading.reference or ((0.0, 0.0),))
         controller = SaturatedHeading(IntegralHeadingController(heading.ki, period, reference),
                                       heading.torque_limit)
@@ -180,7 +242,10 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
         controller = SaturatedHeading(_custom_law(scenario), heading.torque_limit)
     amplitude = feedforward_amplitude(scenario)
     forcing = scenario.forcing
-    if forcing.speed_gain > 0.0:
+    if path_feedforward is not None:
+        feedforward = path_feedforward
+        breakpoints += [k * period for k in range(1, int(scenario.duration / period) + 1)]
+    elif forcing.speed_gain > 0.0:
         assert forcing.vnet is not None
         feedforward: Controller = SpeedLoopFeedforward(amplitude, forcing.omega, forcing.vnet,
                                                        forcing.speed_gain, forcing.speed_start)
@@ -259,6 +324,13 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
         signals["amplitude"] = np.asarray(run.observations["amplitude"])
     if "noise_torque" in run.observations:
         signals["noise_torque"] = np.asarray(run.observations["noise_torque"])
+    if scenario.reference_path is not None:
+        window = getattr(setup.heading, "window", None)
+        track = scenario.reference_path.path.track(signals["x_mean"].tolist(), signals["y_mean"].tolist(),
+                                         window if window is not None else scenario.reference_path.lookahead)
+        signals["cross_track"] = np.array([p.cross_track for p in track])
+        signals["path_x"] = np.array([p.x for p in track])
+        signals["path_y"] = np.array([p.y for p in track])
     return signals
 
 
@@ -338,6 +410,9 @@ def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
     if scenario.heading.waypoints is not None:
         result["waypoints_reached"] = len(waypoint_times)
         result["waypoints_total"] = len(scenario.heading.waypoints)
+    if scenario.reference_path is not None:
+        rms, largest = cross_track_stats(time, signals["cross_track"], scenario.period)
+        result["cross_track_rms"], result["cross_track_max"] = rms, largest
     if "amplitude" in signals:
         result["amplitude_final"] = float(signals["amplitude"][-1])
     if scenario.forcing.vnet is not None:

@@ -13,6 +13,11 @@ A scenario file (SI units; see ``docs/scenarios.md`` and ``scenarios/*.toml``)::
                    waypoints [[x, y], ...], acceptance_radius [m] (1), options (a table:
                    keyword arguments of a "module:Class" law)
     [disturbance]  torque_noise [N m] (0), seed (0)
+    [path]         type ("line" | "circle" | "polyline" | "spline"), points [[x, y], ...]
+                   (line: 2, polyline >= 2, spline >= 3; closed when the last repeats the
+                   first), center [x, y], radius [m], direction ("ccw" | "cw") (circle),
+                   lookahead [m] (5), curvature_feedforward (true), speed [m/s, ...] (one
+                   per segment: amplitude scheduling); followed by heading.law = "pd"
     [regression]   reference (CSV, relative to the file), interval [s] (1), abs, rel (band)
 
 Every problem is a :class:`~harness.errors.ScenarioError` whose one line names the file, the
@@ -39,7 +44,7 @@ from ..errors import INTERRUPTS, ScenarioError
 from ..fileio import temporary_name_bytes
 from ..parameters import SleighParameters
 
-__all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
+__all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings", "PathSettings",
            "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES"]
 
 #: What ``sleigh run`` writes per scenario NAME: NAME.csv, NAME.png, NAME.json.
@@ -57,7 +62,13 @@ _KEYS: dict[str, tuple[str, ...]] = {
                 "acceptance_radius", "options"),
     "disturbance": ("torque_noise", "seed"),
     "regression": ("reference", "interval", "abs", "rel"),
+    "path": ("type", "points", "center", "radius", "direction", "lookahead",
+             "curvature_feedforward", "speed"),
 }
+#: The path types of a [path] table.
+PATH_TYPES = ("line", "circle", "polyline", "spline")
+#: Default line-of-sight lookahead [m].
+DEFAULT_LOOKAHEAD = 5.0
 
 
 @dataclass(frozen=True)
@@ -101,6 +112,18 @@ class RegressionSettings:
 
 
 @dataclass(frozen=True)
+class PathSettings:
+    """A [path] table: the reference path (a :class:`~harness.motion.ReferencePath`),
+    lookahead [m], curvature_feedforward, and speed (m/s per segment, or None)."""
+
+    type: str
+    path: Any
+    lookahead: float
+    curvature_feedforward: bool
+    speed: tuple[float, ...] | None
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario file."""
 
@@ -116,6 +139,7 @@ class Scenario:
     torque_noise: float
     seed: int
     regression: RegressionSettings | None
+    reference_path: PathSettings | None = None
 
     @property
     def file(self) -> str:
@@ -314,6 +338,83 @@ def _heading(reader: _Reader, duration: float) -> HeadingSettings:
         options=dict(options))
 
 
+def _path(reader: _Reader, heading: HeadingSettings, forcing: ForcingSettings) -> PathSettings:
+    """The [path] table: the path is built here, so every problem is found before a run."""
+    from ..errors import PathError
+    from ..motion import paths
+
+    table = reader.table
+    kind = reader.string("type")
+    if kind is None:
+        raise reader.fail("type", f"missing: give one of {', '.join(PATH_TYPES)}")
+    if kind not in PATH_TYPES:
+        raise reader.fail("type", f"unknown path type {kind!r}: use one of {', '.join(PATH_TYPES)}"
+                                  f"{_closest(kind, PATH_TYPES)}")
+    allowed = {"line": ("points",), "polyline": ("points",), "spline": ("points",),
+               "circle": ("center", "radius", "direction")}[kind]
+    for key in ("points", "center", "radius", "direction"):
+        if key in table and key not in allowed:
+            raise reader.fail(key, f"not a key of a {kind} path (it takes {', '.join(allowed)})")
+    try:
+        if kind == "circle":
+            raw = table.get("center")
+            if raw is None:
+                raise reader.fail("center", "missing (required for a circle)")
+            if (not isinstance(raw, list) or len(raw) != 2
+                    or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw)
+                    or not all(math.isfinite(v) for v in raw)):
+                raise reader.fail("center", f"must be one [x, y] pair of finite numbers, got {_show(raw)}")
+            radius = reader.number("radius", minimum=0.0, strictly=True)
+            direction = reader.string("direction", "ccw")
+            if direction not in ("ccw", "cw"):
+                raise reader.fail("direction", f'must be "ccw" or "cw", got {direction!r}')
+            path: Any = paths.circle_path(raw, radius, direction)
+        else:
+            points = reader.pairs("points")
+            if points is None:
+                raise reader.fail("points", f"missing (required for a {kind})")
+            if kind == "line":
+                if len(points) != 2:
+                    raise reader.fail("points", f"a line takes 2 points [start, end], got {len(points)}")
+                path = paths.line_path(points[0], points[1])
+            elif kind == "polyline":
+                path = paths.polyline_path(points)
+            else:
+                path = paths.spline_path(points)
+    except PathError as exc:
+        key = "radius" if kind == "circle" else "points"
+        raise reader.fail(key, str(exc)) from None
+    lookahead = reader.number("lookahead", DEFAULT_LOOKAHEAD, minimum=0.0, strictly=True)
+    feedforward = table.get("curvature_feedforward", True)
+    if not isinstance(feedforward, bool):
+        raise reader.fail("curvature_feedforward", f"must be true or false, got {_show(feedforward)}")
+    speed = None
+    if "speed" in table:
+        raw_speed = table["speed"]
+        segments = len(path.segment_starts)
+        if not isinstance(raw_speed, list) or len(raw_speed) != segments:
+            raise reader.fail("speed", f"must be an array of {segments} speeds (one per segment, "
+                                       f"m/s), got {_show(raw_speed)}")
+        values = []
+        for i, item in enumerate(raw_speed):
+            if (isinstance(item, bool) or not isinstance(item, (int, float))
+                    or not (math.isfinite(item) and item > 0.0)):
+                raise reader.fail("speed", f"entry {i} must be a finite number > 0 m/s, got {_show(item)}")
+            values.append(float(item))
+        if forcing.vnet is None:
+            raise reader.fail("speed", "needs forcing.vnet (the speeds set the amplitude as vnet does)")
+        if forcing.speed_gain > 0.0:
+            raise reader.fail("speed", "cannot be combined with forcing.speed_gain (one amplitude law)")
+        speed = tuple(values)
+    if heading.law != "pd":
+        raise reader.fail("type", f'a path is followed by heading.law = "pd", not {heading.law!r}')
+    if heading.waypoints is not None:
+        raise reader.fail("type", "give a path or heading.waypoints, not both")
+    if heading.reference not in (None, ((0.0, 0.0),)):
+        raise reader.fail("type", "give a path or heading.reference, not both")
+    return PathSettings(kind, path, lookahead, feedforward, speed)
+
+
 #: Characters a file name may not hold on any common system (besides control characters).
 _FILE_NAME_FORBIDDEN = '/\\<>:"|?*'
 
@@ -380,6 +481,7 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
     if duration < period:
         raise head.fail("duration", f"must be at least one period T = {period:.4g} s, got {duration!r}")
     heading = _heading(section("heading"), duration)
+    path_settings = _path(section("path"), heading, forcing) if "path" in document else None
     noise = section("disturbance")
     regression = None
     reg = section("regression")
@@ -407,7 +509,7 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
         fmu=(path.parent / fmu).resolve() if fmu is not None else None,
         plant=plant, model=model, forcing=forcing, heading=heading,
         torque_noise=noise.number("torque_noise", 0.0, minimum=0.0),
-        seed=noise.integer("seed", 0), regression=regression)
+        seed=noise.integer("seed", 0), regression=regression, reference_path=path_settings)
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -8,7 +8,7 @@ from numpy.typing import NDArray
 
 from ..errors import ScenarioError
 
-__all__ = ["settling_time", "net_speed_last_period", "hermite_value"]
+__all__ = ["settling_time", "net_speed_last_period", "hermite_value", "cross_track_stats"]
 
 
 def settling_time(time: NDArray[np.float64], signal: NDArray[np.float64], start: float,
@@ -56,3 +56,17 @@ def net_speed_last_period(time: NDArray[np.float64], x: NDArray[np.float64],
     x0 = hermite_value(time, x, x_rate, start)
     y0 = hermite_value(time, y, y_rate, start)
     return math.hypot(x[-1] - x0, y[-1] - y0) / period
+
+
+def cross_track_stats(time: NDArray[np.float64], cross_track: NDArray[np.float64],
+                      start: float) -> tuple[float, float]:
+    """(RMS, max |.|) of the cross-track error [m] over ``time >= start`` [s]: the RMS
+    time-weighted by the trapezoid rule (the grid need not be uniform).  NaN, NaN when fewer
+    than two samples lie there."""
+    after = time >= start
+    t, e = time[after], np.asarray(cross_track, dtype=float)[after]
+    if t.size < 2:
+        return math.nan, math.nan
+    square = e * e
+    mean_square = float(np.sum(np.diff(t) * 0.5 * (square[1:] + square[:-1])) / (t[-1] - t[0]))
+    return math.sqrt(mean_square), float(np.max(np.abs(e)))

@@ -1,0 +1,149 @@
+"""Path following on the period means: curvature feedforward plus line-of-sight guidance.
+
+SI units: positions, arc lengths and the lookahead ``Delta`` [m], angles [rad], torques
+[N m].  With the trailing period means ``x_bar, y_bar, theta_bar, omega_bar`` of
+:class:`~harness.control.PeriodMeans` and the projection of ``(x_bar, y_bar)`` on the path
+(arc length ``s``, tangent angle ``psi``, signed curvature ``kappa``, signed cross-track
+error ``e``, > 0 left; :mod:`harness.motion.paths`, searched near the last ``s``)::
+
+    T_ff      = T_b(A, kappa)                 the bias whose turning orbit's mean path has
+                                              curvature kappa (the averaged model,
+                                              :class:`~harness.motion.turning.AveragedModel`)
+    omega_ff  = v_bar(A, T_ff) kappa          the mean yaw rate on that orbit
+    theta_r   = psi - atan(e / Delta)         line-of-sight guidance, unwrapped near theta_bar
+    T         = clip(T_ff - kp (theta_bar - theta_r) - kd (omega_bar - omega_ff), +-torque_limit)
+
+The feedback is the PD law of :class:`~harness.control.PDHeadingController` (its ``law``),
+with ``omega_bar - omega_ff`` for ``omega_bar``; with ``curvature_feedforward = False`` both
+``T_ff`` and ``omega_ff`` are 0 (the LOS + PD law alone).  ``A`` is the feedforward
+amplitude in force: fixed, or scheduled along the path (a speed per segment) by
+:class:`ScheduledFeedforward`, which changes it only at ``t = kT`` (``sin = 0``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Mapping, Sequence
+
+from ..control.base import TorqueCommand
+from ..control.feedforward import SinusoidalFeedforward
+from ..control.pd import PDHeadingController, saturate
+from ..control.schedule import ReferenceSchedule
+from ..errors import ControllerError
+from .paths import ReferencePath
+from .turning import AveragedModel
+
+__all__ = ["PathFollower", "ScheduledFeedforward"]
+
+#: The projection is searched within this many lookaheads of the last arc length.
+SEARCH_LOOKAHEADS = 4.0
+#: ... and at least this far [m].
+SEARCH_MINIMUM = 2.0
+#: A communication point within this relative distance of kT counts as the boundary.
+BOUNDARY_TOLERANCE = 1e-9
+
+
+class PathFollower:
+    """The path-following law of the module notes (a Controller)."""
+
+    def __init__(self, path: ReferencePath, model: AveragedModel | None, amplitude: float,
+                 window: float, wheel_offset: float, kp: float, kd: float, lookahead: float,
+                 torque_limit: float = math.inf, curvature_feedforward: bool = True,
+                 segment_amplitudes: Sequence[float] | None = None) -> None:
+        if not (math.isfinite(lookahead) and lookahead > 0.0):
+            raise ControllerError(f"lookahead must be a finite number > 0 m, got {lookahead!r}")
+        if curvature_feedforward and model is None:
+            raise ControllerError("the curvature feedforward needs the averaged model")
+        self.path = path
+        self.model = model
+        self.lookahead = float(lookahead)
+        self.torque_limit = float(torque_limit)
+        self.curvature_feedforward = bool(curvature_feedforward)
+        self.initial_amplitude = float(amplitude)
+        starts = list(getattr(path, "segment_starts", (0.0,)))
+        if segment_amplitudes is not None and len(segment_amplitudes) != len(starts):
+            raise ControllerError(f"{len(segment_amplitudes)} segment amplitudes for "
+                                  f"{len(starts)} segments")
+        self.segment_starts = tuple(starts)
+        self.segment_amplitudes = (None if segment_amplitudes is None
+                                   else tuple(float(a) for a in segment_amplitudes))
+        self.pd = PDHeadingController(kp, kd, window, ReferenceSchedule([(0.0, 0.0)]),
+                                      wheel_offset, math.inf)
+        self.window = max(SEARCH_MINIMUM, SEARCH_LOOKAHEADS * self.lookahead)
+        self.reset()
+
+    def reset(self) -> None:
+        self.pd.reset()
+        self.s: float | None = None
+        self.amplitude = self.initial_amplitude
+        self._last: dict[str, float] = {}
+
+    def amplitude_for(self, s: float | None) -> float:
+        """The scheduled amplitude [N m] of the segment holding arc length ``s``."""
+        if self.segment_amplitudes is None or s is None:
+            return self.initial_amplitude
+        k = 0
+        for k_next, start in enumerate(self.segment_starts):
+            if s >= start:
+                k = k_next
+        return self.segment_amplitudes[k]
+
+    def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
+        mean = self.pd.means.update(t, outputs)
+        projection = self.path.project(mean.x, mean.y, self.s,
+                                       None if self.s is None else self.window)
+        self.s = projection.s
+        kappa = projection.curvature
+        if self.curvature_feedforward:
+            assert self.model is not None
+            bias = self.model.bias_for_curvature(self.amplitude, kappa)
+            omega_ff = self.model.speed_at(self.amplitude, bias) * kappa
+        else:
+            bias = omega_ff = 0.0
+        los = projection.heading - math.atan(projection.cross_track / self.lookahead)
+        # the branch of theta_r nearest theta_bar (the path's heading is known mod 2 pi)
+        theta_r = los + 2.0 * math.pi * round((mean.theta - los) / (2.0 * math.pi))
+        shifted = dataclasses.replace(mean, omega=mean.omega - omega_ff)
+        feedback = self.pd.law(shifted, theta_r, 0.0)
+        command = saturate(bias + feedback.value, feedback.rate, feedback.accel, self.torque_limit)
+        self._last = {"theta_mean": mean.theta, "theta_reference": theta_r,
+                      "heading_torque": command.value, "x_mean": mean.x, "y_mean": mean.y,
+                      "bias_torque": bias, "path_s": projection.s,
+                      "cross_track": projection.cross_track}
+        return command
+
+    def observations(self) -> dict[str, float]:
+        """``theta_mean``, ``theta_reference`` [rad], ``heading_torque`` (T) and
+        ``bias_torque`` (T_ff) [N m], ``x_mean``, ``y_mean``, ``path_s``, ``cross_track`` [m]."""
+        return dict(self._last)
+
+
+class ScheduledFeedforward:
+    """``A_k sin(Omega t)`` with ``A_k`` the follower's scheduled amplitude of the segment it
+    is on, updated at each ``t = kT`` (a Controller; the follower's bias lookup uses the same
+    ``A_k``)."""
+
+    def __init__(self, follower: PathFollower, forcing_frequency: float) -> None:
+        self.follower = follower
+        self.forcing_frequency = float(forcing_frequency)
+        self.period = 2.0 * math.pi / self.forcing_frequency
+        self.reset()
+
+    def reset(self) -> None:
+        self.sinusoid = SinusoidalFeedforward(self.follower.initial_amplitude, self.forcing_frequency)
+        self._next_boundary = self.period
+
+    def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
+        if t >= self._next_boundary * (1.0 - BOUNDARY_TOLERANCE):
+            amplitude = self.follower.amplitude_for(self.follower.s)
+            self.follower.amplitude = amplitude
+            self.sinusoid.amplitude = amplitude
+            while self._next_boundary <= t * (1.0 + BOUNDARY_TOLERANCE):
+                self._next_boundary += self.period
+        return self.sinusoid.command(t, outputs, step)
+
+    def observations(self) -> dict[str, float]:
+        """``feedforward_torque`` and ``amplitude`` (the current A_k) [N m]."""
+        return {"feedforward_torque": self.sinusoid.observations()["feedforward_torque"],
+                "amplitude": self.sinusoid.amplitude}
+

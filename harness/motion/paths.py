@@ -1,0 +1,372 @@
+"""Reference paths in the plane: lines, circles, polylines and cubic splines (issue 19).
+
+SI units: positions and arc lengths [m], angles [rad], curvature [1/m].  Every path is
+parameterised by its arc length ``s`` from its start, ``0 <= s <= length``; a *closed* path
+(a circle, or a polyline/spline whose last point repeats its first) wraps ``s`` modulo its
+length; an *open* one is extended beyond its ends by the straight rays along its end
+tangents (so a line-of-sight point past the end, and the cross-track error there, are
+defined).
+
+For a point ``p`` the :meth:`ReferencePath.project` method gives the closest point
+``r(s*)`` and:
+
+* ``heading``: the tangent's angle ``psi(s*)`` [rad];
+* ``curvature``: the signed curvature ``kappa(s*)`` [1/m] (> 0 turning left, ccw);
+* ``cross_track``: the signed distance ``e = (p - r(s*)) . n``, ``n = (-sin psi, cos psi)``
+  the left normal [m] (> 0 when ``p`` is left of the path).
+
+With ``near`` (an arc length) and ``window`` the search is restricted to
+``|s - near| <= window`` (modulo the length on a closed path): a follower that keeps its last
+``s`` never jumps to the other branch where a figure-eight crosses itself.
+
+Constructors: :func:`line_path`, :func:`circle_path`, :func:`polyline_path` and
+:func:`spline_path` (a C2 cubic spline through the points, parameterised by chord length;
+periodic when closed).  Projections on lines, circles and polylines are exact; on a spline,
+a nearest point of a dense table (``SPLINE_SAMPLES`` per piece) refined by Newton's method
+on ``(r(u) - p) . r'(u) = 0``, and the arc length by 5-point Gauss-Legendre quadrature per
+table interval (relative error ~1e-12 for the smooth pieces of a scenario's spline).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import PathError
+
+__all__ = ["Projection", "ReferencePath", "PolylinePath", "CirclePath", "SplinePath",
+           "line_path", "circle_path", "polyline_path", "spline_path", "MAX_PATH_POINTS"]
+
+#: Most points a polyline or spline may have (a user's file is hostile).
+MAX_PATH_POINTS = 10_000
+#: Table samples per spline piece (for the nearest-point search and the arc length).
+SPLINE_SAMPLES = 32
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
+
+
+@dataclass(frozen=True)
+class Projection:
+    """The closest point of a path to a point ``p`` (see the module notes).
+
+    Attributes: s [m] (arc length, in [0, length]); x, y [m] (the path's point);
+    heading [rad]; curvature [1/m]; cross_track [m] (signed, > 0 left); along [m] (the
+    distance past the nearer end along its ray for an open path, < 0 before the start,
+    > 0 after the end, 0 on the path).
+    """
+
+    s: float
+    x: float
+    y: float
+    heading: float
+    curvature: float
+    cross_track: float
+    along: float = 0.0
+
+
+def _checked_points(points: object, minimum: int, what: str) -> NDArray[np.float64]:
+    try:
+        array = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise PathError(f"{what}: points must be [x, y] pairs of numbers, got {points!r}"[:200]) from None
+    if array.ndim != 2 or array.shape[1] != 2:
+        raise PathError(f"{what}: points must be [x, y] pairs, got shape {array.shape}")
+    if array.shape[0] < minimum:
+        raise PathError(f"{what}: needs at least {minimum} points, got {array.shape[0]}")
+    if array.shape[0] > MAX_PATH_POINTS:
+        raise PathError(f"{what}: {array.shape[0]} points, more than the cap {MAX_PATH_POINTS}")
+    if not np.all(np.isfinite(array)):
+        raise PathError(f"{what}: points must be finite numbers")
+    steps = np.hypot(*np.diff(array, axis=0).T)
+    if np.any(steps == 0.0):
+        k = int(np.flatnonzero(steps == 0.0)[0])
+        raise PathError(f"{what}: point {k + 1} repeats point {k} ({array[k].tolist()})")
+    return array
+
+
+class ReferencePath:
+    """A path parameterised by arc length (use the constructors; see the module notes)."""
+
+    kind = ""
+    length: float
+    closed: bool
+    #: arc lengths where the segments (between consecutive points) begin [m]
+    segment_starts: tuple[float, ...] = (0.0,)
+
+    # -- what each kind defines -------------------------------------------------------------
+    def _inside(self, s: float) -> tuple[float, float, float, float]:
+        """(x, y, heading, curvature) at ``0 <= s <= length``."""
+        raise NotImplementedError
+
+    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+        """(s, distance) of local closest points (at least the global one)."""
+        raise NotImplementedError
+
+    # -- common -------------------------------------------------------------------------------
+    def wrap(self, s: float) -> float:
+        """``s`` modulo the length on a closed path; unchanged on an open one."""
+        return s % self.length if self.closed else s
+
+    def pose(self, s: float) -> tuple[float, float, float, float]:
+        """(x, y, heading, curvature) at arc length ``s`` (wrapped on a closed path; on the
+        end rays, with curvature 0, beyond an open path's ends)."""
+        s = self.wrap(float(s))
+        if 0.0 <= s <= self.length:
+            return self._inside(s)
+        end = 0.0 if s < 0.0 else self.length
+        x, y, heading, _ = self._inside(end)
+        offset = s - end
+        return x + offset * math.cos(heading), y + offset * math.sin(heading), heading, 0.0
+
+    def point(self, s: float) -> tuple[float, float]:
+        x, y, _, _ = self.pose(s)
+        return x, y
+
+    def heading(self, s: float) -> float:
+        return self.pose(s)[2]
+
+    def curvature(self, s: float) -> float:
+        return self.pose(s)[3]
+
+    def _distance_along(self, s: float, near: float) -> float:
+        d = s - near
+        if self.closed:
+            d = (d + 0.5 * self.length) % self.length - 0.5 * self.length
+        return d
+
+    def project(self, x: float, y: float, near: float | None = None,
+                window: float | None = None) -> Projection:
+        """The closest point to ``(x, y)`` (within ``window`` of ``near`` when given)."""
+        candidates = self._candidates(float(x), float(y))
+        if near is not None and window is not None:
+            inside = [c for c in candidates if abs(self._distance_along(c[0], near)) <= window]
+            if inside:
+                candidates = inside
+            else:   # the nearest point of the window's ends
+                ends = [self.wrap(near - window), self.wrap(near + window)]
+                if not self.closed:
+                    ends = [min(max(e, 0.0), self.length) for e in ends]
+                candidates = [(e, math.hypot(x - self.point(e)[0], y - self.point(e)[1]))
+                              for e in ends]
+        s = min(candidates, key=lambda c: c[1])[0]
+        px, py, heading, curvature = self._inside(s)
+        dx, dy = x - px, y - py
+        along = dx * math.cos(heading) + dy * math.sin(heading)
+        beyond = 0.0
+        if not self.closed and ((s <= 0.0 and along < 0.0) or (s >= self.length and along > 0.0)):
+            beyond, curvature = along, 0.0
+        cross = -dx * math.sin(heading) + dy * math.cos(heading)
+        return Projection(s=s, x=px, y=py, heading=heading, curvature=curvature,
+                          cross_track=cross, along=beyond)
+
+    def track(self, x: Sequence[float], y: Sequence[float],
+              window: float) -> list[Projection]:
+        """Projections of successive points, each searched within ``window`` of the last
+        one's ``s`` (the first globally): how a follower sees its progress."""
+        result: list[Projection] = []
+        near = None
+        for xi, yi in zip(x, y):
+            projection = self.project(xi, yi, near, window if near is not None else None)
+            near = projection.s
+            result.append(projection)
+        return result
+
+    def samples(self, spacing: float | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Points along the path (for plots), at most ``spacing`` [m] apart (default: the
+        length / 400)."""
+        step = spacing if spacing is not None else self.length / 400.0
+        n = max(2, int(math.ceil(self.length / step)) + 1)
+        s = np.linspace(0.0, self.length, n)
+        points = np.array([self._inside(float(v))[:2] for v in s])
+        return points[:, 0], points[:, 1]
+
+
+class PolylinePath(ReferencePath):
+    """Straight segments through ``points`` (closed when the last point repeats the first);
+    the curvature is 0 on every segment (the corners are not smoothed)."""
+
+    kind = "polyline"
+
+    def __init__(self, points: Sequence[Sequence[float]], *, what: str = "polyline") -> None:
+        self.points = _checked_points(points, 2, what)
+        self.closed = self.points.shape[0] > 2 and bool(np.all(self.points[0] == self.points[-1]))
+        delta = np.diff(self.points, axis=0)
+        self._lengths = np.hypot(delta[:, 0], delta[:, 1])
+        self._starts = np.concatenate([[0.0], np.cumsum(self._lengths)])
+        self.length = float(self._starts[-1])
+        self._headings = np.arctan2(delta[:, 1], delta[:, 0])
+        self._unit = delta / self._lengths[:, None]
+        #: arc lengths where the segments begin [m]
+        self.segment_starts = tuple(self._starts[:-1].tolist())
+
+    def _inside(self, s: float) -> tuple[float, float, float, float]:
+        k = min(int(np.searchsorted(self._starts, s, side="right")) - 1, self._lengths.size - 1)
+        k = max(k, 0)
+        offset = s - self._starts[k]
+        x, y = self.points[k] + offset * self._unit[k]
+        return float(x), float(y), float(self._headings[k]), 0.0
+
+    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+        relative = np.array([x, y]) - self.points[:-1]
+        t = np.clip(np.einsum("ij,ij->i", relative, self._unit), 0.0, self._lengths)
+        foot = self.points[:-1] + t[:, None] * self._unit
+        distance = np.hypot(x - foot[:, 0], y - foot[:, 1])
+        s = self._starts[:-1] + t
+        return list(zip(s.tolist(), distance.tolist()))
+
+
+class CirclePath(ReferencePath):
+    """A circle of ``radius`` about ``center``, run ``ccw`` or ``cw`` from the point at polar
+    angle ``start_angle`` (default: the bottom point for ccw, the top for cw, so a circle
+    centred at ``(0, R)`` ccw starts at the origin heading along +x)."""
+
+    kind = "circle"
+    closed = True
+
+    def __init__(self, center: Sequence[float], radius: float, direction: str = "ccw",
+                 start_angle: float | None = None) -> None:
+        try:
+            cx, cy = (float(v) for v in center)
+        except (TypeError, ValueError):
+            raise PathError(f"circle: center must be [x, y], got {center!r}"[:200]) from None
+        if not (math.isfinite(cx) and math.isfinite(cy)):
+            raise PathError(f"circle: center must be finite, got {[cx, cy]!r}")
+        if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not (
+                math.isfinite(radius) and radius > 0.0):
+            raise PathError(f"circle: radius must be a finite number > 0 m, got {radius!r}")
+        if direction not in ("ccw", "cw"):
+            raise PathError(f'circle: direction must be "ccw" or "cw", got {direction!r}')
+        self.center = (cx, cy)
+        self.radius = float(radius)
+        self.direction = direction
+        self.sign = 1.0 if direction == "ccw" else -1.0
+        self.start_angle = (-self.sign * 0.5 * math.pi if start_angle is None
+                            else float(start_angle))
+        self.length = 2.0 * math.pi * self.radius
+        self.segment_starts = (0.0,)
+
+    def _inside(self, s: float) -> tuple[float, float, float, float]:
+        angle = self.start_angle + self.sign * s / self.radius
+        x = self.center[0] + self.radius * math.cos(angle)
+        y = self.center[1] + self.radius * math.sin(angle)
+        return x, y, angle + self.sign * 0.5 * math.pi, self.sign / self.radius
+
+    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+        dx, dy = x - self.center[0], y - self.center[1]
+        angle = math.atan2(dy, dx) if (dx or dy) else self.start_angle
+        s = ((angle - self.start_angle) * self.sign) % (2.0 * math.pi) * self.radius
+        return [(s, abs(math.hypot(dx, dy) - self.radius))]
+
+
+class SplinePath(ReferencePath):
+    """The C2 cubic spline through ``points`` (chord-length parameter ``u``; periodic when the
+    last point repeats the first, else natural end conditions)."""
+
+    kind = "spline"
+
+    def __init__(self, points: Sequence[Sequence[float]]) -> None:
+        from scipy.interpolate import CubicSpline
+
+        self.points = _checked_points(points, 3, "spline")
+        self.closed = bool(np.all(self.points[0] == self.points[-1]))
+        if self.closed and self.points.shape[0] < 4:
+            raise PathError("spline: a closed spline needs at least 3 distinct points")
+        chords = np.hypot(*np.diff(self.points, axis=0).T)
+        knots = np.concatenate([[0.0], np.cumsum(chords)])
+        self._spline = CubicSpline(knots, self.points, bc_type="periodic" if self.closed else "natural")
+        self._d1 = self._spline.derivative(1)
+        self._d2 = self._spline.derivative(2)
+        pieces = knots.size - 1
+        self._u = np.linspace(0.0, knots[-1], pieces * SPLINE_SAMPLES + 1)
+        self._xy = self._spline(self._u)
+        # arc length of each table interval by 5-point Gauss-Legendre
+        a, b = self._u[:-1], self._u[1:]
+        mid, half = 0.5 * (a + b), 0.5 * (b - a)
+        nodes = mid[:, None] + half[:, None] * _GAUSS_X[None, :]
+        speed = np.hypot(*np.moveaxis(self._d1(nodes), -1, 0))
+        pieces_length = half * (speed @ _GAUSS_W)
+        self._s = np.concatenate([[0.0], np.cumsum(pieces_length)])
+        self.length = float(self._s[-1])
+        #: arc lengths of the points (where the spline's pieces begin) [m]
+        self.segment_starts = tuple(self._s[:-1:SPLINE_SAMPLES].tolist())
+
+    def _speed(self, u: float) -> float:
+        d = self._d1(u)
+        return float(math.hypot(d[0], d[1]))
+
+    def _s_of_u(self, u: float) -> float:
+        k = min(max(int(np.searchsorted(self._u, u, side="right")) - 1, 0), self._u.size - 2)
+        a = self._u[k]
+        half = 0.5 * (u - a)
+        nodes = a + half + half * _GAUSS_X
+        speed = np.hypot(*np.moveaxis(self._d1(nodes), -1, 0))
+        return float(self._s[k] + half * float(speed @ _GAUSS_W))
+
+    def _u_of_s(self, s: float) -> float:
+        k = min(max(int(np.searchsorted(self._s, s, side="right")) - 1, 0), self._s.size - 2)
+        span = self._s[k + 1] - self._s[k]
+        u = float(self._u[k] + (self._u[k + 1] - self._u[k]) * (s - self._s[k]) / span)
+        for _ in range(4):   # Newton on s(u) = s
+            u -= (self._s_of_u(u) - s) / self._speed(u)
+        return min(max(u, float(self._u[0])), float(self._u[-1]))
+
+    def _pose_u(self, u: float) -> tuple[float, float, float, float]:
+        p, d1, d2 = self._spline(u), self._d1(u), self._d2(u)
+        speed2 = d1[0] * d1[0] + d1[1] * d1[1]
+        curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / speed2 ** 1.5
+        return float(p[0]), float(p[1]), math.atan2(d1[1], d1[0]), float(curvature)
+
+    def _inside(self, s: float) -> tuple[float, float, float, float]:
+        return self._pose_u(self._u_of_s(s))
+
+    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+        distance = np.hypot(self._xy[:, 0] - x, self._xy[:, 1] - y)
+        # local minima of the table distance (each refined), the global one among them
+        n = distance.size
+        left = np.concatenate([[np.inf], distance[:-1]])
+        right = np.concatenate([distance[1:], [np.inf]])
+        minima = np.flatnonzero((distance <= left) & (distance <= right))
+        result = []
+        for k in minima.tolist()[:64]:
+            u = float(self._u[k])
+            lo, hi = float(self._u[max(k - 1, 0)]), float(self._u[min(k + 1, n - 1)])
+            for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0
+                p, d1, d2 = self._spline(u), self._d1(u), self._d2(u)
+                rx, ry = p[0] - x, p[1] - y
+                f = rx * d1[0] + ry * d1[1]
+                df = d1[0] * d1[0] + d1[1] * d1[1] + rx * d2[0] + ry * d2[1]
+                if df <= 0.0:
+                    break
+                u_new = min(max(u - f / df, lo), hi)
+                if abs(u_new - u) <= 1e-15 * max(1.0, abs(u)):
+                    u = u_new
+                    break
+                u = u_new
+            p = self._spline(u)
+            result.append((self._s_of_u(u), float(math.hypot(p[0] - x, p[1] - y))))
+        return result
+
+
+def line_path(start: Sequence[float], end: Sequence[float]) -> PolylinePath:
+    """The straight line from ``start`` to ``end`` (extended beyond both by its rays)."""
+    path = PolylinePath([start, end], what="line")
+    path.kind = "line"
+    return path
+
+
+def circle_path(center: Sequence[float], radius: float, direction: str = "ccw",
+                start_angle: float | None = None) -> CirclePath:
+    """A circle (see :class:`CirclePath`)."""
+    return CirclePath(center, radius, direction, start_angle)
+
+
+def polyline_path(points: Sequence[Sequence[float]]) -> PolylinePath:
+    """Straight segments through ``points`` ``[[x, y], ...]`` [m] (e.g. a planned path)."""
+    return PolylinePath(points)
+
+
+def spline_path(points: Sequence[Sequence[float]]) -> SplinePath:
+    """The cubic spline through ``points`` (closed when the last point repeats the first)."""
+    return SplinePath(points)

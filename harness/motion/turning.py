@@ -1,0 +1,363 @@
+"""The averaged model of the sleigh under ``tau = A sin(Omega t) + T_b``: turning orbits.
+
+SI units: ``A``, ``T_b`` [N m], ``Omega`` [rad/s], ``T = 2 pi / Omega`` [s], lengths [m],
+angles [rad].  With a constant bias ``T_b`` the reduced dynamics (paper (6)-(7)) of
+``(u, omega)`` still have a stable period-``T`` orbit (found by the one shooting,
+:func:`harness.analysis.limit_cycle.find_limit_cycle`, the bias entering through the FMU's
+input ``tau``).  Over each period on it the sleigh makes the same rigid motion of the plane:
+a rotation by ``dtheta = theta(T) - theta(0)`` and, from ``theta(0) = 0``, a displacement
+``d`` of the centre of mass.  A rigid motion with ``dtheta != 0`` is a rotation about a
+centre ``c`` (``d = (Rot(dtheta) - I)(p(0) - c)``), so the centre-of-mass positions at
+``t = kT`` (phase 0 of the forcing) lie on the circle about ``c`` of radius, exactly,
+
+    radius = |d| / (2 |sin(dtheta / 2)|),
+
+and the sleigh's mean yaw rate is ``yaw_rate_mean = dtheta / T``.  The period-mean position
+``p_bar = (1/T) int_0^T p dt`` (the position the heading laws steer) lies on the circle about
+the same centre of radius ``mean_radius = |p_bar - c|``; the unicycle model the path
+follower and the planner use is that circle's: mean speed ``mean_speed = mean_radius |dtheta|
+/ T`` and signed curvature ``curvature = sign(dtheta) / mean_radius`` [1/m] (> 0 ccw).
+
+:func:`turning_orbit` computes one orbit; :func:`solve_bias` the inverse (the ``T_b`` that
+gives a radius or a mean yaw rate, a 1-D root find on the shooting, within a torque limit);
+:class:`AveragedModel` the map over ``(A, T_b)`` at a fixed ``Omega`` (computed once and
+cached, :func:`averaged_model`), with cubic interpolation.
+
+Accuracy of the map (measured, ``tests/test_turning.py::test_map_against_direct_shooting``
+and the issue-19 report): on the grid ``A`` in 0.6..1.0 N m (5 nodes), ``T_b`` in -0.1..0.1
+N m (17 nodes), ``Omega = 1``, the interpolated ``curvature`` and ``mean_speed`` agree with
+direct shooting at off-node points to better than 1e-4 relative (curvature: absolute 1e-6
+1/m near ``T_b = 0``).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import validation
+from ..errors import LimitCycleError, PathError
+from ..fmu.plant import Plant, open_plant
+
+__all__ = ["TurningOrbit", "turning_orbit", "solve_bias", "AveragedModel", "averaged_model",
+           "cache_folder"]
+
+#: Uniform samples of the measured period (the mean position is a Simpson integral of them).
+TURNING_SAMPLES = 256
+#: Relative tolerance of the root find of :func:`solve_bias` on T_b.
+BIAS_TOLERANCE = 1e-12
+#: Nodes of a map axis, at most (a user's request is capped).
+MAX_MAP_NODES = 200
+
+
+@dataclass(frozen=True)
+class TurningOrbit:
+    """The periodic orbit under ``A sin(Omega t) + T_b`` and its rigid motion per period.
+
+    Attributes:
+        amplitude, bias [N m]; forcing_frequency [rad/s];
+        converged: the shooting converged on a stable orbit (else the measures are NaN);
+        yaw_rate_mean: ``dtheta / T`` [rad/s];
+        radius: of the circle through the centre-of-mass positions at ``t = kT`` [m]
+            (inf when ``dtheta = 0``);
+        mean_radius: of the circle of the period-mean positions [m];
+        curvature: ``sign(dtheta) / mean_radius`` [1/m];
+        mean_speed: ``mean_radius |dtheta| / T`` [m/s] (``vnet`` when ``dtheta = 0``);
+        vnet: paper (12), ``|d| / T`` [m/s];
+        heading_change: ``dtheta`` [rad]; displacement: ``d`` [m] (from ``theta(0) = 0``);
+        floquet_multipliers: of the reduced ``(u, omega)`` orbit;
+        initial_state: ``(u, omega)`` at phase 0 [m/s, rad/s].
+    """
+
+    amplitude: float
+    forcing_frequency: float
+    bias: float
+    converged: bool
+    yaw_rate_mean: float
+    radius: float
+    mean_radius: float
+    curvature: float
+    mean_speed: float
+    vnet: float
+    heading_change: float
+    displacement: tuple[float, float]
+    floquet_multipliers: tuple[complex, ...]
+    initial_state: tuple[float, float]
+    residual: float = math.nan
+
+    @property
+    def period(self) -> float:
+        return 2.0 * math.pi / self.forcing_frequency
+
+    @property
+    def multipliers_json(self) -> list[list[float]]:
+        return [[float(m.real), float(m.imag)] for m in self.floquet_multipliers]
+
+
+def _simpson_mean(values: NDArray[np.float64]) -> float:
+    """(1/T) int_0^T of uniform samples (endpoint included, an even number of intervals)."""
+    n = values.size - 1
+    weights = np.ones(n + 1)
+    weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
+    return float(weights @ values / (3.0 * n))
+
+
+def turning_orbit(amplitude: float, forcing_frequency: float, bias: float, *,
+                  plant: Plant | None = None, fmu_path: str | Path | None = None) -> TurningOrbit:
+    """The orbit under ``tau = A sin(Omega t) + T_b`` (see the module notes).
+
+    Raises:
+        LimitCycleError: a non-finite amplitude or bias, or Omega <= 0.  PlantError.
+    """
+    from ..analysis.limit_cycle import find_limit_cycle, sample_cycle
+
+    amplitude = validation.finite(amplitude, "amplitude", LimitCycleError)
+    bias = validation.finite(bias, "bias", LimitCycleError)
+    forcing_frequency = validation.positive(forcing_frequency, "omega", LimitCycleError, " rad/s")
+    if plant is None:
+        with open_plant(fmu_path) as own:
+            return turning_orbit(amplitude, forcing_frequency, bias, plant=own)
+    cycle = find_limit_cycle(amplitude, forcing_frequency, plant=plant, bias=bias,
+                             with_hb_error=False, samples_per_period=TURNING_SAMPLES)
+    nan = math.nan
+    if not cycle.converged:
+        return TurningOrbit(amplitude, forcing_frequency, bias, False, nan, nan, nan, nan, nan, nan,
+                            nan, (nan, nan), cycle.multipliers, cycle.initial_state, cycle.residual)
+    period = cycle.period
+    dtheta = cycle.heading_change
+    dx, dy = cycle.displacement_x, cycle.displacement_y
+    chord = math.hypot(dx, dy)
+    if amplitude == 0.0 and bias == 0.0:
+        samples_x = samples_y = np.zeros(3)
+    else:
+        samples = sample_cycle(plant, amplitude, forcing_frequency, cycle.initial_state,
+                               TURNING_SAMPLES, bias=bias)
+        samples_x, samples_y = samples.x, samples.y
+    mean_x, mean_y = _simpson_mean(samples_x), _simpson_mean(samples_y)
+    half = 0.5 * dtheta
+    if dtheta == 0.0 or abs(math.sin(half)) * 1e12 <= chord:
+        radius = mean_radius = math.inf
+        curvature, mean_speed = 0.0, chord / period
+    else:
+        radius = chord / (2.0 * abs(math.sin(half)))
+        # the centre c = (I - Rot)^(-1) d (p(0) = 0), by the closed form of the 2x2 inverse
+        cos_t, sin_t = math.cos(dtheta), math.sin(dtheta)
+        a, b = 1.0 - cos_t, sin_t            # I - Rot = [[a, b], [-b, a]]
+        det = a * a + b * b
+        cx, cy = (a * dx - b * dy) / det, (b * dx + a * dy) / det
+        mean_radius = math.hypot(mean_x - cx, mean_y - cy)
+        curvature = math.copysign(1.0 / mean_radius, dtheta)
+        mean_speed = mean_radius * abs(dtheta) / period
+    return TurningOrbit(amplitude, forcing_frequency, bias, True, dtheta / period, radius,
+                        mean_radius, curvature, mean_speed, chord / period, dtheta, (dx, dy),
+                        cycle.multipliers, cycle.initial_state, cycle.residual)
+
+
+def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | None = None,
+               yaw_rate: float | None = None, torque_limit: float, plant: Plant | None = None,
+               fmu_path: str | Path | None = None) -> TurningOrbit:
+    """The orbit whose ``radius`` [m] (> 0 turning left/ccw, < 0 right/cw) or
+    ``yaw_rate_mean`` [rad/s] is the given one, with ``|T_b| <= torque_limit`` [N m].
+
+    A root of ``f(T_b) = 1/radius(T_b) - 1/radius`` (signed) or ``yaw_rate_mean(T_b) -
+    yaw_rate`` on ``[0, +-torque_limit]`` (``f(0) = 0`` side: the straight orbit), by Brent's
+    method on the shooting.
+
+    Raises:
+        PathError: neither or both targets, a bad limit, or no bias within the limit
+            reaches the target (one line naming the target and what the limit reaches).
+    """
+    from scipy.optimize import brentq
+
+    if (radius is None) == (yaw_rate is None):
+        raise PathError("give exactly one of radius and yaw_rate")
+    limit = validation.positive(torque_limit, "torque_limit", PathError, " N m")
+    if not math.isfinite(limit):
+        raise PathError(f"torque_limit must be finite to bound the bias, got {torque_limit!r}")
+    if radius is not None:
+        radius = validation.finite(radius, "radius", PathError)
+        if radius == 0.0:
+            raise PathError("radius must not be 0 m (give a signed radius: > 0 ccw, < 0 cw)")
+        target, name, unit = 1.0 / radius, "radius", "m"
+    else:
+        target = validation.finite(yaw_rate, "yaw_rate", PathError)
+        name, unit = "yaw_rate", "rad/s"
+        if target == 0.0:
+            raise PathError("yaw_rate must not be 0 rad/s (the straight orbit has T_b = 0)")
+    if plant is None:
+        with open_plant(fmu_path) as own:
+            return solve_bias(amplitude, forcing_frequency, radius=radius, yaw_rate=yaw_rate,
+                              torque_limit=limit, plant=own)
+    orbits: dict[float, TurningOrbit] = {}
+
+    def measure(bias: float) -> float:
+        orbit = turning_orbit(amplitude, forcing_frequency, bias, plant=plant)
+        orbits[bias] = orbit
+        value = (1.0 / orbit.radius * math.copysign(1.0, orbit.heading_change)
+                 if radius is not None else orbit.yaw_rate_mean)
+        if not orbit.converged:
+            raise PathError(f"no converged orbit at A = {amplitude!r}, T_b = {bias!r} N m "
+                            f"while solving for {name} = {_given(radius, yaw_rate)!r} {unit}")
+        return value - target
+
+    edge = math.copysign(limit, target)
+    reach = measure(edge) + target
+    if (reach - target) * math.copysign(1.0, target) < 0.0:
+        reached = (f"radius {1.0 / reach:.6g} m" if radius is not None and reach != 0.0
+                   else f"{name} {reach:.6g} {unit}")
+        raise PathError(f"no bias within the torque limit {limit:g} N m reaches {name} = "
+                        f"{_given(radius, yaw_rate)!r} {unit} at A = {amplitude!r} N m, "
+                        f"Omega = {forcing_frequency!r} rad/s (T_b = {edge:g} N m gives {reached})")
+    bias = brentq(measure, 0.0, edge, xtol=BIAS_TOLERANCE * limit, rtol=4 * np.finfo(float).eps,
+                  maxiter=100)
+    return orbits[bias] if bias in orbits else turning_orbit(amplitude, forcing_frequency, bias,
+                                                             plant=plant)
+
+
+def _given(radius: float | None, yaw_rate: float | None) -> float:
+    return radius if radius is not None else yaw_rate  # type: ignore[return-value]
+
+
+# -----------------------------------------------------------------------------------------
+# The map over (A, T_b)
+# -----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class AveragedModel:
+    """The averaged unicycle model ``(mean_speed, yaw_rate, curvature)`` over ``(A, T_b)`` at
+    one ``Omega`` (rows: amplitudes, columns: biases), with cubic interpolation (a cubic
+    spline in ``T_b``; in ``A`` too with 4 or more nodes, else of lower degree)."""
+
+    forcing_frequency: float
+    amplitudes: NDArray[np.float64]
+    biases: NDArray[np.float64]
+    mean_speed: NDArray[np.float64]
+    yaw_rate: NDArray[np.float64]
+    curvature: NDArray[np.float64]
+    _inverse: dict = field(default_factory=dict, repr=False)
+
+    def _interpolate(self, table: NDArray[np.float64], amplitude: float, bias: float) -> float:
+        from scipy.interpolate import CubicSpline, RectBivariateSpline
+
+        if self.amplitudes.size == 1:
+            return float(CubicSpline(self.biases, table[0])(bias))
+        spline = RectBivariateSpline(self.amplitudes, self.biases, table,
+                                     kx=min(3, self.amplitudes.size - 1), ky=3)
+        return float(spline(amplitude, bias)[0, 0])
+
+    def speed_at(self, amplitude: float, bias: float) -> float:
+        """Mean speed [m/s] of the period-mean position."""
+        return self._interpolate(self.mean_speed, amplitude, bias)
+
+    def yaw_rate_at(self, amplitude: float, bias: float) -> float:
+        """Mean yaw rate [rad/s]."""
+        return self._interpolate(self.yaw_rate, amplitude, bias)
+
+    def curvature_at(self, amplitude: float, bias: float) -> float:
+        """Signed curvature [1/m] of the period-mean path."""
+        return self._interpolate(self.curvature, amplitude, bias)
+
+    def bias_for_curvature(self, amplitude: float, curvature: float) -> float:
+        """``T_b`` [N m] whose orbit's mean path has ``curvature`` [1/m] at ``amplitude``,
+        clipped to the map's bias range (the curvature is monotonic in ``T_b`` on it;
+        checked when the table is built)."""
+        key = round(float(amplitude), 12)
+        table = self._inverse.get(key)
+        if table is None:
+            fine = np.linspace(self.biases[0], self.biases[-1], 16 * (self.biases.size - 1) + 1)
+            values = np.array([self.curvature_at(amplitude, b) for b in fine])
+            if not np.all(np.diff(values) > 0.0):
+                raise PathError(f"the averaged model's curvature is not increasing in T_b at "
+                                f"A = {amplitude!r} N m on [{self.biases[0]:g}, {self.biases[-1]:g}] N m")
+            table = self._inverse[key] = (values, fine)
+        values, fine = table
+        return float(np.interp(curvature, values, fine))
+
+
+def cache_folder() -> Path:
+    """``$SLEIGH_CACHE`` or ``$XDG_CACHE_HOME/sleigh`` (default ``~/.cache/sleigh``)."""
+    override = os.environ.get("SLEIGH_CACHE")
+    if override:
+        return Path(override)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "sleigh"
+
+
+def _cache_key(plant: Plant, forcing_frequency: float, amplitudes: NDArray[np.float64],
+               biases: NDArray[np.float64]) -> str:
+    from .. import __version__
+
+    digest = hashlib.sha256(Path(plant.path).read_bytes()).hexdigest()
+    p, t = plant.params, plant.tolerances
+    text = json.dumps({"harness": __version__, "fmu": digest, "omega": float(forcing_frequency).hex(),
+                       "parameters": [float(v).hex() for v in (p.mass, p.inertia, p.rotor_inertia,
+                                                               p.wheel_offset, p.damping)],
+                       "tolerances": [float(t.rel_tol).hex(), float(t.abs_tol).hex()],
+                       "amplitudes": [float(a).hex() for a in amplitudes],
+                       "biases": [float(b).hex() for b in biases],
+                       "samples": TURNING_SAMPLES}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _axis(values: Sequence[float], name: str) -> NDArray[np.float64]:
+    array = np.asarray(values, dtype=float).ravel()
+    if array.size == 0 or array.size > MAX_MAP_NODES or not np.all(np.isfinite(array)):
+        raise PathError(f"the averaged model's {name} must be 1..{MAX_MAP_NODES} finite numbers")
+    if array.size > 1 and not np.all(np.diff(array) > 0.0):
+        raise PathError(f"the averaged model's {name} must increase")
+    return array
+
+
+def averaged_model(forcing_frequency: float, amplitudes: Sequence[float], biases: Sequence[float],
+                   *, plant: Plant, cache: bool = True) -> AveragedModel:
+    """The map over ``amplitudes x biases`` (each a shooting, :func:`turning_orbit`), read
+    from the cache (:func:`cache_folder`, a file keyed by the harness version, the FMU's
+    digest, the plant's parameters and tolerances, ``Omega`` and the grid) when there,
+    else computed and written there atomically (a cache that cannot be written is skipped).
+
+    Raises:
+        PathError: a bad grid, or an orbit of the grid that does not converge.
+    """
+    from ..fileio import atomic_path
+
+    forcing_frequency = validation.positive(forcing_frequency, "omega", PathError, " rad/s")
+    amplitude_axis, bias_axis = _axis(amplitudes, "amplitudes"), _axis(biases, "biases")
+    if bias_axis.size < 4:
+        raise PathError("the averaged model needs at least 4 biases (a cubic spline)")
+    shape = (amplitude_axis.size, bias_axis.size)
+    file = cache_folder() / f"averaged-model-{_cache_key(plant, forcing_frequency, amplitude_axis, bias_axis)}.npz"
+    if cache and file.is_file():
+        try:
+            with np.load(file, allow_pickle=False) as stored:
+                tables = [np.array(stored[name], dtype=float) for name in
+                          ("mean_speed", "yaw_rate", "curvature")]
+            if all(t.shape == shape and np.all(np.isfinite(t)) for t in tables):
+                return AveragedModel(forcing_frequency, amplitude_axis, bias_axis, *tables)
+        except (OSError, ValueError, KeyError):
+            pass   # an unreadable cache is recomputed
+    tables = [np.empty(shape) for _ in range(3)]
+    for i, amplitude in enumerate(amplitude_axis.tolist()):
+        for j, bias in enumerate(bias_axis.tolist()):
+            orbit = turning_orbit(amplitude, forcing_frequency, bias, plant=plant)
+            if not orbit.converged:
+                raise PathError(f"the averaged model: no converged orbit at A = {amplitude!r} N m, "
+                                f"T_b = {bias!r} N m, Omega = {forcing_frequency!r} rad/s")
+            tables[0][i, j], tables[1][i, j], tables[2][i, j] = (orbit.mean_speed, orbit.yaw_rate_mean,
+                                                                 orbit.curvature)
+    if cache:
+        try:
+            file.parent.mkdir(parents=True, exist_ok=True)
+            with atomic_path(file) as temporary:
+                with open(temporary, "wb") as stream:
+                    np.savez(stream, mean_speed=tables[0], yaw_rate=tables[1], curvature=tables[2])
+        except OSError:
+            pass
+    return AveragedModel(forcing_frequency, amplitude_axis, bias_axis, *tables)
