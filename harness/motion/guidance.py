@@ -10,12 +10,15 @@ error ``e``, > 0 left; :mod:`harness.motion.paths`, searched near the last ``s``
                                               curvature kappa (the averaged model,
                                               :class:`~harness.motion.turning.AveragedModel`)
     omega_ff  = v_bar(A, T_ff) kappa          the mean yaw rate on that orbit
-    theta_r   = psi - atan(e / Delta)         line-of-sight guidance, unwrapped near theta_bar
+    delta_ff  = delta(A, T_ff)                its crab angle (theta_bar minus the direction
+                                              of travel of the period-mean position)
+    theta_r   = psi + delta_ff - atan(e / Delta)   line-of-sight guidance, unwrapped near
+                                              theta_bar
     T         = clip(T_ff - kp (theta_bar - theta_r) - kd (omega_bar - omega_ff), +-torque_limit)
 
 The feedback is the PD law of :class:`~harness.control.PDHeadingController` (its ``law``),
 with ``omega_bar - omega_ff`` for ``omega_bar``; with ``curvature_feedforward = False`` both
-``T_ff`` and ``omega_ff`` are 0 (the LOS + PD law alone).  ``A`` is the feedforward
+``T_ff``, ``omega_ff`` and ``delta_ff`` are 0 (the LOS + PD law alone).  ``A`` is the feedforward
 amplitude in force: fixed, or scheduled along the path (a speed per segment) by
 :class:`ScheduledFeedforward`, which changes it only at ``t = kT`` (``sin = 0``).
 """
@@ -98,9 +101,10 @@ class PathFollower:
             assert self.model is not None
             bias = self.model.bias_for_curvature(self.amplitude, kappa)
             omega_ff = self.model.speed_at(self.amplitude, bias) * kappa
+            crab = self.model.crab_angle_at(self.amplitude, bias)
         else:
-            bias = omega_ff = 0.0
-        los = projection.heading - math.atan(projection.cross_track / self.lookahead)
+            bias = omega_ff = crab = 0.0
+        los = projection.heading + crab - math.atan(projection.cross_track / self.lookahead)
         # the branch of theta_r nearest theta_bar (the path's heading is known mod 2 pi)
         theta_r = los + 2.0 * math.pi * round((mean.theta - los) / (2.0 * math.pi))
         shifted = dataclasses.replace(mean, omega=mean.omega - omega_ff)

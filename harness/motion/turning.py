@@ -13,10 +13,15 @@ centre ``c`` (``d = (Rot(dtheta) - I)(p(0) - c)``), so the centre-of-mass positi
     radius = |d| / (2 |sin(dtheta / 2)|),
 
 and the sleigh's mean yaw rate is ``yaw_rate_mean = dtheta / T``.  The period-mean position
-``p_bar = (1/T) int_0^T p dt`` (the position the heading laws steer) lies on the circle about
-the same centre of radius ``mean_radius = |p_bar - c|``; the unicycle model the path
-follower and the planner use is that circle's: mean speed ``mean_speed = mean_radius |dtheta|
-/ T`` and signed curvature ``curvature = sign(dtheta) / mean_radius`` [1/m] (> 0 ccw).
+``p_bar = (1/T) int_0^T p dt`` (the position the heading laws steer) lies on a circle about
+the same centre: the trailing mean ``p_bar(t)`` over ``[t - T, t]`` is at a distance from
+``c`` that varies (slightly) with the phase of ``t``; ``mean_radius`` is its average over the
+phases.  The unicycle model the path follower and the planner use is that circle's: mean
+speed ``mean_speed = mean_radius |dtheta| / T`` and signed curvature ``curvature =
+sign(dtheta) / mean_radius`` [1/m] (> 0 ccw).  On a turning orbit the period-mean heading
+``theta_bar(t)`` is not the direction of travel of ``p_bar(t)`` (the chord ``p(t) - p(t - T)``):
+they differ by ``crab_angle`` (averaged over the phases, [rad]; 0 on the symmetric straight
+orbit), which a heading law on ``theta_bar`` must add to the path's tangent.
 
 :func:`turning_orbit` computes one orbit; :func:`solve_bias` the inverse (the ``T_b`` that
 gives a radius or a mean yaw rate, a 1-D root find on the shooting, within a torque limit);
@@ -72,6 +77,7 @@ class TurningOrbit:
         mean_speed: ``mean_radius |dtheta| / T`` [m/s] (``vnet`` when ``dtheta = 0``);
         vnet: paper (12), ``|d| / T`` [m/s];
         heading_change: ``dtheta`` [rad]; displacement: ``d`` [m] (from ``theta(0) = 0``);
+        crab_angle: ``theta_bar`` minus the direction of travel of ``p_bar`` [rad];
         floquet_multipliers: of the reduced ``(u, omega)`` orbit;
         initial_state: ``(u, omega)`` at phase 0 [m/s, rad/s].
     """
@@ -91,6 +97,7 @@ class TurningOrbit:
     floquet_multipliers: tuple[complex, ...]
     initial_state: tuple[float, float]
     residual: float = math.nan
+    crab_angle: float = math.nan
 
     @property
     def period(self) -> float:
@@ -134,13 +141,23 @@ def turning_orbit(amplitude: float, forcing_frequency: float, bias: float, *,
     dtheta = cycle.heading_change
     dx, dy = cycle.displacement_x, cycle.displacement_y
     chord = math.hypot(dx, dy)
+    n = TURNING_SAMPLES
     if amplitude == 0.0 and bias == 0.0:
-        samples_x = samples_y = np.zeros(3)
-    else:
+        xs = ys = thetas = np.zeros(2 * n + 1)
+    else:   # two periods: every trailing window [t_j, t_j + T], j = 0..n-1
         samples = sample_cycle(plant, amplitude, forcing_frequency, cycle.initial_state,
-                               TURNING_SAMPLES, bias=bias)
-        samples_x, samples_y = samples.x, samples.y
-    mean_x, mean_y = _simpson_mean(samples_x), _simpson_mean(samples_y)
+                               n, periods=2, bias=bias)
+        xs, ys, thetas = samples.x, samples.y, samples.theta
+    windows = np.lib.stride_tricks.sliding_window_view
+    weights = np.ones(n + 1)
+    weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
+    weights /= 3.0 * n
+    mean_x = windows(xs, n + 1)[:n] @ weights
+    mean_y = windows(ys, n + 1)[:n] @ weights
+    mean_theta = windows(thetas, n + 1)[:n] @ weights
+    travel = np.arctan2(ys[n:2 * n] - ys[:n], xs[n:2 * n] - xs[:n])
+    crab = mean_theta - travel
+    crab = float(np.mean((crab + math.pi) % (2.0 * math.pi) - math.pi)) if chord > 0.0 else 0.0
     half = 0.5 * dtheta
     if dtheta == 0.0 or abs(math.sin(half)) * 1e12 <= chord:
         radius = mean_radius = math.inf
@@ -152,12 +169,12 @@ def turning_orbit(amplitude: float, forcing_frequency: float, bias: float, *,
         a, b = 1.0 - cos_t, sin_t            # I - Rot = [[a, b], [-b, a]]
         det = a * a + b * b
         cx, cy = (a * dx - b * dy) / det, (b * dx + a * dy) / det
-        mean_radius = math.hypot(mean_x - cx, mean_y - cy)
+        mean_radius = float(np.mean(np.hypot(mean_x - cx, mean_y - cy)))
         curvature = math.copysign(1.0 / mean_radius, dtheta)
         mean_speed = mean_radius * abs(dtheta) / period
     return TurningOrbit(amplitude, forcing_frequency, bias, True, dtheta / period, radius,
                         mean_radius, curvature, mean_speed, chord / period, dtheta, (dx, dy),
-                        cycle.multipliers, cycle.initial_state, cycle.residual)
+                        cycle.multipliers, cycle.initial_state, cycle.residual, crab)
 
 
 def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | None = None,
@@ -232,7 +249,7 @@ def _given(radius: float | None, yaw_rate: float | None) -> float:
 
 @dataclass(frozen=True, eq=False)
 class AveragedModel:
-    """The averaged unicycle model ``(mean_speed, yaw_rate, curvature)`` over ``(A, T_b)`` at
+    """The averaged unicycle model ``(mean_speed, yaw_rate, curvature, crab_angle)`` over ``(A, T_b)`` at
     one ``Omega`` (rows: amplitudes, columns: biases), with cubic interpolation (a cubic
     spline in ``T_b``; in ``A`` too with 4 or more nodes, else of lower degree)."""
 
@@ -242,6 +259,7 @@ class AveragedModel:
     mean_speed: NDArray[np.float64]
     yaw_rate: NDArray[np.float64]
     curvature: NDArray[np.float64]
+    crab_angle: NDArray[np.float64]
     _inverse: dict = field(default_factory=dict, repr=False)
 
     def _interpolate(self, table: NDArray[np.float64], amplitude: float, bias: float) -> float:
@@ -264,6 +282,10 @@ class AveragedModel:
     def curvature_at(self, amplitude: float, bias: float) -> float:
         """Signed curvature [1/m] of the period-mean path."""
         return self._interpolate(self.curvature, amplitude, bias)
+
+    def crab_angle_at(self, amplitude: float, bias: float) -> float:
+        """``theta_bar`` minus the direction of travel [rad]."""
+        return self._interpolate(self.crab_angle, amplitude, bias)
 
     def bias_for_curvature(self, amplitude: float, curvature: float) -> float:
         """``T_b`` [N m] whose orbit's mean path has ``curvature`` [1/m] at ``amplitude``,
@@ -338,26 +360,28 @@ def averaged_model(forcing_frequency: float, amplitudes: Sequence[float], biases
         try:
             with np.load(file, allow_pickle=False) as stored:
                 tables = [np.array(stored[name], dtype=float) for name in
-                          ("mean_speed", "yaw_rate", "curvature")]
+                          ("mean_speed", "yaw_rate", "curvature", "crab_angle")]
             if all(t.shape == shape and np.all(np.isfinite(t)) for t in tables):
                 return AveragedModel(forcing_frequency, amplitude_axis, bias_axis, *tables)
         except (OSError, ValueError, KeyError):
             pass   # an unreadable cache is recomputed
-    tables = [np.empty(shape) for _ in range(3)]
+    tables = [np.empty(shape) for _ in range(4)]
     for i, amplitude in enumerate(amplitude_axis.tolist()):
         for j, bias in enumerate(bias_axis.tolist()):
             orbit = turning_orbit(amplitude, forcing_frequency, bias, plant=plant)
             if not orbit.converged:
                 raise PathError(f"the averaged model: no converged orbit at A = {amplitude!r} N m, "
                                 f"T_b = {bias!r} N m, Omega = {forcing_frequency!r} rad/s")
-            tables[0][i, j], tables[1][i, j], tables[2][i, j] = (orbit.mean_speed, orbit.yaw_rate_mean,
-                                                                 orbit.curvature)
+            for table, value in zip(tables, (orbit.mean_speed, orbit.yaw_rate_mean, orbit.curvature,
+                                             orbit.crab_angle)):
+                table[i, j] = value
     if cache:
         try:
             file.parent.mkdir(parents=True, exist_ok=True)
             with atomic_path(file) as temporary:
                 with open(temporary, "wb") as stream:
-                    np.savez(stream, mean_speed=tables[0], yaw_rate=tables[1], curvature=tables[2])
+                    np.savez(stream, mean_speed=tables[0], yaw_rate=tables[1], curvature=tables[2],
+                             crab_angle=tables[3])
         except OSError:
             pass
     return AveragedModel(forcing_frequency, amplitude_axis, bias_axis, *tables)
