@@ -29,6 +29,7 @@ COMMAND_MODULES = (
     "harness.cli.report",     # reproduce
     "harness.cli.tools",      # regression, bench
     "harness.cli.system",     # system (SSP masters)
+    "harness.cli.motion",     # turning (the averaged model of issue 19)
 )
 
 

@@ -28,6 +28,7 @@ table interval (relative error ~1e-12 for the smooth pieces of a scenario's spli
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -45,6 +46,7 @@ MAX_PATH_POINTS = 10_000
 #: Table samples per spline piece (for the nearest-point search and the arc length).
 SPLINE_SAMPLES = 32
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
+_GAUSS_X_LIST, _GAUSS_W_LIST = _GAUSS_X.tolist(), _GAUSS_W.tolist()
 
 
 @dataclass(frozen=True)
@@ -100,8 +102,10 @@ class ReferencePath:
         """(x, y, heading, curvature) at ``0 <= s <= length``."""
         raise NotImplementedError
 
-    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
-        """(s, distance) of local closest points (at least the global one)."""
+    def _candidates(self, x: float, y: float, near: float | None = None,
+                    window: float | None = None) -> list[tuple[float, float]]:
+        """(s, distance) of local closest points (at least the global one, or the nearest
+        within ``window`` of ``near`` when given: a kind may use the window to search less)."""
         raise NotImplementedError
 
     # -- common -------------------------------------------------------------------------------
@@ -139,7 +143,7 @@ class ReferencePath:
     def project(self, x: float, y: float, near: float | None = None,
                 window: float | None = None) -> Projection:
         """The closest point to ``(x, y)`` (within ``window`` of ``near`` when given)."""
-        candidates = self._candidates(float(x), float(y))
+        candidates = self._candidates(float(x), float(y), near, window)
         if near is not None and window is not None:
             inside = [c for c in candidates if abs(self._distance_along(c[0], near)) <= window]
             if inside:
@@ -208,7 +212,8 @@ class PolylinePath(ReferencePath):
         x, y = self.points[k] + offset * self._unit[k]
         return float(x), float(y), float(self._headings[k]), 0.0
 
-    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+    def _candidates(self, x: float, y: float, near: float | None = None,
+                    window: float | None = None) -> list[tuple[float, float]]:
         relative = np.array([x, y]) - self.points[:-1]
         t = np.clip(np.einsum("ij,ij->i", relative, self._unit), 0.0, self._lengths)
         foot = self.points[:-1] + t[:, None] * self._unit
@@ -253,7 +258,8 @@ class CirclePath(ReferencePath):
         y = self.center[1] + self.radius * math.sin(angle)
         return x, y, angle + self.sign * 0.5 * math.pi, self.sign / self.radius
 
-    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+    def _candidates(self, x: float, y: float, near: float | None = None,
+                    window: float | None = None) -> list[tuple[float, float]]:
         dx, dy = x - self.center[0], y - self.center[1]
         angle = math.atan2(dy, dx) if (dx or dy) else self.start_angle
         s = ((angle - self.start_angle) * self.sign) % (2.0 * math.pi) * self.radius
@@ -275,77 +281,111 @@ class SplinePath(ReferencePath):
             raise PathError("spline: a closed spline needs at least 3 distinct points")
         chords = np.hypot(*np.diff(self.points, axis=0).T)
         knots = np.concatenate([[0.0], np.cumsum(chords)])
-        self._spline = CubicSpline(knots, self.points, bc_type="periodic" if self.closed else "natural")
-        self._d1 = self._spline.derivative(1)
-        self._d2 = self._spline.derivative(2)
+        spline = CubicSpline(knots, self.points, bc_type="periodic" if self.closed else "natural")
+        self._knots = knots.tolist()
+        # per piece: (cx3, cx2, cx1, cx0, cy3, cy2, cy1, cy0), value = ((c3 t + c2) t + c1) t + c0
+        self._pieces = [tuple(float(v) for v in (*spline.c[:, k, 0], *spline.c[:, k, 1]))
+                        for k in range(knots.size - 1)]
         pieces = knots.size - 1
         self._u = np.linspace(0.0, knots[-1], pieces * SPLINE_SAMPLES + 1)
-        self._xy = self._spline(self._u)
+        self._xy = spline(self._u)
         # arc length of each table interval by 5-point Gauss-Legendre
         a, b = self._u[:-1], self._u[1:]
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
         nodes = mid[:, None] + half[:, None] * _GAUSS_X[None, :]
-        speed = np.hypot(*np.moveaxis(self._d1(nodes), -1, 0))
+        speed = np.hypot(*np.moveaxis(spline.derivative(1)(nodes), -1, 0))
         pieces_length = half * (speed @ _GAUSS_W)
         self._s = np.concatenate([[0.0], np.cumsum(pieces_length)])
+        self._s_list = self._s.tolist()
+        self._u_list = self._u.tolist()
         self.length = float(self._s[-1])
         #: arc lengths of the points (where the spline's pieces begin) [m]
         self.segment_starts = tuple(self._s[:-1:SPLINE_SAMPLES].tolist())
+        self._u_of = {}   # s -> u of the last projections (saves the inversion of s(u))
+
+    def _eval(self, u: float) -> tuple[float, float, float, float, float, float]:
+        """(x, y, x', y', x'', y'') at ``u`` (d/du), in plain floats."""
+        knots = self._knots
+        k = min(max(bisect.bisect_right(knots, u) - 1, 0), len(self._pieces) - 1)
+        t = u - knots[k]
+        a3, a2, a1, a0, b3, b2, b1, b0 = self._pieces[k]
+        return (((a3 * t + a2) * t + a1) * t + a0, ((b3 * t + b2) * t + b1) * t + b0,
+                (3.0 * a3 * t + 2.0 * a2) * t + a1, (3.0 * b3 * t + 2.0 * b2) * t + b1,
+                6.0 * a3 * t + 2.0 * a2, 6.0 * b3 * t + 2.0 * b2)
 
     def _speed(self, u: float) -> float:
-        d = self._d1(u)
-        return float(math.hypot(d[0], d[1]))
+        e = self._eval(u)
+        return math.hypot(e[2], e[3])
 
     def _s_of_u(self, u: float) -> float:
-        k = min(max(int(np.searchsorted(self._u, u, side="right")) - 1, 0), self._u.size - 2)
-        a = self._u[k]
+        k = min(max(bisect.bisect_right(self._u_list, u) - 1, 0), len(self._u_list) - 2)
+        a = self._u_list[k]
         half = 0.5 * (u - a)
-        nodes = a + half + half * _GAUSS_X
-        speed = np.hypot(*np.moveaxis(self._d1(nodes), -1, 0))
-        return float(self._s[k] + half * float(speed @ _GAUSS_W))
+        total = 0.0
+        for node, weight in zip(_GAUSS_X_LIST, _GAUSS_W_LIST):
+            total += weight * self._speed(a + half + half * node)
+        return self._s_list[k] + half * total
 
     def _u_of_s(self, s: float) -> float:
-        k = min(max(int(np.searchsorted(self._s, s, side="right")) - 1, 0), self._s.size - 2)
-        span = self._s[k + 1] - self._s[k]
-        u = float(self._u[k] + (self._u[k + 1] - self._u[k]) * (s - self._s[k]) / span)
-        for _ in range(4):   # Newton on s(u) = s
+        cached = self._u_of.get(s)
+        if cached is not None:
+            return cached
+        k = min(max(bisect.bisect_right(self._s_list, s) - 1, 0), len(self._s_list) - 2)
+        span = self._s_list[k + 1] - self._s_list[k]
+        u = self._u_list[k] + (self._u_list[k + 1] - self._u_list[k]) * (s - self._s_list[k]) / span
+        for _ in range(3):   # Newton on s(u) = s
             u -= (self._s_of_u(u) - s) / self._speed(u)
-        return min(max(u, float(self._u[0])), float(self._u[-1]))
-
-    def _pose_u(self, u: float) -> tuple[float, float, float, float]:
-        p, d1, d2 = self._spline(u), self._d1(u), self._d2(u)
-        speed2 = d1[0] * d1[0] + d1[1] * d1[1]
-        curvature = (d1[0] * d2[1] - d1[1] * d2[0]) / speed2 ** 1.5
-        return float(p[0]), float(p[1]), math.atan2(d1[1], d1[0]), float(curvature)
+        return min(max(u, self._u_list[0]), self._u_list[-1])
 
     def _inside(self, s: float) -> tuple[float, float, float, float]:
-        return self._pose_u(self._u_of_s(s))
+        x, y, dx, dy, ddx, ddy = self._eval(self._u_of_s(s))
+        speed2 = dx * dx + dy * dy
+        return x, y, math.atan2(dy, dx), (dx * ddy - dy * ddx) / speed2 ** 1.5
 
-    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
-        distance = np.hypot(self._xy[:, 0] - x, self._xy[:, 1] - y)
-        # local minima of the table distance (each refined), the global one among them
-        n = distance.size
+    def _candidates(self, x: float, y: float, near: float | None = None,
+                    window: float | None = None) -> list[tuple[float, float]]:
+        n = len(self._u_list)
+        if near is not None and window is not None and 2.0 * window < self.length:
+            # only the table inside the window (two runs where a closed path wraps)
+            lo, hi = near - window, near + window
+            runs = []
+            for a, b in ([(lo, hi)] if not self.closed else
+                         [(lo, hi)] + [(lo + k * self.length, hi + k * self.length) for k in (-1, 1)]):
+                i = max(bisect.bisect_left(self._s_list, a), 0)
+                j = min(bisect.bisect_right(self._s_list, b), n)
+                if i < j:
+                    runs.append(np.arange(i, j))
+            index = np.concatenate(runs) if runs else np.arange(n)
+        else:
+            index = np.arange(n)
+        table = self._xy[index]
+        distance = np.hypot(table[:, 0] - x, table[:, 1] - y)
+        # local minima of the table distance (among the searched indices), the two nearest refined
         left = np.concatenate([[np.inf], distance[:-1]])
         right = np.concatenate([distance[1:], [np.inf]])
         minima = np.flatnonzero((distance <= left) & (distance <= right))
+        minima = index[minima[np.argsort(distance[minima])[:2]]]
         result = []
-        for k in minima.tolist()[:64]:
-            u = float(self._u[k])
-            lo, hi = float(self._u[max(k - 1, 0)]), float(self._u[min(k + 1, n - 1)])
+        self._u_of = {}
+        for k in minima.tolist():
+            u = self._u_list[k]
+            lo, hi = self._u_list[max(k - 1, 0)], self._u_list[min(k + 1, n - 1)]
             for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0
-                p, d1, d2 = self._spline(u), self._d1(u), self._d2(u)
-                rx, ry = p[0] - x, p[1] - y
-                f = rx * d1[0] + ry * d1[1]
-                df = d1[0] * d1[0] + d1[1] * d1[1] + rx * d2[0] + ry * d2[1]
+                px, py, dx, dy, ddx, ddy = self._eval(u)
+                rx, ry = px - x, py - y
+                f = rx * dx + ry * dy
+                df = dx * dx + dy * dy + rx * ddx + ry * ddy
                 if df <= 0.0:
                     break
                 u_new = min(max(u - f / df, lo), hi)
-                if abs(u_new - u) <= 1e-15 * max(1.0, abs(u)):
-                    u = u_new
-                    break
+                done = abs(u_new - u) <= 1e-13 * max(1.0, abs(u))
                 u = u_new
-            p = self._spline(u)
-            result.append((self._s_of_u(u), float(math.hypot(p[0] - x, p[1] - y))))
+                if done:
+                    break
+            px, py = self._eval(u)[:2]
+            s = self._s_of_u(u)
+            self._u_of[s] = u
+            result.append((s, math.hypot(px - x, py - y)))
         return result
 
 

@@ -261,15 +261,22 @@ class AveragedModel:
     curvature: NDArray[np.float64]
     crab_angle: NDArray[np.float64]
     _inverse: dict = field(default_factory=dict, repr=False)
+    _splines: dict = field(default_factory=dict, repr=False)
 
     def _interpolate(self, table: NDArray[np.float64], amplitude: float, bias: float) -> float:
-        from scipy.interpolate import CubicSpline, RectBivariateSpline
+        key = id(table)
+        spline = self._splines.get(key)
+        if spline is None:
+            from scipy.interpolate import CubicSpline, RectBivariateSpline
 
-        if self.amplitudes.size == 1:
-            return float(CubicSpline(self.biases, table[0])(bias))
-        spline = RectBivariateSpline(self.amplitudes, self.biases, table,
-                                     kx=min(3, self.amplitudes.size - 1), ky=3)
-        return float(spline(amplitude, bias)[0, 0])
+            if self.amplitudes.size == 1:
+                one = CubicSpline(self.biases, table[0])
+                spline = self._splines[key] = lambda a, b: float(one(b))
+            else:
+                two = RectBivariateSpline(self.amplitudes, self.biases, table,
+                                          kx=min(3, self.amplitudes.size - 1), ky=3)
+                spline = self._splines[key] = lambda a, b: float(two(a, b)[0, 0])
+        return spline(amplitude, bias)
 
     def speed_at(self, amplitude: float, bias: float) -> float:
         """Mean speed [m/s] of the period-mean position."""
