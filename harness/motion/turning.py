@@ -28,11 +28,19 @@ gives a radius or a mean yaw rate, a 1-D root find on the shooting, within a tor
 :class:`AveragedModel` the map over ``(A, T_b)`` at a fixed ``Omega`` (computed once and
 cached, :func:`averaged_model`), with cubic interpolation.
 
-Accuracy of the map (measured, ``tests/test_turning.py::test_map_against_direct_shooting``
-and the issue-19 report): on the grid ``A`` in 0.6..1.0 N m (5 nodes), ``T_b`` in -0.1..0.1
-N m (17 nodes), ``Omega = 1``, the interpolated ``curvature`` and ``mean_speed`` agree with
-direct shooting at off-node points to better than 1e-4 relative (curvature: absolute 1e-6
-1/m near ``T_b = 0``).
+Accuracy of the map against direct shooting at off-node points (measured,
+``tests/test_turning.py::test_map_against_direct_shooting_and_its_cache``; worst relative
+errors of curvature, mean speed, crab angle, yaw rate and the inverse ``T_b(kappa)``):
+
+* a path scenario's map (one amplitude, 17 biases on ``+-0.006`` N m, ``A = -1.14`` N m,
+  ``Omega = 1``): 6e-9, 3e-9, 2e-8, 4e-9 and 5e-7 (the inverse is the linear interpolation
+  of a 16x finer table);
+* a 2-D map (amplitudes 0.7..1.0 N m, 0.1 apart, x 9 biases on ``+-0.02`` N m): 1.5e-3,
+  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the amplitude direction dominates; 7 amplitudes 0.1
+  apart over 0.6..1.2 x 17 biases: 1.5e-3 / 2.5e-4 / 1.4e-3 at 12 random points).
+
+The curvature is interpolated as ``yaw_rate / mean_speed`` (10x better than its own table
+across amplitudes).
 """
 from __future__ import annotations
 
@@ -287,8 +295,10 @@ class AveragedModel:
         return self._interpolate(self.yaw_rate, amplitude, bias)
 
     def curvature_at(self, amplitude: float, bias: float) -> float:
-        """Signed curvature [1/m] of the period-mean path."""
-        return self._interpolate(self.curvature, amplitude, bias)
+        """Signed curvature [1/m] of the period-mean path: ``yaw_rate / mean_speed`` (an
+        identity of the orbit, see the module notes), both interpolated; the curvature's own
+        table interpolates ~10x worse across amplitudes (it varies faster with ``A``)."""
+        return self.yaw_rate_at(amplitude, bias) / self.speed_at(amplitude, bias)
 
     def crab_angle_at(self, amplitude: float, bias: float) -> float:
         """``theta_bar`` minus the direction of travel [rad]."""
