@@ -36,8 +36,8 @@ errors of curvature, mean speed, crab angle, yaw rate and the inverse ``T_b(kapp
   ``Omega = 1``): 6e-9, 3e-9, 2e-8, 4e-9 and 5e-7 (the inverse is the linear interpolation
   of a 16x finer table);
 * a 2-D map (amplitudes 0.7..1.0 N m, 0.1 apart, x 9 biases on ``+-0.02`` N m): 1.5e-3,
-  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the amplitude direction dominates; 7 amplitudes 0.1
-  apart over 0.6..1.2 x 17 biases: 1.5e-3 / 2.5e-4 / 1.4e-3 at 12 random points).
+  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the amplitude direction dominates: at a node
+  amplitude the bias direction alone is ~1e-5).
 
 The curvature is interpolated as ``yaw_rate / mean_speed`` (10x better than its own table
 across amplitudes).
