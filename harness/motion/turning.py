@@ -36,8 +36,9 @@ errors of curvature, mean speed, crab angle, yaw rate and the inverse ``T_b(kapp
   ``Omega = 1``): 6e-9, 3e-9, 2e-8, 4e-9 and 5e-7 (the inverse is the linear interpolation
   of a 16x finer table);
 * a 2-D map (amplitudes 0.7..1.0 N m, 0.1 apart, x 9 biases on ``+-0.02`` N m): 1.5e-3,
-  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the amplitude direction dominates: at a node
-  amplitude the bias direction alone is ~1e-5).
+  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the bias spacing, 0.005 N m, dominates: at a
+  node amplitude the first four are still 9.9e-4, 3.4e-4, 7.1e-3 and 6.5e-4; a scenario's
+  map spaces its biases ~0.0007 N m apart).
 
 The curvature is interpolated as ``yaw_rate / mean_speed`` (10x better than its own table
 across amplitudes).
