@@ -43,6 +43,8 @@ __all__ = ["Projection", "ReferencePath", "PolylinePath", "CirclePath", "SplineP
 
 #: Most points a polyline or spline may have (a user's file is hostile).
 MAX_PATH_POINTS = 10_000
+#: Largest |coordinate| and radius [m] (beyond, lengths and distances lose their meaning).
+MAX_COORDINATE = 1e9
 #: Table samples per spline piece (for the nearest-point search and the arc length).
 SPLINE_SAMPLES = 32
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
@@ -81,6 +83,8 @@ def _checked_points(points: object, minimum: int, what: str) -> NDArray[np.float
         raise PathError(f"{what}: {array.shape[0]} points, more than the cap {MAX_PATH_POINTS}")
     if not np.all(np.isfinite(array)):
         raise PathError(f"{what}: points must be finite numbers")
+    if np.max(np.abs(array)) > MAX_COORDINATE:
+        raise PathError(f"{what}: coordinates must lie within +-{MAX_COORDINATE:g} m")
     steps = np.hypot(*np.diff(array, axis=0).T)
     if np.any(steps == 0.0):
         k = int(np.flatnonzero(steps == 0.0)[0])
@@ -236,11 +240,12 @@ class CirclePath(ReferencePath):
             cx, cy = (float(v) for v in center)
         except (TypeError, ValueError):
             raise PathError(f"circle: center must be [x, y], got {center!r}"[:200]) from None
-        if not (math.isfinite(cx) and math.isfinite(cy)):
-            raise PathError(f"circle: center must be finite, got {[cx, cy]!r}")
+        if not (math.isfinite(cx) and math.isfinite(cy)) or max(abs(cx), abs(cy)) > MAX_COORDINATE:
+            raise PathError(f"circle: center must be finite, within +-{MAX_COORDINATE:g} m, "
+                            f"got {[cx, cy]!r}")
         if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not (
-                math.isfinite(radius) and radius > 0.0):
-            raise PathError(f"circle: radius must be a finite number > 0 m, got {radius!r}")
+                math.isfinite(radius) and 0.0 < radius <= MAX_COORDINATE):
+            raise PathError(f"circle: radius must be a number in (0, {MAX_COORDINATE:g}] m, got {radius!r}")
         if direction not in ("ccw", "cw"):
             raise PathError(f'circle: direction must be "ccw" or "cw", got {direction!r}')
         self.center = (cx, cy)

@@ -382,7 +382,7 @@ def _path(reader: _Reader, heading: HeadingSettings, forcing: ForcingSettings) -
             else:
                 path = paths.spline_path(points)
     except PathError as exc:
-        key = "radius" if kind == "circle" else "points"
+        key = ("center" if "center" in str(exc) else "radius") if kind == "circle" else "points"
         raise reader.fail(key, str(exc)) from None
     lookahead = reader.number("lookahead", DEFAULT_LOOKAHEAD, minimum=0.0, strictly=True)
     feedforward = table.get("curvature_feedforward", True)
