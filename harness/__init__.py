@@ -49,6 +49,12 @@ _EXPORTS = {
     "solve_harmonic_balance": "harness.analysis.harmonic_balance",
     "solve_feedforward": "harness.analysis.feedforward",
     "find_limit_cycle": "harness.analysis.limit_cycle",
+    # motion (issue 19): paths, turning orbits, path following
+    "PathError": "harness.errors", "polyline_path": "harness.motion.paths",
+    "spline_path": "harness.motion.paths", "circle_path": "harness.motion.paths",
+    "line_path": "harness.motion.paths", "turning_orbit": "harness.motion.turning",
+    "solve_bias": "harness.motion.turning", "averaged_model": "harness.motion.turning",
+    "PathFollower": "harness.motion.guidance",
     # sweeps
     "SweepGrid": "harness.sweeps.spec", "run_sweep": "harness.sweeps.run",
     "closed_path_amplitudes": "harness.sweeps.closed_paths",

@@ -25,6 +25,10 @@ periodic when closed).  Projections on lines, circles and polylines are exact; o
 a nearest point of a dense table (``SPLINE_SAMPLES`` per piece) refined by Newton's method
 on ``(r(u) - p) . r'(u) = 0``, and the arc length by 5-point Gauss-Legendre quadrature per
 table interval (relative error ~1e-12 for the smooth pieces of a scenario's spline).
+
+Why this module is long: the four kinds share one projection (the window, the end rays, the
+signed cross-track) and each brings its exact geometry; the spline's arc-length tables and
+their Newton refinements are what make its projection both exact and cheap per step.
 """
 from __future__ import annotations
 
@@ -180,6 +184,15 @@ class ReferencePath:
             near = projection.s
             result.append(projection)
         return result
+
+    def max_curvature(self) -> float:
+        """The largest |curvature| [1/m] (exact for lines, polylines and circles; on 2001
+        points of a spline)."""
+        if self.kind == "circle":
+            return abs(self._inside(0.0)[3])
+        if self.kind != "spline":
+            return 0.0
+        return max(abs(self._inside(float(s))[3]) for s in np.linspace(0.0, self.length, 2001))
 
     def samples(self, spacing: float | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Points along the path (for plots), at most ``spacing`` [m] apart (default: the

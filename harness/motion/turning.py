@@ -42,6 +42,10 @@ errors of curvature, mean speed, crab angle, yaw rate and the inverse ``T_b(kapp
 
 The curvature is interpolated as ``yaw_rate / mean_speed`` (10x better than its own table
 across amplitudes).
+
+Why this module is long: one orbit's rigid-motion geometry, the inverse root find and the
+cached map are one model (the map is a grid of the same orbits, its inverse the same root
+find's question asked of the interpolant); split, they would share every private helper.
 """
 from __future__ import annotations
 

@@ -35,6 +35,10 @@ Metrics (:func:`metrics`; definitions of issue 10):
     exact for that polynomial).  ``dissipated``: int c u^2 dt [J] (trapezoid with the Hermite
     end correction, ``u'`` from (6)).  ``energy - dissipated`` is the change of the kinetic
     energy (1) (a test checks it).
+
+Why this module is long: it is where a scenario file becomes controllers (every law, the
+feedforwards, the path follower and its averaged model) and where a run becomes its signals
+and metrics; the energy integrals and the path's cross-track share those signals.
 """
 from __future__ import annotations
 
@@ -118,18 +122,6 @@ PATH_MAP_BIASES = 17
 PATH_MAP_CURVATURE_MARGIN = 1.5
 
 
-def _path_curvature(path) -> float:
-    """The largest |curvature| of the path [1/m] (on the plot's samples)."""
-    from ..motion import CirclePath, SplinePath
-
-    if isinstance(path, CirclePath):
-        return 1.0 / path.radius
-    if isinstance(path, SplinePath):
-        s = np.linspace(0.0, path.length, 2001)
-        return float(max(abs(path.curvature(float(v))) for v in s))
-    return 0.0
-
-
 def _path_follower(scenario: Scenario, amplitude: float):
     """The path follower of a [path] scenario and, with speeds, its scheduled feedforward."""
     from ..motion import PathFollower, ScheduledFeedforward, averaged_model, solve_bias
@@ -143,7 +135,7 @@ def _path_follower(scenario: Scenario, amplitude: float):
     if settings.curvature_feedforward:
         amplitudes = sorted(set([amplitude] + (segment_amplitudes or [])))
         search = min(heading.torque_limit, max(abs(a) for a in amplitudes))
-        kappa = _path_curvature(settings.path) * PATH_MAP_CURVATURE_MARGIN
+        kappa = settings.path.max_curvature() * PATH_MAP_CURVATURE_MARGIN
         with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
             reach = 0.0
             for a in amplitudes:
