@@ -122,3 +122,16 @@ def test_map_against_direct_shooting_and_its_cache(tmp_path, monkeypatch):
             file.write_bytes(b"not a numpy archive")
         rebuilt = averaged_model(1.0, amplitudes, biases, plant=plant)
     np.testing.assert_array_equal(rebuilt.curvature, model.curvature)
+
+
+def test_fmi3_plant_holds_the_bias_exactly(tmp_path):
+    """FMI 3.0 has no input derivatives, but a constant bias needs none: the same orbit."""
+    from helpers.paths import FMU3_PATH
+
+    args = ("--amplitude", "0.8", "--omega", "1", "--bias", "0.02", "--json")
+    fmi2 = json.loads(_turning(tmp_path, *args[:-1]).stdout)
+    done = sleigh("turning", "--fmu", str(FMU3_PATH), *args, cwd=tmp_path, env=environment(tmp_path))
+    assert done.returncode == 0, done.stderr
+    fmi3 = json.loads(done.stdout)
+    assert fmi3["radius"] == pytest.approx(fmi2["radius"], rel=1e-12)
+    assert fmi3["yaw_rate_mean"] == pytest.approx(fmi2["yaw_rate_mean"], rel=1e-12)
