@@ -114,3 +114,39 @@ def test_bad_input_is_one_line(tmp_path):
     with pytest.raises(InputError, match="time must increase"):
         write_sleigh_gif(tmp_path / "a.gif", [0, 0], [0, 0], [0, 0], [0, 0], [0, 0])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_run_animate_writes_the_gif_with_the_outputs(tmp_path):
+    # 7 s at 0.1 s: 71 samples, so 71 frames (fewer than the 200 of the cap).
+    text = replaced("step = 0.05", "step = 0.1", scenario("anim", 7.0))
+    toml = tmp_path / "anim.toml"
+    toml.write_text(replaced("reference = [[0.0, 0.0], [10.0, 1.0]]",
+                             "reference = [[0.0, 0.0], [3.0, 1.0]]", text))
+    out = tmp_path / "out"
+    env = environment(tmp_path)
+    done = sleigh("run", str(toml), "--out", str(out), "--json", "--animate", cwd=tmp_path, env=env)
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["anim.csv", "anim.gif", "anim.json",
+                                                     "anim.png", "index.html"]
+    frames = _frames(out / "anim.gif")
+    assert len(frames) == 71
+    assert frames[0].shape == (480, 480, 3)
+    index = (out / "index.html").read_text()
+    assert 'href="anim.gif"' in index and 'src="anim.gif"' in index
+    assert json.loads(done.stdout)["name"] == "anim"
+    _no_temporaries(out)
+    # an earlier GIF is not replaced without --overwrite, nor removed
+    gif = (out / "anim.gif").read_bytes()
+    for suffix in (".csv", ".png", ".json"):
+        (out / f"anim{suffix}").unlink()
+    again = sleigh("run", str(toml), "--out", str(out), "--animate", cwd=tmp_path, env=env)
+    assert again.returncode == 2
+    assert again.stderr.strip().splitlines()[-1].endswith(
+        "anim.gif exists (an earlier run of scenario 'anim'); pass --overwrite to replace it")
+    assert (out / "anim.gif").read_bytes() == gif
+    # --overwrite without --animate: the GIF of the replaced run goes, the index drops it
+    plain = sleigh("run", str(toml), "--out", str(out), "--overwrite", cwd=tmp_path, env=env)
+    assert plain.returncode == 0, plain.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["anim.csv", "anim.json", "anim.png",
+                                                     "index.html"]
+    assert "anim.gif" not in (out / "index.html").read_text()

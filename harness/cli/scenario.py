@@ -38,7 +38,7 @@ def _run(args: argparse.Namespace) -> None:
     setups = [prepare(scenario) for scenario in scenarios]
     for scenario, setup in zip(scenarios, setups):
         result = run_scenario(scenario, setup)
-        write_outputs(out, result)
+        write_outputs(out, result, animate=args.animate)
         if args.json:
             print(metrics_line(result.metrics), flush=True)
         else:
@@ -71,7 +71,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                         "$SLEIGH_FMU, else the FMU packaged with the harness)")
     p.add_argument("--json", action="store_true",
                    help="one JSON line of metrics per scenario on stdout")
+    p.add_argument("--animate", action="store_true",
+                   help="also write NAME.gif: the sleigh (body, knife edge, rotor phase) moving "
+                        "along its path (matplotlib + Pillow, at most "
+                        f"{defaults.ANIMATION_FRAMES} frames)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace the outputs of earlier runs of the same names in DIR (without "
-                        "it, an existing NAME.csv, NAME.png or NAME.json is refused)")
+                        "it, an existing NAME.csv, NAME.png, NAME.json or NAME.gif is refused)")
     p.set_defaults(handler=_run)

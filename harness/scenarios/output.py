@@ -3,11 +3,15 @@
 Per scenario ``NAME``: ``NAME.csv`` (time and every signal of
 :class:`~harness.scenarios.run.ScenarioResult`, SI units, ``%.17g``), ``NAME.png`` (heading
 with theta_bar and theta_r, v_net over sliding windows, the path with its waypoints, the
-torques), ``NAME.json`` (the metrics line).  ``index.html`` links every run of the folder
-(rebuilt from its ``NAME.json`` files at each write) with a metrics table.
+torques), ``NAME.json`` (the metrics line), and with ``--animate`` ``NAME.gif`` (the sleigh moving
+along its path, :func:`harness.animation.write_sleigh_gif`).  ``index.html`` links every run
+of the folder (rebuilt from its ``NAME.json`` files at each write, with the GIF when there is
+one) with a metrics table.
 
-A scenario's three files and the index are written to temporary names and renamed together
+A scenario's files and the index are written to temporary names and renamed together
 (:func:`harness.fileio.atomic_paths`), so an interrupted run leaves the earlier complete set.
+A run without ``--animate`` that replaces an earlier animated run (``--overwrite``) removes
+its ``NAME.gif``, which showed the earlier run.
 """
 from __future__ import annotations
 
@@ -24,11 +28,11 @@ from ..errors import reports_os_errors
 from ..fileio import atomic_paths, atomic_write_text, is_temporary
 from ..validation import finite_json, json_default
 from .run import ScenarioResult
-from .spec import OUTPUT_SUFFIXES
+from .spec import ANIMATION_SUFFIX, OUTPUT_SUFFIXES
 
 __all__ = ["write_csv", "write_plot", "write_outputs", "write_index", "index_page", "folder_runs",
            "output_paths", "existing_output", "metrics_line", "window_vnet", "METRIC_COLUMNS",
-           "OUTPUT_SUFFIXES", "INDEX_NAME"]
+           "OUTPUT_SUFFIXES", "INDEX_NAME", "write_animation", "animation_path"]
 
 #: The metrics shown in index.html and the CLI's text table, in order.
 METRIC_COLUMNS = ("amplitude", "heading_final", "settling_time", "overshoot", "vnet_final",
@@ -105,32 +109,66 @@ def output_paths(directory: Path, name: str) -> list[Path]:
     return [directory / f"{name}{suffix}" for suffix in OUTPUT_SUFFIXES]
 
 
+def animation_path(directory: Path, name: str) -> Path:
+    """NAME.gif in ``directory``."""
+    return directory / f"{name}{ANIMATION_SUFFIX}"
+
+
+def write_animation(path: Path, result: ScenarioResult) -> Path:
+    """The sleigh moving along its path (:func:`harness.animation.write_sleigh_gif`):
+    at most ``defaults.ANIMATION_FRAMES`` frames at ``defaults.ANIMATION_FPS``."""
+    from .. import defaults
+    from ..animation import write_sleigh_gif
+
+    s = result.signals
+    return write_sleigh_gif(path, result.run.time, s["x"], s["y"], s["theta"], s["phi"],
+                            b=result.scenario.plant.wheel_offset,
+                            fps=defaults.ANIMATION_FPS, max_frames=defaults.ANIMATION_FRAMES,
+                            title=result.scenario.name)
+
+
 def existing_output(directory: Path, names: Sequence[str]) -> Path | None:
-    """The first output file of one of the scenarios ``names`` already in ``directory``."""
+    """The first output file (NAME.gif included) of one of the scenarios ``names`` already
+    in ``directory``."""
     for name in names:
-        for path in output_paths(directory, name):
+        for path in output_paths(directory, name) + [animation_path(directory, name)]:
             if path.exists() or path.is_symlink():
                 return path
     return None
 
 
 @reports_os_errors
-def write_outputs(directory: Path, result: ScenarioResult) -> list[Path]:
-    """NAME.csv, NAME.png and NAME.json of one scenario, and ``index.html`` rebuilt for the
-    folder, committed together (:func:`harness.fileio.atomic_paths`): an interrupted or
-    failed write leaves the folder's earlier complete files as they were."""
+def write_outputs(directory: Path, result: ScenarioResult, *, animate: bool = False) -> list[Path]:
+    """NAME.csv, NAME.png and NAME.json of one scenario (and NAME.gif if ``animate``), and
+    ``index.html`` rebuilt for the folder, committed together
+    (:func:`harness.fileio.atomic_paths`): an interrupted or failed write leaves the folder's
+    earlier complete files as they were.  Without ``animate``, an earlier NAME.gif (of the
+    run replaced) is removed after the commit."""
     directory.mkdir(parents=True, exist_ok=True)
     name = result.scenario.name
-    csv_path, png_path, json_path = paths = output_paths(directory, name)
+    paths = output_paths(directory, name)
+    gif = animation_path(directory, name)
+    finals = paths + ([gif] if animate else []) + [directory / INDEX_NAME]
     line = metrics_line(result.metrics)
-    with atomic_paths(paths + [directory / INDEX_NAME]) as (csv_tmp, png_tmp, json_tmp, index_tmp):
+    with atomic_paths(finals) as temporaries:
+        csv_tmp, png_tmp, json_tmp = temporaries[:3]
         write_csv(csv_tmp, result)
         write_plot(png_tmp, result)
+        if animate:
+            write_animation(temporaries[3], result)
         json_tmp.write_text(line + "\n")
         runs = folder_runs(directory)
         runs[name] = json.loads(line)
-        index_tmp.write_text(index_page(runs.values()))
-    return paths
+        animated = _animated(directory, runs) - {name} | ({name} if animate else set())
+        temporaries[-1].write_text(index_page(runs.values(), animated))
+    if not animate:
+        gif.unlink(missing_ok=True)
+    return paths + ([gif] if animate else [])
+
+
+def _animated(directory: Path, runs: Iterable[str]) -> set[str]:
+    """The runs of ``runs`` that have a NAME.gif in ``directory``."""
+    return {name for name in runs if animation_path(directory, name).is_file()}
 
 
 def folder_runs(directory: Path) -> dict[str, dict[str, Any]]:
@@ -159,18 +197,22 @@ def _cell(value: Any) -> str:
     return html.escape(str(value))
 
 
-def index_page(results: Iterable[Mapping[str, Any]]) -> str:
+def index_page(results: Iterable[Mapping[str, Any]], animated: Iterable[str] = ()) -> str:
     """The HTML of ``index.html``: one row per scenario (metrics, links to its CSV, PNG
-    and JSON), then the plots."""
+    and JSON, and GIF for the names in ``animated``), then the plots (and animations)."""
+    animated = set(animated)
     head = "".join(f"<th>{html.escape(c)}</th>" for c in ("name",) + METRIC_COLUMNS + ("files",))
     rows, figures = [], []
     for metrics in results:
         name = html.escape(str(metrics["name"]))
         link = quote(str(metrics["name"]))
         cells = "".join(f"<td>{_cell(metrics.get(c))}</td>" for c in METRIC_COLUMNS)
-        links = " ".join(f'<a href="{link}.{ext}">{ext}</a>' for ext in ("csv", "png", "json"))
+        extensions = ("csv", "png", "json") + (("gif",) if metrics["name"] in animated else ())
+        links = " ".join(f'<a href="{link}.{ext}">{ext}</a>' for ext in extensions)
         rows.append(f"<tr><td>{name}</td>{cells}<td>{links}</td></tr>")
         figures.append(f'<h2 id="{name}">{name}</h2><img src="{link}.png" alt="{name}">')
+        if metrics["name"] in animated:
+            figures.append(f'<img src="{link}.gif" alt="{name}: animation">')
     return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>sleigh run</title>"
             "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
             "td,th{border:1px solid #999;padding:3px 6px;text-align:right}</style></head><body>"
@@ -183,4 +225,6 @@ def index_page(results: Iterable[Mapping[str, Any]]) -> str:
 def write_index(directory: Path) -> Path:
     """``index.html`` rebuilt from the runs in ``directory`` (:func:`folder_runs`),
     atomically."""
-    return atomic_write_text(directory / INDEX_NAME, index_page(folder_runs(directory).values()))
+    runs = folder_runs(directory)
+    return atomic_write_text(directory / INDEX_NAME,
+                             index_page(runs.values(), _animated(directory, runs)))

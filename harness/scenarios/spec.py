@@ -40,10 +40,13 @@ from ..fileio import temporary_name_bytes
 from ..parameters import SleighParameters
 
 __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings",
-           "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES"]
+           "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES",
+           "ANIMATION_SUFFIX"]
 
 #: What ``sleigh run`` writes per scenario NAME: NAME.csv, NAME.png, NAME.json.
 OUTPUT_SUFFIXES = (".csv", ".png", ".json")
+#: What ``sleigh run --animate`` writes besides: NAME.gif.
+ANIMATION_SUFFIX = ".gif"
 #: The built-in heading laws (anything else must be "package.module:Class").
 LAWS = ("integral", "pd", "none")
 _PARAMETER_KEYS = {"m": "mass", "I": "inertia", "I_r": "rotor_inertia", "b": "wheel_offset",
@@ -366,7 +369,8 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
     head = section("scenario")
     name = head.string("name", path.stem)
     assert name is not None
-    _check_file_name(head, "name", name, [name + suffix for suffix in OUTPUT_SUFFIXES])
+    _check_file_name(head, "name", name,
+                     [name + suffix for suffix in OUTPUT_SUFFIXES + (ANIMATION_SUFFIX,)])
     duration = head.number("duration", minimum=0.0, strictly=True)
     step = head.number("step", defaults.COMMUNICATION_STEP, minimum=0.0, strictly=True)
     fmu = head.string("fmu")
