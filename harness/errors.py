@@ -13,7 +13,7 @@ from typing import Callable, TypeVar
 
 __all__ = ["HarnessError", "InputError", "PlantError", "SolverError", "OutputError", "SspError",
            "RegressionError", "HarmonicBalanceError", "FeedforwardError", "LimitCycleError",
-           "ScenarioError", "SweepError", "PathError", "ControllerError", "reports_os_errors", "INTERRUPTS"]
+           "ScenarioError", "SweepError", "PathError", "PlanError", "ControllerError", "reports_os_errors", "INTERRUPTS"]
 # Terminated (below) is importable but not listed: it is an interrupt, not an error of the
 # harness (every class listed here derives from HarnessError).
 
@@ -73,6 +73,11 @@ class LimitCycleError(InputError):
 
 class PathError(InputError):
     """Invalid reference path (points, radius, direction) or turning-orbit request (issue 19)."""
+
+
+class PlanError(InputError):
+    """A motion plan that cannot be made: bad input, or infeasible (the start or goal inside
+    an obstacle's clearance, no path within the time limit)."""
 
 
 class ScenarioError(InputError):

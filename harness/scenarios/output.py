@@ -88,6 +88,18 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
     if reference_path is not None:
         px, py = reference_path.path.samples()
         c.plot(px, py, "--", lw=1.0, color="k", label=f"reference ({reference_path.type})")
+    plan = result.scenario.plan
+    if plan is not None:
+        from matplotlib.patches import Circle
+
+        for k, (ox, oy, r) in enumerate(plan.obstacles):
+            c.add_patch(Circle((ox, oy), r, facecolor="0.8", edgecolor="0.3", lw=1,
+                               label="obstacle" if k == 0 else None))
+            if plan.clearance > 0.0:
+                c.add_patch(Circle((ox, oy), r + plan.clearance, fill=False, ls=":", lw=0.8,
+                                   edgecolor="0.3", label="clearance" if k == 0 else None))
+        c.plot(*plan.start[:2], "o", ms=6, color="tab:green", label="start")
+        c.plot(*plan.goal[:2], "*", ms=11, color="tab:red", label="goal")
     c.plot(s["x"], s["y"], lw=0.6, color="0.6", label="path")
     c.plot(s["x_mean"], s["y_mean"], lw=1.2, label="period mean")
     if result.waypoints:
@@ -125,10 +137,15 @@ def write_animation(path: Path, result: ScenarioResult) -> Path:
     from ..animation import write_sleigh_gif
 
     s = result.signals
+    scenario = result.scenario
+    reference = None
+    if scenario.reference_path is not None:
+        reference = np.column_stack(scenario.reference_path.path.samples())
     return write_sleigh_gif(path, result.run.time, s["x"], s["y"], s["theta"], s["phi"],
-                            b=result.scenario.plant.wheel_offset,
+                            b=scenario.plant.wheel_offset, reference_path=reference,
+                            obstacles=scenario.plan.obstacles if scenario.plan is not None else (),
                             fps=defaults.ANIMATION_FPS, max_frames=defaults.ANIMATION_FRAMES,
-                            title=result.scenario.name)
+                            title=scenario.name)
 
 
 def existing_output(directory: Path, names: Sequence[str]) -> Path | None:

@@ -23,6 +23,16 @@ Metrics (:func:`metrics`; definitions of issue 10):
     trapezoid) and the largest absolute value of the signed distance ``cross_track`` of the
     period-mean position ``(x_bar, y_bar)`` from the reference path [m], for ``t >= T`` (after
     the first period on it: the sleigh starts on the path and ``x_bar`` needs one period);
+  * a ``[plan]`` scenario (:mod:`harness.motion.planning`; the period means are defined
+    from ``t = T``): ``arrival_time``, the first ``t >= T`` at which the period-mean
+    position ``(x_bar, y_bar)`` is within ``heading.acceptance_radius`` of the goal [s] (None
+    if never); ``goal_error``, the least distance of ``(x_bar, y_bar)`` from the goal over
+    ``t >= T`` [m]; ``goal_heading_error``, ``theta_bar`` minus the goal heading, wrapped to
+    [-pi, pi), at that closest approach [rad]; ``min_clearance``, the least distance of the
+    centre of mass ``(x, y)`` (every communication point) from every obstacle's edge [m]
+    (< 0: inside one; None without obstacles); ``path_length``, the planned Dubins length [m];
+    ``planning_time``, the planner's wall time [s]; ``plan_iterations`` (RRT*) and
+    ``turning_radius``, the Dubins radius planned with [m];
   * ``energy``: work of the rotor's motor, int tau_m phi_dot dt [J], ``tau_m = I_r (omega' +
     phi'')`` the torque the motor applies to the rotor and ``phi_dot`` the rotor's rate
     relative to the sleigh.  With ``-I_r phi'' = tau`` integration by parts gives exactly
@@ -55,7 +65,8 @@ from ..errors import INTERRUPTS, ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
 from ..simulation.grid import communication_grid
 from ..simulation.loop import ClosedLoopRun, run_closed_loop
-from ..simulation.metrics import cross_track_stats, net_speed_last_period, settling_time
+from ..simulation.metrics import (cross_track_stats, goal_approach, net_speed_last_period,
+                                  obstacle_clearance, settling_time)
 from .spec import LAWS, Scenario
 
 __all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
@@ -74,6 +85,16 @@ class ScenarioSetup:
     grid: NDArray[np.float64]
     #: whether the plant integrated the torque's Taylor polynomial (set by run_scenario)
     input_derivatives: bool = True
+    #: a [plan] scenario's planned path (its ``scenario`` then carries it as the [path])
+    plan: Any = None
+
+    @property
+    def initial_state(self) -> tuple[float, ...] | None:
+        """(u, omega, theta, x, y): at rest at a plan's start pose; None: at rest at 0."""
+        if self.scenario.plan is None:
+            return None
+        x, y, heading = self.scenario.plan.start
+        return (0.0, 0.0, heading, x, y)
 
     @property
     def controller(self) -> SumOfControllers:
@@ -122,6 +143,9 @@ def _path_curvature(path) -> float:
     """The largest |curvature| of the path [1/m] (on the plot's samples)."""
     from ..motion import CirclePath, SplinePath
 
+    planned = getattr(path, "max_curvature", None)   # a planned path's arcs (motion.planning)
+    if planned is not None:
+        return float(planned)
     if isinstance(path, CirclePath):
         return 1.0 / path.radius
     if isinstance(path, SplinePath):
@@ -213,7 +237,49 @@ def prepare(scenario: Scenario) -> ScenarioSetup:
         return _prepare(scenario)
 
 
+def _planned(scenario: Scenario) -> tuple[Scenario, Any]:
+    """Plan a [plan] scenario (:func:`harness.motion.plan_path`) with the turning radius
+    its torque limit allows at its amplitude (or the file's ``turning_radius``, not below
+    that); the scenario returned carries the planned path as its [path]."""
+    from dataclasses import replace
+
+    from ..motion import minimum_turning_radius, plan_path
+    from .spec import PathSettings
+
+    settings = scenario.plan
+    assert settings is not None
+    amplitude = feedforward_amplitude(scenario)
+    limit = scenario.heading.torque_limit
+    minimum = None
+    if math.isfinite(limit):
+        with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
+            minimum = minimum_turning_radius(amplitude, scenario.forcing.omega, limit,
+                                             plant=model_plant)
+    radius = settings.turning_radius if settings.turning_radius is not None else minimum
+    assert radius is not None
+    if minimum is not None and radius < minimum:
+        raise ScenarioError(f"plan.turning_radius: {radius!r} m is below the minimum "
+                            f"{minimum:.6g} m that heading.torque_limit = {limit:g} N m allows "
+                            f"at A = {amplitude:.6g} N m")
+    plan = plan_path(settings.start, settings.goal, turning_radius=radius,
+                     obstacles=settings.obstacles, clearance=settings.clearance,
+                     planner=settings.planner, time_limit=settings.time_limit, seed=settings.seed,
+                     iterations=settings.iterations)
+    followed = PathSettings("planned", plan.reference_path(), settings.lookahead,
+                            settings.curvature_feedforward, None)
+    return replace(scenario, reference_path=followed), plan
+
+
 def _prepare(scenario: Scenario) -> ScenarioSetup:
+    plan = None
+    if scenario.plan is not None:
+        scenario, plan = _planned(scenario)
+    setup = _prepare_controllers(scenario)
+    setup.plan = plan
+    return setup
+
+
+def _prepare_controllers(scenario: Scenario) -> ScenarioSetup:
     heading = scenario.heading
     period = scenario.period
     b = scenario.model.wheel_offset
@@ -260,10 +326,12 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
 def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> ScenarioResult:
     """Run ``scenario`` through the FMU (its ``fmu`` or the default) on the [plant]."""
     setup = setup if setup is not None else prepare(scenario)
+    scenario = setup.scenario     # a [plan] scenario's carries its planned path
     custom = scenario.heading.law not in LAWS
     with _naming_file(scenario), open_plant(scenario.fmu, parameters=scenario.plant) as plant:
         try:
-            run = run_closed_loop(plant, setup.controller, setup.grid)
+            run = run_closed_loop(plant, setup.controller, setup.grid,
+                                  initial_state=setup.initial_state)
         except (HarnessError, *INTERRUPTS):
             raise
         except BaseException as exc:   # a user's "module:Class" law that raised (even SystemExit)
@@ -384,6 +452,20 @@ def dissipated_energy(scenario: Scenario, time, signals) -> float:
     return math.fsum((h * 0.5 * (f[1:] + f[:-1]) + h * h * (df[:-1] - df[1:]) / 12.0).tolist())
 
 
+def _plan_metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]]) -> dict[str, Any]:
+    """A [plan] scenario's metrics (see the module notes)."""
+    scenario, plan = setup.scenario, setup.plan
+    assert scenario.plan is not None
+    approach = goal_approach(setup.grid, signals["x_mean"], signals["y_mean"], signals["theta_mean"],
+                             scenario.plan.goal, scenario.heading.acceptance_radius, scenario.period)
+    clearance = obstacle_clearance(signals["x"], signals["y"], scenario.plan.obstacles)
+    return {"arrival_time": approach.arrival_time, "goal_error": approach.goal_error,
+            "goal_heading_error": approach.goal_heading_error,
+            "min_clearance": clearance if math.isfinite(clearance) else None,
+            "path_length": plan.length, "planning_time": plan.planning_time,
+            "plan_iterations": plan.iterations, "turning_radius": plan.turning_radius}
+
+
 def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
             waypoint_times: list[float]) -> dict[str, Any]:
     """The metrics of issue 10 (see the module notes)."""
@@ -413,6 +495,8 @@ def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
     if scenario.reference_path is not None:
         rms, largest = cross_track_stats(time, signals["cross_track"], scenario.period)
         result["cross_track_rms"], result["cross_track_max"] = rms, largest
+    if setup.plan is not None:
+        result.update(_plan_metrics(setup, signals))
     if "amplitude" in signals:
         result["amplitude_final"] = float(signals["amplitude"][-1])
     if scenario.forcing.vnet is not None:

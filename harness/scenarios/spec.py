@@ -12,6 +12,11 @@ A scenario file (SI units; see ``docs/scenarios.md`` and ``scenarios/*.toml``)::
                    ki, kp, kd, torque_limit [N m] (inf), reference [[t, theta], ...] |
                    waypoints [[x, y], ...], acceptance_radius [m] (1), options (a table:
                    keyword arguments of a "module:Class" law)
+    [plan]         start [x, y, heading], goal [x, y, heading], obstacles [[x, y, r], ...],
+                   clearance [m] (0), planner ("dubins" | "rrtstar"; "rrtstar" with
+                   obstacles), time_limit [s] (10), seed (1), iterations (500),
+                   turning_radius [m] (the minimum the torque limit allows), lookahead [m]
+                   (5), curvature_feedforward (true); planned, then followed by law = "pd"
     [disturbance]  torque_noise [N m] (0), seed (0)
     [path]         type ("line" | "circle" | "polyline" | "spline"), points [[x, y], ...]
                    (line: 2, polyline >= 2, spline >= 3; closed when the last repeats the
@@ -45,7 +50,7 @@ from ..fileio import temporary_name_bytes
 from ..parameters import SleighParameters
 
 __all__ = ["Scenario", "ForcingSettings", "HeadingSettings", "RegressionSettings", "PathSettings",
-           "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES",
+           "PlanSettings", "load_scenario", "parse_scenario", "shown_path", "LAWS", "OUTPUT_SUFFIXES",
            "ANIMATION_SUFFIX"]
 
 #: What ``sleigh run`` writes per scenario NAME: NAME.csv, NAME.png, NAME.json.
@@ -63,6 +68,8 @@ _KEYS: dict[str, tuple[str, ...]] = {
     "forcing": ("omega", "vnet", "amplitude", "harmonics", "speed_gain", "speed_start"),
     "heading": ("law", "ki", "kp", "kd", "torque_limit", "reference", "waypoints",
                 "acceptance_radius", "options"),
+    "plan": ("start", "goal", "obstacles", "clearance", "planner", "time_limit", "seed",
+             "iterations", "turning_radius", "lookahead", "curvature_feedforward"),
     "disturbance": ("torque_noise", "seed"),
     "regression": ("reference", "interval", "abs", "rel"),
     "path": ("type", "points", "center", "radius", "direction", "lookahead",
@@ -143,6 +150,7 @@ class Scenario:
     seed: int
     regression: RegressionSettings | None
     reference_path: PathSettings | None = None
+    plan: "PlanSettings | None" = None
 
     @property
     def file(self) -> str:
@@ -486,6 +494,9 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
         raise head.fail("duration", f"must be at least one period T = {period:.4g} s, got {duration!r}")
     heading = _heading(section("heading"), duration)
     path_settings = _path(section("path"), heading, forcing) if "path" in document else None
+    if "plan" in document and "path" in document:
+        raise ScenarioError(f"{file}: [plan]: give a [plan] (a path planned) or a [path], not both")
+    plan_settings = _plan(section("plan"), heading) if "plan" in document else None
     noise = section("disturbance")
     regression = None
     reg = section("regression")
@@ -513,7 +524,112 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
         fmu=(path.parent / fmu).resolve() if fmu is not None else None,
         plant=plant, model=model, forcing=forcing, heading=heading,
         torque_noise=noise.number("torque_noise", 0.0, minimum=0.0),
-        seed=noise.integer("seed", 0), regression=regression, reference_path=path_settings)
+        seed=noise.integer("seed", 0), regression=regression, reference_path=path_settings,
+        plan=plan_settings)
+
+
+#: Most obstacles of a [plan] table.
+MAX_OBSTACLES = 1_000
+#: Largest |coordinate| of a [plan] pose or obstacle [m] (and radius, clearance).
+MAX_PLAN_COORDINATE = 1e6
+#: Largest plan.time_limit [s] and plan.iterations.
+MAX_PLAN_TIME = 3_600.0
+MAX_PLAN_ITERATIONS = 1_000_000
+
+
+@dataclass(frozen=True)
+class PlanSettings:
+    """A [plan] table: start and goal (x [m], y [m], heading [rad]), obstacles ((x, y, r)
+    [m], ...), clearance [m], planner, time_limit [s], seed, iterations, turning_radius [m]
+    (None: the minimum the torque limit allows), lookahead [m], curvature_feedforward."""
+
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    obstacles: tuple[tuple[float, float, float], ...]
+    clearance: float
+    planner: str
+    time_limit: float
+    seed: int
+    iterations: int
+    turning_radius: float | None
+    lookahead: float
+    curvature_feedforward: bool
+
+
+def _numbers(reader: _Reader, key: str, value: Any, size: int, what: str) -> tuple[float, ...]:
+    if (not isinstance(value, list) or len(value) != size
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+        raise reader.fail(key, f"must be {what}, got {_show(value)}")
+    numbers = tuple(float(v) for v in value)
+    if not all(math.isfinite(v) and abs(v) <= MAX_PLAN_COORDINATE for v in numbers):
+        raise reader.fail(key, f"must be finite numbers of magnitude <= {MAX_PLAN_COORDINATE:g}, "
+                               f"got {value!r}")
+    return numbers
+
+
+def _plan(reader: _Reader, heading: HeadingSettings) -> PlanSettings:
+    """The [plan] table; the start and goal are checked against the obstacles here."""
+    from ..motion.planning import DEFAULT_ITERATIONS, PLANNERS
+
+    table = reader.table
+    poses = {}
+    for key in ("start", "goal"):
+        if key not in table:
+            raise reader.fail(key, "missing (required: [x, y, heading], m and rad)")
+        poses[key] = _numbers(reader, key, table[key], 3, "[x, y, heading] (m, m, rad)")
+    raw = table.get("obstacles", [])
+    if not isinstance(raw, list):
+        raise reader.fail("obstacles", f"must be an array of [x, y, r] discs, got {_show(raw)}")
+    if len(raw) > MAX_OBSTACLES:
+        raise reader.fail("obstacles", f"has {len(raw)} discs, more than the cap {MAX_OBSTACLES}")
+    obstacles = []
+    for i, item in enumerate(raw):
+        disc = _numbers(reader, "obstacles", item, 3, f"[x, y, r] discs (entry {i})")
+        if not disc[2] > 0.0:
+            raise reader.fail("obstacles", f"entry {i}: the radius must be > 0 m, got {disc[2]!r}")
+        obstacles.append(disc)
+    clearance = reader.number("clearance", 0.0, minimum=0.0)
+    if clearance > MAX_PLAN_COORDINATE:
+        raise reader.fail("clearance", f"must be <= {MAX_PLAN_COORDINATE:g} m, got {clearance!r}")
+    for key in ("start", "goal"):
+        x, y, _ = poses[key]
+        for i, (cx, cy, r) in enumerate(obstacles):
+            if math.hypot(x - cx, y - cy) < r + clearance:
+                raise reader.fail(key, f"({x:g}, {y:g}) is within the clearance {clearance:g} m of "
+                                       f"obstacle {i} ({cx:g}, {cy:g}, r = {r:g}): infeasible")
+    planner = reader.string("planner", "rrtstar" if obstacles else "dubins")
+    if planner not in PLANNERS:
+        raise reader.fail("planner", f"unknown planner {planner!r}: use one of "
+                                     f"{', '.join(PLANNERS)}{_closest(planner, PLANNERS)}")
+    time_limit = reader.number("time_limit", 10.0, minimum=0.0, strictly=True)
+    if time_limit > MAX_PLAN_TIME:
+        raise reader.fail("time_limit", f"must be <= {MAX_PLAN_TIME:g} s, got {time_limit!r}")
+    seed = reader.integer("seed", 1, minimum=1)
+    if seed >= 2**32:
+        raise reader.fail("seed", f"must be < 2^32, got {seed!r}")
+    iterations = reader.integer("iterations", DEFAULT_ITERATIONS, minimum=1)
+    if iterations > MAX_PLAN_ITERATIONS:
+        raise reader.fail("iterations", f"must be <= {MAX_PLAN_ITERATIONS}, got {iterations!r}")
+    radius = None
+    if reader.has("turning_radius"):
+        radius = reader.number("turning_radius", minimum=0.0, strictly=True)
+        if radius > MAX_PLAN_COORDINATE:
+            raise reader.fail("turning_radius", f"must be <= {MAX_PLAN_COORDINATE:g} m, got {radius!r}")
+    elif not math.isfinite(heading.torque_limit):
+        raise reader.fail("turning_radius", "missing: without heading.torque_limit there is no "
+                                            "minimum turning radius; give one of them")
+    lookahead = reader.number("lookahead", DEFAULT_LOOKAHEAD, minimum=0.0, strictly=True)
+    feedforward = table.get("curvature_feedforward", True)
+    if not isinstance(feedforward, bool):
+        raise reader.fail("curvature_feedforward", f"must be true or false, got {_show(feedforward)}")
+    if heading.law != "pd":
+        raise reader.fail("start", f'a plan is followed by heading.law = "pd", not {heading.law!r}')
+    if heading.waypoints is not None:
+        raise reader.fail("start", "give a plan or heading.waypoints, not both")
+    if heading.reference not in (None, ((0.0, 0.0),)):
+        raise reader.fail("start", "give a plan or heading.reference, not both")
+    return PlanSettings(poses["start"], poses["goal"], tuple(obstacles), clearance, planner,
+                        time_limit, seed, iterations, radius, lookahead, feedforward)
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -4,11 +4,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from dataclasses import dataclass
+from typing import Sequence
+
 from numpy.typing import NDArray
 
 from ..errors import ScenarioError
 
-__all__ = ["settling_time", "net_speed_last_period", "hermite_value", "cross_track_stats"]
+__all__ = ["settling_time", "net_speed_last_period", "hermite_value", "cross_track_stats",
+           "obstacle_clearance", "GoalApproach", "goal_approach"]
 
 
 def settling_time(time: NDArray[np.float64], signal: NDArray[np.float64], start: float,
@@ -70,3 +74,43 @@ def cross_track_stats(time: NDArray[np.float64], cross_track: NDArray[np.float64
     square = e * e
     mean_square = float(np.sum(np.diff(t) * 0.5 * (square[1:] + square[:-1])) / (t[-1] - t[0]))
     return math.sqrt(mean_square), float(np.max(np.abs(e)))
+
+
+def obstacle_clearance(x: Sequence[float], y: Sequence[float],
+                       obstacles: Sequence[Sequence[float]]) -> float:
+    """``min`` over the points ``(x, y)`` and the discs ``(cx, cy, r)`` of ``|p - c| - r``
+    [m]: the distance of the points from every disc's edge (< 0 inside one; inf without
+    obstacles)."""
+    if not len(obstacles):
+        return math.inf
+    px, py = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    return min(float(np.min(np.hypot(px - cx, py - cy))) - float(r) for cx, cy, r in obstacles)
+
+
+@dataclass(frozen=True)
+class GoalApproach:
+    """How the period-mean path met a goal pose: ``arrival_time`` [s] (None if never within
+    the acceptance radius), ``goal_error`` [m] (the closest approach), ``goal_heading_error``
+    [rad] (theta_bar minus the goal heading, wrapped to [-pi, pi), at the closest approach)."""
+
+    arrival_time: float | None
+    goal_error: float
+    goal_heading_error: float
+
+
+def goal_approach(time: NDArray[np.float64], x_mean: NDArray[np.float64],
+                  y_mean: NDArray[np.float64], theta_mean: NDArray[np.float64],
+                  goal: Sequence[float], acceptance_radius: float, start: float) -> GoalApproach:
+    """The :class:`GoalApproach` of the period means over ``time >= start`` [s] (the first
+    period, before the means are defined, is left out) to ``goal = (x, y, heading)``."""
+    after = np.asarray(time) >= start
+    if not np.any(after):
+        return GoalApproach(None, math.nan, math.nan)
+    t = np.asarray(time)[after]
+    distance = np.hypot(np.asarray(x_mean)[after] - goal[0], np.asarray(y_mean)[after] - goal[1])
+    inside = np.nonzero(distance <= acceptance_radius)[0]
+    closest = int(np.argmin(distance))
+    error = float(np.asarray(theta_mean)[after][closest]) - float(goal[2])
+    wrapped = (error + math.pi) % (2.0 * math.pi) - math.pi
+    return GoalApproach(float(t[inside[0]]) if inside.size else None, float(distance[closest]),
+                        float(wrapped))
