@@ -125,6 +125,20 @@ class PlannedPolyline(PolylinePath):
         self.max_curvature = float(np.max(np.abs(self._curvatures))) if self._curvatures.size else 0.0
         self.segment_starts = (0.0,)   # one segment: a plan has one speed
 
+    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
+        """The local minima (along the path) of the pieces' distances from ``(x, y)``: the
+        closest point within any window of arc length is one of them or one of the window's
+        ends (what :meth:`project` falls back to), and a dense plan has few of them (one per
+        pass near the point) where it has thousands of pieces."""
+        relative = np.array([x, y]) - self.points[:-1]
+        t = np.clip(np.einsum("ij,ij->i", relative, self._unit), 0.0, self._lengths)
+        foot = self.points[:-1] + t[:, None] * self._unit
+        distance = np.hypot(x - foot[:, 0], y - foot[:, 1])
+        padded = np.concatenate([[np.inf], distance, [np.inf]])
+        local = np.nonzero((distance <= padded[:-2]) & (distance <= padded[2:]))[0]
+        s = self._starts[:-1][local] + t[local]
+        return list(zip(s.tolist(), distance[local].tolist()))
+
     def _inside(self, s: float) -> tuple[float, float, float, float]:
         x, y, heading, _ = super()._inside(s)
         k = min(max(int(np.searchsorted(self._starts, s, side="right")) - 1, 0),
