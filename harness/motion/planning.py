@@ -125,19 +125,24 @@ class PlannedPolyline(PolylinePath):
         self.max_curvature = float(np.max(np.abs(self._curvatures))) if self._curvatures.size else 0.0
         self.segment_starts = (0.0,)   # one segment: a plan has one speed
 
-    def _candidates(self, x: float, y: float) -> list[tuple[float, float]]:
-        """The local minima (along the path) of the pieces' distances from ``(x, y)``: the
-        closest point within any window of arc length is one of them or one of the window's
-        ends (what :meth:`project` falls back to), and a dense plan has few of them (one per
-        pass near the point) where it has thousands of pieces."""
+    def _candidates(self, x: float, y: float, near: float | None = None,
+                    window: float | None = None) -> list[tuple[float, float]]:
+        """The one candidate :meth:`project` would choose among all the pieces' closest
+        points (the nearest, among those within ``window`` of ``near`` when given; none if
+        no piece's is, and :meth:`project` takes the window's ends), found with arrays: a
+        plan has thousands of pieces, and the follower projects at every step."""
         relative = np.array([x, y]) - self.points[:-1]
         t = np.clip(np.einsum("ij,ij->i", relative, self._unit), 0.0, self._lengths)
         foot = self.points[:-1] + t[:, None] * self._unit
         distance = np.hypot(x - foot[:, 0], y - foot[:, 1])
-        padded = np.concatenate([[np.inf], distance, [np.inf]])
-        local = np.nonzero((distance <= padded[:-2]) & (distance <= padded[2:]))[0]
-        s = self._starts[:-1][local] + t[local]
-        return list(zip(s.tolist(), distance[local].tolist()))
+        s = self._starts[:-1] + t
+        if near is not None and window is not None:
+            along = s - near
+            if self.closed:
+                along = (along + 0.5 * self.length) % self.length - 0.5 * self.length
+            distance = np.where(np.abs(along) <= window, distance, np.inf)
+        k = int(np.argmin(distance))
+        return [] if not math.isfinite(distance[k]) else [(float(s[k]), float(distance[k]))]
 
     def _inside(self, s: float) -> tuple[float, float, float, float]:
         x, y, heading, _ = super()._inside(s)
