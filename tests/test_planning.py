@@ -14,6 +14,8 @@ from harness.errors import PlanError, ScenarioError
 from harness.motion import PlannedPolyline, plan_path, polyline_path
 from harness.scenarios import load_scenario
 from helpers.dubins import csc_length, shortest_csc
+from harness.scenario_regression import compare_result
+from helpers.paths import ROOT
 from helpers.processes import environment, sleigh
 
 GOALS = [((40.0, 20.0, math.pi / 2), 6.0),     # the around-obstacle scenario's
@@ -175,3 +177,45 @@ def test_bad_plan_keys_are_one_line_naming_the_key(tmp_path, edit, message):
     with pytest.raises(ScenarioError) as caught:
         load_scenario(path)
     assert message in str(caught.value) and "\n" not in str(caught.value)
+
+
+@pytest.fixture(scope="module")
+def around_obstacle():
+    from harness.scenarios import prepare, run_scenario
+
+    scenario = load_scenario(ROOT / "scenarios" / "around-obstacle.toml")
+    setup = prepare(scenario)
+    return setup, run_scenario(scenario, setup)
+
+
+def _trailing_mean(time, values, period):
+    """(1/T) int_{t-T}^t values dt by the trapezoid rule on the samples (NaN for t < T)."""
+    integral = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(time) * (values[1:] + values[:-1]))])
+    shifted = np.interp(time - period, time, integral)
+    mean = (integral - shifted) / period
+    mean[time < period] = np.nan
+    return mean
+
+
+def test_around_obstacle_reaches_the_goal_clear_of_the_disc(around_obstacle):
+    setup, result = around_obstacle
+    scenario, metrics, s = result.scenario, result.metrics, result.signals
+    assert compare_result(result).passed
+    (cx, cy, r), = scenario.plan.obstacles
+    # the actual centre of mass never comes nearer the disc's edge than min_clearance >= 0
+    edge = np.hypot(s["x"] - cx, s["y"] - cy) - r
+    assert metrics["min_clearance"] == pytest.approx(float(np.min(edge)), abs=1e-12)
+    assert metrics["min_clearance"] > 0.0
+    # the plan kept its clearance, every centimetre
+    assert _dense_clearance(setup.plan, scenario.plan.obstacles) >= scenario.plan.clearance
+    assert metrics["path_length"] == setup.plan.length
+    # arrival and goal error from trailing means computed here (trapezoid on the samples)
+    t, period = result.run.time, scenario.period
+    gx, gy, gheading = scenario.plan.goal
+    distance = np.hypot(_trailing_mean(t, s["x"], period) - gx,
+                        _trailing_mean(t, s["y"], period) - gy)
+    arrived = t[np.nonzero(distance <= scenario.heading.acceptance_radius)[0][0]]
+    assert metrics["arrival_time"] == pytest.approx(arrived, abs=0.2)
+    assert metrics["goal_error"] == pytest.approx(np.nanmin(distance), abs=2e-3)
+    assert metrics["goal_error"] < scenario.heading.acceptance_radius
+    assert abs(metrics["goal_heading_error"]) < 0.3
