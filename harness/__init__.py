@@ -52,6 +52,9 @@ _EXPORTS = {
     # sweeps
     "SweepGrid": "harness.sweeps.spec", "run_sweep": "harness.sweeps.run",
     "closed_path_amplitudes": "harness.sweeps.closed_paths",
+    # planning and animation
+    "PlanError": "harness.errors", "plan_path": "harness.motion.planning",
+    "PlannedPath": "harness.motion.planning", "write_sleigh_gif": "harness.animation",
 }
 
 #: The version of the harness and its FMUs (also the distribution's: pyproject.toml reads it).
