@@ -6,6 +6,8 @@ line, exit 2, nothing written."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -74,13 +76,21 @@ def test_rrtstar_keeps_the_clearance_from_every_disc():
     assert plan.iterations == 150 and not plan.timed_out
 
 
-def test_same_seed_same_plan_other_seed_other_plan():
+def test_same_seed_same_plan_other_seed_other_plan(tmp_path):
     kwargs = dict(turning_radius=6.0, obstacles=DISCS, clearance=2.0, planner="rrtstar",
                   iterations=150)
     first = plan_path((0.0, 0.0, 0.0), (40.0, 20.0, math.pi / 2), seed=3, **kwargs)
     again = plan_path((0.0, 0.0, 0.0), (40.0, 20.0, math.pi / 2), seed=3, **kwargs)
     other = plan_path((0.0, 0.0, 0.0), (40.0, 20.0, math.pi / 2), seed=4, **kwargs)
     assert np.array_equal(first.states, again.states) and first.length == again.length
+    # and in a fresh process (where this plan is the first, not the third)
+    code = ("import math, sys; from harness.motion import plan_path; "
+            f"p = plan_path((0.0, 0.0, 0.0), (40.0, 20.0, math.pi / 2), seed=3, **{kwargs!r}); "
+            "sys.stdout.write(p.states.tobytes().hex())")
+    fresh = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           cwd=tmp_path, env=environment(tmp_path), timeout=120)
+    assert fresh.returncode == 0, fresh.stderr
+    assert fresh.stdout == first.states.tobytes().hex()
     assert not (first.states.shape == other.states.shape
                 and np.array_equal(first.states, other.states))
 
