@@ -107,7 +107,8 @@ def test_planned_polyline_projects_as_the_polyline():
             assert (a.s, a.x, a.y, a.cross_track) == pytest.approx((b.s, b.x, b.y, b.cross_track),
                                                                    abs=1e-12)
     # and it carries the arcs' curvature, where the polyline has 0
-    assert planned.max_curvature == pytest.approx(1.0 / 3.0, rel=1e-6)
+    assert planned.max_curvature() == pytest.approx(1.0 / 3.0, rel=1e-6)
+    assert plain.max_curvature() == 0.0
 
 
 PLAN = """\

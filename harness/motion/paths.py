@@ -25,6 +25,10 @@ periodic when closed).  Projections on lines, circles and polylines are exact; o
 a nearest point of a dense table (``SPLINE_SAMPLES`` per piece) refined by Newton's method
 on ``(r(u) - p) . r'(u) = 0``, and the arc length by 5-point Gauss-Legendre quadrature per
 table interval (relative error ~1e-12 for the smooth pieces of a scenario's spline).
+
+Why this module is long: the four kinds share one projection (the window, the end rays, the
+signed cross-track) and each brings its exact geometry; the spline's arc-length tables and
+their Newton refinements are what make its projection both exact and cheap per step.
 """
 from __future__ import annotations
 
@@ -43,6 +47,8 @@ __all__ = ["Projection", "ReferencePath", "PolylinePath", "CirclePath", "SplineP
 
 #: Most points a polyline or spline may have (a user's file is hostile).
 MAX_PATH_POINTS = 10_000
+#: Largest |coordinate| and radius [m] (beyond, lengths and distances lose their meaning).
+MAX_COORDINATE = 1e9
 #: Table samples per spline piece (for the nearest-point search and the arc length).
 SPLINE_SAMPLES = 32
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
@@ -81,6 +87,8 @@ def _checked_points(points: object, minimum: int, what: str) -> NDArray[np.float
         raise PathError(f"{what}: {array.shape[0]} points, more than the cap {MAX_PATH_POINTS}")
     if not np.all(np.isfinite(array)):
         raise PathError(f"{what}: points must be finite numbers")
+    if np.max(np.abs(array)) > MAX_COORDINATE:
+        raise PathError(f"{what}: coordinates must lie within +-{MAX_COORDINATE:g} m")
     steps = np.hypot(*np.diff(array, axis=0).T)
     if np.any(steps == 0.0):
         k = int(np.flatnonzero(steps == 0.0)[0])
@@ -177,6 +185,15 @@ class ReferencePath:
             result.append(projection)
         return result
 
+    def max_curvature(self) -> float:
+        """The largest |curvature| [1/m] (exact for lines, polylines and circles; on 2001
+        points of a spline)."""
+        if self.kind == "circle":
+            return abs(self._inside(0.0)[3])
+        if self.kind != "spline":
+            return 0.0
+        return max(abs(self._inside(float(s))[3]) for s in np.linspace(0.0, self.length, 2001))
+
     def samples(self, spacing: float | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Points along the path (for plots), at most ``spacing`` [m] apart (default: the
         length / 400)."""
@@ -236,11 +253,12 @@ class CirclePath(ReferencePath):
             cx, cy = (float(v) for v in center)
         except (TypeError, ValueError):
             raise PathError(f"circle: center must be [x, y], got {center!r}"[:200]) from None
-        if not (math.isfinite(cx) and math.isfinite(cy)):
-            raise PathError(f"circle: center must be finite, got {[cx, cy]!r}")
+        if not (math.isfinite(cx) and math.isfinite(cy)) or max(abs(cx), abs(cy)) > MAX_COORDINATE:
+            raise PathError(f"circle: center must be finite, within +-{MAX_COORDINATE:g} m, "
+                            f"got {[cx, cy]!r}")
         if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not (
-                math.isfinite(radius) and radius > 0.0):
-            raise PathError(f"circle: radius must be a finite number > 0 m, got {radius!r}")
+                math.isfinite(radius) and 0.0 < radius <= MAX_COORDINATE):
+            raise PathError(f"circle: radius must be a number in (0, {MAX_COORDINATE:g}] m, got {radius!r}")
         if direction not in ("ccw", "cw"):
             raise PathError(f'circle: direction must be "ccw" or "cw", got {direction!r}')
         self.center = (cx, cy)

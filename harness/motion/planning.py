@@ -121,8 +121,8 @@ class PlannedPolyline(PolylinePath):
         if self._curvatures.shape != (self.points.shape[0] - 1,):
             raise PlanError(f"planned path: {self._curvatures.size} curvatures for "
                             f"{self.points.shape[0] - 1} pieces")
-        #: the largest |curvature| [1/m] (the follower's averaged model covers it)
-        self.max_curvature = float(np.max(np.abs(self._curvatures))) if self._curvatures.size else 0.0
+        self._max_curvature = (float(np.max(np.abs(self._curvatures)))
+                               if self._curvatures.size else 0.0)
         self.segment_starts = (0.0,)   # one segment: a plan has one speed
 
     def _candidates(self, x: float, y: float, near: float | None = None,
@@ -143,6 +143,11 @@ class PlannedPolyline(PolylinePath):
             distance = np.where(np.abs(along) <= window, distance, np.inf)
         k = int(np.argmin(distance))
         return [] if not math.isfinite(distance[k]) else [(float(s[k]), float(distance[k]))]
+
+    def max_curvature(self) -> float:
+        """The largest |curvature| of the plan's pieces [1/m] (the follower's averaged model
+        covers it)."""
+        return self._max_curvature
 
     def _inside(self, s: float) -> tuple[float, float, float, float]:
         x, y, heading, _ = super()._inside(s)

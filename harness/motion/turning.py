@@ -36,11 +36,16 @@ errors of curvature, mean speed, crab angle, yaw rate and the inverse ``T_b(kapp
   ``Omega = 1``): 6e-9, 3e-9, 2e-8, 4e-9 and 5e-7 (the inverse is the linear interpolation
   of a 16x finer table);
 * a 2-D map (amplitudes 0.7..1.0 N m, 0.1 apart, x 9 biases on ``+-0.02`` N m): 1.5e-3,
-  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the amplitude direction dominates; 7 amplitudes 0.1
-  apart over 0.6..1.2 x 17 biases: 1.5e-3 / 2.5e-4 / 1.4e-3 at 12 random points).
+  1.2e-3, 9.5e-3, 6.8e-4 and 2.1e-3 (the bias spacing, 0.005 N m, dominates: at a
+  node amplitude the first four are still 9.9e-4, 3.4e-4, 7.1e-3 and 6.5e-4; a scenario's
+  map spaces its biases ~0.0007 N m apart).
 
 The curvature is interpolated as ``yaw_rate / mean_speed`` (10x better than its own table
 across amplitudes).
+
+Why this module is long: one orbit's rigid-motion geometry, the inverse root find and the
+cached map are one model (the map is a grid of the same orbits, its inverse the same root
+find's question asked of the interpolant); split, they would share every private helper.
 """
 from __future__ import annotations
 
