@@ -230,3 +230,18 @@ def test_around_obstacle_reaches_the_goal_clear_of_the_disc(around_obstacle):
     assert metrics["goal_error"] == pytest.approx(np.nanmin(distance), abs=2e-3)
     assert metrics["goal_error"] < scenario.heading.acceptance_radius
     assert abs(metrics["goal_heading_error"]) < 0.3
+
+
+def test_turning_radius_below_the_torque_limits_minimum_is_refused(tmp_path):
+    toml = tmp_path / "tight.toml"
+    toml.write_text(PLAN.format(name="tight", goal="[40.0, 20.0, 1.5]",
+                                obstacles="[[20.0, 10.0, 4.0]]", iterations=10)
+                    .replace("turning_radius = 4.0", "turning_radius = 1.0"))
+    line = _no_outputs(sleigh("run", str(toml), "--out", str(tmp_path / "out"),
+                              cwd=tmp_path, env=environment(tmp_path)), tmp_path)
+    assert "tight.toml: plan.turning_radius: 1.0 m is below the minimum " in line
+    minimum = float(line.split("below the minimum ")[1].split(" m")[0])
+    # the period-mean radius at T_b = 0.1 N m (tests/test_turning.py holds the orbits against
+    # an independent shooting): between 1 m and the 2.9 m at T_b = 0.025 N m
+    assert 1.0 < minimum < 2.9
+    assert "heading.torque_limit = 0.1 N m allows at A = -1.14033 N m" in line

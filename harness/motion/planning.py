@@ -205,7 +205,7 @@ def _discs(obstacles: Sequence[Sequence[float]]) -> list[tuple[float, float, flo
     return discs
 
 
-def _inside(pose: tuple[float, float, float], discs, clearance: float) -> int | None:
+def _blocking_disc(pose: tuple[float, float, float], discs, clearance: float) -> int | None:
     for i, (cx, cy, r) in enumerate(discs):
         if math.hypot(pose[0] - cx, pose[1] - cy) < r + clearance:
             return i
@@ -244,7 +244,7 @@ def plan_path(start: Sequence[float], goal: Sequence[float], *, turning_radius: 
     if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:
         raise PlanError(f"iterations must be an integer >= 1, got {iterations!r}")
     for name, pose in (("start", start_pose), ("goal", goal_pose)):
-        hit = _inside(pose, discs, clearance)
+        hit = _blocking_disc(pose, discs, clearance)
         if hit is not None:
             cx, cy, r = discs[hit]
             raise PlanError(f"the {name} ({pose[0]:g}, {pose[1]:g}) is within the clearance "
@@ -295,6 +295,10 @@ def plan_path(start: Sequence[float], goal: Sequence[float], *, turning_radius: 
     began = time.perf_counter()
     if planner == "dubins":
         states = [start_pose, goal_pose]
+        direct = space.distance(first, last)
+        if direct > MAX_PLAN_POINTS * PLAN_SPACING:
+            raise PlanError(f"the Dubins curve from start to goal is {direct:.6g} m long, more "
+                            f"than the cap {MAX_PLAN_POINTS * PLAN_SPACING:g} m of a plan")
         if not information.checkMotion(first, last):
             raise PlanError(f"the Dubins curve from start to goal (radius {turning_radius:.6g} m) "
                             f"passes within the clearance {clearance:g} m of an obstacle or leaves "
