@@ -42,10 +42,16 @@ def _run(args: argparse.Namespace) -> None:
         if args.json:
             print(metrics_line(result.metrics), flush=True)
         else:
-            print(_text(result.metrics, METRIC_COLUMNS), flush=True)
+            shown = METRIC_COLUMNS + tuple(c for c in PLAN_COLUMNS if c in result.metrics)
+            print(_text(result.metrics, shown), flush=True)
     index = out / INDEX_NAME
     if not args.json:
         sys.stdout.write(f"wrote {index}\n")
+
+
+#: A [plan] scenario's metrics, shown after METRIC_COLUMNS in the text line.
+PLAN_COLUMNS = ("arrival_time", "goal_error", "goal_heading_error", "min_clearance",
+                "path_length", "planning_time")
 
 
 def _text(metrics: dict[str, Any], columns) -> str:
