@@ -63,6 +63,9 @@ _EXPORTS = {
     "Scenario": "harness.scenarios.spec", "ScenarioResult": "harness.scenarios.run",
     # reinforcement learning
     "SleighEnv": "harness.environment",
+    # planning and animation
+    "PlanError": "harness.errors", "plan_path": "harness.motion.planning",
+    "PlannedPath": "harness.motion.planning", "write_sleigh_gif": "harness.animation",
 }
 
 #: The version of the harness and its FMUs (also the distribution's: pyproject.toml reads it).

@@ -41,14 +41,20 @@ def _run(args: argparse.Namespace) -> None:
             sys.stderr.write(f"sleigh run: warning: {warning}\n")
     for scenario, setup in zip(scenarios, setups):
         result = run_scenario(scenario, setup)
-        write_outputs(out, result)
+        write_outputs(out, result, animate=args.animate)
         if args.json:
             print(metrics_line(result.metrics), flush=True)
         else:
-            print(_text(result.metrics, METRIC_COLUMNS), flush=True)
+            shown = METRIC_COLUMNS + tuple(c for c in PLAN_COLUMNS if c in result.metrics)
+            print(_text(result.metrics, shown), flush=True)
     index = out / INDEX_NAME
     if not args.json:
         sys.stdout.write(f"wrote {index}\n")
+
+
+#: A [plan] scenario's metrics, shown after METRIC_COLUMNS in the text line.
+PLAN_COLUMNS = ("arrival_time", "goal_error", "goal_heading_error", "min_clearance",
+                "path_length", "planning_time")
 
 
 def _text(metrics: dict[str, Any], columns) -> str:
@@ -74,7 +80,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                         "$SLEIGH_FMU, else the FMU packaged with the harness)")
     p.add_argument("--json", action="store_true",
                    help="one JSON line of metrics per scenario on stdout")
+    p.add_argument("--animate", action="store_true",
+                   help="also write NAME.gif: the sleigh (body, knife edge, rotor phase) moving "
+                        "along its path (matplotlib + Pillow, at most "
+                        f"{defaults.ANIMATION_FRAMES} frames)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace the outputs of earlier runs of the same names in DIR (without "
-                        "it, an existing NAME.csv, NAME.png or NAME.json is refused)")
+                        "it, an existing NAME.csv, NAME.png, NAME.json or NAME.gif is refused)")
     p.set_defaults(handler=_run)
