@@ -12,6 +12,7 @@ nav:
   - Home: index.md
   - Every sleigh command: commands.md
   - Scenario files: scenarios.md
+  - Gymnasium environment: gym.md
   - Results beside the paper: results.md
   - Notes on the paper: paper-notes.md
   - API reference: api.md

@@ -121,12 +121,11 @@ class TurningOrbit:
         return [[float(m.real), float(m.imag)] for m in self.floquet_multipliers]
 
 
-def _simpson_mean(values: NDArray[np.float64]) -> float:
-    """(1/T) int_0^T of uniform samples (endpoint included, an even number of intervals)."""
-    n = values.size - 1
+def _simpson_weights(n: int) -> NDArray[np.float64]:
+    """Weights of (1/T) int_0^T over n + 1 uniform samples (endpoints included, n even)."""
     weights = np.ones(n + 1)
     weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
-    return float(weights @ values / (3.0 * n))
+    return weights / (3.0 * n)
 
 
 def turning_orbit(amplitude: float, forcing_frequency: float, bias: float, *,
@@ -162,9 +161,7 @@ def turning_orbit(amplitude: float, forcing_frequency: float, bias: float, *,
                                n, periods=2, bias=bias)
         xs, ys, thetas = samples.x, samples.y, samples.theta
     windows = np.lib.stride_tricks.sliding_window_view
-    weights = np.ones(n + 1)
-    weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
-    weights /= 3.0 * n
+    weights = _simpson_weights(n)
     mean_x = windows(xs, n + 1)[:n] @ weights
     mean_y = windows(ys, n + 1)[:n] @ weights
     mean_theta = windows(thetas, n + 1)[:n] @ weights
