@@ -17,7 +17,8 @@ episodes, closed by :meth:`SleighEnv.close`).  Two action modes (``action_mode``
 Observations (float64, :data:`OBSERVATION_NAMES`): the FMU's outputs ``u`` [m/s],
 ``omega`` [rad/s], ``theta`` [rad] (not wrapped), ``x``, ``y`` [m], ``phi_dot`` [rad/s],
 then ``theta_mean`` [rad] and ``net_speed`` [m/s] over the trailing window ``W = N h``
-(``= T`` in the forcing mode; from ``t = 0`` while ``t < W``), and ``heading_error``, the
+(``= T`` in the forcing mode; the sleigh held at rest at its start state before ``t = 0``,
+as in the scenarios' period means), and ``heading_error``, the
 wrapped ``theta_mean - target_heading`` in ``[-pi, pi)``.  ``theta_mean`` is the mean of the
 cubic Hermite interpolant of ``theta`` (slopes ``omega``) and ``net_speed`` is the paper's
 (12), ``|p(t) - p(t - W)| / W``.
@@ -53,7 +54,8 @@ import numpy as np
 from gymnasium import spaces
 
 from . import defaults
-from .control.feedforward import sample_interpolating_derivatives
+from .control.feedforward import SinusoidalFeedforward
+from .control.schedule import PeriodMeans
 from .errors import InputError
 from .fmu.plant import OUTPUT_NAMES, Plant, Tolerances, open_plant
 from .parameters import SleighParameters
@@ -168,7 +170,8 @@ class SleighEnv(gymnasium.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_NAMES),),
                                             dtype=np.float64)
         self.plant: Plant = open_plant(fmu_path, parameters, tolerances)
-        self._history: list[list[float]] = []  # (t, theta, omega, x, y) per point
+        self._means = PeriodMeans(self.window, parameters.wheel_offset)
+        self._mean_state = None
         self._steps = 0
         self._episode_targets = (self.target_heading, self.target_speed)
 
@@ -192,7 +195,7 @@ class SleighEnv(gymnasium.Env):
             initial = [0.0, 0.0, float(self.np_random.uniform(-spread, spread))]
         self.plant.reset(initial_state=initial)
         self._steps = 0
-        self._history = []
+        self._means.reset()
         outputs = self.plant.read_outputs()
         self._record(outputs)
         return self._observation(outputs), self._info(outputs, 0.0)
@@ -212,17 +215,13 @@ class SleighEnv(gymnasium.Env):
             mean_square, step_time = torque * torque, self.communication_step
         else:
             amplitude, heading_torque = float(values[0]), float(values[1])
-            omega_f, h = self.forcing_frequency, self.communication_step
-
-            def sinusoid(t: float) -> float:
-                return amplitude * math.sin(omega_f * t)
-
+            feedforward = SinusoidalFeedforward(amplitude, self.forcing_frequency)
+            h = self.communication_step
             start = self._steps * h
             for k in range(self.points_per_period):
-                t = start + k * h
-                value, rate, accel = sample_interpolating_derivatives(sinusoid, t, h)
-                self.plant.step(start + (k + 1) * h - self.plant.time, value + heading_torque,
-                                rate, accel)
+                command = feedforward.command(start + k * h, {}, h)
+                self.plant.step(start + (k + 1) * h - self.plant.time,
+                                command.value + heading_torque, command.rate, command.accel)
                 self._steps += 1
                 outputs = self.plant.read_outputs()
                 self._record(outputs)
@@ -249,24 +248,15 @@ class SleighEnv(gymnasium.Env):
         return self._steps * self.communication_step
 
     def _record(self, outputs: list[float]) -> None:
-        self._history.append([self._time(), outputs[_INDEX["theta"]], outputs[_INDEX["omega"]],
-                              outputs[_INDEX["x"]], outputs[_INDEX["y"]]])
-        if len(self._history) > self.points_per_period + 1:
-            del self._history[0]
+        self._mean_state = self._means.update(
+            self._time(), {name: outputs[_INDEX[name]] for name in ("u", "omega", "theta", "x", "y")})
 
     def _window(self) -> tuple[float, float]:
-        """(theta_mean, net_speed) over the trailing window (the exact integral of the
-        Hermite interpolant of theta, paper (12) for the speed)."""
-        history = self._history
-        first, last = history[0], history[-1]
-        span = last[0] - first[0]
-        if span <= 0.0:
-            return last[1], 0.0
-        integral = 0.0
-        for a, b in zip(history, history[1:]):
-            h = b[0] - a[0]
-            integral += h * (a[1] + b[1]) / 2.0 + h * h * (a[2] - b[2]) / 12.0
-        return integral / span, math.hypot(last[3] - first[3], last[4] - first[4]) / span
+        """(theta_mean, net_speed) over the trailing window: the running period means of
+        :class:`~harness.control.schedule.PeriodMeans` (the exact integral of the Hermite
+        interpolant of theta; paper (12) for the speed)."""
+        state = self._mean_state
+        return state.theta, math.hypot(state.x_rate, state.y_rate)
 
     def _observation(self, outputs: list[float]) -> np.ndarray:
         theta_mean, net_speed = self._window()
