@@ -196,6 +196,15 @@ ensure_libclang_for_cargo() {
     fi
 }
 
+# The report pages' browser test (tests/helpers/browser.py) drives Debian's chromium through
+# Playwright (whose own browser downloads are never used).
+ensure_chromium() {
+    [ -x /usr/bin/chromium ] && return 0
+    log "installing chromium from Debian's packages (the report pages' browser test)"
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        --no-install-recommends chromium >/dev/null; } || log "chromium not installed: the browser test is skipped"
+}
+
 # ------------------------------------------------------------- sanitizers
 
 SAN_FLAGS=(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -g -O1)
@@ -510,7 +519,7 @@ main() {
     case "$command" in
         build) setup_venv; build_fmu ;;
         reproduce) setup_venv; build_fmu; shift || true; .venv/bin/sleigh reproduce "$@" ;;
-        test) setup_venv; build_fmu; ensure_libclang_for_cargo; shift || true; .venv/bin/python -m pytest tests "$@" ;;
+        test) setup_venv; build_fmu; ensure_libclang_for_cargo; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
         wheel) setup_venv; build_fmu; build_wheel ;;
         sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; shift || true; run_sanitized_tests "$@" ;;
