@@ -30,6 +30,44 @@ def test_every_figure_has_its_png_and_csv(summary):
     assert all(f'src="figure_{n}.png"' in page for n in range(2, 9))
 
 
+def test_every_number_has_a_label_and_a_unit(summary):
+    """summary.json and index.html give every key its label and SI unit (never a bare key
+    with a blank unit cell); they come from the one table, harness.paper.quantities."""
+    from harness.paper.quantities import quantity
+
+    out, _, s = summary
+    page = (out / "index.html").read_text()
+    for key, entry in s.items():
+        known = quantity(key)
+        assert known.label and known.unit, key
+        if isinstance(entry, dict):
+            assert (entry["label"], entry["unit"]) == (known.label, known.unit), key
+        assert f"<code>{key}</code>" in page, key
+    # a unit is a unit: (18) is a power (twice the period mean of tau omega - c u^2)
+    assert s["hb.energy_balance"]["unit"] == "W"
+    assert s["hb.u_c"]["unit"] == "m/s" and s["hb.A_w"]["unit"] == "rad/s"
+
+
+def test_results_page_in_a_browser(summary):
+    """index.html opened in headless Chromium over HTTP: every image loads, every local link
+    answers 200, the console shows no error, and every file of the folder is linked (the
+    CSVs behind each figure, figure_2b.csv included, summary.json, turn.gif)."""
+    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+
+    require_browser()
+    out, report, s = summary
+    with served(out) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    assert {"figure_2b.csv", "summary.json"} <= on_disk
+    assert on_disk <= page.local_files(), on_disk - page.local_files()
+    assert len(page.images) == len(report.figures) + len(report.animations)
+    for key, entry in s.items():
+        if isinstance(entry, dict):
+            assert entry["label"] in page.text, key
+
+
 # Typed in from the paper (table after (16e), Section 5), not taken from harness.report.
 PAPER_HB = {"u_c": 0.6341, "A_u": 0.1103, "B_u": 0.1071, "A_w": 0.2069, "B_w": -0.7689}
 PAPER_FEEDFORWARD = {"A": -1.1403, "u_c": 0.2106, "A_u": 0.0466, "B_u": 0.0208, "A_w": -0.0400,

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from harness.analysis.limit_cycle import find_limit_cycle
@@ -227,11 +228,23 @@ def test_resume_drops_a_truncated_line(tmp_path):
 
 # -- figures and the benchmark ------------------------------------------------------------------
 
-def test_figures_write_png_and_csv(tmp_path):
-    fig9 = figures.figure_9(tmp_path, resolution=(3, 3), workers=1)
-    fig10 = figures.figure_10(tmp_path, resolution=4, workers=1)
-    fig11 = figures.figure_11(tmp_path, amplitudes=(5.0, 20.0), periods=2)
-    fig12 = figures.figure_12(tmp_path, amplitudes=(16.815794530024803,), periods=1)
+FIG9_SMALL = (3, 3)
+
+
+@pytest.fixture(scope="module")
+def small_figures(tmp_path_factory):
+    """Figs. 9-12 at small resolutions in one folder: {number: what figure_N returned}."""
+    tmp_path = tmp_path_factory.mktemp("figures")
+    return tmp_path, {9: figures.figure_9(tmp_path, resolution=FIG9_SMALL, workers=1),
+                      10: figures.figure_10(tmp_path, resolution=4, workers=1),
+                      11: figures.figure_11(tmp_path, amplitudes=(5.0, 20.0), periods=2),
+                      12: figures.figure_12(tmp_path, amplitudes=(16.815794530024803,),
+                                            periods=1)}
+
+
+def test_figures_write_png_and_csv(small_figures):
+    tmp_path, results = small_figures
+    fig9, fig10, fig11, fig12 = (results[n] for n in (9, 10, 11, 12))
     for result in (fig9, fig10, fig11, fig12):
         assert Path(result["png"]).is_file() and Path(result["csv"]).is_file()
     assert fig9["points"] == 9 and fig9["failed"]["ours"] == 0
@@ -239,6 +252,67 @@ def test_figures_write_png_and_csv(tmp_path):
     assert fig11["vnet_signed_A=5"] > 0 > fig11["vnet_signed_A=20"]
     assert fig12["closed_path_1"]["paper"] == 16.82 and fig12["vnet_at_closed_path_1"] < 1e-6
     assert (tmp_path / "figure_9.csv").read_text().startswith(CSV_HEADER)
+
+
+def test_fig9_colour_scales_are_linear_and_the_zero_contour_is_labelled(small_figures):
+    """The signed v_net's colour bar is linear (an equal step of colour is an equal step of
+    speed on both sides of zero) and symmetric (zero at the centre, white of RdBu_r); the
+    v_net = 0 contour is drawn and named in the legend (inline labels too, where the contour
+    is long enough for one).  On the 3 x 3 grid the signed v_net changes sign
+    (negative at A = 20 N m, Omega = 0.5 rad/s; positive at Omega = 10.25 rad/s)."""
+    from harness.paper.plots import ZERO_CONTOUR_LABEL, sweep_figure
+    from harness.sweeps.run import SweepResult
+
+    folder, _ = small_figures
+    grid = SweepGrid(tuple(np.linspace(*figures.FIG9_AMPLITUDES, FIG9_SMALL[0])),
+                     tuple(np.linspace(*figures.FIG9_OMEGAS, FIG9_SMALL[1])))
+    result = SweepResult(grid, folder / "figure_9.csv", 0, 0, 0.0, 0)
+    vnet = result.column("vnet")
+    assert vnet[1, 0] < 0.0 < vnet[1, 1]
+    fig = sweep_figure(result)
+    try:
+        meshes = [ax.collections[0] for ax in fig.axes[:2]]
+        for mesh in meshes:
+            norm = mesh.norm
+            low, high = norm.vmin, norm.vmax
+            points = np.linspace(low, high, 7)
+            scaled = np.asarray(norm(points), float)
+            assert scaled == pytest.approx(np.linspace(0.0, 1.0, 7), abs=1e-12)
+        signed = meshes[1].norm
+        reach = float(np.nanmax(np.abs(vnet)))
+        assert (signed.vmin, signed.vmax) == (-reach, reach)
+        assert float(signed(0.0)) == 0.5
+        assert len(fig.axes[1].collections) == 2        # the mesh and the contour
+        legend = fig.axes[1].get_legend()
+        assert legend is not None and ZERO_CONTOUR_LABEL in [t.get_text() for t in legend.texts]
+    finally:
+        import matplotlib.pyplot as plt
+        plt.close(fig)
+
+
+def test_sweep_figures_on_the_report_page(small_figures):
+    """Figs. 9-12 entered in a report as reproduce() does (record_sweep_figure): every
+    number has its label and unit, and the page, opened in Chromium, shows every image,
+    resolves every link and links every file of the folder (the sweep's provenance too)."""
+    from harness.paper.quantities import quantity
+    from harness.paper.report import Report, record_sweep_figure, write_summary_and_index
+    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+
+    folder, results = small_figures
+    report = Report(folder)
+    for number, result in results.items():
+        record_sweep_figure(report, number, result)
+    for key in report.summary():
+        assert quantity(key).unit and quantity(key).label, key
+    write_summary_and_index(report)
+    require_browser()
+    with served(folder) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    assert len(page.images) == 4
+    on_disk = {p.name for p in folder.iterdir() if p.is_file()} - {"index.html"}
+    assert "figure_9.csv.provenance.json" in on_disk
+    assert on_disk <= page.local_files(), on_disk - page.local_files()
 
 
 def test_cli_paths(tmp_path, capsys):

@@ -74,7 +74,7 @@ def figure_9(out_dir: str | Path, resolution: tuple[int, int] = FIG9_RESOLUTION,
                "Fig. 9: exact limit cycles from rest (Newton shooting through the FMU)")
     u0, vnet = masked(result, "u0"), masked(result, "vnet")
     return {"png": str(out / "figure_9.png"), "csv": str(out / "figure_9.csv"),
-            "points": grid.size, "failed": {"ours": result.failed, "paper": None, "unit": "",
+            "points": grid.size, "failed": {"ours": result.failed, "paper": None,
                                             "note": "grid points whose shooting did not converge"},
             "u0_max": float(np.nanmax(u0)), "vnet_max": float(np.nanmax(vnet)),
             "vnet_min": float(np.nanmin(vnet)), "wall_time_s": result.wall_time,
@@ -192,7 +192,7 @@ def figure_12(out_dir: str | Path, forcing_frequency: float = 1.0,
                                            samples.y, samples.theta]))
             paper = (PAPER_CLOSED_PATH_AMPLITUDES[k]
                      if forcing_frequency == 1.0 and k < len(PAPER_CLOSED_PATH_AMPLITUDES) else None)
-            result[f"closed_path_{k + 1}"] = {"ours": a, "paper": paper, "unit": "N m",
+            result[f"closed_path_{k + 1}"] = {"ours": a, "paper": paper,
                                               "note": "zero of the signed v_net, Omega = "
                                                       f"{forcing_frequency:g} (Brent, 1e-7 in A)"}
             result[f"vnet_at_closed_path_{k + 1}"] = cycle.vnet

@@ -116,38 +116,56 @@ def masked(result: "SweepResult", name: str) -> np.ndarray:
     return np.where(converged, values, np.nan)
 
 
-def plot_sweep(result: "SweepResult", png_path: str | Path, title: str = "") -> Path | None:
-    """Fig. 9 (2-D grid: heat maps of u_0 and signed v_net with colour bars and the
-    v_net = 0 contour) or Fig. 10 (one Omega: lines over A; one A: lines over Omega).
-    Returns the PNG path, or None for a single point."""
-    from matplotlib.colors import TwoSlopeNorm
+def signed_norm(values: np.ndarray):
+    """The colour scale of a signed quantity (Fig. 9's v_net): linear, symmetric about zero
+    (zero at the centre of a diverging map), covering ``max |values|``.
+
+    Not a two-slope norm: with unequal halves the colour bar's ticks are unevenly spaced and
+    the same colour step means different speeds on either side of zero."""
+    from matplotlib.colors import Normalize
+
+    finite = np.abs(values[np.isfinite(values)])
+    reach = float(finite.max()) if finite.size and finite.max() > 0.0 else 1.0
+    return Normalize(vmin=-reach, vmax=reach)
+
+
+#: The label of Fig. 9's v_net = 0 contour (the closed paths of Fig. 12 lie on it).
+ZERO_CONTOUR_LABEL = "$v_{net}$ = 0 (closed paths)"
+
+
+def sweep_figure(result: "SweepResult", title: str = ""):
+    """The matplotlib figure of :func:`plot_sweep` (None for a single point)."""
+    from matplotlib.lines import Line2D
 
     amplitudes = np.array(result.grid.amplitudes)
     omegas = np.array(result.grid.omegas)
     u0, vnet = masked(result, "u0"), masked(result, "vnet")
     failed = ~result.column("converged").astype(bool)
-    png_path = Path(png_path)
     if amplitudes.size > 1 and omegas.size > 1:
         fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
         panels = ((axes[0], u0, "(a) $u_0$ (m/s)", "viridis"),
                   (axes[1], vnet, "(b) signed $v_{net}$ (m/s)", "RdBu_r"))
         for ax, values, label, cmap in panels:
-            norm = None
-            finite = values[np.isfinite(values)]
-            if cmap == "RdBu_r" and finite.size and finite.min() < 0.0 < finite.max():
-                norm = TwoSlopeNorm(vcenter=0.0, vmin=float(finite.min()), vmax=float(finite.max()))
+            signed = cmap == "RdBu_r"
+            norm = signed_norm(values) if signed else None
             mesh = ax.pcolormesh(omegas, amplitudes, values, shading="nearest", cmap=cmap, norm=norm)
             fig.colorbar(mesh, ax=ax, label=label)
-            if cmap == "RdBu_r" and norm is not None:
+            handles = []
+            if signed:
                 # The rest point A = 0 has v_net = 0 identically; it is not a closed path.
                 moving = amplitudes != 0.0
-                if np.count_nonzero(moving) > 1:
-                    ax.contour(omegas, amplitudes[moving], values[moving], levels=[0.0],
-                               colors="k", linewidths=1.0)
+                finite = values[moving][np.isfinite(values[moving])]
+                if (np.count_nonzero(moving) > 1 and finite.size
+                        and finite.min() < 0.0 < finite.max()):
+                    contour = ax.contour(omegas, amplitudes[moving], values[moving], levels=[0.0],
+                                         colors="k", linewidths=1.0)
+                    ax.clabel(contour, fmt={0.0: "$v_{net}$ = 0"}, fontsize=8)
+                    handles.append(Line2D([], [], color="k", lw=1.0, label=ZERO_CONTOUR_LABEL))
             if failed.any():
                 rows, cols = np.nonzero(failed)
-                ax.plot(omegas[cols], amplitudes[rows], "kx", ms=4, label="not converged")
-                ax.legend(loc="upper right", fontsize=8)
+                handles += ax.plot(omegas[cols], amplitudes[rows], "kx", ms=4, label="not converged")
+            if handles:
+                ax.legend(handles=handles, loc="upper right", fontsize=8)
             ax.set(xlabel="forcing frequency $\\Omega$ (rad/s)", ylabel="forcing amplitude A (N m)",
                    title=label)
     elif amplitudes.size > 1 or omegas.size > 1:
@@ -169,6 +187,18 @@ def plot_sweep(result: "SweepResult", png_path: str | Path, title: str = "") -> 
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    return fig
+
+
+def plot_sweep(result: "SweepResult", png_path: str | Path, title: str = "") -> Path | None:
+    """Fig. 9 (2-D grid: heat maps of u_0 and signed v_net with linear colour bars, the
+    signed one symmetric about zero (:func:`signed_norm`), and the labelled v_net = 0
+    contour) or Fig. 10 (one Omega: lines over A; one A: lines over Omega).
+    Returns the PNG path, or None for a single point."""
+    fig = sweep_figure(result, title)
+    if fig is None:
+        return None
+    png_path = Path(png_path)
     fig.savefig(png_path, dpi=110, format="png")
     plt.close(fig)
     return png_path

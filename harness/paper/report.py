@@ -9,12 +9,14 @@ import html
 import json
 import math
 import os
+import re
 import shutil
 import tempfile
 import time as wallclock
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
+from urllib.parse import quote
 
 import numpy as np
 
@@ -22,10 +24,11 @@ from .. import defaults
 from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
 from ..errors import InputError, OutputError, reports_os_errors
-from ..fileio import atomic_write_text
+from ..fileio import atomic_write_text, is_temporary
 from ..simulation.open_loop import Trajectory, simulate_open_loop
 from ..validation import json_default
 from . import plots
+from .quantities import quantity
 
 # The paper's published numbers (Sections 4-7).
 PAPER_HB = {"u_c": 0.6341, "A_u": 0.1103, "B_u": 0.1071, "A_w": 0.2069, "B_w": -0.7689}
@@ -41,6 +44,7 @@ class Comparison:
     paper: float | int | str | None
     unit: str = ""
     note: str = ""
+    label: str = ""
 
 
 @dataclass
@@ -49,13 +53,18 @@ class Report:
     out_dir: Path
     comparisons: list[Comparison] = field(default_factory=list)
     figures: list[tuple[str, str, str]] = field(default_factory=list)  # (png, csv, caption)
+    animations: list[tuple[str, str]] = field(default_factory=list)  # (gif, caption)
     extra: dict[str, Any] = field(default_factory=dict)
 
-    def add(self, name: str, ours, paper=None, unit: str = "", note: str = "") -> None:
-        self.comparisons.append(Comparison(name, ours, paper, unit, note))
+    def add(self, name: str, ours, paper=None, note: str = "") -> None:
+        """One number beside the paper's; its label and unit come from
+        :data:`harness.paper.quantities.QUANTITIES` (``KeyError`` for an unknown name)."""
+        known = quantity(name)
+        self.comparisons.append(Comparison(name, ours, paper, known.unit, note, known.label))
 
     def summary(self) -> dict[str, Any]:
-        return {c.name: {"ours": c.ours, "paper": c.paper, "unit": c.unit, "note": c.note}
+        return {c.name: {"ours": c.ours, "paper": c.paper, "unit": c.unit, "note": c.note,
+                         "label": c.label}
                 for c in self.comparisons} | self.extra
 
 
@@ -97,7 +106,7 @@ def _hb_and_open_loop(report: Report, fmu_path) -> None:
     for key, paper in PAPER_HB.items():
         report.add(f"hb.{key}", getattr(sol, key), paper, note="A = 2, Omega = 1, K = 1")
     report.add("hb.iterations", sol.iterations, 4, note="Newton from a quasi-linear guess")
-    report.add("hb.energy_balance", energy_balance(sol), 0.0, "J", "(18)-(19)")
+    report.add("hb.energy_balance", energy_balance(sol), 0.0, "(18)-(19)")
 
     run = open_loop_run(amplitude, omega, periods=16, fmu_path=fmu_path)  # ~100 s
     t, energy = run.time, run.kinetic_energy
@@ -109,7 +118,7 @@ def _hb_and_open_loop(report: Report, fmu_path) -> None:
     plots.figure_2(out / "figure_2.png", t, energy, t[strobe], energy[strobe])
     report.figures.append(("figure_2.png", "figure_2.csv",
                            "Fig. 2: kinetic energy from rest, A = 2, Omega = 1; (b) at t0 + kT"))
-    report.add("fig2.strobe_energy_spread", float(np.ptp(energy[strobe[-5:]])), "constant", "J",
+    report.add("fig2.strobe_energy_spread", float(np.ptp(energy[strobe[-5:]])), "constant",
                "peak-to-peak of L(t0 + kT) over the last 5 periods")
 
     cols = {name: getattr(run, name) for name in ("u", "omega", "theta", "x", "y")}
@@ -126,11 +135,11 @@ def _hb_and_open_loop(report: Report, fmu_path) -> None:
                            "Fig. 4: (u, omega) from rest (dashed) and the HB limit cycle (solid)"))
 
     cycle = find_limit_cycle(amplitude, omega, fmu_path=fmu_path)
-    report.add("hb.error_e", cycle.hb_error, 8.6e-3, "",
+    report.add("hb.error_e", cycle.hb_error, 8.6e-3,
                "(17) against the exact limit cycle (Newton shooting through the FMU)")
-    report.add("limit_cycle.u0", cycle.u0, None, "m/s", "A = 2, Omega = 1")
-    report.add("limit_cycle.vnet", cycle.vnet, None, "m/s", "A = 2, Omega = 1")
-    report.add("limit_cycle.max_multiplier", cycle.max_multiplier, None, "",
+    report.add("limit_cycle.u0", cycle.u0, None, "A = 2, Omega = 1")
+    report.add("limit_cycle.vnet", cycle.vnet, None, "A = 2, Omega = 1")
+    report.add("limit_cycle.max_multiplier", cycle.max_multiplier, None,
                "Floquet; not in the paper")
 
 
@@ -141,14 +150,14 @@ def _feedforward(report: Report, fmu_path) -> None:
     out = report.out_dir
     omega = 1.0
     sol = solve_feedforward(0.2, omega)
-    report.add("feedforward.A", sol.amplitude, PAPER_FEEDFORWARD["A"], "N m", "v_net = 0.2, Omega = 1")
+    report.add("feedforward.A", sol.amplitude, PAPER_FEEDFORWARD["A"], "v_net = 0.2, Omega = 1")
     for key in ("u_c", "A_u", "B_u", "A_w", "B_w"):
         report.add(f"feedforward.{key}", getattr(sol, key), PAPER_FEEDFORWARD[key])
     report.add("feedforward.iterations", sol.iterations, 9, note="depends on the initial guess")
     cycle = find_limit_cycle(sol.amplitude, omega, fmu_path=fmu_path)
-    report.add("feedforward.vnet_simulated", cycle.vnet, 0.20049, "m/s",
+    report.add("feedforward.vnet_simulated", cycle.vnet, 0.20049,
                "exact limit cycle; the paper's value came from a finite simulation window")
-    report.add("feedforward.error", abs(sol.vnet_predicted - cycle.vnet), 4.9e-4, "m/s", "(24)")
+    report.add("feedforward.error", abs(sol.vnet_predicted - cycle.vnet), 4.9e-4, "(24)")
 
     run = open_loop_run(sol.amplitude, omega, periods=32, fmu_path=fmu_path)
     t = run.time
@@ -165,7 +174,7 @@ def _feedforward(report: Report, fmu_path) -> None:
     report.figures.append(("figure_6.png", "figure_6.csv",
                            "Fig. 6: error e_v(t2) of (24) between HB v_net and the simulated one"))
     report.add("feedforward.vnet_window_at_200s", float(np.interp(200.0, t2, vnet_star)), 0.20049,
-               "m/s", "v_net* of (12) over the period ending at t2 = 200 s")
+               "v_net* of (12) over the period ending at t2 = 200 s")
 
 
 def _turn(report: Report, fmu_path) -> None:
@@ -175,12 +184,12 @@ def _turn(report: Report, fmu_path) -> None:
     out = report.out_dir
     config = TurnConfig(fmu_path=fmu_path)
     result = run_turn(config)
-    report.add("turn.heading_before_turn", result.heading_before_turn, 0.0, "rad")
-    report.add("turn.heading_final", result.heading_final, math.pi / 2, "rad")
-    report.add("turn.settling_time", result.settling_time, 90.0, "s", "2% of the step")
+    report.add("turn.heading_before_turn", result.heading_before_turn, 0.0)
+    report.add("turn.heading_final", result.heading_final, math.pi / 2)
+    report.add("turn.settling_time", result.settling_time, 90.0, "2% of the step")
     report.add("turn.peak_integral_torque", result.peak_integral_torque,
-               "small beside |A| = 1.14", "N m")
-    report.add("turn.vnet", result.vnet, 0.2, "m/s", "after settling")
+               "small beside |A| = 1.14")
+    report.add("turn.vnet", result.vnet, 0.2, "after settling")
     t = np.asarray(result.time)
     period = config.period
     x, y = np.asarray(result.x), np.asarray(result.y)
@@ -202,63 +211,117 @@ def _turn(report: Report, fmu_path) -> None:
                            "Fig. 8: integral-control torque T_I and the total input torque"))
 
 
+#: The captions of Figs. 9-12 on the page.
+SWEEP_CAPTIONS = {
+    9: "Fig. 9: u_0 and signed v_net over A <= 40, Omega <= 20",
+    10: "Fig. 10: u_0 and v_net for A <= 1000 at Omega = 15.5",
+    11: "Fig. 11: steady paths for A = 5, 10, 16.82, 20 at Omega = 1",
+    12: "Fig. 12: closed paths where v_net vanishes, Omega = 1",
+}
+
+
+def record_sweep_figure(report: Report, number: int, result: dict[str, Any]) -> None:
+    """Enter what :func:`harness.paper.figures.figure_9` ... ``figure_12`` returned into the
+    report: its numbers (``fig9.KEY``; compared with the paper's when it gives one) and its
+    PNG with its CSV."""
+    for key, value in result.items():
+        if key in ("png", "csv"):
+            continue
+        if isinstance(value, dict) and "ours" in value:
+            report.add(f"fig{number}.{key}", value["ours"], value.get("paper"),
+                       value.get("note", ""))
+        else:
+            quantity(f"fig{number}.{key}")   # every key has its label and unit
+            report.extra[f"fig{number}.{key}"] = value
+    report.figures.append((Path(result["png"]).name, Path(result["csv"]).name,
+                           SWEEP_CAPTIONS[number]))
+
+
 def _sweeps(report: Report, fmu_path) -> None:
     """Section 7: Figs. 9-12 (resolution chosen to finish in about a minute)."""
     from . import figures
 
-    out = report.out_dir
-    captions = {
-        9: "Fig. 9: u_0 and signed v_net over A <= 40, Omega <= 20",
-        10: "Fig. 10: u_0 and v_net for A <= 1000 at Omega = 15.5",
-        11: "Fig. 11: steady paths for A = 5, 10, 16.82, 20 at Omega = 1",
-        12: "Fig. 12: closed paths where v_net vanishes, Omega = 1",
-    }
-    for number, caption in captions.items():
-        result = getattr(figures, f"figure_{number}")(out, fmu_path=fmu_path)
-        for key, value in result.items():
-            if key in ("png", "csv"):
-                continue
-            if isinstance(value, dict) and "ours" in value:
-                report.add(f"fig{number}.{key}", value["ours"], value.get("paper"),
-                           value.get("unit", ""), value.get("note", ""))
-            else:
-                report.extra[f"fig{number}.{key}"] = value
-        report.figures.append((Path(result["png"]).name, Path(result["csv"]).name, caption))
+    for number in SWEEP_CAPTIONS:
+        result = getattr(figures, f"figure_{number}")(report.out_dir, fmu_path=fmu_path)
+        record_sweep_figure(report, number, result)
+
+
+#: The paper, for the page's readers (Nonlinear Dynamics 94, 2018).
+PAPER_DOI = "10.1007/s11071-018-4230-1"
+
+
+def _figure_csvs(out: Path, png: str, csv: str) -> list[str]:
+    """The figure's CSV and its siblings (``figure_2.csv`` and ``figure_2b.csv``)."""
+    stem = re.escape(Path(png).stem)
+    siblings = sorted(p.name for p in out.iterdir()
+                      if re.fullmatch(f"{stem}[a-z]?\\.csv", p.name) and p.name != csv)
+    return [csv] + siblings
+
+
+def _link(name: str, text: str | None = None) -> str:
+    return f'<a href="{html.escape(quote(name))}">{html.escape(text or name)}</a>'
 
 
 def write_index(report: Report) -> Path:
-    """index.html: the comparison table and every figure with its CSV."""
+    """index.html: the comparison table (every key with its label and unit from
+    :mod:`harness.paper.quantities`), the other numbers, the turn's animation, every figure
+    with all its CSVs, and a list linking every file of the folder."""
+    out = report.out_dir
     rows = []
     for c in report.comparisons:
-        rows.append("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>".format(
-            html.escape(c.name), html.escape(_fmt(c.ours)), html.escape(_fmt(c.paper)),
-            html.escape(c.unit), html.escape(c.note)))
+        rows.append("<tr><td>{} <code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                    "</tr>".format(html.escape(c.label), html.escape(c.name),
+                                   html.escape(_fmt(c.ours)), html.escape(_fmt(c.paper)),
+                                   html.escape(c.unit), html.escape(c.note)))
+    others = []
+    for key, value in report.extra.items():
+        known = quantity(key)
+        others.append("<tr><td>{} <code>{}</code></td><td>{}</td><td>{}</td></tr>".format(
+            html.escape(known.label), html.escape(key), html.escape(_fmt(value)),
+            html.escape(known.unit)))
     figures = []
+    for gif, caption in report.animations:
+        figures.append(f'<figure id="{html.escape(Path(gif).stem)}"><img src="{html.escape(quote(gif))}" '
+                       f'alt="{html.escape(caption)}"><figcaption>{html.escape(caption)} '
+                       f"({_link(gif, 'GIF')})</figcaption></figure>")
     for png, csv, caption in report.figures:
-        figures.append(f'<figure><img src="{html.escape(png)}" alt="{html.escape(caption)}">'
-                       f'<figcaption>{html.escape(caption)} (<a href="{html.escape(csv)}">data</a>)'
-                       "</figcaption></figure>")
+        data = ", ".join(_link(name) for name in _figure_csvs(out, png, csv))
+        figures.append(f'<figure id="{html.escape(Path(png).stem)}"><img src="{html.escape(quote(png))}" '
+                       f'alt="{html.escape(caption)}"><figcaption>{html.escape(caption)} '
+                       f"(data: {data})</figcaption></figure>")
+    files = "".join(f"<li>{_link(p.name)} ({p.stat().st_size:,} bytes)</li>"
+                    for p in sorted(out.iterdir())
+                    if p.is_file() and p.name != "index.html" and not is_temporary(p.name))
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Chaplygin sleigh: reproduction</title>
+<link rel="icon" href="data:,">
 <style>body{{font-family:sans-serif;max-width:1100px;margin:auto}}table{{border-collapse:collapse}}
 td,th{{border:1px solid #ccc;padding:3px 8px;font-size:90%}}img{{max-width:100%}}
-figure{{margin:1.5em 0}}</style></head><body>
+code{{color:#666;font-size:85%}}figure{{margin:1.5em 0}}</style></head><body>
 <h1>Sinusoidal control of the dissipative Chaplygin sleigh: reproduction</h1>
 <p>Every number below was computed by this run through <code>ChaplyginSleigh.fmu</code> and the
-harness, beside the value the paper publishes (Fedonyuk &amp; Tallapragada). See summary.json.</p>
+harness, beside the value the paper publishes (V. Fedonyuk &amp; P. Tallapragada, Nonlinear
+Dynamics, 2018, <a href="https://doi.org/{PAPER_DOI}">doi:{PAPER_DOI}</a>; equation numbers are
+the paper's). SI units. Also in {_link("summary.json")}.</p>
 <table><tr><th>quantity</th><th>ours</th><th>paper</th><th>unit</th><th>note</th></tr>
 {''.join(rows)}</table>
+{f'<h2>Other numbers</h2><table><tr><th>quantity</th><th>value</th><th>unit</th></tr>{"".join(others)}</table>' if others else ''}
 {''.join(figures)}
+<h2>Files</h2><ul>{files}</ul>
 </body></html>
 """
-    return atomic_write_text(report.out_dir / "index.html", page)
+    return atomic_write_text(out / "index.html", page)
 
 
 def _fmt(value) -> str:
     if value is None:
         return ""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
     if isinstance(value, float):
         return f"{value:.6g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_fmt(v) for v in value) or "none"
     return str(value)
 
 
@@ -337,9 +400,15 @@ def _reproduce_into(out: Path, fmu_path: str | Path | None, include_sweeps: bool
     for _label, task in _progress(tasks, quiet):
         task()
     report.extra["wall_time_s"] = wallclock.perf_counter() - started
-    atomic_write_text(out / "summary.json", json.dumps(report.summary(), indent=2, default=json_default))
-    write_index(report)
+    write_summary_and_index(report)
     return report
+
+
+def write_summary_and_index(report: Report) -> tuple[Path, Path]:
+    """``summary.json`` (every number) and then ``index.html`` (which links every file)."""
+    summary = atomic_write_text(report.out_dir / "summary.json",
+                                json.dumps(report.summary(), indent=2, default=json_default))
+    return summary, write_index(report)
 
 
 def _progress(tasks, quiet: bool):

@@ -7,10 +7,11 @@ exceptions, and the HTTP status of every local link (fetched, not just listed).
 
 Playwright's own browsers are never downloaded: Chromium is the Debian package
 (``/usr/bin/chromium``, installed by ``./build.sh test`` when missing), launched with a fresh
-user-data folder and no network side traffic.
+user-data folder and no network side traffic; one browser serves the whole test process.
 """
 from __future__ import annotations
 
+import atexit
 import functools
 import http.server
 import os
@@ -81,6 +82,7 @@ class LoadedPage:
     """What a browser made of one page."""
     url: str
     title: str
+    text: str                            # what a reader sees (document.body.innerText)
     images: list[tuple[str, int]]        # (absolute src, naturalWidth in px)
     links: list[str]                     # absolute href of every <a>
     ids: set[str]                        # every element id (for #fragment links)
@@ -107,41 +109,63 @@ def _status(url: str) -> int:
         return exc.code
 
 
-def load_page(url: str) -> LoadedPage:
-    """Load ``url`` in headless Chromium and collect its images, links and console errors;
-    fetch every link on the page's own host (``link_status``)."""
-    from playwright.sync_api import sync_playwright
+_SESSION: dict = {}
 
-    errors: list[str] = []
-    profile = tempfile.mkdtemp(prefix="sleigh-chromium-")
-    try:
-        with sync_playwright() as playwright:
+
+def _context():
+    """The browser, started once per test process (Playwright's driver and Chromium take
+    seconds to start) in a fresh user-data folder, and closed (the folder removed) at exit."""
+    if "context" not in _SESSION:
+        from playwright.sync_api import sync_playwright
+
+        profile = tempfile.mkdtemp(prefix="sleigh-chromium-")
+        playwright = sync_playwright().start()
+        try:
             context = playwright.chromium.launch_persistent_context(
                 profile, executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS)
+        except BaseException:
+            playwright.stop()
+            shutil.rmtree(profile, ignore_errors=True)
+            raise
+
+        def close() -> None:
             try:
-                page = context.new_page()
-                page.on("console", lambda message: errors.append(f"console {message.type}: "
-                                                                 f"{message.text}")
-                        if message.type == "error" else None)
-                page.on("pageerror", lambda exc: errors.append(f"uncaught: {exc}"))
-                page.on("requestfailed", lambda request: errors.append(
-                    f"request failed: {request.url} ({request.failure})"))
-                response = page.goto(url, wait_until="load")
-                if response is None or response.status != 200:
-                    errors.append(f"page {url}: status {response and response.status}")
-                # every image decoded (complete), then measured
-                page.wait_for_function("Array.from(document.images).every(i => i.complete)")
-                images = [(src, width) for src, width in page.evaluate(
-                    "Array.from(document.images).map(i => [i.src, i.naturalWidth])")]
-                links = page.evaluate("Array.from(document.links).map(a => a.href)")
-                ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]'))"
-                                        ".map(e => e.id)"))
-                title = page.title()
-            finally:
                 context.close()
+            finally:
+                playwright.stop()
+                shutil.rmtree(profile, ignore_errors=True)
+
+        atexit.register(close)
+        _SESSION["context"] = context
+    return _SESSION["context"]
+
+
+def load_page(url: str) -> LoadedPage:
+    """Load ``url`` in headless Chromium (a new tab) and collect its images, links and
+    console errors; fetch every link on the page's own host (``link_status``)."""
+    errors: list[str] = []
+    page = _context().new_page()
+    try:
+        page.on("console", lambda message: errors.append(f"console {message.type}: "
+                                                         f"{message.text}")
+                if message.type == "error" else None)
+        page.on("pageerror", lambda exc: errors.append(f"uncaught: {exc}"))
+        page.on("requestfailed", lambda request: errors.append(
+            f"request failed: {request.url} ({request.failure})"))
+        response = page.goto(url, wait_until="load")
+        if response is None or response.status != 200:
+            errors.append(f"page {url}: status {response and response.status}")
+        # every image done (loaded and decoded, or failed), then measured
+        page.wait_for_function("Array.from(document.images).every(i => i.complete)")
+        images = [(src, width) for src, width in page.evaluate(
+            "Array.from(document.images).map(i => [i.src, i.naturalWidth])")]
+        links = page.evaluate("Array.from(document.links).map(a => a.href)")
+        ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
+        text = page.evaluate("document.body.innerText")
+        title = page.title()
     finally:
-        shutil.rmtree(profile, ignore_errors=True)
-    loaded = LoadedPage(url, title, images, links, ids, errors)
+        page.close()
+    loaded = LoadedPage(url, title, text, images, links, ids, errors)
     host = urllib.parse.urlsplit(url).netloc
     for link in links:
         target = urllib.parse.urldefrag(link).url
