@@ -68,6 +68,24 @@ def test_results_page_in_a_browser(summary):
             assert entry["label"] in page.text, key
 
 
+def test_the_turn_is_animated(summary):
+    """turn.gif: an animated GIF (Pillow, no ffmpeg) of the Section 6 turn, 200 frames over
+    the 300 s, looping, shown on the page."""
+    from PIL import Image, ImageChops
+
+    out, report, _ = summary
+    assert report.animations == [("turn.gif", report.animations[0][1])]
+    with Image.open(out / "turn.gif") as gif:
+        assert gif.format == "GIF" and gif.is_animated and gif.n_frames == 200
+        assert gif.info["loop"] == 0
+        gif.seek(0)
+        first = gif.convert("RGB")
+        gif.seek(gif.n_frames - 1)
+        last = gif.convert("RGB")
+    assert ImageChops.difference(first, last).getbbox() is not None   # the sleigh moved
+    assert '<img src="turn.gif"' in (out / "index.html").read_text()
+
+
 # Typed in from the paper (table after (16e), Section 5), not taken from harness.report.
 PAPER_HB = {"u_c": 0.6341, "A_u": 0.1103, "B_u": 0.1071, "A_w": 0.2069, "B_w": -0.7689}
 PAPER_FEEDFORWARD = {"A": -1.1403, "u_c": 0.2106, "A_u": 0.0466, "B_u": 0.0208, "A_w": -0.0400,

@@ -21,6 +21,7 @@ from urllib.parse import quote
 import numpy as np
 
 from .. import defaults
+from ..animation import write_sleigh_gif
 from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
 from ..errors import InputError, OutputError, reports_os_errors
@@ -177,8 +178,15 @@ def _feedforward(report: Report, fmu_path) -> None:
                "v_net* of (12) over the period ending at t2 = 200 s")
 
 
+#: The animation of the paper's turn (Section 6) and its frame count (one per 1.5 s of 300 s).
+TURN_ANIMATION = "turn.gif"
+TURN_ANIMATION_FRAMES = 200
+TURN_ANIMATION_CAPTION = ("The turn of Figs. 7-8 animated: the sleigh (body, knife edge, rotor "
+                          "with its spoke at θ + φ) and the path of its centre of mass")
+
+
 def _turn(report: Report, fmu_path) -> None:
-    """Section 6: the turn, Figs. 7 and 8."""
+    """Section 6: the turn, Figs. 7 and 8, and its animation turn.gif."""
     from ..simulation.turn import TurnConfig, run_turn
 
     out = report.out_dir
@@ -209,6 +217,11 @@ def _turn(report: Report, fmu_path) -> None:
                    np.asarray(result.torque))
     report.figures.append(("figure_8.png", "figure_8.csv",
                            "Fig. 8: integral-control torque T_I and the total input torque"))
+    write_sleigh_gif(out / TURN_ANIMATION, t, x, y, np.asarray(result.theta),
+                     np.asarray(result.phi), b=defaults.WHEEL_OFFSET,
+                     max_frames=TURN_ANIMATION_FRAMES,
+                     title=f"the turn: θ_r = 0 → π/2 at t = {config.turn_time:g} s")
+    report.animations.append((TURN_ANIMATION, TURN_ANIMATION_CAPTION))
 
 
 #: The captions of Figs. 9-12 on the page.
