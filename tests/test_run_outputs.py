@@ -3,6 +3,8 @@ into place (an interrupted run leaves the earlier complete set), never over an e
 without ``--overwrite``, and an index.html that lists every run in the folder."""
 from __future__ import annotations
 
+import json
+import math
 import os
 import signal
 import time
@@ -13,7 +15,7 @@ import pytest
 
 from harness.cli.main import main
 from harness.regression import SignalTable, read_table, write_table
-from helpers.processes import environment, start
+from helpers.processes import environment, sleigh, start
 from helpers.scenario_texts import replaced, scenario
 
 
@@ -123,3 +125,79 @@ def test_regression_reference_write_failing_midway_keeps_the_old_file(tmp_path):
     assert path.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["reference.csv"]
     assert read_table(path).time.size == 5
+
+
+# -- the index page and the plots ----------------------------------------------------------------
+
+# One waypoint 10 m ahead, reached after about 60 s; then T_I = 0 and the sleigh runs on
+# under the feedforward for the remaining 140 s, about 28 m at 0.2 m/s.
+ONE_WAYPOINT = replaced('law = "integral"\nreference = [[0.0, 0.0], [10.0, 1.0]]\n',
+                        'law = "pd"\nkp = 0.12\nkd = 0.6\ntorque_limit = 0.1\n'
+                        'waypoints = [[10.0, 0.0]]\nacceptance_radius = 1.0\n',
+                        replaced('name = "ok"', 'name = "past-waypoint"',
+                                 replaced("duration = 20.0", "duration = 200.0")))
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    """``sleigh run`` of a short integral turn and of the one-waypoint run, into one folder."""
+    tmp_path = tmp_path_factory.mktemp("runs")
+    (tmp_path / "past-waypoint.toml").write_text(ONE_WAYPOINT)
+    short = _scenario(tmp_path, "short turn")
+    done = sleigh("run", str(short), str(tmp_path / "past-waypoint.toml"), "--out",
+                  str(tmp_path / "out"), "--json", cwd=tmp_path, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return tmp_path / "out"
+
+
+def test_every_metric_has_a_label_and_a_unit(run_folder):
+    from harness.scenarios.output import METRICS
+
+    page = (run_folder / "index.html").read_text()
+    for name in ("short turn", "past-waypoint"):
+        metrics = json.loads((run_folder / f"{name}.json").read_text())
+        for key in set(metrics) - {"name"}:
+            assert METRICS[key].label and METRICS[key].unit, key
+            assert f"<code>{key}</code>" in page, key
+
+
+def test_the_path_panel_keeps_the_waypoints_in_view(run_folder):
+    """After the last waypoint the run goes on for 140 s with T_I = 0, about 28 m: the path
+    panel's view holds the waypoint and the path up to it (with its margin), not the
+    whole run, which would squash the waypoint's region into a corner of the panel."""
+    from harness.scenarios.output import PATH_VIEW_MARGIN, PATH_VIEW_MIN_MARGIN, path_view
+
+    metrics = json.loads((run_folder / "past-waypoint.json").read_text())
+    reached = metrics["waypoint_times"]
+    assert metrics["waypoints_reached"] == 1 and 30.0 < reached[0] < 120.0
+    data = np.genfromtxt(run_folder / "past-waypoint.csv", delimiter=",", names=True)
+    t, x, y = data["time"], data["x"], data["y"]
+    assert math.hypot(x[-1] - 10.0, y[-1]) > 20.0          # it ran far past the waypoint
+    (x0, x1), (y0, y1) = path_view(t, x, y, [(10.0, 0.0)], reached)
+    until = t <= reached[0]
+    xs, ys = np.append(x[until], 10.0), np.append(y[until], 0.0)
+    margin = max(PATH_VIEW_MARGIN * max(np.ptp(xs), np.ptp(ys)), PATH_VIEW_MIN_MARGIN)
+    assert (x0, x1, y0, y1) == pytest.approx((xs.min() - margin, xs.max() + margin,
+                                              ys.min() - margin, ys.max() + margin))
+    assert not (x0 <= x[-1] <= x1 and y0 <= y[-1] <= y1)   # the end is out of view
+    # Not every waypoint reached, or a path that stays in view: the whole path is shown.
+    assert path_view(t, x, y, [(10.0, 0.0), (500.0, 0.0)], reached) is None
+    assert path_view(t[until], x[until], y[until], [(10.0, 0.0)], reached) is None
+
+
+def test_run_index_in_a_browser(run_folder):
+    """index.html of ``sleigh run --out`` in headless Chromium: every plot loads, every link
+    answers 200 (a name with a blank in it too), no console error, every file linked, every
+    column under its label and unit."""
+    from harness.scenarios.output import METRICS
+    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+
+    require_browser()
+    with served(run_folder) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    assert len(page.images) == 2
+    on_disk = {p.name for p in run_folder.iterdir() if p.is_file()} - {"index.html"}
+    assert len(on_disk) == 6 and on_disk <= page.local_files(), on_disk - page.local_files()
+    for key in ("amplitude", "settling_time", "waypoints_reached"):
+        assert f"{METRICS[key].label} ({METRICS[key].unit})" in page.text, key

@@ -21,16 +21,38 @@ from urllib.parse import quote
 import numpy as np
 
 from ..errors import reports_os_errors
+from ..paper.quantities import Quantity
 from ..fileio import atomic_paths, atomic_write_text, is_temporary
 from ..validation import finite_json, json_default
 from .run import ScenarioResult
 from .spec import OUTPUT_SUFFIXES
 
 __all__ = ["write_csv", "write_plot", "write_outputs", "write_index", "index_page", "folder_runs",
-           "output_paths", "existing_output", "metrics_line", "window_vnet", "METRIC_COLUMNS",
+           "output_paths", "existing_output", "metrics_line", "window_vnet", "path_view", "METRICS",
+           "METRIC_COLUMNS",
            "OUTPUT_SUFFIXES", "INDEX_NAME"]
 
-#: The metrics shown in index.html and the CLI's text table, in order.
+#: Every key of a metrics line (but ``name``) with its label and SI unit: the one table
+#: index.html's column heads come from (``1``: a ratio; ``count``: a number of things).
+METRICS: dict[str, Quantity] = {
+    "amplitude": Quantity("A: feedforward amplitude of τ = A sin Ωt", "N m"),
+    "heading_final": Quantity("θ̄ at the end (period-mean heading)", "rad"),
+    "settling_time": Quantity("settling time: 2 % of the last reference step, from its time",
+                              "s"),
+    "overshoot": Quantity("overshoot, as a fraction of the last reference step", "1"),
+    "vnet_final": Quantity("v_net (12) over the last period", "m/s"),
+    "peak_heading_torque": Quantity("max |T_I|: peak heading torque", "N m"),
+    "waypoint_times": Quantity("times the waypoints were reached", "s"),
+    "energy": Quantity("work of the rotor's motor ∫ τ_m φ̇ dt", "J"),
+    "dissipated": Quantity("energy dissipated ∫ c u² dt", "J"),
+    "waypoints_reached": Quantity("waypoints reached", "count"),
+    "waypoints_total": Quantity("waypoints given", "count"),
+    "amplitude_final": Quantity("A at the end (speed loop)", "N m"),
+    "vnet_target": Quantity("v_net asked for ([forcing] vnet)", "m/s"),
+}
+
+#: The metrics shown in index.html (then any of the others a run has) and the CLI's text
+#: table, in order.
 METRIC_COLUMNS = ("amplitude", "heading_final", "settling_time", "overshoot", "vnet_final",
                   "peak_heading_torque", "waypoint_times", "energy")
 
@@ -59,6 +81,37 @@ def window_vnet(time: np.ndarray, x: np.ndarray, y: np.ndarray, period: float) -
     return v
 
 
+#: The margin of the path panel's view around the waypoints and the path to the last of
+#: them: this fraction of the region's size, and at least PATH_VIEW_MIN_MARGIN [m].
+PATH_VIEW_MARGIN = 0.1
+PATH_VIEW_MIN_MARGIN = 1.0
+
+
+def path_view(time: np.ndarray, x: np.ndarray, y: np.ndarray,
+              waypoints: Sequence[tuple[float, float]], reached_times: Sequence[float]
+              ) -> tuple[tuple[float, float], tuple[float, float]] | None:
+    """The limits ``(xlim, ylim)`` [m] of the path panel, or None to show the whole path.
+
+    Once every waypoint is reached the heading law gives ``T_I = 0`` and the sleigh runs on
+    under the feedforward alone for the rest of ``duration`` (at 0.2 m/s, 60 m in 300 s),
+    which would squash the waypoints into a corner.  Then the view is the waypoints and the
+    path up to the time the last one was reached, plus a margin (:data:`PATH_VIEW_MARGIN`
+    of its size, at least :data:`PATH_VIEW_MIN_MARGIN`); the rest of the path is still drawn
+    (dashed, leaving the view) and the legend says where it ends.  None when not every
+    waypoint was reached, or when the whole path fits in that view anyway."""
+    if not waypoints or len(reached_times) < len(waypoints):
+        return None
+    until = time <= reached_times[-1]
+    wx, wy = (np.array([p[k] for p in waypoints], float) for k in (0, 1))
+    xs, ys = np.concatenate([x[until], wx]), np.concatenate([y[until], wy])
+    low, high = np.array([xs.min(), ys.min()]), np.array([xs.max(), ys.max()])
+    margin = max(PATH_VIEW_MARGIN * float(np.max(high - low)), PATH_VIEW_MIN_MARGIN)
+    low, high = low - margin, high + margin
+    if x.min() >= low[0] and x.max() <= high[0] and y.min() >= low[1] and y.max() <= high[1]:
+        return None
+    return (float(low[0]), float(high[0])), (float(low[1]), float(high[1]))
+
+
 def write_plot(path: Path, result: ScenarioResult) -> Path:
     import matplotlib
 
@@ -80,13 +133,25 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
         b.axhline(target, ls="--", color="0.4", lw=1, label="target")
         b.legend(fontsize=8)
     b.set(xlabel="t (s)", ylabel=r"$v_{net}$ over [t-T, t] (m/s)", title="net speed (12)")
-    c.plot(s["x"], s["y"], lw=0.6, color="0.6", label="path")
-    c.plot(s["x_mean"], s["y_mean"], lw=1.2, label="period mean")
+    reached = result.metrics.get("waypoint_times") or []
+    view = path_view(t, s["x"], s["y"], result.waypoints, reached)
+    during = t <= reached[-1] if view is not None else np.ones(t.size, bool)
+    c.plot(s["x"][during], s["y"][during], lw=0.6, color="0.6", label="path")
+    c.plot(s["x_mean"][during], s["y_mean"][during], lw=1.2, color="C0", label="period mean")
+    if view is not None:
+        after = t >= reached[-1]
+        c.plot(s["x_mean"][after], s["y_mean"][after], lw=1.0, ls="--", color="C0",
+               label=f"after the last waypoint (t ≥ {reached[-1]:g} s, $T_I$ = 0):\n"
+                     f"leaves the view, ends at ({s['x'][-1]:.3g}, {s['y'][-1]:.3g}) m")
     if result.waypoints:
         wx, wy = zip(*result.waypoints)
-        c.plot(wx, wy, "s", ms=7, mfc="none", label="waypoints")
-    c.set(xlabel="x (m)", ylabel="y (m)", title="path", aspect="equal")
-    c.legend(fontsize=8)
+        c.plot(wx, wy, "s", ms=7, mfc="none", color="C1", label="waypoints")
+    c.set(xlabel="x (m)", ylabel="y (m)", title="path")
+    if view is not None:
+        c.set(xlim=view[0], ylim=view[1])
+    c.set_aspect("equal", adjustable="datalim" if view is None else "box")
+    # beside the panel: the equal-aspect path leaves room there, and it hides no waypoint
+    c.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     d.plot(t, s["torque"], lw=0.5, color="0.6", label=r"$\tau$ (total)")
     d.plot(t, s["heading_torque"], lw=1.2, label=r"$T_I$ (heading)")
     d.set(xlabel="t (s)", ylabel="torque (N m)", title="torques")
@@ -159,23 +224,34 @@ def _cell(value: Any) -> str:
     return html.escape(str(value))
 
 
+def _head(key: str) -> str:
+    known = METRICS[key]
+    return (f"<th>{html.escape(known.label)} ({html.escape(known.unit)})<br>"
+            f"<code>{html.escape(key)}</code></th>")
+
+
 def index_page(results: Iterable[Mapping[str, Any]]) -> str:
-    """The HTML of ``index.html``: one row per scenario (metrics, links to its CSV, PNG
-    and JSON), then the plots."""
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in ("name",) + METRIC_COLUMNS + ("files",))
+    """The HTML of ``index.html``: one row per scenario (metrics under their labels and
+    units from :data:`METRICS`, links to its CSV, PNG and JSON), then the plots."""
+    results = list(results)
+    present = {key for metrics in results for key in metrics}
+    columns = METRIC_COLUMNS + tuple(k for k in METRICS if k not in METRIC_COLUMNS and k in present)
+    head = ("<th>scenario</th>" + "".join(_head(c) for c in columns) + "<th>files</th>")
     rows, figures = [], []
     for metrics in results:
         name = html.escape(str(metrics["name"]))
-        link = quote(str(metrics["name"]))
-        cells = "".join(f"<td>{_cell(metrics.get(c))}</td>" for c in METRIC_COLUMNS)
+        link = html.escape(quote(str(metrics["name"])))
+        cells = "".join(f"<td>{_cell(metrics.get(c))}</td>" for c in columns)
         links = " ".join(f'<a href="{link}.{ext}">{ext}</a>' for ext in ("csv", "png", "json"))
         rows.append(f"<tr><td>{name}</td>{cells}<td>{links}</td></tr>")
         figures.append(f'<h2 id="{name}">{name}</h2><img src="{link}.png" alt="{name}">')
-    return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>sleigh run</title>"
+    return ("<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>sleigh run</title>"
+            "<link rel=\"icon\" href=\"data:,\">"
             "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
-            "td,th{border:1px solid #999;padding:3px 6px;text-align:right}</style></head><body>"
-            "<h1>Scenarios</h1><p>SI units: rad, s, m/s, N m, J. settling_time: 2 % of the last "
-            "reference step, from its time; overshoot: fraction of that step.</p>"
+            "td,th{border:1px solid #999;padding:3px 6px;text-align:right}"
+            "th{font-weight:normal;font-size:90%}code{color:#666}img{max-width:100%}</style>"
+            "</head><body><h1>Scenarios</h1><p>SI units. Each run's CSV holds every signal "
+            "(time in s), its JSON the metrics line.</p>"
             f"<table><tr>{head}</tr>{''.join(rows)}</table>{''.join(figures)}</body></html>\n")
 
 
