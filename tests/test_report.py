@@ -69,15 +69,15 @@ def test_results_page_in_a_browser(summary):
 
 
 def test_the_turn_is_animated(summary):
-    """turn.gif: an animated GIF (Pillow, no ffmpeg) of the Section 6 turn, 200 frames over
-    the 300 s, looping, shown on the page."""
+    """turn.gif: an animated GIF (Pillow, no ffmpeg) of the Section 6 turn, 150 frames over
+    the 300 s, 80 ms each, looping, shown on the page."""
     from PIL import Image, ImageChops
 
     out, report, _ = summary
     assert report.animations == [("turn.gif", report.animations[0][1])]
     with Image.open(out / "turn.gif") as gif:
-        assert gif.format == "GIF" and gif.is_animated and gif.n_frames == 200
-        assert gif.info["loop"] == 0
+        assert gif.format == "GIF" and gif.is_animated and gif.n_frames == 150
+        assert gif.info["loop"] == 0 and gif.info["duration"] == 80   # ms
         gif.seek(0)
         first = gif.convert("RGB")
         gif.seek(gif.n_frames - 1)

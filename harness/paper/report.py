@@ -178,9 +178,12 @@ def _feedforward(report: Report, fmu_path) -> None:
                "v_net* of (12) over the period ending at t2 = 200 s")
 
 
-#: The animation of the paper's turn (Section 6) and its frame count (one per 1.5 s of 300 s).
+#: The animation of the paper's turn (Section 6): one frame per 2 s of the 300 s, each shown
+#: 80 ms (GIF counts in hundredths of a second: 12.5 frames per second, a 12 s loop); a frame
+#: costs about 35 ms of CPU.
 TURN_ANIMATION = "turn.gif"
-TURN_ANIMATION_FRAMES = 200
+TURN_ANIMATION_FRAMES = 150
+TURN_ANIMATION_FPS = 12.5
 TURN_ANIMATION_CAPTION = ("The turn of Figs. 7-8 animated: the sleigh (body, knife edge, rotor "
                           "with its spoke at θ + φ) and the path of its centre of mass")
 
@@ -219,7 +222,7 @@ def _turn(report: Report, fmu_path) -> None:
                            "Fig. 8: integral-control torque T_I and the total input torque"))
     write_sleigh_gif(out / TURN_ANIMATION, t, x, y, np.asarray(result.theta),
                      np.asarray(result.phi), b=defaults.WHEEL_OFFSET,
-                     max_frames=TURN_ANIMATION_FRAMES,
+                     max_frames=TURN_ANIMATION_FRAMES, fps=TURN_ANIMATION_FPS,
                      title=f"the turn: θ_r = 0 → π/2 at t = {config.turn_time:g} s")
     report.animations.append((TURN_ANIMATION, TURN_ANIMATION_CAPTION))
 
