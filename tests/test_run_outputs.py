@@ -201,3 +201,29 @@ def test_run_index_in_a_browser(run_folder):
     assert len(on_disk) == 6 and on_disk <= page.local_files(), on_disk - page.local_files()
     for key in ("amplitude", "settling_time", "waypoints_reached"):
         assert f"{METRICS[key].label} ({METRICS[key].unit})" in page.text, key
+
+
+def test_the_browser_check_sees_a_broken_page(run_folder, tmp_path):
+    """The same check over a copy of the folder with a plot removed, a CSV removed and a
+    script error: each is reported (the browser test above can fail)."""
+    import shutil
+
+    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+
+    require_browser()
+    broken = tmp_path / "broken"
+    shutil.copytree(run_folder, broken)
+    (broken / "past-waypoint.png").unlink()
+    (broken / "past-waypoint.csv").unlink()
+    page_path = broken / "index.html"
+    page_path.write_text(page_path.read_text().replace("</body>",
+                                                       "<script>undefinedName()</script></body>"))
+    with served(broken) as base:
+        page = load_page(base + "index.html")
+    assert [src.rsplit("/", 1)[1] for src, width in page.images if width == 0] == [
+        "past-waypoint.png"]
+    assert {link.rsplit("/", 1)[1] for link, status in page.link_status.items()
+            if status == 404} == {"past-waypoint.png", "past-waypoint.csv"}
+    assert any("undefinedName" in error for error in page.console_errors), page.console_errors
+    with pytest.raises(AssertionError, match="images that did not load"):
+        assert_page_is_whole(page)
