@@ -122,6 +122,9 @@ SCENARIO_REGRESSION_REL = 1e-8
 MAX_REGRESSION_SAMPLES = 100_000
 #: At most this many points in a heading reference schedule or a waypoint list.
 MAX_SCHEDULE_POINTS = 10_000
+#: The time column of every CSV the project writes (FMI's name of the independent variable).
+TIME_COLUMN = "time"
+MAX_REFERENCE_HEADING = 4.0 * 3.141592653589793  # rad: |theta_r| above this is refused (degrees by mistake?)
 #: The longest file name (bytes) a scenario may make, its temporary included (ext4, xfs, ...).
 MAX_FILE_NAME_BYTES = 255
 
@@ -133,6 +136,8 @@ MASTER_LIBRARY_ENVIRONMENT_VARIABLE = "SLEIGH_MASTER_LIB"
 #: File names of the controller FMU and of the native master packaged in ``harness/data/``.
 CONTROLLER_FMU_FILE_NAME = "SleighController.fmu"
 MASTER_LIBRARY_STEM = "sleigh_master"
+#: The turn's SSP archive packaged in ``harness/data/`` (``sleigh system``'s default archive).
+SSP_FILE_NAME = "SleighTurn.ssp"
 #: Closed-loop engines of the turn: the native master with the controller FMU, or the
 #: Python controllers through run_closed_loop; None chooses native when it is available.
 TURN_ENGINES = ("native", "python")

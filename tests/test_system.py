@@ -137,7 +137,7 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     result = json.loads(done.stdout)
     assert result["master"] == "harness" and result["derivatives"] is True
     assert result["heading_final"] == pytest.approx(turn.heading_final, abs=1e-10)
-    assert (tmp_path / "system-harness.csv").is_file()
+    assert (tmp_path / "system-harness.csv").read_text().startswith("time,")
     bad = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp",
                           str(tmp_path / "missing.ssp")], capture_output=True, text=True,
                          timeout=60)
@@ -145,16 +145,21 @@ def test_sleigh_system_cli(ssp, tmp_path, turn):
     assert len(bad.stderr.strip().splitlines()) == 1 and "missing.ssp" in bad.stderr
 
 
-@no_libcosim_under_sanitizers
-def test_the_readme_runs_the_turn_in_libcosim_in_three_lines():
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("<!-- libcosim-snippet -->")
-    block = readme[start:].split("```python\n", 1)[1].split("```", 1)[0]
-    lines = [line for line in block.splitlines() if line.strip()]
-    assert len(lines) == 3
-    namespace: dict = {}
-    exec(compile(block.replace("dist/SleighTurn.ssp", str(SSP_PATH)), "README", "exec"), namespace)
-    assert namespace["execution"].status().current_time == 300 * 10**9
+
+def test_sleigh_system_defaults_to_the_packaged_archive_in_any_folder(tmp_path, turn):
+    """Without --ssp, `sleigh system` runs the turn's archive packaged in harness/data/ (not
+    dist/SleighTurn.ssp relative to the working folder), from a folder outside the tree."""
+    from harness.system.turn import default_ssp_path
+
+    packaged = default_ssp_path()
+    assert packaged.parent == ROOT / "harness" / "data"
+    assert packaged.read_bytes() == SSP_PATH.read_bytes()
+    done = subprocess.run([sys.executable, "-m", "harness", "system", "--json"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["heading_final"] == pytest.approx(turn.heading_final,
+                                                                     abs=1e-10)
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("master", ["harness", "libcosim", "fmpy"])

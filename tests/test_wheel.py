@@ -47,6 +47,9 @@ def test_the_wheel_holds_every_module_and_the_package_data(installed):
     modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "harness").rglob("*.py")}
     assert modules <= names, sorted(modules - names)
     for data in ("harness/data/ChaplyginSleigh.fmu", "harness/data/ChaplyginSleigh-fmi3.fmu",
+                 "harness/data/SleighController.fmu", "harness/data/SleighController-fmi3.fmu",
+                 "harness/data/SleighTurn.ssp", "harness/data/bench/turn_loop.c",
+                 "harness/data/bench/shooting_loop.c", "harness/data/bench/bench_common.h",
                  "harness/data/regression/turn.csv", "harness/data/regression/tolerances.json"):
         assert data in names, data
 
@@ -96,3 +99,17 @@ def test_installed_wheel_reports_a_missing_fmu_in_one_line(installed, tmp_path):
     assert done.stderr.strip().splitlines() == [
         f"sleigh turn: error: FMU not found: {tmp_path / 'missing.fmu'} (run ./build.sh to "
         "build it, or pass --fmu)"]
+
+
+def test_installed_wheel_compiles_the_bench_c_loops(installed, tmp_path):
+    """`sleigh bench` outside the tree: its C reference loops are package data of the wheel
+    and compile there (with the system C compiler), not looked up in a source tree."""
+    code = ("import sys, tempfile; from pathlib import Path; import harness.speed as s, "
+            "harness.sweep_speed as w; print(s.C_SOURCE); "
+            "[print(s.compile_reference_loop(c, Path(sys.argv[1]))) for c in (s.C_SOURCE, w.C_SOURCE)]")
+    done = _run([str(installed / "python"), "-c", code, str(tmp_path)], tmp_path)
+    assert done.returncode == 0, done.stderr
+    source, *binaries = done.stdout.split()
+    assert not source.startswith(str(ROOT)) and "site-packages" in source, source
+    assert [Path(b).name for b in binaries] == ["turn_loop", "shooting_loop"]
+    assert all(os.access(b, os.X_OK) for b in binaries)

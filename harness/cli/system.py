@@ -1,12 +1,15 @@
-"""Command ``system``: run an SSP system (the turn, ``dist/SleighTurn.ssp``) with a master."""
+"""Command ``system``: run an SSP system (by default the turn's, ``SleighTurn.ssp``, packaged
+with the harness) with a master."""
 from __future__ import annotations
 
 import argparse
 import csv
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
+from .. import defaults
 from ..errors import OutputError
 from ..validation import finite_json, finite_or_none
 from .main import add_json_option, positive_float, positive_int
@@ -21,7 +24,7 @@ def _write(out: Path, run, result: dict[str, Any]) -> None:
         names = sorted(run.signals)
         with open(out / f"system-{run.master}.csv", "w", newline="") as handle:
             writer = csv.writer(handle)
-            writer.writerow(["time"] + names)
+            writer.writerow([defaults.TIME_COLUMN] + names)
             for k, t in enumerate(run.time):
                 writer.writerow([repr(float(t))] + [repr(float(run.signals[n][k])) for n in names])
         (out / f"system-{run.master}.json").write_text(
@@ -33,9 +36,14 @@ def _write(out: Path, run, result: dict[str, Any]) -> None:
 def _system(args: argparse.Namespace) -> dict[str, Any]:
     from ..system.compare import compare_masters
     from ..system.masters import run_fmpy, run_harness, run_libcosim, turn_metrics
+    from ..system.turn import default_ssp_path
 
+    if args.ssp is None:
+        args.ssp = default_ssp_path()
     if args.master == "all":
         result = compare_masters(args.ssp, repeats=args.repeats)
+        for master, reason in result.get("skipped", {}).items():
+            sys.stderr.write(f"sleigh system: note: {master} skipped: {reason}\n")
         if args.out is not None:
             try:
                 args.out.mkdir(parents=True, exist_ok=True)
@@ -81,7 +89,9 @@ def _system_text(result: dict[str, Any]) -> str:
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("system", help="run an SSP system (the turn as two FMUs) with a master")
-    p.add_argument("--ssp", type=Path, default=Path("dist/SleighTurn.ssp"), help="the SSP archive")
+    p.add_argument("--ssp", type=Path, default=None,
+                   help="the SSP archive (default: the turn's, SleighTurn.ssp, packaged with "
+                        "the harness)")
     p.add_argument("--master", choices=("harness", "libcosim", "fmpy", "all"), default="harness",
                    help="who steps the FMUs (all: every master side by side, with costs)")
     p.add_argument("--exchange", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
