@@ -205,7 +205,8 @@ def test_run_index_in_a_browser(run_folder):
 
 def test_the_browser_check_sees_a_broken_page(run_folder, tmp_path):
     """The same check over a copy of the folder with a plot removed, a CSV removed and a
-    script error: each is reported (the browser test above can fail)."""
+    script error: each is reported (the browser test above can fail); afterwards the test
+    process can run an asyncio loop again."""
     import shutil
 
     from helpers.browser import assert_page_is_whole, load_page, require_browser, served
@@ -227,3 +228,7 @@ def test_the_browser_check_sees_a_broken_page(run_folder, tmp_path):
     assert any("undefinedName" in error for error in page.console_errors), page.console_errors
     with pytest.raises(AssertionError, match="images that did not load"):
         assert_page_is_whole(page)
+    # and the browser's driver is gone with its asyncio loop (Dask's client runs its own)
+    import asyncio
+
+    asyncio.run(asyncio.sleep(0))

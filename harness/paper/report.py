@@ -5,18 +5,15 @@ Figures 2-8 come from this module; 9-12 from :mod:`harness.paper.figures`.
 """
 from __future__ import annotations
 
-import html
 import json
 import math
 import os
-import re
 import shutil
 import tempfile
 import time as wallclock
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
-from urllib.parse import quote
 
 import numpy as np
 
@@ -25,10 +22,11 @@ from ..animation import write_sleigh_gif
 from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
 from ..errors import InputError, OutputError, reports_os_errors
-from ..fileio import atomic_write_text, is_temporary
+from ..fileio import atomic_write_text
 from ..simulation.open_loop import Trajectory, simulate_open_loop
 from ..validation import json_default
 from . import plots
+from .page import write_index
 from .quantities import quantity
 
 # The paper's published numbers (Sections 4-7).
@@ -260,85 +258,6 @@ def _sweeps(report: Report, fmu_path) -> None:
     for number in SWEEP_CAPTIONS:
         result = getattr(figures, f"figure_{number}")(report.out_dir, fmu_path=fmu_path)
         record_sweep_figure(report, number, result)
-
-
-#: The paper, for the page's readers (Nonlinear Dynamics 94, 2018).
-PAPER_DOI = "10.1007/s11071-018-4230-1"
-
-
-def _figure_csvs(out: Path, png: str, csv: str) -> list[str]:
-    """The figure's CSV and its siblings (``figure_2.csv`` and ``figure_2b.csv``)."""
-    stem = re.escape(Path(png).stem)
-    siblings = sorted(p.name for p in out.iterdir()
-                      if re.fullmatch(f"{stem}[a-z]?\\.csv", p.name) and p.name != csv)
-    return [csv] + siblings
-
-
-def _link(name: str, text: str | None = None) -> str:
-    return f'<a href="{html.escape(quote(name))}">{html.escape(text or name)}</a>'
-
-
-def write_index(report: Report) -> Path:
-    """index.html: the comparison table (every key with its label and unit from
-    :mod:`harness.paper.quantities`), the other numbers, the turn's animation, every figure
-    with all its CSVs, and a list linking every file of the folder."""
-    out = report.out_dir
-    rows = []
-    for c in report.comparisons:
-        rows.append("<tr><td>{} <code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
-                    "</tr>".format(html.escape(c.label), html.escape(c.name),
-                                   html.escape(_fmt(c.ours)), html.escape(_fmt(c.paper)),
-                                   html.escape(c.unit), html.escape(c.note)))
-    others = []
-    for key, value in report.extra.items():
-        known = quantity(key)
-        others.append("<tr><td>{} <code>{}</code></td><td>{}</td><td>{}</td></tr>".format(
-            html.escape(known.label), html.escape(key), html.escape(_fmt(value)),
-            html.escape(known.unit)))
-    figures = []
-    for gif, caption in report.animations:
-        figures.append(f'<figure id="{html.escape(Path(gif).stem)}"><img src="{html.escape(quote(gif))}" '
-                       f'alt="{html.escape(caption)}"><figcaption>{html.escape(caption)} '
-                       f"({_link(gif, 'GIF')})</figcaption></figure>")
-    for png, csv, caption in report.figures:
-        data = ", ".join(_link(name) for name in _figure_csvs(out, png, csv))
-        figures.append(f'<figure id="{html.escape(Path(png).stem)}"><img src="{html.escape(quote(png))}" '
-                       f'alt="{html.escape(caption)}"><figcaption>{html.escape(caption)} '
-                       f"(data: {data})</figcaption></figure>")
-    files = "".join(f"<li>{_link(p.name)} ({p.stat().st_size:,} bytes)</li>"
-                    for p in sorted(out.iterdir())
-                    if p.is_file() and p.name != "index.html" and not is_temporary(p.name))
-    page = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>Chaplygin sleigh: reproduction</title>
-<link rel="icon" href="data:,">
-<style>body{{font-family:sans-serif;max-width:1100px;margin:auto}}table{{border-collapse:collapse}}
-td,th{{border:1px solid #ccc;padding:3px 8px;font-size:90%}}img{{max-width:100%}}
-code{{color:#666;font-size:85%}}figure{{margin:1.5em 0}}</style></head><body>
-<h1>Sinusoidal control of the dissipative Chaplygin sleigh: reproduction</h1>
-<p>Every number below was computed by this run through <code>ChaplyginSleigh.fmu</code> and the
-harness, beside the value the paper publishes (V. Fedonyuk &amp; P. Tallapragada, Nonlinear
-Dynamics, 2018, <a href="https://doi.org/{PAPER_DOI}">doi:{PAPER_DOI}</a>; equation numbers are
-the paper's). SI units. Also in {_link("summary.json")}.</p>
-<table><tr><th>quantity</th><th>ours</th><th>paper</th><th>unit</th><th>note</th></tr>
-{''.join(rows)}</table>
-{f'<h2>Other numbers</h2><table><tr><th>quantity</th><th>value</th><th>unit</th></tr>{"".join(others)}</table>' if others else ''}
-{''.join(figures)}
-<h2>Files</h2><ul>{files}</ul>
-</body></html>
-"""
-    return atomic_write_text(out / "index.html", page)
-
-
-def _fmt(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, (list, tuple)):
-        return ", ".join(_fmt(v) for v in value) or "none"
-    return str(value)
 
 
 #: Files that mark a folder as a previous ``reproduce`` output (which it may replace).

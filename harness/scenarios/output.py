@@ -34,7 +34,8 @@ __all__ = ["write_csv", "write_plot", "write_outputs", "write_index", "index_pag
            "OUTPUT_SUFFIXES", "INDEX_NAME"]
 
 #: Every key of a metrics line (but ``name``) with its label and SI unit: the one table
-#: index.html's column heads come from (``1``: a ratio; ``count``: a number of things).
+#: index.html's column heads come from (``1``: a ratio; ``count``: a number of things;
+#: ``text``: messages).
 METRICS: dict[str, Quantity] = {
     "amplitude": Quantity("A: feedforward amplitude of τ = A sin Ωt", "N m"),
     "heading_final": Quantity("θ̄ at the end (period-mean heading)", "rad"),
@@ -50,6 +51,7 @@ METRICS: dict[str, Quantity] = {
     "waypoints_total": Quantity("waypoints given", "count"),
     "amplitude_final": Quantity("A at the end (speed loop)", "N m"),
     "vnet_target": Quantity("v_net asked for ([forcing] vnet)", "m/s"),
+    "warnings": Quantity("warnings of the run (harmonic-balance truncation)", "text"),
 }
 
 #: The metrics shown in index.html (then any of the others a run has) and the CLI's text
@@ -221,7 +223,8 @@ def _cell(value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.6g}" if math.isfinite(value) else "&ndash;"
     if isinstance(value, list):
-        return ", ".join(f"{v:.5g}" for v in value) or "&ndash;"
+        return ("; " if any(isinstance(v, str) for v in value) else ", ").join(
+            html.escape(v) if isinstance(v, str) else f"{v:.5g}" for v in value) or "&ndash;"
     return html.escape(str(value))
 
 

@@ -7,11 +7,10 @@ exceptions, and the HTTP status of every local link (fetched, not just listed).
 
 Playwright's own browsers are never downloaded: Chromium is the Debian package
 (``/usr/bin/chromium``, installed by ``./build.sh test`` when missing), launched with a fresh
-user-data folder and no network side traffic; one browser serves the whole test process.
+user-data folder and no network side traffic, and stopped after each page.
 """
 from __future__ import annotations
 
-import atexit
 import functools
 import http.server
 import os
@@ -109,43 +108,32 @@ def _status(url: str) -> int:
         return exc.code
 
 
-_SESSION: dict = {}
+@contextmanager
+def _browser() -> Iterator:
+    """Playwright's driver and Chromium in a fresh user-data folder, for one page: the
+    driver runs an asyncio loop in this thread while it lives, and a loop left running
+    would break every later ``asyncio.run`` of the test process (Dask's client)."""
+    from playwright.sync_api import sync_playwright
 
-
-def _context():
-    """The browser, started once per test process (Playwright's driver and Chromium take
-    seconds to start) in a fresh user-data folder, and closed (the folder removed) at exit."""
-    if "context" not in _SESSION:
-        from playwright.sync_api import sync_playwright
-
-        profile = tempfile.mkdtemp(prefix="sleigh-chromium-")
-        playwright = sync_playwright().start()
-        try:
+    profile = tempfile.mkdtemp(prefix="sleigh-chromium-")
+    try:
+        with sync_playwright() as playwright:
             context = playwright.chromium.launch_persistent_context(
                 profile, executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS)
-        except BaseException:
-            playwright.stop()
-            shutil.rmtree(profile, ignore_errors=True)
-            raise
-
-        def close() -> None:
             try:
-                context.close()
+                yield context
             finally:
-                playwright.stop()
-                shutil.rmtree(profile, ignore_errors=True)
-
-        atexit.register(close)
-        _SESSION["context"] = context
-    return _SESSION["context"]
+                context.close()
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
 
 
 def load_page(url: str) -> LoadedPage:
     """Load ``url`` in headless Chromium (a new tab) and collect its images, links and
     console errors; fetch every link on the page's own host (``link_status``)."""
     errors: list[str] = []
-    page = _context().new_page()
-    try:
+    with _browser() as context:
+        page = context.new_page()
         page.on("console", lambda message: errors.append(f"console {message.type}: "
                                                          f"{message.text}")
                 if message.type == "error" else None)
@@ -163,8 +151,6 @@ def load_page(url: str) -> LoadedPage:
         ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
         text = page.evaluate("document.body.innerText")
         title = page.title()
-    finally:
-        page.close()
     loaded = LoadedPage(url, title, text, images, links, ids, errors)
     host = urllib.parse.urlsplit(url).netloc
     for link in links:
