@@ -69,6 +69,44 @@ def test_results_page_in_a_browser(summary):
             assert entry["label"] in page.text, key
 
 
+def test_the_full_results_page_in_a_browser():
+    """The repository's own results/index.html, written by ``./build.sh reproduce`` (all of
+    Figs. 2-12, turn.gif; .ci/run runs it before the tests), checked as above.  Skipped when
+    results/ is absent or older than the report's code, except under
+    SLEIGH_REQUIRE_BROWSER=1 (.ci/run), where it must be there and current."""
+    import os
+
+    from harness import defaults
+    from helpers.browser import (REQUIRE_VARIABLE, assert_page_is_whole, load_page,
+                                 require_browser, served)
+    from helpers.paths import ROOT
+
+    require_browser()
+    out = ROOT / defaults.REPRODUCE_OUT
+    sources = sorted((ROOT / "harness" / "paper").glob("*.py")) + [ROOT / "harness" / "animation.py"]
+    newest = max(path.stat().st_mtime for path in sources)
+    problem = None
+    if not (out / "index.html").is_file():
+        problem = f"no {out}/index.html (./build.sh reproduce writes it)"
+    elif (out / "index.html").stat().st_mtime < newest:
+        problem = f"{out}/index.html is older than harness/paper/ (re-run ./build.sh reproduce)"
+    if problem is not None:
+        if os.environ.get(REQUIRE_VARIABLE) == "1":
+            pytest.fail(f"{problem}; {REQUIRE_VARIABLE}=1 requires it")
+        pytest.skip(problem)
+    with served(out) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    assert {f"figure_{n}.png" for n in range(2, 13)} | {"turn.gif", "figure_2b.csv"} <= on_disk
+    assert on_disk <= page.local_files(), on_disk - page.local_files()
+    assert len(page.images) == 12
+    summary = json.loads((out / "summary.json").read_text())
+    for key, entry in summary.items():
+        if isinstance(entry, dict):
+            assert entry["label"] in page.text and entry["unit"], key
+
+
 def test_the_turn_is_animated(summary):
     """turn.gif: an animated GIF (Pillow, no ffmpeg) of the Section 6 turn, 150 frames over
     the 300 s, 80 ms each, looping, shown on the page."""
