@@ -19,6 +19,9 @@ samples if there are fewer), so a long run costs the same as a short one.  The r
 phase is shown as sampled at the frames' times (at Omega = 1 rad/s and 200 frames over
 600 s it is not a smooth rotation: each frame is the true phase at its time).
 
+Frames are drawn by blitting (the static layer once, then only the moving artists), the
+clock by Pillow; the GIF is written by Pillow with one palette for all frames.
+
 The file is written through :func:`harness.fileio.atomic_path` (a temporary beside it, then
 renamed): an interrupted or failed write leaves no partial GIF.
 """
@@ -151,7 +154,7 @@ def write_sleigh_gif(path: str | Path, time, x, y, theta, rotor_angle, *, b: flo
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from PIL import Image
+    from PIL import Image, ImageDraw, ImageFont
     from matplotlib.patches import Circle, Polygon
 
     frames = frame_indices(t, max_frames)
@@ -194,8 +197,6 @@ def write_sleigh_gif(path: str | Path, time, x, y, theta, rotor_angle, *, b: flo
         ax.add_patch(rotor)
         spoke, = ax.plot([], [], lw=1.5, color="tab:red", zorder=5)
         ax.set_title(title if title is not None else "sleigh")
-        clock = ax.text(0.98, 0.02, "", transform=ax.transAxes, ha="right", va="bottom",
-                        fontsize=9)
         if reference is not None:
             ax.legend(loc="upper left", fontsize=8)
         fig.tight_layout()
@@ -203,12 +204,18 @@ def write_sleigh_gif(path: str | Path, time, x, y, theta, rotor_angle, *, b: flo
         scale_note = "" if body_scale == 1.0 else f"   (body x {body_scale:g})"
         # Blitting: the static layer (axes, ticks, obstacles, reference, title) is drawn
         # once; each frame restores it and draws only the moving artists.
-        moving = (trail, body, knife, rotor, spoke, clock)
+        moving = (trail, body, knife, rotor, spoke)
         for artist in moving:
             artist.set_animated(True)
         canvas = fig.canvas
         canvas.draw()
         background = canvas.copy_from_bbox(fig.bbox)
+        width, height = canvas.get_width_height()
+        # the clock, drawn by Pillow in the axes' lower right corner (matplotlib's text
+        # layout was a third of each frame's cost)
+        box = ax.get_window_extent()
+        corner = (box.x1 - 0.02 * box.width, height - box.y0 - 0.02 * box.height)
+        font = ImageFont.load_default(size=max(8, round(9 * dpi / 72)))
 
         def render(i: int) -> Image.Image:
             angle = float(th[i])
@@ -224,11 +231,14 @@ def write_sleigh_gif(path: str | Path, time, x, y, theta, rotor_angle, *, b: flo
             spin = angle + float(phi[i])
             tip = centre + _ROTOR_RADIUS * size * np.array([math.cos(spin), math.sin(spin)])
             spoke.set_data([xs[i], tip[0]], [ys[i], tip[1]])
-            clock.set_text(f"t = {t[i]:.1f} s{scale_note}")
             canvas.restore_region(background)
             for artist in moving:
                 ax.draw_artist(artist)
-            return Image.fromarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
+            image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw",
+                                     "RGBA", 0, 1).convert("RGB")
+            ImageDraw.Draw(image).text(corner, f"t = {t[i]:.1f} s{scale_note}", fill=(0, 0, 0),
+                                       font=font, anchor="rd")
+            return image
 
         # One palette for every frame, from the last frame (the whole trail drawn): the
         # colours are the same throughout, and mapping to a given palette is fast.

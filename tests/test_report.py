@@ -89,7 +89,7 @@ def test_the_full_results_page_in_a_browser():
     if not (out / "index.html").is_file():
         problem = f"no {out}/index.html (./build.sh reproduce writes it)"
     elif (out / "index.html").stat().st_mtime < newest:
-        problem = f"{out}/index.html is older than harness/paper/ (re-run ./build.sh reproduce)"
+        problem = f"{out}/index.html is older than the report's code (harness/paper/, harness/animation.py): re-run ./build.sh reproduce"
     if problem is not None:
         if os.environ.get(REQUIRE_VARIABLE) == "1":
             pytest.fail(f"{problem}; {REQUIRE_VARIABLE}=1 requires it")

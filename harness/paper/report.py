@@ -178,7 +178,7 @@ def _feedforward(report: Report, fmu_path) -> None:
 
 #: The animation of the paper's turn (Section 6): one frame per 2 s of the 300 s, each shown
 #: 80 ms (GIF counts in hundredths of a second: 12.5 frames per second, a 12 s loop); a frame
-#: costs about 35 ms of CPU.
+#: costs about 20 ms of CPU (3 s for the 150, on an idle core).
 TURN_ANIMATION = "turn.gif"
 TURN_ANIMATION_FRAMES = 150
 TURN_ANIMATION_FPS = 12.5
