@@ -83,13 +83,14 @@ def test_the_full_results_page_in_a_browser():
 
     require_browser()
     out = ROOT / defaults.REPRODUCE_OUT
-    sources = sorted((ROOT / "harness" / "paper").glob("*.py")) + [ROOT / "harness" / "animation.py"]
+    sources = [*(ROOT / "harness" / "paper").glob("*.py"), ROOT / "harness" / "animation.py"]
     newest = max(path.stat().st_mtime for path in sources)
     problem = None
     if not (out / "index.html").is_file():
         problem = f"no {out}/index.html (./build.sh reproduce writes it)"
     elif (out / "index.html").stat().st_mtime < newest:
-        problem = f"{out}/index.html is older than the report's code (harness/paper/, harness/animation.py): re-run ./build.sh reproduce"
+        problem = (f"{out}/index.html is older than the report's code (harness/paper/, "
+                   "harness/animation.py): re-run ./build.sh reproduce")
     if problem is not None:
         if os.environ.get(REQUIRE_VARIABLE) == "1":
             pytest.fail(f"{problem}; {REQUIRE_VARIABLE}=1 requires it")
