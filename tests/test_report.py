@@ -31,6 +31,101 @@ def test_every_figure_has_its_png_and_csv(summary):
     assert all(f'src="figure_{n}.png"' in page for n in range(2, 9))
 
 
+def test_every_number_has_a_label_and_a_unit(summary):
+    """summary.json and index.html give every key its label and SI unit (never a bare key
+    with a blank unit cell); they come from the one table, harness.paper.quantities."""
+    from harness.paper.quantities import quantity
+
+    out, _, s = summary
+    page = (out / "index.html").read_text()
+    for key, entry in s.items():
+        known = quantity(key)
+        assert known.label and known.unit, key
+        if isinstance(entry, dict):
+            assert (entry["label"], entry["unit"]) == (known.label, known.unit), key
+        assert f"<code>{key}</code>" in page, key
+    # a unit is a unit: (18) is a power (twice the period mean of tau omega - c u^2)
+    assert s["hb.energy_balance"]["unit"] == "W"
+    assert s["hb.u_c"]["unit"] == "m/s" and s["hb.A_w"]["unit"] == "rad/s"
+
+
+def test_results_page_in_a_browser(summary):
+    """index.html opened in headless Chromium over HTTP: every image loads, every local link
+    answers 200, the console shows no error, and every file of the folder is linked (the
+    CSVs behind each figure, figure_2b.csv included, summary.json, turn.gif)."""
+    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+
+    require_browser()
+    out, report, s = summary
+    with served(out) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    assert {"figure_2b.csv", "summary.json"} <= on_disk
+    assert on_disk <= page.local_files(), on_disk - page.local_files()
+    assert len(page.images) == len(report.figures) + len(report.animations)
+    for key, entry in s.items():
+        if isinstance(entry, dict):
+            assert entry["label"] in page.text, key
+
+
+def test_the_full_results_page_in_a_browser():
+    """The repository's own results/index.html, written by ``./build.sh reproduce`` (all of
+    Figs. 2-12, turn.gif; .ci/run runs it before the tests), checked as above.  Skipped when
+    results/ is absent or older than the report's code, except under
+    SLEIGH_REQUIRE_BROWSER=1 (.ci/run), where it must be there and current."""
+    import os
+
+    from harness import defaults
+    from helpers.browser import (REQUIRE_VARIABLE, assert_page_is_whole, load_page,
+                                 require_browser, served)
+    from helpers.paths import ROOT
+
+    require_browser()
+    out = ROOT / defaults.REPRODUCE_OUT
+    sources = [*(ROOT / "harness" / "paper").glob("*.py"), ROOT / "harness" / "animation.py"]
+    newest = max(path.stat().st_mtime for path in sources)
+    problem = None
+    if not (out / "index.html").is_file():
+        problem = f"no {out}/index.html (./build.sh reproduce writes it)"
+    elif (out / "index.html").stat().st_mtime < newest:
+        problem = (f"{out}/index.html is older than the report's code (harness/paper/, "
+                   "harness/animation.py): re-run ./build.sh reproduce")
+    if problem is not None:
+        if os.environ.get(REQUIRE_VARIABLE) == "1":
+            pytest.fail(f"{problem}; {REQUIRE_VARIABLE}=1 requires it")
+        pytest.skip(problem)
+    with served(out) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    assert {f"figure_{n}.png" for n in range(2, 13)} | {"turn.gif", "figure_2b.csv"} <= on_disk
+    assert on_disk <= page.local_files(), on_disk - page.local_files()
+    assert len(page.images) == 12
+    summary = json.loads((out / "summary.json").read_text())
+    for key, entry in summary.items():
+        if isinstance(entry, dict):
+            assert entry["label"] in page.text and entry["unit"], key
+
+
+def test_the_turn_is_animated(summary):
+    """turn.gif: an animated GIF (Pillow, no ffmpeg) of the Section 6 turn, 150 frames over
+    the 300 s, 80 ms each, looping, shown on the page."""
+    from PIL import Image, ImageChops
+
+    out, report, _ = summary
+    assert report.animations == [("turn.gif", report.animations[0][1])]
+    with Image.open(out / "turn.gif") as gif:
+        assert gif.format == "GIF" and gif.is_animated and gif.n_frames == 150
+        assert gif.info["loop"] == 0 and gif.info["duration"] == 80   # ms
+        gif.seek(0)
+        first = gif.convert("RGB")
+        gif.seek(gif.n_frames - 1)
+        last = gif.convert("RGB")
+    assert ImageChops.difference(first, last).getbbox() is not None   # the sleigh moved
+    assert '<img src="turn.gif"' in (out / "index.html").read_text()
+
+
 # Typed in from the paper (table after (16e), Section 5), not taken from harness.report.
 PAPER_HB = {"u_c": 0.6341, "A_u": 0.1103, "B_u": 0.1071, "A_w": 0.2069, "B_w": -0.7689}
 PAPER_FEEDFORWARD = {"A": -1.1403, "u_c": 0.2106, "A_u": 0.0466, "B_u": 0.0208, "A_w": -0.0400,
