@@ -15,6 +15,7 @@ import pytest
 
 from harness.cli.main import main
 from harness.regression import SignalTable, read_table, write_table
+from helpers.paths import ROOT
 from helpers.processes import environment, sleigh, start
 from helpers.scenario_texts import replaced, scenario
 
@@ -232,3 +233,34 @@ def test_the_browser_check_sees_a_broken_page(run_folder, tmp_path):
     import asyncio
 
     asyncio.run(asyncio.sleep(0))
+
+
+def test_a_planned_animated_run_in_a_browser(tmp_path):
+    """A [plan] run with --animate (the around-obstacle scenario, cut to 60 s and to fewer
+    RRT* iterations): every metric of its JSON (the path and plan metrics too) is under its
+    label and unit on the index, and the page, its PNG and its GIF load in Chromium."""
+    from harness.scenarios.output import METRICS
+    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+
+    text = (ROOT / "scenarios" / "around-obstacle.toml").read_text()
+    text = text.split("[regression]")[0].replace("duration = 360.0", "duration = 60.0")
+    text = text.replace("iterations = 500", "iterations = 150")
+    (tmp_path / "planned.toml").write_text(text)
+    done = sleigh("run", str(tmp_path / "planned.toml"), "--out", str(tmp_path / "out"),
+                  "--json", "--animate", cwd=tmp_path, timeout=300)
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / "out"
+    metrics = json.loads((out / "around-obstacle.json").read_text())
+    assert {"cross_track_rms", "min_clearance", "path_length", "arrival_time"} <= set(metrics)
+    page_text = (out / "index.html").read_text()
+    for key in set(metrics) - {"name"}:
+        assert METRICS[key].label and METRICS[key].unit, key
+        assert f"<code>{key}</code>" in page_text, key
+    require_browser()
+    with served(out) as base:
+        page = load_page(base + "index.html")
+    assert_page_is_whole(page)
+    assert len(page.images) == 2  # the PNG and the GIF
+    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    assert on_disk == {"around-obstacle.csv", "around-obstacle.png", "around-obstacle.json",
+                       "around-obstacle.gif"} and on_disk <= page.local_files()
