@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -245,3 +246,30 @@ def test_turning_radius_below_the_torque_limits_minimum_is_refused(tmp_path):
     # an independent shooting): between 1 m and the 2.9 m at T_b = 0.025 N m
     assert 1.0 < minimum < 2.9
     assert "heading.torque_limit = 0.1 N m allows at A = -1.14033 N m" in line
+
+
+def test_no_path_within_the_time_limit_is_one_line_exit_2_nothing_written(tmp_path):
+    # the walled-in goal again, with an iteration budget no 0.5 s search reaches: the time
+    # limit is what ends the search, and the message says so
+    ring = [[30.0 + 9.0 * math.cos(k * math.pi / 8), 9.0 * math.sin(k * math.pi / 8), 2.5]
+            for k in range(16)]
+    toml = tmp_path / "walled.toml"
+    toml.write_text(PLAN.format(name="walled", goal="[30.0, 0.0, 0.0]", obstacles=repr(ring),
+                                iterations=1_000_000) + "time_limit = 0.5\n")
+    began = time.monotonic()
+    line = _no_outputs(sleigh("run", str(toml), "--out", str(tmp_path / "out"),
+                              cwd=tmp_path, env=environment(tmp_path)), tmp_path)
+    assert "walled.toml: no path from start to goal within the time limit 0.5 s (RRT* over " \
+           "Dubins curves of radius 4 m, clearance 2 m" in line
+    assert time.monotonic() - began < 60.0
+
+
+def test_a_blocked_dubins_curve_is_one_line_exit_2_nothing_written(tmp_path):
+    toml = tmp_path / "blocked.toml"
+    toml.write_text(PLAN.format(name="blocked", goal="[40.0, 0.0, 0.0]",
+                                obstacles="[[20.0, 0.0, 4.0]]", iterations=10)
+                    + 'planner = "dubins"\n')
+    line = _no_outputs(sleigh("run", str(toml), "--out", str(tmp_path / "out"),
+                              cwd=tmp_path, env=environment(tmp_path)), tmp_path)
+    assert "blocked.toml: the Dubins curve from start to goal (radius 4 m) passes within the " \
+           'clearance 2 m of an obstacle or leaves the planning box: use planner = "rrtstar"' in line
