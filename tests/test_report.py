@@ -53,16 +53,12 @@ def test_results_page_in_a_browser(summary):
     """index.html opened in headless Chromium over HTTP: every image loads, every local link
     answers 200, the console shows no error, and every file of the folder is linked (the
     CSVs behind each figure, figure_2b.csv included, summary.json, turn.gif)."""
-    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+    from helpers.browser import check_folder_page, require_browser
 
     require_browser()
     out, report, s = summary
-    with served(out) as base:
-        page = load_page(base + "index.html")
-    assert_page_is_whole(page)
-    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    page, on_disk = check_folder_page(out)
     assert {"figure_2b.csv", "summary.json"} <= on_disk
-    assert on_disk <= page.local_files(), on_disk - page.local_files()
     assert len(page.images) == len(report.figures) + len(report.animations)
     for key, entry in s.items():
         if isinstance(entry, dict):
@@ -77,8 +73,7 @@ def test_the_full_results_page_in_a_browser():
     import os
 
     from harness import defaults
-    from helpers.browser import (REQUIRE_VARIABLE, assert_page_is_whole, load_page,
-                                 require_browser, served)
+    from helpers.browser import REQUIRE_VARIABLE, check_folder_page, require_browser
     from helpers.paths import ROOT
 
     require_browser()
@@ -95,12 +90,8 @@ def test_the_full_results_page_in_a_browser():
         if os.environ.get(REQUIRE_VARIABLE) == "1":
             pytest.fail(f"{problem}; {REQUIRE_VARIABLE}=1 requires it")
         pytest.skip(problem)
-    with served(out) as base:
-        page = load_page(base + "index.html")
-    assert_page_is_whole(page)
-    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
+    page, on_disk = check_folder_page(out)
     assert {f"figure_{n}.png" for n in range(2, 13)} | {"turn.gif", "figure_2b.csv"} <= on_disk
-    assert on_disk <= page.local_files(), on_disk - page.local_files()
     assert len(page.images) == 12
     summary = json.loads((out / "summary.json").read_text())
     for key, entry in summary.items():

@@ -191,15 +191,11 @@ def test_run_index_in_a_browser(run_folder):
     answers 200 (a name with a blank in it too), no console error, every file linked, every
     column under its label and unit."""
     from harness.scenarios.output import METRICS
-    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+    from helpers.browser import check_folder_page, require_browser
 
     require_browser()
-    with served(run_folder) as base:
-        page = load_page(base + "index.html")
-    assert_page_is_whole(page)
-    assert len(page.images) == 2
-    on_disk = {p.name for p in run_folder.iterdir() if p.is_file()} - {"index.html"}
-    assert len(on_disk) == 6 and on_disk <= page.local_files(), on_disk - page.local_files()
+    page, on_disk = check_folder_page(run_folder)
+    assert len(page.images) == 2 and len(on_disk) == 6
     for key in ("amplitude", "settling_time", "waypoints_reached"):
         assert f"{METRICS[key].label} ({METRICS[key].unit})" in page.text, key
 
@@ -240,7 +236,7 @@ def test_a_planned_animated_run_in_a_browser(tmp_path):
     RRT* iterations): every metric of its JSON (the path and plan metrics too) is under its
     label and unit on the index, and the page, its PNG and its GIF load in Chromium."""
     from harness.scenarios.output import METRICS
-    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+    from helpers.browser import check_folder_page, require_browser
 
     text = (ROOT / "scenarios" / "around-obstacle.toml").read_text()
     text = text.split("[regression]")[0].replace("duration = 360.0", "duration = 60.0")
@@ -257,10 +253,7 @@ def test_a_planned_animated_run_in_a_browser(tmp_path):
         assert METRICS[key].label and METRICS[key].unit, key
         assert f"<code>{key}</code>" in page_text, key
     require_browser()
-    with served(out) as base:
-        page = load_page(base + "index.html")
-    assert_page_is_whole(page)
+    page, on_disk = check_folder_page(out)
     assert len(page.images) == 2  # the PNG and the GIF
-    on_disk = {p.name for p in out.iterdir() if p.is_file()} - {"index.html"}
     assert on_disk == {"around-obstacle.csv", "around-obstacle.png", "around-obstacle.json",
-                       "around-obstacle.gif"} and on_disk <= page.local_files()
+                       "around-obstacle.gif"}

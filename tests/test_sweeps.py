@@ -298,7 +298,7 @@ def test_sweep_figures_on_the_report_page(small_figures):
     resolves every link and links every file of the folder (the sweep's provenance too)."""
     from harness.paper.quantities import quantity
     from harness.paper.report import Report, record_sweep_figure, write_summary_and_index
-    from helpers.browser import assert_page_is_whole, load_page, require_browser, served
+    from helpers.browser import check_folder_page, require_browser
 
     folder, results = small_figures
     report = Report(folder)
@@ -308,13 +308,9 @@ def test_sweep_figures_on_the_report_page(small_figures):
         assert quantity(key).unit and quantity(key).label, key
     write_summary_and_index(report)
     require_browser()
-    with served(folder) as base:
-        page = load_page(base + "index.html")
-    assert_page_is_whole(page)
+    page, on_disk = check_folder_page(folder)
     assert len(page.images) == 4
-    on_disk = {p.name for p in folder.iterdir() if p.is_file()} - {"index.html"}
     assert "figure_9.csv.provenance.json" in on_disk
-    assert on_disk <= page.local_files(), on_disk - page.local_files()
 
 
 def test_cli_paths(tmp_path, capsys):

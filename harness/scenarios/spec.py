@@ -453,6 +453,27 @@ def _heading(reader: _Reader, duration: float, folder: Path) -> HeadingSettings:
         options=dict(options))
 
 
+def _follower_options(reader: _Reader) -> tuple[float, bool]:
+    """``lookahead`` [m] and ``curvature_feedforward`` of the path follower, read alike from
+    a [path] or a [plan] table."""
+    lookahead = reader.number("lookahead", DEFAULT_LOOKAHEAD, minimum=0.0, strictly=True)
+    feedforward = reader.table.get("curvature_feedforward", True)
+    if not isinstance(feedforward, bool):
+        raise reader.fail("curvature_feedforward", f"must be true or false, got {_show(feedforward)}")
+    return lookahead, feedforward
+
+
+def _check_followed_by_pd(reader: _Reader, heading: HeadingSettings, what: str, key: str) -> None:
+    """A [path] or [plan] (``what``) is followed by the PD law, alone: no waypoints and no
+    reference schedule beside it; an error names ``key`` of the table."""
+    if heading.law != "pd":
+        raise reader.fail(key, f'{what} is followed by heading.law = "pd", not {heading.law!r}')
+    if heading.waypoints is not None:
+        raise reader.fail(key, f"give {what} or heading.waypoints, not both")
+    if heading.reference not in (None, ((0.0, 0.0),)):
+        raise reader.fail(key, f"give {what} or heading.reference, not both")
+
+
 def _path(reader: _Reader, heading: HeadingSettings, forcing: ForcingSettings) -> PathSettings:
     """The [path] table: the path is built here, so every problem is found before a run."""
     from ..errors import PathError
@@ -499,10 +520,7 @@ def _path(reader: _Reader, heading: HeadingSettings, forcing: ForcingSettings) -
     except PathError as exc:
         key = ("center" if "center" in str(exc) else "radius") if kind == "circle" else "points"
         raise reader.fail(key, str(exc)) from None
-    lookahead = reader.number("lookahead", DEFAULT_LOOKAHEAD, minimum=0.0, strictly=True)
-    feedforward = table.get("curvature_feedforward", True)
-    if not isinstance(feedforward, bool):
-        raise reader.fail("curvature_feedforward", f"must be true or false, got {_show(feedforward)}")
+    lookahead, feedforward = _follower_options(reader)
     speed = None
     if "speed" in table:
         raw_speed = table["speed"]
@@ -521,12 +539,7 @@ def _path(reader: _Reader, heading: HeadingSettings, forcing: ForcingSettings) -
         if forcing.speed_gain > 0.0:
             raise reader.fail("speed", "cannot be combined with forcing.speed_gain (one amplitude law)")
         speed = tuple(values)
-    if heading.law != "pd":
-        raise reader.fail("type", f'a path is followed by heading.law = "pd", not {heading.law!r}')
-    if heading.waypoints is not None:
-        raise reader.fail("type", "give a path or heading.waypoints, not both")
-    if heading.reference not in (None, ((0.0, 0.0),)):
-        raise reader.fail("type", "give a path or heading.reference, not both")
+    _check_followed_by_pd(reader, heading, "a path", "type")
     return PathSettings(kind, path, lookahead, feedforward, speed)
 
 
@@ -729,16 +742,8 @@ def _plan(reader: _Reader, heading: HeadingSettings) -> PlanSettings:
     elif not math.isfinite(heading.torque_limit):
         raise reader.fail("turning_radius", "missing: without heading.torque_limit there is no "
                                             "minimum turning radius; give one of them")
-    lookahead = reader.number("lookahead", DEFAULT_LOOKAHEAD, minimum=0.0, strictly=True)
-    feedforward = table.get("curvature_feedforward", True)
-    if not isinstance(feedforward, bool):
-        raise reader.fail("curvature_feedforward", f"must be true or false, got {_show(feedforward)}")
-    if heading.law != "pd":
-        raise reader.fail("start", f'a plan is followed by heading.law = "pd", not {heading.law!r}')
-    if heading.waypoints is not None:
-        raise reader.fail("start", "give a plan or heading.waypoints, not both")
-    if heading.reference not in (None, ((0.0, 0.0),)):
-        raise reader.fail("start", "give a plan or heading.reference, not both")
+    lookahead, feedforward = _follower_options(reader)
+    _check_followed_by_pd(reader, heading, "a plan", "start")
     return PlanSettings(poses["start"], poses["goal"], tuple(obstacles), clearance, planner,
                         time_limit, seed, iterations, radius, lookahead, feedforward)
 

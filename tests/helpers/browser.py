@@ -173,3 +173,15 @@ def assert_page_is_whole(page: LoadedPage) -> None:
         if fragment and target == page.url:
             assert urllib.parse.unquote(fragment) in page.ids, f"{page.url}: no #{fragment}"
     assert not page.console_errors, f"{page.url}: {page.console_errors}"
+
+
+def check_folder_page(folder: Path, page_name: str = "index.html") -> tuple[LoadedPage, set[str]]:
+    """Serve ``folder``, open its ``page_name`` in Chromium, hold it whole
+    (:func:`assert_page_is_whole`) and every file of the folder linked from it; returns the
+    page and the names of the folder's other files."""
+    with served(folder) as base:
+        page = load_page(base + page_name)
+    assert_page_is_whole(page)
+    on_disk = {p.name for p in folder.iterdir() if p.is_file()} - {page_name}
+    assert on_disk <= page.local_files(), f"not linked: {on_disk - page.local_files()}"
+    return page, on_disk
