@@ -65,7 +65,7 @@ samples and validation; splitting the measures off would only move private helpe
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Iterator, Sequence
 
@@ -88,6 +88,7 @@ __all__ = [
     "steady_path",
     "steady_path_pieces",
     "half_peak_to_peak",
+    "extrapolated_guess",
 ]
 
 #: Periods of the transient from rest before Newton starts (the paper's Fig. 11 uses 4 T).
@@ -117,6 +118,9 @@ FD_RELATIVE_STEP = 1e-6
 #: while the state has moved by at most this, relative to max(1, max|x|), since it was
 #: computed (far below the central difference's own error, ~1e-7 relative).
 MONODROMY_REUSE_DISTANCE = 1e-9
+#: Iterations of the warm Newton from a neighbour's cycle before it gives up (and the point
+#: falls back to the path from rest).
+WARM_NEWTON_ITERATIONS = 12
 #: Smallest line-search factor before an attempt is declared stalled.
 MIN_LINE_SEARCH_FACTOR = 1.0 / 256.0
 #: Largest Newton step, relative to max(1, max|x|) (a trust radius against wild steps).
@@ -606,6 +610,140 @@ def _rest_point(amplitude: float, forcing_frequency: float, params: SleighParame
                       monodromy=monodromy)
 
 
+def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy: NDArray[np.float64],
+                     iterations: int, *, samples_per_period: int, with_hb_error: bool) -> LimitCycle:
+    """The converged, stable cycle of ``outcome``: one sampled period and its measures."""
+    plant, forcing, bias = period_map.plant, period_map.forcing, period_map.bias
+    amplitude, forcing_frequency = forcing.amplitude, forcing.frequency
+    multipliers = _multipliers(monodromy)
+    largest = max(abs(m) for m in multipliers)
+    samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period, bias=bias)
+    period_map.periods += 1
+    measures = _measure(samples, period_map.period)
+    hb = (_hb_error(amplitude, forcing_frequency, plant.params, measures)
+          if with_hb_error and bias == 0.0 else None)
+    return LimitCycle(
+        amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(measures), periods=period_map.periods,
+        converged=True, multipliers=multipliers, max_multiplier=float(largest),
+        residual=outcome.residual,
+        initial_state=(float(outcome.state[0]), float(outcome.state[1])),
+        hb_error=hb, newton_iterations=iterations,
+        monodromy=tuple(tuple(float(v) for v in row) for row in monodromy), bias=bias)
+
+
+def _usable_guess(guess: LimitCycle | None, bias: float) -> bool:
+    """Whether ``guess`` (a neighbour's cycle) can start a warm Newton: converged, off the
+    rest point (whose multiplier 1 makes ``M - I`` singular), with a finite monodromy and
+    the same bias."""
+    if guess is None or not guess.converged or guess.bias != bias:
+        return False
+    if guess.initial_state == (0.0, 0.0):
+        return False
+    values = np.array(guess.monodromy, dtype=float)
+    return bool(np.all(np.isfinite(values))) and bool(np.all(np.isfinite(guess.initial_state)))
+
+
+def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
+                 tol: float) -> tuple[_NewtonOutcome, NDArray[np.float64]]:
+    """Newton on ``P(x) - x`` from a neighbour's fixed point, from the first iterate.
+
+    The Jacobian starts as the neighbour's monodromy minus ``I`` and takes Broyden's rank-one
+    update after every step (one period an iteration: no finite differences).  It stops when
+    the residual is at ``tol`` and Newton's next correction (the state's error) is at ``tol``
+    relative too: a slow direction (multiplier ~ 1) gets its extra step, no other point
+    does.  A step that
+    does not lower the residual ends the attempt (the caller falls back to the path from
+    rest).  Returns the outcome and ``P(state)``.
+    """
+    state = np.array(guess.initial_state, dtype=float)
+    image = period_map(state)
+    residual = _scaled_residual(state, image)
+    jacobian = np.array(guess.monodromy, dtype=float) - np.eye(2)
+    iterations = polish = 0
+    while iterations < WARM_NEWTON_ITERATIONS and math.isfinite(residual):
+        if _below_resolution(period_map, state, image):
+            break
+        if residual <= tol and (polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR):
+            break
+        defect = image - state
+        try:
+            step = np.linalg.solve(jacobian, -defect)
+        except np.linalg.LinAlgError:
+            break
+        scale = max(1.0, float(np.max(np.abs(state))))
+        length = float(np.max(np.abs(step)))
+        if residual <= tol and length <= tol * max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state)))):
+            break  # the state's own error (Newton's next correction) is below tol too
+        if not math.isfinite(length) or length > MAX_STEP_RELATIVE * scale:
+            break
+        iterations += 1
+        trial = state + step
+        trial_image = period_map(trial)
+        trial_residual = _scaled_residual(trial, trial_image)
+        if not trial_residual < residual:
+            break
+        change = (trial_image - trial) - defect
+        jacobian = jacobian + np.outer(change - jacobian @ step, step) / float(step @ step)
+        improvement = residual / trial_residual if trial_residual > 0 else math.inf
+        was_converged = residual <= tol
+        state, image, residual = trial, trial_image, trial_residual
+        if was_converged:
+            polish += 1
+            if improvement < POLISH_FACTOR:
+                break
+    reached = residual <= tol or _below_resolution(period_map, state, image)
+    return _NewtonOutcome(state=state, residual=residual, reached_tol=reached, iterations=iterations), image
+
+
+def extrapolated_guess(nearest: LimitCycle, second: LimitCycle | None, amplitude: float,
+                       forcing_frequency: float) -> LimitCycle:
+    """A guess at ``(A, Omega)`` from the converged cycles of its nearest grid neighbour and,
+    when ``second`` lies on the same grid line (the same ``A`` or the same ``Omega``), the
+    linear extrapolation (secant predictor) of their fixed points and monodromies along that
+    line; else ``nearest`` itself."""
+    if second is None or not (nearest.converged and second.converged):
+        return nearest
+    if nearest.amplitude == amplitude == second.amplitude:
+        p, p1, p2 = forcing_frequency, nearest.forcing_frequency, second.forcing_frequency
+    elif nearest.forcing_frequency == forcing_frequency == second.forcing_frequency:
+        p, p1, p2 = amplitude, nearest.amplitude, second.amplitude
+    else:
+        return nearest
+    if p1 == p2 or second.initial_state == (0.0, 0.0):
+        return nearest
+    weight = (p - p1) / (p1 - p2)
+    x1, x2 = np.array(nearest.initial_state), np.array(second.initial_state)
+    m1, m2 = np.array(nearest.monodromy), np.array(second.monodromy)
+    state = x1 + weight * (x1 - x2)
+    monodromy = m1 + weight * (m1 - m2)
+    if not (np.all(np.isfinite(state)) and np.all(np.isfinite(monodromy))):
+        return nearest
+    return replace(nearest, initial_state=(float(state[0]), float(state[1])),
+                   monodromy=tuple(tuple(float(v) for v in row) for row in monodromy))
+
+
+def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess: LimitCycle, *,
+                transient_periods: int, tol: float, samples_per_period: int, with_hb_error: bool,
+                bias: float = 0.0) -> LimitCycle:
+    """Warm Newton from ``guess``; today's path from rest where it fails or lands on an
+    unstable cycle.  ``periods`` counts both (the warm attempt's periods are not hidden)."""
+    period_map = _PeriodMap(plant, amplitude, forcing_frequency, bias)
+    outcome, image = _warm_newton(period_map, guess, tol)
+    if outcome.reached_tol:
+        # The multipliers' monodromy: forward differences from P(state) (2 periods).
+        monodromy = period_map.forward_monodromy(outcome.state, image)
+        if np.all(np.isfinite(monodromy)):
+            largest = max(abs(m) for m in _multipliers(monodromy))
+            if largest <= 1.0 + STABILITY_SLACK:
+                return _converged_cycle(period_map, outcome, monodromy, outcome.iterations,
+                                        samples_per_period=samples_per_period,
+                                        with_hb_error=with_hb_error)
+    cold = _solve_with(plant, amplitude, forcing_frequency, transient_periods=transient_periods, tol=tol,
+                       samples_per_period=samples_per_period, with_hb_error=with_hb_error, bias=bias)
+    return replace(cold, periods=cold.periods + period_map.periods,
+                   newton_iterations=cold.newton_iterations + outcome.iterations)
+
+
 def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, transient_periods: int,
                 tol: float, samples_per_period: int, with_hb_error: bool,
                 bias: float = 0.0) -> LimitCycle:
@@ -630,19 +768,9 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
             if outcome.residual < best[0]:
                 best = (outcome.residual, outcome.state, monodromy)
             if largest <= 1.0 + STABILITY_SLACK:
-                samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period,
-                                       bias=bias)
-                period_map.periods += 1
-                measures = _measure(samples, period_map.period)
-                hb = (_hb_error(amplitude, forcing_frequency, plant.params, measures)
-                      if with_hb_error and bias == 0.0 else None)
-                return LimitCycle(
-                    amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(measures), periods=period_map.periods,
-                    converged=True, multipliers=multipliers, max_multiplier=float(largest),
-                    residual=outcome.residual,
-                    initial_state=(float(outcome.state[0]), float(outcome.state[1])),
-                    hb_error=hb, newton_iterations=iterations,
-                    monodromy=tuple(tuple(float(v) for v in row) for row in monodromy), bias=bias)
+                return _converged_cycle(period_map, outcome, monodromy, iterations,
+                                        samples_per_period=samples_per_period,
+                                        with_hb_error=with_hb_error)
         elif outcome.residual < best[0]:
             best = (outcome.residual, outcome.state, None)
     residual, state, monodromy = best
@@ -663,7 +791,8 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
                      transient_periods: int = DEFAULT_TRANSIENT_PERIODS,
                      tol: float = DEFAULT_TOLERANCE,
                      samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
-                     with_hb_error: bool = True, bias: float = 0.0) -> LimitCycle:
+                     with_hb_error: bool = True, bias: float = 0.0,
+                     guess: LimitCycle | None = None) -> LimitCycle:
     """The limit cycle reached from rest under ``tau = A sin(Omega t) + T_b`` (see the module
     notes; ``T_b = bias`` [N m], 0 for the paper's cycles).
 
@@ -679,6 +808,11 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
         with_hb_error: also solve the K = 1 harmonic balance for ``hb_error`` (paper (17));
             only without a bias (the harmonic balance has none).
         bias: ``T_b`` [N m], the constant torque through the FMU's input ``tau``.
+        guess: a converged neighbour's cycle (e.g. the previous grid point of a sweep):
+            Newton starts at its fixed point with its monodromy (Broyden updates, one period
+            an iteration) and the multipliers come from forward differences (2 periods);
+            where that fails or lands on an unstable cycle, the path from rest as without it.
+            The fixed point is the same to the shooting tolerance.
 
     Returns:
         A :class:`LimitCycle`; ``converged=False`` (NaN measures) if the shooting failed.
@@ -696,9 +830,13 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
         with open_plant(fmu_path) as own:
             return find_limit_cycle(amplitude, forcing_frequency, plant=own, transient_periods=transient_periods,
                                     tol=tol, samples_per_period=samples_per_period,
-                                    with_hb_error=with_hb_error, bias=bias)
+                                    with_hb_error=with_hb_error, bias=bias, guess=guess)
     if amplitude == 0.0 and bias == 0.0:
         return _rest_point(amplitude, forcing_frequency, plant.params, with_hb_error)
+    if _usable_guess(guess, bias):
+        return _solve_warm(plant, amplitude, forcing_frequency, guess, transient_periods=transient_periods,
+                           tol=tol, samples_per_period=samples_per_period, with_hb_error=with_hb_error,
+                           bias=bias)
     return _solve_with(plant, amplitude, forcing_frequency, transient_periods=transient_periods, tol=tol,
                        samples_per_period=samples_per_period, with_hb_error=with_hb_error, bias=bias)
 

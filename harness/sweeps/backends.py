@@ -15,6 +15,7 @@ joined, so that Ctrl-C or SIGTERM ends the sweep at once.
 from __future__ import annotations
 
 import atexit
+import collections
 import concurrent.futures
 import ctypes
 import functools
@@ -31,14 +32,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator, Sequence
 
-from ..analysis.limit_cycle import find_limit_cycle
+from ..analysis.limit_cycle import LimitCycle, extrapolated_guess, find_limit_cycle
 from ..errors import HarnessError, SweepError
 from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
                          remove_unpacked_fmus)
 from .rows import SweepRow
 from .storage import fmu_sha256
 
-__all__ = ["compute_point", "compute_chunk", "default_workers", "FmuSource", "MAX_CHUNK",
+__all__ = ["compute_point", "compute_chunk", "Neighbours", "default_workers", "FmuSource", "MAX_CHUNK",
            "TASKS_PER_WORKER", "WATCHDOG_INTERVAL"]
 
 #: Largest number of points sent to a worker in one task.
@@ -47,6 +48,9 @@ MAX_CHUNK = 32
 TASKS_PER_WORKER = 16
 #: Tasks queued or running per worker at any time (the rest are made as tasks finish).
 IN_FLIGHT_PER_WORKER = 4
+#: Converged cycles a worker remembers as warm starts for the next points (a grid row of up to
+#: this many Omegas keeps its neighbours along A in reach, in a serial sweep).
+NEIGHBOUR_MEMORY = 128
 #: Seconds between a pool worker's checks that its sweep process is alive.
 WATCHDOG_INTERVAL = 0.5
 #: Seconds an interrupted sweep gives its workers to leave after SIGTERM, before SIGKILL.
@@ -68,9 +72,51 @@ class FmuSource:
                    data=data if ship else None)
 
 
-def compute_point(plant: Plant, amplitude: float, forcing_frequency: float) -> SweepRow:
-    """The limit cycle reached from rest at one grid point (the FMU ``plant`` is reset)."""
-    return SweepRow.from_cycle(find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False))
+class Neighbours:
+    """The converged cycles a worker solved last, as warm starts for the next points.
+
+    A point's guess comes from the remembered cycles on its grid line (the same ``A`` or the
+    same ``Omega``): the nearest one, linearly extrapolated with the next nearest on that
+    line (:func:`~harness.analysis.limit_cycle.extrapolated_guess`); the line whose nearest
+    cycle is closer (relative to the parameter) wins.  No cycle on either line: no guess
+    (the path from rest).  The guesses depend only on the points solved before in the same
+    stream (a chunk, or a serial sweep), so a sweep's rows do not depend on scheduling.
+    """
+
+    def __init__(self, memory: int = NEIGHBOUR_MEMORY) -> None:
+        self._cycles: collections.deque[LimitCycle] = collections.deque(maxlen=memory)
+
+    def add(self, cycle: LimitCycle) -> None:
+        if cycle.converged and cycle.initial_state != (0.0, 0.0):
+            self._cycles.append(cycle)
+
+    def guess(self, amplitude: float, forcing_frequency: float) -> LimitCycle | None:
+        best: tuple[float, LimitCycle, LimitCycle | None] | None = None
+        for same, value, of in ((lambda c: c.amplitude == amplitude, forcing_frequency,
+                                 lambda c: c.forcing_frequency),
+                                (lambda c: c.forcing_frequency == forcing_frequency, amplitude,
+                                 lambda c: c.amplitude)):
+            line = sorted((c for c in self._cycles if same(c)), key=lambda c: abs(of(c) - value))
+            if not line:
+                continue
+            distance = abs(of(line[0]) - value) / max(abs(value), abs(of(line[0])), 1e-300)
+            if best is None or distance < best[0]:
+                best = (distance, line[0], line[1] if len(line) > 1 else None)
+        if best is None:
+            return None
+        return extrapolated_guess(best[1], best[2], amplitude, forcing_frequency)
+
+
+def compute_point(plant: Plant, amplitude: float, forcing_frequency: float,
+                  neighbours: Neighbours | None = None) -> SweepRow:
+    """The limit cycle reached from rest at one grid point (the FMU ``plant`` is reset),
+    Newton warm-started from ``neighbours`` where they hold a cycle on its grid line (the
+    same fixed point to the shooting tolerance; see ``find_limit_cycle``'s ``guess``)."""
+    guess = None if neighbours is None else neighbours.guess(amplitude, forcing_frequency)
+    cycle = find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False, guess=guess)
+    if neighbours is not None:
+        neighbours.add(cycle)
+    return SweepRow.from_cycle(cycle)
 
 
 def _worker_name() -> str:
@@ -127,7 +173,8 @@ def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> l
     names the worker (Dask name and address, or pid)."""
     try:
         plant = _thread_plant(source, threading.get_ident())
-        return [compute_point(plant, a, w) for a, w in points]
+        neighbours = Neighbours()  # per chunk: its rows do not depend on the worker's history
+        return [compute_point(plant, a, w, neighbours) for a, w in points]
     except HarnessError as exc:
         raise SweepError(f"{_worker_name()}: {exc}") from None
     except OSError as exc:  # e.g. no room for the FMU in the worker's temporary directory
@@ -149,8 +196,9 @@ def _chunks(points: Sequence[tuple[float, float]], workers: int, *, max_chunk: i
 
 def _run_serial(points: Sequence[tuple[float, float]], source: FmuSource) -> Iterator[list[SweepRow]]:
     with open_source(source) as plant:
+        neighbours = Neighbours()
         for a, w in points:
-            yield [compute_point(plant, a, w)]
+            yield [compute_point(plant, a, w, neighbours)]
 
 
 # -- the local pool: workers that die with the sweep --------------------------------------------
