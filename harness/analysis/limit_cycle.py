@@ -121,6 +121,11 @@ MONODROMY_REUSE_DISTANCE = 1e-9
 #: Iterations of the warm Newton from a neighbour's cycle before it gives up (and the point
 #: falls back to the path from rest).
 WARM_NEWTON_ITERATIONS = 12
+#: A warm point's forward-difference multipliers (error ~1e-7) are redone by central
+#: differences when the largest is within this of 1 (where the stability test needs them).
+WARM_CENTRAL_MARGIN = 1e-3
+#: The warm Newton gives up when a step raises the residual beyond this times its first one.
+WARM_DIVERGENCE_FACTOR = 10.0
 #: Smallest line-search factor before an attempt is declared stalled.
 MIN_LINE_SEARCH_FACTOR = 1.0 / 256.0
 #: Largest Newton step, relative to max(1, max|x|) (a trust radius against wild steps).
@@ -648,17 +653,20 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
     """Newton on ``P(x) - x`` from a neighbour's fixed point, from the first iterate.
 
     The Jacobian starts as the neighbour's monodromy minus ``I`` and takes Broyden's rank-one
-    update after every step (one period an iteration: no finite differences).  It stops when
+    update after every step (one period an iteration: no finite differences); a step may
+    raise the residual (the Broyden Jacobian is still learning) but not beyond
+    ``WARM_DIVERGENCE_FACTOR`` times the first one.  It stops when
     the residual is at ``tol`` and Newton's next correction (the state's error) is at ``tol``
     relative too: a slow direction (multiplier ~ 1) gets its extra step, no other point
-    does.  A step that
-    does not lower the residual ends the attempt (the caller falls back to the path from
-    rest).  Returns the outcome and ``P(state)``.
+    does; a polishing step that does not lower the residual is not taken.  A step beyond
+    the divergence bound, or ``WARM_NEWTON_ITERATIONS`` steps, end the attempt (the caller
+    falls back to the path from rest).  Returns the outcome and ``P(state)``.
     """
     state = np.array(guess.initial_state, dtype=float)
     image = period_map(state)
     residual = _scaled_residual(state, image)
     jacobian = np.array(guess.monodromy, dtype=float) - np.eye(2)
+    start_residual = residual
     iterations = polish = 0
     while iterations < WARM_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, state, image):
@@ -680,8 +688,10 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
         trial = state + step
         trial_image = period_map(trial)
         trial_residual = _scaled_residual(trial, trial_image)
-        if not trial_residual < residual:
-            break
+        if not trial_residual < WARM_DIVERGENCE_FACTOR * start_residual:
+            break  # diverging: leave it to the path from rest
+        if residual <= tol and not trial_residual < residual:
+            break  # polishing that does not pay: keep the converged state
         change = (trial_image - trial) - defect
         jacobian = jacobian + np.outer(change - jacobian @ step, step) / float(step @ step)
         improvement = residual / trial_residual if trial_residual > 0 else math.inf
@@ -728,16 +738,29 @@ def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess:
     """Warm Newton from ``guess``; today's path from rest where it fails or lands on an
     unstable cycle.  ``periods`` counts both (the warm attempt's periods are not hidden)."""
     period_map = _PeriodMap(plant, amplitude, forcing_frequency, bias)
-    outcome, image = _warm_newton(period_map, guess, tol)
-    if outcome.reached_tol:
-        # The multipliers' monodromy: forward differences from P(state) (2 periods).
-        monodromy = period_map.forward_monodromy(outcome.state, image)
-        if np.all(np.isfinite(monodromy)):
-            largest = max(abs(m) for m in _multipliers(monodromy))
-            if largest <= 1.0 + STABILITY_SLACK:
-                return _converged_cycle(period_map, outcome, monodromy, outcome.iterations,
-                                        samples_per_period=samples_per_period,
-                                        with_hb_error=with_hb_error)
+    if guess.max_multiplier > 1.0 - WARM_CENTRAL_MARGIN:
+        # A multiplier near 1: M - I is nearly singular and Broyden's approximation of its
+        # small eigenvalue is poor; today's Newton (finite differences, central at tol) from
+        # the guess, only the transient skipped.
+        outcome = _newton(period_map, np.array(guess.initial_state, dtype=float), tol)
+        monodromy = outcome.monodromy(period_map) if outcome.reached_tol else None
+    else:
+        outcome, image = _warm_newton(period_map, guess, tol)
+        monodromy = None
+        if outcome.reached_tol:
+            # The multipliers' monodromy: forward differences from P(state) (2 periods).
+            monodromy = period_map.forward_monodromy(outcome.state, image)
+            if (np.all(np.isfinite(monodromy))
+                    and max(abs(m) for m in _multipliers(monodromy)) > 1.0 - WARM_CENTRAL_MARGIN):
+                # Stability is decided near |mu| = 1: central differences (4 periods), whose
+                # error (~1e-12) is far below STABILITY_SLACK, as the path from rest does.
+                monodromy = period_map.monodromy(outcome.state)
+    if monodromy is not None and np.all(np.isfinite(monodromy)):
+        largest = max(abs(m) for m in _multipliers(monodromy))
+        if largest <= 1.0 + STABILITY_SLACK:
+            return _converged_cycle(period_map, outcome, monodromy, outcome.iterations,
+                                    samples_per_period=samples_per_period,
+                                    with_hb_error=with_hb_error)
     cold = _solve_with(plant, amplitude, forcing_frequency, transient_periods=transient_periods, tol=tol,
                        samples_per_period=samples_per_period, with_hb_error=with_hb_error, bias=bias)
     return replace(cold, periods=cold.periods + period_map.periods,

@@ -1,0 +1,123 @@
+"""The sweep's warm-started shooting: each grid point's Newton starts from its converged
+neighbour on the grid line (secant predictor, Broyden updates from the neighbour's
+monodromy), falling back to the path from rest where that fails.  Checked against the cold
+shooting from rest and an independent scipy DOP853 shooting (tests/helpers/shooting.py), at
+hard points too; the median periods of a real ``sleigh sweep``; the neighbour order; the
+fallback."""
+from __future__ import annotations
+
+import csv
+import statistics
+
+import numpy as np
+import pytest
+
+from harness.analysis.limit_cycle import LimitCycle, extrapolated_guess, find_limit_cycle
+from harness.sweeps.backends import Neighbours, compute_chunk, FmuSource
+from helpers.processes import sleigh
+from helpers.shooting import scipy_limit_cycle
+
+
+@pytest.fixture(scope="module")
+def plant(fmu_path):
+    from harness.fmu.plant import open_plant
+
+    with open_plant(fmu_path) as own:
+        yield own
+
+
+def _cold(plant, amplitude: float, forcing_frequency: float) -> LimitCycle:
+    return find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False)
+
+
+def _warm_along_omega(plant, amplitude: float, forcing_frequency: float, step: float) -> LimitCycle:
+    """The cycle at (A, Omega) warm-started as a sweep does: from the cycles at Omega - 2 step
+    and Omega - step (the second from the first), with the secant predictor."""
+    first = _cold(plant, amplitude, forcing_frequency - 2 * step)
+    second = find_limit_cycle(amplitude, forcing_frequency - step, plant=plant, with_hb_error=False,
+                              guess=first)
+    guess = extrapolated_guess(second, first, amplitude, forcing_frequency)
+    return find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False, guess=guess)
+
+
+@pytest.mark.parametrize("amplitude, forcing_frequency, step", [
+    (40.0, 1.5, 0.5),      # large A, small Omega (strongly contracting, tiny multipliers)
+    (1e-3, 1.5, 0.5),      # A ~ 1e-3: tiny state, a multiplier close to 1
+    (12.0, 7.5, 0.5),
+    (35.0, 20.0, 0.5),     # the grid's largest Omega
+])
+def test_warm_cycle_matches_the_cold_shooting_and_scipy(plant, amplitude, forcing_frequency, step):
+    warm = _warm_along_omega(plant, amplitude, forcing_frequency, step)
+    cold = _cold(plant, amplitude, forcing_frequency)
+    assert warm.converged and cold.converged
+    assert warm.periods < cold.periods
+    ref = scipy_limit_cycle(amplitude, forcing_frequency, relative=True)
+    for got in (warm, cold):
+        assert got.u0 == pytest.approx(ref["u0"], rel=1e-6)
+        assert got.vnet_signed == pytest.approx(ref["vnet_signed"], rel=1e-6, abs=1e-12)
+    # The same fixed point to the shooting tolerance (1e-10 relative, a slow direction's
+    # error included: Newton stops when its next correction is below tol too).
+    scale = max(abs(v) for v in cold.initial_state)
+    assert max(abs(a - b) for a, b in zip(warm.initial_state, cold.initial_state)) <= 1e-8 * scale
+    assert warm.u0 == pytest.approx(cold.u0, rel=1e-8)
+    # The multipliers (forward differences at the fixed point) against the cold central ones.
+    assert abs(warm.max_multiplier - cold.max_multiplier) < 1e-6
+
+
+def test_a_real_sweep_needs_at_most_8_periods_a_point_in_the_median(tmp_path):
+    """On main (every point from rest, finite-difference Newton) the median is 25."""
+    done = sleigh("sweep", "--amplitude", "4:24:6", "--omega", "1:10:19", "--workers", "1",
+                  "--out", "out", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "out" / "sweep.csv") as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == 6 * 19 and all(r["converged"] == "true" for r in rows)
+    periods = [int(r["periods"]) for r in rows]
+    assert statistics.median(periods) <= 8, periods
+    # Only the first point of the sweep has no converged neighbour: it starts from rest.
+    assert periods[0] > 15
+
+
+def test_a_guess_comes_from_the_grid_line_extrapolated(plant):
+    """Neighbours picks the nearer grid line and extrapolates along it; no cycle on the
+    point's lines (the same A or the same Omega): no guess."""
+    neighbours = Neighbours()
+    a, omegas = 20.0, (3.0, 3.5)
+    for w in omegas:
+        neighbours.add(_cold(plant, a, w))
+    assert neighbours.guess(21.0, 4.0) is None      # neither A = 21 nor Omega = 4 is held
+    guess = neighbours.guess(a, 4.0)
+    truth = np.array(_cold(plant, a, 4.0).initial_state)
+    nearest = np.array(_cold(plant, a, 3.5).initial_state)
+    assert guess.forcing_frequency == 3.5           # from the nearest, A's line
+    assert np.max(np.abs(np.array(guess.initial_state) - truth)) < \
+        0.2 * np.max(np.abs(nearest - truth))       # the secant predictor is much closer
+    # Along Omega's line: a cycle at (19, 4.0) is nearer (relative) than (20, 3.5).
+    neighbours.add(_cold(plant, 19.5, 4.0))
+    assert neighbours.guess(a, 4.0).amplitude == 19.5
+
+
+def test_a_chunks_rows_do_not_depend_on_what_the_worker_did_before(fmu_path):
+    """Warm starts come from the chunk's own points: the same chunk gives the same rows."""
+    source = FmuSource.from_path(fmu_path)
+    chunk = [(10.0, w) for w in (2.0, 2.5, 3.0, 3.5)]
+    first = compute_chunk(source, chunk)
+    compute_chunk(source, [(30.0, 9.0), (30.0, 9.5)])
+    assert compute_chunk(source, chunk) == first
+    assert first[0].periods > 15 and all(r.periods <= 10 for r in first[2:])
+
+
+def test_a_guess_newton_cannot_use_falls_back_to_the_path_from_rest(plant):
+    """A guess far outside Newton's basin: the warm attempt gives up, the point is shot from
+    rest as without a guess, and ``periods`` counts the warm attempt's periods too."""
+    cold = _cold(plant, 5.0, 2.0)
+    far = _cold(plant, 5.0, 2.0)
+    far = far.__class__(**{**far.__dict__, "initial_state": (1e3, -1e3)})
+    fallen = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=far)
+    assert fallen.converged
+    assert (fallen.u0, fallen.vnet_signed, fallen.initial_state) == (cold.u0, cold.vnet_signed,
+                                                                      cold.initial_state)
+    assert fallen.periods > cold.periods
+    # A not-converged or rest-point guess is no guess at all.
+    rest = _cold(plant, 0.0, 2.0)
+    assert find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=rest).periods == cold.periods
