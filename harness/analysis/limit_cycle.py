@@ -121,9 +121,17 @@ MONODROMY_REUSE_DISTANCE = 1e-9
 #: Iterations of the warm Newton from a neighbour's cycle before it gives up (and the point
 #: falls back to the path from rest).
 WARM_NEWTON_ITERATIONS = 12
-#: A warm point's forward-difference multipliers (error ~1e-7) are redone by central
+#: Residual at which the warm Newton measures the monodromy (forward differences, 2 periods)
+#: and uses it for its last steps and the multipliers; the state moves by about this much
+#: afterwards, about the forward difference's own error (FD_RELATIVE_STEP).
+WARM_MONODROMY_RESIDUAL = 1e-6
+#: The measured monodromy serves the multipliers while the state is within this (relative).
+WARM_MONODROMY_DISTANCE = 1e-5
+#: A guess with a multiplier within this of 1 (e.g. A ~ 1e-3) starts today's finite-difference
+#: Newton instead of Broyden's (whose approximation of the small eigenvalue of M - I is poor);
+#: a warm point's forward-difference multipliers (error <~ 1e-6) are redone by central
 #: differences when the largest is within this of 1 (where the stability test needs them).
-WARM_CENTRAL_MARGIN = 1e-3
+WARM_SLOW_MARGIN = 1e-5
 #: The warm Newton gives up when a step raises the residual beyond this times its first one.
 WARM_DIVERGENCE_FACTOR = 10.0
 #: Smallest line-search factor before an attempt is declared stalled.
@@ -648,8 +656,16 @@ def _usable_guess(guess: LimitCycle | None, bias: float) -> bool:
     return bool(np.all(np.isfinite(values))) and bool(np.all(np.isfinite(guess.initial_state)))
 
 
-def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
-                 tol: float) -> tuple[_NewtonOutcome, NDArray[np.float64]]:
+def _near_enough(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
+    """Whether a forward-difference monodromy measured at ``at`` serves at ``state``: within
+    ``WARM_MONODROMY_DISTANCE`` (relative to max|state|), below its own error."""
+    scale = max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
+    return float(np.max(np.abs(state - at))) <= WARM_MONODROMY_DISTANCE * scale
+
+
+def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
+                 ) -> tuple[_NewtonOutcome, NDArray[np.float64],
+                            tuple[NDArray[np.float64], NDArray[np.float64]] | None]:
     """Newton on ``P(x) - x`` from a neighbour's fixed point, from the first iterate.
 
     The Jacobian starts as the neighbour's monodromy minus ``I`` and takes Broyden's rank-one
@@ -660,7 +676,7 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
     relative too: a slow direction (multiplier ~ 1) gets its extra step, no other point
     does; a polishing step that does not lower the residual is not taken.  A step beyond
     the divergence bound, or ``WARM_NEWTON_ITERATIONS`` steps, end the attempt (the caller
-    falls back to the path from rest).  Returns the outcome and ``P(state)``.
+    falls back to the path from rest).
     """
     state = np.array(guess.initial_state, dtype=float)
     image = period_map(state)
@@ -668,9 +684,17 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
     jacobian = np.array(guess.monodromy, dtype=float) - np.eye(2)
     start_residual = residual
     iterations = polish = 0
+    measured: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
     while iterations < WARM_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, state, image):
             break
+        if measured is None and residual <= WARM_MONODROMY_RESIDUAL:
+            # Near the fixed point: the monodromy by forward differences (2 periods), for
+            # the last steps (Newton's quadratic convergence) and for the multipliers.
+            measured = (state, period_map.forward_monodromy(state, image))
+            if not np.all(np.isfinite(measured[1])):
+                break
+            jacobian = measured[1] - np.eye(2)
         if residual <= tol and (polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR):
             break
         defect = image - state
@@ -702,7 +726,8 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle,
             if improvement < POLISH_FACTOR:
                 break
     reached = residual <= tol or _below_resolution(period_map, state, image)
-    return _NewtonOutcome(state=state, residual=residual, reached_tol=reached, iterations=iterations), image
+    return (_NewtonOutcome(state=state, residual=residual, reached_tol=reached, iterations=iterations),
+            image, measured)
 
 
 def extrapolated_guess(nearest: LimitCycle, second: LimitCycle | None, amplitude: float,
@@ -738,20 +763,22 @@ def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess:
     """Warm Newton from ``guess``; today's path from rest where it fails or lands on an
     unstable cycle.  ``periods`` counts both (the warm attempt's periods are not hidden)."""
     period_map = _PeriodMap(plant, amplitude, forcing_frequency, bias)
-    if guess.max_multiplier > 1.0 - WARM_CENTRAL_MARGIN:
+    if guess.max_multiplier > 1.0 - WARM_SLOW_MARGIN:
         # A multiplier near 1: M - I is nearly singular and Broyden's approximation of its
         # small eigenvalue is poor; today's Newton (finite differences, central at tol) from
         # the guess, only the transient skipped.
         outcome = _newton(period_map, np.array(guess.initial_state, dtype=float), tol)
         monodromy = outcome.monodromy(period_map) if outcome.reached_tol else None
     else:
-        outcome, image = _warm_newton(period_map, guess, tol)
+        outcome, image, measured = _warm_newton(period_map, guess, tol)
         monodromy = None
         if outcome.reached_tol:
-            # The multipliers' monodromy: forward differences from P(state) (2 periods).
-            monodromy = period_map.forward_monodromy(outcome.state, image)
+            # The multipliers' monodromy: the forward differences Newton measured near the
+            # fixed point, else at it (2 periods from P(state)).
+            monodromy = (measured[1] if measured is not None and _near_enough(measured[0], outcome.state)
+                         else period_map.forward_monodromy(outcome.state, image))
             if (np.all(np.isfinite(monodromy))
-                    and max(abs(m) for m in _multipliers(monodromy)) > 1.0 - WARM_CENTRAL_MARGIN):
+                    and max(abs(m) for m in _multipliers(monodromy)) > 1.0 - WARM_SLOW_MARGIN):
                 # Stability is decided near |mu| = 1: central differences (4 periods), whose
                 # error (~1e-12) is far below STABILITY_SLACK, as the path from rest does.
                 monodromy = period_map.monodromy(outcome.state)
