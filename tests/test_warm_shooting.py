@@ -74,8 +74,9 @@ def test_a_real_sweep_needs_at_most_8_periods_a_point_in_the_median(tmp_path):
     assert len(rows) == 6 * 19 and all(r["converged"] == "true" for r in rows)
     periods = [int(r["periods"]) for r in rows]
     assert statistics.median(periods) <= 8, periods
-    # Only the first point of the sweep has no converged neighbour: it starts from rest.
-    assert periods[0] > 15
+    # The first point of the sweep has no converged neighbour: it starts from rest, as every
+    # point did before.
+    assert periods[0] == find_limit_cycle(4.0, 1.0, with_hb_error=False).periods > 8
 
 
 def test_a_guess_comes_from_the_grid_line_extrapolated(plant):
@@ -104,7 +105,8 @@ def test_a_chunks_rows_do_not_depend_on_what_the_worker_did_before(fmu_path):
     first = compute_chunk(source, chunk)
     compute_chunk(source, [(30.0, 9.0), (30.0, 9.5)])
     assert compute_chunk(source, chunk) == first
-    assert first[0].periods > 15 and all(r.periods <= 10 for r in first[2:])
+    assert first[0].periods == find_limit_cycle(10.0, 2.0, with_hb_error=False).periods
+    assert all(r.periods <= 10 for r in first[2:])
 
 
 def test_a_guess_newton_cannot_use_falls_back_to_the_path_from_rest(plant):
