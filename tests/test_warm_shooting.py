@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import statistics
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -110,11 +111,17 @@ def test_a_chunks_rows_do_not_depend_on_what_the_worker_did_before(fmu_path):
 
 
 def test_a_guess_newton_cannot_use_falls_back_to_the_path_from_rest(plant):
-    """A guess far outside Newton's basin: the warm attempt gives up, the point is shot from
-    rest as without a guess, and ``periods`` counts the warm attempt's periods too."""
+    """A guess Newton cannot use (its monodromy is I: M - I singular; or a state that sends
+    Newton away): the warm attempt gives up, the point is shot from rest as without a guess,
+    and ``periods`` counts the warm attempt's periods too."""
     cold = _cold(plant, 5.0, 2.0)
-    far = _cold(plant, 5.0, 2.0)
-    far = far.__class__(**{**far.__dict__, "initial_state": (1e3, -1e3)})
+    near = _cold(plant, 5.0, 2.5)
+    singular = replace(near, monodromy=((1.0, 0.0), (0.0, 1.0)))
+    fallen = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=singular)
+    assert (fallen.u0, fallen.vnet_signed, fallen.initial_state) == (cold.u0, cold.vnet_signed,
+                                                                      cold.initial_state)
+    assert fallen.periods == cold.periods + 1        # the guess's own P(x), then from rest
+    far = replace(near, initial_state=(40.0, -40.0))
     fallen = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=far)
     assert fallen.converged
     assert (fallen.u0, fallen.vnet_signed, fallen.initial_state) == (cold.u0, cold.vnet_signed,
