@@ -96,11 +96,19 @@ def test_grid_points_match_independent_scipy(tmp_path):
     text = (tmp_path / "sweep.csv").read_text()
     assert text.startswith("A,omega,u0,vnet,C_u,C_w,periods,max_multiplier,converged\n")
     assert text.count("\n") == 1 + grid.size
-    # A row is exactly find_limit_cycle's value (repr round trip).
-    row = result.rows[-1]
+    # A row without a converged neighbour before it (the rest point is none) is exactly
+    # find_limit_cycle's value from rest (repr round trip); a later one is warm-started:
+    # the same cycle to the shooting tolerance, in fewer periods.
+    row = result.rows[2]
     cycle = find_limit_cycle(row.A, row.forcing_frequency, with_hb_error=False)
     assert (row.u0, row.vnet, row.C_u, row.C_w, row.periods) == (
         cycle.u0, cycle.vnet_signed, cycle.C_u, cycle.C_w, cycle.periods)
+    row = result.rows[-1]
+    cycle = find_limit_cycle(row.A, row.forcing_frequency, with_hb_error=False)
+    for got, cold in ((row.u0, cycle.u0), (row.vnet, cycle.vnet_signed), (row.C_u, cycle.C_u),
+                      (row.C_w, cycle.C_w)):
+        assert got == pytest.approx(cold, rel=1e-8)
+    assert row.periods < cycle.periods
 
 
 def test_closed_paths_match_the_paper(plant):

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from harness.analysis.limit_cycle import LimitCycle, extrapolated_guess, find_limit_cycle
-from harness.sweeps.backends import Neighbours, compute_chunk, FmuSource
+from harness.sweeps import SweepGrid
+from harness.sweeps.backends import WARM_BLOCK, FmuSource, Neighbours, compute_chunk, warm_tasks
 from helpers.processes import sleigh
 from helpers.shooting import scipy_limit_cycle
 
@@ -99,13 +100,15 @@ def test_a_guess_comes_from_the_grid_line_extrapolated(plant):
     assert neighbours.guess(a, 4.0).amplitude == 19.5
 
 
-def test_a_chunks_rows_do_not_depend_on_what_the_worker_did_before(fmu_path):
-    """Warm starts come from the chunk's own points: the same chunk gives the same rows."""
+def test_a_tasks_rows_do_not_depend_on_what_the_worker_did_before(fmu_path):
+    """Warm starts come from the task's own points: the same task gives the same rows, and
+    a row not kept (a resumed sweep's warm chain) is solved but not returned."""
     source = FmuSource.from_path(fmu_path)
     chunk = [(10.0, w) for w in (2.0, 2.5, 3.0, 3.5)]
     first = compute_chunk(source, chunk)
     compute_chunk(source, [(30.0, 9.0), (30.0, 9.5)])
     assert compute_chunk(source, chunk) == first
+    assert compute_chunk(source, chunk, (False, True, False, True)) == [first[1], first[3]]
     assert first[0].periods == find_limit_cycle(10.0, 2.0, with_hb_error=False).periods
     assert all(r.periods <= 10 for r in first[2:])
 
@@ -130,3 +133,16 @@ def test_a_guess_newton_cannot_use_falls_back_to_the_path_from_rest(plant):
     # A not-converged or rest-point guess is no guess at all.
     rest = _cold(plant, 0.0, 2.0)
     assert find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=rest).periods == cold.periods
+
+
+def test_tasks_are_the_grids_warm_blocks_from_their_first_point():
+    """One task per warm block holding missing points, from the block's first point to its
+    last missing one; only the missing ones kept."""
+    grid = SweepGrid(tuple(float(a) for a in range(1, 5)), tuple(0.5 + 0.5 * k for k in range(20)))
+    assert grid.size == 80 and WARM_BLOCK == 32
+    tasks = list(warm_tasks(grid, [3, 40, 41, 70]))
+    assert [len(t.points) for t in tasks] == [4, 10, 7]
+    assert tasks[0].points[0] == grid.point(0) and tasks[1].points[0] == grid.point(32)
+    assert tasks[1].keep == (False,) * 8 + (True, True)
+    assert [t.count for t in tasks] == [1, 2, 1]
+    assert sum(t.count for t in warm_tasks(grid, range(80))) == 80

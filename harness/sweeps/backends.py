@@ -1,6 +1,6 @@
 """Execution back-ends of a sweep: in this process or a local process pool (a Dask cluster:
 :mod:`harness.sweeps.cluster`).  Each yields lists of rows as they finish, with a bounded
-window of tasks in flight (the points are made into chunks only as tasks finish); a
+window of tasks in flight (one task per warm block of the grid, :func:`warm_tasks`); a
 worker keeps one FMU instance per thread and resets it per point.
 
 The FMU travels as an :class:`FmuSource`: its sha256 and either a path (the local pool:
@@ -20,7 +20,6 @@ import concurrent.futures
 import ctypes
 import functools
 import itertools
-import math
 import multiprocessing
 import multiprocessing.util
 import os
@@ -39,18 +38,16 @@ from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
 from .rows import SweepRow
 from .storage import fmu_sha256
 
-__all__ = ["compute_point", "compute_chunk", "Neighbours", "default_workers", "FmuSource", "MAX_CHUNK",
-           "TASKS_PER_WORKER", "WATCHDOG_INTERVAL"]
+__all__ = ["compute_point", "compute_chunk", "Neighbours", "WarmTask", "warm_tasks", "WARM_BLOCK",
+           "default_workers", "FmuSource", "WATCHDOG_INTERVAL"]
 
-#: Largest number of points sent to a worker in one task.
-MAX_CHUNK = 32
-#: Target number of tasks per worker (for load balance and streaming of rows).
-TASKS_PER_WORKER = 16
 #: Tasks queued or running per worker at any time (the rest are made as tasks finish).
 IN_FLIGHT_PER_WORKER = 4
-#: Converged cycles a worker remembers as warm starts for the next points (a grid row of up to
-#: this many Omegas keeps its neighbours along A in reach, in a serial sweep).
-NEIGHBOUR_MEMORY = 128
+#: Consecutive grid indices (amplitude-major) of one warm block: its first point is shot from
+#: rest, each next one warm-started from the block's points before it; one task each.
+WARM_BLOCK = 32
+#: Converged cycles a task remembers as warm starts for its next points (all of its block).
+NEIGHBOUR_MEMORY = WARM_BLOCK
 #: Seconds between a pool worker's checks that its sweep process is alive.
 WATCHDOG_INTERVAL = 0.5
 #: Seconds an interrupted sweep gives its workers to leave after SIGTERM, before SIGKILL.
@@ -168,13 +165,59 @@ def _thread_plant(source: FmuSource, thread_id: int) -> Plant:
     return plant
 
 
-def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> list[SweepRow]:
-    """Worker task: rows of ``points`` with this worker's cached FMU instance.  A failure
-    names the worker (Dask name and address, or pid)."""
+@dataclass(frozen=True)
+class WarmTask:
+    """One task of a sweep: the points of one warm block of the grid (``WARM_BLOCK``
+    consecutive grid indices, amplitude-major), from the block's first point to its last
+    point still to compute, solved in that order, each warm-started from the ones before
+    it (:class:`Neighbours`); ``keep`` marks the points whose rows are wanted (the others
+    are only the warm chain of a resumed sweep's block)."""
+
+    points: tuple[tuple[float, float], ...]
+    keep: tuple[bool, ...]
+
+    @property
+    def count(self) -> int:
+        return sum(self.keep)
+
+
+def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
+    """The tasks of the grid indices ``indices`` (ascending), one per warm block holding any.
+
+    A row depends only on its block's points before it, never on the workers, the task
+    order or which rows a resumed sweep already had: a resumed sweep's rows are byte for
+    byte those of a clean one (the block's earlier points are solved again, not written).
+    """
+    block: int | None = None
+    wanted: list[int] = []
+    for index in indices:
+        index = int(index)
+        if block is not None and index // WARM_BLOCK != block:
+            yield _task(grid, block, wanted)
+            wanted = []
+        block = index // WARM_BLOCK
+        wanted.append(index)
+    if block is not None:
+        yield _task(grid, block, wanted)
+
+
+def _task(grid, block: int, wanted: list[int]) -> WarmTask:
+    first, last = block * WARM_BLOCK, wanted[-1]
+    keep = set(wanted)
+    return WarmTask(points=tuple(grid.point(i) for i in range(first, last + 1)),
+                    keep=tuple(i in keep for i in range(first, last + 1)))
+
+
+def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]],
+                  keep: Sequence[bool] | None = None) -> list[SweepRow]:
+    """Worker task: rows of ``points`` (those ``keep`` marks, default all), solved in order,
+    each warm-started from the points before it in the task, with this worker's cached FMU
+    instance.  A failure names the worker (Dask name and address, or pid)."""
     try:
         plant = _thread_plant(source, threading.get_ident())
-        neighbours = Neighbours()  # per chunk: its rows do not depend on the worker's history
-        return [compute_point(plant, a, w, neighbours) for a, w in points]
+        neighbours = Neighbours()  # per task: its rows do not depend on the worker's history
+        rows = [compute_point(plant, a, w, neighbours) for a, w in points]
+        return rows if keep is None else [row for row, wanted in zip(rows, keep) if wanted]
     except HarnessError as exc:
         raise SweepError(f"{_worker_name()}: {exc}") from None
     except OSError as exc:  # e.g. no room for the FMU in the worker's temporary directory
@@ -183,22 +226,14 @@ def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]]) -> l
                          f"{exc.strerror or exc}") from None
 
 
-def _chunks(points: Sequence[tuple[float, float]], workers: int, *, max_chunk: int | None = None,
-            tasks_per_worker: int | None = None) -> Iterator[tuple[tuple[float, float], ...]]:
-    """The points in chunks of equal size (at most ``max_chunk``; about ``tasks_per_worker``
-    per worker), made one at a time."""
-    max_chunk = MAX_CHUNK if max_chunk is None else max_chunk
-    tasks_per_worker = TASKS_PER_WORKER if tasks_per_worker is None else tasks_per_worker
-    size = max(1, min(max_chunk, math.ceil(len(points) / max(1, workers * tasks_per_worker))))
-    for i in range(0, len(points), size):
-        yield tuple(points[i:i + size])
-
-
-def _run_serial(points: Sequence[tuple[float, float]], source: FmuSource) -> Iterator[list[SweepRow]]:
+def _run_serial(tasks: Iterator[WarmTask], source: FmuSource) -> Iterator[list[SweepRow]]:
     with open_source(source) as plant:
-        neighbours = Neighbours()
-        for a, w in points:
-            yield [compute_point(plant, a, w, neighbours)]
+        for task in tasks:
+            neighbours = Neighbours()
+            for (a, w), wanted in zip(task.points, task.keep):
+                row = compute_point(plant, a, w, neighbours)
+                if wanted:
+                    yield [row]
 
 
 # -- the local pool: workers that die with the sweep --------------------------------------------
@@ -307,7 +342,7 @@ def _is_alive(process) -> bool:
         return False
 
 
-def _run_pool(points: Sequence[tuple[float, float]], source: FmuSource,
+def _run_pool(tasks: Iterator[WarmTask], source: FmuSource,
               workers: int) -> Iterator[list[SweepRow]]:
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload(["harness.sweeps"])
@@ -316,12 +351,11 @@ def _run_pool(points: Sequence[tuple[float, float]], source: FmuSource,
         initargs=(os.getpid(), _forkserver_pid()))
     finished = False
     try:
-        chunks = _chunks(points, workers)
         running: set[concurrent.futures.Future] = set()
         while True:
             # A bounded window of tasks: the points and rows in flight stay few.
-            for chunk in itertools.islice(chunks, max(0, IN_FLIGHT_PER_WORKER * workers - len(running))):
-                running.add(pool.submit(compute_chunk, source, chunk))
+            for task in itertools.islice(tasks, max(0, IN_FLIGHT_PER_WORKER * workers - len(running))):
+                running.add(pool.submit(compute_chunk, source, task.points, task.keep))
             if not running:
                 break
             done, running = concurrent.futures.wait(

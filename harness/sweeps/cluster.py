@@ -1,4 +1,5 @@
-"""The Dask back-end of a sweep: chunks of points sent to a cluster's workers (the FMU's
+"""The Dask back-end of a sweep: the warm blocks of points (one task each, as in the local
+pool: :func:`harness.sweeps.backends.warm_tasks`) sent to a cluster's workers (the FMU's
 bytes travel with each task, checked there by sha256), a bounded window of tasks in
 flight, and a clear error once the cluster has had no worker for a while."""
 from __future__ import annotations
@@ -10,15 +11,11 @@ from typing import Iterator, Sequence
 
 from .. import defaults
 from ..errors import HarnessError, SweepError
-from .backends import IN_FLIGHT_PER_WORKER, FmuSource, _chunks, compute_chunk
+from .backends import IN_FLIGHT_PER_WORKER, FmuSource, WarmTask, compute_chunk
 from .rows import SweepRow
 
-__all__ = ["DASK_MAX_CHUNK", "DASK_TASKS_PER_WORKER", "DASK_POLL_INTERVAL", "DASK_WAIT_STEP"]
+__all__ = ["DASK_POLL_INTERVAL", "DASK_WAIT_STEP"]
 
-#: Chunks on a Dask cluster: larger (each task costs the scheduler, the client and the
-#: worker a few messages) and about DASK_TASKS_PER_WORKER per worker.
-DASK_MAX_CHUNK = 256
-DASK_TASKS_PER_WORKER = 8
 #: Seconds between checks of a Dask cluster's workers while waiting for rows.
 DASK_POLL_INTERVAL = 0.5
 #: Seconds between looks for finished Dask tasks.
@@ -120,7 +117,7 @@ def _worker_count(client) -> int:
         return 0
 
 
-def _run_dask(points: Sequence[tuple[float, float]], source: FmuSource, client,
+def _run_dask(tasks: Sequence[WarmTask], source: FmuSource, client,
               worker_timeout: float = defaults.WORKER_TIMEOUT) -> Iterator[list[SweepRow]]:
     """Rows from the Dask cluster of ``client``; SweepError once the cluster has had no
     worker for ``worker_timeout`` seconds (the rows finished so far are kept)."""
@@ -129,19 +126,18 @@ def _run_dask(points: Sequence[tuple[float, float]], source: FmuSource, client,
     running: set = set()
     try:
         threads = max(1, sum(client.nthreads().values()))
-        chunks = _chunks(points, threads, max_chunk=DASK_MAX_CHUNK,
-                         tasks_per_worker=DASK_TASKS_PER_WORKER)
+        chunks = iter(tasks)
         finished = as_completed(loop=client.loop)
 
         def submit() -> None:
             """Keep IN_FLIGHT_PER_WORKER tasks per worker thread on the cluster."""
             for chunk in itertools.islice(chunks, max(0, IN_FLIGHT_PER_WORKER * threads - len(running))):
-                future = client.submit(compute_chunk, source, chunk, pure=False)
+                future = client.submit(compute_chunk, source, chunk.points, chunk.keep, pure=False)
                 running.add(future)
                 finished.add(future)
 
         submit()
-        unfinished = len(points)
+        unfinished = sum(task.count for task in tasks)
         alone_since: float | None = None
         last_check = time.monotonic()
         while running:

@@ -36,7 +36,7 @@ import numpy as np
 
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
-from .backends import _run_pool, _run_serial, default_workers
+from .backends import _run_pool, _run_serial, default_workers, warm_tasks
 from .cluster import _check_address, _connect, _run_dask
 from . import storage
 from .backends import FmuSource
@@ -182,12 +182,13 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
             with contextlib.closing(client) if client is not None else contextlib.nullcontext():
                 journal = storage.Journal(journal_file, record, fresh=not resume)
                 try:
+                    tasks = list(warm_tasks(grid, index.missing()))
                     if client is not None:
-                        batches = _run_dask(missing, source, client, worker_timeout)
-                    elif n_workers == 1 or len(missing) == 1:
-                        batches = _run_serial(missing, source)
+                        batches = _run_dask(tasks, source, client, worker_timeout)
+                    elif n_workers == 1 or len(tasks) == 1:
+                        batches = _run_serial(iter(tasks), source)
                     else:
-                        batches = _run_pool(missing, source, min(n_workers, len(missing)))
+                        batches = _run_pool(iter(tasks), source, min(n_workers, len(tasks)))
                     from tqdm import tqdm
 
                     show = progress and sys.stderr.isatty()
