@@ -26,6 +26,17 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
 
+With ``guess`` (a converged neighbour's cycle; a sweep's earlier points of the same warm
+block, :mod:`harness.sweeps.backends`) the transient is skipped: Newton starts at the guess's
+fixed point (linearly extrapolated along the grid line, :func:`extrapolated_guess`), its
+Jacobian the guess's monodromy with Broyden's rank-one updates (one period an iteration),
+replaced by a forward-difference monodromy (2 periods) once the residual is at 1e-6, which
+also gives the multipliers (central differences where ``|mu|`` is within 1e-5 of 1; today's
+finite-difference Newton where the guess has such a multiplier).  Where that fails or lands
+on an unstable cycle, the path from rest above; ``periods`` counts both.  The period map is
+the FMU's throughout, so the cycle is the same to the shooting tolerance; the multipliers
+carry the forward difference's error (<~ 1e-6 absolute, vs ~1e-9 for the central one).
+
 A constant bias torque ``T_b`` (``tau = A sin(Omega t) + T_b``, issue 19's turning orbits)
 enters through the FMU's input ``tau`` (added to the built-in forcing inside the FMU; a
 constant input is integrated exactly by FMI 2.0 and 3.0 alike).  The reduced dynamics
