@@ -136,13 +136,20 @@ def test_a_guess_newton_cannot_use_falls_back_to_the_path_from_rest(plant):
 
 
 def test_tasks_are_the_grids_warm_blocks_from_their_first_point():
-    """One task per warm block holding missing points, from the block's first point to its
-    last missing one; only the missing ones kept."""
+    """One task per warm block holding missing points: 32 consecutive points of the
+    serpentine order (every other amplitude row reversed: each point's predecessor is its
+    grid neighbour), from the block's first point to its last missing one; only the missing
+    ones kept."""
     grid = SweepGrid(tuple(float(a) for a in range(1, 5)), tuple(0.5 + 0.5 * k for k in range(20)))
     assert grid.size == 80 and WARM_BLOCK == 32
-    tasks = list(warm_tasks(grid, [3, 40, 41, 70]))
-    assert [len(t.points) for t in tasks] == [4, 10, 7]
-    assert tasks[0].points[0] == grid.point(0) and tasks[1].points[0] == grid.point(32)
-    assert tasks[1].keep == (False,) * 8 + (True, True)
-    assert [t.count for t in tasks] == [1, 2, 1]
-    assert sum(t.count for t in warm_tasks(grid, range(80))) == 80
+    tasks = list(warm_tasks(grid, [3, 39, 40, 70]))   # serpentine positions 3, 20, 40, 69
+    assert [len(t.points) for t in tasks] == [21, 9, 6]
+    assert [t.count for t in tasks] == [2, 1, 1]
+    assert tasks[0].points[19:21] == ((1.0, 10.0), (2.0, 10.0))  # the row turns along A
+    assert tasks[0].keep[3] and tasks[0].keep[20] and sum(tasks[0].keep) == 2
+    assert tasks[1].points[0] == (2.0, 4.0) and tasks[1].points[-1] == (3.0, 0.5)
+    everything = [p for t in warm_tasks(grid, range(80)) for p in t.points]
+    assert sorted(everything) == sorted(grid.points)
+    for before, after in zip(everything, everything[1:]):   # neighbours all the way
+        assert (before[0] == after[0] and abs(before[1] - after[1]) == 0.5) or \
+            (before[1] == after[1] and abs(before[0] - after[0]) == 1.0)

@@ -43,8 +43,8 @@ __all__ = ["compute_point", "compute_chunk", "Neighbours", "WarmTask", "warm_tas
 
 #: Tasks queued or running per worker at any time (the rest are made as tasks finish).
 IN_FLIGHT_PER_WORKER = 4
-#: Consecutive grid indices (amplitude-major) of one warm block: its first point is shot from
-#: rest, each next one warm-started from the block's points before it; one task each.
+#: Consecutive points (in the grid's serpentine order) of one warm block: its first point is
+#: shot from rest, each next one warm-started from the block's points before it; one task each.
 WARM_BLOCK = 32
 #: Converged cycles a task remembers as warm starts for its next points (all of its block).
 NEIGHBOUR_MEMORY = WARM_BLOCK
@@ -168,7 +168,7 @@ def _thread_plant(source: FmuSource, thread_id: int) -> Plant:
 @dataclass(frozen=True)
 class WarmTask:
     """One task of a sweep: the points of one warm block of the grid (``WARM_BLOCK``
-    consecutive grid indices, amplitude-major), from the block's first point to its last
+    consecutive points of its serpentine order), from the block's first point to its last
     point still to compute, solved in that order, each warm-started from the ones before
     it (:class:`Neighbours`); ``keep`` marks the points whose rows are wanted (the others
     are only the warm chain of a resumed sweep's block)."""
@@ -181,22 +181,37 @@ class WarmTask:
         return sum(self.keep)
 
 
+def _serpentine(grid, index: int) -> int:
+    """The position of grid index ``index`` in the serpentine order: the amplitude-major
+    rows, every other one reversed, so that consecutive points are neighbours on the grid
+    (along Omega, and along A where a row turns)."""
+    row, column = divmod(int(index), len(grid.omegas))
+    return row * len(grid.omegas) + (column if row % 2 == 0 else len(grid.omegas) - 1 - column)
+
+
+def _grid_index(grid, position: int) -> int:
+    """The grid index at serpentine position ``position`` (the inverse of _serpentine)."""
+    return _serpentine(grid, position)  # reversing every other row is its own inverse
+
+
 def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
-    """The tasks of the grid indices ``indices`` (ascending), one per warm block holding any.
+    """The tasks of the grid indices ``indices``, one per warm block holding any: the blocks
+    are ``WARM_BLOCK`` consecutive positions of the serpentine order (:func:`_serpentine`),
+    so each point of a block but the first has its grid neighbour before it.
 
     A row depends only on its block's points before it, never on the workers, the task
     order or which rows a resumed sweep already had: a resumed sweep's rows are byte for
     byte those of a clean one (the block's earlier points are solved again, not written).
     """
+    positions = sorted(_serpentine(grid, i) for i in indices)
     block: int | None = None
     wanted: list[int] = []
-    for index in indices:
-        index = int(index)
-        if block is not None and index // WARM_BLOCK != block:
+    for position in positions:
+        if block is not None and position // WARM_BLOCK != block:
             yield _task(grid, block, wanted)
             wanted = []
-        block = index // WARM_BLOCK
-        wanted.append(index)
+        block = position // WARM_BLOCK
+        wanted.append(position)
     if block is not None:
         yield _task(grid, block, wanted)
 
@@ -204,8 +219,8 @@ def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
 def _task(grid, block: int, wanted: list[int]) -> WarmTask:
     first, last = block * WARM_BLOCK, wanted[-1]
     keep = set(wanted)
-    return WarmTask(points=tuple(grid.point(i) for i in range(first, last + 1)),
-                    keep=tuple(i in keep for i in range(first, last + 1)))
+    return WarmTask(points=tuple(grid.point(_grid_index(grid, p)) for p in range(first, last + 1)),
+                    keep=tuple(p in keep for p in range(first, last + 1)))
 
 
 def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]],
