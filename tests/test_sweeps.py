@@ -96,10 +96,11 @@ def test_grid_points_match_independent_scipy(tmp_path):
     text = (tmp_path / "sweep.csv").read_text()
     assert text.startswith("A,omega,u0,vnet,C_u,C_w,periods,max_multiplier,converged\n")
     assert text.count("\n") == 1 + grid.size
-    # A row without a converged neighbour before it (the rest point is none) is exactly
-    # find_limit_cycle's value from rest (repr round trip); a later one is warm-started:
-    # the same cycle to the shooting tolerance, in fewer periods.
-    row = result.rows[2]
+    # The first row solved without a converged neighbour before it (the rest point is none;
+    # the serpentine order solves A = 3 from Omega = 7.5) is exactly find_limit_cycle's value
+    # from rest (repr round trip); a later one is warm-started: the same cycle to the
+    # shooting tolerance, in fewer periods.
+    row = result.rows[3]
     cycle = find_limit_cycle(row.A, row.forcing_frequency, with_hb_error=False)
     assert (row.u0, row.vnet, row.C_u, row.C_w, row.periods) == (
         cycle.u0, cycle.vnet_signed, cycle.C_u, cycle.C_w, cycle.periods)
