@@ -31,6 +31,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator, Sequence
 
+import numpy as np
+
 from ..analysis.limit_cycle import LimitCycle, extrapolated_guess, find_limit_cycle
 from ..errors import HarnessError, SweepError
 from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
@@ -38,7 +40,8 @@ from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
 from .rows import SweepRow
 from .storage import fmu_sha256
 
-__all__ = ["compute_point", "compute_chunk", "Neighbours", "WarmTask", "warm_tasks", "WARM_BLOCK",
+__all__ = ["compute_point", "compute_chunk", "Neighbours", "WarmTask", "warm_tasks", "warm_block_count",
+           "WARM_BLOCK",
            "default_workers", "FmuSource", "WATCHDOG_INTERVAL"]
 
 #: Tasks queued or running per worker at any time (the rest are made as tasks finish).
@@ -181,46 +184,41 @@ class WarmTask:
         return sum(self.keep)
 
 
-def _serpentine(grid, index: int) -> int:
-    """The position of grid index ``index`` in the serpentine order: the amplitude-major
+def _serpentine(grid, indices) -> np.ndarray:
+    """The positions of grid indices ``indices`` in the serpentine order: the amplitude-major
     rows, every other one reversed, so that consecutive points are neighbours on the grid
-    (along Omega, and along A where a row turns)."""
-    row, column = divmod(int(index), len(grid.omegas))
-    return row * len(grid.omegas) + (column if row % 2 == 0 else len(grid.omegas) - 1 - column)
+    (along Omega, and along A where a row turns).  Its own inverse."""
+    width = len(grid.omegas)
+    row, column = np.divmod(np.asarray(indices, dtype=np.int64), width)
+    return row * width + np.where(row % 2 == 0, column, width - 1 - column)
 
 
-def _grid_index(grid, position: int) -> int:
-    """The grid index at serpentine position ``position`` (the inverse of _serpentine)."""
-    return _serpentine(grid, position)  # reversing every other row is its own inverse
+def warm_block_count(grid, indices: Sequence[int]) -> int:
+    """The number of tasks :func:`warm_tasks` makes of ``indices``."""
+    return int(np.unique(_serpentine(grid, indices) // WARM_BLOCK).size)
 
 
 def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
-    """The tasks of the grid indices ``indices``, one per warm block holding any: the blocks
-    are ``WARM_BLOCK`` consecutive positions of the serpentine order (:func:`_serpentine`),
-    so each point of a block but the first has its grid neighbour before it.
+    """The tasks of the grid indices ``indices``, one per warm block holding any, made one
+    at a time: the blocks are ``WARM_BLOCK`` consecutive positions of the serpentine order
+    (:func:`_serpentine`), so each point of a block but the first has its grid neighbour
+    before it.
 
     A row depends only on its block's points before it, never on the workers, the task
     order or which rows a resumed sweep already had: a resumed sweep's rows are byte for
     byte those of a clean one (the block's earlier points are solved again, not written).
     """
-    positions = sorted(_serpentine(grid, i) for i in indices)
-    block: int | None = None
-    wanted: list[int] = []
-    for position in positions:
-        if block is not None and position // WARM_BLOCK != block:
-            yield _task(grid, block, wanted)
-            wanted = []
-        block = position // WARM_BLOCK
-        wanted.append(position)
-    if block is not None:
-        yield _task(grid, block, wanted)
-
-
-def _task(grid, block: int, wanted: list[int]) -> WarmTask:
-    first, last = block * WARM_BLOCK, wanted[-1]
-    keep = set(wanted)
-    return WarmTask(points=tuple(grid.point(_grid_index(grid, p)) for p in range(first, last + 1)),
-                    keep=tuple(p in keep for p in range(first, last + 1)))
+    positions = np.sort(_serpentine(grid, indices))
+    blocks = positions // WARM_BLOCK
+    starts = np.flatnonzero(np.diff(blocks, prepend=-1)) if positions.size else np.zeros(0, int)
+    for k, start in enumerate(starts):
+        stop = int(starts[k + 1]) if k + 1 < starts.size else positions.size
+        wanted = positions[start:stop]
+        first, last = int(blocks[start]) * WARM_BLOCK, int(wanted[-1])
+        span = np.arange(first, last + 1)
+        keep = np.isin(span, wanted)
+        yield WarmTask(points=tuple(grid.point(int(i)) for i in _serpentine(grid, span)),
+                       keep=tuple(bool(v) for v in keep))
 
 
 def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]],

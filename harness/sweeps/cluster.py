@@ -7,7 +7,7 @@ from __future__ import annotations
 import itertools
 import threading
 import time
-from typing import Iterator, Sequence
+from typing import Iterator
 
 from .. import defaults
 from ..errors import HarnessError, SweepError
@@ -117,9 +117,10 @@ def _worker_count(client) -> int:
         return 0
 
 
-def _run_dask(tasks: Sequence[WarmTask], source: FmuSource, client,
-              worker_timeout: float = defaults.WORKER_TIMEOUT) -> Iterator[list[SweepRow]]:
-    """Rows from the Dask cluster of ``client``; SweepError once the cluster has had no
+def _run_dask(tasks: Iterator[WarmTask], source: FmuSource, client,
+              worker_timeout: float = defaults.WORKER_TIMEOUT,
+              points: int = 0) -> Iterator[list[SweepRow]]:
+    """Rows of ``tasks`` (``points`` rows in all) from the Dask cluster of ``client``; SweepError once the cluster has had no
     worker for ``worker_timeout`` seconds (the rows finished so far are kept)."""
     from distributed import as_completed
 
@@ -137,7 +138,7 @@ def _run_dask(tasks: Sequence[WarmTask], source: FmuSource, client,
                 finished.add(future)
 
         submit()
-        unfinished = sum(task.count for task in tasks)
+        unfinished = points
         alone_since: float | None = None
         last_check = time.monotonic()
         while running:

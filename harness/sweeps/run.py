@@ -36,7 +36,7 @@ import numpy as np
 
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
-from .backends import _run_pool, _run_serial, default_workers, warm_tasks
+from .backends import _run_pool, _run_serial, default_workers, warm_block_count, warm_tasks
 from .cluster import _check_address, _connect, _run_dask
 from . import storage
 from .backends import FmuSource
@@ -182,13 +182,14 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
             with contextlib.closing(client) if client is not None else contextlib.nullcontext():
                 journal = storage.Journal(journal_file, record, fresh=not resume)
                 try:
-                    tasks = list(warm_tasks(grid, index.missing()))
+                    tasks = warm_tasks(grid, index.missing())  # made one at a time
+                    blocks = warm_block_count(grid, index.missing())
                     if client is not None:
-                        batches = _run_dask(tasks, source, client, worker_timeout)
-                    elif n_workers == 1 or len(tasks) == 1:
-                        batches = _run_serial(iter(tasks), source)
+                        batches = _run_dask(tasks, source, client, worker_timeout, len(missing))
+                    elif n_workers == 1 or blocks == 1:
+                        batches = _run_serial(tasks, source)
                     else:
-                        batches = _run_pool(iter(tasks), source, min(n_workers, len(tasks)))
+                        batches = _run_pool(tasks, source, min(n_workers, blocks))
                     from tqdm import tqdm
 
                     show = progress and sys.stderr.isatty()
