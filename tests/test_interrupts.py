@@ -10,8 +10,8 @@ import time
 import pytest
 
 from harness.sweeps import SweepGrid, storage
-from helpers.processes import (data_lines, environment, kill_session, start, wait_for_no_orphans,
-                               wait_until)
+from helpers.processes import (communicate_or_explain, data_lines, environment, kill_session, start,
+                               wait_for_no_orphans, wait_until)
 
 SPECS = ("0.5:40:100", "0.5:20:40")  # 4000 points: ~10 s on 2 workers, never finished here
 LIMIT = 5.0
@@ -26,7 +26,7 @@ LIMIT = 5.0
 def test_item5_signals_end_the_sweep_with_rows_saved_and_no_orphans(tmp_path, signum, to_group, status):
     out = tmp_path / "out"
     proc = start("sweep", "--amplitude", SPECS[0], "--omega", SPECS[1], "--out", "out",
-                 "--workers", "2", cwd=tmp_path, env=environment(tmp_path))
+                 "--workers", "2", cwd=tmp_path, env=environment(tmp_path, PYTHONFAULTHANDLER="1"))
     try:
         journal = out / "sweep.csv.partial"
         assert wait_until(lambda: data_lines(journal) >= 20, 60), proc.stderr
@@ -35,7 +35,7 @@ def test_item5_signals_end_the_sweep_with_rows_saved_and_no_orphans(tmp_path, si
             os.killpg(proc.pid, signum)  # what Ctrl-C in a terminal does
         else:
             proc.send_signal(signum)
-        _, err = proc.communicate(timeout=30)
+        _, err = communicate_or_explain(proc, 30)
         elapsed = time.monotonic() - sent
         orphans = wait_for_no_orphans(proc.pid, timeout=LIMIT)
     finally:

@@ -247,9 +247,34 @@ def _kill_pool(pool: concurrent.futures.ProcessPoolExecutor) -> None:
                 pass
         if not any(_is_alive(p) for p in processes):
             break
+    _release_manager_thread(pool)
     pool.shutdown(wait=False, cancel_futures=True)
     _stop_forkserver()
     remove_stale_unpacked()  # the FMUs of workers that had no time to remove their own
+
+
+def _release_manager_thread(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Let the pool's manager thread end once its workers are dead, and wait for it (bounded).
+
+    The interpreter joins that thread at exit, without a timeout.  A worker killed while it
+    wrote a result (a chunk's rows take more than one pipe write) would leave a partial
+    message in the result pipe, and the manager would wait in ``recv`` for the rest: this
+    process holds the pipe's writing end too, so no end of file would come.  With this
+    process's copy of the writing end closed, such a read ends at end of file and the
+    manager marks the pool broken and returns.  (A CI run once saw an interrupted sweep print
+    "interrupted" and not end within 30 s under ASan; this is one cause that fits, not a
+    reproduced one: see tests/test_interrupts.py, which now reports what was left.)
+    """
+    result_queue = getattr(pool, "_result_queue", None)
+    writer = getattr(result_queue, "_writer", None)
+    try:
+        if writer is not None:
+            writer.close()
+    except OSError:  # pragma: no cover - already closed
+        pass
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None and manager is not threading.current_thread():
+        manager.join(timeout=POOL_STOP_TIMEOUT)
 
 
 def _is_alive(process) -> bool:

@@ -69,6 +69,28 @@ def wait_for_no_orphans(sid: int, timeout: float = 5.0) -> list[str]:
         time.sleep(0.05)
 
 
+def communicate_or_explain(proc: subprocess.Popen, timeout: float) -> tuple[str, str]:
+    """``proc.communicate(timeout)``; if it does not end in time, an AssertionError that
+    says what was left: whether ``proc`` itself had exited (a descendant holding its
+    stdout/stderr open) or not, the session's processes, and -- when ``proc`` still runs
+    under ``PYTHONFAULTHANDLER=1`` -- the Python stacks of its threads (SIGABRT)."""
+    try:
+        return proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        pass
+    left = session_processes(proc.pid)
+    running = proc.poll() is None
+    if running:
+        proc.send_signal(signal.SIGABRT)
+    try:
+        _, err = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        err = "(no standard error: it is still held open)"
+    raise AssertionError(f"not ended {timeout:g} s after the signal; the process "
+                         f"{'still ran' if running else 'had exited'}; its session held:\n"
+                         + "\n".join(left) + f"\nstandard error:\n{err}")
+
+
 def kill_session(sid: int) -> None:
     """SIGKILL what is left of a session the test started (cleanup after a failure)."""
     for line in session_processes(sid):
