@@ -106,6 +106,11 @@ BENCH_SHOOTING_RESOLUTION = (11, 10)
 BENCH_SCALING_COUNTS = (1_000, 10_000, 100_000)
 #: Points of the Dask efficiency sweep (1 worker vs 2; start-up costs ~1 s of 30 s at 10k).
 BENCH_DASK_POINTS = 10_000
+#: The grid of `sleigh bench --sweep` (the whole Fig. 9 grid, 1640 points) and its timed
+#: repeats (medians; at least 2).
+BENCH_SWEEP_AMPLITUDE = "0:40:41"
+BENCH_SWEEP_OMEGA = "0.5:20:40"
+BENCH_SWEEP_REPEATS = 3
 FEEDFORWARD_MAX_AMPLITUDE = 1000.0  # N m, the feedforward searches 0 < |A| <= this
 FEEDFORWARD_EXACT_TOLERANCE = 1e-9  # m/s, |v_net - target| of the exact (shooting) feedforward
 TRUNCATION_WARNING = 0.01   # warn when the HB truncation estimate exceeds this fraction of v_net

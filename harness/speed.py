@@ -29,7 +29,7 @@ import tempfile
 import time
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from .errors import HarnessError
 from .fmu.plant import OUTPUT_NAMES, open_plant
@@ -69,15 +69,19 @@ def check_reference_loops(*sources: Path) -> Path:
     return headers
 
 
-def compile_reference_loop(source: Path, folder: Path) -> Path:
+def compile_reference_loop(source: Path, folder: Path, extra_sources: Sequence[Path] = (),
+                           include: Path | None = None) -> Path:
     """A C reference loop of the bench (``harness/data/bench/*.c``), built into ``folder``
-    with the system C compiler and fmpy's FMI headers; HarnessError with one line if it
+    with the system C compiler and fmpy's FMI headers (and ``extra_sources``, e.g. the FMU's
+    own model sources, with their folder ``include``); HarnessError with one line if it
     cannot be."""
     headers = check_reference_loops(source)
     compiler = os.environ.get("CC", "cc")
     binary = folder / source.stem
+    includes = [f"-I{include}"] if include is not None else []
     done = subprocess.run([compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                           f"-I{headers}", "-o", str(binary), str(source), "-ldl", "-lm"],
+                           f"-I{headers}", *includes, "-o", str(binary), str(source),
+                           *(str(s) for s in extra_sources), "-ldl", "-lm"],
                           capture_output=True, text=True)
     if done.returncode != 0:
         lines = done.stderr.strip().splitlines() or ["no message"]

@@ -30,16 +30,19 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .errors import HarnessError
 from .speed import C_SOURCE_FOLDER, compile_reference_loop
 
 __all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_speed_table",
-           "TARGET_RATIO", "SCALING_COUNTS"]
+           "TARGET_RATIO", "SCALING_COUNTS", "FloorRun", "ShootingFloor", "sweep_against_floor",
+           "sweep_floor_table"]
 
 TARGET_RATIO = 2.0
 #: Parallel efficiency ``t_1 / (2 t_2)`` of a sweep on 2 Dask workers, idle 2-core machine.
@@ -295,4 +298,262 @@ def sweep_speed_table(shooting: dict[str, Any] | None, scaling: dict[str, Any] |
             f"{dask['load_average_dask_warm'][-1][0]:.2f}",
             f"{'  CSVs identical to the local one':<44}{dask['identical_rows']!s:>9}",
         ]
+    return lines
+
+
+# -- the whole grid against the algorithmic floor (`sleigh bench --sweep`) ------------------
+
+FLOOR_SOURCE = C_SOURCE_FOLDER / "shooting_floor.c"
+#: The FMU's own sources the floor is compiled with (from the FMU's ``sources/`` folder).
+FLOOR_FMU_SOURCES = ("sleigh_model.c", "dopri54.c", "sleigh_math.c")
+#: Columns of the floor's per-point rows (:attr:`FloorRun.rows`).
+FLOOR_COLUMNS = ("converged", "u", "w", "u0", "vnet", "vnet_signed", "periods",
+                 "rhs_evaluations", "max_multiplier")
+#: Starts of the floor: from rest (4 transient periods), or the converged grid neighbour.
+FLOOR_MODES = ("rest", "warm")
+#: Targets of issue 20 for the harness's sweep of the whole Fig. 9 grid on 1 worker.
+TARGET_FLOOR_RATIO = 2.0
+TARGET_MEDIAN_PERIODS = 8
+TARGET_EFFICIENCY = 0.9
+#: Why the harness's column of RHS evaluations is empty.
+HARNESS_RHS_NOTE = ("the FMU exposes no RHS counter variable (it logs the count only at "
+                    "fmi2Terminate)")
+
+
+@dataclass(frozen=True, eq=False)
+class FloorRun:
+    """One timed run of the C floor over a grid.
+
+    Attributes:
+        mode: ``"rest"`` or ``"warm"`` (:data:`FLOOR_MODES`); points: grid points;
+        ms: wall time per point [ms]; median_periods, mean_periods: period-equivalents per
+        point (every period integrated, of 2, 6 or 7 states); median_rhs_evaluations,
+        mean_rhs_evaluations: right-hand-side evaluations per point; rows: ``points x 9``,
+        the columns :data:`FLOOR_COLUMNS` (``u, w``: the cycle's state at forcing phase 0).
+    """
+
+    mode: str
+    points: int
+    ms: float
+    median_periods: float
+    mean_periods: float
+    median_rhs_evaluations: float
+    mean_rhs_evaluations: float
+    rows: NDArray[np.float64]
+
+
+class ShootingFloor:
+    """``harness/data/bench/shooting_floor.c`` compiled with the FMU's own model sources
+    (:data:`FLOOR_FMU_SOURCES`, read from its ``sources/`` folder) in a temporary folder;
+    a context manager.  The FMU's default parameters and :class:`~harness.fmu.plant.Tolerances`."""
+
+    def __init__(self, fmu_path: str | Path | None = None) -> None:
+        from .fmu.plant import default_fmu_path
+
+        self._tmp = tempfile.TemporaryDirectory(prefix="sleigh-floor-")
+        try:
+            folder = Path(self._tmp.name)
+            sources = _unpack_sources(Path(fmu_path) if fmu_path else default_fmu_path(),
+                                      folder / "sources")
+            self.binary = compile_reference_loop(
+                FLOOR_SOURCE, folder, [sources / name for name in FLOOR_FMU_SOURCES], sources)
+        except BaseException:
+            self._tmp.cleanup()
+            raise
+        self.folder = folder
+
+    def __enter__(self) -> "ShootingFloor":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._tmp.cleanup()
+
+    def run(self, points: Sequence[tuple[float, float]], row_length: int, mode: str = "rest",
+            repeats: int = 1) -> FloorRun:
+        """Shoot every ``(A [N m], Omega [rad/s])`` of ``points`` (amplitude-major rows of
+        ``row_length``; ``warm`` starts from the previous point of the row, else the one
+        above); the median of ``repeats`` timed passes."""
+        from .fmu.plant import Tolerances
+        from .parameters import SleighParameters
+
+        if mode not in FLOOR_MODES:
+            raise HarnessError(f"the floor's mode must be one of {FLOOR_MODES}, not {mode!r}")
+        p, tol = SleighParameters(), Tolerances()
+        parameters = ",".join(repr(float(v)) for v in (p.mass, p.inertia, p.rotor_inertia,
+                                                        p.wheel_offset, p.damping,
+                                                        tol.rel_tol, tol.abs_tol))
+        points_file, out_file = self.folder / "points.bin", self.folder / "out.bin"
+        np.asarray(points, dtype="<f8").reshape(-1, 2).tofile(points_file)
+        done = subprocess.run([str(self.binary), str(points_file), str(out_file), str(repeats),
+                               mode, str(int(row_length)), parameters],
+                              capture_output=True, text=True)
+        if done.returncode != 0:
+            raise HarnessError(f"the C floor failed: {done.stderr.strip()}")
+        summary = json.loads(done.stdout)
+        rows = np.fromfile(out_file, dtype="<f8").reshape(-1, len(FLOOR_COLUMNS))
+        return FloorRun(mode=mode, points=int(summary["points"]), ms=float(summary["median_ms"]),
+                        median_periods=float(summary["median_periods"]),
+                        mean_periods=float(summary["mean_periods"]),
+                        median_rhs_evaluations=float(summary["median_rhs_evaluations"]),
+                        mean_rhs_evaluations=float(summary["mean_rhs_evaluations"]), rows=rows)
+
+
+def _unpack_sources(fmu_path: Path, folder: Path) -> Path:
+    """The ``sources/*.c|h`` of the FMU (checked archive; flat names only) into ``folder``."""
+    import re
+    import zipfile
+
+    from .fmu.archive import check_archive
+
+    check_archive(fmu_path, HarnessError, verify=False)
+    folder.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(fmu_path) as archive:
+        for name in archive.namelist():
+            match = re.fullmatch(r"sources/([A-Za-z0-9_]+\.[ch])", name)
+            if match:
+                (folder / match.group(1)).write_bytes(archive.read(name))
+    missing = [n for n in FLOOR_FMU_SOURCES if not (folder / n).is_file()]
+    if missing:
+        raise HarnessError(f"the FMU {fmu_path} has no sources/{missing[0]}: the C floor of "
+                           "`sleigh bench --sweep` is compiled from the FMU's own sources")
+    return folder
+
+
+def _csv_columns(path: Path) -> dict[str, list[str]]:
+    import csv
+
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return {key: [row[key] for row in rows] for key in (rows[0].keys() if rows else ())}
+
+
+def sweep_against_floor(amplitudes: Sequence[float], omegas: Sequence[float], *,
+                        repeats: int = 3, workers: Sequence[int] = (1, 2),
+                        fmu_path: str | Path | None = None) -> dict[str, Any]:
+    """The harness's whole sweep (:func:`harness.sweeps.run.run_sweep`, CSV and all, pool
+    start-up included) on each of ``workers`` against the C floor (:class:`ShootingFloor`,
+    from rest and warm) over the same grid, interleaved (harness 1, harness 2, floor rest,
+    floor warm, again ``repeats`` times) so they share the machine's load; medians.
+
+    Per row: ms a point, periods a point (the median of the CSV's ``periods`` column / of
+    the floor's), RHS evaluations a point (the floor's; None for the harness:
+    :data:`HARNESS_RHS_NOTE`), the ratio harness (1 worker) / row; the 2-worker efficiency
+    ``t_1 / (2 t_2)``; and the agreement of the harness's CSV with the floor's cycles."""
+    from .sweeps.run import run_sweep
+    from .sweeps.spec import SweepGrid
+
+    if repeats < 2:
+        raise HarnessError(f"the sweep bench takes the median of >= 2 repeats, not {repeats}")
+    grid = SweepGrid(tuple(float(a) for a in amplitudes), tuple(float(w) for w in omegas))
+    points = grid.points
+    harness_s: dict[int, list[float]] = {int(n): [] for n in workers}
+    floor_ms: dict[str, list[float]] = {mode: [] for mode in FLOOR_MODES}
+    floor_runs: dict[str, FloorRun] = {}
+    failed: dict[int, int] = {}
+    loads = [os.getloadavg()]
+    texts: dict[int, str] = {}
+    with tempfile.TemporaryDirectory(prefix="sleigh-bench-sweep-") as tmp, \
+            ShootingFloor(fmu_path) as floor:
+        for r in range(repeats):
+            for n in harness_s:
+                path = Path(tmp) / f"sweep_{n}_{r}.csv"
+                result = run_sweep(grid, path, workers=n, fmu_path=fmu_path, progress=False)
+                harness_s[n].append(result.wall_time)
+                failed[n] = result.failed
+                texts[n] = path.read_text()
+                if r == 0 and n == min(harness_s):
+                    columns = _csv_columns(path)
+            for mode in FLOOR_MODES:
+                floor_runs[mode] = floor.run(points, len(grid.omegas), mode)
+                floor_ms[mode].append(floor_runs[mode].ms)
+            loads.append(os.getloadavg())
+    size = grid.size
+    periods = [int(v) for v in columns["periods"]]
+    harness_rows = []
+    for n, samples in harness_s.items():
+        wall = statistics.median(samples)
+        harness_rows.append({"workers": n, "wall_s": wall, "ms": wall / size * 1e3,
+                             "samples_s": samples, "median_periods": statistics.median(periods),
+                             "max_periods": max(periods), "rhs_evaluations": None,
+                             "failed": failed[n]})
+    t1 = harness_rows[0]["ms"]
+    floors = {}
+    for mode, run in floor_runs.items():
+        ms = statistics.median(floor_ms[mode])
+        floors[mode] = {"ms": ms, "samples_ms": floor_ms[mode],
+                        "median_periods": run.median_periods, "mean_periods": run.mean_periods,
+                        "max_periods": float(run.rows[:, 6].max()),
+                        "median_rhs_evaluations": run.median_rhs_evaluations,
+                        "mean_rhs_evaluations": run.mean_rhs_evaluations,
+                        "converged": int(run.rows[:, 0].sum()), "ratio": t1 / ms}
+    best = min(floors, key=lambda m: floors[m]["ms"])
+    efficiency = None
+    by_workers = {row["workers"]: row for row in harness_rows}
+    if 1 in by_workers and 2 in by_workers:
+        efficiency = by_workers[1]["wall_s"] / (2.0 * by_workers[2]["wall_s"])
+    # the harness's cycles against the floor's (from rest: the same branch as the harness)
+    rest = floor_runs["rest"].rows
+    harness_ok = np.array([v.strip().lower() in ("1", "true") for v in columns["converged"]])
+    both = harness_ok & (rest[:, 0] == 1.0)
+    u0 = np.array([float(v) for v in columns["u0"]])
+    vnet = np.array([float(v) for v in columns["vnet"]])
+    warm = floor_runs["warm"].rows
+    scale = np.maximum(np.abs(rest[:, 1:3]).max(axis=1), 1e-300)
+    same = (rest[:, 0] == 1.0) & (warm[:, 0] == 1.0)
+    return {"points": size, "repeats": repeats,
+            "grid": {"amplitudes": [min(grid.amplitudes), max(grid.amplitudes),
+                                    len(grid.amplitudes)],
+                     "omegas": [min(grid.omegas), max(grid.omegas), len(grid.omegas)]},
+            "harness": harness_rows, "harness_rhs_note": HARNESS_RHS_NOTE,
+            "floor": floors, "best_floor": best, "ratio": t1 / floors[best]["ms"],
+            "efficiency": efficiency, "identical_csv": len(set(texts.values())) == 1,
+            "converged_mismatch": int(np.sum(harness_ok != (rest[:, 0] == 1.0))),
+            "max_abs_u0_difference": float(np.max(np.abs(u0[both] - rest[both, 3]), initial=0.0)),
+            "max_abs_vnet_difference": float(np.max(np.abs(vnet[both] - rest[both, 5]),
+                                                    initial=0.0)),
+            "max_rel_warm_rest_difference": float(np.max(
+                np.abs(warm[same, 1:3] - rest[same, 1:3]).max(axis=1) / scale[same],
+                initial=0.0)),
+            "targets": {"ratio": TARGET_FLOOR_RATIO, "median_periods": TARGET_MEDIAN_PERIODS,
+                        "efficiency": TARGET_EFFICIENCY},
+            "load_average": loads}
+
+
+def sweep_floor_table(result: dict[str, Any]) -> list[str]:
+    """Lines for ``sleigh bench``: the whole grid, harness vs the C floor, per point."""
+    a, w = result["grid"]["amplitudes"], result["grid"]["omegas"]
+    load = ", ".join(f"{v[0]:.2f}" for v in result["load_average"])
+    lines = [f"sweep of the whole grid: A = {a[0]:g}:{a[1]:g}:{a[2]}, Omega = "
+             f"{w[0]:g}:{w[1]:g}:{w[2]} ({result['points']} points), median of "
+             f"{result['repeats']} interleaved runs, load average {load}",
+             f"  {'per point':<36}{'ms':>9}{'periods':>9}{'RHS evals':>11}{'harness 1w / row':>18}"]
+    t1 = result["harness"][0]["ms"]
+    for row in result["harness"]:
+        lines.append(f"  {'harness run_sweep, %d worker%s' % (row['workers'], 's' * (row['workers'] > 1)):<36}"
+                     f"{row['ms']:9.3f}{row['median_periods']:9g}{'n/a':>11}{t1 / row['ms']:18.2f}")
+    names = {"rest": "C floor, from rest", "warm": "C floor, warm neighbour"}
+    for mode, row in result["floor"].items():
+        lines.append(f"  {names[mode]:<36}{row['ms']:9.3f}{row['median_periods']:9g}"
+                     f"{row['median_rhs_evaluations']:11.0f}{row['ratio']:18.2f}")
+    targets = result["targets"]
+    periods = result["harness"][0]["median_periods"]
+    lines += [f"  {'ratio harness 1 worker / best floor':<36}{result['ratio']:9.2f}"
+              f"{_met(result['ratio'] <= targets['ratio'])} (target <= {targets['ratio']:g}, "
+              f"best: {result['best_floor']})",
+              f"  {'harness median periods a point':<36}{periods:9g}"
+              f"{_met(periods <= targets['median_periods'])} (target <= "
+              f"{targets['median_periods']})"]
+    if result["efficiency"] is not None:
+        lines.append(f"  {'2-worker efficiency t1 / (2 t2)':<36}{result['efficiency']:9.0%}"
+                     f"{_met(result['efficiency'] >= targets['efficiency'])} (target >= "
+                     f"{targets['efficiency']:.0%})")
+    lines += [f"  {'max |u0|, |v_net| harness - floor':<36}{result['max_abs_u0_difference']:9.1e}, "
+              f"{result['max_abs_vnet_difference']:.1e} m/s; converged mismatch "
+              f"{result['converged_mismatch']}; CSVs identical across workers: "
+              f"{result['identical_csv']}",
+              f"  RHS evals: per point, of whichever system is integrated; harness n/a: "
+              f"{result['harness_rhs_note']}"]
     return lines
