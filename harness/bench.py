@@ -15,7 +15,9 @@ Measured side by side in one process (median of ``repeats`` runs after one warm-
 * ``step``: the harness's cost per communication step (the closed-loop ``run_turn``
   divided by its number of steps, and a bare ``Plant.step`` + ``outputs`` loop) against
   a bare fmpy ``FMU2Slave.doStep`` loop on the same FMU, same step, same forcing.
-* ``sweep``: :func:`benchmark_fig9` (unless ``BenchConfig.sweep`` is False).
+* ``sweep_floor``: the whole Fig. 9 grid by the harness's sweep on 1 and 2 workers against
+  the C floor of the best shooting algorithm (:func:`harness.sweep_speed.sweep_against_floor`;
+  unless ``BenchConfig.sweep`` is False; ``BenchConfig.only_sweep``: nothing else).
 * ``sweep_vs_c``: the shooting per point against the same shooting in C
   (:mod:`harness.sweep_speed`); ``sweep_scaling`` and ``sweep_dask``: sweeps of 1k, 10k,
   100k points and Dask on 2 workers (only with ``BenchConfig.scaling_counts``, minutes).
@@ -145,8 +147,12 @@ class BenchConfig:
     Attributes:
         repeats: timed repetitions per measurement (median reported), >= 1.
         turn: the closed-loop scenario (amplitude fixed by :func:`run_benchmarks`).
-        sweep: also run :func:`benchmark_fig9`.
-        sweep_workers: worker counts passed to it.
+        sweep: also time the whole grid against the C floor
+            (:func:`harness.sweep_speed.sweep_against_floor`).
+        sweep_workers: worker counts of the harness's sweep.
+        sweep_amplitudes, sweep_omegas: its grid [N m], [rad/s] (default: Fig. 9's).
+        sweep_repeats: its interleaved timed runs (median), >= 2.
+        only_sweep: measure the sweep alone (``sleigh bench --sweep``).
         fmu_path: the FMU (default ``dist/ChaplyginSleigh.fmu``).
         shooting: also compare the shooting per point with the C loop
             (:func:`harness.sweep_speed.shooting_against_c`) on the Fig. 9 grid thinned to
@@ -165,6 +171,10 @@ class BenchConfig:
     shooting: bool = True
     shooting_resolution: tuple[int, int] = defaults.BENCH_SHOOTING_RESOLUTION
     scaling_counts: tuple[int, ...] = ()
+    sweep_amplitudes: tuple[float, ...] = tuple(np.linspace(0.0, 40.0, 41))
+    sweep_omegas: tuple[float, ...] = tuple(np.linspace(0.5, 20.0, 40))
+    sweep_repeats: int = defaults.BENCH_SWEEP_REPEATS
+    only_sweep: bool = False
 
 
 def _timed(function: Callable[[], Any], repeats: int) -> tuple[list[float], Any]:
@@ -255,6 +265,8 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
     from .speed import check_reference_loops
     check_reference_loops()
     fmu_path = Path(config.fmu_path) if config.fmu_path is not None else default_fmu_path()
+    if config.only_sweep:
+        return {"repeats": config.sweep_repeats, "sweep_floor": _sweep_floor(config, fmu_path)}
     amplitude = config.turn.resolved_amplitude()
     turn_config = replace(config.turn, amplitude=amplitude)
     tolerances = Tolerances()
@@ -329,9 +341,16 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
         result["sweep_dask"] = dask_efficiency(
             min(max(config.scaling_counts), defaults.BENCH_DASK_POINTS), fmu_path=fmu_path)
     if config.sweep:
-        result["sweep"] = benchmark_fig9(workers_list=tuple(config.sweep_workers),
-                                         fmu_path=fmu_path)
+        result["sweep_floor"] = _sweep_floor(config, fmu_path)
     return result
+
+
+def _sweep_floor(config: BenchConfig, fmu_path: Path) -> dict[str, Any]:
+    from .sweep_speed import sweep_against_floor
+
+    return sweep_against_floor(config.sweep_amplitudes, config.sweep_omegas,
+                               repeats=config.sweep_repeats,
+                               workers=tuple(config.sweep_workers), fmu_path=fmu_path)
 
 
 def benchmark_fig9(workers_list: Sequence[int] = (1, 2), *,
@@ -359,6 +378,10 @@ def benchmark_fig9(workers_list: Sequence[int] = (1, 2), *,
 
 def format_table(result: dict[str, Any]) -> str:
     """A readable table of :func:`run_benchmarks`' result."""
+    if "turn" not in result:  # ``only_sweep``
+        from .sweep_speed import sweep_floor_table
+
+        return "\n".join(sweep_floor_table(result["sweep_floor"]))
     turn, step = result["turn"], result["step"]
     lines = [
         f"median of {result['repeats']} timed runs (after one warm-up)",
@@ -393,8 +416,8 @@ def format_table(result: dict[str, Any]) -> str:
 
         lines += [""] + sweep_speed_table(result.get("sweep_vs_c"), result.get("sweep_scaling"),
                                           result.get("sweep_dask"))
-    sweep = result.get("sweep")
-    if sweep is not None:
-        lines += ["", "Fig. 9 sweep (harness.bench.benchmark_fig9)"]
-        lines += [f"  {key}: {value}" for key, value in sweep.items()]
+    if "sweep_floor" in result:
+        from .sweep_speed import sweep_floor_table
+
+        lines += [""] + sweep_floor_table(result["sweep_floor"])
     return "\n".join(lines)

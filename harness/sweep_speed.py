@@ -526,7 +526,7 @@ def sweep_floor_table(result: dict[str, Any]) -> list[str]:
     """Lines for ``sleigh bench``: the whole grid, harness vs the C floor, per point."""
     a, w = result["grid"]["amplitudes"], result["grid"]["omegas"]
     load = ", ".join(f"{v[0]:.2f}" for v in result["load_average"])
-    lines = [f"sweep of the whole grid: A = {a[0]:g}:{a[1]:g}:{a[2]}, Omega = "
+    lines = [f"sweep of the grid: A = {a[0]:g}:{a[1]:g}:{a[2]}, Omega = "
              f"{w[0]:g}:{w[1]:g}:{w[2]} ({result['points']} points), median of "
              f"{result['repeats']} interleaved runs, load average {load}",
              f"  {'per point':<36}{'ms':>9}{'periods':>9}{'RHS evals':>11}{'harness 1w / row':>18}"]

@@ -50,6 +50,7 @@ def test_the_wheel_holds_every_module_and_the_package_data(installed):
                  "harness/data/SleighController.fmu", "harness/data/SleighController-fmi3.fmu",
                  "harness/data/SleighTurn.ssp", "harness/data/bench/turn_loop.c",
                  "harness/data/bench/shooting_loop.c", "harness/data/bench/bench_common.h",
+                 "harness/data/bench/shooting_floor.c",
                  "harness/data/regression/turn.csv", "harness/data/regression/tolerances.json"):
         assert data in names, data
 
@@ -106,10 +107,12 @@ def test_installed_wheel_compiles_the_bench_c_loops(installed, tmp_path):
     and compile there (with the system C compiler), not looked up in a source tree."""
     code = ("import sys, tempfile; from pathlib import Path; import harness.speed as s, "
             "harness.sweep_speed as w; print(s.C_SOURCE); "
-            "[print(s.compile_reference_loop(c, Path(sys.argv[1]))) for c in (s.C_SOURCE, w.C_SOURCE)]")
+            "[print(s.compile_reference_loop(c, Path(sys.argv[1]))) for c in (s.C_SOURCE, w.C_SOURCE)]; "
+            "f = w.ShootingFloor(); print(f.binary.name, f.run([(10.0, 2.0)], 1).rows[0, 0]); f.close()")
     done = _run([str(installed / "python"), "-c", code, str(tmp_path)], tmp_path)
     assert done.returncode == 0, done.stderr
-    source, *binaries = done.stdout.split()
+    source, *binaries, floor, converged = done.stdout.split()
+    assert (floor, converged) == ("shooting_floor", "1.0")  # from the FMU's own sources/
     assert not source.startswith(str(ROOT)) and "site-packages" in source, source
     assert [Path(b).name for b in binaries] == ["turn_loop", "shooting_loop"]
     assert all(os.access(b, os.X_OK) for b in binaries)

@@ -101,9 +101,20 @@ def _bench(args: argparse.Namespace) -> dict[str, Any]:
 
             raise InputError(f"--scaling {args.scaling} is below the smallest sweep "
                              f"({min(defaults.BENCH_SCALING_COUNTS)} points)")
+    from ..sweeps.spec import parse_spec
+
+    if args.sweep and args.no_sweep:
+        from ..errors import InputError
+
+        raise InputError("--sweep (the sweep alone) and --no-sweep (no sweep) exclude each other")
     return run_benchmarks(BenchConfig(repeats=args.repeats, sweep=not args.no_sweep,
                                       shooting=not args.no_sweep, fmu_path=args.fmu,
-                                      scaling_counts=scaling))
+                                      scaling_counts=scaling,
+                                      sweep_amplitudes=parse_spec(args.sweep_amplitude,
+                                                                  "--sweep-amplitude SPEC"),
+                                      sweep_omegas=parse_spec(args.sweep_omega,
+                                                              "--sweep-omega SPEC"),
+                                      sweep_repeats=args.sweep_repeats, only_sweep=args.sweep))
 
 
 def _bench_text(result: dict[str, Any]) -> str:
@@ -136,6 +147,16 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--repeats", type=capped_int(defaults.MAX_BENCH_REPEATS), default=defaults.BENCH_REPEATS, help="timed runs (median)")
     p.add_argument("--no-sweep", action="store_true",
                    help="skip the Fig. 9 sweep benchmark and the shooting against C")
+    p.add_argument("--sweep", action="store_true",
+                   help="only the whole sweep grid: the harness's run_sweep on 1 and 2 workers "
+                        "against the C floor (best shooting algorithm), per point")
+    p.add_argument("--sweep-amplitude", default=defaults.BENCH_SWEEP_AMPLITUDE, metavar="SPEC",
+                   help="A values of the sweep bench, N m (default: Fig. 9's %(default)s)")
+    p.add_argument("--sweep-omega", default=defaults.BENCH_SWEEP_OMEGA, metavar="SPEC",
+                   help="Omega values of the sweep bench, rad/s (default: Fig. 9's %(default)s)")
+    p.add_argument("--sweep-repeats", type=capped_int(defaults.MAX_BENCH_REPEATS, 2),
+                   default=defaults.BENCH_SWEEP_REPEATS,
+                   help="interleaved timed runs of the sweep bench (median), >= 2")
     p.add_argument("--scaling", type=capped_int(defaults.MAX_GRID_POINTS), default=None,
                    metavar="MAX_POINTS", nargs="?", const=max(defaults.BENCH_SCALING_COUNTS),
                    help="also time sweeps of 1k, 10k, 100k points (those <= MAX_POINTS; "

@@ -51,7 +51,8 @@ def scipy_limit_cycle(amplitude: float, omega: float, relative: bool = False) ->
     heading = (np.sum(s[2, 1:-1]) + 0.5 * (s[2, 0] + s[2, -1])) / n
     dx, dy = s[3, -1] - s[3, 0], s[4, -1] - s[4, 0]
     return {"u0": float(np.mean(s[0, :-1])), "vnet": math.hypot(dx, dy) / period,
-            "vnet_signed": (dx * math.cos(heading) + dy * math.sin(heading)) / period}
+            "vnet_signed": (dx * math.cos(heading) + dy * math.sin(heading)) / period,
+            "initial_state": [float(x[0]), float(x[1])]}
 
 
 def _turning_rhs(t, s, amplitude, omega, bias):
