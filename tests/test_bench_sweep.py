@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from harness.sweep_speed import FLOOR_COLUMNS, ShootingFloor
-from helpers.shooting import scipy_limit_cycle
+from helpers.shooting import scipy_limit_cycle, scipy_monodromy
 
 ROOT = Path(__file__).resolve().parents[1]
 SLEIGH = [sys.executable, "-m", "harness"]
@@ -28,7 +28,8 @@ def floor(fmu_path):
 @pytest.mark.parametrize("mode", ["rest", "warm"])
 def test_floor_cycles_match_an_independent_scipy_shooting(floor, mode):
     """(u, w) of the cycle at phase 0, u0 and |v_net| against scipy DOP853 (rtol 1e-12)
-    shooting, to 1e-8 relative; "warm" starts each point from the previous one's cycle."""
+    shooting, to 1e-8 relative, and the largest |Floquet multiplier| against the scipy
+    period map's central differences; "warm" starts each point from the previous one's."""
     points = [(10.0, 1.0), (20.0, 5.0), (40.0, 0.5)]
     rows = floor.run(points, row_length=len(points), mode=mode).rows
     for (amplitude, omega), row in zip(points, rows):
@@ -39,7 +40,10 @@ def test_floor_cycles_match_an_independent_scipy_shooting(floor, mode):
         assert np.max(np.abs(row[[COLUMN["u"], COLUMN["w"]]] - x)) <= 1e-8 * scale, (amplitude, omega)
         assert abs(row[COLUMN["u0"]] - truth["u0"]) <= 1e-8 * abs(truth["u0"])
         assert abs(row[COLUMN["vnet"]] - truth["vnet"]) <= 1e-8 * abs(truth["vnet"])
-        assert 0.0 < row[COLUMN["max_multiplier"]] <= 1.0 + 1e-6
+        # the monodromy from the variational equations: its largest |multiplier|
+        largest = np.max(np.abs(np.linalg.eigvals(scipy_monodromy(amplitude, omega, x))))
+        assert abs(row[COLUMN["max_multiplier"]] - largest) <= 1e-5, (amplitude, omega)
+        assert row[COLUMN["max_multiplier"]] <= 1.0 + 1e-6
 
 
 def test_floor_period_counts_are_what_the_algorithm_implies(floor):

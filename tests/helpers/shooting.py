@@ -91,3 +91,17 @@ def scipy_turning_orbit(amplitude: float, omega: float, bias: float) -> dict:
     return {"yaw_rate_mean": dtheta / period,
             "radius": math.hypot(dx, dy) / (2 * abs(math.sin(dtheta / 2))),
             "vnet": math.hypot(dx, dy) / period, "initial_state": [float(x[0]), float(x[1])]}
+
+
+def scipy_monodromy(amplitude: float, omega: float, state) -> np.ndarray:
+    """dP/dx at the cycle state ``(u, w)`` by central differences of the scipy period map
+    (DOP853, rtol 1e-12; step 1e-6 max(1, |x|)): M[i, j] = dP_i / dx_j."""
+    period = 2 * math.pi / omega
+    x = np.asarray(state, dtype=float)
+    h = 1e-6 * max(1.0, float(np.max(np.abs(x))))
+
+    def period_map(y):
+        return _flow([y[0], y[1], 0, 0, 0], amplitude, omega, period).y[:2, -1]
+
+    return np.column_stack([(period_map(x + h * e) - period_map(x - h * e)) / (2 * h)
+                            for e in np.eye(2)])
