@@ -28,14 +28,12 @@ from __future__ import annotations
 
 import bisect
 import math
-import os
 import shutil
 import statistics
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,8 +45,6 @@ from .fmu.archive import check_archive, unpack_fmu
 from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
 from .parameters import SleighParameters
 from .simulation.turn import TurnConfig, run_turn
-from .sweeps.run import run_sweep
-from .sweeps.spec import SweepGrid
 
 __all__ = ["ScipyTurn", "integrate_turn_scipy", "BenchConfig", "run_benchmarks", "format_table"]
 
@@ -351,29 +347,6 @@ def _sweep_floor(config: BenchConfig, fmu_path: Path) -> dict[str, Any]:
     return sweep_against_floor(config.sweep_amplitudes, config.sweep_omegas,
                                repeats=config.sweep_repeats,
                                workers=tuple(config.sweep_workers), fmu_path=fmu_path)
-
-
-def benchmark_fig9(workers_list: Sequence[int] = (1, 2), *,
-                   fmu_path: str | Path | None = None,
-                   resolution: tuple[int, int] = (41, 40)) -> dict:
-    """Wall time of the full Fig. 9 grid (A = 0:40:41, Omega = 0.5:20:40, 1640 points)
-    for each worker count (pool start-up included), points per second, and whether the
-    CSVs are identical across worker counts.  Target: the whole grid in <= 10 s on 2 cores.
-    ``resolution`` = (n_A, n_Omega) shrinks the grid (for tests)."""
-    grid = SweepGrid(tuple(np.linspace(0.0, 40.0, resolution[0])),
-                     tuple(np.linspace(0.5, 20.0, resolution[1])))
-    runs, texts = [], []
-    with tempfile.TemporaryDirectory(prefix=f"sleigh-bench-{os.getpid()}-") as tmp:
-        for n in workers_list:
-            path = Path(tmp) / f"sweep_{n}.csv"
-            result = run_sweep(grid, path, workers=n, fmu_path=fmu_path, progress=False)
-            texts.append(path.read_text())
-            runs.append({"workers": int(n), "wall_s": result.wall_time,
-                         "points_per_second": grid.size / result.wall_time,
-                         "failed": result.failed})
-    return {"points": grid.size, "runs": runs,
-            "identical_csv": all(t == texts[0] for t in texts),
-            "target_s": 10.0}
 
 
 def format_table(result: dict[str, Any]) -> str:

@@ -3,7 +3,6 @@ paper, a real Dask LocalCluster, an interrupted-and-resumed sweep, the CLI's err
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import signal
@@ -17,7 +16,6 @@ import numpy as np
 import pytest
 
 from harness.analysis.limit_cycle import find_limit_cycle
-from harness.bench import benchmark_fig9
 from harness.cli import main
 from harness.errors import SweepError
 from harness.fmu import open_plant
@@ -320,11 +318,3 @@ def test_cli_paths(tmp_path, capsys):
     assert len(result["closed_path_amplitudes"]) == 1
     for key in ("paths_png", "closed_paths_png"):
         assert Path(result[key]).is_file()
-
-
-def test_benchmark_reports_timings():
-    result = benchmark_fig9((1, 2), resolution=(3, 4))
-    assert result["points"] == 12 and result["identical_csv"] is True
-    assert [r["workers"] for r in result["runs"]] == [1, 2]
-    assert all(r["points_per_second"] > 0 and r["failed"] == 0 for r in result["runs"])
-    assert math.isfinite(result["runs"][1]["wall_s"])
