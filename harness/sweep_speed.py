@@ -18,8 +18,19 @@
   FMU) and a second one, with the load average.  Each is a whole sweep in a fresh process
   (connection, shipping of the FMU, CSV), so its fixed costs are in the efficiency.
 
+* ``sweep_floor`` (:func:`sweep_against_floor`, ``sleigh bench --sweep``): the WHOLE grid
+  (default Fig. 9's, 1640 points) by :func:`harness.sweeps.run.run_sweep` on 1 and on 2
+  workers against the C floor of the best shooting algorithm,
+  ``harness/data/bench/shooting_floor.c``, compiled with the FMU's own model sources (its
+  ``sources/`` folder): from rest (4 transient periods of the reduced system) or from the
+  converged grid neighbour, Newton from the first iterate with the 2x2 monodromy from the
+  variational equations (one 6-state period an iteration), one sampled period; per point
+  the ms, periods and RHS evaluations of each, the ratio and the 2-worker efficiency.
+
 Targets (issue 13): the sweep <= 2x the C loop per point; time linear and memory flat in
-the points; Dask on 2 cores >= 80 % efficient on an idle machine.
+the points; Dask on 2 cores >= 80 % efficient on an idle machine.  Issue 20: the whole
+Fig. 9 grid on 1 worker <= 2x the floor, a median of <= 8 periods a point, 2-worker
+efficiency >= 90 %.
 """
 from __future__ import annotations
 
