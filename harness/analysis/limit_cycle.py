@@ -787,3 +787,70 @@ def steady_path_pieces(amplitude: float, forcing_frequency: float, periods: int,
         if last == total:
             return
         first = last
+
+
+# -----------------------------------------------------------------------------------------
+# Public pieces for continuation (harness.analysis.continuation)
+# -----------------------------------------------------------------------------------------
+
+
+def period_map_derivatives(plant: Plant, amplitude: float, forcing_frequency: float,
+                           state: Sequence[float], parameter: str, *,
+                           central: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                                          NDArray[np.float64], int]:
+    """``P(x)``, ``dP/dx`` (the monodromy) and ``dP/dp`` through the FMU's period map.
+
+    ``p`` is ``parameter``: ``"amplitude"`` (``A`` [N m]) or ``"forcing_frequency"``
+    (``Omega`` [rad/s]; the period ``T = 2 pi / Omega`` moves with it).  Central
+    differences (4 + 2 periods) when ``central``, else forward ones reusing ``P(x)``
+    (2 + 1).  Returns ``(P(x), dP/dx, dP/dp, periods integrated)``.
+    """
+    if parameter not in ("amplitude", "forcing_frequency"):
+        raise LimitCycleError(f"parameter {parameter!r} is not 'amplitude' or 'forcing_frequency'")
+    x = np.asarray(state, dtype=float)
+    period_map = _PeriodMap(plant, amplitude, forcing_frequency)
+    image = period_map(x)
+    monodromy = (period_map.monodromy(x) if central
+                 else period_map.forward_monodromy(x, image))
+    value = amplitude if parameter == "amplitude" else forcing_frequency
+    step = FD_RELATIVE_STEP * max(1.0, abs(value))
+
+    def moved(p: float) -> NDArray[np.float64]:
+        a, w = (p, forcing_frequency) if parameter == "amplitude" else (amplitude, p)
+        return _PeriodMap(plant, a, w)(x)
+
+    if central:
+        d_parameter = (moved(value + step) - moved(value - step)) / (2.0 * step)
+        extra = 2
+    else:
+        d_parameter = (moved(value + step) - image) / step
+        extra = 1
+    return image, monodromy, d_parameter, period_map.periods + extra
+
+
+def cycle_from(plant: Plant, amplitude: float, forcing_frequency: float, guess: Sequence[float], *,
+               tol: float = DEFAULT_TOLERANCE,
+               samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD) -> LimitCycle:
+    """The periodic orbit Newton reaches from ``guess`` (no transient from rest, and stable or
+    not: continuation follows both), with its multipliers and measures; ``converged=False``
+    (NaN measures) if Newton does not reach ``tol``."""
+    period_map = _PeriodMap(plant, amplitude, forcing_frequency)
+    outcome = _newton(period_map, np.asarray(guess, dtype=float), tol)
+    state = (float(outcome.state[0]), float(outcome.state[1]))
+    if not outcome.reached_tol:
+        return LimitCycle(amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(_NAN_MEASURES),
+                          periods=period_map.periods, converged=False, multipliers=(),
+                          max_multiplier=math.nan, residual=outcome.residual, initial_state=state,
+                          hb_error=None, newton_iterations=outcome.iterations)
+    monodromy = outcome.monodromy(period_map)
+    multipliers = _multipliers(monodromy)
+    samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period)
+    period_map.periods += 1
+    return LimitCycle(amplitude=amplitude, forcing_frequency=forcing_frequency,
+                      **asdict(_measure(samples, period_map.period)), periods=period_map.periods,
+                      converged=True, multipliers=multipliers,
+                      max_multiplier=float(max(abs(m) for m in multipliers)),
+                      residual=outcome.residual, initial_state=state, hb_error=None,
+                      newton_iterations=outcome.iterations,
+                      monodromy=tuple(tuple(float(v) for v in row) for row in monodromy))
+__all__ += ["period_map_derivatives", "cycle_from"]
