@@ -535,3 +535,59 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
                   start=start, stop=stop, points=points_tuple, vnet_extrema=tuple(extrema),
                   vnet_zeros=tuple(zeros), folds=tuple(folds), period_doublings=tuple(doublings),
                   reached_stop=reached, periods=problem.periods, wall_time=time.perf_counter() - began)
+
+
+# -----------------------------------------------------------------------------------------
+# Output files
+# -----------------------------------------------------------------------------------------
+
+#: The files ``sleigh continue --out DIR`` writes.
+CSV_NAME, PNG_NAME = "continuation.csv", "continuation.png"
+#: The CSV's columns (time-independent: one row per branch point).
+CSV_COLUMNS = ("parameter", "u_init", "w_init", "u0", "C_u", "C_w", "vnet", "vnet_signed",
+               "multiplier_1_re", "multiplier_1_im", "multiplier_2_re", "multiplier_2_im",
+               "max_multiplier", "arclength", "dparameter_ds", "corrector_iterations")
+
+
+def branch_csv(branch: Branch) -> str:
+    """The branch as CSV text, one row per point (columns :data:`CSV_COLUMNS`)."""
+    lines = [",".join(CSV_COLUMNS)]
+    for q in branch.points:
+        mu = list(q.multipliers) + [complex(math.nan, math.nan)] * (2 - len(q.multipliers))
+        values = (q.parameter, *q.initial_state, q.u0, q.C_u, q.C_w, q.vnet, q.vnet_signed,
+                  mu[0].real, mu[0].imag, mu[1].real, mu[1].imag, q.max_multiplier, q.arclength,
+                  q.tangent[2])
+        lines.append(",".join(repr(float(v)) for v in values) + f",{q.corrector_iterations}")
+    return "\n".join(lines) + "\n"
+
+
+def write_branch(branch: Branch, directory: str | Path, *, overwrite: bool = False) -> list[Path]:
+    """``DIR/continuation.csv`` and ``DIR/continuation.png``, committed together
+    (:func:`harness.fileio.atomic_paths`); refused (ContinuationError) if either exists and
+    ``overwrite`` is False."""
+    from ..errors import reports_os_errors
+    from ..fileio import atomic_paths
+    from ..scenarios.spec import shown_path
+    from ..paper.plots import plot_branch
+
+    out = Path(directory)
+    if out.exists() and not out.is_dir():
+        raise ContinuationError(f"--out {shown_path(out)} exists and is not a folder")
+    paths = [out / CSV_NAME, out / PNG_NAME]
+    if not overwrite:
+        for path in paths:
+            if path.exists() or path.is_symlink():
+                raise ContinuationError(f"{shown_path(path)} exists; pass --overwrite to replace it")
+
+    @reports_os_errors
+    def write() -> list[Path]:
+        out.mkdir(parents=True, exist_ok=True)
+        with atomic_paths(paths) as (csv_temporary, png_temporary):
+            Path(csv_temporary).write_text(branch_csv(branch))
+            plot_branch(branch, Path(png_temporary))
+        return paths
+
+    return write()
+
+
+__all__ += ["write_branch", "branch_csv", "CSV_NAME", "PNG_NAME", "CSV_COLUMNS"]

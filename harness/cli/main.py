@@ -30,6 +30,7 @@ COMMAND_MODULES = (
     "harness.cli.tools",      # regression, bench
     "harness.cli.system",     # system (SSP masters)
     "harness.cli.motion",     # turning (the averaged model of issue 19)
+    "harness.cli.continuation",  # continue (pseudo-arclength continuation)
 )
 
 

@@ -221,3 +221,36 @@ def plot_paths(paths: Sequence[tuple[str, np.ndarray, np.ndarray]], png_path: Pa
     fig.tight_layout()
     fig.savefig(png_path, dpi=110, format="png")
     plt.close(fig)
+
+
+def plot_branch(branch, png_path: str | Path) -> Path:
+    """A continued branch (:class:`harness.analysis.continuation.Branch`): v_net (12) and the
+    signed v_net [m/s], and the largest Floquet multiplier |mu|, against the parameter; the
+    located zeros, extrema, folds and period doublings marked."""
+    p = np.array([q.parameter for q in branch.points])
+    name = "A (N m)" if branch.parameter == "amplitude" else "$\\Omega$ (rad/s)"
+    fixed = (f"$\\Omega$ = {branch.forcing_frequency:g} rad/s" if branch.parameter == "amplitude"
+             else f"A = {branch.amplitude:g} N m")
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.4), sharex=True)
+    top.plot(p, [q.vnet for q in branch.points], lw=1.4, label="$v_{net}$ (12)")
+    top.plot(p, [q.vnet_signed for q in branch.points], lw=1.0, ls="--", label="signed $v_{net}$")
+    top.axhline(0.0, color="0.6", lw=0.6)
+    if branch.vnet_zeros:
+        top.plot([z.parameter for z in branch.vnet_zeros], [0.0] * len(branch.vnet_zeros), "o",
+                 color="C3", ms=5, label="closed paths ($v_{net}$ = 0)")
+    if branch.vnet_extrema:
+        top.plot([e.parameter for e in branch.vnet_extrema], [e.vnet for e in branch.vnet_extrema],
+                 "^", color="C2", ms=6, label="extrema of $v_{net}$")
+    top.set(ylabel="$v_{net}$ (m/s)", title=f"Continuation of the limit cycle, {fixed}")
+    top.legend(fontsize=8, loc="best")
+    bottom.semilogy(p, [q.max_multiplier for q in branch.points], lw=1.2, color="C4")
+    for event, marker, label in ((branch.folds, "s", "fold"), (branch.period_doublings, "D", "period doubling")):
+        for k, e in enumerate(event):
+            bottom.axvline(e.parameter, color="C3", lw=0.8, ls=":", label=label if k == 0 else None)
+    bottom.set(xlabel=name, ylabel="largest |multiplier|")
+    if branch.folds or branch.period_doublings:
+        bottom.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(Path(png_path), dpi=_DPI, format="png")
+    plt.close(fig)
+    return Path(png_path)
