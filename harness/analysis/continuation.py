@@ -36,6 +36,7 @@ Between branch points:
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -51,7 +52,7 @@ from ..fmu.plant import Plant, open_plant
 from .limit_cycle import LimitCycle, cycle_from, find_limit_cycle, period_map_derivatives
 
 __all__ = ["ContinuationError", "BranchPoint", "VnetExtremum", "VnetZero", "BranchEvent", "Branch",
-           "continue_limit_cycle", "PARAMETERS", "MAX_BRANCH_POINTS"]
+           "continue_limit_cycle", "continue_fixed_points", "PARAMETERS", "MAX_BRANCH_POINTS"]
 
 #: The parameters that can be continued.
 PARAMETERS = ("amplitude", "forcing_frequency")
@@ -357,8 +358,39 @@ def _extrema(problem: _Problem, points: Sequence[BranchPoint]) -> list[VnetExtre
     return found
 
 
-def _folds(points: Sequence[BranchPoint]) -> list[BranchEvent]:
-    """Sign changes of ``dp/ds``, located at the vertex of the cubic Hermite ``p(s)``."""
+def _fold_on_chord(problem, a: BranchPoint, b: BranchPoint) -> float | None:
+    """The fold between ``a`` and ``b``: Brent's method on ``dp/ds`` of the point corrected
+    (pseudo-arclength) from ``z_a + h t_a``, ``h`` between 0 and ``b``'s projection on
+    ``t_a``; None if that does not bracket the sign change."""
+    z_a = np.append(np.array(a.initial_state), a.parameter)
+    t_a = np.array(a.tangent)
+    reach = float(np.dot(np.append(np.array(b.initial_state), b.parameter) - z_a, t_a))
+    found: dict[float, float] = {}
+
+    def dp_ds(h: float) -> float:
+        if h == 0.0:
+            return float(t_a[2])
+        corrected = _correct(problem, z_a + h * t_a, t_a)
+        if corrected is None:
+            raise ContinuationError("the corrector failed while locating a fold")
+        z = corrected[0]
+        _, monodromy, d_parameter = problem.derivatives(z[:2], float(z[2]), central=True)
+        found[h] = float(z[2])
+        return float(_tangent(monodromy, d_parameter, t_a)[2])
+
+    try:
+        if dp_ds(0.0) * dp_ds(reach) >= 0.0:
+            return None
+        h = _brent(dp_ds, 0.0, reach)
+        dp_ds(h)
+    except ContinuationError:
+        return None
+    return found[h]
+
+
+def _folds(points: Sequence[BranchPoint], problem=None) -> list[BranchEvent]:
+    """Sign changes of ``dp/ds``, located by :func:`_fold_on_chord` (given the ``problem``),
+    else at the vertex of the cubic Hermite ``p(s)``."""
     found = []
     for k in range(len(points) - 1):
         a, b = points[k], points[k + 1]
@@ -374,7 +406,9 @@ def _folds(points: Sequence[BranchPoint]) -> list[BranchEvent]:
         p = (pa * (2 * sigma**3 - 3 * sigma**2 + 1) + ma * (sigma**3 - 2 * sigma**2 + sigma)
              + pb * (-2 * sigma**3 + 3 * sigma**2) + mb * (sigma**3 - sigma**2))
         nearer = a if sigma < 0.5 else b
-        found.append(BranchEvent(parameter=float(p), index=k, multipliers=nearer.multipliers))
+        located = None if problem is None else _fold_on_chord(problem, a, b)
+        found.append(BranchEvent(parameter=float(p if located is None else located), index=k,
+                                 multipliers=nearer.multipliers))
     return found
 
 
@@ -476,6 +510,24 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
     problem.periods += first.periods
     if not first.converged:
         raise ContinuationError(f"no converged limit cycle at {parameter} = {start!r} to start from")
+    branch = continue_fixed_points(problem, start, stop, first, max_points=max_points)
+    nan = math.nan
+    return dataclasses.replace(branch, amplitude=nan if parameter == "amplitude" else fixed,
+                               forcing_frequency=fixed if parameter == "amplitude" else nan,
+                               wall_time=time.perf_counter() - began)
+
+
+def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle, *,
+                          max_points: int = MAX_BRANCH_POINTS) -> Branch:
+    """The pseudo-arclength loop and the location of what lies along the branch, for any
+    ``problem`` with the methods of the FMU's (``_Problem``): ``parameter`` (its name),
+    ``valid(p)``, ``derivatives(x, p, central) -> (P(x), dP/dx, dP/dp)``,
+    ``cycle(p, guess) -> LimitCycle`` (Newton at fixed ``p``, with multipliers, monodromy and
+    measures) and a ``periods`` counter; ``first`` is the converged orbit at ``start``.
+    (:func:`continue_limit_cycle` is this over the FMU's period map; a closed-form map tests
+    the fold and period-doubling detectors, which the sleigh's physical range does not reach.)"""
+    began = time.perf_counter()
+    parameter = problem.parameter
     span = abs(stop - start)
     direction = math.copysign(1.0, stop - start)
     h, h_min, h_max = FIRST_STEP * span, MIN_STEP * span, MAX_STEP * span
@@ -526,12 +578,9 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
     points_tuple = tuple(points)
     zeros = _zeros(problem, points_tuple)
     extrema = _extrema(problem, points_tuple)
-    folds = _folds(points_tuple)
+    folds = _folds(points_tuple, problem)
     doublings = _period_doublings(problem, points_tuple)
-    nan = math.nan
-    return Branch(parameter=parameter,
-                  amplitude=nan if parameter == "amplitude" else fixed,
-                  forcing_frequency=fixed if parameter == "amplitude" else nan,
+    return Branch(parameter=parameter, amplitude=math.nan, forcing_frequency=math.nan,
                   start=start, stop=stop, points=points_tuple, vnet_extrema=tuple(extrema),
                   vnet_zeros=tuple(zeros), folds=tuple(folds), period_doublings=tuple(doublings),
                   reached_stop=reached, periods=problem.periods, wall_time=time.perf_counter() - began)
