@@ -66,6 +66,8 @@ FIRST_STEP = 1.0 / 100.0
 GROW, SHRINK = 1.5, 0.5
 FAST_CORRECTOR, SLOW_CORRECTOR = 2, 5
 MAX_CORRECTOR_ITERATIONS = 8
+#: Consecutive rejected steps after which the branch stops (short of ``stop``).
+MAX_REJECTED_STEPS = 60
 #: Largest angle [rad] between consecutive tangents (a larger turn halves the step).
 MAX_TURN = 0.2
 #: Root tolerance in the parameter of the zeros of the signed v_net and of the events.
@@ -294,9 +296,9 @@ def _on_branch(problem: _Problem, a: BranchPoint, b: BranchPoint) -> Callable[[f
     return solve
 
 
-def _brent(function: Callable[[float], float], lo: float, hi: float) -> float:
+def _brent(function: Callable[[float], float], lo: float, hi: float, xtol: float = ZERO_XTOL) -> float:
     from scipy.optimize import brentq
-    return float(brentq(function, lo, hi, xtol=ZERO_XTOL, rtol=4 * np.finfo(float).eps))
+    return float(brentq(function, lo, hi, xtol=xtol, rtol=4 * np.finfo(float).eps))
 
 
 def _monotone(points: Sequence[BranchPoint], *indices: int) -> bool:
@@ -306,17 +308,20 @@ def _monotone(points: Sequence[BranchPoint], *indices: int) -> bool:
     return bool(np.all(steps > 0) or np.all(steps < 0))
 
 
-def _zeros(problem: _Problem, points: Sequence[BranchPoint]) -> list[VnetZero]:
+def _zeros(problem: _Problem, points: Sequence[BranchPoint], xtol: float = ZERO_XTOL) -> list[VnetZero]:
     found = []
     for k in range(len(points) - 1):
         a, b = points[k], points[k + 1]
+        if 0 < k and a.vnet_signed == 0.0 and points[k - 1].vnet_signed * b.vnet_signed < 0.0:
+            # an exact zero at a branch point counts only where the sign changes across it (an
+            # unresolved motion, Omega = 1e300 or A = 1e-300, is zero everywhere: no path)
+            found.append(VnetZero(parameter=a.parameter, vnet=a.vnet, seconds=0.0))
+            continue
         if a.vnet_signed * b.vnet_signed >= 0.0 or not _monotone(points, k, k + 1):
             continue
         started = time.perf_counter()
         solve = _on_branch(problem, a, b)
-        if a.vnet_signed == 0.0 or b.vnet_signed == 0.0:
-            continue
-        root = _brent(lambda p: solve(p).vnet_signed, a.parameter, b.parameter)
+        root = _brent(lambda p: solve(p).vnet_signed, a.parameter, b.parameter, xtol)
         found.append(VnetZero(parameter=root, vnet=solve(root).vnet,
                               seconds=time.perf_counter() - started))
     return found
@@ -473,7 +478,8 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
                          fmu_path: str | Path | None = None, plant: Plant | None = None,
                          tol: float = defaults.SHOOTING_TOLERANCE,
                          samples_per_period: int = defaults.SAMPLES_PER_PERIOD,
-                         max_points: int = MAX_BRANCH_POINTS) -> Branch:
+                         max_points: int = MAX_BRANCH_POINTS, max_step: float | None = None,
+                         xtol: float = ZERO_XTOL) -> Branch:
     """Pseudo-arclength continuation of the limit cycle in ``parameter`` from ``start`` to
     ``stop`` (either direction), see the module notes.
 
@@ -486,6 +492,8 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
         tol: the shooting residual ``max|P(x) - x| / max|x|`` at every branch point.
         samples_per_period: samples of each measured period.
         max_points: cap of the branch points.
+        max_step: largest arclength step (default ``MAX_STEP |stop - start|``).
+        xtol: root tolerance in the parameter of the zeros and events (default 1e-11).
 
     Returns:
         A :class:`Branch`.  It starts on the cycle reached from rest at ``start``.
@@ -498,11 +506,15 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
     samples_per_period = validation.integer(samples_per_period, "samples_per_period", ContinuationError, 8,
                                             defaults.MAX_SAMPLES_PER_PERIOD)
     max_points = validation.integer(max_points, "max_points", ContinuationError, 2, MAX_BRANCH_POINTS)
+    if max_step is not None:
+        max_step = validation.positive(max_step, "max_step", ContinuationError)
+    xtol = validation.positive(xtol, "xtol", ContinuationError)
     if plant is None:
         with open_plant(fmu_path) as own:
             return continue_limit_cycle(parameter, start, stop, amplitude=amplitude,
                                         forcing_frequency=forcing_frequency, plant=own, tol=tol,
-                                        samples_per_period=samples_per_period, max_points=max_points)
+                                        samples_per_period=samples_per_period, max_points=max_points,
+                                        max_step=max_step, xtol=xtol)
     began = time.perf_counter()
     problem = _Problem(plant, parameter, fixed, tol, samples_per_period)
     first = find_limit_cycle(*problem.forcing(start), plant=plant, tol=tol,
@@ -510,7 +522,8 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
     problem.periods += first.periods
     if not first.converged:
         raise ContinuationError(f"no converged limit cycle at {parameter} = {start!r} to start from")
-    branch = continue_fixed_points(problem, start, stop, first, max_points=max_points)
+    branch = continue_fixed_points(problem, start, stop, first, max_points=max_points,
+                                   max_step=max_step, xtol=xtol)
     nan = math.nan
     return dataclasses.replace(branch, amplitude=nan if parameter == "amplitude" else fixed,
                                forcing_frequency=fixed if parameter == "amplitude" else nan,
@@ -518,7 +531,8 @@ def continue_limit_cycle(parameter: str, start: float, stop: float, *,
 
 
 def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle, *,
-                          max_points: int = MAX_BRANCH_POINTS) -> Branch:
+                          max_points: int = MAX_BRANCH_POINTS, max_step: float | None = None,
+                          xtol: float = ZERO_XTOL) -> Branch:
     """The pseudo-arclength loop and the location of what lies along the branch, for any
     ``problem`` with the methods of the FMU's (``_Problem``): ``parameter`` (its name),
     ``valid(p)``, ``derivatives(x, p, central) -> (P(x), dP/dx, dP/dp)``,
@@ -530,7 +544,8 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
     parameter = problem.parameter
     span = abs(stop - start)
     direction = math.copysign(1.0, stop - start)
-    h, h_min, h_max = FIRST_STEP * span, MIN_STEP * span, MAX_STEP * span
+    h_max = MAX_STEP * span if max_step is None else min(max_step, MAX_STEP * span)
+    h, h_min = min(FIRST_STEP * span, h_max), min(MIN_STEP * span, h_max)
 
     x = np.array(first.initial_state)
     _, monodromy, d_parameter = problem.derivatives(x, start, central=True)
@@ -539,11 +554,18 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
     z = np.append(x, start)
     s = 0.0
     reached = False
+    rejected = 0
     while len(points) < max_points:
         corrected = _correct(problem, z + h * t, t)
         cycle = None
         if corrected is not None:
             z_new, iterations = corrected
+            cycle = problem.cycle(float(z_new[2]), z_new[:2])
+        elif t[2] != 0.0 and problem.valid(float(z[2] + h * math.copysign(1.0, t[2]))):
+            # the corrector failed (e.g. a cycle below the integrator's resolution, where the
+            # residual is noise): a natural-parameter step, fixed-p Newton from the last state
+            z_new = np.append(z[:2], z[2] + h * math.copysign(1.0, t[2]))
+            iterations = MAX_CORRECTOR_ITERATIONS
             cycle = problem.cycle(float(z_new[2]), z_new[:2])
         if cycle is not None and cycle.converged:
             x_new = np.array(cycle.initial_state)
@@ -552,10 +574,12 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
             t_new = _tangent(np.array(cycle.monodromy), d_parameter, t)
             turn = math.acos(max(-1.0, min(1.0, float(np.dot(t, t_new)))))
         if cycle is None or not cycle.converged or (turn > MAX_TURN and h > h_min):
-            if h <= h_min:
+            rejected += 1
+            if h <= h_min or rejected > MAX_REJECTED_STEPS:
                 break
             h = max(h_min, SHRINK * h)
             continue
+        rejected = 0
         p_new = float(z_new[2])
         if (p_new - stop) * direction >= 0.0:
             # past the end: the last point is solved at p = stop exactly (from the interpolation)
@@ -576,7 +600,7 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
         elif iterations >= SLOW_CORRECTOR:
             h = max(h_min, SHRINK * h)
     points_tuple = tuple(points)
-    zeros = _zeros(problem, points_tuple)
+    zeros = _zeros(problem, points_tuple, xtol)
     extrema = _extrema(problem, points_tuple)
     folds = _folds(points_tuple, problem)
     doublings = _period_doublings(problem, points_tuple)
