@@ -236,7 +236,7 @@ def small_figures(tmp_path_factory):
     """Figs. 9-12 at small resolutions in one folder: {number: what figure_N returned}."""
     tmp_path = tmp_path_factory.mktemp("figures")
     return tmp_path, {9: figures.figure_9(tmp_path, resolution=FIG9_SMALL, workers=1),
-                      10: figures.figure_10(tmp_path, resolution=4, workers=1),
+                      10: figures.figure_10(tmp_path, resolution=4),
                       11: figures.figure_11(tmp_path, amplitudes=(5.0, 20.0), periods=2),
                       12: figures.figure_12(tmp_path, amplitudes=(16.815794530024803,),
                                             periods=1)}

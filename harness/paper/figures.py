@@ -8,9 +8,9 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .. import defaults
+from .. import defaults, validation
 from ..analysis.limit_cycle import find_limit_cycle, sample_cycle, steady_path_pieces
-from ..errors import reports_os_errors
+from ..errors import InputError, reports_os_errors
 from ..fileio import atomic_path, atomic_paths
 from ..fmu.plant import open_plant
 from ..sweeps.closed_paths import closed_path_amplitudes
@@ -30,6 +30,9 @@ FIG9_RESOLUTION = (41, 40)
 #: Fig. 10: A in [0, 1000] at Omega = 15.5.
 FIG10_OMEGA = 15.5
 FIG10_MAX_AMPLITUDE = 1000.0
+#: The continued branch of Fig. 10 starts here [N m] (A = 0 is the rest point, where the
+#: branch's tangent is degenerate: the yaw rate's multiplier is exactly 1).
+FIG10_MIN_AMPLITUDE = 0.1
 #: Fig. 11 amplitudes at Omega = 1 and the periods shown after the 4 T transient.
 FIG11_AMPLITUDES = (5.0, 10.0, 16.82, 20.0)
 FIG11_SETTLE_PERIODS = defaults.TRANSIENT_PERIODS
@@ -43,16 +46,6 @@ FIG11_PLOT_POINTS = 100_000
 def _finite_max(values: Iterable[float]) -> float | None:
     finite = [v for v in values if math.isfinite(v)]
     return max(finite) if finite else None
-
-
-def _sign_changes(xs: Sequence[float], ys: Sequence[float]) -> list[float]:
-    """Linear-interpolated zero crossings of ys(xs) (a coarse locator for the summaries)."""
-    out = []
-    for k in range(len(xs) - 1):
-        y0, y1 = ys[k], ys[k + 1]
-        if math.isfinite(y0) and math.isfinite(y1) and y0 * y1 < 0.0:
-            out.append(float(xs[k] - y0 * (xs[k + 1] - xs[k]) / (y1 - y0)))
-    return out
 
 
 @reports_os_errors
@@ -82,27 +75,39 @@ def figure_9(out_dir: str | Path, resolution: tuple[int, int] = FIG9_RESOLUTION,
 
 
 @reports_os_errors
-def figure_10(out_dir: str | Path, resolution: int = 201, *, fmu_path: str | Path | None = None,
-              workers: int | None = None, progress: bool = False) -> dict:
-    """Fig. 10: u_0 and signed v_net over A in [0, 1000] at Omega = 15.5 (``resolution`` points).
+def figure_10(out_dir: str | Path, resolution: int = 201, *,
+              fmu_path: str | Path | None = None) -> dict:
+    """Fig. 10: u_0 and v_net over A in [FIG10_MIN_AMPLITUDE, 1000] N m at Omega = 15.5 rad/s,
+    the exact curves of the continued branch of limit cycles
+    (:func:`harness.analysis.continuation.continue_limit_cycle`, its arclength steps at most
+    ``1000 / (resolution - 1)``).
 
-    Writes ``figure_10.csv`` and ``figure_10.png``; reports whether u_0 increases
-    monotonically with A (the paper says it does) and where v_net changes sign.
+    Writes ``figure_10.csv`` (the branch, one row per point) and ``figure_10.png``; reports
+    whether u_0 increases monotonically with A (the paper says it does), the zeros of the
+    signed v_net (located to 1e-11 in A) and the extrema of v_net (Newton's ``dv/ds = 0``).
     """
+    from ..analysis.continuation import branch_csv, continue_limit_cycle
+    from .plots import plot_branch
+
+    resolution = validation.integer(resolution, "resolution", InputError, 2)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    grid = SweepGrid(tuple(np.linspace(0.0, FIG10_MAX_AMPLITUDE, resolution)), (FIG10_OMEGA,))
-    result = run_sweep(grid, out / "figure_10.csv", workers=workers, fmu_path=fmu_path, overwrite=True,
-                       progress=progress)
-    plot_sweep(result, out / "figure_10.png", "Fig. 10: $\\Omega$ = 15.5 rad/s")
-    u0, vnet = masked(result, "u0")[:, 0], masked(result, "vnet")[:, 0]
-    finite = np.isfinite(u0)
+    branch = continue_limit_cycle("amplitude", FIG10_MIN_AMPLITUDE, FIG10_MAX_AMPLITUDE,
+                                  forcing_frequency=FIG10_OMEGA, fmu_path=fmu_path,
+                                  max_step=FIG10_MAX_AMPLITUDE / (resolution - 1))
+    with atomic_paths([out / "figure_10.csv", out / "figure_10.png"]) as (csv_temporary, png_temporary):
+        Path(csv_temporary).write_text(branch_csv(branch))
+        plot_branch(branch, png_temporary, with_u0=True,
+                    title="Fig. 10: $\\Omega$ = 15.5 rad/s (continuation)")
+    u0 = np.array([p.u0 for p in branch.points])
+    last = branch.points[-1]
     return {"png": str(out / "figure_10.png"), "csv": str(out / "figure_10.csv"),
-            "points": grid.size, "failed": result.failed,
-            "u0_monotonic": bool(np.all(np.diff(u0[finite]) > 0.0)),
-            "u0_at_max_amplitude": float(u0[-1]), "vnet_at_max_amplitude": float(vnet[-1]),
-            "vnet_sign_changes_near": _sign_changes(grid.amplitudes, list(vnet)),
-            "wall_time_s": result.wall_time}
+            "points": len(branch.points), "failed": 0 if branch.reached_stop else 1,
+            "u0_monotonic": bool(np.all(np.diff(u0) > 0.0)),
+            "u0_at_max_amplitude": float(last.u0), "vnet_at_max_amplitude": float(last.vnet_signed),
+            "vnet_sign_changes_near": [z.parameter for z in branch.vnet_zeros],
+            "vnet_extrema": [[e.parameter, e.vnet] for e in branch.vnet_extrema],
+            "wall_time_s": branch.wall_time}
 
 
 def _write_rows(stream, block: np.ndarray) -> None:

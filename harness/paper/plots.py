@@ -223,15 +223,21 @@ def plot_paths(paths: Sequence[tuple[str, np.ndarray, np.ndarray]], png_path: Pa
     plt.close(fig)
 
 
-def plot_branch(branch, png_path: str | Path) -> Path:
+def plot_branch(branch, png_path: str | Path, *, with_u0: bool = False, title: str | None = None) -> Path:
     """A continued branch (:class:`harness.analysis.continuation.Branch`): v_net (12) and the
-    signed v_net [m/s], and the largest Floquet multiplier |mu|, against the parameter; the
-    located zeros, extrema, folds and period doublings marked."""
+    signed v_net [m/s] (and u_0 [m/s] first if ``with_u0``: Fig. 10), and the largest Floquet
+    multiplier |mu|, against the parameter; the located zeros, extrema, folds and period
+    doublings marked."""
     p = np.array([q.parameter for q in branch.points])
     name = "A (N m)" if branch.parameter == "amplitude" else "$\\Omega$ (rad/s)"
     fixed = (f"$\\Omega$ = {branch.forcing_frequency:g} rad/s" if branch.parameter == "amplitude"
              else f"A = {branch.amplitude:g} N m")
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.4), sharex=True)
+    if with_u0:
+        fig, (first, top, bottom) = plt.subplots(3, 1, figsize=(7.5, 8.6), sharex=True)
+        first.plot(p, [q.u0 for q in branch.points], lw=1.4, color="C0")
+        first.set(ylabel="$u_0$ (m/s)", title=title or "")
+    else:
+        fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.4), sharex=True)
     top.plot(p, [q.vnet for q in branch.points], lw=1.4, label="$v_{net}$ (12)")
     top.plot(p, [q.vnet_signed for q in branch.points], lw=1.0, ls="--", label="signed $v_{net}$")
     top.axhline(0.0, color="0.6", lw=0.6)
@@ -241,7 +247,8 @@ def plot_branch(branch, png_path: str | Path) -> Path:
     if branch.vnet_extrema:
         top.plot([e.parameter for e in branch.vnet_extrema], [e.vnet for e in branch.vnet_extrema],
                  "^", color="C2", ms=6, label="extrema of $v_{net}$")
-    top.set(ylabel="$v_{net}$ (m/s)", title=f"Continuation of the limit cycle, {fixed}")
+    top.set(ylabel="$v_{net}$ (m/s)",
+            title="" if with_u0 else (title or f"Continuation of the limit cycle, {fixed}"))
     top.legend(fontsize=8, loc="best")
     bottom.semilogy(p, [q.max_multiplier for q in branch.points], lw=1.2, color="C4")
     for event, marker, label in ((branch.folds, "s", "fold"), (branch.period_doublings, "D", "period doubling")):

@@ -70,15 +70,18 @@ QUANTITIES: dict[str, Quantity] = {
     "fig9.vnet_min": _Q("smallest signed v_net over the Fig. 9 grid", "m/s"),
     "fig9.wall_time_s": _Q("wall time of the Fig. 9 sweep", "s"),
     "fig9.max_multiplier": _Q("largest Floquet multiplier |μ| over the Fig. 9 grid", "1"),
-    "fig10.points": _Q("amplitudes of Fig. 10 (Ω = 15.5 rad/s)", "count"),
-    "fig10.failed": _Q("points of Fig. 10 whose shooting did not converge", "count"),
+    "fig10.points": _Q("branch points of Fig. 10's continuation (Ω = 15.5 rad/s)", "count"),
+    "fig10.failed": _Q("1 if Fig. 10's continued branch stopped before A = 1000 N m, else 0",
+                       "count"),
     "fig10.u0_monotonic": _Q("u₀ increases with A along Fig. 10 (the paper says it does)",
                              "yes/no"),
     "fig10.u0_at_max_amplitude": _Q("u₀ at A = 1000 N m, Ω = 15.5 rad/s", "m/s"),
     "fig10.vnet_at_max_amplitude": _Q("signed v_net at A = 1000 N m, Ω = 15.5 rad/s", "m/s"),
     "fig10.vnet_sign_changes_near": _Q("amplitudes where the signed v_net of Fig. 10 changes "
-                                       "sign (grid interpolation)", "N m"),
-    "fig10.wall_time_s": _Q("wall time of the Fig. 10 sweep", "s"),
+                                       "sign (zeros on the continued branch, to 1e-11 N m)", "N m"),
+    "fig10.vnet_extrema": _Q("[A, v_net] at the extrema of v_net (12) along the continued "
+                             "branch of Fig. 10 (dv_net/ds = 0)", "N m, m/s"),
+    "fig10.wall_time_s": _Q("wall time of the Fig. 10 continuation", "s"),
     "fig12.amplitudes": _Q("amplitudes of the closed paths at Ω = 1 rad/s", "N m"),
     "wall_time_s": _Q("wall time of the whole reproduction", "s"),
 }
