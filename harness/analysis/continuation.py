@@ -216,6 +216,13 @@ class _Problem:
         self.periods += periods
         return image, monodromy, d_parameter
 
+    def parameter_derivative(self, x: NDArray[np.float64], p: float) -> NDArray[np.float64]:
+        """``dP/dp`` by central differences (2 periods)."""
+        _, _, d_parameter, periods = period_map_derivatives(
+            self.plant, *self.forcing(p), x, self.parameter, with_monodromy=False)
+        self.periods += periods
+        return d_parameter
+
     def cycle(self, p: float, guess: Sequence[float]) -> LimitCycle:
         cycle = cycle_from(self.plant, *self.forcing(p), guess, tol=self.tol,
                            samples_per_period=self.samples)
@@ -536,6 +543,7 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
     """The pseudo-arclength loop and the location of what lies along the branch, for any
     ``problem`` with the methods of the FMU's (``_Problem``): ``parameter`` (its name),
     ``valid(p)``, ``derivatives(x, p, central) -> (P(x), dP/dx, dP/dp)``,
+    ``parameter_derivative(x, p) -> dP/dp``, a ``tol``,
     ``cycle(p, guess) -> LimitCycle`` (Newton at fixed ``p``, with multipliers, monodromy and
     measures) and a ``periods`` counter; ``first`` is the converged orbit at ``start``.
     (:func:`continue_limit_cycle` is this over the FMU's period map; a closed-form map tests
@@ -570,7 +578,7 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
         if cycle is not None and cycle.converged:
             x_new = np.array(cycle.initial_state)
             z_new = np.append(x_new, z_new[2])
-            _, _, d_parameter = problem.derivatives(x_new, float(z_new[2]), central=True)
+            d_parameter = problem.parameter_derivative(x_new, float(z_new[2]))
             t_new = _tangent(np.array(cycle.monodromy), d_parameter, t)
             turn = math.acos(max(-1.0, min(1.0, float(np.dot(t, t_new)))))
         if cycle is None or not cycle.converged or (turn > MAX_TURN and h > h_min):
@@ -586,7 +594,7 @@ def continue_fixed_points(problem, start: float, stop: float, first: LimitCycle,
             end = problem.cycle(stop, _guess(points[-1], _point(cycle, p_new, 0.0, t_new, 0), stop))
             if end.converged:
                 x_end = np.array(end.initial_state)
-                _, _, d_parameter = problem.derivatives(x_end, stop, central=True)
+                d_parameter = problem.parameter_derivative(x_end, stop)
                 t_end = _tangent(np.array(end.monodromy), d_parameter, t)
                 s += float(np.linalg.norm(np.append(x_end, stop) - z))
                 points.append(_point(end, stop, s, t_end, iterations))

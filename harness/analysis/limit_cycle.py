@@ -796,21 +796,24 @@ def steady_path_pieces(amplitude: float, forcing_frequency: float, periods: int,
 
 def period_map_derivatives(plant: Plant, amplitude: float, forcing_frequency: float,
                            state: Sequence[float], parameter: str, *,
-                           central: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64],
-                                                          NDArray[np.float64], int]:
+                           central: bool = True, with_monodromy: bool = True,
+                           ) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None,
+                                      NDArray[np.float64], int]:
     """``P(x)``, ``dP/dx`` (the monodromy) and ``dP/dp`` through the FMU's period map.
 
     ``p`` is ``parameter``: ``"amplitude"`` (``A`` [N m]) or ``"forcing_frequency"``
     (``Omega`` [rad/s]; the period ``T = 2 pi / Omega`` moves with it).  Central
     differences (4 + 2 periods) when ``central``, else forward ones reusing ``P(x)``
-    (2 + 1).  Returns ``(P(x), dP/dx, dP/dp, periods integrated)``.
+    (2 + 1).  Returns ``(P(x), dP/dx, dP/dp, periods integrated)``; without
+    ``with_monodromy`` (a central ``dP/dp`` only, 2 periods) ``P(x)`` and ``dP/dx`` are None.
     """
     if parameter not in ("amplitude", "forcing_frequency"):
         raise LimitCycleError(f"parameter {parameter!r} is not 'amplitude' or 'forcing_frequency'")
     x = np.asarray(state, dtype=float)
     period_map = _PeriodMap(plant, amplitude, forcing_frequency)
-    image = period_map(x)
-    monodromy = (period_map.monodromy(x) if central
+    central = central or not with_monodromy
+    image = period_map(x) if with_monodromy else None
+    monodromy = (None if not with_monodromy else period_map.monodromy(x) if central
                  else period_map.forward_monodromy(x, image))
     value = amplitude if parameter == "amplitude" else forcing_frequency
     step = FD_RELATIVE_STEP * max(1.0, abs(value))

@@ -33,6 +33,9 @@ class FoldMap:
         image = np.array([x[0] + p - x[0] ** 2, 0.5 * x[1]])
         return image, np.array([[1.0 - 2.0 * x[0], 0.0], [0.0, 0.5]]), np.array([1.0, 0.0])
 
+    def parameter_derivative(self, x, p: float):
+        return np.array([1.0, 0.0])
+
     def cycle(self, p: float, guess) -> LimitCycle:
         x1 = float(guess[0])
         for _ in range(60):
