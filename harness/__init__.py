@@ -49,6 +49,8 @@ _EXPORTS = {
     "solve_harmonic_balance": "harness.analysis.harmonic_balance",
     "solve_feedforward": "harness.analysis.feedforward",
     "find_limit_cycle": "harness.analysis.limit_cycle",
+    "continue_limit_cycle": "harness.analysis.continuation",
+    "Branch": "harness.analysis.continuation",
     # motion (issue 19): paths, turning orbits, path following
     "PathError": "harness.errors", "polyline_path": "harness.motion.paths",
     "spline_path": "harness.motion.paths", "circle_path": "harness.motion.paths",

@@ -238,8 +238,16 @@ def plot_branch(branch, png_path: str | Path, *, with_u0: bool = False, title: s
         first.set(ylabel="$u_0$ (m/s)", title=title or "")
     else:
         fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.4), sharex=True)
-    top.plot(p, [q.vnet for q in branch.points], lw=1.4, label="$v_{net}$ (12)")
-    top.plot(p, [q.vnet_signed for q in branch.points], lw=1.0, ls="--", label="signed $v_{net}$")
+    # the located zeros and extrema are points of the branch too: drawn in their place
+    curve = sorted([(q.parameter, q.vnet, q.vnet_signed) for q in branch.points]
+                   + [(z.parameter, z.vnet, 0.0) for z in branch.vnet_zeros]
+                   + [(e.parameter, e.vnet, e.vnet_signed) for e in branch.vnet_extrema])
+    if not any(q.tangent[2] * branch.points[0].tangent[2] <= 0.0 for q in branch.points):
+        cp, cv, cs = (np.array(c) for c in zip(*curve))
+    else:   # a branch with a fold: in arclength order, the branch points alone
+        cp, cv, cs = p, [q.vnet for q in branch.points], [q.vnet_signed for q in branch.points]
+    top.plot(cp, cv, lw=1.4, label="$v_{net}$ (12)")
+    top.plot(cp, cs, lw=1.0, ls="--", label="signed $v_{net}$")
     top.axhline(0.0, color="0.6", lw=0.6)
     if branch.vnet_zeros:
         top.plot([z.parameter for z in branch.vnet_zeros], [0.0] * len(branch.vnet_zeros), "o",
