@@ -161,6 +161,8 @@ COMMANDS = {
     "feedforward": ["feedforward", "--vnet", "0.2", "--omega", "1"],
     "sweep": ["sweep", "--amplitude", "1,2", "--omega", "1", "--workers", "1", "--out", "{out}"],
     "closed-paths": ["closed-paths", "--omega", "1", "--max-amplitude", "20"],
+    "continue": ["continue", "--parameter", "amplitude", "--from", "2", "--to", "2.5", "--omega", "1",
+                 "--out", "{out}"],
     "paths": ["paths", "--omega", "1", "--amplitude", "5", "--out", "{out}"],
     "regression": ["regression", "--scenario", "open_loop_A2"],
     "bench": ["bench", "--repeats", "1", "--no-sweep"],
