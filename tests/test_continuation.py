@@ -96,19 +96,23 @@ def test_folds_and_period_doublings_are_located_on_a_map_that_has_them():
 
 
 def test_an_existing_result_is_refused_without_overwrite(tmp_path):
+    """An earlier DIR/continuation.png (either file) is refused before any work, unchanged;
+    --overwrite replaces it by the branch's real PNG, with its CSV."""
     args = ("--parameter", "amplitude", "--from", "2", "--to", "2.5", "--omega", "1")
-    _continue(tmp_path, *args)
-    csv_path, png_path = tmp_path / "out" / "continuation.csv", tmp_path / "out" / "continuation.png"
-    assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    before = (csv_path.read_bytes(), png_path.read_bytes())
+    out = tmp_path / "out"
+    out.mkdir()
+    png_path = out / "continuation.png"
+    png_path.write_bytes(b"an earlier result")
     proc = sleigh("continue", *args, "--out", "out", "--json", cwd=tmp_path)
     assert proc.returncode == 2 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "continuation.csv exists" in lines[0] and "--overwrite" in lines[0]
-    assert (csv_path.read_bytes(), png_path.read_bytes()) == before
+    assert len(lines) == 1 and "continuation.png exists" in lines[0] and "--overwrite" in lines[0]
+    assert png_path.read_bytes() == b"an earlier result" and list(out.iterdir()) == [png_path]
     proc = sleigh("continue", *args, "--out", "out", "--overwrite", "--json", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["continuation.csv", "continuation.png"]
+    assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in out.iterdir()) == ["continuation.csv", "continuation.png"]
+    assert (out / "continuation.csv").read_text().startswith(",".join(CSV_COLUMNS) + "\n")
 
 
 @pytest.mark.parametrize("args, named", [
