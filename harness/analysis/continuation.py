@@ -33,6 +33,11 @@ Between branch points:
   crosses +1); located on the cubic Hermite interpolant of ``p(s)``;
 * **period doublings**: a real multiplier crosses -1, i.e. ``det(M + I)`` changes sign;
   located by Brent's method on ``det(M + I)`` at fixed ``p``.
+
+Why this module is long: the predictor-corrector loop and the four locators (zeros, extrema,
+folds, period doublings) share the branch points, the problem interface and the corrector
+(the fold locator re-runs it along a chord); the branch's CSV and PNG writer is its last
+section.
 """
 from __future__ import annotations
 
