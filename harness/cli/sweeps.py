@@ -138,9 +138,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("closed-paths", help="amplitudes where the signed v_net vanishes (Fig. 12)")
     p.add_argument("--omega", type=positive_float, required=True, help="Omega, rad/s")
     p.add_argument("--max-amplitude", type=positive_float, default=defaults.CLOSED_PATH_MAX_AMPLITUDE,
-                   help="search A in (0, max], N m")
+                   help="search A in [max / N, max], N m (N: --grid-points)")
     p.add_argument("--grid-points", type=capped_int(defaults.MAX_CLOSED_PATH_GRID, 2), default=None,
-                   help="bracketing grid points (default: one per N m, at least 40)")
+                   help="the search starts at A = max / N (default N: one per N m, at least 40); "
+                        "the branch is continued from there")
     add_fmu_option(p)
     add_json_option(p)
     p.set_defaults(handler=_closed_paths)

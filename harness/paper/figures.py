@@ -199,7 +199,7 @@ def figure_12(out_dir: str | Path, forcing_frequency: float = 1.0,
                      if forcing_frequency == 1.0 and k < len(PAPER_CLOSED_PATH_AMPLITUDES) else None)
             result[f"closed_path_{k + 1}"] = {"ours": a, "paper": paper,
                                               "note": "zero of the signed v_net, Omega = "
-                                                      f"{forcing_frequency:g} (Brent, 1e-7 in A)"}
+                                                      f"{forcing_frequency:g} (continuation, Brent to 1e-11 in A)"}
             result[f"vnet_at_closed_path_{k + 1}"] = cycle.vnet
     result["amplitudes"] = list(found)
     _write_long_csv(out / csv_name, ("A", defaults.TIME_COLUMN, "x", "y", "theta"), blocks)
