@@ -647,23 +647,31 @@ def branch_csv(branch: Branch) -> str:
     return "\n".join(lines) + "\n"
 
 
+def refuse_existing_branch(directory: str | Path) -> None:
+    """ContinuationError (one line) if ``directory`` is not a folder or already holds
+    ``continuation.csv`` or ``continuation.png`` (checked before any work without --overwrite)."""
+    from ..scenarios.spec import shown_path
+
+    out = Path(directory)
+    if out.exists() and not out.is_dir():
+        raise ContinuationError(f"--out {shown_path(out)} exists and is not a folder")
+    for path in (out / CSV_NAME, out / PNG_NAME):
+        if path.exists() or path.is_symlink():
+            raise ContinuationError(f"{shown_path(path)} exists; pass --overwrite to replace it")
+
+
 def write_branch(branch: Branch, directory: str | Path, *, overwrite: bool = False) -> list[Path]:
     """``DIR/continuation.csv`` and ``DIR/continuation.png``, committed together
     (:func:`harness.fileio.atomic_paths`); refused (ContinuationError) if either exists and
     ``overwrite`` is False."""
     from ..errors import reports_os_errors
     from ..fileio import atomic_paths
-    from ..scenarios.spec import shown_path
     from ..paper.plots import plot_branch
 
     out = Path(directory)
-    if out.exists() and not out.is_dir():
-        raise ContinuationError(f"--out {shown_path(out)} exists and is not a folder")
     paths = [out / CSV_NAME, out / PNG_NAME]
     if not overwrite:
-        for path in paths:
-            if path.exists() or path.is_symlink():
-                raise ContinuationError(f"{shown_path(path)} exists; pass --overwrite to replace it")
+        refuse_existing_branch(out)
 
     @reports_os_errors
     def write() -> list[Path]:
@@ -676,4 +684,4 @@ def write_branch(branch: Branch, directory: str | Path, *, overwrite: bool = Fal
     return write()
 
 
-__all__ += ["write_branch", "branch_csv", "CSV_NAME", "PNG_NAME", "CSV_COLUMNS"]
+__all__ += ["write_branch", "refuse_existing_branch", "branch_csv", "CSV_NAME", "PNG_NAME", "CSV_COLUMNS"]

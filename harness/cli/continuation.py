@@ -18,15 +18,11 @@ from .main import ExitStatus, add_fmu_option, add_json_option, finite_float, pos
 
 
 def _continue(args: argparse.Namespace) -> dict[str, Any]:
-    from ..analysis.continuation import CSV_NAME, PNG_NAME, ContinuationError, continue_limit_cycle, \
-        write_branch
-    from ..scenarios.spec import shown_path
+    from ..analysis.continuation import continue_limit_cycle, refuse_existing_branch, write_branch
 
     out = Path(args.out)
     if not args.overwrite:
-        for path in (out / CSV_NAME, out / PNG_NAME):
-            if path.exists() or path.is_symlink():   # refused before the work, not after
-                raise ContinuationError(f"{shown_path(path)} exists; pass --overwrite to replace it")
+        refuse_existing_branch(out)   # before the work, not after
     branch = continue_limit_cycle(args.parameter, args.start, args.stop, amplitude=args.amplitude,
                                   forcing_frequency=args.omega, fmu_path=args.fmu)
     write_branch(branch, out, overwrite=args.overwrite)
