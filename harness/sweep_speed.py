@@ -31,6 +31,9 @@ Targets (issue 13): the sweep <= 2x the C loop per point; time linear and memory
 the points; Dask on 2 cores >= 80 % efficient on an idle machine.  Issue 20: the whole
 Fig. 9 grid on 1 worker <= 2x the floor, a median of <= 8 periods a point, 2-worker
 efficiency >= 90 %.
+
+Why this module is long: the three sweep benchmarks share the C compilation of a bench
+loop, the interleaved medians and the side-by-side table; apart, each would repeat them.
 """
 from __future__ import annotations
 
