@@ -15,7 +15,9 @@ Measured side by side in one process (median of ``repeats`` runs after one warm-
 * ``step``: the harness's cost per communication step (the closed-loop ``run_turn``
   divided by its number of steps, and a bare ``Plant.step`` + ``outputs`` loop) against
   a bare fmpy ``FMU2Slave.doStep`` loop on the same FMU, same step, same forcing.
-* ``sweep``: :func:`benchmark_fig9` (unless ``BenchConfig.sweep`` is False).
+* ``sweep_floor``: the whole Fig. 9 grid by the harness's sweep on 1 and 2 workers against
+  the C floor of the best shooting algorithm (:func:`harness.sweep_speed.sweep_against_floor`;
+  unless ``BenchConfig.sweep`` is False; ``BenchConfig.only_sweep``: nothing else).
 * ``sweep_vs_c``: the shooting per point against the same shooting in C
   (:mod:`harness.sweep_speed`); ``sweep_scaling`` and ``sweep_dask``: sweeps of 1k, 10k,
   100k points and Dask on 2 workers (only with ``BenchConfig.scaling_counts``, minutes).
@@ -26,14 +28,12 @@ from __future__ import annotations
 
 import bisect
 import math
-import os
 import shutil
 import statistics
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,8 +45,6 @@ from .fmu.archive import check_archive, unpack_fmu
 from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
 from .parameters import SleighParameters
 from .simulation.turn import TurnConfig, run_turn
-from .sweeps.run import run_sweep
-from .sweeps.spec import SweepGrid
 
 __all__ = ["ScipyTurn", "integrate_turn_scipy", "BenchConfig", "run_benchmarks", "format_table"]
 
@@ -145,8 +143,12 @@ class BenchConfig:
     Attributes:
         repeats: timed repetitions per measurement (median reported), >= 1.
         turn: the closed-loop scenario (amplitude fixed by :func:`run_benchmarks`).
-        sweep: also run :func:`benchmark_fig9`.
-        sweep_workers: worker counts passed to it.
+        sweep: also time the whole grid against the C floor
+            (:func:`harness.sweep_speed.sweep_against_floor`).
+        sweep_workers: worker counts of the harness's sweep.
+        sweep_amplitudes, sweep_omegas: its grid [N m], [rad/s] (default: Fig. 9's).
+        sweep_repeats: its interleaved timed runs (median), >= 2.
+        only_sweep: measure the sweep alone (``sleigh bench --sweep``).
         fmu_path: the FMU (default ``dist/ChaplyginSleigh.fmu``).
         shooting: also compare the shooting per point with the C loop
             (:func:`harness.sweep_speed.shooting_against_c`) on the Fig. 9 grid thinned to
@@ -165,6 +167,10 @@ class BenchConfig:
     shooting: bool = True
     shooting_resolution: tuple[int, int] = defaults.BENCH_SHOOTING_RESOLUTION
     scaling_counts: tuple[int, ...] = ()
+    sweep_amplitudes: tuple[float, ...] = tuple(np.linspace(0.0, 40.0, 41))
+    sweep_omegas: tuple[float, ...] = tuple(np.linspace(0.5, 20.0, 40))
+    sweep_repeats: int = defaults.BENCH_SWEEP_REPEATS
+    only_sweep: bool = False
 
 
 def _timed(function: Callable[[], Any], repeats: int) -> tuple[list[float], Any]:
@@ -255,6 +261,8 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
     from .speed import check_reference_loops
     check_reference_loops()
     fmu_path = Path(config.fmu_path) if config.fmu_path is not None else default_fmu_path()
+    if config.only_sweep:
+        return {"repeats": config.sweep_repeats, "sweep_floor": _sweep_floor(config, fmu_path)}
     amplitude = config.turn.resolved_amplitude()
     turn_config = replace(config.turn, amplitude=amplitude)
     tolerances = Tolerances()
@@ -329,36 +337,24 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
         result["sweep_dask"] = dask_efficiency(
             min(max(config.scaling_counts), defaults.BENCH_DASK_POINTS), fmu_path=fmu_path)
     if config.sweep:
-        result["sweep"] = benchmark_fig9(workers_list=tuple(config.sweep_workers),
-                                         fmu_path=fmu_path)
+        result["sweep_floor"] = _sweep_floor(config, fmu_path)
     return result
 
 
-def benchmark_fig9(workers_list: Sequence[int] = (1, 2), *,
-                   fmu_path: str | Path | None = None,
-                   resolution: tuple[int, int] = (41, 40)) -> dict:
-    """Wall time of the full Fig. 9 grid (A = 0:40:41, Omega = 0.5:20:40, 1640 points)
-    for each worker count (pool start-up included), points per second, and whether the
-    CSVs are identical across worker counts.  Target: the whole grid in <= 10 s on 2 cores.
-    ``resolution`` = (n_A, n_Omega) shrinks the grid (for tests)."""
-    grid = SweepGrid(tuple(np.linspace(0.0, 40.0, resolution[0])),
-                     tuple(np.linspace(0.5, 20.0, resolution[1])))
-    runs, texts = [], []
-    with tempfile.TemporaryDirectory(prefix=f"sleigh-bench-{os.getpid()}-") as tmp:
-        for n in workers_list:
-            path = Path(tmp) / f"sweep_{n}.csv"
-            result = run_sweep(grid, path, workers=n, fmu_path=fmu_path, progress=False)
-            texts.append(path.read_text())
-            runs.append({"workers": int(n), "wall_s": result.wall_time,
-                         "points_per_second": grid.size / result.wall_time,
-                         "failed": result.failed})
-    return {"points": grid.size, "runs": runs,
-            "identical_csv": all(t == texts[0] for t in texts),
-            "target_s": 10.0}
+def _sweep_floor(config: BenchConfig, fmu_path: Path) -> dict[str, Any]:
+    from .sweep_speed import sweep_against_floor
+
+    return sweep_against_floor(config.sweep_amplitudes, config.sweep_omegas,
+                               repeats=config.sweep_repeats,
+                               workers=tuple(config.sweep_workers), fmu_path=fmu_path)
 
 
 def format_table(result: dict[str, Any]) -> str:
     """A readable table of :func:`run_benchmarks`' result."""
+    if "turn" not in result:  # ``only_sweep``
+        from .sweep_speed import sweep_floor_table
+
+        return "\n".join(sweep_floor_table(result["sweep_floor"]))
     turn, step = result["turn"], result["step"]
     lines = [
         f"median of {result['repeats']} timed runs (after one warm-up)",
@@ -393,8 +389,8 @@ def format_table(result: dict[str, Any]) -> str:
 
         lines += [""] + sweep_speed_table(result.get("sweep_vs_c"), result.get("sweep_scaling"),
                                           result.get("sweep_dask"))
-    sweep = result.get("sweep")
-    if sweep is not None:
-        lines += ["", "Fig. 9 sweep (harness.bench.benchmark_fig9)"]
-        lines += [f"  {key}: {value}" for key, value in sweep.items()]
+    if "sweep_floor" in result:
+        from .sweep_speed import sweep_floor_table
+
+        lines += [""] + sweep_floor_table(result["sweep_floor"])
     return "\n".join(lines)

@@ -3,7 +3,6 @@ paper, a real Dask LocalCluster, an interrupted-and-resumed sweep, the CLI's err
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import signal
@@ -17,7 +16,6 @@ import numpy as np
 import pytest
 
 from harness.analysis.limit_cycle import find_limit_cycle
-from harness.bench import benchmark_fig9
 from harness.cli import main
 from harness.errors import SweepError
 from harness.fmu import open_plant
@@ -245,7 +243,7 @@ def small_figures(tmp_path_factory):
     """Figs. 9-12 at small resolutions in one folder: {number: what figure_N returned}."""
     tmp_path = tmp_path_factory.mktemp("figures")
     return tmp_path, {9: figures.figure_9(tmp_path, resolution=FIG9_SMALL, workers=1),
-                      10: figures.figure_10(tmp_path, resolution=4, workers=1),
+                      10: figures.figure_10(tmp_path, resolution=4),
                       11: figures.figure_11(tmp_path, amplitudes=(5.0, 20.0), periods=2),
                       12: figures.figure_12(tmp_path, amplitudes=(16.815794530024803,),
                                             periods=1)}
@@ -329,11 +327,3 @@ def test_cli_paths(tmp_path, capsys):
     assert len(result["closed_path_amplitudes"]) == 1
     for key in ("paths_png", "closed_paths_png"):
         assert Path(result[key]).is_file()
-
-
-def test_benchmark_reports_timings():
-    result = benchmark_fig9((1, 2), resolution=(3, 4))
-    assert result["points"] == 12 and result["identical_csv"] is True
-    assert [r["workers"] for r in result["runs"]] == [1, 2]
-    assert all(r["points_per_second"] > 0 and r["failed"] == 0 for r in result["runs"])
-    assert math.isfinite(result["runs"][1]["wall_s"])
