@@ -44,7 +44,7 @@ FMU3=dist/ChaplyginSleigh-fmi3.fmu
 # host layer (fmu/src/sleigh_host.c) and its own glue.
 CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c fmu/src/sleigh_host.c)
 CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
-CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h
+CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h fmu/controller/controller_parameters.h
               fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h)
 CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
 CTRL_FMU=dist/SleighController.fmu

@@ -29,6 +29,7 @@ DAMPING = 0.5         # c, N s/m
 
 # -- forcing and feedforward (Sections 3-5) -------------------------------------------------
 FORCING_FREQUENCY = 1.0   # Omega, rad/s
+MIN_FORCING_FREQUENCY = 1e-6  # rad/s, the controller FMU's least forcing_frequency
 HARMONICS = 1             # K harmonic pairs of the harmonic balance
 FEEDFORWARD_SIGN = -1     # branch of A; the paper's Section 5 uses the negative one
 TARGET_VNET = 0.2         # v_net, m/s (Section 5)

@@ -198,6 +198,11 @@ def test_fmu_state_and_serialisation_continue_bit_for_bit():
 def test_c_tables_agree_with_the_model_description():
     header = (ROOT / "fmu" / "controller" / "controller_variables.h").read_text()
     c_vr = {name.lower(): int(value) for name, value in re.findall(r"CVR_(\w+) = (\d+)", header)}
+    # The parameters' value references come from the parameter table.
+    table = (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text()
+    rows = re.findall(r"P\(arg, CVR_(\w+), (\d+),", table)
+    assert rows and not set(name.lower() for name, _ in rows) & set(c_vr)
+    c_vr.update({name.lower(): int(value) for name, value in rows})
     assert {k: v for k, v in c_vr.items() if k != "time"} == VR  # FMI 2.0 has no "time"
     root3 = ElementTree.parse(ROOT / "fmu" / "controller" / "fmi3" / "modelDescription.xml").getroot()
     vr3 = {v.get("name"): int(v.get("valueReference")) for v in root3.find("ModelVariables")}

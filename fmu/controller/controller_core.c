@@ -14,37 +14,25 @@
 
 void controller_default_parameters(ControllerParameters *p)
 {
-    p->forcing_amplitude = 0.0;
-    p->forcing_frequency = 1.0;
-    p->forcing_phase = 0.0;
-    p->law = LAW_INTEGRAL;
-    p->ki = 0.003;
-    p->kp = 0.12;
-    p->kd = 0.6;
-    p->torque_limit = HUGE_VAL;
-    p->turn_time = 150.0;
-    p->heading_before = 0.0;
-    p->heading_after = PI / 2.0;
-    p->communication_step = 0.05;
+#define DEFAULT(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
+    p->field = (CONTROLLER_CTYPE_##kind)(start);
+    CONTROLLER_PARAMETERS(DEFAULT, ~)
+#undef DEFAULT
 }
+
+/* Each rule of the table (controller_parameters.h) on a value. */
+#define RULE_FINITE(x) isfinite((double)(x))
+#define RULE_NONNEGATIVE(x) (isfinite((double)(x)) && (double)(x) >= 0.0)
+#define RULE_FREQUENCY(x) (isfinite((double)(x)) && (double)(x) >= CONTROLLER_MIN_FORCING_FREQUENCY)
+#define RULE_LIMIT(x) (!isnan((double)(x)) && (double)(x) > 0.0)
+#define RULE_LAW(x) ((x) >= LAW_NONE && (x) <= LAW_PD)
 
 const char *controller_check_parameters(const ControllerParameters *p)
 {
-    if (!isfinite(p->forcing_amplitude)) return "forcing_amplitude must be finite";
-    if (!(isfinite(p->forcing_frequency) && p->forcing_frequency >= CONTROLLER_MIN_FORCING_FREQUENCY))
-        return "forcing_frequency must be finite and >= 1e-6 rad/s";
-    if (!isfinite(p->forcing_phase)) return "forcing_phase must be finite";
-    if (p->law < LAW_NONE || p->law > LAW_PD) return "law must be 0 (none), 1 (integral) or 2 (PD)";
-    if (!(isfinite(p->ki) && p->ki >= 0.0)) return "ki must be finite and >= 0";
-    if (!(isfinite(p->kp) && p->kp >= 0.0)) return "kp must be finite and >= 0";
-    if (!(isfinite(p->kd) && p->kd >= 0.0)) return "kd must be finite and >= 0";
-    if (isnan(p->torque_limit) || !(p->torque_limit > 0.0))
-        return "torque_limit must be > 0 (INF for none)";
-    if (!isfinite(p->turn_time)) return "turn_time must be finite";
-    if (!isfinite(p->heading_before)) return "heading_before must be finite";
-    if (!isfinite(p->heading_after)) return "heading_after must be finite";
-    if (!(isfinite(p->communication_step) && p->communication_step >= 0.0))
-        return "communication_step must be finite and >= 0";
+#define CHECK(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
+    if (!RULE_##rule(p->field)) return name " must be " CONTROLLER_RULE_TEXT_##rule;
+    CONTROLLER_PARAMETERS(CHECK, ~)
+#undef CHECK
     /* Each valid alone, together they would overflow the law's arithmetic. */
     if (p->communication_step > 0.0 && !(p->communication_step * p->communication_step >= DBL_MIN))
         return "communication_step must be 0 or at least 1.5e-154 s (the output derivatives divide "

@@ -36,6 +36,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "controller_parameters.h"
+
 #define CONTROLLER_REANCHOR_INTERVAL 256u
 /* The smallest forcing frequency accepted, rad/s (a window 2 pi / Omega of 73 days): the
  * declared min of forcing_frequency in both XMLs.  Smaller values would let the window, and
@@ -44,13 +46,14 @@
 
 typedef enum { LAW_NONE = 0, LAW_INTEGRAL = 1, LAW_PD = 2 } ControllerLaw;
 
+/* The fields of the parameter table (controller_parameters.h), in its order. */
+#define CONTROLLER_PARAMETER_FIELD(arg, enum_, vr, name, field, kind, start, type, unit, min, \
+                                   max, rule, description)                                  \
+    CONTROLLER_CTYPE_##kind field;
 typedef struct {
-    double forcing_amplitude, forcing_frequency, forcing_phase;
-    int law;
-    double ki, kp, kd, torque_limit;
-    double turn_time, heading_before, heading_after;
-    double communication_step;
+    CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_FIELD, ~)
 } ControllerParameters;
+#undef CONTROLLER_PARAMETER_FIELD
 
 /* The running sum's position in the sample stream. */
 typedef struct {

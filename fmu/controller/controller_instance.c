@@ -90,24 +90,63 @@ static void ctrl_drop(SleighHost *h, void *payload)
     window_free(&((CtrlData *)payload)->window, h->release);
 }
 
-/* The serialised layout: 4 words (magic, version, phase, law), 15 doubles
- * (time, stop_time, theta, omega, the 11 real parameters), 4 counters
+/* The serialised layout: 3 + N_INTEGER_PARAMETERS words (magic, version,
+ * phase, the integer parameters: law), 4 + N_REAL_PARAMETERS doubles (time,
+ * stop_time, theta, omega, the 11 real parameters), the parameters in the
+ * order of the table (controller_parameters.h), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
  * then per stored sample t, v, s, w, host byte order; last, the checksum
  * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
  * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
  * initialization, 4 step, 8 terminated. */
-#define N_REAL_PARAMETERS 11
-#define HEADER_SIZE (4 * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8)
+#define N_REAL_PARAMETERS CONTROLLER_N_PARAMETERS_REAL
+#define N_INTEGER_PARAMETERS CONTROLLER_N_PARAMETERS_INTEGER
+#define N_WORDS (3 + N_INTEGER_PARAMETERS)
+#define HEADER_SIZE (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8)
 #define SAMPLE_SIZE (4 * 8)
 #define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
 
-static double *real_parameter(ControllerParameters *p, unsigned vr);
+/* The parameter of value reference vr of each kind, or NULL (from the table). */
+static double *real_parameter(ControllerParameters *p, unsigned vr)
+{
+#define ADDRESS_REAL_REAL(enum_, field) case enum_: return &p->field;
+#define ADDRESS_REAL_INTEGER(enum_, field)
+#define REAL_CASE(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule,   \
+                  description)                                                           \
+    ADDRESS_REAL_##kind(enum_, field)
+    switch (vr) {
+    CONTROLLER_PARAMETERS(REAL_CASE, ~)
+    default: return NULL;
+    }
+#undef REAL_CASE
+}
 
-static const unsigned REAL_PARAMETER_VRS[N_REAL_PARAMETERS] = {
-    CVR_FORCING_AMPLITUDE, CVR_FORCING_FREQUENCY, CVR_FORCING_PHASE, CVR_KI, CVR_KP, CVR_KD,
-    CVR_TORQUE_LIMIT, CVR_TURN_TIME, CVR_HEADING_BEFORE, CVR_HEADING_AFTER, CVR_COMMUNICATION_STEP};
+static int *integer_parameter(ControllerParameters *p, unsigned vr)
+{
+#define ADDRESS_INTEGER_REAL(enum_, field)
+#define ADDRESS_INTEGER_INTEGER(enum_, field) case enum_: return &p->field;
+#define INTEGER_CASE(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, \
+                     description)                                                         \
+    ADDRESS_INTEGER_##kind(enum_, field)
+    switch (vr) {
+    CONTROLLER_PARAMETERS(INTEGER_CASE, ~)
+    default: return NULL;
+    }
+#undef INTEGER_CASE
+}
+
+/* The value references of each kind in the table's (the serialised) order. */
+#define VR_OF_REAL_REAL(enum_) enum_,
+#define VR_OF_REAL_INTEGER(enum_)
+#define VR_OF_INTEGER_REAL(enum_)
+#define VR_OF_INTEGER_INTEGER(enum_) enum_,
+#define VR_OF(want, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
+    VR_OF_##want##_##kind(enum_)
+static const unsigned REAL_PARAMETER_VRS[N_REAL_PARAMETERS] = {CONTROLLER_PARAMETERS(VR_OF, REAL)};
+static const unsigned INTEGER_PARAMETER_VRS[N_INTEGER_PARAMETERS] = {
+    CONTROLLER_PARAMETERS(VR_OF, INTEGER)};
+#undef VR_OF
 
 static uint32_t phase_code(unsigned phase)
 {
@@ -163,7 +202,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     const CtrlData *s = (const CtrlData *)payload;
     const size_t needed = ctrl_serial_size(h, payload);
     unsigned char *const start = out;
-    uint32_t words[4];
+    uint32_t words[N_WORDS];
     uint64_t counters[4], k;
     double reals[4 + N_REAL_PARAMETERS], sums[4];
     ControllerParameters params;
@@ -176,7 +215,8 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     words[0] = h->dialect->state_magic;
     words[1] = STATE_VERSION;
     words[2] = phase_code(s->phase);
-    words[3] = (uint32_t)(int32_t)params.law;
+    for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+        words[3 + i] = (uint32_t)(int32_t)*integer_parameter(&params, INTEGER_PARAMETER_VRS[i]);
     reals[0] = s->time;
     reals[1] = s->stop_time;
     reals[2] = s->theta;
@@ -211,7 +251,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
                                 size_t size, void *payload)
 {
     CtrlData *s = (CtrlData *)payload;
-    uint32_t words[4];
+    uint32_t words[N_WORDS];
     uint64_t counters[4], stored, k;
     double reals[4 + N_REAL_PARAMETERS], sums[4], previous = -HUGE_VAL;
     const unsigned char *p = in, *samples;
@@ -238,7 +278,8 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
                                  (unsigned)words[2]);
     {
         ControllerParameters params;
-        params.law = (int)(int32_t)words[3];
+        for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+            *integer_parameter(&params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
         for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
         problem = controller_check_parameters(&params);
         if (problem != NULL) return sleigh_host_error(h, function, "serialized state: %s", problem);
@@ -291,7 +332,8 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     s->stop_time = reals[1];
     s->theta = reals[2];
     s->omega = reals[3];
-    s->params.law = (int)(int32_t)words[3];
+    for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+        *integer_parameter(&s->params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
     for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&s->params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
     return SLEIGH_OK;
 }
@@ -372,24 +414,6 @@ static SleighStatus discard_non_finite(CtrlInstance *c, const char *function, co
                     d->theta, d->omega, d->params.ki, d->params.kp, d->params.kd,
                     d->params.heading_before, d->params.heading_after, d->params.communication_step);
     return SLEIGH_DISCARD;
-}
-
-static double *real_parameter(ControllerParameters *p, unsigned vr)
-{
-    switch (vr) {
-    case CVR_FORCING_AMPLITUDE: return &p->forcing_amplitude;
-    case CVR_FORCING_FREQUENCY: return &p->forcing_frequency;
-    case CVR_FORCING_PHASE: return &p->forcing_phase;
-    case CVR_KI: return &p->ki;
-    case CVR_KP: return &p->kp;
-    case CVR_KD: return &p->kd;
-    case CVR_TORQUE_LIMIT: return &p->torque_limit;
-    case CVR_TURN_TIME: return &p->turn_time;
-    case CVR_HEADING_BEFORE: return &p->heading_before;
-    case CVR_HEADING_AFTER: return &p->heading_after;
-    case CVR_COMMUNICATION_STEP: return &p->communication_step;
-    default: return NULL;
-    }
 }
 
 static int is_output(unsigned vr) { return vr >= CVR_TAU && vr <= CVR_FEEDFORWARD_TORQUE; }
@@ -482,9 +506,11 @@ SleighStatus ctrl_get_integer(SleighHost *h, const char *function, const unsigne
     size_t i;
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
+    ControllerParameters scratch = c->d.params;
     for (i = 0; i < nvr; ++i)
-        if (vr[i] != CVR_LAW) return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
-    for (i = 0; i < nvr; ++i) value[i] = (int32_t)c->d.params.law;
+        if (integer_parameter(&scratch, vr[i]) == NULL)
+            return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
+    for (i = 0; i < nvr; ++i) value[i] = (int32_t)*integer_parameter(&scratch, vr[i]);
     return SLEIGH_OK;
 }
 
@@ -498,14 +524,19 @@ SleighStatus ctrl_set_integer(SleighHost *h, const char *function, const unsigne
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
     for (i = 0; i < nvr; ++i) {
-        if (vr[i] != CVR_LAW) return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
+        int *target = integer_parameter(&next, vr[i]);
+        if (target == NULL)
+            return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
         if (c->d.phase != PHASE_INSTANTIATED && c->d.phase != PHASE_INITIALIZATION)
-            return sleigh_host_error(h, function, "parameter law is fixed: it can only be set before "
-                                     "initialization ends");
-        next.law = (int)value[i];
+            return sleigh_host_error(h, function, "parameter %u is fixed: it can only be set before "
+                                     "initialization ends", vr[i]);
+        *target = (int)value[i];
     }
     problem = controller_check_parameters(&next);
-    if (problem != NULL) return sleigh_host_error(h, function, "%s, got %d", problem, next.law);
+    if (problem != NULL) {
+        if (nvr == 1) return sleigh_host_error(h, function, "%s, got %d", problem, (int)value[0]);
+        return sleigh_host_error(h, function, "%s", problem);
+    }
     c->d.params = next;
     c->outputs_valid = 0;
     return SLEIGH_OK;

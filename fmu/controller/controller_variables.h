@@ -1,7 +1,10 @@
 /* The controller's value references: the one C table (the model
- * descriptions use the same numbers; a test checks they agree). */
+ * descriptions use the same numbers; a test checks they agree); the
+ * parameters' come from the parameter table. */
 #ifndef CONTROLLER_VARIABLES_H
 #define CONTROLLER_VARIABLES_H
+
+#include "controller_parameters.h"
 
 enum {
     /* inputs */
@@ -13,19 +16,12 @@ enum {
     CVR_HEADING_TORQUE = 4,
     CVR_THETA_REFERENCE = 5,
     CVR_FEEDFORWARD_TORQUE = 6,
-    /* parameters (law is an integer) */
-    CVR_FORCING_AMPLITUDE = 10,
-    CVR_FORCING_FREQUENCY = 11,
-    CVR_FORCING_PHASE = 12,
-    CVR_LAW = 13,
-    CVR_KI = 14,
-    CVR_KP = 15,
-    CVR_KD = 16,
-    CVR_TORQUE_LIMIT = 17,
-    CVR_TURN_TIME = 18,
-    CVR_HEADING_BEFORE = 19,
-    CVR_HEADING_AFTER = 20,
-    CVR_COMMUNICATION_STEP = 21,
+    /* parameters: the table's (controller_parameters.h) */
+#define CONTROLLER_PARAMETER_VR(arg, enum_, vr, name, field, kind, start, type, unit, min, max, \
+                                rule, description)                                            \
+    enum_ = vr,
+    CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_VR, ~)
+#undef CONTROLLER_PARAMETER_VR
     /* the independent variable (FMI 3.0 only) */
     CVR_TIME = 1000
 };

@@ -271,7 +271,9 @@ def _parameters(reader: _Reader, base: SleighParameters) -> SleighParameters:
 
 
 def _forcing(reader: _Reader) -> ForcingSettings:
-    omega = reader.number("omega", defaults.FORCING_FREQUENCY, minimum=0.0, strictly=True)
+    # The controller's rule for forcing_frequency (fmu/controller/controller_parameters.h).
+    omega = reader.number("omega", defaults.FORCING_FREQUENCY,
+                          minimum=defaults.MIN_FORCING_FREQUENCY)
     has_vnet, has_amplitude = reader.has("vnet"), reader.has("amplitude")
     if has_vnet and has_amplitude:
         raise reader.fail("vnet", "give exactly one of vnet and amplitude, not both")

@@ -54,18 +54,18 @@
     <Float64 name="heading_torque" valueReference="4" causality="output" variability="continuous" declaredType="Torque" description="Heading-law torque T_I (clipped to +-torque_limit)"/>
     <Float64 name="theta_reference" valueReference="5" causality="output" variability="discrete" declaredType="Angle" description="Heading reference theta_r"/>
     <Float64 name="feedforward_torque" valueReference="6" causality="output" variability="continuous" declaredType="Torque" description="Feedforward A sin(Omega t + phase)"/>
-    <Float64 name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" declaredType="Torque" start="0" description="Feedforward amplitude A (computed by the harness)"/>
+    <Float64 name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" declaredType="Torque" start="0" description="Feedforward amplitude A (harmonic balance or exact, computed by the harness)"/>
     <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="1e-06" description="Forcing frequency Omega, at least 1e-6 rad/s; the window is T = 2 pi / Omega"/>
     <Float64 name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Feedforward phase"/>
     <Int32 name="law" valueReference="13" causality="parameter" variability="fixed" start="1" min="0" max="2" description="Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means"/>
     <Float64 name="ki" valueReference="14" causality="parameter" variability="fixed" declaredType="IntegralGain" start="0.003" min="0" description="Integral gain K_I (law 1)"/>
-    <Float64 name="kp" valueReference="15" causality="parameter" variability="fixed" declaredType="ProportionalGain" start="0.12" min="0" description="Proportional gain (law 2)"/>
-    <Float64 name="kd" valueReference="16" causality="parameter" variability="fixed" declaredType="DerivativeGain" start="0.6" min="0" description="Gain on the period-mean yaw rate (law 2)"/>
+    <Float64 name="kp" valueReference="15" causality="parameter" variability="fixed" declaredType="ProportionalGain" start="0.12" min="0" description="Proportional gain on theta_mean - theta_r (law 2)"/>
+    <Float64 name="kd" valueReference="16" causality="parameter" variability="fixed" declaredType="DerivativeGain" start="0.6" min="0" description="Gain on the period-mean yaw rate (theta(t) - theta(t-T))/T (law 2)"/>
     <Float64 name="torque_limit" valueReference="17" causality="parameter" variability="fixed" declaredType="Torque" start="INF" min="5e-324" description="|T_I| saturation, &gt; 0 (INF: none)"/>
     <Float64 name="turn_time" valueReference="18" causality="parameter" variability="fixed" declaredType="Time" start="150" description="Time the reference switches to heading_after"/>
     <Float64 name="heading_before" valueReference="19" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Reference before turn_time"/>
     <Float64 name="heading_after" valueReference="20" causality="parameter" variability="fixed" declaredType="Angle" start="1.5707963267948966" description="Reference from turn_time on"/>
-    <Float64 name="communication_step" valueReference="21" causality="parameter" variability="fixed" declaredType="Time" start="0.05" min="0" description="Step the output derivatives are built for; 0: exact Taylor derivatives of the feedforward"/>
+    <Float64 name="communication_step" valueReference="21" causality="parameter" variability="fixed" declaredType="Time" start="0.05" min="0" description="Step the output derivatives are built for (the grid of multiples of it with turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward"/>
   </ModelVariables>
 
   <ModelStructure>

@@ -1,0 +1,83 @@
+/*
+ * The one table of the controller's parameters, as fmu/src/sleigh_parameters.h is the
+ * plant's.  It generates the fields of ControllerParameters and their defaults
+ * (controller_core.[ch]), the per-parameter validation (controller_check_parameters; the
+ * checks that tie two parameters together follow it by hand), the value references
+ * (controller_variables.h), the get/set of each parameter and the order of the parameters
+ * in the serialised FMU state (controller_instance.c: the INTEGER rows as 32-bit words, then
+ * the REAL rows as doubles, each in the table's order).  tests/test_controller_parameter_table.py
+ * holds the parameter rows of both model descriptions against it attribute by attribute,
+ * and harness/defaults.py and the scenario reader's rules against its starts and rules.
+ *
+ * P(arg, enum, value reference, name, field, kind, start, declared type, unit, min, max,
+ *   rule, description)
+ * kind is REAL (double; Real / Float64) or INTEGER (int; Integer / Int32).  min and max are
+ * the XML's attributes ("" where absent; FMI's min is inclusive); rule is what
+ * fmi*ExitInitializationMode, the setters and deserialisation check:
+ *   FINITE       finite;
+ *   NONNEGATIVE  finite and >= 0 (min "0");
+ *   FREQUENCY    finite and >= CONTROLLER_MIN_FORCING_FREQUENCY (min "1e-06");
+ *   LIMIT        > 0, INF allowed (min "5e-324", the smallest positive double);
+ *   LAW          an integer 0, 1 or 2 (min "0", max "2").
+ * Every parameter is causality="parameter" variability="fixed" initial="exact".  arg is
+ * passed through to P unchanged.  The order is the serialised order (state format version
+ * 2): do not change it without a new format version.
+ */
+#ifndef CONTROLLER_PARAMETERS_H
+#define CONTROLLER_PARAMETERS_H
+
+#define CONTROLLER_PARAMETERS(P, arg)                                                         \
+    P(arg, CVR_FORCING_AMPLITUDE, 10, "forcing_amplitude", forcing_amplitude, REAL, 0.0,       \
+      "Torque", "N.m", "", "", FINITE,                                                        \
+      "Feedforward amplitude A (harmonic balance or exact, computed by the harness)")          \
+    P(arg, CVR_FORCING_FREQUENCY, 11, "forcing_frequency", forcing_frequency, REAL, 1.0,       \
+      "AngularVelocity", "rad/s", "1e-06", "", FREQUENCY,                                     \
+      "Forcing frequency Omega, at least 1e-6 rad/s; the window is T = 2 pi / Omega")          \
+    P(arg, CVR_FORCING_PHASE, 12, "forcing_phase", forcing_phase, REAL, 0.0, "Angle", "rad",   \
+      "", "", FINITE, "Feedforward phase")                                                    \
+    P(arg, CVR_LAW, 13, "law", law, INTEGER, 1, "", "", "0", "2", LAW,                         \
+      "Heading law: 0 none, 1 integral (25)-(26), 2 saturated PD on the period means")         \
+    P(arg, CVR_KI, 14, "ki", ki, REAL, 0.003, "IntegralGain", "N.m/(rad.s)", "0", "",          \
+      NONNEGATIVE, "Integral gain K_I (law 1)")                                               \
+    P(arg, CVR_KP, 15, "kp", kp, REAL, 0.12, "ProportionalGain", "N.m/rad", "0", "",           \
+      NONNEGATIVE, "Proportional gain on theta_mean - theta_r (law 2)")                       \
+    P(arg, CVR_KD, 16, "kd", kd, REAL, 0.6, "DerivativeGain", "N.m.s/rad", "0", "",            \
+      NONNEGATIVE, "Gain on the period-mean yaw rate (theta(t) - theta(t-T))/T (law 2)")       \
+    P(arg, CVR_TORQUE_LIMIT, 17, "torque_limit", torque_limit, REAL, HUGE_VAL, "Torque",       \
+      "N.m", "5e-324", "", LIMIT, "|T_I| saturation, > 0 (INF: none)")                        \
+    P(arg, CVR_TURN_TIME, 18, "turn_time", turn_time, REAL, 150.0, "Time", "s", "", "",        \
+      FINITE, "Time the reference switches to heading_after")                                 \
+    P(arg, CVR_HEADING_BEFORE, 19, "heading_before", heading_before, REAL, 0.0, "Angle",       \
+      "rad", "", "", FINITE, "Reference before turn_time")                                    \
+    P(arg, CVR_HEADING_AFTER, 20, "heading_after", heading_after, REAL, 1.5707963267948966,    \
+      "Angle", "rad", "", "", FINITE, "Reference from turn_time on")                          \
+    P(arg, CVR_COMMUNICATION_STEP, 21, "communication_step", communication_step, REAL, 0.05,   \
+      "Time", "s", "0", "", NONNEGATIVE,                                                      \
+      "Step the output derivatives are built for (the grid of multiples of it with "          \
+      "turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward")
+
+/* What each rule says in a refusal ("ki must be finite and >= 0"). */
+#define CONTROLLER_RULE_TEXT_FINITE "finite"
+#define CONTROLLER_RULE_TEXT_NONNEGATIVE "finite and >= 0"
+#define CONTROLLER_RULE_TEXT_FREQUENCY "finite and >= 1e-6 rad/s"
+#define CONTROLLER_RULE_TEXT_LIMIT "> 0 (INF for none)"
+#define CONTROLLER_RULE_TEXT_LAW "0 (none), 1 (integral) or 2 (PD)"
+
+/* The C type of each kind. */
+#define CONTROLLER_CTYPE_REAL double
+#define CONTROLLER_CTYPE_INTEGER int
+
+#define CONTROLLER_COUNT_REAL_REAL +1
+#define CONTROLLER_COUNT_REAL_INTEGER
+#define CONTROLLER_COUNT_INTEGER_REAL
+#define CONTROLLER_COUNT_INTEGER_INTEGER +1
+#define CONTROLLER_COUNT_ROW(kind, enum_, vr, name, field, k, start, type, unit, min, max, rule, \
+                             description)                                                     \
+    CONTROLLER_COUNT_##kind##_##k
+enum {
+    CONTROLLER_N_PARAMETERS_REAL = 0 CONTROLLER_PARAMETERS(CONTROLLER_COUNT_ROW, REAL),
+    CONTROLLER_N_PARAMETERS_INTEGER = 0 CONTROLLER_PARAMETERS(CONTROLLER_COUNT_ROW, INTEGER),
+    CONTROLLER_N_PARAMETERS = CONTROLLER_N_PARAMETERS_REAL + CONTROLLER_N_PARAMETERS_INTEGER
+};
+
+#endif
