@@ -114,6 +114,7 @@ TRUNCATION_WARNING = 0.01   # warn when the HB truncation estimate exceeds this 
 # -- scenario files (harness.scenarios, `sleigh run`) -----------------------------------
 PD_KP = 0.12                # kp, N m/rad, of the PD heading law
 PD_KD = 0.6                 # kd, N m s/rad
+MAX_NOISE_SEED = 2**31 - 1  # [disturbance] seed: the controller FMU's Int32 seed
 ACCEPTANCE_RADIUS = 1.0     # m, a waypoint is reached within this of the period-mean position
 RUN_OUT = "runs"            # `sleigh run` output folder
 ANIMATION_FRAMES = 200      # `sleigh run --animate`: at most this many frames per GIF

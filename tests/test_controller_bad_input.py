@@ -7,6 +7,7 @@ message" (docs/robustness.md is made from these lines)."""
 from __future__ import annotations
 
 import math
+import re
 import struct
 from ctypes import byref, c_char, c_int
 
@@ -18,6 +19,7 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
 
 from helpers.controller_host import (ERROR, GUID, OUTPUTS, VR, heading_signal,
                                      make_controller, status_of, unzipped)
+from helpers.paths import ROOT
 from helpers.state_format import sealed
 
 TURN = {"forcing_amplitude": -1.1403, "ki": 0.003}
@@ -221,17 +223,23 @@ def test_bad_fmu_states_are_refused():
         expect(host, "fmi2DeSerializeFMUstate wrong magic", lambda: deserialize(bytes(bad)), "magic")
         expect(host, "fmi2DeSerializeFMUstate truncated by one sample",
                lambda: deserialize(sealed(blob[:-40] + bytes(8))), "samples")
-        header = 16 + 15 * 8 + 32 + 32
+        # The words (magic, version, phase, the integer parameters) and the doubles (time,
+        # stop time, theta, omega, the real parameters) of fmu/controller/controller_parameters.h.
+        kinds = re.findall(r"P\(arg, CVR_\w+, \d+, \"\w+\", \w+, (REAL|INTEGER),",
+                           (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text())
+        words, doubles = 4 * (3 + kinds.count("INTEGER")), 8 * (4 + kinds.count("REAL"))
+        assert (words, doubles) == (4 * 5, 8 * 16)
+        header = words + doubles + 32 + 32
         bad = bytearray(blob)
         bad[header:header + 8] = struct.pack("d", math.nan)
         expect(host, "fmi2DeSerializeFMUstate a NaN sample time",
                lambda: deserialize(sealed(bad)), "sample")
         bad = bytearray(blob)
-        bad[16 + 15 * 8 + 16:16 + 15 * 8 + 24] = struct.pack("Q", 2**62)
+        bad[words + doubles + 16:words + doubles + 24] = struct.pack("Q", 2**62)
         expect(host, "fmi2DeSerializeFMUstate inconsistent sample counters",
                lambda: deserialize(sealed(bad)), "counters")
         bad = bytearray(blob)
-        bad[16 + 5 * 8:16 + 6 * 8] = struct.pack("d", -1.0)  # forcing_frequency (after 4 doubles, A)
+        bad[words + 5 * 8:words + 6 * 8] = struct.pack("d", -1.0)  # forcing_frequency (after 4 doubles, A)
         expect(host, "fmi2DeSerializeFMUstate an invalid parameter",
                lambda: deserialize(sealed(bad)), "forcing_frequency")
         bad = bytearray(blob)

@@ -28,14 +28,15 @@ RULES = {
     "FREQUENCY": lambda x: math.isfinite(x) and x >= 1e-6,
     "LIMIT": lambda x: not math.isnan(x) and x > 0.0,
     "LAW": lambda x: x in (0, 1, 2),
+    "SEED": lambda x: 0 <= x <= 2**31 - 1,
 }
 RULE_TEXT = {"FINITE": "finite", "NONNEGATIVE": "finite and >= 0",
              "FREQUENCY": "finite and >= 1e-6 rad/s", "LIMIT": "> 0 (INF for none)",
-             "LAW": "0 (none), 1 (integral) or 2 (PD)"}
+             "LAW": "0 (none), 1 (integral) or 2 (PD)", "SEED": "an integer >= 0"}
 #: The declared min and max of each rule (FMI's min is inclusive; 5e-324 is the smallest
 #: positive double).
 RULE_BOUNDS = {"FINITE": ("", ""), "NONNEGATIVE": ("0", ""), "FREQUENCY": ("1e-06", ""),
-               "LIMIT": ("5e-324", ""), "LAW": ("0", "2")}
+               "LIMIT": ("5e-324", ""), "LAW": ("0", "2"), "SEED": ("0", "2147483647")}
 #: Checks beyond a parameter's own rule (controller_check_parameters, by hand): the probe
 #: values they refuse although the rule accepts them.
 EXTRA_CHECKS = {("communication_step", 5e-324): "communication_step must be 0 or at least "
@@ -162,7 +163,7 @@ def test_the_fmu_refuses_what_the_table_refuses(table):
     from helpers.controller_host import ERROR, VR, make_controller, status_of
 
     bad = {"FINITE": math.nan, "NONNEGATIVE": -1e-300, "FREQUENCY": 9.99e-7, "LIMIT": 0.0,
-           "LAW": 3}
+           "LAW": 3, "SEED": -1}
     for row in table:
         host = make_controller(initialize=False)
         try:
@@ -223,7 +224,8 @@ def test_python_plant_rules_are_the_c_rules(plant_table):
 #: The scenario keys that become controller parameters: (table, key) -> parameter.
 SCENARIO_KEYS = {("forcing", "omega"): "forcing_frequency", ("heading", "ki"): "ki",
                  ("heading", "kp"): "kp", ("heading", "kd"): "kd",
-                 ("heading", "torque_limit"): "torque_limit"}
+                 ("heading", "torque_limit"): "torque_limit",
+                 ("disturbance", "torque_noise"): "torque_noise"}
 
 
 def _toml_number(value: float) -> str:
@@ -231,9 +233,12 @@ def _toml_number(value: float) -> str:
                                                     else repr(value))
 
 
-def _scenario_with(section: str, key: str, value: float) -> str:
+def _scenario_with(section: str, key: str, value: float | int) -> str:
     text = replaced("omega = 1.0\n", "") if key == "omega" else GOOD
-    return replaced(f"[{section}]\n", f"[{section}]\n{key} = {_toml_number(value)}\n", text)
+    if f"[{section}]\n" not in text:
+        text += f"\n[{section}]\n"
+    number = str(value) if isinstance(value, int) else _toml_number(value)
+    return replaced(f"[{section}]\n", f"[{section}]\n{key} = {number}\n", text)
 
 
 def test_the_scenario_reader_applies_the_c_rules(table, tmp_path):
@@ -258,6 +263,23 @@ def test_the_scenario_reader_applies_the_c_rules(table, tmp_path):
                     assert f"{section}.{key}: must be" in str(exc), (key, value, str(exc))
             else:
                 assert rule(value), (key, value)
+
+
+def test_the_scenario_reader_applies_the_c_seed_rule(table, tmp_path):
+    """disturbance.seed: an integer in the controller's Int32 range [0, 2^31 - 1]."""
+    from harness.errors import HarnessError
+    from harness.scenarios import load_scenario
+
+    rule = RULES[{r["name"]: r for r in table}["seed"]["rule"]]
+    for value in [-1, 0, 1, 2**31 - 1, 2**31, 2**62]:
+        path = tmp_path / "probe.toml"
+        path.write_text(_scenario_with("disturbance", "seed", value))
+        try:
+            load_scenario(path)
+        except HarnessError as exc:
+            assert not rule(value) and "disturbance.seed" in str(exc), (value, str(exc))
+        else:
+            assert rule(value), value
 
 
 def test_sleigh_run_refuses_a_frequency_the_controller_refuses(tmp_path):

@@ -26,6 +26,7 @@ void controller_default_parameters(ControllerParameters *p)
 #define RULE_FREQUENCY(x) (isfinite((double)(x)) && (double)(x) >= CONTROLLER_MIN_FORCING_FREQUENCY)
 #define RULE_LIMIT(x) (!isnan((double)(x)) && (double)(x) > 0.0)
 #define RULE_LAW(x) ((x) >= LAW_NONE && (x) <= LAW_PD)
+#define RULE_SEED(x) ((x) >= 0)
 
 const char *controller_check_parameters(const ControllerParameters *p)
 {
@@ -252,6 +253,25 @@ double controller_coming_step(const ControllerParameters *p, double t, double st
     return next - t;
 }
 
+/* ------------------------------------------------------------- the noise */
+
+uint64_t controller_splitmix64(uint64_t seed, uint64_t k)
+{
+    uint64_t z = seed + (k + 1u) * UINT64_C(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94D049BB133111EB);
+    return z ^ (z >> 31);
+}
+
+double controller_normal(uint64_t seed, uint64_t k)
+{
+    /* u1 in (0, 1] (its logarithm is finite), u2 in [0, 1), 53 bits each. */
+    const double unit = 1.0 / 9007199254740992.0; /* 2^-53 */
+    double u1 = (double)((controller_splitmix64(seed, 2u * k) >> 11) + 1u) * unit;
+    double u2 = (double)(controller_splitmix64(seed, 2u * k + 1u) >> 11) * unit;
+    return sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u2);
+}
+
 /* ------------------------------------------------------------- the law */
 
 static double reference(const ControllerParameters *p, double t)
@@ -306,7 +326,9 @@ void controller_evaluate(Window *w, const ControllerParameters *p, double t, dou
     }
     out->heading_torque = ti;
     out->feedforward_torque = f0;
-    out->tau = f0 + ti;
+    /* Draw w->n: the sample this evaluation is of (0 at the start time), held over its step. */
+    out->noise_torque = p->torque_noise * controller_normal((uint64_t)p->seed, w->n);
+    out->tau = f0 + ti + out->noise_torque;
     out->tau_rate = ff_rate + ti_rate;
     out->tau_accel = ff_accel + ti_accel;
 }

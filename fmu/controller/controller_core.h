@@ -10,7 +10,8 @@
  *   law 2: T_I = -kp (theta_bar - theta_r) - kd omega_bar,
  *          theta_bar = e/T of theta, omega_bar = (theta(t) - theta(t-T))/T;
  *   every law clipped to +-torque_limit (rate and acceleration 0 while clipped);
- *   tau = A sin(Omega t + phase) + T_I.
+ *   tau = A sin(Omega t + phase) + T_I + torque_noise z_k, z_k the k-th standard normal
+ *   draw of seed at communication point k, held over the step (derivatives 0).
  *
  * The window integral is exact for the sampled signal: between samples
  * theta is the cubic Hermite interpolant of (theta, omega = dtheta/dt);
@@ -75,6 +76,7 @@ typedef struct {
     double tau, tau_rate, tau_accel;
     double heading_torque, theta_mean, theta_reference;
     double feedforward_torque;
+    double noise_torque;
 } ControllerOutputs;
 
 typedef void *(*ControllerAllocate)(size_t n, size_t size);
@@ -108,6 +110,14 @@ void controller_commit(Window *w, const ControllerParameters *p, double t, doubl
 /* The coming communication step at t as the output derivatives assume it
  * (see above); 0 when communication_step is 0 or t is at the stop time. */
 double controller_coming_step(const ControllerParameters *p, double t, double stop_time);
+
+/* The torque noise (docs/scenarios.md, [disturbance]): output k of the splitmix64 stream
+ * of seed (Steele, Lea and Flood 2014: state seed + (k + 1) 0x9E3779B97F4A7C15, then its
+ * mixing function), and draw k of the standard normal, Box-Muller on outputs 2k and 2k + 1:
+ * u1 = ((s_2k >> 11) + 1) 2^-53, u2 = (s_2k+1 >> 11) 2^-53, z = sqrt(-2 ln u1) cos(2 pi u2).
+ * Draw k is held over the step from communication point k (0: the start time). */
+uint64_t controller_splitmix64(uint64_t seed, uint64_t k);
+double controller_normal(uint64_t seed, uint64_t k);
 
 /* Samples stored (base .. n - 1). */
 uint64_t window_stored(const Window *w);

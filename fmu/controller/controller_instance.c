@@ -7,7 +7,7 @@
 #include "controller_variables.h"
 
 #define CTRL(h) ((CtrlInstance *)(h))
-#define STATE_VERSION 2u /* 2: the checksum at the end */
+#define STATE_VERSION 3u /* 2: the checksum at the end; 3: torque_noise and seed */
 
 /* ------------------------------------------------------------- the data */
 
@@ -92,7 +92,7 @@ static void ctrl_drop(SleighHost *h, void *payload)
 
 /* The serialised layout: 3 + N_INTEGER_PARAMETERS words (magic, version,
  * phase, the integer parameters: law), 4 + N_REAL_PARAMETERS doubles (time,
- * stop_time, theta, omega, the 11 real parameters), the parameters in the
+ * stop_time, theta, omega, the 12 real parameters), the parameters in the
  * order of the table (controller_parameters.h), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
  * then per stored sample t, v, s, w, host byte order; last, the checksum
@@ -397,6 +397,7 @@ static const char *non_finite_output(const ControllerOutputs *o, int derivatives
     if (!isfinite(o->heading_torque)) return "heading_torque";
     if (!isfinite(o->theta_reference)) return "theta_reference";
     if (!isfinite(o->feedforward_torque)) return "feedforward_torque";
+    if (!isfinite(o->noise_torque)) return "noise_torque";
     if (derivatives && !isfinite(o->tau_rate)) return "the first derivative of tau";
     if (derivatives && !isfinite(o->tau_accel)) return "the second derivative of tau";
     return NULL;
@@ -416,7 +417,7 @@ static SleighStatus discard_non_finite(CtrlInstance *c, const char *function, co
     return SLEIGH_DISCARD;
 }
 
-static int is_output(unsigned vr) { return vr >= CVR_TAU && vr <= CVR_FEEDFORWARD_TORQUE; }
+static int is_output(unsigned vr) { return vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE; }
 
 static int is_input(unsigned vr) { return vr == CVR_THETA || vr == CVR_OMEGA; }
 
@@ -450,6 +451,7 @@ SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned v
         case CVR_HEADING_TORQUE: value[i] = o->heading_torque; break;
         case CVR_THETA_REFERENCE: value[i] = o->theta_reference; break;
         case CVR_FEEDFORWARD_TORQUE: value[i] = o->feedforward_torque; break;
+        case CVR_NOISE_TORQUE: value[i] = o->noise_torque; break;
         case CVR_TIME: value[i] = c->d.time; break;
         default: value[i] = *real_parameter(&c->d.params, vr[i]); break;
         }

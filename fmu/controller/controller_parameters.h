@@ -18,10 +18,11 @@
  *   NONNEGATIVE  finite and >= 0 (min "0");
  *   FREQUENCY    finite and >= CONTROLLER_MIN_FORCING_FREQUENCY (min "1e-06");
  *   LIMIT        > 0, INF allowed (min "5e-324", the smallest positive double);
- *   LAW          an integer 0, 1 or 2 (min "0", max "2").
+ *   LAW          an integer 0, 1 or 2 (min "0", max "2");
+ *   SEED         an integer >= 0 (min "0", max "2147483647", Int32's largest).
  * Every parameter is causality="parameter" variability="fixed" initial="exact".  arg is
  * passed through to P unchanged.  The order is the serialised order (state format version
- * 2): do not change it without a new format version.
+ * 3): do not change it without a new format version.
  */
 #ifndef CONTROLLER_PARAMETERS_H
 #define CONTROLLER_PARAMETERS_H
@@ -54,7 +55,13 @@
     P(arg, CVR_COMMUNICATION_STEP, 21, "communication_step", communication_step, REAL, 0.05,   \
       "Time", "s", "0", "", NONNEGATIVE,                                                      \
       "Step the output derivatives are built for (the grid of multiples of it with "          \
-      "turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward")
+      "turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward") \
+    P(arg, CVR_TORQUE_NOISE, 22, "torque_noise", torque_noise, REAL, 0.0, "Torque", "N.m", "0", \
+      "", NONNEGATIVE,                                                                        \
+      "Standard deviation of a Gaussian torque drawn at each communication point and held "   \
+      "over the step, added to tau")                                                          \
+    P(arg, CVR_SEED, 23, "seed", seed, INTEGER, 0, "", "", "0", "2147483647", SEED,           \
+      "Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)")
 
 /* What each rule says in a refusal ("ki must be finite and >= 0"). */
 #define CONTROLLER_RULE_TEXT_FINITE "finite"
@@ -62,6 +69,7 @@
 #define CONTROLLER_RULE_TEXT_FREQUENCY "finite and >= 1e-6 rad/s"
 #define CONTROLLER_RULE_TEXT_LIMIT "> 0 (INF for none)"
 #define CONTROLLER_RULE_TEXT_LAW "0 (none), 1 (integral) or 2 (PD)"
+#define CONTROLLER_RULE_TEXT_SEED "an integer >= 0"
 
 /* The C type of each kind. */
 #define CONTROLLER_CTYPE_REAL double

@@ -16,6 +16,7 @@ enum {
     CVR_HEADING_TORQUE = 4,
     CVR_THETA_REFERENCE = 5,
     CVR_FEEDFORWARD_TORQUE = 6,
+    CVR_NOISE_TORQUE = 7,
     /* parameters: the table's (controller_parameters.h) */
 #define CONTROLLER_PARAMETER_VR(arg, enum_, vr, name, field, kind, start, type, unit, min, max, \
                                 rule, description)                                            \

@@ -202,12 +202,15 @@ class _Reader:
             raise self.fail(key, f"must be {'>' if strictly else '>='} {minimum:g}, got {value!r}")
         return number
 
-    def integer(self, key: str, default: int, minimum: int = 0) -> int:
+    def integer(self, key: str, default: int, minimum: int = 0,
+                maximum: int | None = None) -> int:
         value = self.table.get(key, default)
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.fail(key, f"must be an integer, got {_show(value)}")
         if value < minimum:
             raise self.fail(key, f"must be >= {minimum}, got {value!r}")
+        if maximum is not None and value > maximum:
+            raise self.fail(key, f"must be <= {maximum}, got {value!r}")
         return value
 
     def string(self, key: str, default: str | None = None) -> str | None:
@@ -650,7 +653,7 @@ def parse_scenario(document: Mapping[str, Any], path: Path) -> Scenario:
         fmu=fmu_path,
         plant=plant, model=model, forcing=forcing, heading=heading,
         torque_noise=noise.number("torque_noise", 0.0, minimum=0.0),
-        seed=noise.integer("seed", 0), regression=regression, reference_path=path_settings,
+        seed=noise.integer("seed", 0, maximum=defaults.MAX_NOISE_SEED), regression=regression, reference_path=path_settings,
         plan=plan_settings)
 
 

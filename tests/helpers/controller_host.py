@@ -21,6 +21,8 @@ _ROOT = ElementTree.parse(MODEL_DESCRIPTION).getroot()
 VR = {v.get("name"): int(v.get("valueReference")) for v in _ROOT.iter("ScalarVariable")}
 GUID = _ROOT.get("guid")
 OUTPUTS = ["tau", "theta_mean", "heading_torque", "theta_reference", "feedforward_torque"]
+#: The Integer (FMI 3.0: Int32) parameters.
+INTEGERS = ("law", "seed")
 OK, ERROR = 0, 3
 _names = itertools.count()
 _unzipped: dict[Path, str] = {}
@@ -40,11 +42,12 @@ class ControllerHost:
     callbacks: object = None
 
     def set(self, **values: float) -> None:
-        reals = {k: v for k, v in values.items() if k != "law"}
+        reals = {k: v for k, v in values.items() if k not in INTEGERS}
         if reals:
             self.fmu.setReal([VR[k] for k in reals], [float(v) for v in reals.values()])
-        if "law" in values:
-            self.fmu.setInteger([VR["law"]], [int(values["law"])])
+        for name in INTEGERS:
+            if name in values:
+                self.fmu.setInteger([VR[name]], [int(values[name])])
 
     def get(self, *names: str) -> list[float]:
         return self.fmu.getReal([VR[n] for n in names])

@@ -7,7 +7,7 @@ import itertools
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 
-from .controller_host import GUID, VR
+from .controller_host import GUID, INTEGERS, VR
 
 ERROR = 3
 _names = itertools.count()
@@ -24,7 +24,7 @@ class Host3:
         if initialize:
             self.fmu.enterInitializationMode(startTime=0.0, stopTime=stop_time)
             for name, value in (parameters or {}).items():
-                if name == "law":
+                if name in INTEGERS:
                     self.fmu.setInt32([VR[name]], [int(value)])
                 else:
                     self.fmu.setFloat64([VR[name]], [float(value)])

@@ -66,6 +66,9 @@
     <!-- index 17 --><ScalarVariable name="heading_before" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Reference before turn_time"><Real declaredType="Angle" start="0"/></ScalarVariable>
     <!-- index 18 --><ScalarVariable name="heading_after" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Reference from turn_time on"><Real declaredType="Angle" start="1.5707963267948966"/></ScalarVariable>
     <!-- index 19 --><ScalarVariable name="communication_step" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Step the output derivatives are built for (the grid of multiples of it with turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward"><Real declaredType="Time" start="0.05" min="0"/></ScalarVariable>
+    <!-- index 20 --><ScalarVariable name="torque_noise" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of a Gaussian torque drawn at each communication point and held over the step, added to tau"><Real declaredType="Torque" start="0" min="0"/></ScalarVariable>
+    <!-- index 21 --><ScalarVariable name="seed" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)"><Integer start="0" min="0" max="2147483647"/></ScalarVariable>
+    <!-- index 22 --><ScalarVariable name="noise_torque" valueReference="7" causality="output" variability="discrete" initial="calculated" description="Torque noise torque_noise z_k (z_k the k-th standard normal draw of seed, k the communication point), held over the step"><Real declaredType="Torque"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -75,6 +78,7 @@
       <Unknown index="5" dependencies="1 2"/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -82,6 +86,7 @@
       <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
+      <Unknown index="22"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -54,6 +54,7 @@
     <Float64 name="heading_torque" valueReference="4" causality="output" variability="continuous" declaredType="Torque" description="Heading-law torque T_I (clipped to +-torque_limit)"/>
     <Float64 name="theta_reference" valueReference="5" causality="output" variability="discrete" declaredType="Angle" description="Heading reference theta_r"/>
     <Float64 name="feedforward_torque" valueReference="6" causality="output" variability="continuous" declaredType="Torque" description="Feedforward A sin(Omega t + phase)"/>
+    <Float64 name="noise_torque" valueReference="7" causality="output" variability="discrete" declaredType="Torque" description="Torque noise torque_noise z_k (z_k the k-th standard normal draw of seed, k the communication point), held over the step"/>
     <Float64 name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" declaredType="Torque" start="0" description="Feedforward amplitude A (harmonic balance or exact, computed by the harness)"/>
     <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="1e-06" description="Forcing frequency Omega, at least 1e-6 rad/s; the window is T = 2 pi / Omega"/>
     <Float64 name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Feedforward phase"/>
@@ -66,6 +67,8 @@
     <Float64 name="heading_before" valueReference="19" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Reference before turn_time"/>
     <Float64 name="heading_after" valueReference="20" causality="parameter" variability="fixed" declaredType="Angle" start="1.5707963267948966" description="Reference from turn_time on"/>
     <Float64 name="communication_step" valueReference="21" causality="parameter" variability="fixed" declaredType="Time" start="0.05" min="0" description="Step the output derivatives are built for (the grid of multiples of it with turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward"/>
+    <Float64 name="torque_noise" valueReference="22" causality="parameter" variability="fixed" declaredType="Torque" start="0" min="0" description="Standard deviation of a Gaussian torque drawn at each communication point and held over the step, added to tau"/>
+    <Int32 name="seed" valueReference="23" causality="parameter" variability="fixed" start="0" min="0" max="2147483647" description="Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)"/>
   </ModelVariables>
 
   <ModelStructure>
@@ -74,10 +77,12 @@
     <Output valueReference="4" dependencies="0 1"/>
     <Output valueReference="5" dependencies=""/>
     <Output valueReference="6" dependencies=""/>
+    <Output valueReference="7" dependencies=""/>
     <InitialUnknown valueReference="2"/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
     <InitialUnknown valueReference="6"/>
+    <InitialUnknown valueReference="7"/>
   </ModelStructure>
 </fmiModelDescription>
