@@ -228,8 +228,8 @@ def test_bad_fmu_states_are_refused():
         kinds = re.findall(r"P\(arg, CVR_\w+, \d+, \"\w+\", \w+, (REAL|INTEGER),",
                            (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text())
         words, doubles = 4 * (3 + kinds.count("INTEGER")), 8 * (4 + kinds.count("REAL"))
-        assert (words, doubles) == (4 * 5, 8 * 16)
-        header = words + doubles + 32 + 32
+        assert (words, doubles) == (4 * 5, 8 * 19)
+        header = words + doubles + 32 + 32 + 8 * 8  # counters, sums, x, y and the speed loop
         bad = bytearray(blob)
         bad[header:header + 8] = struct.pack("d", math.nan)
         expect(host, "fmi2DeSerializeFMUstate a NaN sample time",

@@ -24,18 +24,20 @@ FIELDS = ["vr", "name", "kind", "start", "type", "unit", "min", "max", "rule", "
 #: What each rule of the table says of a value (the header's comment, independently).
 RULES = {
     "FINITE": lambda x: math.isfinite(x),
+    "POSITIVE": lambda x: math.isfinite(x) and x > 0.0,
     "NONNEGATIVE": lambda x: math.isfinite(x) and x >= 0.0,
     "FREQUENCY": lambda x: math.isfinite(x) and x >= 1e-6,
     "LIMIT": lambda x: not math.isnan(x) and x > 0.0,
     "LAW": lambda x: x in (0, 1, 2),
     "SEED": lambda x: 0 <= x <= 2**31 - 1,
 }
-RULE_TEXT = {"FINITE": "finite", "NONNEGATIVE": "finite and >= 0",
+RULE_TEXT = {"FINITE": "finite", "NONNEGATIVE": "finite and >= 0", "POSITIVE": "finite and > 0",
              "FREQUENCY": "finite and >= 1e-6 rad/s", "LIMIT": "> 0 (INF for none)",
              "LAW": "0 (none), 1 (integral) or 2 (PD)", "SEED": "an integer >= 0"}
 #: The declared min and max of each rule (FMI's min is inclusive; 5e-324 is the smallest
 #: positive double).
-RULE_BOUNDS = {"FINITE": ("", ""), "NONNEGATIVE": ("0", ""), "FREQUENCY": ("1e-06", ""),
+RULE_BOUNDS = {"FINITE": ("", ""), "NONNEGATIVE": ("0", ""), "POSITIVE": ("5e-324", ""),
+               "FREQUENCY": ("1e-06", ""),
                "LIMIT": ("5e-324", ""), "LAW": ("0", "2"), "SEED": ("0", "2147483647")}
 #: Checks beyond a parameter's own rule (controller_check_parameters, by hand): the probe
 #: values they refuse although the rule accepts them.
@@ -162,7 +164,8 @@ def test_the_fmu_refuses_what_the_table_refuses(table):
     table's wording (the setter checks, so nothing is set)."""
     from helpers.controller_host import ERROR, VR, make_controller, status_of
 
-    bad = {"FINITE": math.nan, "NONNEGATIVE": -1e-300, "FREQUENCY": 9.99e-7, "LIMIT": 0.0,
+    bad = {"FINITE": math.nan, "NONNEGATIVE": -1e-300, "POSITIVE": 0.0, "FREQUENCY": 9.99e-7,
+           "LIMIT": 0.0,
            "LAW": 3, "SEED": -1}
     for row in table:
         host = make_controller(initialize=False)
@@ -225,7 +228,8 @@ def test_python_plant_rules_are_the_c_rules(plant_table):
 SCENARIO_KEYS = {("forcing", "omega"): "forcing_frequency", ("heading", "ki"): "ki",
                  ("heading", "kp"): "kp", ("heading", "kd"): "kd",
                  ("heading", "torque_limit"): "torque_limit",
-                 ("disturbance", "torque_noise"): "torque_noise"}
+                 ("disturbance", "torque_noise"): "torque_noise",
+                 ("forcing", "speed_gain"): "speed_gain", ("forcing", "speed_start"): "speed_start"}
 
 
 def _toml_number(value: float) -> str:

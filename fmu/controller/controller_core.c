@@ -27,6 +27,7 @@ void controller_default_parameters(ControllerParameters *p)
 #define RULE_LIMIT(x) (!isnan((double)(x)) && (double)(x) > 0.0)
 #define RULE_LAW(x) ((x) >= LAW_NONE && (x) <= LAW_PD)
 #define RULE_SEED(x) ((x) >= 0)
+#define RULE_POSITIVE(x) (isfinite((double)(x)) && (double)(x) > 0.0)
 
 const char *controller_check_parameters(const ControllerParameters *p)
 {
@@ -198,9 +199,10 @@ static WindowValue advance(Window *w, WindowCursor *c, double period, double t, 
     return out;
 }
 
-void controller_commit(Window *w, const ControllerParameters *p, double t, double theta,
-                       double omega)
+void controller_commit(Window *w, SpeedLoop *speed, const ControllerParameters *p, double t,
+                       double theta, double omega, double x, double y)
 {
+    *speed = speed_loop_after(speed, p, t, x, y);
     (void)advance(w, &w->cursor, controller_period(p), t, theta, omega);
     if (w->n == 0) {
         w->t0 = t;
@@ -272,6 +274,44 @@ double controller_normal(uint64_t seed, uint64_t k)
     return sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u2);
 }
 
+/* ------------------------------------------------------------- the speed loop */
+
+void speed_loop_init(SpeedLoop *s) { memset(s, 0, sizeof *s); }
+
+SpeedLoop speed_loop_after(const SpeedLoop *s, const ControllerParameters *p, double t, double x,
+                           double y)
+{
+    const double tolerance = CONTROLLER_SPEED_BOUNDARY_TOLERANCE, period = controller_period(p);
+    SpeedLoop next = *s;
+    int i;
+    if (!next.started) {
+        next.started = 1;
+        next.amplitude = p->forcing_amplitude;
+        next.next_boundary = period;
+        next.t0 = next.x0 = next.y0 = 0.0;
+    }
+    if (!(p->speed_gain > 0.0) || !(t >= next.next_boundary * (1.0 - tolerance))) return next;
+    {
+        double measured = hypot(x - next.x0, y - next.y0) / (t - next.t0);
+        if (t >= p->speed_start * (1.0 - tolerance)) {
+            double sign = p->forcing_amplitude < 0.0 ? -1.0 : 1.0;
+            double magnitude = fabs(next.amplitude) + p->speed_gain * (p->target_vnet - measured);
+            next.amplitude = sign * (magnitude > 0.0 ? magnitude : 0.0);
+        }
+    }
+    next.t0 = t;
+    next.x0 = x;
+    next.y0 = y;
+    /* The harness's sum of periods; far beyond it (a jump of many periods, or a period below
+     * the spacing of doubles at t) the first multiple after t. */
+    for (i = 0; i < 64 && next.next_boundary <= t * (1.0 + tolerance); ++i)
+        next.next_boundary += period;
+    if (next.next_boundary <= t * (1.0 + tolerance))
+        next.next_boundary = (floor(t * (1.0 + tolerance) / period) + 1.0) * period;
+    if (!(next.next_boundary > t)) next.next_boundary = HUGE_VAL; /* no later multiple: none */
+    return next;
+}
+
 /* ------------------------------------------------------------- the law */
 
 static double reference(const ControllerParameters *p, double t)
@@ -285,15 +325,17 @@ static double reference_integral(const ControllerParameters *p, double a, double
     return p->heading_before * (b - a) + (p->heading_after - p->heading_before) * (tail > 0.0 ? tail : 0.0);
 }
 
-void controller_evaluate(Window *w, const ControllerParameters *p, double t, double theta,
-                         double omega, double stop_time, ControllerOutputs *out)
+void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,
+                         double t, double theta, double omega, double x, double y,
+                         double stop_time, ControllerOutputs *out)
 {
+    const SpeedLoop loop = speed_loop_after(speed, p, t, x, y);
     WindowCursor scratch = w->cursor;
     double period = controller_period(p), start = t - period;
     WindowValue window = advance(w, &scratch, period, t, theta, omega);
     double h = controller_coming_step(p, t, stop_time), middle = 0.5 * h;
     double ti = 0.0, ti_rate = 0.0, ti_accel = 0.0, f0, ff_rate, ff_accel;
-    double a = p->forcing_amplitude, omega_f = p->forcing_frequency, phase = p->forcing_phase;
+    double a = loop.amplitude, omega_f = p->forcing_frequency, phase = p->forcing_phase;
 
     out->theta_mean = window.integral / period;
     out->theta_reference = reference(p, t + middle);
@@ -326,6 +368,7 @@ void controller_evaluate(Window *w, const ControllerParameters *p, double t, dou
     }
     out->heading_torque = ti;
     out->feedforward_torque = f0;
+    out->amplitude = a;
     /* Draw w->n: the sample this evaluation is of (0 at the start time), held over its step. */
     out->noise_torque = p->torque_noise * controller_normal((uint64_t)p->seed, w->n);
     out->tau = f0 + ti + out->noise_torque;

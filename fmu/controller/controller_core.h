@@ -72,11 +72,25 @@ typedef struct {
     WindowCursor cursor;
 } Window;
 
+/* The speed loop (docs/scenarios.md [forcing] speed_gain; harness/control/speed.py):
+ * A_{k+1} = sign(A_0) max(0, |A_k| + speed_gain (target_vnet - v_k)) at the communication
+ * point at t = (k + 1) T (within a relative 1e-9), v_k = |(x, y)(t) - (x, y)(t_k)| / (t - t_k)
+ * the net speed since the last boundary t_k ((0, 0) at t = 0: rest at the origin); a
+ * boundary before speed_start only measures.  speed_gain = 0: A = forcing_amplitude. */
+#define CONTROLLER_SPEED_BOUNDARY_TOLERANCE 1e-9
+typedef struct {
+    int started;            /* 0 until the first sample is committed */
+    double amplitude;       /* A in force */
+    double next_boundary;   /* the next kT [s] */
+    double t0, x0, y0;      /* the sample at the last boundary */
+} SpeedLoop;
+
 typedef struct {
     double tau, tau_rate, tau_accel;
     double heading_torque, theta_mean, theta_reference;
     double feedforward_torque;
     double noise_torque;
+    double amplitude;       /* the feedforward amplitude A in force */
 } ControllerOutputs;
 
 typedef void *(*ControllerAllocate)(size_t n, size_t size);
@@ -101,11 +115,18 @@ int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease rel
  * omega) as the latest (t after the last committed time); stop_time < 0:
  * none.  Changes nothing but the scratch slot of the sample (reserve
  * first). */
-void controller_evaluate(Window *w, const ControllerParameters *p, double t, double theta,
-                         double omega, double stop_time, ControllerOutputs *out);
-/* Commits (t, theta, omega) as the latest sample (reserve first). */
-void controller_commit(Window *w, const ControllerParameters *p, double t, double theta,
-                       double omega);
+void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,
+                         double t, double theta, double omega, double x, double y,
+                         double stop_time, ControllerOutputs *out);
+/* Commits (t, theta, omega, x, y) as the latest sample (reserve first). */
+void controller_commit(Window *w, SpeedLoop *speed, const ControllerParameters *p, double t,
+                       double theta, double omega, double x, double y);
+
+/* The speed loop before the first sample. */
+void speed_loop_init(SpeedLoop *s);
+/* The speed loop after the sample (t, x, y). */
+SpeedLoop speed_loop_after(const SpeedLoop *s, const ControllerParameters *p, double t, double x,
+                           double y);
 
 /* The coming communication step at t as the output derivatives assume it
  * (see above); 0 when communication_step is 0 or t is at the stop time. */

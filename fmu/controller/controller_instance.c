@@ -7,7 +7,7 @@
 #include "controller_variables.h"
 
 #define CTRL(h) ((CtrlInstance *)(h))
-#define STATE_VERSION 3u /* 2: the checksum at the end; 3: torque_noise and seed */
+#define STATE_VERSION 3u /* 2: the checksum at the end; 3: noise, speed loop, x and y */
 
 /* ------------------------------------------------------------- the data */
 
@@ -19,6 +19,9 @@ static void clear_run(SleighHost *h)
     c->d.stop_time = -1.0;
     c->d.theta = 0.0;
     c->d.omega = 0.0;
+    c->d.x = 0.0;
+    c->d.y = 0.0;
+    speed_loop_init(&c->d.speed);
     c->outputs_valid = 0;
 }
 
@@ -95,14 +98,16 @@ static void ctrl_drop(SleighHost *h, void *payload)
  * stop_time, theta, omega, the 12 real parameters), the parameters in the
  * order of the table (controller_parameters.h), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
- * then per stored sample t, v, s, w, host byte order; last, the checksum
+ * 8 doubles (the inputs x, y; the speed loop: started 0 or 1, amplitude, next
+ * boundary, t0, x0, y0), then per stored sample t, v, s, w, host byte order; last, the checksum
  * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
  * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
  * initialization, 4 step, 8 terminated. */
 #define N_REAL_PARAMETERS CONTROLLER_N_PARAMETERS_REAL
 #define N_INTEGER_PARAMETERS CONTROLLER_N_PARAMETERS_INTEGER
 #define N_WORDS (3 + N_INTEGER_PARAMETERS)
-#define HEADER_SIZE (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8)
+#define N_SPEED 8
+#define HEADER_SIZE (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8 + N_SPEED * 8)
 #define SAMPLE_SIZE (4 * 8)
 #define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
@@ -204,7 +209,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     unsigned char *const start = out;
     uint32_t words[N_WORDS];
     uint64_t counters[4], k;
-    double reals[4 + N_REAL_PARAMETERS], sums[4];
+    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED];
     ControllerParameters params;
     int i;
     (void)interface;
@@ -230,10 +235,19 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     sums[1] = s->window.v0;
     sums[2] = s->window.cursor.sum;
     sums[3] = s->window.cursor.compensation;
+    speed[0] = s->x;
+    speed[1] = s->y;
+    speed[2] = s->speed.started ? 1.0 : 0.0;
+    speed[3] = s->speed.amplitude;
+    speed[4] = s->speed.next_boundary;
+    speed[5] = s->speed.t0;
+    speed[6] = s->speed.x0;
+    speed[7] = s->speed.y0;
     out = put(out, words, sizeof words);
     out = put(out, reals, sizeof reals);
     out = put(out, counters, sizeof counters);
     out = put(out, sums, sizeof sums);
+    out = put(out, speed, sizeof speed);
     for (k = s->window.base; k < s->window.n; ++k) {
         uint64_t j = k & (s->window.capacity - 1u);
         double sample[4];
@@ -253,7 +267,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     CtrlData *s = (CtrlData *)payload;
     uint32_t words[N_WORDS];
     uint64_t counters[4], stored, k;
-    double reals[4 + N_REAL_PARAMETERS], sums[4], previous = -HUGE_VAL;
+    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], previous = -HUGE_VAL;
     const unsigned char *p = in, *samples;
     const char *problem;
     int i;
@@ -264,6 +278,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     p = take(p, reals, sizeof reals);
     p = take(p, counters, sizeof counters);
     p = take(p, sums, sizeof sums);
+    p = take(p, speed, sizeof speed);
     samples = p;
     if (words[0] != h->dialect->state_magic)
         return sleigh_host_error(h, function, "not a serialized state of this FMU (magic)");
@@ -287,6 +302,13 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     for (i = 0; i < 4; ++i)
         if (!isfinite(reals[i]) || !isfinite(sums[i]))
             return sleigh_host_error(h, function, "serialized state: a non-finite time, input or sum");
+    for (i = 0; i < N_SPEED; ++i)
+        if (i == 4 ? isnan(speed[i]) || !(speed[i] > 0.0) : !isfinite(speed[i]))
+            return sleigh_host_error(h, function, "serialized state: a non-finite input x, y or "
+                                     "speed-loop value");
+    if (speed[2] != 0.0 && speed[2] != 1.0)
+        return sleigh_host_error(h, function, "serialized state: the speed loop's started flag "
+                                 "is %g, not 0 or 1", speed[2]);
     if (counters[1] < counters[0] || counters[2] > counters[1] ||
         counters[0] != (counters[2] > 0 ? counters[2] - 1 : 0))
         return sleigh_host_error(h, function, "serialized state: inconsistent sample counters");
@@ -332,6 +354,14 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     s->stop_time = reals[1];
     s->theta = reals[2];
     s->omega = reals[3];
+    s->x = speed[0];
+    s->y = speed[1];
+    s->speed.started = speed[2] == 1.0;
+    s->speed.amplitude = speed[3];
+    s->speed.next_boundary = speed[4];
+    s->speed.t0 = speed[5];
+    s->speed.x0 = speed[6];
+    s->speed.y0 = speed[7];
     for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
         *integer_parameter(&s->params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
     for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&s->params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
@@ -382,8 +412,8 @@ static SleighStatus update_outputs(CtrlInstance *c, const char *function)
     if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0)
         return sleigh_host_error(&c->host, function, "out of memory (sample window of %llu samples)",
                                  (unsigned long long)window_stored(&c->d.window));
-    controller_evaluate(&c->d.window, &c->d.params, c->d.time, c->d.theta, c->d.omega, c->d.stop_time,
-                        &c->outputs);
+    controller_evaluate(&c->d.window, &c->d.speed, &c->d.params, c->d.time, c->d.theta, c->d.omega,
+                        c->d.x, c->d.y, c->d.stop_time, &c->outputs);
     c->outputs_valid = 1;
     return SLEIGH_OK;
 }
@@ -398,6 +428,7 @@ static const char *non_finite_output(const ControllerOutputs *o, int derivatives
     if (!isfinite(o->theta_reference)) return "theta_reference";
     if (!isfinite(o->feedforward_torque)) return "feedforward_torque";
     if (!isfinite(o->noise_torque)) return "noise_torque";
+    if (!isfinite(o->amplitude)) return "amplitude";
     if (derivatives && !isfinite(o->tau_rate)) return "the first derivative of tau";
     if (derivatives && !isfinite(o->tau_accel)) return "the second derivative of tau";
     return NULL;
@@ -417,9 +448,25 @@ static SleighStatus discard_non_finite(CtrlInstance *c, const char *function, co
     return SLEIGH_DISCARD;
 }
 
-static int is_output(unsigned vr) { return vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE; }
+static int is_output(unsigned vr)
+{
+    return (vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE) || vr == CVR_AMPLITUDE;
+}
 
-static int is_input(unsigned vr) { return vr == CVR_THETA || vr == CVR_OMEGA; }
+static int is_input(unsigned vr)
+{
+    return vr == CVR_THETA || vr == CVR_OMEGA || vr == CVR_X || vr == CVR_Y;
+}
+
+static const char *input_name(unsigned vr)
+{
+    switch (vr) {
+    case CVR_THETA: return "theta";
+    case CVR_OMEGA: return "omega";
+    case CVR_X: return "x";
+    default: return "y";
+    }
+}
 
 SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned vr[], size_t nvr,
                            double value[])
@@ -446,6 +493,9 @@ SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned v
         switch (vr[i]) {
         case CVR_THETA: value[i] = c->d.theta; break;
         case CVR_OMEGA: value[i] = c->d.omega; break;
+        case CVR_X: value[i] = c->d.x; break;
+        case CVR_Y: value[i] = c->d.y; break;
+        case CVR_AMPLITUDE: value[i] = o->amplitude; break;
         case CVR_TAU: value[i] = o->tau; break;
         case CVR_THETA_MEAN: value[i] = o->theta_mean; break;
         case CVR_HEADING_TORQUE: value[i] = o->heading_torque; break;
@@ -465,7 +515,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
     CtrlInstance *const c = CTRL(h);
     size_t i;
     ControllerParameters next = c->d.params;
-    double theta = c->d.theta, omega = c->d.omega;
+    double inputs[4];
     const char *problem;
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
@@ -476,9 +526,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
                 return sleigh_host_error(h, function, "an input cannot be set after termination");
             if (!isfinite(value[i]))
                 return sleigh_host_error(h, function, "%s must be finite, got %g",
-                                         vr[i] == CVR_THETA ? "theta" : "omega", value[i]);
-            if (vr[i] == CVR_THETA) theta = value[i];
-            else omega = value[i];
+                                         input_name(vr[i]), value[i]);
         } else if (target != NULL) {
             if (c->d.phase != PHASE_INSTANTIATED && c->d.phase != PHASE_INITIALIZATION)
                 return sleigh_host_error(h, function, "parameter %u is fixed: it can only be set before "
@@ -494,9 +542,24 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
     }
     problem = controller_check_parameters(&next);
     if (problem != NULL) return sleigh_host_error(h, function, "%s", problem);
+    inputs[0] = c->d.theta;
+    inputs[1] = c->d.omega;
+    inputs[2] = c->d.x;
+    inputs[3] = c->d.y;
+    for (i = 0; i < nvr; ++i) {
+        switch (vr[i]) {
+        case CVR_THETA: inputs[0] = value[i]; break;
+        case CVR_OMEGA: inputs[1] = value[i]; break;
+        case CVR_X: inputs[2] = value[i]; break;
+        case CVR_Y: inputs[3] = value[i]; break;
+        default: break;
+        }
+    }
     c->d.params = next;
-    c->d.theta = theta;
-    c->d.omega = omega;
+    c->d.theta = inputs[0];
+    c->d.omega = inputs[1];
+    c->d.x = inputs[2];
+    c->d.y = inputs[3];
     c->outputs_valid = 0;
     return SLEIGH_OK;
 }
@@ -577,6 +640,7 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     const double tolerance = 1e-9 * (fabs(c->d.time) > 1.0 ? fabs(c->d.time) : 1.0);
     const char *bad;
     Window before;
+    SpeedLoop speed_before;
     if (last_successful_time != NULL) *last_successful_time = c->d.time;
     if (!isfinite(t) || fabs(t - c->d.time) > tolerance)
         return sleigh_host_error(h, function, "currentCommunicationPoint %.17g is not the instance's time %.17g",
@@ -593,9 +657,12 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     bad = non_finite_output(&c->outputs, 0);
     if (bad != NULL) return discard_non_finite(c, function, bad);
     before = c->d.window; /* committing writes only the scratch slot: this undoes it */
-    controller_commit(&c->d.window, &c->d.params, c->d.time, c->d.theta, c->d.omega);
+    speed_before = c->d.speed;
+    controller_commit(&c->d.window, &c->d.speed, &c->d.params, c->d.time, c->d.theta, c->d.omega,
+                      c->d.x, c->d.y);
     if (!isfinite(c->d.window.cursor.sum + c->d.window.cursor.compensation)) {
         c->d.window = before;
+        c->d.speed = speed_before;
         return discard_non_finite(c, function, "the window's integral of theta");
     }
     sleigh_host_log(h, SLEIGH_OK, LOG_CALLS,

@@ -26,7 +26,8 @@
 typedef struct {
     unsigned phase;
     double time, stop_time;       /* stop_time < 0: none */
-    double theta, omega;          /* the inputs */
+    double theta, omega, x, y;    /* the inputs */
+    SpeedLoop speed;              /* the speed loop's state */
     ControllerParameters params;
     Window window;                /* its own arrays, holding the stored samples */
 } CtrlData;

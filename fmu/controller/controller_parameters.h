@@ -16,6 +16,7 @@
  * fmi*ExitInitializationMode, the setters and deserialisation check:
  *   FINITE       finite;
  *   NONNEGATIVE  finite and >= 0 (min "0");
+ *   POSITIVE     finite and > 0 (min "5e-324", the smallest positive double);
  *   FREQUENCY    finite and >= CONTROLLER_MIN_FORCING_FREQUENCY (min "1e-06");
  *   LIMIT        > 0, INF allowed (min "5e-324", the smallest positive double);
  *   LAW          an integer 0, 1 or 2 (min "0", max "2");
@@ -61,11 +62,19 @@
       "Standard deviation of a Gaussian torque drawn at each communication point and held "   \
       "over the step, added to tau")                                                          \
     P(arg, CVR_SEED, 23, "seed", seed, INTEGER, 0, "", "", "0", "2147483647", SEED,           \
-      "Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)")
+      "Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)")              \
+    P(arg, CVR_SPEED_GAIN, 24, "speed_gain", speed_gain, REAL, 0.0, "SpeedGain", "N.s", "0", "", \
+      NONNEGATIVE,                                                                            \
+      "Speed loop: once per period |A| += speed_gain (target_vnet - v_net of the last period)") \
+    P(arg, CVR_SPEED_START, 25, "speed_start", speed_start, REAL, 0.0, "Time", "s", "0", "",   \
+      NONNEGATIVE, "The speed loop corrects A only from this time on")                        \
+    P(arg, CVR_TARGET_VNET, 26, "target_vnet", target_vnet, REAL, 0.2, "Velocity", "m/s",      \
+      "5e-324", "", POSITIVE, "The net speed v_net the speed loop holds")
 
 /* What each rule says in a refusal ("ki must be finite and >= 0"). */
 #define CONTROLLER_RULE_TEXT_FINITE "finite"
 #define CONTROLLER_RULE_TEXT_NONNEGATIVE "finite and >= 0"
+#define CONTROLLER_RULE_TEXT_POSITIVE "finite and > 0"
 #define CONTROLLER_RULE_TEXT_FREQUENCY "finite and >= 1e-6 rad/s"
 #define CONTROLLER_RULE_TEXT_LIMIT "> 0 (INF for none)"
 #define CONTROLLER_RULE_TEXT_LAW "0 (none), 1 (integral) or 2 (PD)"

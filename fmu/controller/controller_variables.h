@@ -10,6 +10,8 @@ enum {
     /* inputs */
     CVR_THETA = 0,
     CVR_OMEGA = 1,
+    CVR_X = 8,
+    CVR_Y = 9,
     /* outputs */
     CVR_TAU = 2,
     CVR_THETA_MEAN = 3,
@@ -17,6 +19,7 @@ enum {
     CVR_THETA_REFERENCE = 5,
     CVR_FEEDFORWARD_TORQUE = 6,
     CVR_NOISE_TORQUE = 7,
+    CVR_AMPLITUDE = 30,
     /* parameters: the table's (controller_parameters.h) */
 #define CONTROLLER_PARAMETER_VR(arg, enum_, vr, name, field, kind, start, type, unit, min, max, \
                                 rule, description)                                            \

@@ -26,6 +26,9 @@
     <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="N.s"><BaseUnit kg="1" m="1" s="-1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -36,6 +39,9 @@
     <SimpleType name="IntegralGain"><Real unit="N.m/(rad.s)"/></SimpleType>
     <SimpleType name="ProportionalGain"><Real unit="N.m/rad"/></SimpleType>
     <SimpleType name="DerivativeGain"><Real unit="N.m.s/rad"/></SimpleType>
+    <SimpleType name="Length"><Real quantity="Length" unit="m"/></SimpleType>
+    <SimpleType name="Velocity"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="SpeedGain"><Real unit="N.s"/></SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -69,16 +75,23 @@
     <!-- index 20 --><ScalarVariable name="torque_noise" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of a Gaussian torque drawn at each communication point and held over the step, added to tau"><Real declaredType="Torque" start="0" min="0"/></ScalarVariable>
     <!-- index 21 --><ScalarVariable name="seed" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)"><Integer start="0" min="0" max="2147483647"/></ScalarVariable>
     <!-- index 22 --><ScalarVariable name="noise_torque" valueReference="7" causality="output" variability="discrete" initial="calculated" description="Torque noise torque_noise z_k (z_k the k-th standard normal draw of seed, k the communication point), held over the step"><Real declaredType="Torque"/></ScalarVariable>
+    <!-- index 23 --><ScalarVariable name="speed_gain" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Speed loop: once per period |A| += speed_gain (target_vnet - v_net of the last period)"><Real declaredType="SpeedGain" start="0" min="0"/></ScalarVariable>
+    <!-- index 24 --><ScalarVariable name="speed_start" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="The speed loop corrects A only from this time on"><Real declaredType="Time" start="0" min="0"/></ScalarVariable>
+    <!-- index 25 --><ScalarVariable name="target_vnet" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="The net speed v_net the speed loop holds"><Real declaredType="Velocity" start="0.2" min="5e-324"/></ScalarVariable>
+    <!-- index 26 --><ScalarVariable name="x" valueReference="8" causality="input" variability="continuous" description="Centre-of-mass x (the plant's x), for the speed loop"><Real declaredType="Length" start="0"/></ScalarVariable>
+    <!-- index 27 --><ScalarVariable name="y" valueReference="9" causality="input" variability="continuous" description="Centre-of-mass y (the plant's y), for the speed loop"><Real declaredType="Length" start="0"/></ScalarVariable>
+    <!-- index 28 --><ScalarVariable name="amplitude" valueReference="30" causality="output" variability="discrete" initial="calculated" description="Feedforward amplitude A in force (forcing_amplitude, corrected once per period by the speed loop)"><Real declaredType="Torque"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies="1 2"/>
+      <Unknown index="3" dependencies="1 2 26 27"/>
       <Unknown index="4" dependencies="1 2"/>
       <Unknown index="5" dependencies="1 2"/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
       <Unknown index="22" dependencies=""/>
+      <Unknown index="28" dependencies="26 27"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -87,6 +100,7 @@
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="22"/>
+      <Unknown index="28"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -25,6 +25,9 @@
     <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="N.s"><BaseUnit kg="1" m="1" s="-1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -35,6 +38,9 @@
     <Float64Type name="IntegralGain" unit="N.m/(rad.s)"/>
     <Float64Type name="ProportionalGain" unit="N.m/rad"/>
     <Float64Type name="DerivativeGain" unit="N.m.s/rad"/>
+    <Float64Type name="Length" quantity="Length" unit="m"/>
+    <Float64Type name="Velocity" quantity="Velocity" unit="m/s"/>
+    <Float64Type name="SpeedGain" unit="N.s"/>
   </TypeDefinitions>
 
   <LogCategories>
@@ -49,12 +55,15 @@
     <Float64 name="time" valueReference="1000" causality="independent" variability="continuous" declaredType="Time" description="Simulation time"/>
     <Float64 name="theta" valueReference="0" causality="input" variability="continuous" declaredType="Angle" start="0" description="Sleigh heading (the plant's theta)"/>
     <Float64 name="omega" valueReference="1" causality="input" variability="continuous" declaredType="AngularVelocity" start="0" description="Yaw rate dtheta/dt (the plant's omega)"/>
+    <Float64 name="x" valueReference="8" causality="input" variability="continuous" declaredType="Length" start="0" description="Centre-of-mass x (the plant's x), for the speed loop"/>
+    <Float64 name="y" valueReference="9" causality="input" variability="continuous" declaredType="Length" start="0" description="Centre-of-mass y (the plant's y), for the speed loop"/>
     <Float64 name="tau" valueReference="2" causality="output" variability="continuous" declaredType="Torque" description="Total torque A sin(Omega t + phase) + T_I for the plant's tau (26); output derivatives of order 1 and 2"/>
     <Float64 name="theta_mean" valueReference="3" causality="output" variability="continuous" declaredType="Angle" description="Period-mean heading (1/T) int_{t-T}^{t} theta ds, T = 2 pi / forcing_frequency"/>
     <Float64 name="heading_torque" valueReference="4" causality="output" variability="continuous" declaredType="Torque" description="Heading-law torque T_I (clipped to +-torque_limit)"/>
     <Float64 name="theta_reference" valueReference="5" causality="output" variability="discrete" declaredType="Angle" description="Heading reference theta_r"/>
     <Float64 name="feedforward_torque" valueReference="6" causality="output" variability="continuous" declaredType="Torque" description="Feedforward A sin(Omega t + phase)"/>
     <Float64 name="noise_torque" valueReference="7" causality="output" variability="discrete" declaredType="Torque" description="Torque noise torque_noise z_k (z_k the k-th standard normal draw of seed, k the communication point), held over the step"/>
+    <Float64 name="amplitude" valueReference="30" causality="output" variability="discrete" declaredType="Torque" description="Feedforward amplitude A in force (forcing_amplitude, corrected once per period by the speed loop)"/>
     <Float64 name="forcing_amplitude" valueReference="10" causality="parameter" variability="fixed" declaredType="Torque" start="0" description="Feedforward amplitude A (harmonic balance or exact, computed by the harness)"/>
     <Float64 name="forcing_frequency" valueReference="11" causality="parameter" variability="fixed" declaredType="AngularVelocity" start="1" min="1e-06" description="Forcing frequency Omega, at least 1e-6 rad/s; the window is T = 2 pi / Omega"/>
     <Float64 name="forcing_phase" valueReference="12" causality="parameter" variability="fixed" declaredType="Angle" start="0" description="Feedforward phase"/>
@@ -69,20 +78,25 @@
     <Float64 name="communication_step" valueReference="21" causality="parameter" variability="fixed" declaredType="Time" start="0.05" min="0" description="Step the output derivatives are built for (the grid of multiples of it with turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward"/>
     <Float64 name="torque_noise" valueReference="22" causality="parameter" variability="fixed" declaredType="Torque" start="0" min="0" description="Standard deviation of a Gaussian torque drawn at each communication point and held over the step, added to tau"/>
     <Int32 name="seed" valueReference="23" causality="parameter" variability="fixed" start="0" min="0" max="2147483647" description="Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)"/>
+    <Float64 name="speed_gain" valueReference="24" causality="parameter" variability="fixed" declaredType="SpeedGain" start="0" min="0" description="Speed loop: once per period |A| += speed_gain (target_vnet - v_net of the last period)"/>
+    <Float64 name="speed_start" valueReference="25" causality="parameter" variability="fixed" declaredType="Time" start="0" min="0" description="The speed loop corrects A only from this time on"/>
+    <Float64 name="target_vnet" valueReference="26" causality="parameter" variability="fixed" declaredType="Velocity" start="0.2" min="5e-324" description="The net speed v_net the speed loop holds"/>
   </ModelVariables>
 
   <ModelStructure>
-    <Output valueReference="2" dependencies="0 1"/>
+    <Output valueReference="2" dependencies="0 1 8 9"/>
     <Output valueReference="3" dependencies="0 1"/>
     <Output valueReference="4" dependencies="0 1"/>
     <Output valueReference="5" dependencies=""/>
     <Output valueReference="6" dependencies=""/>
     <Output valueReference="7" dependencies=""/>
+    <Output valueReference="30" dependencies="8 9"/>
     <InitialUnknown valueReference="2"/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
     <InitialUnknown valueReference="6"/>
     <InitialUnknown valueReference="7"/>
+    <InitialUnknown valueReference="30"/>
   </ModelStructure>
 </fmiModelDescription>
