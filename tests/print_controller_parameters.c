@@ -2,7 +2,7 @@
  * per parameter, fields separated by tabs: value reference, name, kind, start, declared type,
  * unit, min, max, rule, description, the default the C code actually sets, and what
  * controller_check_parameters says of the defaults with this one parameter set to each
- * probe value (ok or the message), for tests/test_controller_parameter_table.py. */
+ * probe value (ok or the message); then one line per array parameter; for tests/test_controller_parameter_table.py. */
 #include <math.h>
 #include <stdio.h>
 
@@ -37,6 +37,16 @@ int main(void)
     printf("\n");
     CONTROLLER_PARAMETERS(PRINT_PARAMETER, ~)
 #undef PRINT_PARAMETER
+#define PRINT_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    {                                                                                         \
+        printf("array\t%d\t%d\t%d\t%s\t%s\t%s\t%s\t%s", (int)(enum_), (int)(first),         \
+               CONTROLLER_SCHEDULE_MAX, name, type, unit, #rule, description);               \
+        for (i = 0; i < CONTROLLER_SCHEDULE_MAX; ++i)                                         \
+            printf("\t%.17g\t%.17g", (double)(start), p.field[i]);                           \
+        printf("\n");                                                                         \
+    }
+    CONTROLLER_ARRAYS(PRINT_ARRAY, ~)
+#undef PRINT_ARRAY
     printf("probes");
     for (i = 0; i < N_PROBES; ++i) printf("\t%.17g", PROBES[i]);
     printf("\n");

@@ -203,7 +203,14 @@ def test_c_tables_agree_with_the_model_description():
     rows = re.findall(r"P\(arg, CVR_(\w+), (\d+),", table)
     assert rows and not set(name.lower() for name, _ in rows) & set(c_vr)
     c_vr.update({name.lower(): int(value) for name, value in rows})
-    assert {k: v for k, v in c_vr.items() if k != "time"} == VR  # FMI 2.0 has no "time"
+    # The arrays: FMI 3.0's one reference each, FMI 2.0's name[1] .. name[16] from the first.
+    arrays = re.findall(r"A\(arg, CVR_(\w+), (\d+), (\d+), \"(\w+)\"", table)
+    assert len(arrays) == 2
+    c_vr2 = {k: v for k, v in c_vr.items() if k != "time"}  # FMI 2.0 has no "time"
+    for enum, vr3, first, name in arrays:
+        c_vr2.update({f"{name}[{i + 1}]": int(first) + i for i in range(16)})
+        c_vr[enum.lower()] = int(vr3)
+    assert c_vr2 == VR
     root3 = ElementTree.parse(ROOT / "fmu" / "controller" / "fmi3" / "modelDescription.xml").getroot()
     vr3 = {v.get("name"): int(v.get("valueReference")) for v in root3.find("ModelVariables")}
     assert vr3 == c_vr

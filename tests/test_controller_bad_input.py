@@ -228,8 +228,12 @@ def test_bad_fmu_states_are_refused():
         kinds = re.findall(r"P\(arg, CVR_\w+, \d+, \"\w+\", \w+, (REAL|INTEGER),",
                            (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text())
         words, doubles = 4 * (3 + kinds.count("INTEGER")), 8 * (4 + kinds.count("REAL"))
-        assert (words, doubles) == (4 * 5, 8 * 19)
-        header = words + doubles + 32 + 32 + 8 * 8  # counters, sums, x, y and the speed loop
+        assert (words, doubles) == (4 * 6, 8 * 19)
+        arrays = len(re.findall(r"A\(arg, CVR_\w+,", (ROOT / "fmu" / "controller" /
+                                                   "controller_parameters.h").read_text()))
+        assert arrays == 2
+        # counters, sums, x, y and the speed loop, the array parameters (16 doubles each)
+        header = words + doubles + 32 + 32 + 8 * 8 + arrays * 16 * 8
         bad = bytearray(blob)
         bad[header:header + 8] = struct.pack("d", math.nan)
         expect(host, "fmi2DeSerializeFMUstate a NaN sample time",

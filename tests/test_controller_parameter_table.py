@@ -30,19 +30,24 @@ RULES = {
     "LIMIT": lambda x: not math.isnan(x) and x > 0.0,
     "LAW": lambda x: x in (0, 1, 2),
     "SEED": lambda x: 0 <= x <= 2**31 - 1,
+    "SCHEDULE_COUNT": lambda x: x in range(17),
 }
 RULE_TEXT = {"FINITE": "finite", "NONNEGATIVE": "finite and >= 0", "POSITIVE": "finite and > 0",
              "FREQUENCY": "finite and >= 1e-6 rad/s", "LIMIT": "> 0 (INF for none)",
-             "LAW": "0 (none), 1 (integral) or 2 (PD)", "SEED": "an integer >= 0"}
+             "LAW": "0 (none), 1 (integral) or 2 (PD)", "SEED": "an integer >= 0",
+             "SCHEDULE_COUNT": "an integer 0 .. 16"}
 #: The declared min and max of each rule (FMI's min is inclusive; 5e-324 is the smallest
 #: positive double).
 RULE_BOUNDS = {"FINITE": ("", ""), "NONNEGATIVE": ("0", ""), "POSITIVE": ("5e-324", ""),
                "FREQUENCY": ("1e-06", ""),
-               "LIMIT": ("5e-324", ""), "LAW": ("0", "2"), "SEED": ("0", "2147483647")}
+               "LIMIT": ("5e-324", ""), "LAW": ("0", "2"), "SEED": ("0", "2147483647"),
+               "SCHEDULE_COUNT": ("0", "16")}
 #: Checks beyond a parameter's own rule (controller_check_parameters, by hand): the probe
 #: values they refuse although the rule accepts them.
 EXTRA_CHECKS = {("communication_step", 5e-324): "communication_step must be 0 or at least "
-                "1.5e-154 s"}
+                "1.5e-154 s",
+                # two or more steps of the default schedule (every time 0) do not increase
+}
 
 
 def _compile_and_run(tmp_path_factory, source: str, *sources: str, include: str) -> str:
@@ -61,6 +66,8 @@ def table(tmp_path_factory):
     rows, probes, count = [], None, None
     for line in out.splitlines():
         parts = line.split("\t")
+        if parts[0] == "array":
+            continue
         if parts[0] == "probes":
             probes = [float(p) for p in parts[1:]]
         elif parts[0] == "count":
@@ -77,6 +84,22 @@ def table(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def arrays(tmp_path_factory):
+    out = _compile_and_run(tmp_path_factory, "print_controller_parameters.c",
+                           CONTROLLER / "controller_core.c", include=str(CONTROLLER))
+    names = ["vr", "first", "length", "name", "type", "unit", "rule", "description"]
+    rows = []
+    for line in out.splitlines():
+        if line.startswith("array\t"):
+            parts = line.split("\t")[1:]
+            row = dict(zip(names, parts))
+            row["start"] = [float(v) for v in parts[len(names)::2]]
+            row["c_default"] = [float(v) for v in parts[len(names) + 1::2]]
+            rows.append(row)
+    return rows
+
+
+@pytest.fixture(scope="module")
 def plant_table(tmp_path_factory):
     src = ROOT / "fmu" / "src"
     out = _compile_and_run(tmp_path_factory, "print_parameters.c", src / "sleigh_model.c",
@@ -87,7 +110,9 @@ def plant_table(tmp_path_factory):
             if not line.startswith("count|")]
 
 
-def _xml_parameters(xml) -> dict[str, dict]:
+def _xml_parameters(xml, arrays=()) -> dict[str, dict]:
+    """The scalar parameters (the elements of the array parameters left out: see
+    test_xml_arrays_are_the_table)."""
     root = etree.parse(str(xml)).getroot()
     v3 = root.get("fmiVersion") == "3.0"
     if v3:
@@ -106,13 +131,15 @@ def _xml_parameters(xml) -> dict[str, dict]:
             "min": typed.get("min") or "", "max": typed.get("max") or "",
             "type": typed.get("declaredType") or "",
             "unit": units.get(typed.get("declaredType"), "") or "", "tag": tag,
-            "direct_unit": typed.get("unit"), "initial": var.get("initial")}
-    return out
+            "direct_unit": typed.get("unit"), "initial": var.get("initial"),
+            "dimensions": [d.get("start") for d in var.iter("Dimension")]}
+    array_names = {a["name"] for a in arrays}
+    return {name: row for name, row in out.items() if name.split("[")[0] not in array_names}
 
 
 @pytest.mark.parametrize("xml", [XML2, XML3], ids=["fmi2", "fmi3"])
-def test_xml_parameters_are_the_table_attribute_by_attribute(table, xml):
-    xml_rows = _xml_parameters(xml)
+def test_xml_parameters_are_the_table_attribute_by_attribute(table, arrays, xml):
+    xml_rows = _xml_parameters(xml, arrays)
     assert list(xml_rows) == [r["name"] for r in table]  # same parameters, same order
     v3 = "fmi3" in str(xml.parent)
     tags = {"REAL": "Float64" if v3 else "Real", "INTEGER": "Int32" if v3 else "Integer"}
@@ -126,6 +153,35 @@ def test_xml_parameters_are_the_table_attribute_by_attribute(table, xml):
         assert x["direct_unit"] is None, row["name"]
         # FMI 3.0's default initial of a fixed parameter is exact; FMI 2.0 states it.
         assert x["initial"] == (None if v3 else "exact"), row["name"]
+
+
+@pytest.mark.parametrize("xml", [XML2, XML3], ids=["fmi2", "fmi3"])
+def test_xml_arrays_are_the_table(arrays, xml):
+    """FMI 3.0: one Float64 array of the table's length; FMI 2.0: the scalars name[1] ..
+    name[N] with consecutive value references from the table's first; each with the table's
+    start, declared type (unit), description, fixed, no min or max (rule FINITE)."""
+    root = etree.parse(str(xml)).getroot()
+    v3 = root.get("fmiVersion") == "3.0"
+    every = _xml_parameters(xml)
+    assert arrays and {a["rule"] for a in arrays} == {"FINITE"}
+    for array in arrays:
+        n = int(array["length"])
+        assert n == 16 == len(array["start"]) and array["c_default"] == array["start"]
+        if v3:
+            elements = [(array["name"], every[array["name"]], int(array["vr"]))]
+            assert every[array["name"]]["dimensions"] == [str(n)]
+            assert [float(v) for v in every[array["name"]]["start"].split()] == array["start"]
+        else:
+            elements = [(f"{array['name']}[{i + 1}]", every[f"{array['name']}[{i + 1}]"],
+                         int(array["first"]) + i) for i in range(n)]
+            assert [float(x["start"]) for _, x, _ in elements] == array["start"]
+        names = [name for name in every if name.split("[")[0] == array["name"]]
+        assert names == [name for name, _, _ in elements]
+        for name, x, vr in elements:
+            assert int(x["vr"]) == vr and x["tag"] == ("Float64" if v3 else "Real"), name
+            assert (x["type"], x["unit"], x["description"], x["variability"], x["min"],
+                    x["max"]) == (array["type"], array["unit"], array["description"], "fixed",
+                                  "", ""), name
 
 
 def test_c_defaults_are_the_table_starts(table):
@@ -166,7 +222,7 @@ def test_the_fmu_refuses_what_the_table_refuses(table):
 
     bad = {"FINITE": math.nan, "NONNEGATIVE": -1e-300, "POSITIVE": 0.0, "FREQUENCY": 9.99e-7,
            "LIMIT": 0.0,
-           "LAW": 3, "SEED": -1}
+           "LAW": 3, "SEED": -1, "SCHEDULE_COUNT": 17}
     for row in table:
         host = make_controller(initialize=False)
         try:

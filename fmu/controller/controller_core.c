@@ -14,10 +14,15 @@
 
 void controller_default_parameters(ControllerParameters *p)
 {
+    int i;
 #define DEFAULT(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
     p->field = (CONTROLLER_CTYPE_##kind)(start);
     CONTROLLER_PARAMETERS(DEFAULT, ~)
 #undef DEFAULT
+#define DEFAULT_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    for (i = 0; i < CONTROLLER_SCHEDULE_MAX; ++i) p->field[i] = (start);
+    CONTROLLER_ARRAYS(DEFAULT_ARRAY, ~)
+#undef DEFAULT_ARRAY
 }
 
 /* Each rule of the table (controller_parameters.h) on a value. */
@@ -28,8 +33,33 @@ void controller_default_parameters(ControllerParameters *p)
 #define RULE_LAW(x) ((x) >= LAW_NONE && (x) <= LAW_PD)
 #define RULE_SEED(x) ((x) >= 0)
 #define RULE_POSITIVE(x) (isfinite((double)(x)) && (double)(x) > 0.0)
+#define RULE_SCHEDULE_COUNT(x) ((x) >= 0 && (x) <= CONTROLLER_SCHEDULE_MAX)
 
 const char *controller_check_parameters(const ControllerParameters *p)
+{
+    const char *problem = controller_check_scalars(p);
+    int i;
+    if (problem != NULL) return problem;
+#define CHECK_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    for (i = 0; i < p->schedule_count; ++i)                                                   \
+        if (!RULE_##rule(p->field[i]))                                                        \
+            return name " must be " CONTROLLER_RULE_TEXT_##rule " (each of the first "        \
+                        "schedule_count)";
+    CONTROLLER_ARRAYS(CHECK_ARRAY, ~)
+#undef CHECK_ARRAY
+    for (i = 1; i < p->schedule_count; ++i)
+        if (!(p->schedule_time[i] > p->schedule_time[i - 1]))
+            return "schedule_time must increase strictly (over the first schedule_count)";
+    for (i = 0; i < p->schedule_count; ++i)
+        if (!isfinite(p->schedule_heading[i] * controller_period(p)) ||
+            !isfinite(p->schedule_time[i] + controller_period(p)) ||
+            !isfinite((p->schedule_heading[i] - p->schedule_heading[0]) * controller_period(p)))
+            return "a schedule_heading times, or a schedule_time plus, the period 2 pi / "
+                   "forcing_frequency overflows";
+    return NULL;
+}
+
+const char *controller_check_scalars(const ControllerParameters *p)
 {
 #define CHECK(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
     if (!RULE_##rule(p->field)) return name " must be " CONTROLLER_RULE_TEXT_##rule;
@@ -223,12 +253,28 @@ static void consider(double *next, double candidate, double after)
 double controller_coming_step(const ControllerParameters *p, double t, double stop_time)
 {
     double h = p->communication_step, period = controller_period(p), next, merge, k;
-    double breakpoints[2];
-    int i;
+    double breakpoints[2 * CONTROLLER_SCHEDULE_MAX];
+    int i, n_breakpoints = 0;
     if (!(h > 0.0)) return 0.0;
     merge = GRID_MERGE_FRACTION * h;
-    breakpoints[0] = p->turn_time;
-    breakpoints[1] = p->turn_time + period;
+    /* The reference's kinks: each step after the first and one window later (the turn's
+     * turn_time with schedule_count 0), in increasing order as the harness merges them. */
+    if (p->schedule_count == 0) {
+        breakpoints[n_breakpoints++] = p->turn_time;
+        breakpoints[n_breakpoints++] = p->turn_time + period;
+    } else {
+        int j;
+        for (i = 1; i < p->schedule_count; ++i) {
+            breakpoints[n_breakpoints++] = p->schedule_time[i];
+            breakpoints[n_breakpoints++] = p->schedule_time[i] + period;
+        }
+        for (i = 1; i < n_breakpoints; ++i) /* insertion sort, at most 30 */
+            for (j = i; j > 0 && breakpoints[j] < breakpoints[j - 1]; --j) {
+                double swap = breakpoints[j];
+                breakpoints[j] = breakpoints[j - 1];
+                breakpoints[j - 1] = swap;
+            }
+    }
     /* The first multiple beyond t (a multiple within merge of t is t's own);
      * none representable (t / h beyond 2^53, or not finite): no step known. */
     k = floor(t / h);
@@ -239,7 +285,7 @@ double controller_coming_step(const ControllerParameters *p, double t, double st
         next = k * h;
     }
     if (!(next > t + merge) || !isfinite(next)) return 0.0;
-    for (i = 0; i < 2; ++i) {
+    for (i = 0; i < n_breakpoints; ++i) {
         double b = breakpoints[i];
         if (!(b > 0.0) || (stop_time >= 0.0 && !(b < stop_time))) continue;
         if (fabs(b - next) <= merge)
@@ -314,15 +360,64 @@ SpeedLoop speed_loop_after(const SpeedLoop *s, const ControllerParameters *p, do
 
 /* ------------------------------------------------------------- the law */
 
-static double reference(const ControllerParameters *p, double t)
+/* The number of the first n schedule times <= t (right: bisect_right) or < t (left). */
+static int times_before(const ControllerParameters *p, double t, int right)
 {
-    return t >= p->turn_time ? p->heading_after : p->heading_before;
+    int i = 0;
+    while (i < p->schedule_count && (right ? p->schedule_time[i] <= t : p->schedule_time[i] < t)) ++i;
+    return i;
 }
 
+/* theta_r(t): the turn (schedule_count 0), else the schedule's step in force (theta_0 before
+ * t_0; right-continuous), harness/control/schedule.py's ReferenceSchedule.value. */
+static double reference(const ControllerParameters *p, double t)
+{
+    int i;
+    if (p->schedule_count == 0) return t >= p->turn_time ? p->heading_after : p->heading_before;
+    i = times_before(p, t, 1) - 1;
+    return p->schedule_heading[i > 0 ? i : 0];
+}
+
+/* int_{t_0}^{t_j} theta_r, the Neumaier-compensated sum of the whole steps before t_j. */
+static double schedule_cumulative(const ControllerParameters *p, int j)
+{
+    double running = 0.0, compensation = 0.0;
+    int i;
+    for (i = 1; i <= j; ++i) {
+        double piece = p->schedule_heading[i - 1] * (p->schedule_time[i] - p->schedule_time[i - 1]);
+        double total = running + piece;
+        if (fabs(running) >= fabs(piece))
+            compensation += (running - total) + piece;
+        else
+            compensation += (piece - total) + running;
+        running = total;
+    }
+    return running + compensation;
+}
+
+/* int_a^b theta_r dt, ReferenceSchedule.integral's arithmetic term for term. */
 static double reference_integral(const ControllerParameters *p, double a, double b)
 {
-    double from = a > p->turn_time ? a : p->turn_time, tail = b - from;
-    return p->heading_before * (b - a) + (p->heading_after - p->heading_before) * (tail > 0.0 ? tail : 0.0);
+    const double *times = p->schedule_time, *values = p->schedule_heading;
+    double length = b - a, total;
+    int ia, ib;
+    if (p->schedule_count == 0) {
+        double from = a > p->turn_time ? a : p->turn_time, tail = b - from;
+        return p->heading_before * (b - a) +
+               (p->heading_after - p->heading_before) * (tail > 0.0 ? tail : 0.0);
+    }
+    ia = times_before(p, a, 1) - 1;
+    if (ia < 0) ia = 0;
+    ib = times_before(p, b, 0) - 1;
+    if (ib < ia) ib = ia;
+    total = values[0] * length;
+    if (ia >= 1) total += (values[ia] - values[0]) * length;
+    if (ib == ia + 1)
+        total += (values[ib] - values[ia]) * (b - times[ib]);
+    else if (ib > ia + 1)
+        total += (schedule_cumulative(p, ib) - schedule_cumulative(p, ia + 1)) -
+                 values[ia] * (times[ib] - times[ia + 1]) + (values[ib] - values[ia]) * (b - times[ib]);
+    return total;
 }
 
 void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,

@@ -51,10 +51,15 @@ typedef enum { LAW_NONE = 0, LAW_INTEGRAL = 1, LAW_PD = 2 } ControllerLaw;
 #define CONTROLLER_PARAMETER_FIELD(arg, enum_, vr, name, field, kind, start, type, unit, min, \
                                    max, rule, description)                                  \
     CONTROLLER_CTYPE_##kind field;
+#define CONTROLLER_ARRAY_FIELD(arg, enum_, vr, first, name, field, start, type, unit, rule, \
+                               description)                                            \
+    double field[CONTROLLER_SCHEDULE_MAX];
 typedef struct {
     CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_FIELD, ~)
+    CONTROLLER_ARRAYS(CONTROLLER_ARRAY_FIELD, ~)
 } ControllerParameters;
 #undef CONTROLLER_PARAMETER_FIELD
+#undef CONTROLLER_ARRAY_FIELD
 
 /* The running sum's position in the sample stream. */
 typedef struct {
@@ -100,6 +105,10 @@ typedef void (*ControllerRelease)(void *p);
 void controller_default_parameters(ControllerParameters *p);
 /* NULL if p is valid, else a message naming the first bad parameter. */
 const char *controller_check_parameters(const ControllerParameters *p);
+/* The same without the reference schedule's checks (each of its first schedule_count
+ * elements, the times increasing): what a setter checks, the schedule being set piece by
+ * piece; fmi*ExitInitializationMode and deserialisation check everything. */
+const char *controller_check_scalars(const ControllerParameters *p);
 
 /* The window T = 2 pi / Omega [s]. */
 double controller_period(const ControllerParameters *p);

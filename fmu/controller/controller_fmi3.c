@@ -55,8 +55,84 @@ static const SleighHostDialect DIALECT = {
 
 /* ------------------------------------------------------------ get and set */
 
-SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , ctrl_get_real)
-SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, ctrl_set_real)
+/* The element value references (FMI 2.0's) FMI 3.0 value reference vr stands for, into
+ * out (room for CONTROLLER_SCHEDULE_MAX): an array's elements, else vr itself; their
+ * number, 0 for an element's own reference (not an FMI 3.0 variable). */
+static size_t elements_of(fmi3ValueReference vr, unsigned out[])
+{
+    size_t k;
+#define EXPAND(arg, enum_, vr_, first, name, field, start, type, unit, rule, description) \
+    if (vr == (fmi3ValueReference)(vr_)) {                                               \
+        for (k = 0; k < CONTROLLER_SCHEDULE_MAX; ++k) out[k] = (unsigned)(first) + (unsigned)k; \
+        return CONTROLLER_SCHEDULE_MAX;                                                   \
+    }                                                                                     \
+    if (vr >= (fmi3ValueReference)(first) &&                                              \
+        vr < (fmi3ValueReference)(first) + CONTROLLER_SCHEDULE_MAX)                       \
+        return 0;
+    CONTROLLER_ARRAYS(EXPAND, ~)
+#undef EXPAND
+    out[0] = (unsigned)vr;
+    return 1;
+}
+
+/* Float64 get and set with arrays: every value reference checked and nValues the number of
+ * values they hold (an array's CONTROLLER_SCHEDULE_MAX) before anything is read or set; a set
+ * that fails part-way leaves the instance as it was. */
+static SleighStatus float64_access(SleighHost *h, const char *function, const fmi3ValueReference vr[],
+                                   size_t nvr, double out[], const double in[], size_t nValues)
+{
+    CtrlInstance *const c = (CtrlInstance *)h;
+    unsigned elements[CONTROLLER_SCHEDULE_MAX];
+    size_t i, total = 0, n;
+    CtrlData before;
+    const int set = in != NULL;
+    if (nvr > 0 && (vr == NULL || (set ? in == NULL : out == NULL)))
+        return sleigh_host_error(h, function, "valueReferences or values is NULL with nValueReferences "
+                                 "= %zu", nvr);
+    for (i = 0; i < nvr; ++i) {
+        n = elements_of(vr[i], elements);
+        if (n == 0) return sleigh_host_error(h, function, "no Float64 variable has value reference %u",
+                                             (unsigned)vr[i]);
+        total += n;
+    }
+    if (total != nValues)
+        return sleigh_host_error(h, function, "nValues = %zu, but the %zu value references hold %zu values",
+                                 nValues, nvr, total);
+    before = c->d;
+    for (i = 0, total = 0; i < nvr; ++i) {
+        SleighStatus s;
+        n = elements_of(vr[i], elements);
+        s = set ? ctrl_set_real(h, function, elements, n, in + total)
+                : ctrl_get_real(h, function, elements, n, out + total);
+        if (s != SLEIGH_OK) {
+            if (set) {
+                c->d = before; /* the window is untouched by a set: only values come back */
+                c->outputs_valid = 0;
+            }
+            return s;
+        }
+        total += n;
+    }
+    return SLEIGH_OK;
+}
+
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, fmi3Float64 values[], size_t nValues)
+{
+    ENTER(instance, fmi3GetFloat64);
+    return status(float64_access(h, function, valueReferences, nValueReferences, values, NULL,
+                                 nValues));
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
+{
+    ENTER(instance, fmi3SetFloat64);
+    if (nValueReferences > 0 && values == NULL)
+        return FAIL("values is NULL with nValueReferences = %zu", nValueReferences);
+    return status(float64_access(h, function, valueReferences, nValueReferences, NULL, values,
+                                 nValues));
+}
 SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
 SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
 

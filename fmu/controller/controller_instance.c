@@ -99,7 +99,8 @@ static void ctrl_drop(SleighHost *h, void *payload)
  * order of the table (controller_parameters.h), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
  * 8 doubles (the inputs x, y; the speed loop: started 0 or 1, amplitude, next
- * boundary, t0, x0, y0), then per stored sample t, v, s, w, host byte order; last, the checksum
+ * boundary, t0, x0, y0), the array parameters (CONTROLLER_SCHEDULE_MAX doubles each, in
+ * the table's order), then per stored sample t, v, s, w, host byte order; last, the checksum
  * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
  * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
  * initialization, 4 step, 8 terminated. */
@@ -107,7 +108,30 @@ static void ctrl_drop(SleighHost *h, void *payload)
 #define N_INTEGER_PARAMETERS CONTROLLER_N_PARAMETERS_INTEGER
 #define N_WORDS (3 + N_INTEGER_PARAMETERS)
 #define N_SPEED 8
-#define HEADER_SIZE (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8 + N_SPEED * 8)
+#define ARRAY_ONE(arg, enum_, vr, first, name, field, start, type, unit, rule, description) +1
+#define N_ARRAYS (0 CONTROLLER_ARRAYS(ARRAY_ONE, ~))
+#define N_ARRAY_VALUES (N_ARRAYS * CONTROLLER_SCHEDULE_MAX)
+#define HEADER_SIZE                                                                      \
+    (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8 + N_SPEED * 8 + N_ARRAY_VALUES * 8)
+
+/* The array parameters' values in the serialised order, to or from out. */
+static void arrays_out(const ControllerParameters *p, double *out)
+{
+    int i = 0;
+#define ARRAY_OUT(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    memcpy(out + CONTROLLER_SCHEDULE_MAX * i++, p->field, sizeof p->field);
+    CONTROLLER_ARRAYS(ARRAY_OUT, ~)
+#undef ARRAY_OUT
+}
+
+static void arrays_in(ControllerParameters *p, const double *in)
+{
+    int i = 0;
+#define ARRAY_IN(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    memcpy(p->field, in + CONTROLLER_SCHEDULE_MAX * i++, sizeof p->field);
+    CONTROLLER_ARRAYS(ARRAY_IN, ~)
+#undef ARRAY_IN
+}
 #define SAMPLE_SIZE (4 * 8)
 #define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
@@ -122,9 +146,16 @@ static double *real_parameter(ControllerParameters *p, unsigned vr)
     ADDRESS_REAL_##kind(enum_, field)
     switch (vr) {
     CONTROLLER_PARAMETERS(REAL_CASE, ~)
-    default: return NULL;
+    default: break;
     }
 #undef REAL_CASE
+    /* An element of an array (FMI 2.0's name[i], i = 1 .. CONTROLLER_SCHEDULE_MAX). */
+#define ELEMENT(arg, enum_, vr_, first, name, field, start, type, unit, rule, description) \
+    if (vr >= (unsigned)(first) && vr < (unsigned)(first) + CONTROLLER_SCHEDULE_MAX)       \
+        return &p->field[vr - (unsigned)(first)];
+    CONTROLLER_ARRAYS(ELEMENT, ~)
+#undef ELEMENT
+    return NULL;
 }
 
 static int *integer_parameter(ControllerParameters *p, unsigned vr)
@@ -209,7 +240,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     unsigned char *const start = out;
     uint32_t words[N_WORDS];
     uint64_t counters[4], k;
-    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED];
+    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
     ControllerParameters params;
     int i;
     (void)interface;
@@ -248,6 +279,8 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     out = put(out, counters, sizeof counters);
     out = put(out, sums, sizeof sums);
     out = put(out, speed, sizeof speed);
+    arrays_out(&params, arrays);
+    out = put(out, arrays, sizeof arrays);
     for (k = s->window.base; k < s->window.n; ++k) {
         uint64_t j = k & (s->window.capacity - 1u);
         double sample[4];
@@ -267,7 +300,8 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     CtrlData *s = (CtrlData *)payload;
     uint32_t words[N_WORDS];
     uint64_t counters[4], stored, k;
-    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], previous = -HUGE_VAL;
+    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
+    double previous = -HUGE_VAL;
     const unsigned char *p = in, *samples;
     const char *problem;
     int i;
@@ -279,6 +313,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     p = take(p, counters, sizeof counters);
     p = take(p, sums, sizeof sums);
     p = take(p, speed, sizeof speed);
+    p = take(p, arrays, sizeof arrays);
     samples = p;
     if (words[0] != h->dialect->state_magic)
         return sleigh_host_error(h, function, "not a serialized state of this FMU (magic)");
@@ -296,6 +331,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
         for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
             *integer_parameter(&params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
         for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
+        arrays_in(&params, arrays);
         problem = controller_check_parameters(&params);
         if (problem != NULL) return sleigh_host_error(h, function, "serialized state: %s", problem);
     }
@@ -365,6 +401,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
         *integer_parameter(&s->params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
     for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&s->params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
+    arrays_in(&s->params, arrays);
     return SLEIGH_OK;
 }
 
@@ -540,7 +577,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
             return sleigh_host_error(h, function, "no Real variable has value reference %u", vr[i]);
         }
     }
-    problem = controller_check_parameters(&next);
+    problem = controller_check_scalars(&next);
     if (problem != NULL) return sleigh_host_error(h, function, "%s", problem);
     inputs[0] = c->d.theta;
     inputs[1] = c->d.omega;
@@ -597,7 +634,7 @@ SleighStatus ctrl_set_integer(SleighHost *h, const char *function, const unsigne
                                      "initialization ends", vr[i]);
         *target = (int)value[i];
     }
-    problem = controller_check_parameters(&next);
+    problem = controller_check_scalars(&next);
     if (problem != NULL) {
         if (nvr == 1) return sleigh_host_error(h, function, "%s, got %d", problem, (int)value[0]);
         return sleigh_host_error(h, function, "%s", problem);

@@ -20,7 +20,8 @@
  *   FREQUENCY    finite and >= CONTROLLER_MIN_FORCING_FREQUENCY (min "1e-06");
  *   LIMIT        > 0, INF allowed (min "5e-324", the smallest positive double);
  *   LAW          an integer 0, 1 or 2 (min "0", max "2");
- *   SEED         an integer >= 0 (min "0", max "2147483647", Int32's largest).
+ *   SEED         an integer >= 0 (min "0", max "2147483647", Int32's largest);
+ *   SCHEDULE_COUNT an integer 0 .. CONTROLLER_SCHEDULE_MAX (min "0", max "16").
  * Every parameter is causality="parameter" variability="fixed" initial="exact".  arg is
  * passed through to P unchanged.  The order is the serialised order (state format version
  * 3): do not change it without a new format version.
@@ -69,7 +70,28 @@
     P(arg, CVR_SPEED_START, 25, "speed_start", speed_start, REAL, 0.0, "Time", "s", "0", "",   \
       NONNEGATIVE, "The speed loop corrects A only from this time on")                        \
     P(arg, CVR_TARGET_VNET, 26, "target_vnet", target_vnet, REAL, 0.2, "Velocity", "m/s",      \
-      "5e-324", "", POSITIVE, "The net speed v_net the speed loop holds")
+      "5e-324", "", POSITIVE, "The net speed v_net the speed loop holds")                     \
+    P(arg, CVR_SCHEDULE_COUNT, 27, "schedule_count", schedule_count, INTEGER, 0, "", "", "0",   \
+      "16", SCHEDULE_COUNT,                                                                   \
+      "Steps of the reference schedule (0: the turn of turn_time, heading_before, "           \
+      "heading_after)")
+
+/* The array parameters: FMI 3.0 arrays of CONTROLLER_SCHEDULE_MAX elements; FMI 2.0 scalars
+ * name[1] .. name[N] with value references first .. first + N - 1.
+ * A(arg, enum (FMI 3.0 value reference), value reference, first element's value reference,
+ *   name, field, start (of element i = 0 .. N - 1, an expression in i), declared type, unit,
+ *   rule, description).  The default times 0, 1, .., 15 s increase, so any schedule_count
+ *   is valid with the defaults.
+ * Only the first schedule_count elements are checked (and used); serialised after the
+ * scalars, in this order. */
+#define CONTROLLER_SCHEDULE_MAX 16
+#define CONTROLLER_ARRAYS(A, arg)                                                             \
+    A(arg, CVR_SCHEDULE_TIME, 40, 100, "schedule_time", schedule_time, (double)(i), "Time", "s", \
+      FINITE, "Times t_i of the reference schedule's steps (strictly increasing)")            \
+    A(arg, CVR_SCHEDULE_HEADING, 41, 200, "schedule_heading", schedule_heading, 0.0, "Angle", \
+      "rad", FINITE,                                                                          \
+      "Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), "        \
+      "theta_0 before t_0")
 
 /* What each rule says in a refusal ("ki must be finite and >= 0"). */
 #define CONTROLLER_RULE_TEXT_FINITE "finite"
@@ -79,6 +101,7 @@
 #define CONTROLLER_RULE_TEXT_LIMIT "> 0 (INF for none)"
 #define CONTROLLER_RULE_TEXT_LAW "0 (none), 1 (integral) or 2 (PD)"
 #define CONTROLLER_RULE_TEXT_SEED "an integer >= 0"
+#define CONTROLLER_RULE_TEXT_SCHEDULE_COUNT "an integer 0 .. 16"
 
 /* The C type of each kind. */
 #define CONTROLLER_CTYPE_REAL double

@@ -26,6 +26,12 @@ enum {
     enum_ = vr,
     CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_VR, ~)
 #undef CONTROLLER_PARAMETER_VR
+    /* array parameters: the FMI 3.0 array's value reference, and FMI 2.0's first element's */
+#define CONTROLLER_ARRAY_VR(arg, enum_, vr, first, name, field, start, type, unit, rule, \
+                            description)                                               \
+    enum_ = vr, enum_##_FIRST = first,
+    CONTROLLER_ARRAYS(CONTROLLER_ARRAY_VR, ~)
+#undef CONTROLLER_ARRAY_VR
     /* the independent variable (FMI 3.0 only) */
     CVR_TIME = 1000
 };

@@ -81,6 +81,9 @@
     <Float64 name="speed_gain" valueReference="24" causality="parameter" variability="fixed" declaredType="SpeedGain" start="0" min="0" description="Speed loop: once per period |A| += speed_gain (target_vnet - v_net of the last period)"/>
     <Float64 name="speed_start" valueReference="25" causality="parameter" variability="fixed" declaredType="Time" start="0" min="0" description="The speed loop corrects A only from this time on"/>
     <Float64 name="target_vnet" valueReference="26" causality="parameter" variability="fixed" declaredType="Velocity" start="0.2" min="5e-324" description="The net speed v_net the speed loop holds"/>
+    <Int32 name="schedule_count" valueReference="27" causality="parameter" variability="fixed" start="0" min="0" max="16" description="Steps of the reference schedule (0: the turn of turn_time, heading_before, heading_after)"/>
+    <Float64 name="schedule_time" valueReference="40" causality="parameter" variability="fixed" declaredType="Time" start="0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15" description="Times t_i of the reference schedule's steps (strictly increasing)"><Dimension start="16"/></Float64>
+    <Float64 name="schedule_heading" valueReference="41" causality="parameter" variability="fixed" declaredType="Angle" start="0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Dimension start="16"/></Float64>
   </ModelVariables>
 
   <ModelStructure>
