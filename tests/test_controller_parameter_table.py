@@ -46,7 +46,6 @@ RULE_BOUNDS = {"FINITE": ("", ""), "NONNEGATIVE": ("0", ""), "POSITIVE": ("5e-32
 #: values they refuse although the rule accepts them.
 EXTRA_CHECKS = {("communication_step", 5e-324): "communication_step must be 0 or at least "
                 "1.5e-154 s",
-                # two or more steps of the default schedule (every time 0) do not increase
 }
 
 
