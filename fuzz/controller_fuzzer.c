@@ -44,7 +44,15 @@ static const fmi2ValueReference VALID[] = {
     CVR_THETA, CVR_OMEGA, CVR_TAU, CVR_THETA_MEAN, CVR_HEADING_TORQUE, CVR_THETA_REFERENCE,
     CVR_FEEDFORWARD_TORQUE, CVR_FORCING_AMPLITUDE, CVR_FORCING_FREQUENCY, CVR_FORCING_PHASE,
     CVR_LAW, CVR_KI, CVR_KP, CVR_KD, CVR_TORQUE_LIMIT, CVR_TURN_TIME, CVR_HEADING_BEFORE,
-    CVR_HEADING_AFTER, CVR_COMMUNICATION_STEP, CVR_TIME};
+    CVR_HEADING_AFTER, CVR_COMMUNICATION_STEP, CVR_TIME,
+    /* the noise, the speed loop, the reference schedule (its first and last elements and
+     * one past each array) */
+    CVR_NOISE_TORQUE, CVR_X, CVR_Y, CVR_AMPLITUDE, CVR_TORQUE_NOISE, CVR_SEED, CVR_SPEED_GAIN,
+    CVR_SPEED_START, CVR_TARGET_VNET, CVR_SCHEDULE_COUNT, CVR_SCHEDULE_TIME_FIRST,
+    CVR_SCHEDULE_TIME_FIRST + 1, CVR_SCHEDULE_TIME_FIRST + CONTROLLER_SCHEDULE_MAX - 1,
+    CVR_SCHEDULE_TIME_FIRST + CONTROLLER_SCHEDULE_MAX, CVR_SCHEDULE_HEADING_FIRST,
+    CVR_SCHEDULE_HEADING_FIRST + 1, CVR_SCHEDULE_HEADING_FIRST + CONTROLLER_SCHEDULE_MAX - 1,
+    CVR_SCHEDULE_HEADING_FIRST + CONTROLLER_SCHEDULE_MAX};
 #define N_VALID (sizeof VALID / sizeof VALID[0])
 
 static fmi2ValueReference take_vr(Reader *r)
@@ -83,8 +91,8 @@ static void checked(fmi2Component c, fmi2Status s)
 /* Every Real but the parameters (torque_limit may be INF) is finite when returned with OK. */
 static int must_be_finite(fmi2ValueReference vr)
 {
-    return vr == CVR_THETA || vr == CVR_OMEGA || (vr >= CVR_TAU && vr <= CVR_FEEDFORWARD_TORQUE) ||
-           vr == CVR_TIME;
+    return vr == CVR_THETA || vr == CVR_OMEGA || vr == CVR_X || vr == CVR_Y ||
+           (vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE) || vr == CVR_AMPLITUDE || vr == CVR_TIME;
 }
 
 static void check_finite(fmi2Status s, const fmi2ValueReference vr[], size_t n, const double x[],

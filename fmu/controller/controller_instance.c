@@ -172,6 +172,19 @@ static int *integer_parameter(ControllerParameters *p, unsigned vr)
 #undef INTEGER_CASE
 }
 
+/* The table's name of the scalar parameter of value reference vr, or NULL. */
+static const char *parameter_name(unsigned vr)
+{
+#define NAME_CASE(arg, enum_, vr_, name, field, kind, start, type, unit, min, max, rule, \
+                  description)                                                          \
+    case enum_: return name;
+    switch (vr) {
+    CONTROLLER_PARAMETERS(NAME_CASE, ~)
+    default: return NULL;
+    }
+#undef NAME_CASE
+}
+
 /* The value references of each kind in the table's (the serialised) order. */
 #define VR_OF_REAL_REAL(enum_) enum_,
 #define VR_OF_REAL_INTEGER(enum_)
@@ -630,8 +643,8 @@ SleighStatus ctrl_set_integer(SleighHost *h, const char *function, const unsigne
         if (target == NULL)
             return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
         if (c->d.phase != PHASE_INSTANTIATED && c->d.phase != PHASE_INITIALIZATION)
-            return sleigh_host_error(h, function, "parameter %u is fixed: it can only be set before "
-                                     "initialization ends", vr[i]);
+            return sleigh_host_error(h, function, "parameter %s is fixed: it can only be set before "
+                                     "initialization ends", parameter_name(vr[i]));
         *target = (int)value[i];
     }
     problem = controller_check_scalars(&next);
