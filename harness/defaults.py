@@ -29,6 +29,7 @@ DAMPING = 0.5         # c, N s/m
 
 # -- forcing and feedforward (Sections 3-5) -------------------------------------------------
 FORCING_FREQUENCY = 1.0   # Omega, rad/s
+MIN_FORCING_FREQUENCY = 1e-6  # rad/s, the controller FMU's least forcing_frequency
 HARMONICS = 1             # K harmonic pairs of the harmonic balance
 FEEDFORWARD_SIGN = -1     # branch of A; the paper's Section 5 uses the negative one
 TARGET_VNET = 0.2         # v_net, m/s (Section 5)
@@ -118,6 +119,7 @@ TRUNCATION_WARNING = 0.01   # warn when the HB truncation estimate exceeds this 
 # -- scenario files (harness.scenarios, `sleigh run`) -----------------------------------
 PD_KP = 0.12                # kp, N m/rad, of the PD heading law
 PD_KD = 0.6                 # kd, N m s/rad
+MAX_NOISE_SEED = 2**31 - 1  # [disturbance] seed: the controller FMU's Int32 seed
 ACCEPTANCE_RADIUS = 1.0     # m, a waypoint is reached within this of the period-mean position
 RUN_OUT = "runs"            # `sleigh run` output folder
 ANIMATION_FRAMES = 200      # `sleigh run --animate`: at most this many frames per GIF

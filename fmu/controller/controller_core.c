@@ -14,37 +14,57 @@
 
 void controller_default_parameters(ControllerParameters *p)
 {
-    p->forcing_amplitude = 0.0;
-    p->forcing_frequency = 1.0;
-    p->forcing_phase = 0.0;
-    p->law = LAW_INTEGRAL;
-    p->ki = 0.003;
-    p->kp = 0.12;
-    p->kd = 0.6;
-    p->torque_limit = HUGE_VAL;
-    p->turn_time = 150.0;
-    p->heading_before = 0.0;
-    p->heading_after = PI / 2.0;
-    p->communication_step = 0.05;
+    int i;
+#define DEFAULT(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
+    p->field = (CONTROLLER_CTYPE_##kind)(start);
+    CONTROLLER_PARAMETERS(DEFAULT, ~)
+#undef DEFAULT
+#define DEFAULT_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    for (i = 0; i < CONTROLLER_SCHEDULE_MAX; ++i) p->field[i] = (start);
+    CONTROLLER_ARRAYS(DEFAULT_ARRAY, ~)
+#undef DEFAULT_ARRAY
 }
+
+/* Each rule of the table (controller_parameters.h) on a value. */
+#define RULE_FINITE(x) isfinite((double)(x))
+#define RULE_NONNEGATIVE(x) (isfinite((double)(x)) && (double)(x) >= 0.0)
+#define RULE_FREQUENCY(x) (isfinite((double)(x)) && (double)(x) >= CONTROLLER_MIN_FORCING_FREQUENCY)
+#define RULE_LIMIT(x) (!isnan((double)(x)) && (double)(x) > 0.0)
+#define RULE_LAW(x) ((x) >= LAW_NONE && (x) <= LAW_PD)
+#define RULE_SEED(x) ((x) >= 0)
+#define RULE_POSITIVE(x) (isfinite((double)(x)) && (double)(x) > 0.0)
+#define RULE_SCHEDULE_COUNT(x) ((x) >= 0 && (x) <= CONTROLLER_SCHEDULE_MAX)
 
 const char *controller_check_parameters(const ControllerParameters *p)
 {
-    if (!isfinite(p->forcing_amplitude)) return "forcing_amplitude must be finite";
-    if (!(isfinite(p->forcing_frequency) && p->forcing_frequency >= CONTROLLER_MIN_FORCING_FREQUENCY))
-        return "forcing_frequency must be finite and >= 1e-6 rad/s";
-    if (!isfinite(p->forcing_phase)) return "forcing_phase must be finite";
-    if (p->law < LAW_NONE || p->law > LAW_PD) return "law must be 0 (none), 1 (integral) or 2 (PD)";
-    if (!(isfinite(p->ki) && p->ki >= 0.0)) return "ki must be finite and >= 0";
-    if (!(isfinite(p->kp) && p->kp >= 0.0)) return "kp must be finite and >= 0";
-    if (!(isfinite(p->kd) && p->kd >= 0.0)) return "kd must be finite and >= 0";
-    if (isnan(p->torque_limit) || !(p->torque_limit > 0.0))
-        return "torque_limit must be > 0 (INF for none)";
-    if (!isfinite(p->turn_time)) return "turn_time must be finite";
-    if (!isfinite(p->heading_before)) return "heading_before must be finite";
-    if (!isfinite(p->heading_after)) return "heading_after must be finite";
-    if (!(isfinite(p->communication_step) && p->communication_step >= 0.0))
-        return "communication_step must be finite and >= 0";
+    const char *problem = controller_check_scalars(p);
+    int i;
+    if (problem != NULL) return problem;
+#define CHECK_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    for (i = 0; i < p->schedule_count; ++i)                                                   \
+        if (!RULE_##rule(p->field[i]))                                                        \
+            return name " must be " CONTROLLER_RULE_TEXT_##rule " (each of the first "        \
+                        "schedule_count)";
+    CONTROLLER_ARRAYS(CHECK_ARRAY, ~)
+#undef CHECK_ARRAY
+    for (i = 1; i < p->schedule_count; ++i)
+        if (!(p->schedule_time[i] > p->schedule_time[i - 1]))
+            return "schedule_time must increase strictly (over the first schedule_count)";
+    for (i = 0; i < p->schedule_count; ++i)
+        if (!isfinite(p->schedule_heading[i] * controller_period(p)) ||
+            !isfinite(p->schedule_time[i] + controller_period(p)) ||
+            !isfinite((p->schedule_heading[i] - p->schedule_heading[0]) * controller_period(p)))
+            return "a schedule_heading times, or a schedule_time plus, the period 2 pi / "
+                   "forcing_frequency overflows";
+    return NULL;
+}
+
+const char *controller_check_scalars(const ControllerParameters *p)
+{
+#define CHECK(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
+    if (!RULE_##rule(p->field)) return name " must be " CONTROLLER_RULE_TEXT_##rule;
+    CONTROLLER_PARAMETERS(CHECK, ~)
+#undef CHECK
     /* Each valid alone, together they would overflow the law's arithmetic. */
     if (p->communication_step > 0.0 && !(p->communication_step * p->communication_step >= DBL_MIN))
         return "communication_step must be 0 or at least 1.5e-154 s (the output derivatives divide "
@@ -209,9 +229,10 @@ static WindowValue advance(Window *w, WindowCursor *c, double period, double t, 
     return out;
 }
 
-void controller_commit(Window *w, const ControllerParameters *p, double t, double theta,
-                       double omega)
+void controller_commit(Window *w, SpeedLoop *speed, const ControllerParameters *p, double t,
+                       double theta, double omega, double x, double y)
 {
+    *speed = speed_loop_after(speed, p, t, x, y);
     (void)advance(w, &w->cursor, controller_period(p), t, theta, omega);
     if (w->n == 0) {
         w->t0 = t;
@@ -232,12 +253,28 @@ static void consider(double *next, double candidate, double after)
 double controller_coming_step(const ControllerParameters *p, double t, double stop_time)
 {
     double h = p->communication_step, period = controller_period(p), next, merge, k;
-    double breakpoints[2];
-    int i;
+    double breakpoints[2 * CONTROLLER_SCHEDULE_MAX];
+    int i, n_breakpoints = 0;
     if (!(h > 0.0)) return 0.0;
     merge = GRID_MERGE_FRACTION * h;
-    breakpoints[0] = p->turn_time;
-    breakpoints[1] = p->turn_time + period;
+    /* The reference's kinks: each step after the first and one window later (the turn's
+     * turn_time with schedule_count 0), in increasing order as the harness merges them. */
+    if (p->schedule_count == 0) {
+        breakpoints[n_breakpoints++] = p->turn_time;
+        breakpoints[n_breakpoints++] = p->turn_time + period;
+    } else {
+        int j;
+        for (i = 1; i < p->schedule_count; ++i) {
+            breakpoints[n_breakpoints++] = p->schedule_time[i];
+            breakpoints[n_breakpoints++] = p->schedule_time[i] + period;
+        }
+        for (i = 1; i < n_breakpoints; ++i) /* insertion sort, at most 30 */
+            for (j = i; j > 0 && breakpoints[j] < breakpoints[j - 1]; --j) {
+                double swap = breakpoints[j];
+                breakpoints[j] = breakpoints[j - 1];
+                breakpoints[j - 1] = swap;
+            }
+    }
     /* The first multiple beyond t (a multiple within merge of t is t's own);
      * none representable (t / h beyond 2^53, or not finite): no step known. */
     k = floor(t / h);
@@ -248,7 +285,7 @@ double controller_coming_step(const ControllerParameters *p, double t, double st
         next = k * h;
     }
     if (!(next > t + merge) || !isfinite(next)) return 0.0;
-    for (i = 0; i < 2; ++i) {
+    for (i = 0; i < n_breakpoints; ++i) {
         double b = breakpoints[i];
         if (!(b > 0.0) || (stop_time >= 0.0 && !(b < stop_time))) continue;
         if (fabs(b - next) <= merge)
@@ -264,28 +301,136 @@ double controller_coming_step(const ControllerParameters *p, double t, double st
     return next - t;
 }
 
+/* ------------------------------------------------------------- the noise */
+
+uint64_t controller_splitmix64(uint64_t seed, uint64_t k)
+{
+    uint64_t z = seed + (k + 1u) * UINT64_C(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94D049BB133111EB);
+    return z ^ (z >> 31);
+}
+
+double controller_normal(uint64_t seed, uint64_t k)
+{
+    /* u1 in (0, 1] (its logarithm is finite), u2 in [0, 1), 53 bits each. */
+    const double unit = 1.0 / 9007199254740992.0; /* 2^-53 */
+    double u1 = (double)((controller_splitmix64(seed, 2u * k) >> 11) + 1u) * unit;
+    double u2 = (double)(controller_splitmix64(seed, 2u * k + 1u) >> 11) * unit;
+    return sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u2);
+}
+
+/* ------------------------------------------------------------- the speed loop */
+
+void speed_loop_init(SpeedLoop *s) { memset(s, 0, sizeof *s); }
+
+SpeedLoop speed_loop_after(const SpeedLoop *s, const ControllerParameters *p, double t, double x,
+                           double y)
+{
+    const double tolerance = CONTROLLER_SPEED_BOUNDARY_TOLERANCE, period = controller_period(p);
+    SpeedLoop next = *s;
+    int i;
+    if (!next.started) {
+        next.started = 1;
+        next.amplitude = p->forcing_amplitude;
+        next.next_boundary = period;
+        next.t0 = next.x0 = next.y0 = 0.0;
+    }
+    if (!(p->speed_gain > 0.0) || !(t >= next.next_boundary * (1.0 - tolerance))) return next;
+    {
+        double measured = hypot(x - next.x0, y - next.y0) / (t - next.t0);
+        if (t >= p->speed_start * (1.0 - tolerance)) {
+            double sign = p->forcing_amplitude < 0.0 ? -1.0 : 1.0;
+            double magnitude = fabs(next.amplitude) + p->speed_gain * (p->target_vnet - measured);
+            next.amplitude = sign * (magnitude > 0.0 ? magnitude : 0.0);
+        }
+    }
+    next.t0 = t;
+    next.x0 = x;
+    next.y0 = y;
+    /* The harness's sum of periods; far beyond it (a jump of many periods, or a period below
+     * the spacing of doubles at t) the first multiple after t. */
+    for (i = 0; i < 64 && next.next_boundary <= t * (1.0 + tolerance); ++i)
+        next.next_boundary += period;
+    if (next.next_boundary <= t * (1.0 + tolerance))
+        next.next_boundary = (floor(t * (1.0 + tolerance) / period) + 1.0) * period;
+    if (!(next.next_boundary > t)) next.next_boundary = HUGE_VAL; /* no later multiple: none */
+    return next;
+}
+
 /* ------------------------------------------------------------- the law */
 
+/* The number of the first n schedule times <= t (right: bisect_right) or < t (left). */
+static int times_before(const ControllerParameters *p, double t, int right)
+{
+    int i = 0;
+    while (i < p->schedule_count && (right ? p->schedule_time[i] <= t : p->schedule_time[i] < t)) ++i;
+    return i;
+}
+
+/* theta_r(t): the turn (schedule_count 0), else the schedule's step in force (theta_0 before
+ * t_0; right-continuous), harness/control/schedule.py's ReferenceSchedule.value. */
 static double reference(const ControllerParameters *p, double t)
 {
-    return t >= p->turn_time ? p->heading_after : p->heading_before;
+    int i;
+    if (p->schedule_count == 0) return t >= p->turn_time ? p->heading_after : p->heading_before;
+    i = times_before(p, t, 1) - 1;
+    return p->schedule_heading[i > 0 ? i : 0];
 }
 
+/* int_{t_0}^{t_j} theta_r, the Neumaier-compensated sum of the whole steps before t_j. */
+static double schedule_cumulative(const ControllerParameters *p, int j)
+{
+    double running = 0.0, compensation = 0.0;
+    int i;
+    for (i = 1; i <= j; ++i) {
+        double piece = p->schedule_heading[i - 1] * (p->schedule_time[i] - p->schedule_time[i - 1]);
+        double total = running + piece;
+        if (fabs(running) >= fabs(piece))
+            compensation += (running - total) + piece;
+        else
+            compensation += (piece - total) + running;
+        running = total;
+    }
+    return running + compensation;
+}
+
+/* int_a^b theta_r dt, ReferenceSchedule.integral's arithmetic term for term. */
 static double reference_integral(const ControllerParameters *p, double a, double b)
 {
-    double from = a > p->turn_time ? a : p->turn_time, tail = b - from;
-    return p->heading_before * (b - a) + (p->heading_after - p->heading_before) * (tail > 0.0 ? tail : 0.0);
+    const double *times = p->schedule_time, *values = p->schedule_heading;
+    double length = b - a, total;
+    int ia, ib;
+    if (p->schedule_count == 0) {
+        double from = a > p->turn_time ? a : p->turn_time, tail = b - from;
+        return p->heading_before * (b - a) +
+               (p->heading_after - p->heading_before) * (tail > 0.0 ? tail : 0.0);
+    }
+    ia = times_before(p, a, 1) - 1;
+    if (ia < 0) ia = 0;
+    ib = times_before(p, b, 0) - 1;
+    if (ib < ia) ib = ia;
+    total = values[0] * length;
+    if (ia >= 1) total += (values[ia] - values[0]) * length;
+    if (ib == ia + 1)
+        total += (values[ib] - values[ia]) * (b - times[ib]);
+    else if (ib > ia + 1)
+        total += (schedule_cumulative(p, ib) - schedule_cumulative(p, ia + 1)) -
+                 values[ia] * (times[ib] - times[ia + 1]) + (values[ib] - values[ia]) * (b - times[ib]);
+    return total;
 }
 
-void controller_evaluate(Window *w, const ControllerParameters *p, double t, double theta,
-                         double omega, double stop_time, ControllerOutputs *out)
+void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,
+                         double t, double theta, double omega, double x, double y,
+                         double stop_time, ControllerOutputs *out)
 {
+    const SpeedLoop loop = speed_loop_after(speed, p, t, x, y);
     WindowCursor scratch = w->cursor;
     double period = controller_period(p), start = t - period;
     WindowValue window = advance(w, &scratch, period, t, theta, omega);
     double h = controller_coming_step(p, t, stop_time), middle = 0.5 * h;
     double ti = 0.0, ti_rate = 0.0, ti_accel = 0.0, f0, ff_rate, ff_accel;
-    double a = p->forcing_amplitude, omega_f = p->forcing_frequency, phase = p->forcing_phase;
+    double a = loop.amplitude, omega_f = p->forcing_frequency, phase = p->forcing_phase;
 
     out->theta_mean = window.integral / period;
     out->theta_reference = reference(p, t + middle);
@@ -318,7 +463,10 @@ void controller_evaluate(Window *w, const ControllerParameters *p, double t, dou
     }
     out->heading_torque = ti;
     out->feedforward_torque = f0;
-    out->tau = f0 + ti;
+    out->amplitude = a;
+    /* Draw w->n: the sample this evaluation is of (0 at the start time), held over its step. */
+    out->noise_torque = p->torque_noise * controller_normal((uint64_t)p->seed, w->n);
+    out->tau = f0 + ti + out->noise_torque;
     out->tau_rate = ff_rate + ti_rate;
     out->tau_accel = ff_accel + ti_accel;
 }

@@ -10,7 +10,8 @@
  *   law 2: T_I = -kp (theta_bar - theta_r) - kd omega_bar,
  *          theta_bar = e/T of theta, omega_bar = (theta(t) - theta(t-T))/T;
  *   every law clipped to +-torque_limit (rate and acceleration 0 while clipped);
- *   tau = A sin(Omega t + phase) + T_I.
+ *   tau = A sin(Omega t + phase) + T_I + torque_noise z_k, z_k the k-th standard normal
+ *   draw of seed at communication point k, held over the step (derivatives 0).
  *
  * The window integral is exact for the sampled signal: between samples
  * theta is the cubic Hermite interpolant of (theta, omega = dtheta/dt);
@@ -36,6 +37,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "controller_parameters.h"
+
 #define CONTROLLER_REANCHOR_INTERVAL 256u
 /* The smallest forcing frequency accepted, rad/s (a window 2 pi / Omega of 73 days): the
  * declared min of forcing_frequency in both XMLs.  Smaller values would let the window, and
@@ -44,13 +47,19 @@
 
 typedef enum { LAW_NONE = 0, LAW_INTEGRAL = 1, LAW_PD = 2 } ControllerLaw;
 
+/* The fields of the parameter table (controller_parameters.h), in its order. */
+#define CONTROLLER_PARAMETER_FIELD(arg, enum_, vr, name, field, kind, start, type, unit, min, \
+                                   max, rule, description)                                  \
+    CONTROLLER_CTYPE_##kind field;
+#define CONTROLLER_ARRAY_FIELD(arg, enum_, vr, first, name, field, start, type, unit, rule, \
+                               description)                                            \
+    double field[CONTROLLER_SCHEDULE_MAX];
 typedef struct {
-    double forcing_amplitude, forcing_frequency, forcing_phase;
-    int law;
-    double ki, kp, kd, torque_limit;
-    double turn_time, heading_before, heading_after;
-    double communication_step;
+    CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_FIELD, ~)
+    CONTROLLER_ARRAYS(CONTROLLER_ARRAY_FIELD, ~)
 } ControllerParameters;
+#undef CONTROLLER_PARAMETER_FIELD
+#undef CONTROLLER_ARRAY_FIELD
 
 /* The running sum's position in the sample stream. */
 typedef struct {
@@ -68,10 +77,25 @@ typedef struct {
     WindowCursor cursor;
 } Window;
 
+/* The speed loop (docs/scenarios.md [forcing] speed_gain; harness/control/speed.py):
+ * A_{k+1} = sign(A_0) max(0, |A_k| + speed_gain (target_vnet - v_k)) at the communication
+ * point at t = (k + 1) T (within a relative 1e-9), v_k = |(x, y)(t) - (x, y)(t_k)| / (t - t_k)
+ * the net speed since the last boundary t_k ((0, 0) at t = 0: rest at the origin); a
+ * boundary before speed_start only measures.  speed_gain = 0: A = forcing_amplitude. */
+#define CONTROLLER_SPEED_BOUNDARY_TOLERANCE 1e-9
+typedef struct {
+    int started;            /* 0 until the first sample is committed */
+    double amplitude;       /* A in force */
+    double next_boundary;   /* the next kT [s] */
+    double t0, x0, y0;      /* the sample at the last boundary */
+} SpeedLoop;
+
 typedef struct {
     double tau, tau_rate, tau_accel;
     double heading_torque, theta_mean, theta_reference;
     double feedforward_torque;
+    double noise_torque;
+    double amplitude;       /* the feedforward amplitude A in force */
 } ControllerOutputs;
 
 typedef void *(*ControllerAllocate)(size_t n, size_t size);
@@ -81,6 +105,10 @@ typedef void (*ControllerRelease)(void *p);
 void controller_default_parameters(ControllerParameters *p);
 /* NULL if p is valid, else a message naming the first bad parameter. */
 const char *controller_check_parameters(const ControllerParameters *p);
+/* The same without the reference schedule's checks (each of its first schedule_count
+ * elements, the times increasing): what a setter checks, the schedule being set piece by
+ * piece; fmi*ExitInitializationMode and deserialisation check everything. */
+const char *controller_check_scalars(const ControllerParameters *p);
 
 /* The window T = 2 pi / Omega [s]. */
 double controller_period(const ControllerParameters *p);
@@ -96,15 +124,30 @@ int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease rel
  * omega) as the latest (t after the last committed time); stop_time < 0:
  * none.  Changes nothing but the scratch slot of the sample (reserve
  * first). */
-void controller_evaluate(Window *w, const ControllerParameters *p, double t, double theta,
-                         double omega, double stop_time, ControllerOutputs *out);
-/* Commits (t, theta, omega) as the latest sample (reserve first). */
-void controller_commit(Window *w, const ControllerParameters *p, double t, double theta,
-                       double omega);
+void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,
+                         double t, double theta, double omega, double x, double y,
+                         double stop_time, ControllerOutputs *out);
+/* Commits (t, theta, omega, x, y) as the latest sample (reserve first). */
+void controller_commit(Window *w, SpeedLoop *speed, const ControllerParameters *p, double t,
+                       double theta, double omega, double x, double y);
+
+/* The speed loop before the first sample. */
+void speed_loop_init(SpeedLoop *s);
+/* The speed loop after the sample (t, x, y). */
+SpeedLoop speed_loop_after(const SpeedLoop *s, const ControllerParameters *p, double t, double x,
+                           double y);
 
 /* The coming communication step at t as the output derivatives assume it
  * (see above); 0 when communication_step is 0 or t is at the stop time. */
 double controller_coming_step(const ControllerParameters *p, double t, double stop_time);
+
+/* The torque noise (docs/scenarios.md, [disturbance]): output k of the splitmix64 stream
+ * of seed (Steele, Lea and Flood 2014: state seed + (k + 1) 0x9E3779B97F4A7C15, then its
+ * mixing function), and draw k of the standard normal, Box-Muller on outputs 2k and 2k + 1:
+ * u1 = ((s_2k >> 11) + 1) 2^-53, u2 = (s_2k+1 >> 11) 2^-53, z = sqrt(-2 ln u1) cos(2 pi u2).
+ * Draw k is held over the step from communication point k (0: the start time). */
+uint64_t controller_splitmix64(uint64_t seed, uint64_t k);
+double controller_normal(uint64_t seed, uint64_t k);
 
 /* Samples stored (base .. n - 1). */
 uint64_t window_stored(const Window *w);

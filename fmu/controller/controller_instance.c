@@ -7,7 +7,7 @@
 #include "controller_variables.h"
 
 #define CTRL(h) ((CtrlInstance *)(h))
-#define STATE_VERSION 2u /* 2: the checksum at the end */
+#define STATE_VERSION 3u /* 2: the checksum at the end; 3: noise, speed loop, x and y */
 
 /* ------------------------------------------------------------- the data */
 
@@ -19,6 +19,9 @@ static void clear_run(SleighHost *h)
     c->d.stop_time = -1.0;
     c->d.theta = 0.0;
     c->d.omega = 0.0;
+    c->d.x = 0.0;
+    c->d.y = 0.0;
+    speed_loop_init(&c->d.speed);
     c->outputs_valid = 0;
 }
 
@@ -90,24 +93,109 @@ static void ctrl_drop(SleighHost *h, void *payload)
     window_free(&((CtrlData *)payload)->window, h->release);
 }
 
-/* The serialised layout: 4 words (magic, version, phase, law), 15 doubles
- * (time, stop_time, theta, omega, the 11 real parameters), 4 counters
+/* The serialised layout: 3 + N_INTEGER_PARAMETERS words (magic, version,
+ * phase, the integer parameters: law), 4 + N_REAL_PARAMETERS doubles (time,
+ * stop_time, theta, omega, the 12 real parameters), the parameters in the
+ * order of the table (controller_parameters.h), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
- * then per stored sample t, v, s, w, host byte order; last, the checksum
+ * 8 doubles (the inputs x, y; the speed loop: started 0 or 1, amplitude, next
+ * boundary, t0, x0, y0), the array parameters (CONTROLLER_SCHEDULE_MAX doubles each, in
+ * the table's order), then per stored sample t, v, s, w, host byte order; last, the checksum
  * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
  * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
  * initialization, 4 step, 8 terminated. */
-#define N_REAL_PARAMETERS 11
-#define HEADER_SIZE (4 * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8)
+#define N_REAL_PARAMETERS CONTROLLER_N_PARAMETERS_REAL
+#define N_INTEGER_PARAMETERS CONTROLLER_N_PARAMETERS_INTEGER
+#define N_WORDS (3 + N_INTEGER_PARAMETERS)
+#define N_SPEED 8
+#define ARRAY_ONE(arg, enum_, vr, first, name, field, start, type, unit, rule, description) +1
+#define N_ARRAYS (0 CONTROLLER_ARRAYS(ARRAY_ONE, ~))
+#define N_ARRAY_VALUES (N_ARRAYS * CONTROLLER_SCHEDULE_MAX)
+#define HEADER_SIZE                                                                      \
+    (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8 + N_SPEED * 8 + N_ARRAY_VALUES * 8)
+
+/* The array parameters' values in the serialised order, to or from out. */
+static void arrays_out(const ControllerParameters *p, double *out)
+{
+    int i = 0;
+#define ARRAY_OUT(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    memcpy(out + CONTROLLER_SCHEDULE_MAX * i++, p->field, sizeof p->field);
+    CONTROLLER_ARRAYS(ARRAY_OUT, ~)
+#undef ARRAY_OUT
+}
+
+static void arrays_in(ControllerParameters *p, const double *in)
+{
+    int i = 0;
+#define ARRAY_IN(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+    memcpy(p->field, in + CONTROLLER_SCHEDULE_MAX * i++, sizeof p->field);
+    CONTROLLER_ARRAYS(ARRAY_IN, ~)
+#undef ARRAY_IN
+}
 #define SAMPLE_SIZE (4 * 8)
 #define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
 
-static double *real_parameter(ControllerParameters *p, unsigned vr);
+/* The parameter of value reference vr of each kind, or NULL (from the table). */
+static double *real_parameter(ControllerParameters *p, unsigned vr)
+{
+#define ADDRESS_REAL_REAL(enum_, field) case enum_: return &p->field;
+#define ADDRESS_REAL_INTEGER(enum_, field)
+#define REAL_CASE(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule,   \
+                  description)                                                           \
+    ADDRESS_REAL_##kind(enum_, field)
+    switch (vr) {
+    CONTROLLER_PARAMETERS(REAL_CASE, ~)
+    default: break;
+    }
+#undef REAL_CASE
+    /* An element of an array (FMI 2.0's name[i], i = 1 .. CONTROLLER_SCHEDULE_MAX). */
+#define ELEMENT(arg, enum_, vr_, first, name, field, start, type, unit, rule, description) \
+    if (vr >= (unsigned)(first) && vr < (unsigned)(first) + CONTROLLER_SCHEDULE_MAX)       \
+        return &p->field[vr - (unsigned)(first)];
+    CONTROLLER_ARRAYS(ELEMENT, ~)
+#undef ELEMENT
+    return NULL;
+}
 
-static const unsigned REAL_PARAMETER_VRS[N_REAL_PARAMETERS] = {
-    CVR_FORCING_AMPLITUDE, CVR_FORCING_FREQUENCY, CVR_FORCING_PHASE, CVR_KI, CVR_KP, CVR_KD,
-    CVR_TORQUE_LIMIT, CVR_TURN_TIME, CVR_HEADING_BEFORE, CVR_HEADING_AFTER, CVR_COMMUNICATION_STEP};
+static int *integer_parameter(ControllerParameters *p, unsigned vr)
+{
+#define ADDRESS_INTEGER_REAL(enum_, field)
+#define ADDRESS_INTEGER_INTEGER(enum_, field) case enum_: return &p->field;
+#define INTEGER_CASE(arg, enum_, vr, name, field, kind, start, type, unit, min, max, rule, \
+                     description)                                                         \
+    ADDRESS_INTEGER_##kind(enum_, field)
+    switch (vr) {
+    CONTROLLER_PARAMETERS(INTEGER_CASE, ~)
+    default: return NULL;
+    }
+#undef INTEGER_CASE
+}
+
+/* The table's name of the scalar parameter of value reference vr, or NULL. */
+static const char *parameter_name(unsigned vr)
+{
+#define NAME_CASE(arg, enum_, vr_, name, field, kind, start, type, unit, min, max, rule, \
+                  description)                                                          \
+    case enum_: return name;
+    switch (vr) {
+    CONTROLLER_PARAMETERS(NAME_CASE, ~)
+    default: return NULL;
+    }
+#undef NAME_CASE
+}
+
+/* The value references of each kind in the table's (the serialised) order. */
+#define VR_OF_REAL_REAL(enum_) enum_,
+#define VR_OF_REAL_INTEGER(enum_)
+#define VR_OF_INTEGER_REAL(enum_)
+#define VR_OF_INTEGER_INTEGER(enum_) enum_,
+#define VR_OF(want, enum_, vr, name, field, kind, start, type, unit, min, max, rule, description) \
+    VR_OF_##want##_##kind(enum_)
+static const unsigned REAL_PARAMETER_VRS[N_REAL_PARAMETERS] = {CONTROLLER_PARAMETERS(VR_OF, REAL)};
+static const unsigned INTEGER_PARAMETER_VRS[N_INTEGER_PARAMETERS] = {
+    CONTROLLER_PARAMETERS(VR_OF, INTEGER)};
+#undef VR_OF
 
 static uint32_t phase_code(unsigned phase)
 {
@@ -163,9 +251,9 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     const CtrlData *s = (const CtrlData *)payload;
     const size_t needed = ctrl_serial_size(h, payload);
     unsigned char *const start = out;
-    uint32_t words[4];
+    uint32_t words[N_WORDS];
     uint64_t counters[4], k;
-    double reals[4 + N_REAL_PARAMETERS], sums[4];
+    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
     ControllerParameters params;
     int i;
     (void)interface;
@@ -176,7 +264,8 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     words[0] = h->dialect->state_magic;
     words[1] = STATE_VERSION;
     words[2] = phase_code(s->phase);
-    words[3] = (uint32_t)(int32_t)params.law;
+    for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+        words[3 + i] = (uint32_t)(int32_t)*integer_parameter(&params, INTEGER_PARAMETER_VRS[i]);
     reals[0] = s->time;
     reals[1] = s->stop_time;
     reals[2] = s->theta;
@@ -190,10 +279,21 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     sums[1] = s->window.v0;
     sums[2] = s->window.cursor.sum;
     sums[3] = s->window.cursor.compensation;
+    speed[0] = s->x;
+    speed[1] = s->y;
+    speed[2] = s->speed.started ? 1.0 : 0.0;
+    speed[3] = s->speed.amplitude;
+    speed[4] = s->speed.next_boundary;
+    speed[5] = s->speed.t0;
+    speed[6] = s->speed.x0;
+    speed[7] = s->speed.y0;
     out = put(out, words, sizeof words);
     out = put(out, reals, sizeof reals);
     out = put(out, counters, sizeof counters);
     out = put(out, sums, sizeof sums);
+    out = put(out, speed, sizeof speed);
+    arrays_out(&params, arrays);
+    out = put(out, arrays, sizeof arrays);
     for (k = s->window.base; k < s->window.n; ++k) {
         uint64_t j = k & (s->window.capacity - 1u);
         double sample[4];
@@ -211,9 +311,10 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
                                 size_t size, void *payload)
 {
     CtrlData *s = (CtrlData *)payload;
-    uint32_t words[4];
+    uint32_t words[N_WORDS];
     uint64_t counters[4], stored, k;
-    double reals[4 + N_REAL_PARAMETERS], sums[4], previous = -HUGE_VAL;
+    double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
+    double previous = -HUGE_VAL;
     const unsigned char *p = in, *samples;
     const char *problem;
     int i;
@@ -224,6 +325,8 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     p = take(p, reals, sizeof reals);
     p = take(p, counters, sizeof counters);
     p = take(p, sums, sizeof sums);
+    p = take(p, speed, sizeof speed);
+    p = take(p, arrays, sizeof arrays);
     samples = p;
     if (words[0] != h->dialect->state_magic)
         return sleigh_host_error(h, function, "not a serialized state of this FMU (magic)");
@@ -238,14 +341,23 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
                                  (unsigned)words[2]);
     {
         ControllerParameters params;
-        params.law = (int)(int32_t)words[3];
+        for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+            *integer_parameter(&params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
         for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
+        arrays_in(&params, arrays);
         problem = controller_check_parameters(&params);
         if (problem != NULL) return sleigh_host_error(h, function, "serialized state: %s", problem);
     }
     for (i = 0; i < 4; ++i)
         if (!isfinite(reals[i]) || !isfinite(sums[i]))
             return sleigh_host_error(h, function, "serialized state: a non-finite time, input or sum");
+    for (i = 0; i < N_SPEED; ++i)
+        if (i == 4 ? isnan(speed[i]) || !(speed[i] > 0.0) : !isfinite(speed[i]))
+            return sleigh_host_error(h, function, "serialized state: a non-finite input x, y or "
+                                     "speed-loop value");
+    if (speed[2] != 0.0 && speed[2] != 1.0)
+        return sleigh_host_error(h, function, "serialized state: the speed loop's started flag "
+                                 "is %g, not 0 or 1", speed[2]);
     if (counters[1] < counters[0] || counters[2] > counters[1] ||
         counters[0] != (counters[2] > 0 ? counters[2] - 1 : 0))
         return sleigh_host_error(h, function, "serialized state: inconsistent sample counters");
@@ -291,8 +403,18 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     s->stop_time = reals[1];
     s->theta = reals[2];
     s->omega = reals[3];
-    s->params.law = (int)(int32_t)words[3];
+    s->x = speed[0];
+    s->y = speed[1];
+    s->speed.started = speed[2] == 1.0;
+    s->speed.amplitude = speed[3];
+    s->speed.next_boundary = speed[4];
+    s->speed.t0 = speed[5];
+    s->speed.x0 = speed[6];
+    s->speed.y0 = speed[7];
+    for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+        *integer_parameter(&s->params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
     for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&s->params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
+    arrays_in(&s->params, arrays);
     return SLEIGH_OK;
 }
 
@@ -340,8 +462,8 @@ static SleighStatus update_outputs(CtrlInstance *c, const char *function)
     if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0)
         return sleigh_host_error(&c->host, function, "out of memory (sample window of %llu samples)",
                                  (unsigned long long)window_stored(&c->d.window));
-    controller_evaluate(&c->d.window, &c->d.params, c->d.time, c->d.theta, c->d.omega, c->d.stop_time,
-                        &c->outputs);
+    controller_evaluate(&c->d.window, &c->d.speed, &c->d.params, c->d.time, c->d.theta, c->d.omega,
+                        c->d.x, c->d.y, c->d.stop_time, &c->outputs);
     c->outputs_valid = 1;
     return SLEIGH_OK;
 }
@@ -355,6 +477,8 @@ static const char *non_finite_output(const ControllerOutputs *o, int derivatives
     if (!isfinite(o->heading_torque)) return "heading_torque";
     if (!isfinite(o->theta_reference)) return "theta_reference";
     if (!isfinite(o->feedforward_torque)) return "feedforward_torque";
+    if (!isfinite(o->noise_torque)) return "noise_torque";
+    if (!isfinite(o->amplitude)) return "amplitude";
     if (derivatives && !isfinite(o->tau_rate)) return "the first derivative of tau";
     if (derivatives && !isfinite(o->tau_accel)) return "the second derivative of tau";
     return NULL;
@@ -374,27 +498,25 @@ static SleighStatus discard_non_finite(CtrlInstance *c, const char *function, co
     return SLEIGH_DISCARD;
 }
 
-static double *real_parameter(ControllerParameters *p, unsigned vr)
+static int is_output(unsigned vr)
 {
-    switch (vr) {
-    case CVR_FORCING_AMPLITUDE: return &p->forcing_amplitude;
-    case CVR_FORCING_FREQUENCY: return &p->forcing_frequency;
-    case CVR_FORCING_PHASE: return &p->forcing_phase;
-    case CVR_KI: return &p->ki;
-    case CVR_KP: return &p->kp;
-    case CVR_KD: return &p->kd;
-    case CVR_TORQUE_LIMIT: return &p->torque_limit;
-    case CVR_TURN_TIME: return &p->turn_time;
-    case CVR_HEADING_BEFORE: return &p->heading_before;
-    case CVR_HEADING_AFTER: return &p->heading_after;
-    case CVR_COMMUNICATION_STEP: return &p->communication_step;
-    default: return NULL;
-    }
+    return (vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE) || vr == CVR_AMPLITUDE;
 }
 
-static int is_output(unsigned vr) { return vr >= CVR_TAU && vr <= CVR_FEEDFORWARD_TORQUE; }
+static int is_input(unsigned vr)
+{
+    return vr == CVR_THETA || vr == CVR_OMEGA || vr == CVR_X || vr == CVR_Y;
+}
 
-static int is_input(unsigned vr) { return vr == CVR_THETA || vr == CVR_OMEGA; }
+static const char *input_name(unsigned vr)
+{
+    switch (vr) {
+    case CVR_THETA: return "theta";
+    case CVR_OMEGA: return "omega";
+    case CVR_X: return "x";
+    default: return "y";
+    }
+}
 
 SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned vr[], size_t nvr,
                            double value[])
@@ -421,11 +543,15 @@ SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned v
         switch (vr[i]) {
         case CVR_THETA: value[i] = c->d.theta; break;
         case CVR_OMEGA: value[i] = c->d.omega; break;
+        case CVR_X: value[i] = c->d.x; break;
+        case CVR_Y: value[i] = c->d.y; break;
+        case CVR_AMPLITUDE: value[i] = o->amplitude; break;
         case CVR_TAU: value[i] = o->tau; break;
         case CVR_THETA_MEAN: value[i] = o->theta_mean; break;
         case CVR_HEADING_TORQUE: value[i] = o->heading_torque; break;
         case CVR_THETA_REFERENCE: value[i] = o->theta_reference; break;
         case CVR_FEEDFORWARD_TORQUE: value[i] = o->feedforward_torque; break;
+        case CVR_NOISE_TORQUE: value[i] = o->noise_torque; break;
         case CVR_TIME: value[i] = c->d.time; break;
         default: value[i] = *real_parameter(&c->d.params, vr[i]); break;
         }
@@ -439,7 +565,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
     CtrlInstance *const c = CTRL(h);
     size_t i;
     ControllerParameters next = c->d.params;
-    double theta = c->d.theta, omega = c->d.omega;
+    double inputs[4];
     const char *problem;
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
@@ -450,9 +576,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
                 return sleigh_host_error(h, function, "an input cannot be set after termination");
             if (!isfinite(value[i]))
                 return sleigh_host_error(h, function, "%s must be finite, got %g",
-                                         vr[i] == CVR_THETA ? "theta" : "omega", value[i]);
-            if (vr[i] == CVR_THETA) theta = value[i];
-            else omega = value[i];
+                                         input_name(vr[i]), value[i]);
         } else if (target != NULL) {
             if (c->d.phase != PHASE_INSTANTIATED && c->d.phase != PHASE_INITIALIZATION)
                 return sleigh_host_error(h, function, "parameter %u is fixed: it can only be set before "
@@ -466,11 +590,26 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
             return sleigh_host_error(h, function, "no Real variable has value reference %u", vr[i]);
         }
     }
-    problem = controller_check_parameters(&next);
+    problem = controller_check_scalars(&next);
     if (problem != NULL) return sleigh_host_error(h, function, "%s", problem);
+    inputs[0] = c->d.theta;
+    inputs[1] = c->d.omega;
+    inputs[2] = c->d.x;
+    inputs[3] = c->d.y;
+    for (i = 0; i < nvr; ++i) {
+        switch (vr[i]) {
+        case CVR_THETA: inputs[0] = value[i]; break;
+        case CVR_OMEGA: inputs[1] = value[i]; break;
+        case CVR_X: inputs[2] = value[i]; break;
+        case CVR_Y: inputs[3] = value[i]; break;
+        default: break;
+        }
+    }
     c->d.params = next;
-    c->d.theta = theta;
-    c->d.omega = omega;
+    c->d.theta = inputs[0];
+    c->d.omega = inputs[1];
+    c->d.x = inputs[2];
+    c->d.y = inputs[3];
     c->outputs_valid = 0;
     return SLEIGH_OK;
 }
@@ -482,9 +621,11 @@ SleighStatus ctrl_get_integer(SleighHost *h, const char *function, const unsigne
     size_t i;
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
+    ControllerParameters scratch = c->d.params;
     for (i = 0; i < nvr; ++i)
-        if (vr[i] != CVR_LAW) return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
-    for (i = 0; i < nvr; ++i) value[i] = (int32_t)c->d.params.law;
+        if (integer_parameter(&scratch, vr[i]) == NULL)
+            return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
+    for (i = 0; i < nvr; ++i) value[i] = (int32_t)*integer_parameter(&scratch, vr[i]);
     return SLEIGH_OK;
 }
 
@@ -498,14 +639,19 @@ SleighStatus ctrl_set_integer(SleighHost *h, const char *function, const unsigne
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
     for (i = 0; i < nvr; ++i) {
-        if (vr[i] != CVR_LAW) return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
+        int *target = integer_parameter(&next, vr[i]);
+        if (target == NULL)
+            return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
         if (c->d.phase != PHASE_INSTANTIATED && c->d.phase != PHASE_INITIALIZATION)
-            return sleigh_host_error(h, function, "parameter law is fixed: it can only be set before "
-                                     "initialization ends");
-        next.law = (int)value[i];
+            return sleigh_host_error(h, function, "parameter %s is fixed: it can only be set before "
+                                     "initialization ends", parameter_name(vr[i]));
+        *target = (int)value[i];
     }
-    problem = controller_check_parameters(&next);
-    if (problem != NULL) return sleigh_host_error(h, function, "%s, got %d", problem, next.law);
+    problem = controller_check_scalars(&next);
+    if (problem != NULL) {
+        if (nvr == 1) return sleigh_host_error(h, function, "%s, got %d", problem, (int)value[0]);
+        return sleigh_host_error(h, function, "%s", problem);
+    }
     c->d.params = next;
     c->outputs_valid = 0;
     return SLEIGH_OK;
@@ -544,6 +690,7 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     const double tolerance = 1e-9 * (fabs(c->d.time) > 1.0 ? fabs(c->d.time) : 1.0);
     const char *bad;
     Window before;
+    SpeedLoop speed_before;
     if (last_successful_time != NULL) *last_successful_time = c->d.time;
     if (!isfinite(t) || fabs(t - c->d.time) > tolerance)
         return sleigh_host_error(h, function, "currentCommunicationPoint %.17g is not the instance's time %.17g",
@@ -560,9 +707,12 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     bad = non_finite_output(&c->outputs, 0);
     if (bad != NULL) return discard_non_finite(c, function, bad);
     before = c->d.window; /* committing writes only the scratch slot: this undoes it */
-    controller_commit(&c->d.window, &c->d.params, c->d.time, c->d.theta, c->d.omega);
+    speed_before = c->d.speed;
+    controller_commit(&c->d.window, &c->d.speed, &c->d.params, c->d.time, c->d.theta, c->d.omega,
+                      c->d.x, c->d.y);
     if (!isfinite(c->d.window.cursor.sum + c->d.window.cursor.compensation)) {
         c->d.window = before;
+        c->d.speed = speed_before;
         return discard_non_finite(c, function, "the window's integral of theta");
     }
     sleigh_host_log(h, SLEIGH_OK, LOG_CALLS,

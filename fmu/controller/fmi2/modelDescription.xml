@@ -26,6 +26,9 @@
     <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="N.s"><BaseUnit kg="1" m="1" s="-1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -36,6 +39,9 @@
     <SimpleType name="IntegralGain"><Real unit="N.m/(rad.s)"/></SimpleType>
     <SimpleType name="ProportionalGain"><Real unit="N.m/rad"/></SimpleType>
     <SimpleType name="DerivativeGain"><Real unit="N.m.s/rad"/></SimpleType>
+    <SimpleType name="Length"><Real quantity="Length" unit="m"/></SimpleType>
+    <SimpleType name="Velocity"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="SpeedGain"><Real unit="N.s"/></SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -66,15 +72,59 @@
     <!-- index 17 --><ScalarVariable name="heading_before" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="Reference before turn_time"><Real declaredType="Angle" start="0"/></ScalarVariable>
     <!-- index 18 --><ScalarVariable name="heading_after" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="Reference from turn_time on"><Real declaredType="Angle" start="1.5707963267948966"/></ScalarVariable>
     <!-- index 19 --><ScalarVariable name="communication_step" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="Step the output derivatives are built for (the grid of multiples of it with turn_time and turn_time + T inserted); 0: exact Taylor derivatives of the feedforward"><Real declaredType="Time" start="0.05" min="0"/></ScalarVariable>
+    <!-- index 20 --><ScalarVariable name="torque_noise" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="Standard deviation of a Gaussian torque drawn at each communication point and held over the step, added to tau"><Real declaredType="Torque" start="0" min="0"/></ScalarVariable>
+    <!-- index 21 --><ScalarVariable name="seed" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="Seed of the torque noise (splitmix64 and Box-Muller, docs/scenarios.md)"><Integer start="0" min="0" max="2147483647"/></ScalarVariable>
+    <!-- index 22 --><ScalarVariable name="noise_torque" valueReference="7" causality="output" variability="discrete" initial="calculated" description="Torque noise torque_noise z_k (z_k the k-th standard normal draw of seed, k the communication point), held over the step"><Real declaredType="Torque"/></ScalarVariable>
+    <!-- index 23 --><ScalarVariable name="speed_gain" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="Speed loop: once per period |A| += speed_gain (target_vnet - v_net of the last period)"><Real declaredType="SpeedGain" start="0" min="0"/></ScalarVariable>
+    <!-- index 24 --><ScalarVariable name="speed_start" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="The speed loop corrects A only from this time on"><Real declaredType="Time" start="0" min="0"/></ScalarVariable>
+    <!-- index 25 --><ScalarVariable name="target_vnet" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="The net speed v_net the speed loop holds"><Real declaredType="Velocity" start="0.2" min="5e-324"/></ScalarVariable>
+    <!-- index 26 --><ScalarVariable name="x" valueReference="8" causality="input" variability="continuous" description="Centre-of-mass x (the plant's x), for the speed loop"><Real declaredType="Length" start="0"/></ScalarVariable>
+    <!-- index 27 --><ScalarVariable name="y" valueReference="9" causality="input" variability="continuous" description="Centre-of-mass y (the plant's y), for the speed loop"><Real declaredType="Length" start="0"/></ScalarVariable>
+    <!-- index 28 --><ScalarVariable name="amplitude" valueReference="30" causality="output" variability="discrete" initial="calculated" description="Feedforward amplitude A in force (forcing_amplitude, corrected once per period by the speed loop)"><Real declaredType="Torque"/></ScalarVariable>
+    <!-- index 29 --><ScalarVariable name="schedule_count" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Steps of the reference schedule (0: the turn of turn_time, heading_before, heading_after)"><Integer start="0" min="0" max="16"/></ScalarVariable>
+    <!-- index 30 --><ScalarVariable name="schedule_time[1]" valueReference="100" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="0"/></ScalarVariable>
+    <!-- index 31 --><ScalarVariable name="schedule_time[2]" valueReference="101" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="1"/></ScalarVariable>
+    <!-- index 32 --><ScalarVariable name="schedule_time[3]" valueReference="102" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="2"/></ScalarVariable>
+    <!-- index 33 --><ScalarVariable name="schedule_time[4]" valueReference="103" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="3"/></ScalarVariable>
+    <!-- index 34 --><ScalarVariable name="schedule_time[5]" valueReference="104" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="4"/></ScalarVariable>
+    <!-- index 35 --><ScalarVariable name="schedule_time[6]" valueReference="105" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="5"/></ScalarVariable>
+    <!-- index 36 --><ScalarVariable name="schedule_time[7]" valueReference="106" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="6"/></ScalarVariable>
+    <!-- index 37 --><ScalarVariable name="schedule_time[8]" valueReference="107" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="7"/></ScalarVariable>
+    <!-- index 38 --><ScalarVariable name="schedule_time[9]" valueReference="108" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="8"/></ScalarVariable>
+    <!-- index 39 --><ScalarVariable name="schedule_time[10]" valueReference="109" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="9"/></ScalarVariable>
+    <!-- index 40 --><ScalarVariable name="schedule_time[11]" valueReference="110" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="10"/></ScalarVariable>
+    <!-- index 41 --><ScalarVariable name="schedule_time[12]" valueReference="111" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="11"/></ScalarVariable>
+    <!-- index 42 --><ScalarVariable name="schedule_time[13]" valueReference="112" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="12"/></ScalarVariable>
+    <!-- index 43 --><ScalarVariable name="schedule_time[14]" valueReference="113" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="13"/></ScalarVariable>
+    <!-- index 44 --><ScalarVariable name="schedule_time[15]" valueReference="114" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="14"/></ScalarVariable>
+    <!-- index 45 --><ScalarVariable name="schedule_time[16]" valueReference="115" causality="parameter" variability="fixed" initial="exact" description="Times t_i of the reference schedule's steps (strictly increasing)"><Real declaredType="Time" start="15"/></ScalarVariable>
+    <!-- index 46 --><ScalarVariable name="schedule_heading[1]" valueReference="200" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 47 --><ScalarVariable name="schedule_heading[2]" valueReference="201" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 48 --><ScalarVariable name="schedule_heading[3]" valueReference="202" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 49 --><ScalarVariable name="schedule_heading[4]" valueReference="203" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 50 --><ScalarVariable name="schedule_heading[5]" valueReference="204" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 51 --><ScalarVariable name="schedule_heading[6]" valueReference="205" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 52 --><ScalarVariable name="schedule_heading[7]" valueReference="206" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 53 --><ScalarVariable name="schedule_heading[8]" valueReference="207" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 54 --><ScalarVariable name="schedule_heading[9]" valueReference="208" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 55 --><ScalarVariable name="schedule_heading[10]" valueReference="209" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 56 --><ScalarVariable name="schedule_heading[11]" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 57 --><ScalarVariable name="schedule_heading[12]" valueReference="211" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 58 --><ScalarVariable name="schedule_heading[13]" valueReference="212" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 59 --><ScalarVariable name="schedule_heading[14]" valueReference="213" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 60 --><ScalarVariable name="schedule_heading[15]" valueReference="214" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
+    <!-- index 61 --><ScalarVariable name="schedule_heading[16]" valueReference="215" causality="parameter" variability="fixed" initial="exact" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Real declaredType="Angle" start="0"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies="1 2"/>
+      <Unknown index="3" dependencies="1 2 26 27"/>
       <Unknown index="4" dependencies="1 2"/>
       <Unknown index="5" dependencies="1 2"/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="28" dependencies="26 27"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -82,6 +132,8 @@
       <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
+      <Unknown index="22"/>
+      <Unknown index="28"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
