@@ -15,7 +15,8 @@ import pytest
 
 from harness.analysis.limit_cycle import LimitCycle, extrapolated_guess, find_limit_cycle
 from harness.sweeps import SweepGrid
-from harness.sweeps.backends import WARM_BLOCK, FmuSource, Neighbours, compute_chunk, warm_tasks
+from harness.sweeps.backends import FmuSource, compute_chunk
+from harness.sweeps.blocks import WARM_BLOCK, Neighbours, warm_tasks
 from helpers.processes import sleigh
 from helpers.shooting import scipy_limit_cycle
 

@@ -1,6 +1,6 @@
 """Execution back-ends of a sweep: in this process or a local process pool (a Dask cluster:
 :mod:`harness.sweeps.cluster`).  Each yields lists of rows as they finish, with a bounded
-window of tasks in flight (one task per warm block of the grid, :func:`warm_tasks`); a
+window of tasks in flight (one task per warm block of the grid, :func:`~harness.sweeps.blocks.warm_tasks`); a
 worker keeps one FMU instance per thread and resets it per point.
 
 The FMU travels as an :class:`FmuSource`: its sha256 and either a path (the local pool:
@@ -15,7 +15,6 @@ joined, so that Ctrl-C or SIGTERM ends the sweep at once.
 from __future__ import annotations
 
 import atexit
-import collections
 import concurrent.futures
 import ctypes
 import functools
@@ -31,26 +30,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator, Sequence
 
-import numpy as np
 
-from ..analysis.limit_cycle import LimitCycle, extrapolated_guess, find_limit_cycle
+from ..analysis.limit_cycle import find_limit_cycle
 from ..errors import HarnessError, SweepError
 from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
                          remove_unpacked_fmus)
+from .blocks import Neighbours, WarmTask
 from .rows import SweepRow
 from .storage import fmu_sha256
 
-__all__ = ["compute_point", "compute_chunk", "Neighbours", "WarmTask", "warm_tasks", "warm_block_count",
-           "WARM_BLOCK",
-           "default_workers", "FmuSource", "WATCHDOG_INTERVAL"]
+__all__ = ["compute_point", "compute_chunk", "default_workers", "FmuSource", "WATCHDOG_INTERVAL"]
 
 #: Tasks queued or running per worker at any time (the rest are made as tasks finish).
 IN_FLIGHT_PER_WORKER = 4
-#: Consecutive points (in the grid's serpentine order) of one warm block: its first point is
-#: shot from rest, each next one warm-started from the block's points before it; one task each.
-WARM_BLOCK = 32
-#: Converged cycles a task remembers as warm starts for its next points (all of its block).
-NEIGHBOUR_MEMORY = WARM_BLOCK
 #: Seconds between a pool worker's checks that its sweep process is alive.
 WATCHDOG_INTERVAL = 0.5
 #: Seconds an interrupted sweep gives its workers to leave after SIGTERM, before SIGKILL.
@@ -70,41 +62,6 @@ class FmuSource:
         data = Path(path).read_bytes()
         return cls(sha256=fmu_sha256(data), path=None if ship else str(path),
                    data=data if ship else None)
-
-
-class Neighbours:
-    """The converged cycles a worker solved last, as warm starts for the next points.
-
-    A point's guess comes from the remembered cycles on its grid line (the same ``A`` or the
-    same ``Omega``): the nearest one, linearly extrapolated with the next nearest on that
-    line (:func:`~harness.analysis.limit_cycle.extrapolated_guess`); the line whose nearest
-    cycle is closer (relative to the parameter) wins.  No cycle on either line: no guess
-    (the path from rest).  The guesses depend only on the points solved before in the same
-    stream (a chunk, or a serial sweep), so a sweep's rows do not depend on scheduling.
-    """
-
-    def __init__(self, memory: int = NEIGHBOUR_MEMORY) -> None:
-        self._cycles: collections.deque[LimitCycle] = collections.deque(maxlen=memory)
-
-    def add(self, cycle: LimitCycle) -> None:
-        if cycle.converged and cycle.initial_state != (0.0, 0.0):
-            self._cycles.append(cycle)
-
-    def guess(self, amplitude: float, forcing_frequency: float) -> LimitCycle | None:
-        best: tuple[float, LimitCycle, LimitCycle | None] | None = None
-        for same, value, of in ((lambda c: c.amplitude == amplitude, forcing_frequency,
-                                 lambda c: c.forcing_frequency),
-                                (lambda c: c.forcing_frequency == forcing_frequency, amplitude,
-                                 lambda c: c.amplitude)):
-            line = sorted((c for c in self._cycles if same(c)), key=lambda c: abs(of(c) - value))
-            if not line:
-                continue
-            distance = abs(of(line[0]) - value) / max(abs(value), abs(of(line[0])), 1e-300)
-            if best is None or distance < best[0]:
-                best = (distance, line[0], line[1] if len(line) > 1 else None)
-        if best is None:
-            return None
-        return extrapolated_guess(best[1], best[2], amplitude, forcing_frequency)
 
 
 def compute_point(plant: Plant, amplitude: float, forcing_frequency: float,
@@ -166,59 +123,6 @@ def _thread_plant(source: FmuSource, thread_id: int) -> Plant:
     atexit.register(plant.close)
     multiprocessing.util.Finalize(plant, plant.close, exitpriority=10)
     return plant
-
-
-@dataclass(frozen=True)
-class WarmTask:
-    """One task of a sweep: the points of one warm block of the grid (``WARM_BLOCK``
-    consecutive points of its serpentine order), from the block's first point to its last
-    point still to compute, solved in that order, each warm-started from the ones before
-    it (:class:`Neighbours`); ``keep`` marks the points whose rows are wanted (the others
-    are only the warm chain of a resumed sweep's block)."""
-
-    points: tuple[tuple[float, float], ...]
-    keep: tuple[bool, ...]
-
-    @property
-    def count(self) -> int:
-        return sum(self.keep)
-
-
-def _serpentine(grid, indices) -> np.ndarray:
-    """The positions of grid indices ``indices`` in the serpentine order: the amplitude-major
-    rows, every other one reversed, so that consecutive points are neighbours on the grid
-    (along Omega, and along A where a row turns).  Its own inverse."""
-    width = len(grid.omegas)
-    row, column = np.divmod(np.asarray(indices, dtype=np.int64), width)
-    return row * width + np.where(row % 2 == 0, column, width - 1 - column)
-
-
-def warm_block_count(grid, indices: Sequence[int]) -> int:
-    """The number of tasks :func:`warm_tasks` makes of ``indices``."""
-    return int(np.unique(_serpentine(grid, indices) // WARM_BLOCK).size)
-
-
-def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
-    """The tasks of the grid indices ``indices``, one per warm block holding any, made one
-    at a time: the blocks are ``WARM_BLOCK`` consecutive positions of the serpentine order
-    (:func:`_serpentine`), so each point of a block but the first has its grid neighbour
-    before it.
-
-    A row depends only on its block's points before it, never on the workers, the task
-    order or which rows a resumed sweep already had: a resumed sweep's rows are byte for
-    byte those of a clean one (the block's earlier points are solved again, not written).
-    """
-    positions = np.sort(_serpentine(grid, indices))
-    blocks = positions // WARM_BLOCK
-    starts = np.flatnonzero(np.diff(blocks, prepend=-1)) if positions.size else np.zeros(0, int)
-    for k, start in enumerate(starts):
-        stop = int(starts[k + 1]) if k + 1 < starts.size else positions.size
-        wanted = positions[start:stop]
-        first, last = int(blocks[start]) * WARM_BLOCK, int(wanted[-1])
-        span = np.arange(first, last + 1)
-        keep = np.isin(span, wanted)
-        yield WarmTask(points=tuple(grid.point(int(i)) for i in _serpentine(grid, span)),
-                       keep=tuple(bool(v) for v in keep))
 
 
 def compute_chunk(source: FmuSource, points: Sequence[tuple[float, float]],

@@ -1,5 +1,5 @@
 """The Dask back-end of a sweep: the warm blocks of points (one task each, as in the local
-pool: :func:`harness.sweeps.backends.warm_tasks`) sent to a cluster's workers (the FMU's
+pool: :func:`harness.sweeps.blocks.warm_tasks`) sent to a cluster's workers (the FMU's
 bytes travel with each task, checked there by sha256), a bounded window of tasks in
 flight, and a clear error once the cluster has had no worker for a while."""
 from __future__ import annotations
@@ -11,7 +11,8 @@ from typing import Iterator
 
 from .. import defaults
 from ..errors import HarnessError, SweepError
-from .backends import IN_FLIGHT_PER_WORKER, FmuSource, WarmTask, compute_chunk
+from .backends import IN_FLIGHT_PER_WORKER, FmuSource, compute_chunk
+from .blocks import WarmTask
 from .rows import SweepRow
 
 __all__ = ["DASK_POLL_INTERVAL", "DASK_WAIT_STEP"]

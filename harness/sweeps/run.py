@@ -36,7 +36,8 @@ import numpy as np
 
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
-from .backends import _run_pool, _run_serial, default_workers, warm_block_count, warm_tasks
+from .backends import _run_pool, _run_serial, default_workers
+from .blocks import warm_block_count, warm_tasks
 from .cluster import _check_address, _connect, _run_dask
 from . import storage
 from .backends import FmuSource
