@@ -45,7 +45,7 @@ FMU3=dist/ChaplyginSleigh-fmi3.fmu
 CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c fmu/src/sleigh_host.c)
 CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
 CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h fmu/controller/controller_parameters.h
-              fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h)
+              fmu/src/sleigh_glibc.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h)
 CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
 CTRL_FMU=dist/SleighController.fmu
 CTRL_FMU3=dist/SleighController-fmi3.fmu

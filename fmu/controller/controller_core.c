@@ -5,6 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "sleigh_glibc.h" /* after <math.h>: log and hypot of every glibc */
+
 #define PI 3.14159265358979323846
 /* The harness's grid (harness/simulation/grid.py): a breakpoint closer than
  * this fraction of the step to a multiple replaces it; the end replaces a
