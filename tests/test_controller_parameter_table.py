@@ -52,7 +52,9 @@ EXTRA_CHECKS = {("communication_step", 5e-324): "communication_step must be 0 or
 def _compile_and_run(tmp_path_factory, source: str, *sources: str, include: str) -> str:
     cc = os.environ.get("CC", "cc")
     exe = tmp_path_factory.mktemp("table") / "print"
+    # fmu/src too, as build.sh has it: the controller core includes sleigh_glibc.h.
     subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{include}",
+                    f"-I{ROOT / 'fmu' / 'src'}",
                     str(ROOT / "tests" / source), *map(str, sources), "-o", str(exe), "-lm"],
                    check=True)
     return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
