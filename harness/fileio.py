@@ -24,7 +24,7 @@ import threading
 from pathlib import Path
 from typing import Iterator, Sequence
 
-__all__ = ["atomic_path", "atomic_paths", "atomic_write_text", "atomic_write_bytes",
+__all__ = ["signals_held", "atomic_path", "atomic_paths", "atomic_write_text", "atomic_write_bytes",
            "TEMPORARY_SUFFIX", "is_temporary", "temporary_name_bytes"]
 
 TEMPORARY_SUFFIX = ".tmp"
@@ -81,7 +81,7 @@ def _fsync_folder(folder: Path) -> None:
 
 
 @contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
+def signals_held() -> Iterator[None]:
     """SIGINT and SIGTERM deferred in the block: their Python handlers are replaced by one that
     records the signal, and the first one recorded is handed to the previous handler when the
     block ends (main thread only; an ignored signal stays ignored).
@@ -128,13 +128,13 @@ def atomic_paths(paths: Sequence[Path | str]) -> Iterator[list[Path]]:
     try:
         # Held while they are created: a signal between mkstemp and the append would
         # otherwise leave a temporary that no handler knows of.
-        with _signals_held():
+        with signals_held():
             for final in finals:
                 temporaries.append(_temporary(final))
         yield list(temporaries)
         for temporary in temporaries:
             _fsync(temporary)
-        with _signals_held():
+        with signals_held():
             for temporary, final in zip(temporaries, finals):
                 os.replace(temporary, final)
         for folder in {final.parent for final in finals}:

@@ -33,6 +33,7 @@ from typing import Iterator, Sequence
 
 from ..analysis.limit_cycle import find_limit_cycle
 from ..errors import HarnessError, SweepError
+from ..fileio import signals_held
 from ..fmu.plant import (Plant, _pid_alive, open_plant, remove_stale_unpacked,
                          remove_unpacked_fmus)
 from .blocks import Neighbours, WarmTask
@@ -45,6 +46,8 @@ __all__ = ["compute_point", "compute_chunk", "default_workers", "FmuSource", "WA
 IN_FLIGHT_PER_WORKER = 4
 #: Seconds between a pool worker's checks that its sweep process is alive.
 WATCHDOG_INTERVAL = 0.5
+#: Longest wait for a task with SIGINT/SIGTERM held (the delay before an interrupt acts).
+SIGNAL_POLL = 0.05
 #: Seconds an interrupted sweep gives its workers to leave after SIGTERM, before SIGKILL.
 POOL_STOP_TIMEOUT = 1.0
 
@@ -261,9 +264,9 @@ def _release_manager_thread(pool: concurrent.futures.ProcessPoolExecutor) -> Non
     message in the result pipe, and the manager would wait in ``recv`` for the rest: this
     process holds the pipe's writing end too, so no end of file would come.  With this
     process's copy of the writing end closed, such a read ends at end of file and the
-    manager marks the pool broken and returns.  (A CI run once saw an interrupted sweep print
-    "interrupted" and not end within 30 s under ASan; this is one cause that fits, not a
-    reproduced one: see tests/test_interrupts.py, which now reports what was left.)
+    manager marks the pool broken and returns.  The join is bounded: a manager blocked for
+    another reason (a future's lock held by an interrupted wait, which :func:`_run_pool`
+    prevents by holding the signals there) must not hang the interrupted sweep here too.
     """
     result_queue = getattr(pool, "_result_queue", None)
     writer = getattr(result_queue, "_writer", None)
@@ -295,13 +298,19 @@ def _run_pool(tasks: Iterator[WarmTask], source: FmuSource,
     try:
         running: set[concurrent.futures.Future] = set()
         while True:
-            # A bounded window of tasks: the points and rows in flight stay few.
-            for task in itertools.islice(tasks, max(0, IN_FLIGHT_PER_WORKER * workers - len(running))):
-                running.add(pool.submit(compute_chunk, source, task.points, task.keep))
-            if not running:
-                break
-            done, running = concurrent.futures.wait(
-                running, return_when=concurrent.futures.FIRST_COMPLETED)
+            # SIGINT and SIGTERM are held while concurrent.futures holds its locks, and raised
+            # when the block ends (SIGNAL_POLL at most): raised inside wait()'s acquisition of
+            # the futures' locks, an interrupt leaves some of them held by this thread for good,
+            # and the pool's manager thread then blocks on one for ever (the interpreter joins it
+            # at exit: a sweep that said "interrupted" and never ended).
+            with signals_held():
+                # A bounded window of tasks: the points and rows in flight stay few.
+                for task in itertools.islice(tasks, max(0, IN_FLIGHT_PER_WORKER * workers - len(running))):
+                    running.add(pool.submit(compute_chunk, source, task.points, task.keep))
+                if not running:
+                    break
+                done, running = concurrent.futures.wait(
+                    running, timeout=SIGNAL_POLL, return_when=concurrent.futures.FIRST_COMPLETED)
             for future in done:
                 try:
                     rows = future.result()
