@@ -419,6 +419,16 @@ def _near(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
     return float(np.max(np.abs(state - at))) <= MONODROMY_REUSE_DISTANCE * scale
 
 
+def _polished(residual: float, trial_residual: float, tol: float, polish: int) -> tuple[int, bool]:
+    """After a step accepted from ``residual`` to ``trial_residual``: the count of polishing
+    steps (steps from a state already at ``tol``) and whether polishing stops there (the
+    step improved a converged residual by less than ``POLISH_FACTOR``).  Both Newton loops."""
+    if residual > tol:
+        return polish, False
+    improvement = residual / trial_residual if trial_residual > 0 else math.inf
+    return polish + 1, improvement < POLISH_FACTOR
+
+
 def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _NewtonOutcome:
     """Damped Newton on ``P(x) - x = 0`` from ``start``; polishes past ``tol`` while it pays."""
     state = np.array(start, dtype=float)
@@ -463,13 +473,10 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
             factor *= 0.5
         if not accepted:
             break
-        improvement = residual / trial_residual if trial_residual > 0 else math.inf
-        was_converged = residual <= tol
+        polish, settled = _polished(residual, trial_residual, tol, polish)
         state, image, residual = trial, trial_image, trial_residual
-        if was_converged:
-            polish += 1
-            if improvement < POLISH_FACTOR:
-                break
+        if settled:
+            break
     reached = residual <= tol or _below_resolution(period_map, state, image)
     return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
                           iterations=iterations, central=central)
@@ -729,13 +736,10 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
             break  # polishing that does not pay: keep the converged state
         change = (trial_image - trial) - defect
         jacobian = jacobian + np.outer(change - jacobian @ step, step) / float(step @ step)
-        improvement = residual / trial_residual if trial_residual > 0 else math.inf
-        was_converged = residual <= tol
+        polish, settled = _polished(residual, trial_residual, tol, polish)
         state, image, residual = trial, trial_image, trial_residual
-        if was_converged:
-            polish += 1
-            if improvement < POLISH_FACTOR:
-                break
+        if settled:
+            break
     reached = residual <= tol or _below_resolution(period_map, state, image)
     return (_NewtonOutcome(state=state, residual=residual, reached_tol=reached, iterations=iterations),
             image, measured)
