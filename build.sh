@@ -53,6 +53,9 @@ SSP=dist/SleighTurn.ssp
 # The native master (issue 13): the closed loop of plant + controller FMUs in C, package data.
 MASTER_SOURCE=harness/native/master.c
 MASTER_LIB=harness/data/sleigh_master.so
+# The shooting kernel (issue 20): the limit cycle's period maps and sampled periods in C, package data.
+SHOOTING_SOURCE=harness/native/shooting.c
+SHOOTING_LIB=harness/data/sleigh_shooting.so
 
 log() { printf '[build] %s\n' "$*" >&2; }
 
@@ -98,6 +101,16 @@ compile_master() {
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
     "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$MASTER_SOURCE"
+}
+
+# compile_shooting OUT [extra flags...]: the shooting kernel's shared library, if out of date.
+compile_shooting() {
+    local out=$1; shift
+    if [ -f "$out" ] && [ "$out" -nt "$SHOOTING_SOURCE" ] && [ "$out" -nt "${SHOOTING_SOURCE%.c}.h" ] \
+        && [ "$out" -nt build.sh ]; then return 0; fi
+    mkdir -p "$(dirname "$out")"
+    log "compiling $out"
+    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$SHOOTING_SOURCE" -lm
 }
 
 # compile OUT [extra flags...]: the FMI 2.0 shared library.
@@ -184,6 +197,7 @@ build_fmu() {
         cp "$CTRL_FMU" "harness/data/$(basename "$CTRL_FMU")"
     fi
     compile_master "$MASTER_LIB"
+    compile_shooting "$SHOOTING_LIB"
     build_ssp
 }
 
@@ -239,6 +253,7 @@ build_sanitized() {
     compile_sources build/sanitize/ctrl/x86_64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${SAN_FLAGS[@]}"
     pack_ctrl3 build/sanitize/ctrl/x86_64-linux/SleighController.so build/sanitize/SleighController-fmi3.fmu
     compile_master build/sanitize/master/sleigh_master.so "${SAN_FLAGS[@]}"
+    compile_shooting build/sanitize/shooting/sleigh_shooting.so "${SAN_FLAGS[@]}"
 }
 
 run_sanitized_tests() {
@@ -261,6 +276,7 @@ run_sanitized_tests() {
     SLEIGH_CTRL_FMU=$PWD/build/sanitize/SleighController.fmu \
     SLEIGH_CTRL_FMU3=$PWD/build/sanitize/SleighController-fmi3.fmu \
     SLEIGH_MASTER_LIB=$PWD/build/sanitize/master/sleigh_master.so \
+    SLEIGH_SHOOTING_LIB=$PWD/build/sanitize/shooting/sleigh_shooting.so \
     SLEIGH_SANITIZED=1 PYTHONMALLOC=malloc \
     ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

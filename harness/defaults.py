@@ -145,6 +145,10 @@ MASTER_LIBRARY_ENVIRONMENT_VARIABLE = "SLEIGH_MASTER_LIB"
 #: File names of the controller FMU and of the native master packaged in ``harness/data/``.
 CONTROLLER_FMU_FILE_NAME = "SleighController.fmu"
 MASTER_LIBRARY_STEM = "sleigh_master"
+#: The shooting kernel (harness.native.shooting, issue 20): its environment variable and the
+#: stem of the library packaged in ``harness/data/``; no library there: the pure-Python path.
+SHOOTING_LIBRARY_ENVIRONMENT_VARIABLE = "SLEIGH_SHOOTING_LIB"
+SHOOTING_LIBRARY_STEM = "sleigh_shooting"
 #: The turn's SSP archive packaged in ``harness/data/`` (``sleigh system``'s default archive).
 SSP_FILE_NAME = "SleighTurn.ssp"
 #: Closed-loop engines of the turn: the native master with the controller FMU, or the

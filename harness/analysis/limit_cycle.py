@@ -86,6 +86,7 @@ from numpy.typing import NDArray
 from .. import defaults, validation
 from ..errors import LimitCycleError, PlantError
 from ..fmu.plant import ForcingSpec, Plant, open_plant
+from ..native.shooting import shooting_kernel
 from ..parameters import SleighParameters
 
 __all__ = [
@@ -303,6 +304,10 @@ class _PeriodMap:
         self.period = 2.0 * math.pi / forcing_frequency
         self.bias = float(bias)
         self.periods = 0
+        # The shooting kernel (C, one call per period map; harness.native.shooting) where it
+        # is there, for the built-in forcing alone; else the same FMI calls from Python.
+        self.kernel = shooting_kernel(plant) if self.bias == 0.0 else None
+        self._template = None if self.kernel is None else self.kernel.template(self.forcing)
 
     def _advance(self) -> None:
         """One period with the input ``tau = bias`` (held constant: exact in both FMI versions)."""
@@ -314,6 +319,9 @@ class _PeriodMap:
     def __call__(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
         """``(u(T), w(T))`` from ``(u(0), w(0)) = state``; NaN if the FMU fails."""
         self.periods += 1
+        if self.kernel is not None:
+            images, _ = self.kernel.period_maps(self._template, state, self.period)
+            return images[0]
         try:
             self.plant.reset(initial_state=(float(state[0]), float(state[1])),
                              forcing=self.forcing, start_time=0.0)
@@ -324,8 +332,25 @@ class _PeriodMap:
 
     def from_rest(self, periods: int) -> NDArray[np.float64]:
         """``(u, w)`` after ``periods`` periods from rest, one doStep per period."""
-        self.plant.reset(initial_state=(0.0, 0.0), forcing=self.forcing, start_time=0.0)
+        return self.settle(np.zeros(2), periods)
+
+    def settle(self, state: NDArray[np.float64], periods: int) -> NDArray[np.float64]:
+        """``(u, w)`` after ``periods`` periods from ``state`` (brute-force settling)."""
+        if self.kernel is not None:
+            images, completed = self.kernel.period_maps(self._template, state, self.period, periods)
+            self.periods += completed[0]
+            return images[0]
+        self.plant.reset(initial_state=(float(state[0]), float(state[1])), forcing=self.forcing,
+                         start_time=0.0)
         return self.iterate_running(periods)
+
+    def _images(self, states: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
+        """``P`` of each of ``states`` (one kernel call for all of them where there is one)."""
+        if self.kernel is None:
+            return [self(x) for x in states]
+        self.periods += len(states)
+        images, _ = self.kernel.period_maps(self._template, np.array(states), self.period)
+        return list(images)
 
     def iterate_running(self, periods: int) -> NDArray[np.float64]:
         """Continue the running simulation by ``periods`` periods (brute-force settling)."""
@@ -341,10 +366,10 @@ class _PeriodMap:
         """``dP/dx`` at ``state`` by central differences (4 periods)."""
         step = FD_RELATIVE_STEP * max(1.0, float(np.max(np.abs(state))))
         jacobian = np.empty((2, 2))
+        deltas = [np.array([step, 0.0]), np.array([0.0, step])]
+        images = self._images([x for delta in deltas for x in (state + delta, state - delta)])
         for j in range(2):
-            delta = np.zeros(2)
-            delta[j] = step
-            jacobian[:, j] = (self(state + delta) - self(state - delta)) / (2.0 * step)
+            jacobian[:, j] = (images[2 * j] - images[2 * j + 1]) / (2.0 * step)
         return jacobian
 
     def forward_monodromy(self, state: NDArray[np.float64],
@@ -353,10 +378,9 @@ class _PeriodMap:
         first-order accurate, enough for Newton's steps far from the fixed point."""
         step = FD_RELATIVE_STEP * max(1.0, float(np.max(np.abs(state))))
         jacobian = np.empty((2, 2))
+        images = self._images([state + np.array([step, 0.0]), state + np.array([0.0, step])])
         for j in range(2):
-            delta = np.zeros(2)
-            delta[j] = step
-            jacobian[:, j] = (self(state + delta) - image) / step
+            jacobian[:, j] = (images[j] - image) / step
         return jacobian
 
 
@@ -543,9 +567,15 @@ def sample_cycle(plant: Plant, amplitude: float, forcing_frequency: float, initi
     period = 2.0 * math.pi / forcing_frequency
     total = n * periods
     times = np.arange(total + 1, dtype=float) * (period / n)
-    plant.reset(initial_state=(float(initial_state[0]), float(initial_state[1])),
-                forcing=ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0), start_time=0.0)
     bias = validation.finite(bias, "bias", LimitCycleError)
+    forcing = ForcingSpec(amplitude=amplitude, frequency=forcing_frequency, phase=0.0)
+    kernel = shooting_kernel(plant) if bias == 0.0 else None
+    if kernel is not None:  # the same FMI calls as reset + sample below, in one C call
+        states = kernel.sample(kernel.template(forcing), initial_state, times)
+        return CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
+                            x=states[:, 3], y=states[:, 4])
+    plant.reset(initial_state=(float(initial_state[0]), float(initial_state[1])),
+                forcing=forcing, start_time=0.0)
     if bias == 0.0:
         states = plant.sample(times, outputs=False)
     else:   # the first step sets tau = bias, which later doSteps keep
@@ -816,8 +846,7 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
     for extra in (0,) + FALLBACK_TRANSIENT_PERIODS:
         if extra:
             # More brute-force settling from where the last transient stopped.
-            plant.reset(initial_state=tuple(settled), forcing=period_map.forcing, start_time=0.0)
-            settled = period_map.iterate_running(extra)
+            settled = period_map.settle(settled, extra)
         if not np.all(np.isfinite(settled)):
             break
         outcome = _newton(period_map, settled, tol)

@@ -342,6 +342,22 @@ class Plant:
         of it (e.g. just (u, omega)); missing entries are 0.
         """
         self._check_open()
+        values = self.start_values(initial_state, forcing)
+        for k, value in enumerate(values):
+            self._start_value[k] = value
+        try:
+            if self._initialized:
+                self._reset()
+            self._initialized = True  # from here on the next reset needs fmiReset
+            self._initialize(float(start_time))
+        except Exception as exc:
+            raise self._error("the FMU rejected its start values", exc) from None
+        self.time = float(start_time)
+
+    def start_values(self, initial_state: Sequence[float] | None = None,
+                     forcing: ForcingSpec = ForcingSpec()) -> list[float]:
+        """The values :meth:`reset` sets, in the order of ``START_NAMES + STATE_NAMES``
+        (also the start values of the shooting kernel, :mod:`harness.native.shooting`)."""
         state = np.zeros(len(STATE_NAMES))
         if initial_state is not None:
             try:
@@ -353,19 +369,9 @@ class Plant:
                                  f"at most {len(STATE_NAMES)}")
             state[:given.size] = given
         p = self.params
-        values = [p.mass, p.inertia, p.rotor_inertia, p.wheel_offset, p.damping,
-                  forcing.amplitude, forcing.frequency, forcing.phase,
-                  self.tolerances.rel_tol, self.tolerances.abs_tol] + state.tolist()
-        for k, value in enumerate(values):
-            self._start_value[k] = value
-        try:
-            if self._initialized:
-                self._reset()
-            self._initialized = True  # from here on the next reset needs fmiReset
-            self._initialize(float(start_time))
-        except Exception as exc:
-            raise self._error("the FMU rejected its start values", exc) from None
-        self.time = float(start_time)
+        return [p.mass, p.inertia, p.rotor_inertia, p.wheel_offset, p.damping,
+                forcing.amplitude, forcing.frequency, forcing.phase,
+                self.tolerances.rel_tol, self.tolerances.abs_tol] + state.tolist()
 
     def close(self) -> None:
         """Terminate and free the instance and remove the unpacked FMU (idempotent)."""

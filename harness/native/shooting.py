@@ -1,0 +1,191 @@
+"""The ctypes binding of the shooting kernel (``shooting.c``): the limit cycle's period maps
+and sampled periods through the FMU in one C call each.
+
+:func:`shooting_kernel` gives the :class:`ShootingKernel` of an FMI 2.0
+:class:`~harness.fmu.plant.Plant` (one per plant, made on first use), or None when the
+library is not there (``$SLEIGH_SHOOTING_LIB`` or ``harness/data/sleigh_shooting.so``) or
+the plant is not FMI 2.0: :mod:`harness.analysis.limit_cycle` then keeps its pure-Python
+path.  Both make the same FMI calls with the same arguments (reset, set-up, the start values
+of :meth:`Plant.start_values`, one ``fmi2DoStep`` per period or per sample interval, the
+same time arithmetic), so their answers are the same numbers.
+
+The C side is handed the FMI function pointers of the library fmpy loaded and the
+component, so nothing is loaded twice; the plant's ``time`` and its initialised flag are
+updated after each call, so Python calls on the plant may follow.
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+from ctypes import CDLL, POINTER, Structure, c_double, c_int, c_size_t, c_uint, c_void_p, cast
+from importlib import resources
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import defaults
+from ..errors import PlantError
+from ..fmu.binary import check_library
+from ..fmu.plant import STATE_NAMES, ForcingSpec, Plant
+
+__all__ = ["ShootingKernel", "shooting_kernel", "default_shooting_library", "ABI"]
+
+ABI = 1
+BAD_ARGUMENT = -1
+CALL_NAMES = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetReal",
+              "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2GetReal")
+STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+_FUNCTIONS = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+              "fmi2ExitInitializationMode", "fmi2SetReal", "fmi2GetReal", "fmi2DoStep")
+#: Index of ``u`` in the start values (``START_NAMES + STATE_NAMES``); ``omega`` follows.
+_U_START = 10
+
+
+class _Api(Structure):
+    """SleighShootingApi: the FMI 2.0 entry points of the plant instance."""
+    _fields_ = [("reset", c_void_p), ("setup_experiment", c_void_p),
+                ("enter_initialization_mode", c_void_p), ("exit_initialization_mode", c_void_p),
+                ("set_real", c_void_p), ("get_real", c_void_p), ("do_step", c_void_p)]
+
+
+class _Failure(Structure):
+    _fields_ = [("status", c_int), ("call", c_int), ("run", c_size_t),
+                ("completed_steps", c_size_t), ("failed_runs", c_size_t), ("time", c_double)]
+
+
+def default_shooting_library() -> Path:
+    """``$SLEIGH_SHOOTING_LIB``, else the library packaged in ``harness/data/``."""
+    override = os.environ.get(defaults.SHOOTING_LIBRARY_ENVIRONMENT_VARIABLE)
+    if override:
+        return Path(override)
+    extension = ".dll" if sys.platform == "win32" else (
+        ".dylib" if sys.platform == "darwin" else ".so")
+    return Path(str(resources.files("harness") / "data"
+                    / (defaults.SHOOTING_LIBRARY_STEM + extension)))
+
+
+_LIBRARIES: dict[str, Any] = {}
+
+
+def _load(path: Path) -> Any:
+    key = str(path)
+    if key in _LIBRARIES:
+        return _LIBRARIES[key]
+    check_library(path, PlantError)
+    try:
+        library = CDLL(key)
+        abi = library.sleigh_shooting_abi
+        run = library.sleigh_shooting_run
+    except (OSError, AttributeError) as exc:
+        raise PlantError(f"cannot load the shooting kernel {path}: {exc}") from None
+    abi.restype = c_int
+    abi.argtypes = []
+    if abi() != ABI:
+        raise PlantError(f"{path} has ABI {abi()}, the binding needs {ABI} (rebuild with ./build.sh)")
+    run.restype = c_int
+    run.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
+                    c_void_p, c_double, c_size_t, c_void_p, c_size_t, c_int, c_void_p,
+                    POINTER(_Failure)]
+    _LIBRARIES[key] = library
+    return library
+
+
+class ShootingKernel:
+    """The kernel bound to one FMI 2.0 plant (see :func:`shooting_kernel`)."""
+
+    def __init__(self, plant: Plant, library: Any) -> None:
+        self.plant = plant
+        dll = plant._fmu.dll
+        try:
+            self._api = _Api(*[cast(dll[name], c_void_p).value for name in _FUNCTIONS])
+        except AttributeError as exc:
+            raise PlantError(f"the FMU's binary lacks an FMI 2.0 function: {exc}") from None
+        self._run = library.sleigh_shooting_run
+        self._component = plant._fmu.component
+        self._start_vr = plant._start_vr
+        self._start_count = len(plant._start_vr)
+        self._state_vr = plant._state_vr
+        self._uw_vr = (c_uint * 2)(plant.vr["u"], plant.vr["omega"])
+        self._failure = _Failure()
+
+    def template(self, forcing: ForcingSpec) -> NDArray[np.float64]:
+        """The start values of :meth:`Plant.reset` under ``forcing``, from rest."""
+        return np.array(self.plant.start_values(None, forcing), dtype=np.float64)
+
+    def _call(self, starts: NDArray[np.float64], runs: int, times: NDArray[np.float64] | None,
+              step: float, count: int, read_vr: Any, record_all: bool,
+              rows: NDArray[np.float64]) -> _Failure:
+        plant = self.plant
+        plant._check_open()
+        failure = self._failure
+        status = self._run(self._api, self._component, 1 if plant._initialized else 0,
+                           self._start_vr, self._start_count, starts.ctypes.data, runs,
+                           None if times is None else times.ctypes.data, step, count,
+                           read_vr, len(read_vr), 1 if record_all else 0, rows.ctypes.data,
+                           failure)
+        if status == BAD_ARGUMENT:
+            raise PlantError(f"the shooting kernel refused its arguments ({runs} runs of "
+                             f"{count} points, step {step!r})")
+        plant._initialized = True
+        plant.time = float(failure.time)
+        return failure
+
+    def period_maps(self, template: NDArray[np.float64], states: NDArray[np.float64],
+                    period: float, periods: int = 1) -> tuple[NDArray[np.float64], list[int]]:
+        """``(u, w)`` after ``periods`` periods (one ``fmi2DoStep`` each) from each row of
+        ``states`` at forcing phase 0: ``(images (n, 2), completed steps per run)``; a run
+        whose FMI call failed is NaN (the FMU's message dropped, as the Python path's
+        ``PlantError`` is caught there)."""
+        states = np.asarray(states, dtype=np.float64).reshape(-1, 2)
+        runs = states.shape[0]
+        starts = np.repeat(template[None, :], runs, axis=0)
+        starts[:, _U_START:_U_START + 2] = states
+        images = np.empty((runs, 2))
+        failure = self._call(starts, runs, None, float(period), periods + 1, self._uw_vr, False, images)
+        completed = [periods] * runs
+        if failure.failed_runs:
+            self.plant._failure_message = None
+            for r in range(runs):
+                if not np.all(np.isfinite(images[r])) and failure.run == r:
+                    completed[r] = int(failure.completed_steps)
+        return images, completed
+
+    def sample(self, template: NDArray[np.float64], state: Sequence[float],
+               times: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`Plant.reset` at ``(u, w) = state`` and :meth:`Plant.sample` at ``times``
+        (``times[0]`` the start time 0): rows ``(len(times), 7)`` of the states; a failing FMI
+        call raises the PlantError the Python path raises."""
+        starts = template.copy()[None, :]
+        starts[0, _U_START:_U_START + 2] = (float(state[0]), float(state[1]))
+        times = np.ascontiguousarray(times, dtype=np.float64)
+        rows = np.empty((times.size, len(STATE_NAMES)))
+        failure = self._call(starts, 1, times, math.nan, times.size, self._state_vr, True, rows)
+        if failure.failed_runs:
+            plant = self.plant
+            call = (CALL_NAMES[failure.call] if 0 <= failure.call < len(CALL_NAMES)
+                    else f"call {failure.call}")
+            status = (STATUS_NAMES[failure.status] if 0 <= failure.status < len(STATUS_NAMES)
+                      else str(failure.status))
+            message, plant._failure_message = plant._failure_message, None
+            raise PlantError(f"the shooting kernel: {call} at t = {failure.time!r} returned {status}: "
+                             f"{message or 'no message'}", function=call, status=status)
+        return rows
+
+
+def shooting_kernel(plant: Plant) -> ShootingKernel | None:
+    """The kernel of ``plant`` (made once per plant), or None: not an FMI 2.0 plant, or no
+    library (the pure-Python path).  A library that is there but cannot be loaded raises
+    PlantError (never a silent fallback)."""
+    kernel = getattr(plant, "_shooting_kernel", False)
+    if kernel is not False:
+        return kernel
+    kernel = None
+    if getattr(plant, "fmi_version", "") == "2.0" and hasattr(plant, "_fmu"):
+        path = default_shooting_library()
+        if path.is_file():
+            kernel = ShootingKernel(plant, _load(path))
+    plant._shooting_kernel = kernel
+    return kernel
