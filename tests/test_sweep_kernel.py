@@ -1,0 +1,162 @@
+"""The shooting kernel (harness/native/shooting.c, harness/native/shooting.py): the FMU's
+period maps and sampled periods of the limit-cycle shooting in one C call each.
+
+* kernel vs the pure-Python path (the library missing) vs an independent scipy DOP853
+  shooting (tests/helpers/shooting.py) at hard points: large A, small Omega, A ~ 1e-3 --
+  the two paths give the same numbers, both within 1e-6 of scipy;
+* a small sweep's CSV is byte for byte the same on both paths;
+* bad input to C is an error status (no FMI call, no crash); a failing FMI call inside a
+  run is NaN (period maps) or one PlantError (the sampled period), and the plant stays
+  usable; a library that is not the kernel is one line, exit 2.
+
+Under ./build.sh sanitize the library is the ASan/UBSan build (SLEIGH_SHOOTING_LIB) and the
+FMU the sanitized one."""
+from __future__ import annotations
+
+import json
+import math
+from ctypes import c_double, c_uint
+
+import numpy as np
+import pytest
+
+from harness.analysis.limit_cycle import find_limit_cycle
+from harness.errors import PlantError
+from harness.fmu.plant import ForcingSpec, open_plant
+from harness.native.shooting import (ABI, BAD_ARGUMENT, _Failure, default_shooting_library,
+                                     shooting_kernel)
+from helpers.native_runs import sleigh
+from helpers.paths import FMU3_PATH, FMU_PATH
+from helpers.shooting import scipy_limit_cycle
+
+#: (A [N m], Omega [rad/s]): large A and small Omega (slow, large cycles), large A and large
+#: Omega, and A ~ 1e-3 (a multiplier within 1e-6 of 1, tiny states).
+HARD_POINTS = [(40.0, 0.5), (40.0, 20.0), (1e-3, 1.0), (25.0, 0.5)]
+
+
+def _limit_cycle(amplitude: float, forcing_frequency: float, **env: str) -> dict:
+    done = sleigh("limit-cycle", "--amplitude", repr(amplitude), "--omega", repr(forcing_frequency),
+                  "--details", "--json", "--fmu", str(FMU_PATH), **env)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    result.pop("time_s")
+    return result
+
+
+@pytest.fixture(scope="module")
+def plant():
+    with open_plant(FMU_PATH) as p:
+        yield p
+
+
+def test_the_kernel_is_built_and_used_for_fmi2_only(plant):
+    assert default_shooting_library().is_file()
+    kernel = shooting_kernel(plant)
+    assert kernel is not None and kernel._run is not None
+    with open_plant(FMU3_PATH) as fmi3:
+        assert shooting_kernel(fmi3) is None  # FMI 3.0: the Python path
+
+
+@pytest.mark.parametrize("amplitude, forcing_frequency", HARD_POINTS)
+def test_kernel_python_and_scipy_agree_at_hard_points(tmp_path, amplitude, forcing_frequency):
+    kernel = _limit_cycle(amplitude, forcing_frequency)
+    python = _limit_cycle(amplitude, forcing_frequency,
+                          SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
+    assert kernel == python  # the same FMI calls with the same arguments: the same numbers
+    reference = scipy_limit_cycle(amplitude, forcing_frequency, relative=amplitude < 1e-2)
+    assert kernel["converged"] and kernel["residual"] <= 1e-10
+    # At A ~ 1e-3 the unsigned v_net holds the FMU's lateral drift over a period (~2e-9 m,
+    # at its abs_tol; 1e-4 of v_net there, the same on both paths): as in
+    # tests/test_shooting_edges.py, u_0 and the signed v_net are compared there.
+    for key in ("u0", "vnet_signed") + (("vnet",) if amplitude >= 1e-2 else ()):
+        assert kernel[key] == pytest.approx(reference[key], rel=1e-6), key
+    if amplitude >= 1e-2:  # at A ~ 1e-3 (a multiplier 1 - 6e-7) the fixed point itself is
+        # ill-conditioned: a period's error of 1e-15 moves it by ~2e-9 (5e-6 of w there)
+        assert kernel["initial_state"] == pytest.approx(reference["initial_state"], rel=1e-6)
+
+
+def test_a_sweep_csv_is_the_same_on_both_paths(tmp_path):
+    grid = ("--amplitude", "0:40:5", "--omega", "0.5:20:5", "--fmu", str(FMU_PATH))
+    kernel = sleigh("sweep", *grid, "--workers", "1", "--out", str(tmp_path / "kernel"))
+    python = sleigh("sweep", *grid, "--workers", "2", "--out", str(tmp_path / "python"),
+                    SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
+    assert kernel.returncode == 0 and python.returncode == 0, kernel.stderr + python.stderr
+    ours = (tmp_path / "kernel" / "sweep.csv").read_bytes()
+    assert ours == (tmp_path / "python" / "sweep.csv").read_bytes()
+    rows = ours.decode().strip().splitlines()[1:]
+    assert len(rows) == 25 and all(row.endswith(",true") for row in rows)
+
+
+def test_one_period_map_is_one_fmu_period(plant):
+    """The kernel's P(x) against the Python path's reset + fmi2DoStep + fmi2GetReal."""
+    kernel = shooting_kernel(plant)
+    forcing = ForcingSpec(amplitude=12.0, frequency=2.0, phase=0.0)
+    period = math.pi
+    states = np.array([[0.5, -0.25], [3.0, 1.0], [0.0, 0.0]])
+    images, completed = kernel.period_maps(kernel.template(forcing), states, period)
+    assert completed == [1, 1, 1]
+    for state, image in zip(states, images):
+        plant.reset(initial_state=tuple(state), forcing=forcing, start_time=0.0)
+        plant.advance(period)
+        assert np.array_equal(plant.state()[:2], image)
+    assert plant.time == period
+
+
+def _raw_run(kernel, **changes):
+    """sleigh_shooting_run with valid arguments (one period map), some replaced."""
+    starts = kernel.template(ForcingSpec(amplitude=1.0, frequency=1.0))
+    rows = np.empty(2)
+    vr = (c_uint * 2)(*kernel._uw_vr)
+    arguments = dict(api=kernel._api, component=kernel._component, initialized=1,
+                     start_vr=kernel._start_vr, start_count=kernel._start_count,
+                     start_values=starts.ctypes.data, runs=1, times=None, step=2 * math.pi,
+                     count=2, read_vr=vr, read_count=2, record_all=0, rows=rows.ctypes.data)
+    arguments.update(changes)
+    failure = _Failure()
+    status = kernel._run(*arguments.values(), failure)
+    return status, failure, rows
+
+
+def test_bad_arguments_are_an_error_status_not_a_crash(plant):
+    kernel = shooting_kernel(plant)
+    assert kernel._run is not None and ABI == 1
+    status, _, rows = _raw_run(kernel)
+    assert status == 0 and np.all(np.isfinite(rows))
+    nan_times = (c_double * 2)(0.0, math.nan)
+    for bad in (dict(api=None), dict(component=None), dict(count=0), dict(runs=0),
+                dict(step=math.nan), dict(step=math.inf), dict(times=nan_times),
+                dict(start_values=None), dict(rows=None), dict(read_vr=None),
+                dict(runs=1 << 40), dict(count=1 << 40), dict(read_count=1 << 20)):
+        status, failure, _ = _raw_run(kernel, **bad)
+        assert status == BAD_ARGUMENT and failure.status == BAD_ARGUMENT, bad
+    with pytest.raises(PlantError, match="refused its arguments"):
+        kernel.sample(kernel.template(ForcingSpec()), (0.0, 0.0), np.array([0.0, math.nan]))
+    # the plant is untouched by refused calls and still shoots
+    assert find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False).converged
+
+
+def test_a_failing_fmu_call_is_nan_or_one_plant_error_and_the_plant_goes_on(plant):
+    kernel = shooting_kernel(plant)
+    forcing = ForcingSpec(amplitude=2.0, frequency=1.0, phase=0.0)
+    template = kernel.template(forcing)
+    good = np.array([0.4, 0.1])
+    states = np.array([good, [1e300, 1e300], [math.nan, 0.0], good])
+    images, completed = kernel.period_maps(template, states, 2 * math.pi)
+    assert np.all(np.isfinite(images[0])) and np.array_equal(images[0], images[3])
+    assert np.all(np.isnan(images[1])) and np.all(np.isnan(images[2]))
+    assert completed[0] == completed[3] == 1 and completed[1] == 0
+    with pytest.raises(PlantError) as caught:
+        kernel.sample(template, (1e300, 1e300), np.linspace(0.0, 2 * math.pi, 9))
+    assert "\n" not in str(caught.value) and caught.value.function is not None
+    again = find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False)
+    assert again.converged and again.residual <= 1e-10
+
+
+def test_a_library_that_is_not_the_kernel_is_one_line_exit_2(tmp_path):
+    bogus = tmp_path / "sleigh_shooting.so"
+    bogus.write_bytes(b"not a shared library")
+    done = sleigh("limit-cycle", "--amplitude", "2", "--omega", "1", "--fmu", str(FMU_PATH),
+                  SLEIGH_SHOOTING_LIB=str(bogus))
+    assert done.returncode == 2 and done.stdout == ""
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "cannot load the shooting kernel" in lines[0], done.stderr
