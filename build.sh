@@ -329,6 +329,11 @@ run_valgrind() {
     "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
     memcheck native-master build/valgrind/master_driver build/valgrind/fmi2/ChaplyginSleigh.so \
         build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so
+    # The shooting kernel (issue 20): period maps, a sampled period, failing runs, bad arguments.
+    compile_shooting build/valgrind/shooting/sleigh_shooting.so -g
+    "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/shooting_driver fmu/tests_c/shooting_driver.c -ldl -lm
+    memcheck shooting-kernel build/valgrind/shooting_driver build/valgrind/fmi2/ChaplyginSleigh.so \
+        build/valgrind/shooting/sleigh_shooting.so
 }
 
 # ---------------------------------------------------------------- fuzzing

@@ -57,6 +57,12 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_abi(void);
 
 /* `runs` runs of the plant (see shooting.c); fmi2OK (0), the first failing FMI status, or
  * SLEIGH_SHOOTING_BAD_ARGUMENT. */
+typedef int SleighShootingRunTYPE(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
+    size_t runs, const double *times, double step, size_t count,
+    const fmi2ValueReference *read_vr, size_t read_count, int record_all, double *rows,
+    SleighShootingFailure *failure);
 SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
     const SleighShootingApi *api, fmi2Component component, int initialized,
     const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
