@@ -15,6 +15,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import subprocess
+import sys
 from ctypes import c_double, c_uint
 
 import numpy as np
@@ -160,3 +163,40 @@ def test_a_library_that_is_not_the_kernel_is_one_line_exit_2(tmp_path):
     assert done.returncode == 2 and done.stdout == ""
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot load the shooting kernel" in lines[0], done.stderr
+
+
+_FAILING_SAMPLE = """
+import sys
+from harness.analysis.limit_cycle import find_limit_cycle, sample_cycle
+from harness.errors import PlantError
+from harness.fmu.plant import Tolerances, open_plant
+with open_plant(sys.argv[1]) as plant, open_plant(sys.argv[1], tolerances=Tolerances(rel_tol=0.0)) as bad:
+    for call in (lambda: sample_cycle(plant, 2.0, 1.0, (1e300, 1e300), 16),
+                 lambda: find_limit_cycle(2.0, 1.0, plant=bad)):
+        try:
+            call()
+            print("no error")
+        except PlantError as exc:
+            print(exc, exc.function, exc.status)
+    print(find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False).u0)
+"""
+
+
+def test_a_failing_fmu_call_is_the_same_plant_error_on_both_paths(tmp_path):
+    """A sampled period whose doStep fails, and a start the FMU rejects (rel_tol = 0): the
+    same one-line PlantError from the kernel and from Python."""
+    def run(**env: str) -> list[str]:
+        environment = dict(os.environ, **env)
+        done = subprocess.run([sys.executable, "-c", _FAILING_SAMPLE, str(FMU_PATH)],
+                              capture_output=True, text=True, env=environment, timeout=120)
+        assert done.returncode == 0, done.stderr
+        return done.stdout.strip().splitlines()
+
+    kernel = run()
+    python = run(SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
+    assert kernel == python, (kernel, python)
+    assert kernel[0].startswith("fmi2DoStep from t = 0.0 by 0.39269908169872414 failed: ")
+    assert kernel[0].endswith("fmi2DoStep Discard")
+    assert kernel[1].startswith("the FMU rejected its start values: ")
+    assert kernel[1].endswith("rel_tol must be finite and > 0 fmi2ExitInitializationMode Error")
+    assert float(kernel[2]) > 0.0  # the plant shoots on afterwards

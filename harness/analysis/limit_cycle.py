@@ -337,7 +337,8 @@ class _PeriodMap:
     def settle(self, state: NDArray[np.float64], periods: int) -> NDArray[np.float64]:
         """``(u, w)`` after ``periods`` periods from ``state`` (brute-force settling)."""
         if self.kernel is not None:
-            images, completed = self.kernel.period_maps(self._template, state, self.period, periods)
+            images, completed = self.kernel.period_maps(self._template, state, self.period, periods,
+                                                        strict_start=True)
             self.periods += completed[0]
             return images[0]
         self.plant.reset(initial_state=(float(state[0]), float(state[1])), forcing=self.forcing,

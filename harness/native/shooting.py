@@ -40,6 +40,8 @@ CALL_NAMES = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
 STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 _FUNCTIONS = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
               "fmi2ExitInitializationMode", "fmi2SetReal", "fmi2GetReal", "fmi2DoStep")
+#: The calls of a run's start (SleighShootingCall 0 .. 4): Plant.reset's.
+_START_CALLS = (0, 1, 2, 3, 4)
 #: Index of ``u`` in the start values (``START_NAMES + STATE_NAMES``); ``omega`` follows.
 _U_START = 10
 
@@ -133,12 +135,37 @@ class ShootingKernel:
         plant.time = float(failure.time)
         return failure
 
+    def _error(self, failure: _Failure, times: NDArray[np.float64] | None,
+               step: float) -> PlantError:
+        """The PlantError the Python path raises for the first failing call of ``failure``
+        (the FMU's logged message in it)."""
+        plant = self.plant
+        call = (CALL_NAMES[failure.call] if 0 <= failure.call < len(CALL_NAMES)
+                else f"call {failure.call}")
+        status = (STATUS_NAMES[failure.status] if 0 <= failure.status < len(STATUS_NAMES)
+                  else str(failure.status))
+        message, plant._failure_message = plant._failure_message, None
+        detail = message or f"{call} returned {status}"
+        if call == "fmi2DoStep":
+            k = int(failure.completed_steps) + 1
+            size = float(times[k]) - failure.time if times is not None else step
+            return PlantError(f"fmi2DoStep from t = {failure.time} by {size} failed: {detail}",
+                              function=call, status=status)
+        if call == "fmi2GetReal":
+            return PlantError(f"reading the outputs at t = {failure.time}: {detail}",
+                              function=call, status=status)
+        return PlantError(f"the FMU rejected its start values: {detail}", function=call,
+                          status=status)
+
     def period_maps(self, template: NDArray[np.float64], states: NDArray[np.float64],
-                    period: float, periods: int = 1) -> tuple[NDArray[np.float64], list[int]]:
+                    period: float, periods: int = 1, strict_start: bool = False
+                    ) -> tuple[NDArray[np.float64], list[int]]:
         """``(u, w)`` after ``periods`` periods (one ``fmi2DoStep`` each) from each row of
-        ``states`` at forcing phase 0: ``(images (n, 2), completed steps per run)``; a run
-        whose FMI call failed is NaN (the FMU's message dropped, as the Python path's
-        ``PlantError`` is caught there)."""
+        ``states`` at forcing phase 0: ``(images (n, 2), completed steps per run)`` (the
+        count exact for the first failing run; ``periods`` for the others).  A run whose FMI
+        call failed is NaN (the FMU's message dropped, as the Python path's ``PlantError`` is
+        caught there); with ``strict_start`` a failing start (reset, set-up, start values)
+        raises that PlantError instead, as the Python path's ``Plant.reset`` does."""
         states = np.asarray(states, dtype=np.float64).reshape(-1, 2)
         runs = states.shape[0]
         starts = np.repeat(template[None, :], runs, axis=0)
@@ -147,10 +174,10 @@ class ShootingKernel:
         failure = self._call(starts, runs, None, float(period), periods + 1, self._uw_vr, False, images)
         completed = [periods] * runs
         if failure.failed_runs:
+            if strict_start and failure.call in _START_CALLS:
+                raise self._error(failure, None, float(period))
             self.plant._failure_message = None
-            for r in range(runs):
-                if not np.all(np.isfinite(images[r])) and failure.run == r:
-                    completed[r] = int(failure.completed_steps)
+            completed[int(failure.run)] = int(failure.completed_steps)
         return images, completed
 
     def sample(self, template: NDArray[np.float64], state: Sequence[float],
@@ -164,14 +191,7 @@ class ShootingKernel:
         rows = np.empty((times.size, len(STATE_NAMES)))
         failure = self._call(starts, 1, times, math.nan, times.size, self._state_vr, True, rows)
         if failure.failed_runs:
-            plant = self.plant
-            call = (CALL_NAMES[failure.call] if 0 <= failure.call < len(CALL_NAMES)
-                    else f"call {failure.call}")
-            status = (STATUS_NAMES[failure.status] if 0 <= failure.status < len(STATUS_NAMES)
-                      else str(failure.status))
-            message, plant._failure_message = plant._failure_message, None
-            raise PlantError(f"the shooting kernel: {call} at t = {failure.time!r} returned {status}: "
-                             f"{message or 'no message'}", function=call, status=status)
+            raise self._error(failure, times, math.nan)
         return rows
 
 
