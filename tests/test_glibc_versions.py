@@ -18,6 +18,7 @@ from helpers.paths import ROOT, SSP_PATH
 
 OLDEST = (2, 17)
 MASTER = ROOT / "harness" / "data" / "sleigh_master.so"
+SHOOTING = ROOT / "harness" / "data" / "sleigh_shooting.so"
 
 pytestmark = pytest.mark.skipif(shutil.which("objdump") is None, reason="no objdump (binutils)")
 
@@ -33,8 +34,9 @@ def _shared_objects() -> list[tuple[str, bytes]]:
     for label, data in fmus:
         with zipfile.ZipFile(io.BytesIO(data)) as fmu:
             found += [(f"{label}!{n}", fmu.read(n)) for n in sorted(fmu.namelist()) if n.endswith(".so")]
-    if MASTER.is_file():
-        found.append((str(MASTER.relative_to(ROOT)), MASTER.read_bytes()))
+    for library in (MASTER, SHOOTING):  # the native master and the shooting kernel
+        if library.is_file():
+            found.append((str(library.relative_to(ROOT)), library.read_bytes()))
     return found
 
 
