@@ -28,6 +28,9 @@ def _run(args: argparse.Namespace) -> None:
             raise ScenarioError(f"{scenario.file}: scenario.name: {scenario.name!r} is also the "
                                 f"name of {shown_path(seen[scenario.name])} (outputs would collide)")
         seen[scenario.name] = scenario.path
+    if args.ssp is not None:
+        _export(args, scenarios)
+        return
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ScenarioError(f"--out {shown_path(out)} exists and is not a folder")
@@ -50,6 +53,32 @@ def _run(args: argparse.Namespace) -> None:
     index = out / INDEX_NAME
     if not args.json:
         sys.stdout.write(f"wrote {index}\n")
+
+
+def _export(args: argparse.Namespace, scenarios: list) -> None:
+    """``--ssp OUT.ssp``: the one scenario as an SSP archive; nothing is run."""
+    from ..errors import ScenarioError
+    from ..fmu.plant import default_fmu_path
+    from ..native.master import default_controller_path
+    from ..scenarios.export import write_scenario_ssp
+    from ..scenarios.run import prepare
+
+    if len(scenarios) != 1:
+        raise ScenarioError(f"--ssp writes one scenario's archive, got {len(scenarios)} files")
+    scenario = scenarios[0]
+    plant = scenario.fmu if scenario.fmu is not None else default_fmu_path()
+    controller = default_controller_path()
+    for fmu in (plant, controller):
+        if not Path(fmu).is_file():
+            raise ScenarioError(f"FMU not found: {fmu} (run ./build.sh)")
+    out = Path(args.ssp)
+    if out.exists() and not args.overwrite:
+        raise ScenarioError(f"--ssp {out} exists; pass --overwrite to replace it")
+    setup = prepare(scenario)
+    for warning in setup.warnings:
+        sys.stderr.write(f"sleigh run: warning: {warning}\n")
+    written = write_scenario_ssp(out, setup, plant, controller, overwrite=args.overwrite)
+    sys.stdout.write(f"wrote {written} (run it: sleigh system --ssp {written})\n")
 
 
 #: A [plan] scenario's metrics, shown after METRIC_COLUMNS in the text line.
@@ -87,4 +116,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--overwrite", action="store_true",
                    help="replace the outputs of earlier runs of the same names in DIR (without "
                         "it, an existing NAME.csv, NAME.png, NAME.json or NAME.gif is refused)")
+    p.add_argument("--ssp", default=None, metavar="OUT.ssp",
+                   help="write the one scenario FILE as an SSP 1.0 archive (plant and controller "
+                        "FMUs, every law parameter, the connections with units, the duration) "
+                        "and run nothing; laws the controller FMU does not build in are refused")
     p.set_defaults(handler=_run)

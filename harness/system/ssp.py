@@ -27,6 +27,7 @@ from typing import Mapping
 from xml.etree import ElementTree as ET
 
 from ..errors import SspError
+from ..fileio import atomic_write_bytes
 from ..fmu.archive import check_archive, check_member_name, read_member
 from ..fmu.packaging import deterministic_zip
 
@@ -220,9 +221,9 @@ def write_ssp(path: str | Path, system: SystemDescription,
                                "the archive's resources")
     out = Path(path)
     data = deterministic_zip(entries)
-    if not (out.exists() and out.read_bytes() == data):
+    if not (out.is_file() and out.read_bytes() == data):
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_bytes(data)
+        atomic_write_bytes(out, data)   # a temporary name, then renamed: never half an archive
     return out
 
 
