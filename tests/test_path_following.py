@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from harness.scenario_regression import compare_result
+from harness.regression.scenarios import compare_result
 from harness.scenarios.run import feedforward_amplitude, run_scenario
 from harness.scenarios.spec import load_scenario
 from helpers.paths import ROOT

@@ -17,7 +17,7 @@ from harness.errors import PlanError, ScenarioError
 from harness.motion import PlannedPolyline, plan_path, polyline_path
 from harness.scenarios import load_scenario
 from helpers.dubins import csc_length, shortest_csc
-from harness.scenario_regression import compare_result
+from harness.regression.scenarios import compare_result
 from helpers.paths import ROOT
 from helpers.processes import environment, sleigh
 

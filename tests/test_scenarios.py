@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from harness.scenarios import load_scenario, run_scenario
-from harness.scenario_regression import compare_result, scenario_files
+from harness.regression.scenarios import compare_result, scenario_files
 from harness.simulation.turn import TurnConfig, run_turn
 
 from helpers.paths import ROOT

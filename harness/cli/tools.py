@@ -15,10 +15,10 @@ from .main import add_fmu_option, add_json_option, capped_int, emit
 def _regression(args: argparse.Namespace) -> dict[str, Any] | None:
     from ..regression import REGRESSION_SCENARIOS, RegressionReport, check_references, \
         update_references
-    from ..scenario_regression import check_scenario, scenario_files, update_scenario, \
+    from ..regression.scenarios import check_scenario, scenario_files, update_scenario, \
         with_references
 
-    from ..regression_report import REPORT_INDEX, refuse_existing, write_html_report, write_junit
+    from ..regression.report import REPORT_INDEX, refuse_existing, write_html_report, write_junit
 
     directory = Path(args.dir) if args.dir is not None else None
     if args.update and (args.report is not None or args.junit is not None):

@@ -1,5 +1,5 @@
 """Scenario files (TOML, issue 10): parsing/validation (:mod:`.spec`), running and metrics
-(:mod:`.run`), outputs (:mod:`.output`); their regression references are :mod:`harness.scenario_regression`."""
+(:mod:`.run`), outputs (:mod:`.output`); their regression references are :mod:`harness.regression.scenarios`."""
 from .run import ScenarioResult, ScenarioSetup, metrics, prepare, run_scenario
 from .spec import Scenario, load_scenario, parse_scenario
 

@@ -1,10 +1,10 @@
 """Regression references of scenario files: the ``[regression]`` CSV of each scenario
-(the regression layer: it uses :mod:`harness.scenarios` and :mod:`harness.regression`).
+(the regression layer: it uses :mod:`harness.scenarios` and :mod:`harness.regression.references`).
 
 The run is resampled every ``interval`` seconds (default 1 s; each sample must be a
 communication point) and compared signal by signal with the reference CSV (relative to the
 scenario file) using the band ``abs + rel |reference|`` of its ``[regression]`` table (default
-1e-8, 1e-8, as the packaged references), by :func:`harness.regression.compare_tables`.
+1e-8, 1e-8, as the packaged references), by :func:`harness.regression.references.compare_tables`.
 Signals compared: every FMU output, theta_bar, theta_r (unless law = "none"), T_I and the
 total torque.
 """
@@ -15,11 +15,11 @@ from typing import Iterable
 
 import numpy as np
 
-from .errors import RegressionError, reports_os_errors
-from .fmu.plant import OUTPUT_NAMES
-from .regression import Band, ScenarioComparison, SignalTable, compare_tables, read_table, write_table
-from .scenarios.run import ScenarioResult, run_scenario
-from .scenarios.spec import Scenario, load_scenario
+from ..errors import RegressionError, reports_os_errors
+from ..fmu.plant import OUTPUT_NAMES
+from .references import Band, ScenarioComparison, SignalTable, compare_tables, read_table, write_table
+from ..scenarios.run import ScenarioResult, run_scenario
+from ..scenarios.spec import Scenario, load_scenario
 
 __all__ = ["REGRESSION_SIGNALS", "scenario_files", "scenario_table", "check_scenario",
            "update_scenario", "with_references", "compare_result"]

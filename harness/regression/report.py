@@ -1,4 +1,4 @@
-"""Reports of a regression run (:class:`harness.regression.RegressionReport`): an HTML page
+"""Reports of a regression run (:class:`harness.regression.references.RegressionReport`): an HTML page
 of every failing signal against its funnel, and JUnit XML for CI systems.
 
 ``write_html_report(report, folder)`` writes ``folder/index.html`` (a table of the scenarios,
@@ -21,9 +21,9 @@ import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 from urllib.parse import quote
 
-from .errors import OutputError, reports_os_errors
-from .fileio import atomic_paths, atomic_write_text
-from .regression import RegressionReport, ScenarioComparison, SignalFunnel
+from ..errors import OutputError, reports_os_errors
+from ..fileio import atomic_paths, atomic_write_text
+from .references import RegressionReport, ScenarioComparison, SignalFunnel
 
 __all__ = ["REPORT_INDEX", "write_html_report", "write_junit", "junit_xml", "plot_name",
            "refuse_existing"]
@@ -106,7 +106,7 @@ def _page(report: RegressionReport, images: dict[tuple[str, str], str]) -> str:
             "table{border-collapse:collapse}td,th{border:1px solid #aaa;padding:2px 8px}"
             ".problem{color:#a00}</style></head><body>\n<h1>sleigh regression</h1>\n"
             f"<p>{verdict} A sample fails where |actual - reference| &gt; abs + rel "
-            "|reference| (the funnel; see harness.regression).</p>\n"
+            "|reference| (the funnel; see harness.regression.references).</p>\n"
             "<table><tr><th>scenario</th><th>result</th><th>signals</th><th>failing</th>"
             "<th>worst |difference| / band</th></tr>\n" + "\n".join(rows) + "</table>\n"
             + "\n".join(sections) + "\n</body></html>\n")

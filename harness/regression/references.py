@@ -21,7 +21,7 @@ actual samples are taken at the reference's own times, checked to 1e-9 s) and wi
 the two coincide when ``abs`` or ``rel`` is 0 (tests check the bounds against pyfunnel's
 own); otherwise pyfunnel is stricter by at most 2x.  Computed here with numpy rather than by
 pyfunnel's binary, which writes five CSVs per signal outside :mod:`harness.fileio`
-(``docs/scenarios.md``, "Regression").  Reports: :mod:`harness.regression_report`.
+(``docs/scenarios.md``, "Regression").  Reports: :mod:`harness.regression.report`.
 
 A failure names the scenario, the signal, the first time it left its band and by how
 much, and the worst excursion, e.g.::
@@ -44,10 +44,10 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from . import defaults
-from .errors import RegressionError, reports_os_errors
-from .fileio import atomic_path
-from .simulation.open_loop import simulate_open_loop
+from .. import defaults
+from ..errors import RegressionError, reports_os_errors
+from ..fileio import atomic_path
+from ..simulation.open_loop import simulate_open_loop
 
 __all__ = ["RegressionError", "Band", "Deviation", "ScenarioComparison", "RegressionReport",
            "SignalFunnel", "funnel", "funnel_errors",
@@ -89,7 +89,7 @@ def _open_loop_a2(fmu_path: str | Path | None) -> SignalTable:
 
 def _feedforward_vnet02(fmu_path: str | Path | None) -> SignalTable:
     """Paper Figs. 5-6: A from the feedforward solve for v_net = 0.2 (A = -1.1403), 100 s."""
-    from .analysis.feedforward import solve_feedforward
+    from ..analysis.feedforward import solve_feedforward
 
     amplitude = solve_feedforward(0.2, 1.0).amplitude
     run = simulate_open_loop(amplitude, 1.0, 100.0, 0.05, fmu_path=fmu_path)
@@ -98,7 +98,7 @@ def _feedforward_vnet02(fmu_path: str | Path | None) -> SignalTable:
 
 def _turn(fmu_path: str | Path | None) -> SignalTable:
     """Paper Figs. 7-8: the integral-control turn, default TurnConfig; every 1 s."""
-    from .simulation.turn import TurnConfig, run_turn
+    from ..simulation.turn import TurnConfig, run_turn
 
     result = run_turn(TurnConfig(fmu_path=fmu_path))
     return _resample(result.time, result.signals(), 1.0)
