@@ -130,6 +130,12 @@ def path_view(time: np.ndarray, x: np.ndarray, y: np.ndarray,
     return (float(low[0]), float(high[0])), (float(low[1]), float(high[1]))
 
 
+#: The figure's margins and gaps (fractions of the 11 x 7.5 in figure): room for the tick
+#: labels, the titles and the legend beside the path panel (up to 42 characters a line).
+PLOT_MARGINS = {"left": 0.07, "right": 0.98, "bottom": 0.07, "top": 0.95, "wspace": 0.45,
+                "hspace": 0.3}
+
+
 def write_plot(path: Path, result: ScenarioResult) -> Path:
     import matplotlib
 
@@ -190,7 +196,9 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
     d.plot(t, s["heading_torque"], lw=1.2, label=r"$T_I$ (heading)")
     d.set(xlabel="t (s)", ylabel="torque (N m)", title="torques")
     d.legend(fontsize=8)
-    fig.tight_layout()
+    # Fixed margins, not tight_layout: the same room for every run (the path legend beside its
+    # panel included), without tight_layout's extra draw of every text (40 % of the figure).
+    fig.subplots_adjust(**PLOT_MARGINS)
     fig.savefig(path, dpi=100, format="png")
     plt.close(fig)
     return path
