@@ -113,12 +113,15 @@ class PathFollower:
         self._last = {"theta_mean": mean.theta, "theta_reference": theta_r,
                       "heading_torque": command.value, "x_mean": mean.x, "y_mean": mean.y,
                       "bias_torque": bias, "path_s": projection.s,
-                      "cross_track": projection.cross_track}
+                      "cross_track": projection.cross_track, "path_x": projection.x,
+                      "path_y": projection.y}
         return command
 
     def observations(self) -> dict[str, float]:
         """``theta_mean``, ``theta_reference`` [rad], ``heading_torque`` (T) and
-        ``bias_torque`` (T_ff) [N m], ``x_mean``, ``y_mean``, ``path_s``, ``cross_track`` [m]."""
+        ``bias_torque`` (T_ff) [N m], ``x_mean``, ``y_mean``, ``path_s``, ``cross_track`` and
+        the closest point ``path_x``, ``path_y`` [m] (the scenario's signals take them from here:
+        :meth:`ReferencePath.track` of the period means would repeat every projection)."""
         return dict(self._last)
 
 

@@ -418,7 +418,11 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
         signals["amplitude"] = np.asarray(run.observations["amplitude"])
     if "noise_torque" in run.observations:
         signals["noise_torque"] = np.asarray(run.observations["noise_torque"])
-    if scenario.reference_path is not None:
+    if scenario.reference_path is not None and "path_x" in run.observations:
+        # the follower's own projections of (x_bar, y_bar) at every point (PathFollower)
+        for name in ("cross_track", "path_x", "path_y"):
+            signals[name] = np.asarray(run.observations[name], dtype=float)
+    elif scenario.reference_path is not None:
         window = getattr(setup.heading, "window", None)
         track = scenario.reference_path.path.track(signals["x_mean"].tolist(), signals["y_mean"].tolist(),
                                          window if window is not None else scenario.reference_path.lookahead)
