@@ -33,7 +33,7 @@ from typing import Any, Sequence
 
 from .errors import HarnessError
 from .fmu.plant import OUTPUT_NAMES, open_plant
-from .simulation.grid import communication_grid
+from .simulation.grid import turn_grid
 from .simulation.turn import TurnConfig, controller_values, run_turn
 
 __all__ = ["closed_loop_against_c", "startup_times", "speed_table", "TARGET_RATIO",
@@ -100,7 +100,7 @@ def _native_runner(plant, config: TurnConfig, grid) -> tuple[Any, Any]:
 
     def master_seconds() -> float:
         plant.reset(start_time=float(grid[0]))
-        controller.initialize(float(grid[0]), values)
+        controller.initialize(float(grid[0]), values, float(grid[-1]))
         start = time.perf_counter()
         run_native(plant, controller, grid, OUTPUT_NAMES)
         return time.perf_counter() - start
@@ -115,8 +115,7 @@ def closed_loop_against_c(fmu_path: str | Path, amplitude: float, repeats: int =
     config = TurnConfig(ki=config.ki, turn_time=config.turn_time, duration=config.duration,
                         forcing_frequency=config.forcing_frequency, step=config.step,
                         heading_after=config.heading_after, amplitude=amplitude)
-    grid = communication_grid(config.duration, config.step,
-                              breakpoints=(config.turn_time, config.turn_time + config.period))
+    grid = turn_grid(config.duration, config.step, config.turn_time, config.period)
     steps = grid.size - 1
     with tempfile.TemporaryDirectory(prefix="sleigh-speed-") as tmp, \
             open_plant(fmu_path) as plant:

@@ -1,103 +1,301 @@
-/* The native master of the harness (issue 13): the whole Gauss-Seidel closed loop of two
- * FMI 2.0 co-simulation instances, a plant and a controller, over a communication grid in
- * one call.  Built by ./build.sh into harness/data/ (package data); called once per run
- * from harness/native/master.py through ctypes with the two instances' FMI function
- * pointers (resolved from the libraries fmpy loaded) and component pointers.
+/* The native master of the harness: a Gauss-Seidel or Jacobi co-simulation of N FMI 2.0
+ * co-simulation instances over a list of connections, on a communication grid, in one
+ * call.  Built by ./build.sh into harness/data/ (package data); called once per run from
+ * harness/native/master.py through ctypes with the instances' FMI function pointers
+ * (resolved from the libraries fmpy loaded) and component pointers.  It steps `sleigh turn`
+ * (the plant and the controller FMU) and `sleigh system --master harness` (any SSP).
  *
- * At each communication point t_k (the exchange order of harness/system/masters.py's
- * Gauss-Seidel master, call for call):
- *   record: the plant's recorded outputs into row k of the caller's array (row-major,
- *   count x n), before tau is set, as harness/simulation/loop.py reads them (an output
- *   with feedthrough from tau, the constraint force, is the one seen by the Python loop)
- *   controller.theta <- plant.theta, controller.omega <- plant.omega   (fmi2GetReal/SetReal)
- *   plant.tau <- controller.tau, with fmi2GetRealOutputDerivatives (orders 1, 2) handed to
- *   fmi2SetRealInputDerivatives when `derivatives` is non-zero
- *   record: the controller's recorded outputs into row k of its array
- *   if k < count - 1: fmi2DoStep(plant, t_k, h_k), fmi2DoStep(controller, t_k, h_k),
- *   h_k = t_{k+1} - t_k.
- * The first call returning fmi2Discard or worse stops the loop: the status, which
- * instance, which call, the point index and its time go into *failure and the status is
+ * Gauss-Seidel (exchange 0), at each communication point t_k:
+ *   the connections in dependency order (the order of the caller's list, except that a
+ *   connection whose source output has direct feedthrough comes after every connection
+ *   into its source; none exists: an algebraic loop, a bad argument): read the source's
+ *   output (fmi2GetReal, and with `derivatives` fmi2GetRealOutputDerivatives of orders 1
+ *   and 2), write it into the target (fmi2SetReal, fmi2SetRealInputDerivatives);
+ *   each instance's recorded outputs go into row k right after the last read of one of its
+ *   outputs (so the row holds the values its connections carried: the plant's before the
+ *   controller's tau is set), or after the whole exchange if none of its outputs is read;
+ *   if k < count - 1: fmi2DoStep(instance, t_k, t_{k+1} - t_k) for every instance in order.
+ *   The inputs at t_k are those of t_k: the exchange error of a step is that of the input
+ *   held (or extrapolated by the derivatives) over the step, O(h) held, O(h^3) with
+ *   derivatives of orders 1 and 2.
+ * Jacobi (exchange 1; libcosim's and fmpy's): every output read after initialisation and
+ * recorded (row 0); then per step: every connection's last read value written, every
+ * instance stepped, every output read and recorded (row k + 1).  The inputs over
+ * [t_k, t_{k+1}] are the outputs at t_k of their sources, read before any of them stepped.
+ *
+ * Every count, index and pointer from the caller is checked before any FMI call (a bad one
+ * returns SLEIGH_MASTER_BAD_ARGUMENT with a message, nothing is read or written out of
+ * bounds).  The first FMI call returning fmi2Discard or worse stops the loop: the status,
+ * the instance, the call, the point index and its time go into *failure and the status is
  * returned (the FMU's own message went to its logger, i.e. to the harness).
  */
-#include "master.h"
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
-enum { PLANT = 0, CONTROLLER = 1 };
+#include "master.h"
 
 SLEIGH_MASTER_EXPORT int sleigh_master_abi(void) { return SLEIGH_MASTER_ABI; }
 
-static int failed(SleighMasterFailure *failure, fmi2Status status, int instance, int call,
-                  size_t point, double time) {
-    if (failure != NULL) {
-        failure->status = (int)status;
-        failure->instance = instance;
-        failure->call = call;
-        failure->point = point;
-        failure->time = time;
-    }
-    return (int)status;
+static int fail(SleighMasterFailure *failure, int status, long instance, int call, size_t point,
+                double time, const char *format, ...) {
+    va_list arguments;
+    failure->status = status;
+    failure->instance = (int)instance;
+    failure->call = call;
+    failure->point = point;
+    failure->time = time;
+    va_start(arguments, format);
+    vsnprintf(failure->message, sizeof failure->message, format, arguments);
+    va_end(arguments);
+    return status;
 }
 
-#define CHECK(expression, instance, call)                                        \
-    do {                                                                         \
-        fmi2Status status_ = (expression);                                       \
-        if (status_ >= fmi2Discard) return failed(failure, status_, instance, call, k, t); \
+#define BAD(...) fail(failure, SLEIGH_MASTER_BAD_ARGUMENT, -1, CALL_ARGUMENTS, 0, 0.0, __VA_ARGS__)
+
+/* The caller's arguments, all of them, before any FMI call. */
+static int check_arguments(const SleighMasterInstance *instances, size_t instance_count,
+                           const SleighMasterConnection *connections, size_t connection_count,
+                           int exchange, const double *grid, size_t count,
+                           SleighMasterFailure *failure) {
+    size_t i, k;
+    if (instance_count == 0 || instance_count > SLEIGH_MASTER_MAX_INSTANCES)
+        return BAD("instance_count %zu is outside 1..%d", instance_count,
+                   SLEIGH_MASTER_MAX_INSTANCES);
+    if (instances == NULL) return BAD("instances is NULL");
+    if (connection_count > SLEIGH_MASTER_MAX_CONNECTIONS)
+        return BAD("connection_count %zu is above %d", connection_count,
+                   SLEIGH_MASTER_MAX_CONNECTIONS);
+    if (connection_count > 0 && connections == NULL) return BAD("connections is NULL");
+    if (exchange != SLEIGH_GAUSS_SEIDEL && exchange != SLEIGH_JACOBI)
+        return BAD("exchange %d is neither 0 (Gauss-Seidel) nor 1 (Jacobi)", exchange);
+    if (count == 0) return BAD("the grid is empty");
+    if (grid == NULL) return BAD("grid is NULL");
+    if (count > SIZE_MAX / 2 / (connection_count + 1) ||
+        count > SIZE_MAX / sizeof(double) / SLEIGH_MASTER_MAX_RECORDED)
+        return BAD("count %zu is too large", count);
+    for (k = 0; k < count; ++k) {
+        if (!isfinite(grid[k])) return BAD("grid[%zu] = %g is not finite", k, grid[k]);
+        if (k > 0 && !(grid[k] > grid[k - 1]))
+            return BAD("grid[%zu] = %.17g is not after grid[%zu] = %.17g", k, grid[k], k - 1,
+                       grid[k - 1]);
+    }
+    for (i = 0; i < instance_count; ++i) {
+        const SleighMasterInstance *in = &instances[i];
+        if (in->api == NULL) return BAD("instance %zu: api is NULL", i);
+        if (in->api->set_real == NULL || in->api->get_real == NULL || in->api->do_step == NULL)
+            return BAD("instance %zu: fmi2SetReal, fmi2GetReal or fmi2DoStep is NULL", i);
+        if (in->recorded_count > SLEIGH_MASTER_MAX_RECORDED)
+            return BAD("instance %zu: recorded_count %zu is above %d", i, in->recorded_count,
+                       SLEIGH_MASTER_MAX_RECORDED);
+        if (in->recorded_count > 0 && (in->recorded == NULL || in->record == NULL))
+            return BAD("instance %zu: recorded or record is NULL", i);
+    }
+    for (i = 0; i < connection_count; ++i) {
+        const SleighMasterConnection *c = &connections[i];
+        if (c->source >= instance_count || c->target >= instance_count)
+            return BAD("connection %zu: instance %zu -> %zu, but there are %zu instances", i,
+                       c->source, c->target, instance_count);
+        if (c->derivatives && (instances[c->source].api->get_output_derivatives == NULL ||
+                               instances[c->target].api->set_input_derivatives == NULL))
+            return BAD("connection %zu: derivatives without fmi2GetRealOutputDerivatives or "
+                       "fmi2SetRealInputDerivatives", i);
+    }
+    return 0;
+}
+
+/* The Gauss-Seidel order into order[] (see the top); 0, or BAD for an algebraic loop. */
+static int gauss_seidel_order(const SleighMasterConnection *connections, size_t n,
+                              size_t instance_count, size_t *order, unsigned char *taken,
+                              size_t *pending_into, SleighMasterFailure *failure) {
+    size_t placed, i;
+    memset(pending_into, 0, instance_count * sizeof *pending_into);
+    memset(taken, 0, n);
+    for (i = 0; i < n; ++i) pending_into[connections[i].target] += 1;
+    for (placed = 0; placed < n; ++placed) {
+        for (i = 0; i < n; ++i) {
+            const SleighMasterConnection *c = &connections[i];
+            size_t into;
+            if (taken[i]) continue;
+            into = pending_into[c->source] - (c->target == c->source ? 1u : 0u);
+            if (!c->feedthrough || into == 0) break;
+        }
+        if (i == n)
+            return BAD("the connections form an algebraic loop through direct feedthrough: "
+                       "no Gauss-Seidel order exists");
+        taken[i] = 1;
+        pending_into[connections[i].target] -= 1;
+        order[placed] = i;
+    }
+    return 0;
+}
+
+typedef struct {
+    const SleighMasterInstance *instances;
+    size_t instance_count;
+    const SleighMasterConnection *connections;
+    size_t connection_count;
+    double *values;          /* connection_count: the last value read */
+    double *rates;           /* connection_count x 2: the last derivatives read */
+    double *derivative_record;
+    SleighMasterFailure *failure;
+} Loop;
+
+#define FMI(expression, instance, call, k, t)                                          \
+    do {                                                                               \
+        fmi2Status status_ = (expression);                                             \
+        if (status_ >= fmi2Discard)                                                    \
+            return fail(loop->failure, (int)status_, (long)(instance), call, k, t,     \
+                        "instance %zu: call %d returned status %d", (size_t)(instance), \
+                        call, (int)status_);                                           \
     } while (0)
 
-/* The closed loop over grid[0 .. count - 1]; returns fmi2OK (0) or the failing status. */
-SLEIGH_MASTER_EXPORT int sleigh_master_run(
-    const SleighMasterApi *plant_api, fmi2Component plant,
-    const SleighMasterApi *controller_api, fmi2Component controller,
-    const SleighMasterLinks *links, int derivatives, const double *grid, size_t count,
-    const fmi2ValueReference *plant_recorded, size_t plant_width, double *plant_record,
-    const fmi2ValueReference *controller_recorded, size_t controller_width,
-    double *controller_record, SleighMasterFailure *failure) {
-    const fmi2Integer orders[2] = {1, 2};
-    const fmi2ValueReference tau_twice[2] = {links->controller_tau, links->controller_tau};
-    const fmi2ValueReference plant_tau_twice[2] = {links->plant_tau, links->plant_tau};
-    fmi2Real value, rates[2];
-    size_t k;
-    double t = count > 0 ? grid[0] : 0.0;
+static const fmi2Integer ORDERS[2] = {1, 2};
 
-    if (failure != NULL) {
-        failure->status = (int)fmi2OK;
-        failure->instance = -1;
-        failure->call = -1;
-        failure->point = 0;
-        failure->time = t;
+static int read_connection(const Loop *loop, size_t j, size_t k, double t) {
+    const SleighMasterConnection *c = &loop->connections[j];
+    const SleighMasterInstance *s = &loop->instances[c->source];
+    FMI(s->api->get_real(s->component, &c->source_vr, 1, &loop->values[j]), c->source,
+        CALL_GET_REAL, k, t);
+    if (c->derivatives) {
+        const fmi2ValueReference twice[2] = {c->source_vr, c->source_vr};
+        FMI(s->api->get_output_derivatives(s->component, twice, 2, ORDERS, &loop->rates[2 * j]),
+            c->source, CALL_GET_OUTPUT_DERIVATIVES, k, t);
     }
+    if (loop->derivative_record != NULL) {
+        double *row = loop->derivative_record + (k * loop->connection_count + j) * 2;
+        row[0] = c->derivatives ? loop->rates[2 * j] : 0.0;
+        row[1] = c->derivatives ? loop->rates[2 * j + 1] : 0.0;
+    }
+    return 0;
+}
+
+static int write_connection(const Loop *loop, size_t j, size_t k, double t) {
+    const SleighMasterConnection *c = &loop->connections[j];
+    const SleighMasterInstance *d = &loop->instances[c->target];
+    FMI(d->api->set_real(d->component, &c->target_vr, 1, &loop->values[j]), c->target,
+        CALL_SET_REAL, k, t);
+    if (c->derivatives) {
+        const fmi2ValueReference twice[2] = {c->target_vr, c->target_vr};
+        FMI(d->api->set_input_derivatives(d->component, twice, 2, ORDERS, &loop->rates[2 * j]),
+            c->target, CALL_SET_INPUT_DERIVATIVES, k, t);
+    }
+    return 0;
+}
+
+static int record_instance(const Loop *loop, size_t i, size_t k, double t) {
+    const SleighMasterInstance *in = &loop->instances[i];
+    if (in->recorded_count == 0) return 0;
+    FMI(in->api->get_real(in->component, in->recorded, in->recorded_count,
+                          in->record + k * in->recorded_count), i, CALL_GET_REAL, k, t);
+    return 0;
+}
+
+static int step_all(const Loop *loop, size_t k, double t, double h) {
+    size_t i;
+    for (i = 0; i < loop->instance_count; ++i) {
+        const SleighMasterInstance *in = &loop->instances[i];
+        FMI(in->api->do_step(in->component, t, h, fmi2True), i, CALL_DO_STEP, k, t);
+    }
+    return 0;
+}
+
+#define RUN(expression)                   \
+    do {                                  \
+        int status_ = (expression);       \
+        if (status_ != 0) return status_; \
+    } while (0)
+
+static int gauss_seidel(const Loop *loop, const size_t *order, const size_t *last_read,
+                        const double *grid, size_t count) {
+    size_t k, j, i;
     for (k = 0; k < count; ++k) {
-        t = grid[k];
-        if (plant_width > 0) {
-            CHECK(plant_api->get_real(plant, plant_recorded, plant_width,
-                                      plant_record + k * plant_width), PLANT, CALL_GET_REAL);
+        double t = grid[k];
+        for (j = 0; j < loop->connection_count; ++j) {
+            size_t c = order[j];
+            RUN(read_connection(loop, c, k, t));
+            /* an instance whose last read this was: its row now */
+            if (last_read[loop->connections[c].source] == j)
+                RUN(record_instance(loop, loop->connections[c].source, k, t));
+            RUN(write_connection(loop, c, k, t));
         }
-        CHECK(plant_api->get_real(plant, &links->plant_theta, 1, &value), PLANT, CALL_GET_REAL);
-        CHECK(controller_api->set_real(controller, &links->controller_theta, 1, &value),
-              CONTROLLER, CALL_SET_REAL);
-        CHECK(plant_api->get_real(plant, &links->plant_omega, 1, &value), PLANT, CALL_GET_REAL);
-        CHECK(controller_api->set_real(controller, &links->controller_omega, 1, &value),
-              CONTROLLER, CALL_SET_REAL);
-        CHECK(controller_api->get_real(controller, &links->controller_tau, 1, &value),
-              CONTROLLER, CALL_GET_REAL);
-        if (derivatives) {
-            CHECK(controller_api->get_output_derivatives(controller, tau_twice, 2, orders, rates),
-                  CONTROLLER, CALL_GET_OUTPUT_DERIVATIVES);
-        }
-        CHECK(plant_api->set_real(plant, &links->plant_tau, 1, &value), PLANT, CALL_SET_REAL);
-        if (derivatives) {
-            CHECK(plant_api->set_input_derivatives(plant, plant_tau_twice, 2, orders, rates),
-                  PLANT, CALL_SET_INPUT_DERIVATIVES);
-        }
-        if (controller_width > 0) {
-            CHECK(controller_api->get_real(controller, controller_recorded, controller_width,
-                                           controller_record + k * controller_width),
-                  CONTROLLER, CALL_GET_REAL);
-        }
-        if (k + 1 < count) {
-            double h = grid[k + 1] - t;
-            CHECK(plant_api->do_step(plant, t, h, fmi2True), PLANT, CALL_DO_STEP);
-            CHECK(controller_api->do_step(controller, t, h, fmi2True), CONTROLLER, CALL_DO_STEP);
-        }
+        for (i = 0; i < loop->instance_count; ++i)
+            if (last_read[i] == SIZE_MAX) RUN(record_instance(loop, i, k, t));
+        if (k + 1 < count) RUN(step_all(loop, k, t, grid[k + 1] - t));
     }
-    return (int)fmi2OK;
+    return 0;
+}
+
+static int jacobi(const Loop *loop, const double *grid, size_t count) {
+    size_t k, j, i;
+    for (k = 0; k < count; ++k) {
+        double t = grid[k];
+        if (k > 0) {
+            double previous = grid[k - 1];
+            for (j = 0; j < loop->connection_count; ++j)
+                RUN(write_connection(loop, j, k - 1, previous));
+            RUN(step_all(loop, k - 1, previous, t - previous));
+        }
+        for (j = 0; j < loop->connection_count; ++j) RUN(read_connection(loop, j, k, t));
+        for (i = 0; i < loop->instance_count; ++i) RUN(record_instance(loop, i, k, t));
+    }
+    return 0;
+}
+
+SLEIGH_MASTER_EXPORT int sleigh_master_run(
+    const SleighMasterInstance *instances, size_t instance_count,
+    const SleighMasterConnection *connections, size_t connection_count, int exchange,
+    const double *grid, size_t count, double *derivative_record, SleighMasterFailure *failure) {
+    size_t order_size = connection_count > 0 ? connection_count : 1;
+    size_t *order = NULL, *pending_into = NULL, last_read[SLEIGH_MASTER_MAX_INSTANCES];
+    unsigned char *taken = NULL;
+    double *buffer = NULL;
+    size_t i, j;
+    int status;
+    Loop loop;
+
+    if (failure == NULL) return SLEIGH_MASTER_BAD_ARGUMENT;
+    memset(failure, 0, sizeof *failure);
+    failure->instance = -1;
+    failure->call = -1;
+    status = check_arguments(instances, instance_count, connections, connection_count, exchange,
+                             grid, count, failure);
+    if (status != 0) return status;
+    failure->time = grid[0];
+    order = malloc(order_size * sizeof *order);
+    pending_into = malloc(instance_count * sizeof *pending_into);
+    taken = malloc(order_size);
+    buffer = calloc(order_size * 3, sizeof *buffer);
+    if (order == NULL || pending_into == NULL || taken == NULL || buffer == NULL) {
+        status = BAD("out of memory");
+        goto done;
+    }
+    for (j = 0; j < connection_count; ++j) order[j] = j;
+    if (exchange == SLEIGH_GAUSS_SEIDEL) {
+        status = gauss_seidel_order(connections, connection_count, instance_count, order, taken,
+                                    pending_into, failure);
+        if (status != 0) goto done;
+    }
+    for (i = 0; i < instance_count; ++i) last_read[i] = SIZE_MAX;
+    for (j = 0; j < connection_count; ++j) last_read[connections[order[j]].source] = j;
+    loop.instances = instances;
+    loop.instance_count = instance_count;
+    loop.connections = connections;
+    loop.connection_count = connection_count;
+    loop.values = buffer;
+    loop.rates = buffer + order_size;
+    loop.derivative_record = derivative_record;
+    loop.failure = failure;
+    status = exchange == SLEIGH_GAUSS_SEIDEL
+                 ? gauss_seidel(&loop, order, last_read, grid, count)
+                 : jacobi(&loop, grid, count);
+done:
+    free(order);
+    free(pending_into);
+    free(taken);
+    free(buffer);
+    return status;
 }

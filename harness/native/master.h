@@ -1,5 +1,5 @@
 /* The native master's interface (harness/native/master.c): the structures its callers fill
- * and its two entry points.  Included by master.c and by the valgrind host
+ * and its entry points.  Included by master.c and by the valgrind host
  * fmu/tests_c/master_driver.c; harness/native/master.py mirrors it with ctypes (and checks
  * SLEIGH_MASTER_ABI). */
 #ifndef SLEIGH_MASTER_H
@@ -16,9 +16,15 @@
 #endif
 
 /* Bumped whenever a structure or signature below changes (checked by the binding). */
-#define SLEIGH_MASTER_ABI 1
+#define SLEIGH_MASTER_ABI 2
 
-/* The FMI 2.0 entry points the loop calls, per instance. */
+/* Caps on the caller's counts (a larger one is a bad argument). */
+#define SLEIGH_MASTER_MAX_INSTANCES 64
+#define SLEIGH_MASTER_MAX_CONNECTIONS 4096
+#define SLEIGH_MASTER_MAX_RECORDED 4096
+
+/* The FMI 2.0 entry points the loop calls, per instance (the derivative ones may be NULL
+ * when no connection with derivatives touches the instance). */
 typedef struct {
     fmi2SetRealTYPE *set_real;
     fmi2GetRealTYPE *get_real;
@@ -27,13 +33,41 @@ typedef struct {
     fmi2DoStepTYPE *do_step;
 } SleighMasterApi;
 
-/* What failed: instance 0 the plant, 1 the controller; call one of SleighMasterCall. */
+/* One co-simulation instance, initialised by the caller, and what to record of it:
+ * recorded[0 .. recorded_count - 1] into record, row-major (points x recorded_count). */
+typedef struct {
+    const SleighMasterApi *api;
+    fmi2Component component;
+    const fmi2ValueReference *recorded;
+    size_t recorded_count;
+    double *record;
+} SleighMasterInstance;
+
+/* One connection: output source_vr of instance `source` -> input target_vr of `target`.
+ * feedthrough: the source output depends on the source's inputs (ModelStructure), which
+ * orders the Gauss-Seidel exchange; derivatives: hand the source's output derivatives of
+ * orders 1 and 2 (fmi2GetRealOutputDerivatives) to the target (fmi2SetRealInputDerivatives). */
+typedef struct {
+    size_t source, target;
+    fmi2ValueReference source_vr, target_vr;
+    int feedthrough;
+    int derivatives;
+} SleighMasterConnection;
+
+enum SleighMasterExchange { SLEIGH_GAUSS_SEIDEL = 0, SLEIGH_JACOBI = 1 };
+
+/* What failed: the status (SLEIGH_MASTER_BAD_ARGUMENT for the caller's arguments), the
+ * instance index (-1: none), the call (SleighMasterCall), the point index and its time, and
+ * a one-line message (always NUL-terminated). */
+#define SLEIGH_MASTER_BAD_ARGUMENT (-1)
+#define SLEIGH_MASTER_MESSAGE_SIZE 160
 typedef struct {
     int status;
     int instance;
     int call;
     size_t point;
     double time;
+    char message[SLEIGH_MASTER_MESSAGE_SIZE];
 } SleighMasterFailure;
 
 enum SleighMasterCall {
@@ -41,25 +75,21 @@ enum SleighMasterCall {
     CALL_SET_REAL = 1,
     CALL_GET_OUTPUT_DERIVATIVES = 2,
     CALL_SET_INPUT_DERIVATIVES = 3,
-    CALL_DO_STEP = 4
+    CALL_DO_STEP = 4,
+    CALL_ARGUMENTS = 5
 };
-
-/* The value references of the three connections. */
-typedef struct {
-    fmi2ValueReference plant_theta, plant_omega, plant_tau;
-    fmi2ValueReference controller_theta, controller_omega, controller_tau;
-} SleighMasterLinks;
 
 SLEIGH_MASTER_EXPORT int sleigh_master_abi(void);
 
-/* The closed loop over grid[0 .. count - 1] (see master.c); fmi2OK (0) or the failing status. */
+/* The co-simulation of instances[0 .. instance_count - 1] over connections[0 ..
+ * connection_count - 1] on grid[0 .. count - 1] (see master.c).  derivative_record (NULL
+ * allowed): count x connection_count x 2, the rates handed over per connection (0 where
+ * none).  Returns fmi2OK (0), the failing FMI status, or SLEIGH_MASTER_BAD_ARGUMENT; failure
+ * must not be NULL. */
 typedef int SleighMasterRunTYPE(
-    const SleighMasterApi *plant_api, fmi2Component plant,
-    const SleighMasterApi *controller_api, fmi2Component controller,
-    const SleighMasterLinks *links, int derivatives, const double *grid, size_t count,
-    const fmi2ValueReference *plant_recorded, size_t plant_width, double *plant_record,
-    const fmi2ValueReference *controller_recorded, size_t controller_width,
-    double *controller_record, SleighMasterFailure *failure);
+    const SleighMasterInstance *instances, size_t instance_count,
+    const SleighMasterConnection *connections, size_t connection_count, int exchange,
+    const double *grid, size_t count, double *derivative_record, SleighMasterFailure *failure);
 SLEIGH_MASTER_EXPORT SleighMasterRunTYPE sleigh_master_run;
 
 #endif

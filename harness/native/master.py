@@ -1,11 +1,20 @@
 """The ctypes binding of the native master (``master.c``) and the controller FMU it steps.
 
-:func:`run_native` runs the plant (an :class:`~harness.fmu.plant.Fmi2Plant`, already reset)
-and a :class:`ControllerFmu` (already initialised) over a communication grid in one C call
-(``sleigh_master_run``): the exchange order of the harness master of
-:mod:`harness.system.masters` (Gauss-Seidel, the controller's output derivatives of order 1
-and 2 handed to the plant), the plant's outputs (:data:`~harness.fmu.plant.OUTPUT_NAMES`)
-and the controller's :data:`CONTROLLER_RECORDED` written into numpy arrays.  The C side is
+:func:`run_master` co-simulates N initialised FMI 2.0 instances over a list of
+connections (Gauss-Seidel or Jacobi, input derivatives where asked) in one C call
+(``sleigh_master_run``), the recorded outputs of each instance written into numpy arrays;
+it is the loop of ``sleigh turn`` (native engine) and of ``sleigh system --master harness``.
+:func:`run_native` is the turn's use of it: the plant (an
+:class:`~harness.fmu.plant.Fmi2Plant`, already reset) and a :class:`ControllerFmu`
+(already initialised), Gauss-Seidel, the controller's output derivatives of order 1 and 2
+handed to the plant, the plant's outputs (:data:`~harness.fmu.plant.OUTPUT_NAMES`) and the
+controller's :data:`CONTROLLER_RECORDED` recorded.
+
+The stop-time rule (every path: the native turn, the harness SSP master, the benchmark):
+each instance's ``fmi2SetupExperiment`` gets ``stopTimeDefined = true`` and ``stopTime =``
+the grid's last point, so the controller's output derivatives, which extrapolate tau over
+the coming step and guess that step from the grid rule and the stop time, see the same
+shortened last step on every path.  The C side is
 handed the FMI function pointers of the libraries fmpy loaded and the component pointers,
 so nothing is loaded twice.  A failing FMI call stops the loop; it comes back as one
 :class:`~harness.errors.PlantError` (plant) or :class:`~harness.errors.NativeMasterError`
@@ -20,10 +29,12 @@ import os
 import shutil
 import sys
 import weakref
-from ctypes import CDLL, POINTER, Structure, c_double, c_int, c_size_t, c_uint, c_void_p, cast
+from ctypes import (CDLL, POINTER, Structure, c_char, c_double, c_int, c_size_t, c_uint,
+                    c_void_p, cast, pointer)
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,13 +46,17 @@ from ..fmu.binary import check_library
 from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
-__all__ = ["ControllerFmu", "run_native", "native_available", "default_library_path",
-           "default_controller_path", "load_library", "CONTROLLER_RECORDED", "ABI"]
+__all__ = ["ControllerFmu", "run_native", "run_master", "MasterInstance", "MasterConnection",
+           "MasterRun", "MasterFailure", "fmi2_api", "native_available",
+           "default_library_path", "default_controller_path", "load_library",
+           "CONTROLLER_RECORDED", "ABI", "EXCHANGES"]
 
-ABI = 1
+ABI = 2
+MESSAGE_SIZE = 160
+EXCHANGES = ("gauss-seidel", "jacobi")
 CONTROLLER_RECORDED = ("tau", "theta_mean", "heading_torque")
 CALL_NAMES = ("fmi2GetReal", "fmi2SetReal", "fmi2GetRealOutputDerivatives",
-              "fmi2SetRealInputDerivatives", "fmi2DoStep")
+              "fmi2SetRealInputDerivatives", "fmi2DoStep", "arguments")
 STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 FIRST_FAILING_STATUS = 2  # fmi2Discard
 _FUNCTIONS = ("fmi2SetReal", "fmi2GetReal", "fmi2SetRealInputDerivatives",
@@ -55,22 +70,124 @@ class _Api(Structure):
                 ("do_step", c_void_p)]
 
 
+class _Instance(Structure):
+    """SleighMasterInstance: one instance and what to record of it."""
+    _fields_ = [("api", POINTER(_Api)), ("component", c_void_p), ("recorded", POINTER(c_uint)),
+                ("recorded_count", c_size_t), ("record", POINTER(c_double))]
+
+
+class _Connection(Structure):
+    """SleighMasterConnection: source instance/vr -> target instance/vr."""
+    _fields_ = [("source", c_size_t), ("target", c_size_t), ("source_vr", c_uint),
+                ("target_vr", c_uint), ("feedthrough", c_int), ("derivatives", c_int)]
+
+
 class _Failure(Structure):
     _fields_ = [("status", c_int), ("instance", c_int), ("call", c_int),
-                ("point", c_size_t), ("time", c_double)]
+                ("point", c_size_t), ("time", c_double), ("message", c_char * MESSAGE_SIZE)]
 
 
-class _Links(Structure):
-    _fields_ = [(name, c_uint) for name in ("plant_theta", "plant_omega", "plant_tau",
-                                            "controller_theta", "controller_omega",
-                                            "controller_tau")]
-
-
-def _api(dll: Any) -> _Api:
+def fmi2_api(dll: Any) -> _Api:
+    """The master's FMI 2.0 entry points of a library fmpy loaded (``FMU2Slave.dll``)."""
     try:
         return _Api(*[cast(dll[name], c_void_p).value for name in _FUNCTIONS])
     except AttributeError as exc:
         raise NativeMasterError(f"the FMU's binary lacks an FMI 2.0 function: {exc}") from None
+
+
+_api = fmi2_api
+
+
+@dataclass(frozen=True)
+class MasterInstance:
+    """One initialised FMI 2.0 instance for :func:`run_master`: its entry points
+    (:func:`fmi2_api`), its component pointer and the value references to record."""
+
+    api: Any
+    component: Any
+    recorded: Sequence[int] = ()
+
+
+@dataclass(frozen=True)
+class MasterConnection:
+    """Output ``source_vr`` of instance ``source`` -> input ``target_vr`` of ``target``
+    (indices into the instance list).  ``feedthrough``: the output depends on the source's
+    inputs (orders the Gauss-Seidel exchange); ``derivatives``: hand the output derivatives
+    of orders 1 and 2 to the target."""
+
+    source: int
+    source_vr: int
+    target: int
+    target_vr: int
+    feedthrough: bool = True
+    derivatives: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class MasterRun:
+    """What :func:`run_master` recorded: per instance (points, len(recorded)) rows, and the
+    derivatives handed over, (points, connections, 2) (orders 1 and 2; 0 where none)."""
+
+    records: list[NDArray[np.float64]]
+    derivatives: NDArray[np.float64]
+
+
+class MasterFailure(NativeMasterError):
+    """An FMI call failed inside the native master (``status``, ``instance`` index, ``call``
+    name, ``point`` index, ``time`` [s]), or the arguments were refused (``status`` -1)."""
+
+    def __init__(self, message: str, *, status: int, instance: int, call: str, point: int,
+                 time: float) -> None:
+        super().__init__(message)
+        self.status, self.instance, self.call = status, instance, call
+        self.point, self.time = point, time
+
+    @property
+    def status_name(self) -> str:
+        return (STATUS_NAMES[self.status] if 0 <= self.status < len(STATUS_NAMES)
+                else str(self.status))
+
+    def where(self) -> str:
+        return (f"{self.call} at t = {self.time!r} (point {self.point}) returned "
+                f"{self.status_name}")
+
+
+def run_master(instances: Sequence[MasterInstance], connections: Sequence[MasterConnection],
+               grid: NDArray[np.float64], *, exchange: str = "gauss-seidel",
+               library: str | Path | None = None) -> MasterRun:
+    """Co-simulate ``instances`` over ``connections`` on ``grid`` [s] in one C call
+    (``sleigh_master_run``, see master.c for the two exchange orders).  Raises
+    :class:`MasterFailure` (the first failing FMI call, or refused arguments)."""
+    if exchange not in EXCHANGES:
+        raise NativeMasterError(f"exchange must be one of {', '.join(EXCHANGES)}, "
+                                f"got {exchange!r}")
+    lib = load_library(library)
+    points = np.ascontiguousarray(grid, dtype=np.float64)
+    count = points.size
+    apis = [instance.api for instance in instances]
+    vrs = [(c_uint * len(instance.recorded))(*instance.recorded) for instance in instances]
+    records = [np.zeros((count, len(instance.recorded))) for instance in instances]
+    real = POINTER(c_double)
+    table = (_Instance * max(len(instances), 1))()
+    for i, instance in enumerate(instances):
+        table[i] = _Instance(pointer(apis[i]), instance.component, vrs[i], len(vrs[i]),
+                             records[i].ctypes.data_as(real))
+    links = (_Connection * max(len(connections), 1))()
+    for j, c in enumerate(connections):
+        links[j] = _Connection(c.source, c.target, c.source_vr, c.target_vr,
+                               1 if c.feedthrough else 0, 1 if c.derivatives else 0)
+    rates = np.zeros((count, len(connections), 2))
+    failure = _Failure()
+    status = lib.sleigh_master_run(table, len(instances), links, len(connections),
+                                   EXCHANGES.index(exchange), points.ctypes.data_as(real), count,
+                                   rates.ctypes.data_as(real), failure)
+    if status != 0:
+        call = (CALL_NAMES[failure.call] if 0 <= failure.call < len(CALL_NAMES)
+                else f"call {failure.call}")
+        raise MasterFailure(f"the native master: {failure.message.decode('utf-8', 'replace')}",
+                            status=failure.status, instance=failure.instance, call=call,
+                            point=int(failure.point), time=float(failure.time))
+    return MasterRun(records, rates)
 
 
 def default_library_path() -> Path:
@@ -123,11 +240,10 @@ def load_library(path: str | Path | None = None) -> Any:
     if abi() != ABI:
         raise NativeMasterError(f"{path} has ABI {abi()}, the binding needs {ABI} "
                                 "(rebuild with ./build.sh)")
-    vr_array, real_array = POINTER(c_uint), POINTER(c_double)
+    real_array = POINTER(c_double)
     run.restype = c_int
-    run.argtypes = [POINTER(_Api), c_void_p, POINTER(_Api), c_void_p, POINTER(_Links), c_int,
-                    real_array, c_size_t, vr_array, c_size_t, real_array, vr_array, c_size_t,
-                    real_array, POINTER(_Failure)]
+    run.argtypes = [POINTER(_Instance), c_size_t, POINTER(_Connection), c_size_t, c_int,
+                    real_array, c_size_t, real_array, POINTER(_Failure)]
     _LIBRARIES[key] = library
     return library
 
@@ -197,8 +313,10 @@ class ControllerFmu:
         message, self.message = self.message, None
         return message or "no message"
 
-    def initialize(self, start_time: float, values: Mapping[str, float | int]) -> None:
-        """(Re)start at ``start_time`` [s] with the parameter ``values`` by name."""
+    def initialize(self, start_time: float, values: Mapping[str, float | int],
+                   stop_time: float) -> None:
+        """(Re)start at ``start_time`` [s], to end at ``stop_time`` [s] (the grid's last
+        point: the stop-time rule of the module notes), with the parameter ``values``."""
         if not self._open:
             raise NativeMasterError(f"the controller FMU {self.path} is closed")
         fmu = self.fmu
@@ -210,7 +328,7 @@ class ControllerFmu:
             if self._initialized:
                 fmu.reset()
             self._initialized = True
-            fmu.setupExperiment(startTime=start_time)
+            fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
             fmu.enterInitializationMode()
             for name, value in values.items():
                 if self.types[name] in ("Integer", "Enumeration"):
@@ -250,46 +368,39 @@ def _first_line(exc: BaseException) -> str:
 def run_native(plant: Any, controller: ControllerFmu, grid: NDArray[np.float64],
                plant_recorded: tuple[str, ...], *, derivatives: bool = True,
                library: str | Path | None = None
-               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The closed loop over ``grid`` in one C call: (plant rows (n, len(plant_recorded)),
-    controller rows (n, 3) of :data:`CONTROLLER_RECORDED`).
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The turn's closed loop over ``grid`` in one C call (:func:`run_master`, Gauss-Seidel:
+    plant.theta, plant.omega -> controller, then controller.tau -> plant with its output
+    derivatives): (plant rows (n, len(plant_recorded)), controller rows (n, 3) of
+    :data:`CONTROLLER_RECORDED`, tau's rate and acceleration handed to the plant (n, 2)).
 
     ``plant`` is an FMI 2.0 :class:`~harness.fmu.plant.Plant`, reset at ``grid[0]``;
     ``controller`` is initialised.  Raises PlantError or NativeMasterError (one line)."""
-    lib = load_library(library)
     if not getattr(plant, "supports_input_derivatives", False):
         raise NativeMasterError("the native master needs an FMI 2.0 plant")
-    points = np.ascontiguousarray(grid, dtype=np.float64)
-    count = points.size
-    plant_vr = (c_uint * len(plant_recorded))(*[plant.vr[n] for n in plant_recorded])
-    ctrl_vr = (c_uint * len(CONTROLLER_RECORDED))(*[controller.vr[n] for n in CONTROLLER_RECORDED])
-    plant_rows = np.empty((count, len(plant_recorded)))
-    ctrl_rows = np.empty((count, len(CONTROLLER_RECORDED)))
-    links = _Links(plant.vr["theta"], plant.vr["omega"], plant.vr["tau"],
-                   controller.vr["theta"], controller.vr["omega"], controller.vr["tau"])
-    plant_api = _api(plant._fmu.dll)
-    failure = _Failure()
-    real = POINTER(c_double)
-    status = lib.sleigh_master_run(
-        plant_api, plant._fmu.component, controller.api, controller.component, links,
-        1 if derivatives else 0, points.ctypes.data_as(real), count,
-        plant_vr, len(plant_vr), plant_rows.ctypes.data_as(real),
-        ctrl_vr, len(ctrl_vr), ctrl_rows.ctypes.data_as(real), failure)
-    if status >= FIRST_FAILING_STATUS:
-        raise _failure_error(plant, controller, failure)
-    plant.time = float(points[-1])
-    return plant_rows, ctrl_rows
+    instances = [MasterInstance(fmi2_api(plant._fmu.dll), plant._fmu.component,
+                                [plant.vr[n] for n in plant_recorded]),
+                 MasterInstance(controller.api, controller.component,
+                                [controller.vr[n] for n in CONTROLLER_RECORDED])]
+    connections = [MasterConnection(0, plant.vr["theta"], 1, controller.vr["theta"], False),
+                   MasterConnection(0, plant.vr["omega"], 1, controller.vr["omega"], False),
+                   MasterConnection(1, controller.vr["tau"], 0, plant.vr["tau"], True,
+                                    derivatives)]
+    try:
+        run = run_master(instances, connections, grid, library=library)
+    except MasterFailure as failure:
+        raise _failure_error(plant, controller, failure) from None
+    plant.time = float(np.asarray(grid)[-1])
+    return run.records[0], run.records[1], run.derivatives[:, 2, :].copy()
 
 
-def _failure_error(plant: Any, controller: ControllerFmu, failure: _Failure) -> Exception:
-    function = (CALL_NAMES[failure.call] if 0 <= failure.call < len(CALL_NAMES)
-                else f"call {failure.call}")
-    status = (STATUS_NAMES[failure.status] if 0 <= failure.status < len(STATUS_NAMES)
-              else str(failure.status))
-    where = f"{function} at t = {failure.time!r} (point {failure.point}) returned {status}"
+def _failure_error(plant: Any, controller: ControllerFmu, failure: MasterFailure) -> Exception:
+    if failure.status < 0:
+        return failure
+    where = failure.where()
     if failure.instance == 0:
         message, plant._failure_message = plant._failure_message, None
         return PlantError(f"the native master: plant {where}: {message or 'no message'}",
-                          function=function, status=status)
+                          function=failure.call, status=failure.status_name)
     return NativeMasterError(f"the native master: controller {where}: "
                              f"{controller.take_message()}")

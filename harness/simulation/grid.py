@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from .. import defaults
 from ..errors import ScenarioError as _CapError
 
-__all__ = ["communication_grid", "GRID_MERGE_TOLERANCE", "GRID_MERGE_FRACTION"]
+__all__ = ["communication_grid", "turn_grid", "GRID_MERGE_TOLERANCE", "GRID_MERGE_FRACTION"]
 
 #: Relative distance under which the end time replaces the last grid point.
 GRID_MERGE_TOLERANCE = 1e-9
@@ -75,3 +75,13 @@ def communication_grid(duration: float, step: float,
             merged.append(point)
     merged.extend(base[taken:])
     return np.asarray(merged, dtype=float)
+
+
+def turn_grid(duration: float, step: float, turn_time: float, period: float,
+              start_time: float = 0.0) -> NDArray[np.float64]:
+    """The turn's grid (Section 6.2), the one every engine and master of the turn runs:
+    ``start_time +`` :func:`communication_grid` with the heading reference's two kinks
+    inserted, its jump at ``turn_time`` and the window's end ``turn_time + period`` [s]
+    (the period-mean heading (25) has a kink there)."""
+    return start_time + communication_grid(duration, step,
+                                           breakpoints=(turn_time, turn_time + period))

@@ -29,11 +29,15 @@ from ..control import HeadingReference, IntegralHeadingController, SinusoidalFee
     SumOfControllers
 from ..errors import NativeMasterError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, Plant, open_plant
-from .grid import communication_grid
+from .grid import turn_grid
 from .loop import run_closed_loop
 from .metrics import net_speed_last_period, settling_time
 
-__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine"]
+__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine",
+           "LAW_INTEGRAL"]
+
+#: The controller FMU's ``law`` of the paper's integral heading law (25)-(26).
+LAW_INTEGRAL = 1
 
 
 @dataclass(frozen=True)
@@ -172,9 +176,11 @@ class TurnResult:
 
 
 def controller_values(config: TurnConfig, amplitude: float) -> dict[str, float | int]:
-    """The controller FMU's parameter values for the turn ``config`` (law 1: integral)."""
+    """The controller FMU's parameter values for the turn ``config`` (law 1: integral):
+    the one place they are written, for the native engine, the benchmark and the turn's
+    SSP archive (:func:`harness.system.turn.turn_system`)."""
     return {"forcing_amplitude": amplitude, "forcing_frequency": config.forcing_frequency,
-            "forcing_phase": 0.0, "law": 1, "ki": config.ki, "turn_time": config.turn_time,
+            "forcing_phase": 0.0, "law": LAW_INTEGRAL, "ki": config.ki, "turn_time": config.turn_time,
             "heading_before": config.heading_before, "heading_after": config.heading_after,
             "communication_step": config.step}
 
@@ -243,8 +249,9 @@ def _native_signals(plant: Plant, config: TurnConfig, amplitude: float, grid,
     instance = ControllerFmu() if own else controller
     try:
         plant.reset(start_time=float(grid[0]))
-        instance.initialize(float(grid[0]), controller_values(config, amplitude))
-        rows, controls = run_native(plant, instance, grid, OUTPUT_NAMES)
+        instance.initialize(float(grid[0]), controller_values(config, amplitude),
+                            float(grid[-1]))
+        rows, controls, _ = run_native(plant, instance, grid, OUTPUT_NAMES)
     finally:
         if own:
             instance.close()
@@ -256,8 +263,7 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str
                  controller: object | None) -> TurnResult:
     engine = choose_engine(engine, plant, controller)
     period = config.period
-    grid = communication_grid(config.duration, config.step,
-                              breakpoints=(config.turn_time, config.turn_time + period))
+    grid = turn_grid(config.duration, config.step, config.turn_time, period)
     if engine == "native":
         columns, theta_mean, integral_torque, torque = _native_signals(
             plant, config, amplitude, grid, controller)

@@ -30,15 +30,15 @@ def python_loop_run(ssp_path: str | Path) -> tuple[np.ndarray, np.ndarray, float
     from ..control import (HeadingReference, IntegralHeadingController,
                            SinusoidalFeedforward, SumOfControllers)
     from ..fmu.plant import open_plant
-    from ..simulation.grid import communication_grid
+    from ..simulation.grid import turn_grid
     from ..simulation.loop import run_closed_loop
 
     system, step = load_system(ssp_path, None)
     c = system.component("controller").parameters
     period = 2.0 * math.pi / float(c["forcing_frequency"])
     turn = float(c["turn_time"])
-    grid = communication_grid(system.stop_time - system.start_time, step,
-                              breakpoints=(turn, turn + period))
+    grid = turn_grid(system.stop_time - system.start_time, step, turn, period,
+                     system.start_time)
     controller = SumOfControllers([
         SinusoidalFeedforward(float(c["forcing_amplitude"]), float(c["forcing_frequency"])),
         IntegralHeadingController(float(c["ki"]), period, HeadingReference(

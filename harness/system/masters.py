@@ -1,7 +1,9 @@
 """Three masters for an SSP system of FMI 2.0 co-simulation FMUs, and the turn's metrics.
 
-* :func:`run_harness`: the harness's own master (:class:`~harness.system.slave.Fmi2Slave`
-  per component).  Two exchange orders:
+* :func:`run_harness`: the harness's own master: an :class:`~harness.system.slave.Fmi2Slave`
+  per component (loaded and initialised here, stop time the grid's last point), stepped by
+  the native master in C (:func:`harness.native.master.run_master`, one call per run).
+  Two exchange orders:
 
   - ``gauss-seidel`` (default): at each communication point ``t_k`` the inputs are set
     component by component in an order where every source is up to date (here: the
@@ -32,9 +34,9 @@ the experiment's times finite and increasing, the bindings checked against the F
 descriptions (32-bit integers, declared min/max), the step within ``MAX_LOOP_STEPS``.
 Every master returns a :class:`SystemRun` sampled at the communication points.
 
-Why this module is long: the three masters share the run record, the recorded signal list
-and the metrics, and the harness master's two exchange orders are one function; splitting
-them would scatter one comparison over several modules.
+Why this module is long: the three masters share the run record, the checks of the
+archive and the recorded signal list; splitting them would scatter one comparison over
+several modules.
 """
 from __future__ import annotations
 
@@ -60,7 +62,7 @@ from .. import defaults
 from ..errors import SspError
 from ..fmu.archive import safe_extract, unpack_fmu
 from ..fmu.plant import temporary_folder
-from ..simulation.grid import communication_grid
+from ..simulation.grid import communication_grid, turn_grid
 from ..simulation.metrics import net_speed_last_period, settling_time
 from .slave import Fmi2Slave
 from .ssp import INT32_MAX, INT32_MIN, SystemDescription, read_ssp
@@ -75,7 +77,7 @@ EXCHANGE_ORDERS = ("gauss-seidel", "jacobi")
 NS = 1_000_000_000
 #: (component, variable) recorded at every communication point.
 RECORDED = (("plant", "theta"), ("plant", "omega"), ("plant", "u"), ("plant", "x"),
-            ("plant", "y"), ("controller", "tau"), ("controller", "theta_mean"),
+            ("plant", "y"), ("plant", "phi_dot"), ("controller", "tau"), ("controller", "theta_mean"),
             ("controller", "heading_torque"))
 
 
@@ -242,8 +244,7 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
     if exchange == "gauss-seidel":
         controller = system.component("controller").parameters
         turn = float(controller.get("turn_time", defaults.TURN_TIME))
-        grid = system.start_time + communication_grid(duration, step,
-                                                      breakpoints=(turn, turn + _period(system)))
+        grid = turn_grid(duration, step, turn, _period(system), system.start_time)
     else:
         grid = system.start_time + communication_grid(duration, step)
         derivatives = False
@@ -258,111 +259,54 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
             if "communication_step" in values:  # the controller's derivatives assume the grid
                 values["communication_step"] = step
             slaves[component.name].initialize(float(grid[0]), float(grid[-1]), values)
-        return _step_loop(system, slaves, grid, derivatives, exchange)
+        return _master_run(system, slaves, grid, derivatives, exchange)
     finally:
         for slave in slaves.values():
             slave.close()
         shutil.rmtree(directory, ignore_errors=True)
 
 
-class _Link:
-    """One connection with its preallocated ctypes buffers."""
+def _master_run(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
+                grid: NDArray[np.float64], derivatives: bool, exchange: str) -> SystemRun:
+    """The native master (:func:`harness.native.master.run_master`) over the slaves."""
+    from ..native.master import MasterConnection, MasterFailure, MasterInstance, fmi2_api, \
+        run_master
 
-    def __init__(self, source: Fmi2Slave, source_name: str, target: Fmi2Slave,
-                 target_name: str, derivatives: bool) -> None:
-        self.source, self.target = source, target
-        self.source_vr = source.vrs([source_name])
-        self.target_vr = target.vrs([target_name])
-        self.value = (c_double * 1)()
-        self.feedthrough = source.has_feedthrough(source_name)
-        self.derivatives = (derivatives and source.max_output_derivative_order >= 2
-                            and target.can_interpolate_inputs)
-        if self.derivatives:
-            self.source_vr2 = source.vrs([source_name, source_name])
-            self.target_vr2 = target.vrs([target_name, target_name])
-            self.order = (c_int * 2)(1, 2)
-            self.rates = (c_double * 2)()
-
-    def read(self) -> None:
-        self.source.get_reals(self.source_vr, self.value)
-        if self.derivatives:
-            self.source.get_output_derivatives(self.source_vr2, self.order, self.rates)
-
-    def write(self) -> None:
-        self.target.set_reals(self.target_vr, self.value)
-        if self.derivatives:
-            self.target.set_input_derivatives(self.target_vr2, self.order, self.rates)
-
-
-def _ordered_links(links: list["_Link"]) -> list["_Link"]:
-    """The Gauss-Seidel order: a link whose source output depends on the source's inputs
-    (direct feedthrough, from the model description's ModelStructure) comes after every
-    link into that source.  Here: plant.theta, plant.omega -> controller first (the
-    plant's states do not depend on tau), then controller.tau -> plant."""
-    ordered: list[_Link] = []
-    remaining = list(links)
-    while remaining:
-        ready = [link for link in remaining if not link.feedthrough or not any(
-            other.target is link.source for other in remaining if other is not link)]
-        if not ready:
-            raise SspError("the connections form an algebraic loop through direct "
-                               "feedthrough: no Gauss-Seidel order exists")
-        ordered.append(ready[0])
-        remaining.remove(ready[0])
-    return ordered
-
-
-def _step_loop(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
-               grid: NDArray[np.float64], derivatives: bool, exchange: str) -> SystemRun:
-    links = [_Link(slaves[l.start_element], l.start_connector, slaves[l.end_element],
-                   l.end_connector, derivatives) for l in system.connections]
-    ordered_links = _ordered_links(links)
-    recorded = [(c, v) for c, v in RECORDED if c in slaves and v in slaves[c].vr]
-    record_vr = {c: slaves[c].vrs([v for cc, v in recorded if cc == c]) for c in slaves}
-    record_buf = {c: (c_double * len(record_vr[c]))() for c in slaves}
-    names = {c: [v for cc, v in recorded if cc == c] for c in slaves}
-    rows: dict[str, list[list[float]]] = {c: [] for c in slaves}
-    components = list(slaves.values())
-    points = grid.tolist()
-    last = len(points) - 1
-
-    def record() -> None:
-        for c, slave in slaves.items():
-            if len(record_buf[c]):
-                slave.get_reals(record_vr[c], record_buf[c])
-                rows[c].append(list(record_buf[c]))
-
+    names = list(slaves)
+    index = {name: i for i, name in enumerate(names)}
+    recorded = {c: [v for cc, v in RECORDED if cc == c and v in slaves[c].vr] for c in names}
+    instances = [MasterInstance(fmi2_api(slaves[c].fmu.dll), slaves[c].fmu.component,
+                                [slaves[c].vr[v] for v in recorded[c]]) for c in names]
+    connections, derivative_inputs = [], []
+    for link in system.connections:
+        source, target = slaves[link.start_element], slaves[link.end_element]
+        source_vr = source.vrs([link.start_connector])[0]
+        target_vr = target.vrs([link.end_connector])[0]
+        passed = (derivatives and source.max_output_derivative_order >= 2
+                  and target.can_interpolate_inputs)
+        connections.append(MasterConnection(index[link.start_element], source_vr,
+                                            index[link.end_element], target_vr,
+                                            source.has_feedthrough(link.start_connector), passed))
+        derivative_inputs.append(f"{link.end_element}.{link.end_connector}" if passed else None)
     start = clock.perf_counter()
-    if exchange == "gauss-seidel":
-        for k, t in enumerate(points):
-            for link in ordered_links:
-                link.read()
-                link.write()
-            record()
-            if k < last:
-                h = points[k + 1] - t
-                for slave in components:
-                    slave.do_step(t, h)
-    else:
-        for link in links:  # the values after initialisation, before any exchange
-            link.read()
-        record()
-        for k in range(last):
-            t, h = points[k], points[k + 1] - points[k]
-            for link in links:
-                link.write()
-            for slave in components:
-                slave.do_step(t, h)
-            for link in links:
-                link.read()
-            record()
+    try:
+        run = run_master(instances, connections, grid, exchange=exchange)
+    except MasterFailure as failure:
+        if failure.status < 0:
+            raise SspError(f"{failure}") from None
+        slave = slaves[names[failure.instance]]
+        raise slave._fail(f"{failure.call}(t = {failure.time!r}, point {failure.point})") from None
     seconds = clock.perf_counter() - start
     signals = {}
-    for c in slaves:
-        table = np.array(rows[c])
-        for i, v in enumerate(names[c]):
-            signals[f"{c}.{v}"] = table[:, i].copy()
-    return SystemRun(grid.copy(), signals, "harness", exchange, derivatives, seconds, last,
+    for i, c in enumerate(names):
+        for j, v in enumerate(recorded[c]):
+            signals[f"{c}.{v}"] = run.records[i][:, j].copy()
+    for j, name in enumerate(derivative_inputs):
+        if name is not None:   # what the target was handed: tau's rate and acceleration
+            signals[f"{name}_rate"] = run.derivatives[:, j, 0].copy()
+            signals[f"{name}_accel"] = run.derivatives[:, j, 1].copy()
+    return SystemRun(grid.copy(), signals, "harness", exchange,
+                     any(n is not None for n in derivative_inputs), seconds, len(grid) - 1,
                      {c.name: dict(c.parameters) for c in system.components})
 
 

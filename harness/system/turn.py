@@ -23,7 +23,7 @@ from typing import Mapping
 from .. import defaults
 from ..fmu.plant import Tolerances
 from ..parameters import SleighParameters
-from ..simulation.turn import TurnConfig
+from ..simulation.turn import LAW_INTEGRAL, TurnConfig, controller_values
 from ..errors import SspError
 from .ssp import (BASE_UNITS, CONTROLLER_CONNECTORS, PLANT_CONNECTORS, Component, Connection,
                   SystemDescription, Unit, write_ssp)
@@ -33,7 +33,6 @@ __all__ = ["turn_system", "write_turn_ssp", "default_ssp_path", "with_fmu_units"
 
 PLANT_SOURCE = "resources/ChaplyginSleigh.fmu"
 CONTROLLER_SOURCE = "resources/SleighController.fmu"
-LAW_INTEGRAL = 1
 
 
 def default_ssp_path() -> Path:
@@ -50,12 +49,8 @@ def turn_system(config: TurnConfig = TurnConfig(),
     plant = Component("plant", PLANT_SOURCE, PLANT_CONNECTORS, {
         **params.fmu_values(),   # m, I, I_r, b, c
         "forcing_amplitude": 0.0, "rel_tol": tolerances.rel_tol, "abs_tol": tolerances.abs_tol})
-    controller = Component("controller", CONTROLLER_SOURCE, CONTROLLER_CONNECTORS, {
-        "forcing_amplitude": config.resolved_amplitude(),
-        "forcing_frequency": config.forcing_frequency, "forcing_phase": 0.0,
-        "law": LAW_INTEGRAL, "ki": config.ki,
-        "turn_time": config.turn_time, "heading_before": config.heading_before,
-        "heading_after": config.heading_after, "communication_step": config.step})
+    controller = Component("controller", CONTROLLER_SOURCE, CONTROLLER_CONNECTORS,
+                           controller_values(config, config.resolved_amplitude()))
     connections = (Connection("plant", "theta", "controller", "theta"),
                    Connection("plant", "omega", "controller", "omega"),
                    Connection("controller", "tau", "plant", "tau"))
