@@ -1,8 +1,10 @@
-/* A C host for valgrind of the native master (harness/native/master.c, issue 13): dlopen
- * the plant, the controller and the master, run the turn's closed loop (300 s at 0.05 s)
- * through sleigh_master_run twice (fmi2Reset between), then a run whose controller
- * refuses its first doStep (started at t = 1 on a grid from 0): the failure must name the
- * controller's fmi2DoStep at point 0.  Exit 0 when every check holds.
+/* A C host for valgrind of the native master (harness/native/master.c): dlopen the plant,
+ * the controller and the master; every kind of bad argument refused before any FMI call;
+ * the turn's closed loop (300 s at 0.05 s) through sleigh_master_run, Gauss-Seidel, three
+ * times (fmi2Reset between; the third with the connections listed in another order, which
+ * the dependency order undoes: bit for bit the same), once Jacobi; then a run whose
+ * controller refuses its first doStep (started at t = 1 on a grid from 0): the failure must
+ * name the controller's fmi2DoStep at point 0.  Exit 0 when every check holds.
  *
  * usage: master_driver PLANT.so CONTROLLER.so MASTER.so
  */
@@ -81,28 +83,88 @@ static int start_controller(const Fmi2 *api, fmi2Component c, double start) {
     const double values[8] = {-1.14, 1.0, 0.0, 0.003, 150.0, 0.0, 1.5707963267948966, 0.05};
     const fmi2ValueReference law_vr = 13;
     const fmi2Integer law = 1;
-    return api->setup_experiment(c, fmi2False, 0.0, start, fmi2False, 0.0) == fmi2OK &&
+    /* the stop-time rule of harness/native/master.py: stop = the grid's last point */
+    return api->setup_experiment(c, fmi2False, 0.0, start, fmi2True, 300.0) == fmi2OK &&
            api->enter_init(c) == fmi2OK && api->loop.set_real(c, vr, 8, values) == fmi2OK &&
            api->set_integer(c, &law_vr, 1, &law) == fmi2OK && api->exit_init(c) == fmi2OK;
 }
 
 static int start_plant(const Fmi2 *api, fmi2Component p) {
-    return api->setup_experiment(p, fmi2False, 0.0, 0.0, fmi2False, 0.0) == fmi2OK &&
+    return api->setup_experiment(p, fmi2False, 0.0, 0.0, fmi2True, 300.0) == fmi2OK &&
            api->enter_init(p) == fmi2OK && api->exit_init(p) == fmi2OK;
+}
+
+/* The caller's bad arguments: each refused with SLEIGH_MASTER_BAD_ARGUMENT, no FMI call. */
+static void bad_arguments(SleighMasterRunTYPE *run, const SleighMasterInstance *instances,
+                          const SleighMasterConnection *connections, const double *grid) {
+    SleighMasterInstance changed[2];
+    SleighMasterConnection links[3];
+    SleighMasterFailure failure;
+    const double backwards[3] = {0.0, 0.1, 0.05};
+    const double not_finite[2] = {0.0, NAN};
+    CHECK(run(instances, 2, connections, 3, 0, grid, 3, NULL, NULL) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 0, connections, 3, 0, grid, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT && failure.call == CALL_ARGUMENTS);
+    CHECK(run(instances, SLEIGH_MASTER_MAX_INSTANCES + 1, connections, 3, 0, grid, 3, NULL,
+              &failure) == SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(NULL, 2, connections, 3, 0, grid, 3, NULL, &failure) == SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, NULL, 3, 0, grid, 3, NULL, &failure) == SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, connections, SLEIGH_MASTER_MAX_CONNECTIONS + 1, 0, grid, 3, NULL,
+              &failure) == SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, connections, 3, 2, grid, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, connections, 3, 0, grid, 0, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, connections, 3, 0, NULL, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, connections, 3, 0, grid, (size_t)-1, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    CHECK(run(instances, 2, connections, 3, 0, backwards, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT && strstr(failure.message, "grid[2]") != NULL);
+    CHECK(run(instances, 2, connections, 3, 1, not_finite, 2, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    memcpy(links, connections, sizeof links);
+    links[1].target = 2;
+    CHECK(run(instances, 2, links, 3, 0, grid, 3, NULL, &failure) == SLEIGH_MASTER_BAD_ARGUMENT &&
+          strstr(failure.message, "connection 1") != NULL);
+    memcpy(links, connections, sizeof links);
+    links[0].feedthrough = 1; /* plant.theta now depends on tau, and tau on theta */
+    CHECK(run(instances, 2, links, 3, 0, grid, 3, NULL, &failure) == SLEIGH_MASTER_BAD_ARGUMENT &&
+          strstr(failure.message, "algebraic loop") != NULL);
+    memcpy(changed, instances, sizeof changed);
+    changed[1].recorded_count = SLEIGH_MASTER_MAX_RECORDED + 1;
+    CHECK(run(changed, 2, connections, 3, 0, grid, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    memcpy(changed, instances, sizeof changed);
+    changed[0].record = NULL;
+    CHECK(run(changed, 2, connections, 3, 0, grid, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
+    memcpy(changed, instances, sizeof changed);
+    changed[0].api = NULL;
+    CHECK(run(changed, 2, connections, 3, 0, grid, 3, NULL, &failure) ==
+          SLEIGH_MASTER_BAD_ARGUMENT);
 }
 
 int main(int argc, char **argv) {
     static double grid[POINTS], plant_rows[POINTS * PLANT_WIDTH];
-    static double controller_rows[POINTS * CONTROLLER_WIDTH];
+    static double controller_rows[POINTS * CONTROLLER_WIDTH], rates[POINTS * 3 * 2];
     const fmi2ValueReference plant_recorded[PLANT_WIDTH] = {1, 2, 3, 4, 5, 6, 7, 15, 16};
     const fmi2ValueReference controller_recorded[CONTROLLER_WIDTH] = {2, 3, 4};
-    const SleighMasterLinks links = {3, 2, 0, 0, 1, 2};
+    /* plant.theta (3), plant.omega (2) -> controller.theta (0), .omega (1); tau 2 -> 0 */
+    const SleighMasterConnection connections[3] = {
+        {.source = 0, .target = 1, .source_vr = 3, .target_vr = 0, .feedthrough = 0},
+        {.source = 0, .target = 1, .source_vr = 2, .target_vr = 1, .feedthrough = 0},
+        {.source = 1, .target = 0, .source_vr = 2, .target_vr = 0, .feedthrough = 1,
+         .derivatives = 1}};
+    /* the same, the tau connection first: the Gauss-Seidel order puts it last */
+    const SleighMasterConnection shuffled[3] = {connections[2], connections[0], connections[1]};
     const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     Fmi2 plant_api, controller_api;
     SleighMasterRunTYPE *run;
     int (*abi)(void);
     SleighMasterFailure failure;
-    double first_theta_mean;
+    double first_theta_mean, jacobi_theta_mean;
     size_t k;
     int round;
     if (argc != 4) {
@@ -116,7 +178,7 @@ int main(int argc, char **argv) {
     load_fmi2(controller_library, &controller_api);
     load(master_library, "sleigh_master_run", &run);
     load(master_library, "sleigh_master_abi", &abi);
-    CHECK(abi() == 1);
+    CHECK(abi() == SLEIGH_MASTER_ABI);
     for (k = 0; k < POINTS; ++k) grid[k] = 0.05 * (double)k;
 
     fmi2Component plant = plant_api.instantiate("plant", fmi2CoSimulation, SLEIGH_GUID, "",
@@ -127,31 +189,43 @@ int main(int argc, char **argv) {
         fprintf(stderr, "fmi2Instantiate failed\n");
         return 2;
     }
+    const SleighMasterInstance instances[2] = {
+        {&plant_api.loop, plant, plant_recorded, PLANT_WIDTH, plant_rows},
+        {&controller_api.loop, controller, controller_recorded, CONTROLLER_WIDTH,
+         controller_rows}};
+    bad_arguments(run, instances, connections, grid);
     first_theta_mean = NAN;
-    for (round = 0; round < 2; ++round) {
+    for (round = 0; round < 3; ++round) {
         if (round > 0) {
             CHECK(plant_api.reset(plant) == fmi2OK);
             CHECK(controller_api.reset(controller) == fmi2OK);
         }
         CHECK(start_plant(&plant_api, plant));
         CHECK(start_controller(&controller_api, controller, 0.0));
-        CHECK(run(&plant_api.loop, plant, &controller_api.loop, controller, &links, 1, grid,
-                  POINTS, plant_recorded, PLANT_WIDTH, plant_rows, controller_recorded,
-                  CONTROLLER_WIDTH, controller_rows, &failure) == fmi2OK);
+        CHECK(run(instances, 2, round == 2 ? shuffled : connections, 3, 0, grid, POINTS, rates,
+                  &failure) == fmi2OK);
         CHECK(failure.status == fmi2OK && failure.instance == -1);
         double theta_mean = controller_rows[(POINTS - 1) * CONTROLLER_WIDTH + 1];
         CHECK(isfinite(theta_mean) && fabs(theta_mean - 1.5707963267948966) < 0.1);
+        CHECK(rates[(POINTS / 2) * 6 + (round == 2 ? 0 : 4)] != 0.0); /* tau's rate recorded */
+        CHECK(rates[(POINTS / 2) * 6 + (round == 2 ? 2 : 0)] == 0.0); /* none on theta */
         if (round == 0) first_theta_mean = theta_mean;
         else CHECK(theta_mean == first_theta_mean); /* a reset run repeats bit for bit */
     }
+    /* Jacobi: the step-delayed exchange differs from Gauss-Seidel, a little. */
+    CHECK(plant_api.reset(plant) == fmi2OK && controller_api.reset(controller) == fmi2OK);
+    CHECK(start_plant(&plant_api, plant));
+    CHECK(start_controller(&controller_api, controller, 0.0));
+    CHECK(run(instances, 2, connections, 3, 1, grid, POINTS, NULL, &failure) == fmi2OK);
+    jacobi_theta_mean = controller_rows[(POINTS - 1) * CONTROLLER_WIDTH + 1];
+    CHECK(fabs(jacobi_theta_mean - first_theta_mean) < 1e-3 &&
+          jacobi_theta_mean != first_theta_mean);
     /* The controller started at t = 1, the grid at 0: its first doStep refuses. */
     CHECK(plant_api.reset(plant) == fmi2OK && controller_api.reset(controller) == fmi2OK);
     CHECK(start_plant(&plant_api, plant));
     CHECK(start_controller(&controller_api, controller, 1.0));
-    CHECK(run(&plant_api.loop, plant, &controller_api.loop, controller, &links, 1, grid, POINTS,
-              plant_recorded, PLANT_WIDTH, plant_rows, controller_recorded, CONTROLLER_WIDTH,
-              controller_rows, &failure) == fmi2Error);
-    CHECK(failure.instance == 1 && failure.call == 4 && failure.point == 0);
+    CHECK(run(instances, 2, connections, 3, 0, grid, POINTS, rates, &failure) == fmi2Error);
+    CHECK(failure.instance == 1 && failure.call == CALL_DO_STEP && failure.point == 0);
 
     plant_api.terminate(plant);
     controller_api.terminate(controller);
@@ -164,7 +238,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "%d check(s) failed\n", failures);
         return 1;
     }
-    printf("native master: 2 closed-loop runs of %d points and a refused controller step\n",
-           POINTS);
+    printf("native master: bad arguments refused, 3 Gauss-Seidel runs (one with the connections "
+           "shuffled) and a Jacobi run of %d points, a refused controller step\n", POINTS);
     return 0;
 }
