@@ -62,7 +62,8 @@ def _write(out: Path, run, result: dict[str, Any]) -> None:
 
 def _system(args: argparse.Namespace) -> dict[str, Any]:
     from ..system.compare import compare_masters
-    from ..system.masters import run_fmpy, run_harness, run_libcosim, turn_metrics
+    from ..simulation.metrics import RUN_METRIC_KEYS
+    from ..system.masters import run_fmpy, run_harness, run_libcosim, system_metrics, turn_metrics
     from ..system.turn import default_ssp_path
 
     if args.ssp is None:
@@ -85,10 +86,13 @@ def _system(args: argparse.Namespace) -> dict[str, Any]:
     else:
         run = run_fmpy(args.ssp, step=args.step)
     metrics = turn_metrics(run)
-    result: dict[str, Any] = {"master": run.master, "exchange": run.exchange,
-                              "derivatives": run.derivatives, "steps": run.steps,
-                              "us_per_step": run.seconds_per_step * 1e6}
+    # The metric keys of `sleigh run --json` (the one metrics function), then the run's own.
+    result: dict[str, Any] = dict(system_metrics(run))
+    result.update({"master": run.master, "exchange": run.exchange,
+                   "derivatives": run.derivatives, "steps": run.steps,
+                   "us_per_step": run.seconds_per_step * 1e6})
     result.update({key: finite_or_none(metrics[key]) for key in TURN_KEYS})
+    assert tuple(result)[:len(RUN_METRIC_KEYS)] == RUN_METRIC_KEYS
     if args.out is not None:
         _write(args.out, run, result)
     return result

@@ -70,8 +70,9 @@ from ..errors import INTERRUPTS, ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
 from ..simulation.grid import communication_grid
 from ..simulation.loop import ClosedLoopRun, run_closed_loop
-from ..simulation.metrics import (cross_track_stats, goal_approach, net_speed_last_period,
-                                  obstacle_clearance, settling_time)
+from ..simulation.metrics import cross_track_stats, goal_approach
+from ..simulation.metrics import motor_work as run_motor_work
+from ..simulation.metrics import obstacle_clearance, run_metrics
 from .spec import LAWS, Scenario, law_class
 
 __all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
@@ -428,44 +429,16 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
     return signals
 
 
-def _last_step_metrics(scenario: Scenario, time, theta_mean) -> tuple[float | None, float | None]:
+def _last_step(scenario: Scenario) -> tuple[float, float, float] | None:
     if scenario.heading.law == "none" or scenario.heading.reference is None:
-        return None, None
-    step = ReferenceSchedule(scenario.heading.reference).last_step()
-    if step is None:
-        return None, None
-    start, before, after = step
-    size = abs(after - before)
-    settle = settling_time(time, theta_mean, start, after, defaults.SETTLING_FRACTION * size)
-    direction = 1.0 if after > before else -1.0
-    excess = (theta_mean[time >= start] - after) * direction / size
-    return (None if math.isnan(settle) else settle), max(0.0, float(np.max(excess)))
-
-
-_GAUSS_NODES = (0.5 - math.sqrt(15.0) / 10.0, 0.5, 0.5 + math.sqrt(15.0) / 10.0)
-_GAUSS_WEIGHTS = (5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0)
+        return None
+    return ReferenceSchedule(scenario.heading.reference).last_step()
 
 
 def motor_work(scenario: Scenario, time, signals, input_derivatives: bool) -> float:
-    """The rotor motor's work [J] (see the module notes)."""
-    ir = scenario.plant.rotor_inertia
-    w, phi_dot, th = signals["omega"], signals["phi_dot"], signals["theta"]
-    h = np.diff(time)
-    value, rate, accel = (signals["torque"][:-1], signals["torque_rate"][:-1],
-                          signals["torque_accel"][:-1])
-    if not input_derivatives:
-        rate, accel = np.zeros_like(rate), np.zeros_like(accel)
-    th0, th1, w0, w1 = th[:-1], th[1:], w[:-1], w[1:]
-    total = np.zeros_like(h)
-    for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS):
-        # d/ds of the cubic Hermite through (th0, w0), (th1, w1) at s = node h
-        slope = ((th0 - th1) * (6.0 * node**2 - 6.0 * node) / h
-                 + w0 * (3.0 * node**2 - 4.0 * node + 1.0) + w1 * (3.0 * node**2 - 2.0 * node))
-        s = node * h
-        total += weight * (value + rate * s + 0.5 * accel * s * s) * slope
-    supplied = math.fsum((total * h).tolist())
-    return (ir * (w[-1] * phi_dot[-1] - w[0] * phi_dot[0])
-            + 0.5 * ir * (phi_dot[-1] ** 2 - phi_dot[0] ** 2) + supplied)
+    """The rotor motor's work [J] (see the module notes;
+    :func:`harness.simulation.metrics.motor_work`)."""
+    return run_motor_work(time, signals, scenario.plant.rotor_inertia, input_derivatives)
 
 
 def dissipated_energy(scenario: Scenario, time, signals) -> float:
@@ -497,25 +470,15 @@ def metrics(setup: ScenarioSetup, signals: Mapping[str, NDArray[np.float64]],
     """The metrics of issue 10 (see the module notes)."""
     scenario = setup.scenario
     time = setup.grid
-    b = scenario.plant.wheel_offset
-    u, w, th = signals["u"], signals["omega"], signals["theta"]
-    x_rate = u * np.cos(th) - w * b * np.sin(th)   # (4)
-    y_rate = u * np.sin(th) + w * b * np.cos(th)   # (5)
-    settle, overshoot = _last_step_metrics(scenario, time, signals["theta_mean"])
-    result: dict[str, Any] = {
-        "name": scenario.name,
-        "amplitude": setup.amplitude,
-        "heading_final": float(signals["theta_mean"][-1]),
-        "settling_time": settle,
-        "overshoot": overshoot,
-        "vnet_final": net_speed_last_period(time, signals["x"], signals["y"], x_rate, y_rate,
-                                            scenario.period),
-        "peak_heading_torque": float(np.max(np.abs(signals["heading_torque"]))),
-        "waypoint_times": [float(t) for t in waypoint_times],
-        "energy": motor_work(scenario, time, signals, setup.input_derivatives),
+    result: dict[str, Any] = run_metrics(
+        time, signals, name=scenario.name, amplitude=setup.amplitude, period=scenario.period,
+        wheel_offset=scenario.plant.wheel_offset, rotor_inertia=scenario.plant.rotor_inertia,
+        last_step=_last_step(scenario), waypoint_times=waypoint_times,
+        input_derivatives=setup.input_derivatives)
+    result.update({
         "dissipated": dissipated_energy(scenario, time, signals),
         "warnings": list(setup.warnings),
-    }
+    })
     if scenario.heading.waypoints is not None:
         result["waypoints_reached"] = len(waypoint_times)
         result["waypoints_total"] = len(scenario.heading.waypoints)

@@ -31,7 +31,7 @@ from ..errors import NativeMasterError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, Plant, open_plant
 from .grid import turn_grid
 from .loop import run_closed_loop
-from .metrics import net_speed_last_period, settling_time
+from .metrics import run_metrics
 
 __all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine",
            "LAW_INTEGRAL"]
@@ -251,12 +251,13 @@ def _native_signals(plant: Plant, config: TurnConfig, amplitude: float, grid,
         plant.reset(start_time=float(grid[0]))
         instance.initialize(float(grid[0]), controller_values(config, amplitude),
                             float(grid[-1]))
-        rows, controls, _ = run_native(plant, instance, grid, OUTPUT_NAMES)
+        rows, controls, rates = run_native(plant, instance, grid, OUTPUT_NAMES)
     finally:
         if own:
             instance.close()
     columns = {name: rows[:, i].copy() for i, name in enumerate(OUTPUT_NAMES)}
-    return columns, controls[:, 1].copy(), controls[:, 2].copy(), controls[:, 0].copy()
+    return (columns, controls[:, 1].copy(), controls[:, 2].copy(), controls[:, 0].copy(),
+            rates[:, 0].copy(), rates[:, 1].copy())
 
 
 def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str | None,
@@ -265,8 +266,9 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str
     period = config.period
     grid = turn_grid(config.duration, config.step, config.turn_time, period)
     if engine == "native":
-        columns, theta_mean, integral_torque, torque = _native_signals(
-            plant, config, amplitude, grid, controller)
+        columns, theta_mean, integral_torque, torque, torque_rate, torque_accel = \
+            _native_signals(plant, config, amplitude, grid, controller)
+        derivatives = True
     else:
         law = SumOfControllers([
             SinusoidalFeedforward(amplitude, config.forcing_frequency),
@@ -276,25 +278,28 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str
         columns = run.outputs
         integral_torque = run.observations["integral_torque"]
         theta_mean = run.observations["theta_mean"]
-        torque = run.torque
-    b = plant.params.wheel_offset
-    u, w, th = columns["u"], columns["omega"], columns["theta"]
-    x_rate = u * np.cos(th) - w * b * np.sin(th)   # (4)
-    y_rate = u * np.sin(th) + w * b * np.cos(th)   # (5)
+        torque, torque_rate, torque_accel = run.torque, run.torque_rate, run.torque_accel
+        derivatives = run.input_derivatives
+    metrics = run_metrics(
+        grid, {**columns, "theta_mean": theta_mean, "heading_torque": integral_torque,
+               "torque": torque, "torque_rate": torque_rate, "torque_accel": torque_accel},
+        name="turn", amplitude=amplitude, period=period,
+        wheel_offset=plant.params.wheel_offset, rotor_inertia=plant.params.rotor_inertia,
+        last_step=(config.turn_time, config.heading_before, config.heading_after),
+        waypoint_times=None, input_derivatives=derivatives)
     after = grid >= config.turn_time
     before_index = int(np.searchsorted(grid, config.turn_time))
-    step_size = abs(config.heading_after - config.heading_before)
+    settle = metrics["settling_time"]
     return TurnResult(
         config=config, amplitude=amplitude, period=period, time=grid,
         theta_mean=theta_mean, theta_reference=np.where(after, config.heading_after,
                                                         config.heading_before),
         integral_torque=integral_torque, torque=torque, engine=engine,
         heading_before_turn=float(theta_mean[before_index]),
-        heading_final=float(theta_mean[-1]),
-        settling_time=settling_time(grid, theta_mean, config.turn_time, config.heading_after,
-                                    defaults.SETTLING_FRACTION * step_size),
-        vnet=net_speed_last_period(grid, columns["x"], columns["y"], x_rate, y_rate, period),
-        peak_integral_torque=float(np.max(np.abs(integral_torque))),
+        heading_final=metrics["heading_final"],
+        settling_time=math.nan if settle is None else settle,
+        vnet=metrics["vnet_final"],
+        peak_integral_torque=metrics["peak_heading_torque"],
         peak_integral_torque_after_turn=float(np.max(np.abs(integral_torque[after]))),
         final_integral_torque=float(integral_torque[-1]),
         **columns)

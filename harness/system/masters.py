@@ -53,7 +53,7 @@ from contextlib import contextmanager
 from ctypes import c_double, c_int
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -63,11 +63,13 @@ from ..errors import SspError
 from ..fmu.archive import safe_extract, unpack_fmu
 from ..fmu.plant import temporary_folder
 from ..simulation.grid import communication_grid, turn_grid
-from ..simulation.metrics import net_speed_last_period, settling_time
+from ..simulation.metrics import run_metrics
+from ..simulation.turn import LAW_INTEGRAL
 from .slave import Fmi2Slave
 from .ssp import INT32_MAX, INT32_MIN, SystemDescription, read_ssp
 
 __all__ = ["SystemRun", "run_harness", "run_libcosim", "run_fmpy", "turn_metrics",
+           "system_metrics",
            "LibcosimUnavailable",
            "load_system", "check_bindings", "run_libcosim_here",
            "MASTERS", "EXCHANGE_ORDERS", "RECORDED"]
@@ -95,6 +97,7 @@ class SystemRun:
     seconds: float
     steps: int
     parameters: Mapping[str, Mapping[str, float | int]] = field(default_factory=dict)
+    name: str = ""
 
     @property
     def seconds_per_step(self) -> float:
@@ -307,7 +310,7 @@ def _master_run(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
             signals[f"{name}_accel"] = run.derivatives[:, j, 1].copy()
     return SystemRun(grid.copy(), signals, "harness", exchange,
                      any(n is not None for n in derivative_inputs), seconds, len(grid) - 1,
-                     {c.name: dict(c.parameters) for c in system.components})
+                     {c.name: dict(c.parameters) for c in system.components}, system.name)
 
 
 class LibcosimUnavailable(SspError):
@@ -435,7 +438,7 @@ def run_libcosim_here(ssp_path: str | Path, step: float) -> SystemRun:
         signals[f"{key[0]}.{key[1]}"] = values
         times = sample_times / NS + system.start_time
     return SystemRun(times, signals, "libcosim", "jacobi", False, seconds, steps,
-                     {c.name: dict(c.parameters) for c in system.components})
+                     {c.name: dict(c.parameters) for c in system.components}, system.name)
 
 
 def _libcosim_samples(observer, slave_index: int, reference: int, count: int):
@@ -523,30 +526,57 @@ def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
             initial = 0.0  # fmpy's connectors start at 0 (the turn starts at rest)
             signals[f"{component}.{variable}"] = np.concatenate([[initial], result[column]])
     return SystemRun(times, signals, "fmpy", "jacobi", False, seconds, steps,
-                     {c.name: dict(c.parameters) for c in system.components})
+                     {c.name: dict(c.parameters) for c in system.components}, system.name)
 
 
-def turn_metrics(run: SystemRun, wheel_offset: float | None = None) -> dict[str, float]:
-    """The metrics ``sleigh turn`` prints, from a system run of the turn."""
+def system_metrics(run: SystemRun) -> dict[str, Any]:
+    """The metric keys of ``sleigh run --json`` of a system run of the sleigh (the plant's
+    recorded outputs, the controller's ``tau``, ``theta_mean`` and ``heading_torque``),
+    whatever the master, computed by :func:`harness.simulation.metrics.run_metrics`: the
+    torque the plant was given is ``controller.tau`` (held over the step; with the harness
+    master's derivatives, its Taylor polynomial from ``plant.tau_rate``, ``plant.tau_accel``),
+    the reference's step the controller's ``turn_time``, ``heading_before`` ->
+    ``heading_after`` (none with ``law`` 0), no waypoints (null).  ``energy`` is null when
+    the master could not record ``plant.phi_dot`` (fmpy records only the SSD's connectors)."""
     controller = run.parameters.get("controller", {})
     plant = run.parameters.get("plant", {})
-    b = float(wheel_offset if wheel_offset is not None else plant.get("b", defaults.WHEEL_OFFSET))
-    turn_time = float(controller.get("turn_time", defaults.TURN_TIME))
-    before = float(controller.get("heading_before", defaults.HEADING_BEFORE))
-    after = float(controller.get("heading_after", defaults.HEADING_AFTER))
-    period = 2.0 * math.pi / float(controller.get("forcing_frequency", defaults.FORCING_FREQUENCY))
     s = run.signals
-    grid = run.time
-    theta_mean = s["controller.theta_mean"]
-    u, w, th = s["plant.u"], s["plant.omega"], s["plant.theta"]
-    x_rate = u * np.cos(th) - w * b * np.sin(th)
-    y_rate = u * np.sin(th) + w * b * np.cos(th)
-    before_index = int(np.searchsorted(grid, turn_time - 1e-9 * max(1.0, turn_time)))
+    derivatives = "plant.tau_rate" in s
+    signals = {name: s[f"plant.{name}"] for name in ("u", "omega", "theta", "x", "y",
+                                                      "phi_dot") if f"plant.{name}" in s}
+    signals.update({"theta_mean": s["controller.theta_mean"],
+                    "heading_torque": s["controller.heading_torque"],
+                    "torque": s["controller.tau"]})
+    if derivatives:
+        signals["torque_rate"], signals["torque_accel"] = s["plant.tau_rate"], s["plant.tau_accel"]
+    law = int(controller.get("law", LAW_INTEGRAL))
+    last_step = None if law == 0 else (
+        float(controller.get("turn_time", defaults.TURN_TIME)),
+        float(controller.get("heading_before", defaults.HEADING_BEFORE)),
+        float(controller.get("heading_after", defaults.HEADING_AFTER)))
+    amplitude = controller.get("forcing_amplitude")
+    return run_metrics(
+        run.time, signals, name=run.name,
+        amplitude=None if amplitude is None else float(amplitude),
+        period=2.0 * math.pi / float(controller.get("forcing_frequency",
+                                                    defaults.FORCING_FREQUENCY)),
+        wheel_offset=float(plant.get("b", defaults.WHEEL_OFFSET)),
+        rotor_inertia=float(plant.get("I_r", defaults.ROTOR_INERTIA)),
+        last_step=last_step, waypoint_times=None, input_derivatives=derivatives)
+
+
+def turn_metrics(run: SystemRun) -> dict[str, float]:
+    """The metrics ``sleigh turn`` prints, from a system run of the turn
+    (:func:`system_metrics` under the turn's names, and theta_bar just before the turn)."""
+    controller = run.parameters.get("controller", {})
+    turn_time = float(controller.get("turn_time", defaults.TURN_TIME))
+    metrics = system_metrics(run)
+    before_index = int(np.searchsorted(run.time, turn_time - 1e-9 * max(1.0, turn_time)))
+    settle = metrics["settling_time"]
     return {
-        "heading_before_turn": float(theta_mean[before_index]),
-        "heading_final": float(theta_mean[-1]),
-        "settling_time": settling_time(grid, theta_mean, turn_time, after,
-                                       defaults.SETTLING_FRACTION * abs(after - before)),
-        "vnet": net_speed_last_period(grid, s["plant.x"], s["plant.y"], x_rate, y_rate, period),
-        "peak_integral_torque": float(np.max(np.abs(s["controller.heading_torque"]))),
+        "heading_before_turn": float(run.signals["controller.theta_mean"][before_index]),
+        "heading_final": metrics["heading_final"],
+        "settling_time": math.nan if settle is None else settle,
+        "vnet": metrics["vnet_final"],
+        "peak_integral_torque": metrics["peak_heading_torque"],
     }
