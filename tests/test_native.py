@@ -103,7 +103,7 @@ def test_a_failing_controller_step_is_one_native_master_error():
     amplitude = config.resolved_amplitude()
     with open_plant(FMU_PATH) as plant, ControllerFmu(CONTROLLER_FMU_PATH) as controller:
         plant.reset()
-        controller.initialize(1.0, controller_values(config, amplitude))
+        controller.initialize(1.0, controller_values(config, amplitude), float(grid[-1]))
         with pytest.raises(NativeMasterError) as caught:
             run_native(plant, controller, grid, OUTPUT_NAMES)
         message = str(caught.value)
