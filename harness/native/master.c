@@ -118,10 +118,10 @@ static int gauss_seidel_order(const SleighMasterConnection *connections, size_t 
     for (placed = 0; placed < n; ++placed) {
         for (i = 0; i < n; ++i) {
             const SleighMasterConnection *c = &connections[i];
-            size_t into;
             if (taken[i]) continue;
-            into = pending_into[c->source] - (c->target == c->source ? 1u : 0u);
-            if (!c->feedthrough || into == 0) break;
+            /* ready: no feedthrough, or every connection into its source placed (one from
+             * its own output into its own input, with feedthrough, never is) */
+            if (!c->feedthrough || pending_into[c->source] == 0) break;
         }
         if (i == n)
             return BAD("the connections form an algebraic loop through direct feedthrough: "
