@@ -9,8 +9,9 @@ instances over a list of connections, Gauss-Seidel or Jacobi.
 * two closed loops in one call (four instances) are each their own two-instance run, bit
   for bit;
 * the exchange error: Jacobi against Gauss-Seidel with derivatives is O(h) (the
-  difference halves with the step), Gauss-Seidel with derivatives is the independent
-  DOP853 sampled loop of the turn's feedforward (exact inside the step) to O(h^3);
+  difference halves with the step); with the input derivatives the plant under the
+  controller's feedforward is an independent DOP853 solve of tau = A sin(t) to O(h^3),
+  held to O(h);
 * ``sleigh system --json`` prints the metric keys of ``sleigh run --json`` for every
   master, from the one metrics function: the harness master equals ``sleigh run
   scenarios/paper-turn.toml`` (another engine), libcosim equals the harness master's
@@ -24,18 +25,20 @@ from ctypes import POINTER, c_double, c_size_t, c_uint, pointer
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from harness.fmu.plant import OUTPUT_NAMES, open_plant
 from harness.native import master as native
 from harness.native.master import (ControllerFmu, MasterConnection, MasterFailure,
                                    MasterInstance, fmi2_api, run_master, run_native)
-from harness.simulation.grid import turn_grid
+from harness.simulation.grid import communication_grid, turn_grid
 from harness.simulation.metrics import RUN_METRIC_KEYS
 from harness.simulation.turn import TurnConfig, controller_values
 from harness.system.masters import run_harness
 from harness.system.turn import write_turn_ssp
 from helpers.native_runs import sleigh
 from helpers.paths import CONTROLLER_FMU_PATH, FMU_PATH, ROOT
+from helpers.sampled_loop import ALPHA, B, C, M
 
 BAD = -1
 
@@ -205,6 +208,48 @@ def test_jacobi_against_gauss_seidel_with_derivatives_is_first_order_in_the_step
     print(f"max |d theta_mean| Gauss-Seidel+derivatives vs Jacobi: h = 0.05: "
           f"{differences[0]:.3e} rad, h = 0.025: {differences[1]:.3e} rad, ratio {ratio:.3f}")
     assert 1.8 <= ratio <= 2.2
+
+
+def _open_loop_reference(duration, grid, amplitude):
+    """The plant (4)-(8) under tau = A sin(t) from rest, scipy DOP853 (rtol 1e-12), at the
+    grid points: u, omega, theta, x, y (the parameters of helpers.sampled_loop)."""
+    def rhs(t, s):
+        u, w, th = s[0], s[1], s[2]
+        tau = amplitude * math.sin(t)
+        return [B * w * w - (C / M) * u, (-M * B * u * w + tau) / ALPHA, w,
+                u * math.cos(th) - w * B * math.sin(th), u * math.sin(th) + w * B * math.cos(th)]
+    solution = solve_ivp(rhs, (0.0, duration), [0.0] * 5, method="DOP853", rtol=1e-12,
+                         atol=1e-14, t_eval=grid)
+    assert solution.success
+    return solution.y.T
+
+
+def test_input_derivatives_against_an_independent_dop853_solve():
+    """The controller's feedforward alone (law 0) through the master: with tau's rate and
+    acceleration handed over (Gauss-Seidel, as sleigh turn) the plant's states follow the
+    exact A sin(t) of DOP853 to O(h^3) per unit time (error / 8 or better when h halves),
+    held (no derivatives) only to O(h) (error / 2)."""
+    amplitude, duration = -1.14, 60.0
+    errors = {}
+    for derivatives in (True, False):
+        for step in (0.05, 0.025):
+            grid = communication_grid(duration, step)
+            config = TurnConfig(duration=duration, turn_time=30.0, step=step, ki=0.0,
+                                amplitude=amplitude)
+            values = {**controller_values(config, amplitude), "law": 0}
+            with open_plant(FMU_PATH) as plant, \
+                    ControllerFmu(CONTROLLER_FMU_PATH) as controller:
+                plant.reset()
+                controller.initialize(0.0, values, duration)
+                rows, _, _ = run_native(plant, controller, grid, OUTPUT_NAMES,
+                                        derivatives=derivatives)
+            columns = [OUTPUT_NAMES.index(n) for n in ("u", "omega", "theta", "x", "y")]
+            errors[derivatives, step] = float(np.max(np.abs(
+                rows[:, columns] - _open_loop_reference(duration, grid, amplitude))))
+    print("max state error against DOP853:", {k: f"{v:.2e}" for k, v in errors.items()})
+    assert errors[True, 0.05] < 1e-6 and errors[True, 0.025] < errors[True, 0.05] / 8.0
+    assert 1.8 <= errors[False, 0.05] / errors[False, 0.025] <= 2.2
+    assert errors[False, 0.05] > 1e-3
 
 
 def test_sleigh_system_prints_the_sleigh_run_metrics_for_every_master(tmp_path):
