@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 import math
-from ctypes import POINTER, c_double, c_size_t, c_uint, pointer
+from ctypes import POINTER, c_double, c_uint, pointer
 
 import numpy as np
 import pytest

@@ -22,6 +22,10 @@ so nothing is loaded twice.  A failing FMI call stops the loop; it comes back as
 
 The library is ``$SLEIGH_MASTER_LIB`` or ``harness/data/sleigh_master.so`` (package data);
 the controller FMU ``$SLEIGH_CTRL_FMU`` or ``harness/data/SleighController.fmu``.
+
+Why this module is long: it mirrors master.h (the structures, the library's loading and
+ABI check), turns a failure into one error, and holds the controller FMU's instance the
+native engine steps; split, the ctypes mirror of one header would be spread over modules.
 """
 from __future__ import annotations
 
