@@ -280,3 +280,32 @@ def test_sleigh_system_prints_the_sleigh_run_metrics_for_every_master(tmp_path):
                 continue
             assert abs(other[key] - jacobi[key]) <= 1e-9 * max(1.0, abs(jacobi[key])), key
     assert results[("fmpy",)]["energy"] is None
+
+
+def test_one_stop_time_rule_the_native_turn_and_the_harness_ssp_master(tmp_path):
+    """Duration 40.03 s at h = 0.05: the last step is 0.03 s.  The controller's output
+    derivatives extrapolate tau over the step it guesses from the grid rule and its stop
+    time; both paths set the stop time to the grid's last point, so the rates handed over
+    at 40 s, and every recorded signal, are the same bit for bit -- and a controller left
+    without that stop time (a step of 0.05 s guessed) hands over other rates."""
+    config = TurnConfig(duration=40.03, turn_time=20.0, fmu_path=FMU_PATH)
+    grid = turn_grid(config.duration, config.step, config.turn_time, config.period)
+    assert grid[-1] - grid[-2] == pytest.approx(0.03)
+    ssp = write_turn_ssp(tmp_path / "turn.ssp", FMU_PATH, CONTROLLER_FMU_PATH, config)
+    system = run_harness(ssp)
+    assert np.array_equal(system.time, grid)
+    with open_plant(FMU_PATH) as plant, ControllerFmu(CONTROLLER_FMU_PATH) as controller:
+        rates = {}
+        for stop in (float(grid[-1]), 1e6):
+            plant.reset()
+            controller.initialize(0.0, controller_values(config, config.resolved_amplitude()),
+                                  stop)
+            rows, controls, rates[stop] = run_native(plant, controller, grid, OUTPUT_NAMES)
+            if stop == grid[-1]:
+                native_theta, native_theta_mean = rows[:, OUTPUT_NAMES.index("theta")], controls[:, 1]
+    np.testing.assert_array_equal(system.signals["plant.tau_rate"], rates[grid[-1]][:, 0])
+    np.testing.assert_array_equal(system.signals["plant.tau_accel"], rates[grid[-1]][:, 1])
+    np.testing.assert_array_equal(system.signals["plant.theta"], native_theta)
+    np.testing.assert_array_equal(system.signals["controller.theta_mean"], native_theta_mean)
+    np.testing.assert_array_equal(rates[grid[-1]][:-2], rates[1e6][:-2])
+    assert abs(rates[grid[-1]][-2, 0] - rates[1e6][-2, 0]) > 1e-8

@@ -11,10 +11,13 @@ handed to the plant, the plant's outputs (:data:`~harness.fmu.plant.OUTPUT_NAMES
 controller's :data:`CONTROLLER_RECORDED` recorded.
 
 The stop-time rule (every path: the native turn, the harness SSP master, the benchmark):
-each instance's ``fmi2SetupExperiment`` gets ``stopTimeDefined = true`` and ``stopTime =``
-the grid's last point, so the controller's output derivatives, which extrapolate tau over
-the coming step and guess that step from the grid rule and the stop time, see the same
-shortened last step on every path.  The C side is
+the controller FMU's ``fmi2SetupExperiment`` gets ``stopTimeDefined = true`` and
+``stopTime =`` the grid's last point (:meth:`ControllerFmu.initialize` requires it; the
+harness SSP master gives it to every component), so its output derivatives, which
+extrapolate tau over the coming step and guess that step from the grid rule and the stop
+time, see the same shortened last step on every path (a test checks the native turn and
+the SSP master agree bit for bit when the duration is not a multiple of the step).  The
+plant only checks a stop time, it does not use one; ``Fmi2Plant.reset`` sets none.  The C side is
 handed the FMI function pointers of the libraries fmpy loaded and the component pointers,
 so nothing is loaded twice.  A failing FMI call stops the loop; it comes back as one
 :class:`~harness.errors.PlantError` (plant) or :class:`~harness.errors.NativeMasterError`
