@@ -169,11 +169,19 @@ def test_the_default_engine_is_native_and_both_print_the_same_keys():
             assert abs(a[key] - b[key]) <= 1e-9 * max(1.0, abs(a[key])), key
 
 
-def test_an_fmi3_plant_runs_on_the_python_engine():
-    config = TurnConfig(duration=20.0, turn_time=10.0, fmu_path=FMU3_PATH)
-    assert run_turn(config).engine == "python"
-    with pytest.raises(NativeMasterError, match="needs an FMI 2.0 plant"):
-        run_turn(config, engine="native")
+def test_an_fmi3_plant_runs_on_the_native_master_like_the_python_engine():
+    """The native master steps an FMI 3.0 plant (fmi3GetFloat64/SetFloat64/DoStep; tau held
+    over each step, FMI 3.0 having no input derivatives, as the Python engine holds it)."""
+    config = TurnConfig(duration=40.0, turn_time=20.0, fmu_path=FMU3_PATH)
+    native = run_turn(config)
+    python = run_turn(config, engine="python")
+    assert native.engine == "native" and python.engine == "python"
+    assert np.max(np.abs(native.theta_mean - python.theta_mean)) <= 1e-12
+    for name in OUTPUT_NAMES:
+        assert np.max(np.abs(getattr(native, name) - getattr(python, name))) <= 1e-10, name
+    # held tau: another run than the FMI 2.0 plant's Taylor polynomial
+    fmi2 = run_turn(TurnConfig(duration=40.0, turn_time=20.0, fmu_path=FMU_PATH))
+    assert np.max(np.abs(fmi2.theta - native.theta)) > 1e-6
 
 
 def test_a_bad_engine_name_is_a_harness_error():

@@ -114,11 +114,26 @@ def test_bad_arguments_are_refused_by_the_c_entry_point():
         no_api = (native._Instance * 2)(instances[0], instances[1])
         no_api[1].api = None
         cases.append((call(table=no_api), "instance 1: api is NULL"))
-        lacking = native._Api(api.set_real, api.get_real, None, None, api.do_step)
+        lacking = native._Api(2, api.set_real, api.get_real, None, None, api.do_step)
         no_derivatives = (native._Instance * 2)(instances[0], instances[1])
         no_derivatives[0].api = pointer(lacking)
         cases.append((call(table=no_derivatives, connections=(native._Connection * 1)(
             native._Connection(0, 1, 0, 0, 0, 1))), "connection 0: derivatives without"))
+        for version, expected in ((4, "instance 0: fmi_version 4 is neither 2 nor 3"),
+                                  (3, "instance 0: fmi3SetFloat64, fmi3GetFloat64 or "
+                                      "fmi3DoStep is NULL")):
+            wrong = native._Api(version, api.set_real, api.get_real,
+                                api.set_input_derivatives, api.get_output_derivatives,
+                                api.do_step)
+            table = (native._Instance * 2)(instances[0], instances[1])
+            table[0].api = pointer(wrong)
+            cases.append((call(table=table), expected))
+        fmi3 = native._Api(3, None, None, None, None, None, api.set_real, api.get_real, None,
+                           api.do_step)  # never called: refused first
+        into_fmi3 = (native._Instance * 2)(instances[0], instances[1])
+        into_fmi3[1].api = pointer(fmi3)
+        cases.append((call(table=into_fmi3, connections=(native._Connection * 1)(
+            native._Connection(0, 1, 0, 0, 0, 1))), "derivatives into FMI 3.0 instance 1"))
         for (status, message), expected in cases:
             assert status == BAD and expected in message, (expected, status, message)
         assert library.sleigh_master_run(instances, 2, None, 0, 0, None, 0, None, None) == BAD

@@ -57,6 +57,8 @@ static void load(void *library, const char *name, void *field) {
 }
 
 static void load_fmi2(void *library, Fmi2 *api) {
+    memset(api, 0, sizeof *api);
+    api->loop.fmi_version = 2;
     load(library, "fmi2SetReal", &api->loop.set_real);
     load(library, "fmi2GetReal", &api->loop.get_real);
     load(library, "fmi2SetRealInputDerivatives", &api->loop.set_input_derivatives);

@@ -1,5 +1,5 @@
-/* The native master of the harness: a Gauss-Seidel or Jacobi co-simulation of N FMI 2.0
- * co-simulation instances over a list of connections, on a communication grid, in one
+/* The native master of the harness: a Gauss-Seidel or Jacobi co-simulation of N FMI 2.0 or
+ * FMI 3.0 co-simulation instances over a list of connections, on a communication grid, in one
  * call.  Built by ./build.sh into harness/data/ (package data); called once per run from
  * harness/native/master.py through ctypes with the instances' FMI function pointers
  * (resolved from the libraries fmpy loaded) and component pointers.  It steps `sleigh turn`
@@ -86,8 +86,16 @@ static int check_arguments(const SleighMasterInstance *instances, size_t instanc
     for (i = 0; i < instance_count; ++i) {
         const SleighMasterInstance *in = &instances[i];
         if (in->api == NULL) return BAD("instance %zu: api is NULL", i);
-        if (in->api->set_real == NULL || in->api->get_real == NULL || in->api->do_step == NULL)
-            return BAD("instance %zu: fmi2SetReal, fmi2GetReal or fmi2DoStep is NULL", i);
+        if (in->api->fmi_version == 2) {
+            if (in->api->set_real == NULL || in->api->get_real == NULL || in->api->do_step == NULL)
+                return BAD("instance %zu: fmi2SetReal, fmi2GetReal or fmi2DoStep is NULL", i);
+        } else if (in->api->fmi_version == 3) {
+            if (in->api->set_float64 == NULL || in->api->get_float64 == NULL ||
+                in->api->do_step3 == NULL)
+                return BAD("instance %zu: fmi3SetFloat64, fmi3GetFloat64 or fmi3DoStep is NULL", i);
+        } else {
+            return BAD("instance %zu: fmi_version %d is neither 2 nor 3", i, in->api->fmi_version);
+        }
         if (in->recorded_count > SLEIGH_MASTER_MAX_RECORDED)
             return BAD("instance %zu: recorded_count %zu is above %d", i, in->recorded_count,
                        SLEIGH_MASTER_MAX_RECORDED);
@@ -99,10 +107,18 @@ static int check_arguments(const SleighMasterInstance *instances, size_t instanc
         if (c->source >= instance_count || c->target >= instance_count)
             return BAD("connection %zu: instance %zu -> %zu, but there are %zu instances", i,
                        c->source, c->target, instance_count);
-        if (c->derivatives && (instances[c->source].api->get_output_derivatives == NULL ||
-                               instances[c->target].api->set_input_derivatives == NULL))
-            return BAD("connection %zu: derivatives without fmi2GetRealOutputDerivatives or "
-                       "fmi2SetRealInputDerivatives", i);
+        if (c->derivatives) {
+            const SleighMasterApi *source = instances[c->source].api;
+            const SleighMasterApi *target = instances[c->target].api;
+            if (target->fmi_version == 3)
+                return BAD("connection %zu: derivatives into FMI 3.0 instance %zu (FMI 3.0 has "
+                           "no input derivatives)", i, c->target);
+            if ((source->fmi_version == 2 ? source->get_output_derivatives == NULL
+                                          : source->get_output_derivatives3 == NULL) ||
+                target->set_input_derivatives == NULL)
+                return BAD("connection %zu: derivatives without the source's output derivatives "
+                           "or fmi2SetRealInputDerivatives", i);
+        }
     }
     return 0;
 }
@@ -146,24 +162,59 @@ typedef struct {
 
 #define FMI(expression, instance, call, k, t)                                          \
     do {                                                                               \
-        fmi2Status status_ = (expression);                                             \
-        if (status_ >= fmi2Discard)                                                    \
-            return fail(loop->failure, (int)status_, (long)(instance), call, k, t,     \
+        int status_ = (expression);                                                    \
+        if (status_ >= (int)fmi2Discard)                                               \
+            return fail(loop->failure, status_, (long)(instance), call, k, t,     \
                         "instance %zu: call %d returned status %d", (size_t)(instance), \
                         call, (int)status_);                                           \
     } while (0)
 
 static const fmi2Integer ORDERS[2] = {1, 2};
+static const fmi3Int32 ORDERS3[2] = {1, 2};
+
+/* The calls by FMI version; the status values of FMI 2.0 and 3.0 are the same numbers. */
+static int get_values(const SleighMasterInstance *in, const fmi2ValueReference *vr, size_t n,
+                      double *values) {
+    return in->api->fmi_version == 2
+               ? (int)in->api->get_real(in->component, vr, n, values)
+               : (int)in->api->get_float64(in->component, vr, n, values, n);
+}
+
+static int set_values(const SleighMasterInstance *in, const fmi2ValueReference *vr, size_t n,
+                      const double *values) {
+    return in->api->fmi_version == 2
+               ? (int)in->api->set_real(in->component, vr, n, values)
+               : (int)in->api->set_float64(in->component, vr, n, values, n);
+}
+
+static int get_rates(const SleighMasterInstance *in, const fmi2ValueReference *vr,
+                     double *values) {
+    return in->api->fmi_version == 2
+               ? (int)in->api->get_output_derivatives(in->component, vr, 2, ORDERS, values)
+               : (int)in->api->get_output_derivatives3(in->component, vr, 2, ORDERS3, values, 2);
+}
+
+/* fmi3DoStep's early return or request to terminate is a failure (Discard) of the step:
+ * the master has no event mode to go to. */
+static int do_step(const SleighMasterInstance *in, double t, double h) {
+    fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
+    fmi3Float64 last = t;
+    int status;
+    if (in->api->fmi_version == 2) return (int)in->api->do_step(in->component, t, h, fmi2True);
+    status = (int)in->api->do_step3(in->component, t, h, fmi3True, &event, &terminate, &early,
+                                    &last);
+    if (status < (int)fmi2Discard && (terminate || early)) return (int)fmi2Discard;
+    return status;
+}
 
 static int read_connection(const Loop *loop, size_t j, size_t k, double t) {
     const SleighMasterConnection *c = &loop->connections[j];
     const SleighMasterInstance *s = &loop->instances[c->source];
-    FMI(s->api->get_real(s->component, &c->source_vr, 1, &loop->values[j]), c->source,
-        CALL_GET_REAL, k, t);
+    FMI(get_values(s, &c->source_vr, 1, &loop->values[j]), c->source, CALL_GET_REAL, k, t);
     if (c->derivatives) {
         const fmi2ValueReference twice[2] = {c->source_vr, c->source_vr};
-        FMI(s->api->get_output_derivatives(s->component, twice, 2, ORDERS, &loop->rates[2 * j]),
-            c->source, CALL_GET_OUTPUT_DERIVATIVES, k, t);
+        FMI(get_rates(s, twice, &loop->rates[2 * j]), c->source, CALL_GET_OUTPUT_DERIVATIVES,
+            k, t);
     }
     if (loop->derivative_record != NULL) {
         double *row = loop->derivative_record + (k * loop->connection_count + j) * 2;
@@ -176,11 +227,11 @@ static int read_connection(const Loop *loop, size_t j, size_t k, double t) {
 static int write_connection(const Loop *loop, size_t j, size_t k, double t) {
     const SleighMasterConnection *c = &loop->connections[j];
     const SleighMasterInstance *d = &loop->instances[c->target];
-    FMI(d->api->set_real(d->component, &c->target_vr, 1, &loop->values[j]), c->target,
-        CALL_SET_REAL, k, t);
+    FMI(set_values(d, &c->target_vr, 1, &loop->values[j]), c->target, CALL_SET_REAL, k, t);
     if (c->derivatives) {
         const fmi2ValueReference twice[2] = {c->target_vr, c->target_vr};
-        FMI(d->api->set_input_derivatives(d->component, twice, 2, ORDERS, &loop->rates[2 * j]),
+        FMI((int)d->api->set_input_derivatives(d->component, twice, 2, ORDERS,
+                                               &loop->rates[2 * j]),
             c->target, CALL_SET_INPUT_DERIVATIVES, k, t);
     }
     return 0;
@@ -189,8 +240,8 @@ static int write_connection(const Loop *loop, size_t j, size_t k, double t) {
 static int record_instance(const Loop *loop, size_t i, size_t k, double t) {
     const SleighMasterInstance *in = &loop->instances[i];
     if (in->recorded_count == 0) return 0;
-    FMI(in->api->get_real(in->component, in->recorded, in->recorded_count,
-                          in->record + k * in->recorded_count), i, CALL_GET_REAL, k, t);
+    FMI(get_values(in, in->recorded, in->recorded_count, in->record + k * in->recorded_count),
+        i, CALL_GET_REAL, k, t);
     return 0;
 }
 
@@ -198,7 +249,7 @@ static int step_all(const Loop *loop, size_t k, double t, double h) {
     size_t i;
     for (i = 0; i < loop->instance_count; ++i) {
         const SleighMasterInstance *in = &loop->instances[i];
-        FMI(in->api->do_step(in->component, t, h, fmi2True), i, CALL_DO_STEP, k, t);
+        FMI(do_step(in, t, h), i, CALL_DO_STEP, k, t);
     }
     return 0;
 }

@@ -8,6 +8,7 @@
 #include <stddef.h>
 
 #include "fmi2Functions.h"
+#include "fmi3FunctionTypes.h"
 
 #if defined(_WIN32)
 #define SLEIGH_MASTER_EXPORT __declspec(dllexport)
@@ -23,17 +24,24 @@
 #define SLEIGH_MASTER_MAX_CONNECTIONS 4096
 #define SLEIGH_MASTER_MAX_RECORDED 4096
 
-/* The FMI 2.0 entry points the loop calls, per instance (the derivative ones may be NULL
- * when no connection with derivatives touches the instance). */
+/* The entry points the loop calls, per instance: fmi_version 2 (the fmi2 ones; the
+ * derivative ones may be NULL when no connection with derivatives touches the instance) or
+ * 3 (the fmi3 ones: Float64 values; output derivatives may be NULL; FMI 3.0 has no input
+ * derivatives, so a connection with derivatives into an FMI 3.0 instance is refused). */
 typedef struct {
+    int fmi_version;
     fmi2SetRealTYPE *set_real;
     fmi2GetRealTYPE *get_real;
     fmi2SetRealInputDerivativesTYPE *set_input_derivatives;
     fmi2GetRealOutputDerivativesTYPE *get_output_derivatives;
     fmi2DoStepTYPE *do_step;
+    fmi3SetFloat64TYPE *set_float64;
+    fmi3GetFloat64TYPE *get_float64;
+    fmi3GetOutputDerivativesTYPE *get_output_derivatives3;
+    fmi3DoStepTYPE *do_step3;
 } SleighMasterApi;
 
-/* One co-simulation instance, initialised by the caller, and what to record of it:
+/* One co-simulation instance (fmi2Component or fmi3Instance), initialised by the caller, and what to record of it:
  * recorded[0 .. recorded_count - 1] into record, row-major (points x recorded_count). */
 typedef struct {
     const SleighMasterApi *api;

@@ -54,7 +54,7 @@ from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["ControllerFmu", "run_native", "run_master", "MasterInstance", "MasterConnection",
-           "MasterRun", "MasterFailure", "fmi2_api", "native_available",
+           "MasterRun", "MasterFailure", "fmi2_api", "fmi3_api", "native_available",
            "default_library_path", "default_controller_path", "load_library",
            "CONTROLLER_RECORDED", "ABI", "EXCHANGES"]
 
@@ -71,10 +71,11 @@ _FUNCTIONS = ("fmi2SetReal", "fmi2GetReal", "fmi2SetRealInputDerivatives",
 
 
 class _Api(Structure):
-    """SleighMasterApi: the FMI 2.0 entry points of one instance (function pointers)."""
-    _fields_ = [("set_real", c_void_p), ("get_real", c_void_p),
+    """SleighMasterApi: the FMI version and the entry points of one instance."""
+    _fields_ = [("fmi_version", c_int), ("set_real", c_void_p), ("get_real", c_void_p),
                 ("set_input_derivatives", c_void_p), ("get_output_derivatives", c_void_p),
-                ("do_step", c_void_p)]
+                ("do_step", c_void_p), ("set_float64", c_void_p), ("get_float64", c_void_p),
+                ("get_output_derivatives3", c_void_p), ("do_step3", c_void_p)]
 
 
 class _Instance(Structure):
@@ -97,9 +98,25 @@ class _Failure(Structure):
 def fmi2_api(dll: Any) -> _Api:
     """The master's FMI 2.0 entry points of a library fmpy loaded (``FMU2Slave.dll``)."""
     try:
-        return _Api(*[cast(dll[name], c_void_p).value for name in _FUNCTIONS])
+        return _Api(2, *[cast(dll[name], c_void_p).value for name in _FUNCTIONS])
     except AttributeError as exc:
         raise NativeMasterError(f"the FMU's binary lacks an FMI 2.0 function: {exc}") from None
+
+
+def fmi3_api(dll: Any) -> _Api:
+    """The master's FMI 3.0 entry points of a library fmpy loaded (``FMU3Slave.dll``):
+    fmi3SetFloat64, fmi3GetFloat64, fmi3GetOutputDerivatives (None if absent), fmi3DoStep."""
+    def address(name: str, required: bool = True) -> int | None:
+        try:
+            return cast(dll[name], c_void_p).value
+        except AttributeError:
+            if required:
+                raise NativeMasterError(f"the FMU's binary lacks {name}") from None
+            return None
+
+    return _Api(3, None, None, None, None, None, address("fmi3SetFloat64"),
+                address("fmi3GetFloat64"), address("fmi3GetOutputDerivatives", False),
+                address("fmi3DoStep"))
 
 
 _api = fmi2_api
@@ -378,21 +395,21 @@ def run_native(plant: Any, controller: ControllerFmu, grid: NDArray[np.float64],
                ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The turn's closed loop over ``grid`` in one C call (:func:`run_master`, Gauss-Seidel:
     plant.theta, plant.omega -> controller, then controller.tau -> plant with its output
-    derivatives): (plant rows (n, len(plant_recorded)), controller rows (n, 3) of
+    derivatives when the plant is FMI 2.0; an FMI 3.0 plant, which has no input
+    derivatives, holds tau over the step as the Python engine does): (plant rows (n, len(plant_recorded)), controller rows (n, 3) of
     :data:`CONTROLLER_RECORDED`, tau's rate and acceleration handed to the plant (n, 2)).
 
-    ``plant`` is an FMI 2.0 :class:`~harness.fmu.plant.Plant`, reset at ``grid[0]``;
+    ``plant`` is an FMI 2.0 or 3.0 :class:`~harness.fmu.plant.Plant`, reset at ``grid[0]``;
     ``controller`` is initialised.  Raises PlantError or NativeMasterError (one line)."""
-    if not getattr(plant, "supports_input_derivatives", False):
-        raise NativeMasterError("the native master needs an FMI 2.0 plant")
-    instances = [MasterInstance(fmi2_api(plant._fmu.dll), plant._fmu.component,
-                                [plant.vr[n] for n in plant_recorded]),
+    fmi2 = plant.fmi_version == "2.0"
+    instances = [MasterInstance((fmi2_api if fmi2 else fmi3_api)(plant._fmu.dll),
+                                plant._fmu.component, [plant.vr[n] for n in plant_recorded]),
                  MasterInstance(controller.api, controller.component,
                                 [controller.vr[n] for n in CONTROLLER_RECORDED])]
     connections = [MasterConnection(0, plant.vr["theta"], 1, controller.vr["theta"], False),
                    MasterConnection(0, plant.vr["omega"], 1, controller.vr["omega"], False),
                    MasterConnection(1, controller.vr["tau"], 0, plant.vr["tau"], True,
-                                    derivatives)]
+                                    derivatives and plant.supports_input_derivatives)]
     try:
         run = run_master(instances, connections, grid, library=library)
     except MasterFailure as failure:

@@ -2,10 +2,11 @@
 heading law, on one of two engines (``TurnResult.engine``):
 
 * ``native`` (the default when it is available: the native master library and the
-  controller FMU are packaged, the plant is FMI 2.0): the controller FMU, which implements
-  the same law in C, and the plant stepped together by the native master
+  controller FMU are packaged): the controller FMU, which implements the same law in C,
+  and the plant (FMI 2.0 or 3.0) stepped together by the native master
   (:mod:`harness.native.master`, one C call for the whole run, the harness master's
-  Gauss-Seidel exchange with the controller's output derivatives);
+  Gauss-Seidel exchange with the controller's output derivatives, held for an FMI 3.0
+  plant as on the Python engine);
 * ``python``: the Python controllers through :func:`~harness.simulation.run_closed_loop`.
 
 Both give the same period-mean heading to ~1e-13 rad (tests/test_native.py).
@@ -188,7 +189,7 @@ def controller_values(config: TurnConfig, amplitude: float) -> dict[str, float |
 def choose_engine(engine: str | None, plant: Plant | None = None,
                   controller: object | None = None) -> str:
     """``engine`` checked, or (None) ``"native"`` when the native master can run (its
-    library and the controller FMU are there and the plant, if given, is FMI 2.0), else
+    library and the controller FMU are there; the plant FMI 2.0 or 3.0), else
     ``"python"``.  NativeMasterError if ``"native"`` is asked for and cannot run."""
     if engine is not None and engine not in defaults.TURN_ENGINES:
         raise ScenarioError(f"engine must be one of {', '.join(defaults.TURN_ENGINES)}, "
@@ -197,14 +198,10 @@ def choose_engine(engine: str | None, plant: Plant | None = None,
         return engine
     from ..native.master import default_controller_path, default_library_path
 
-    fmi2 = plant is None or plant.supports_input_derivatives
     library, controller_fmu = default_library_path(), default_controller_path()
     there = library.is_file() and (controller is not None or controller_fmu.is_file())
     if engine is None:
-        return "native" if fmi2 and there else "python"
-    if not fmi2:
-        raise NativeMasterError("the native engine needs an FMI 2.0 plant "
-                                f"({plant.path.name} is FMI {plant.fmi_version})")
+        return "native" if there else "python"
     if not library.is_file():
         raise NativeMasterError(f"the native master library is missing: {library} "
                                 "(run ./build.sh)")
@@ -268,7 +265,7 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str
     if engine == "native":
         columns, theta_mean, integral_torque, torque, torque_rate, torque_accel = \
             _native_signals(plant, config, amplitude, grid, controller)
-        derivatives = True
+        derivatives = plant.supports_input_derivatives
     else:
         law = SumOfControllers([
             SinusoidalFeedforward(amplitude, config.forcing_frequency),
