@@ -684,8 +684,13 @@ class Fmi3Plant(Plant):
         status = self._raw_set_float64(self._component, self._tau_vr, 1, self._tau_value, 1)
         if status >= FIRST_FAILING_STATUS:
             raise _CallFailed("fmi3SetFloat64", status)
-        if not self._held_torque_logged and ((rate is not None and rate != 0.0)
-                                             or (accel is not None and accel != 0.0)):
+        if (rate is not None and rate != 0.0) or (accel is not None and accel != 0.0):
+            self.note_held_torque()
+
+    def note_held_torque(self) -> None:
+        """Say once per instance that tau's derivatives are dropped (the native master,
+        which steps this plant in C, calls it too)."""
+        if not self._held_torque_logged:
             self._held_torque_logged = True
             LOG.info("FMI 3.0 has no input derivatives: tau is held over each communication "
                      "step (zero-order hold) for %s", self.path.name)

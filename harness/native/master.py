@@ -410,6 +410,8 @@ def run_native(plant: Any, controller: ControllerFmu, grid: NDArray[np.float64],
                    MasterConnection(0, plant.vr["omega"], 1, controller.vr["omega"], False),
                    MasterConnection(1, controller.vr["tau"], 0, plant.vr["tau"], True,
                                     derivatives and plant.supports_input_derivatives)]
+    if derivatives and not plant.supports_input_derivatives:
+        plant.note_held_torque()
     try:
         run = run_master(instances, connections, grid, library=library)
     except MasterFailure as failure:
