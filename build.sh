@@ -324,11 +324,12 @@ run_valgrind() {
     "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver fmu/tests_c/controller_driver.c -ldl -lm
     memcheck controller-fmi2 build/valgrind/controller_driver build/valgrind/ctrl2/SleighController.so
     memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
-    # The native master (issue 13): the turn's loop of both FMI 2.0 instances in one call.
+    # The native master: N FMI 2.0 / 3.0 instances over a connection list in one call.
     compile_master build/valgrind/master/sleigh_master.so -g
     "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
     memcheck native-master build/valgrind/master_driver build/valgrind/fmi2/ChaplyginSleigh.so \
-        build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so
+        build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so \
+        build/valgrind/fmi3/ChaplyginSleigh.so
     # The shooting kernel (issue 20): period maps, a sampled period, failing runs, bad arguments.
     compile_shooting build/valgrind/shooting/sleigh_shooting.so -g
     "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/shooting_driver fmu/tests_c/shooting_driver.c -ldl -lm

@@ -4,9 +4,10 @@
  * times (fmi2Reset between; the third with the connections listed in another order, which
  * the dependency order undoes: bit for bit the same), once Jacobi; then a run whose
  * controller refuses its first doStep (started at t = 1 on a grid from 0): the failure must
- * name the controller's fmi2DoStep at point 0.  Exit 0 when every check holds.
+ * name the controller's fmi2DoStep at point 0; with an FMI 3.0 plant too, the turn on it
+ * (tau held) and derivatives into it refused.  Exit 0 when every check holds.
  *
- * usage: master_driver PLANT.so CONTROLLER.so MASTER.so
+ * usage: master_driver PLANT.so CONTROLLER.so MASTER.so [FMI3-PLANT.so]
  */
 #include <dlfcn.h>
 #include <math.h>
@@ -15,6 +16,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "fmi3FunctionTypes.h"
 #include "driver_check.h"
 #include "master.h" /* the structures and the entry points of harness/native/master.c */
 #include "sleigh_variables.h" /* SLEIGH_GUID */
@@ -96,6 +98,63 @@ static int start_plant(const Fmi2 *api, fmi2Component p) {
            api->enter_init(p) == fmi2OK && api->exit_init(p) == fmi2OK;
 }
 
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
+                    fmi3String message) {
+    (void)env; (void)status; (void)category; (void)message;
+}
+
+/* The turn on an FMI 3.0 plant (tau held: no input derivatives in FMI 3.0) with the FMI 2.0
+ * controller; derivatives into the FMI 3.0 plant are refused before any call. */
+static void fmi3_plant_turn(const char *path, SleighMasterRunTYPE *run, const Fmi2 *controller_api,
+                            fmi2Component controller, const SleighMasterConnection *connections,
+                            const double *grid) {
+    static double plant_rows[POINTS * 2], controller_rows[POINTS * CONTROLLER_WIDTH];
+    const fmi3ValueReference plant_recorded[2] = {3, 16};
+    const fmi2ValueReference controller_recorded[CONTROLLER_WIDTH] = {2, 3, 4};
+    fmi3InstantiateCoSimulationTYPE *instantiate;
+    fmi3EnterInitializationModeTYPE *enter_init;
+    fmi3ExitInitializationModeTYPE *exit_init;
+    fmi3TerminateTYPE *terminate;
+    fmi3FreeInstanceTYPE *free_instance;
+    SleighMasterApi api;
+    SleighMasterConnection held[3];
+    SleighMasterFailure failure;
+    void *library = open_or_die(path);
+    memset(&api, 0, sizeof api);
+    api.fmi_version = 3;
+    load(library, "fmi3SetFloat64", &api.set_float64);
+    load(library, "fmi3GetFloat64", &api.get_float64);
+    load(library, "fmi3DoStep", &api.do_step3);
+    load(library, "fmi3InstantiateCoSimulation", &instantiate);
+    load(library, "fmi3EnterInitializationMode", &enter_init);
+    load(library, "fmi3ExitInitializationMode", &exit_init);
+    load(library, "fmi3Terminate", &terminate);
+    load(library, "fmi3FreeInstance", &free_instance);
+    fmi3Instance plant = instantiate("plant3", SLEIGH_GUID, "", fmi3False, fmi3False, fmi3False,
+                                     fmi3False, NULL, 0, NULL, logger3, NULL);
+    CHECK(plant != NULL);
+    if (plant == NULL) return;
+    const SleighMasterInstance instances[2] = {
+        {&api, plant, plant_recorded, 2, plant_rows},
+        {&controller_api->loop, controller, controller_recorded, CONTROLLER_WIDTH,
+         controller_rows}};
+    CHECK(run(instances, 2, connections, 3, 0, grid, POINTS, NULL, &failure) ==
+              SLEIGH_MASTER_BAD_ARGUMENT &&
+          strstr(failure.message, "FMI 3.0") != NULL);
+    memcpy(held, connections, sizeof held);
+    held[2].derivatives = 0;
+    CHECK(controller_api->reset(controller) == fmi2OK);
+    CHECK(enter_init(plant, fmi3False, 0.0, 0.0, fmi3True, 300.0) == fmi3OK &&
+          exit_init(plant) == fmi3OK);
+    CHECK(start_controller(controller_api, controller, 0.0));
+    CHECK(run(instances, 2, held, 3, 0, grid, POINTS, NULL, &failure) == fmi2OK);
+    double theta_mean = controller_rows[(POINTS - 1) * CONTROLLER_WIDTH + 1];
+    CHECK(isfinite(theta_mean) && fabs(theta_mean - 1.5707963267948966) < 0.1);
+    terminate(plant);
+    free_instance(plant);
+    dlclose(library);
+}
+
 /* The caller's bad arguments: each refused with SLEIGH_MASTER_BAD_ARGUMENT, no FMI call. */
 static void bad_arguments(SleighMasterRunTYPE *run, const SleighMasterInstance *instances,
                           const SleighMasterConnection *connections, const double *grid) {
@@ -169,8 +228,8 @@ int main(int argc, char **argv) {
     double first_theta_mean, jacobi_theta_mean;
     size_t k;
     int round;
-    if (argc != 4) {
-        fprintf(stderr, "usage: %s PLANT.so CONTROLLER.so MASTER.so\n", argv[0]);
+    if (argc != 4 && argc != 5) {
+        fprintf(stderr, "usage: %s PLANT.so CONTROLLER.so MASTER.so [FMI3-PLANT.so]\n", argv[0]);
         return 2;
     }
     void *plant_library = open_or_die(argv[1]);
@@ -229,6 +288,8 @@ int main(int argc, char **argv) {
     CHECK(run(instances, 2, connections, 3, 0, grid, POINTS, rates, &failure) == fmi2Error);
     CHECK(failure.instance == 1 && failure.call == CALL_DO_STEP && failure.point == 0);
 
+    if (argc == 5) fmi3_plant_turn(argv[4], run, &controller_api, controller, connections, grid);
+
     plant_api.terminate(plant);
     controller_api.terminate(controller);
     plant_api.free_instance(plant);
@@ -241,6 +302,7 @@ int main(int argc, char **argv) {
         return 1;
     }
     printf("native master: bad arguments refused, 3 Gauss-Seidel runs (one with the connections "
-           "shuffled) and a Jacobi run of %d points, a refused controller step\n", POINTS);
+           "shuffled) and a Jacobi run of %d points, a refused controller step%s\n", POINTS,
+           argc == 5 ? ", the turn on an FMI 3.0 plant" : "");
     return 0;
 }
