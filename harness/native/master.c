@@ -21,7 +21,13 @@
  * Jacobi (exchange 1; libcosim's and fmpy's): every output read after initialisation and
  * recorded (row 0); then per step: every connection's last read value written, every
  * instance stepped, every output read and recorded (row k + 1).  The inputs over
- * [t_k, t_{k+1}] are the outputs at t_k of their sources, read before any of them stepped.
+ * [t_k, t_{k+1}] are the outputs at t_k of their sources, read before any of them stepped;
+ * an output with feedthrough (the controller's tau) was computed from inputs of t_{k-1}, so
+ * the feedback comes a step late on top of the hold: O(h) too.
+ * An FMI 3.0 instance (api->fmi_version 3) is called through fmi3GetFloat64 /
+ * fmi3SetFloat64 / fmi3GetOutputDerivatives / fmi3DoStep (an early return or a request to
+ * terminate is a Discard of the step: there is no event mode here); FMI 3.0 has no input
+ * derivatives, so a connection with derivatives into one is a bad argument.
  *
  * Every count, index and pointer from the caller is checked before any FMI call (a bad one
  * returns SLEIGH_MASTER_BAD_ARGUMENT with a message, nothing is read or written out of
