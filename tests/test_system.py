@@ -233,3 +233,18 @@ def test_harness_master_at_other_steps_is_sleigh_turn(ssp, step):
     run = run_harness(ssp, step=step)
     turn = run_turn(TurnConfig(step=step, fmu_path=FMU_PATH), engine="python")
     assert np.max(np.abs(run.signals["controller.theta_mean"] - turn.theta_mean)) <= 1e-10
+
+
+def test_a_failing_step_inside_the_native_harness_master_is_one_line(tmp_path):
+    """K_I = 1e300 in the archive: the plant's fmi2DoStep discards at t = 0.05 inside the C
+    loop; the run stops there and `sleigh system` says which component, call and time, with
+    the FMU's own message, in one line (exit 2)."""
+    ssp = write_turn_ssp(tmp_path / "wild.ssp", FMU_PATH, CONTROLLER_FMU_PATH,
+                         TurnConfig(ki=1e300, duration=20.0, turn_time=10.0))
+    done = subprocess.run([sys.executable, "-m", "harness", "system", "--ssp", str(ssp),
+                           "--master", "harness"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and done.stdout == "", done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert "plant: fmi2DoStep(t = 0.05, point 1) failed: " in lines[0]
+    assert "derivatives became non-finite" in lines[0]
