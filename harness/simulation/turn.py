@@ -2,10 +2,11 @@
 heading law, on one of two engines (``TurnResult.engine``):
 
 * ``native`` (the default when it is available: the native master library and the
-  controller FMU are packaged, the plant is FMI 2.0): the controller FMU, which implements
-  the same law in C, and the plant stepped together by the native master
+  controller FMU are packaged): the controller FMU, which implements the same law in C,
+  and the plant (FMI 2.0 or 3.0) stepped together by the native master
   (:mod:`harness.native.master`, one C call for the whole run, the harness master's
-  Gauss-Seidel exchange with the controller's output derivatives);
+  Gauss-Seidel exchange with the controller's output derivatives, held for an FMI 3.0
+  plant as on the Python engine);
 * ``python``: the Python controllers through :func:`~harness.simulation.run_closed_loop`.
 
 Both give the same period-mean heading to ~1e-13 rad (tests/test_native.py).
@@ -29,11 +30,15 @@ from ..control import HeadingReference, IntegralHeadingController, SinusoidalFee
     SumOfControllers
 from ..errors import NativeMasterError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, Plant, open_plant
-from .grid import communication_grid
+from .grid import turn_grid
 from .loop import run_closed_loop
-from .metrics import net_speed_last_period, settling_time
+from .metrics import run_metrics
 
-__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine"]
+__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine",
+           "LAW_INTEGRAL"]
+
+#: The controller FMU's ``law`` of the paper's integral heading law (25)-(26).
+LAW_INTEGRAL = 1
 
 
 @dataclass(frozen=True)
@@ -172,9 +177,11 @@ class TurnResult:
 
 
 def controller_values(config: TurnConfig, amplitude: float) -> dict[str, float | int]:
-    """The controller FMU's parameter values for the turn ``config`` (law 1: integral)."""
+    """The controller FMU's parameter values for the turn ``config`` (law 1: integral):
+    the one place they are written, for the native engine, the benchmark and the turn's
+    SSP archive (:func:`harness.system.turn.turn_system`)."""
     return {"forcing_amplitude": amplitude, "forcing_frequency": config.forcing_frequency,
-            "forcing_phase": 0.0, "law": 1, "ki": config.ki, "turn_time": config.turn_time,
+            "forcing_phase": 0.0, "law": LAW_INTEGRAL, "ki": config.ki, "turn_time": config.turn_time,
             "heading_before": config.heading_before, "heading_after": config.heading_after,
             "communication_step": config.step}
 
@@ -182,7 +189,7 @@ def controller_values(config: TurnConfig, amplitude: float) -> dict[str, float |
 def choose_engine(engine: str | None, plant: Plant | None = None,
                   controller: object | None = None) -> str:
     """``engine`` checked, or (None) ``"native"`` when the native master can run (its
-    library and the controller FMU are there and the plant, if given, is FMI 2.0), else
+    library and the controller FMU are there; the plant FMI 2.0 or 3.0), else
     ``"python"``.  NativeMasterError if ``"native"`` is asked for and cannot run."""
     if engine is not None and engine not in defaults.TURN_ENGINES:
         raise ScenarioError(f"engine must be one of {', '.join(defaults.TURN_ENGINES)}, "
@@ -191,14 +198,10 @@ def choose_engine(engine: str | None, plant: Plant | None = None,
         return engine
     from ..native.master import default_controller_path, default_library_path
 
-    fmi2 = plant is None or plant.supports_input_derivatives
     library, controller_fmu = default_library_path(), default_controller_path()
     there = library.is_file() and (controller is not None or controller_fmu.is_file())
     if engine is None:
-        return "native" if fmi2 and there else "python"
-    if not fmi2:
-        raise NativeMasterError("the native engine needs an FMI 2.0 plant "
-                                f"({plant.path.name} is FMI {plant.fmi_version})")
+        return "native" if there else "python"
     if not library.is_file():
         raise NativeMasterError(f"the native master library is missing: {library} "
                                 "(run ./build.sh)")
@@ -243,24 +246,26 @@ def _native_signals(plant: Plant, config: TurnConfig, amplitude: float, grid,
     instance = ControllerFmu() if own else controller
     try:
         plant.reset(start_time=float(grid[0]))
-        instance.initialize(float(grid[0]), controller_values(config, amplitude))
-        rows, controls = run_native(plant, instance, grid, OUTPUT_NAMES)
+        instance.initialize(float(grid[0]), controller_values(config, amplitude),
+                            float(grid[-1]))
+        rows, controls, rates = run_native(plant, instance, grid, OUTPUT_NAMES)
     finally:
         if own:
             instance.close()
     columns = {name: rows[:, i].copy() for i, name in enumerate(OUTPUT_NAMES)}
-    return columns, controls[:, 1].copy(), controls[:, 2].copy(), controls[:, 0].copy()
+    return (columns, controls[:, 1].copy(), controls[:, 2].copy(), controls[:, 0].copy(),
+            rates[:, 0].copy(), rates[:, 1].copy())
 
 
 def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str | None,
                  controller: object | None) -> TurnResult:
     engine = choose_engine(engine, plant, controller)
     period = config.period
-    grid = communication_grid(config.duration, config.step,
-                              breakpoints=(config.turn_time, config.turn_time + period))
+    grid = turn_grid(config.duration, config.step, config.turn_time, period)
     if engine == "native":
-        columns, theta_mean, integral_torque, torque = _native_signals(
-            plant, config, amplitude, grid, controller)
+        columns, theta_mean, integral_torque, torque, torque_rate, torque_accel = \
+            _native_signals(plant, config, amplitude, grid, controller)
+        derivatives = plant.supports_input_derivatives
     else:
         law = SumOfControllers([
             SinusoidalFeedforward(amplitude, config.forcing_frequency),
@@ -270,25 +275,28 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str
         columns = run.outputs
         integral_torque = run.observations["integral_torque"]
         theta_mean = run.observations["theta_mean"]
-        torque = run.torque
-    b = plant.params.wheel_offset
-    u, w, th = columns["u"], columns["omega"], columns["theta"]
-    x_rate = u * np.cos(th) - w * b * np.sin(th)   # (4)
-    y_rate = u * np.sin(th) + w * b * np.cos(th)   # (5)
+        torque, torque_rate, torque_accel = run.torque, run.torque_rate, run.torque_accel
+        derivatives = run.input_derivatives
+    metrics = run_metrics(
+        grid, {**columns, "theta_mean": theta_mean, "heading_torque": integral_torque,
+               "torque": torque, "torque_rate": torque_rate, "torque_accel": torque_accel},
+        name="turn", amplitude=amplitude, period=period,
+        wheel_offset=plant.params.wheel_offset, rotor_inertia=plant.params.rotor_inertia,
+        last_step=(config.turn_time, config.heading_before, config.heading_after),
+        waypoint_times=None, input_derivatives=derivatives)
     after = grid >= config.turn_time
     before_index = int(np.searchsorted(grid, config.turn_time))
-    step_size = abs(config.heading_after - config.heading_before)
+    settle = metrics["settling_time"]
     return TurnResult(
         config=config, amplitude=amplitude, period=period, time=grid,
         theta_mean=theta_mean, theta_reference=np.where(after, config.heading_after,
                                                         config.heading_before),
         integral_torque=integral_torque, torque=torque, engine=engine,
         heading_before_turn=float(theta_mean[before_index]),
-        heading_final=float(theta_mean[-1]),
-        settling_time=settling_time(grid, theta_mean, config.turn_time, config.heading_after,
-                                    defaults.SETTLING_FRACTION * step_size),
-        vnet=net_speed_last_period(grid, columns["x"], columns["y"], x_rate, y_rate, period),
-        peak_integral_torque=float(np.max(np.abs(integral_torque))),
+        heading_final=metrics["heading_final"],
+        settling_time=math.nan if settle is None else settle,
+        vnet=metrics["vnet_final"],
+        peak_integral_torque=metrics["peak_heading_torque"],
         peak_integral_torque_after_turn=float(np.max(np.abs(integral_torque[after]))),
         final_integral_torque=float(integral_torque[-1]),
         **columns)
