@@ -37,11 +37,12 @@ int main(void)
     printf("\n");
     CONTROLLER_PARAMETERS(PRINT_PARAMETER, ~)
 #undef PRINT_PARAMETER
-#define PRINT_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
+#define PRINT_ARRAY(arg, enum_, vr, first, size, count, name, field, start, type, unit, rule, \
+                    description)                                                            \
     {                                                                                         \
         printf("array\t%d\t%d\t%d\t%s\t%s\t%s\t%s\t%s", (int)(enum_), (int)(first),         \
-               CONTROLLER_SCHEDULE_MAX, name, type, unit, #rule, description);               \
-        for (i = 0; i < CONTROLLER_SCHEDULE_MAX; ++i)                                         \
+               (int)(size), name, type, unit, #rule, description);                           \
+        for (i = 0; i < (size_t)(size); ++i)                                                  \
             printf("\t%.17g\t%.17g", (double)(start), p.field[i]);                           \
         printf("\n");                                                                         \
     }

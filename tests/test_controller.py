@@ -203,12 +203,18 @@ def test_c_tables_agree_with_the_model_description():
     rows = re.findall(r"P\(arg, CVR_(\w+), (\d+),", table)
     assert rows and not set(name.lower() for name, _ in rows) & set(c_vr)
     c_vr.update({name.lower(): int(value) for name, value in rows})
-    # The arrays: FMI 3.0's one reference each, FMI 2.0's name[1] .. name[16] from the first.
-    arrays = re.findall(r"A\(arg, CVR_(\w+), (\d+), (\d+), \"(\w+)\"", table)
-    assert len(arrays) == 2
+    # The arrays: FMI 3.0's one reference each, FMI 2.0's name[1] .. name[size] from the first.
+    sizes = {name: int(value) for name, value in
+             re.findall(r"#define (CONTROLLER_\w+_MAX) (\d+)", table)}
+    arrays = re.findall(r"A\(arg, CVR_(\w+), (\d+), (\d+), (CONTROLLER_\w+_MAX), \w+,[\s\\]*"
+                        r"\"(\w+)\"", table)
+    assert [(a[0], a[3]) for a in arrays] == [
+        ("SCHEDULE_TIME", "CONTROLLER_SCHEDULE_MAX"), ("SCHEDULE_HEADING", "CONTROLLER_SCHEDULE_MAX"),
+        ("WAYPOINT_X", "CONTROLLER_WAYPOINT_MAX"), ("WAYPOINT_Y", "CONTROLLER_WAYPOINT_MAX")]
+    assert sizes["CONTROLLER_SCHEDULE_MAX"] == 16 and sizes["CONTROLLER_WAYPOINT_MAX"] == 64
     c_vr2 = {k: v for k, v in c_vr.items() if k != "time"}  # FMI 2.0 has no "time"
-    for enum, vr3, first, name in arrays:
-        c_vr2.update({f"{name}[{i + 1}]": int(first) + i for i in range(16)})
+    for enum, vr3, first, size, name in arrays:
+        c_vr2.update({f"{name}[{i + 1}]": int(first) + i for i in range(sizes[size])})
         c_vr[enum.lower()] = int(vr3)
     assert c_vr2 == VR
     root3 = ElementTree.parse(ROOT / "fmu" / "controller" / "fmi3" / "modelDescription.xml").getroot()

@@ -228,12 +228,13 @@ def test_bad_fmu_states_are_refused():
         kinds = re.findall(r"P\(arg, CVR_\w+, \d+, \"\w+\", \w+, (REAL|INTEGER),",
                            (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text())
         words, doubles = 4 * (3 + kinds.count("INTEGER")), 8 * (4 + kinds.count("REAL"))
-        assert (words, doubles) == (4 * 6, 8 * 19)
+        assert (words, doubles) == (4 * 7, 8 * 21)
         arrays = len(re.findall(r"A\(arg, CVR_\w+,", (ROOT / "fmu" / "controller" /
                                                    "controller_parameters.h").read_text()))
-        assert arrays == 2
-        # counters, sums, x, y and the speed loop, the array parameters (16 doubles each)
-        header = words + doubles + 32 + 32 + 8 * 8 + arrays * 16 * 8
+        assert arrays == 4
+        # counters, sums, x, y and the speed loop, the waypoints' 2 words and 10 doubles, the
+        # array parameters (the schedule's 16 doubles each, the waypoints' 64)
+        header = words + doubles + 32 + 32 + 8 * 8 + 2 * 4 + 10 * 8 + (2 * 16 + 2 * 64) * 8
         bad = bytearray(blob)
         bad[header:header + 8] = struct.pack("d", math.nan)
         expect(host, "fmi2DeSerializeFMUstate a NaN sample time",

@@ -31,21 +31,24 @@ RULES = {
     "LAW": lambda x: x in (0, 1, 2),
     "SEED": lambda x: 0 <= x <= 2**31 - 1,
     "SCHEDULE_COUNT": lambda x: x in range(17),
+    "WAYPOINT_COUNT": lambda x: x in range(65),
 }
 RULE_TEXT = {"FINITE": "finite", "NONNEGATIVE": "finite and >= 0", "POSITIVE": "finite and > 0",
              "FREQUENCY": "finite and >= 1e-6 rad/s", "LIMIT": "> 0 (INF for none)",
              "LAW": "0 (none), 1 (integral) or 2 (PD)", "SEED": "an integer >= 0",
-             "SCHEDULE_COUNT": "an integer 0 .. 16"}
+             "SCHEDULE_COUNT": "an integer 0 .. 16", "WAYPOINT_COUNT": "an integer 0 .. 64"}
 #: The declared min and max of each rule (FMI's min is inclusive; 5e-324 is the smallest
 #: positive double).
 RULE_BOUNDS = {"FINITE": ("", ""), "NONNEGATIVE": ("0", ""), "POSITIVE": ("5e-324", ""),
                "FREQUENCY": ("1e-06", ""),
                "LIMIT": ("5e-324", ""), "LAW": ("0", "2"), "SEED": ("0", "2147483647"),
-               "SCHEDULE_COUNT": ("0", "16")}
+               "SCHEDULE_COUNT": ("0", "16"), "WAYPOINT_COUNT": ("0", "64")}
 #: Checks beyond a parameter's own rule (controller_check_parameters, by hand): the probe
 #: values they refuse although the rule accepts them.
 EXTRA_CHECKS = {("communication_step", 5e-324): "communication_step must be 0 or at least "
                 "1.5e-154 s",
+                **{("waypoint_count", float(n)): "waypoint_count > 0 needs law 2 (PD)"
+                   for n in (1, 2, 3)},   # the default law is 1 (integral)
 }
 
 
@@ -167,7 +170,8 @@ def test_xml_arrays_are_the_table(arrays, xml):
     assert arrays and {a["rule"] for a in arrays} == {"FINITE"}
     for array in arrays:
         n = int(array["length"])
-        assert n == 16 == len(array["start"]) and array["c_default"] == array["start"]
+        expected = {"schedule": 16, "waypoint": 64}[array["name"].split("_")[0]]
+        assert n == expected == len(array["start"]) and array["c_default"] == array["start"]
         if v3:
             elements = [(array["name"], every[array["name"]], int(array["vr"]))]
             assert every[array["name"]]["dimensions"] == [str(n)]
@@ -223,7 +227,7 @@ def test_the_fmu_refuses_what_the_table_refuses(table):
 
     bad = {"FINITE": math.nan, "NONNEGATIVE": -1e-300, "POSITIVE": 0.0, "FREQUENCY": 9.99e-7,
            "LIMIT": 0.0,
-           "LAW": 3, "SEED": -1, "SCHEDULE_COUNT": 17}
+           "LAW": 3, "SEED": -1, "SCHEDULE_COUNT": 17, "WAYPOINT_COUNT": 65}
     for row in table:
         host = make_controller(initialize=False)
         try:
@@ -256,6 +260,8 @@ def test_python_defaults_are_the_c_starts(table, plant_table):
         k: start[k] for k in ["ki", "kp", "kd", "turn_time", "heading_before", "heading_after",
                               "communication_step", "forcing_frequency"]}
     plant = {r["name"]: float(r["start"]) for r in plant_table}
+    assert start["acceptance_radius"] == defaults.ACCEPTANCE_RADIUS
+    assert start["wheel_offset"] == plant["b"]
     assert SleighParameters().fmu_values() == {n: plant[n] for n in FMU_NAMES.values()}
     assert (Tolerances().rel_tol, Tolerances().abs_tol) == (plant["rel_tol"], plant["abs_tol"])
 

@@ -21,8 +21,9 @@ void controller_default_parameters(ControllerParameters *p)
     p->field = (CONTROLLER_CTYPE_##kind)(start);
     CONTROLLER_PARAMETERS(DEFAULT, ~)
 #undef DEFAULT
-#define DEFAULT_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
-    for (i = 0; i < CONTROLLER_SCHEDULE_MAX; ++i) p->field[i] = (start);
+#define DEFAULT_ARRAY(arg, enum_, vr, first, size, count, name, field, start, type, unit, rule, \
+                      description)                                                            \
+    for (i = 0; i < (size); ++i) p->field[i] = (start);
     CONTROLLER_ARRAYS(DEFAULT_ARRAY, ~)
 #undef DEFAULT_ARRAY
 }
@@ -36,17 +37,18 @@ void controller_default_parameters(ControllerParameters *p)
 #define RULE_SEED(x) ((x) >= 0)
 #define RULE_POSITIVE(x) (isfinite((double)(x)) && (double)(x) > 0.0)
 #define RULE_SCHEDULE_COUNT(x) ((x) >= 0 && (x) <= CONTROLLER_SCHEDULE_MAX)
+#define RULE_WAYPOINT_COUNT(x) ((x) >= 0 && (x) <= CONTROLLER_WAYPOINT_MAX)
 
 const char *controller_check_parameters(const ControllerParameters *p)
 {
     const char *problem = controller_check_scalars(p);
     int i;
     if (problem != NULL) return problem;
-#define CHECK_ARRAY(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
-    for (i = 0; i < p->schedule_count; ++i)                                                   \
-        if (!RULE_##rule(p->field[i]))                                                        \
-            return name " must be " CONTROLLER_RULE_TEXT_##rule " (each of the first "        \
-                        "schedule_count)";
+#define CHECK_ARRAY(arg, enum_, vr, first, size, count, name, field, start, type, unit, rule, \
+                    description)                                                            \
+    for (i = 0; i < p->count && i < (size); ++i)                                            \
+        if (!RULE_##rule(p->field[i]))                                                      \
+            return name " must be " CONTROLLER_RULE_TEXT_##rule " (each of the first " #count ")";
     CONTROLLER_ARRAYS(CHECK_ARRAY, ~)
 #undef CHECK_ARRAY
     for (i = 1; i < p->schedule_count; ++i)
@@ -58,6 +60,10 @@ const char *controller_check_parameters(const ControllerParameters *p)
             !isfinite((p->schedule_heading[i] - p->schedule_heading[0]) * controller_period(p)))
             return "a schedule_heading times, or a schedule_time plus, the period 2 pi / "
                    "forcing_frequency overflows";
+    if (p->waypoint_count > 0 && p->law != LAW_PD)
+        return "waypoint_count > 0 needs law 2 (PD): the waypoints are followed by the PD law";
+    if (p->waypoint_count > 0 && p->schedule_count > 0)
+        return "waypoint_count and schedule_count cannot both be > 0 (waypoints or a schedule)";
     return NULL;
 }
 
@@ -231,18 +237,68 @@ static WindowValue advance(Window *w, WindowCursor *c, double period, double t, 
     return out;
 }
 
-void controller_commit(Window *w, SpeedLoop *speed, const ControllerParameters *p, double t,
-                       double theta, double omega, double x, double y)
+/* Commits (t, v, s) as the latest sample of w. */
+static void window_push(Window *w, double period, double t, double v, double s)
 {
-    *speed = speed_loop_after(speed, p, t, x, y);
-    (void)advance(w, &w->cursor, controller_period(p), t, theta, omega);
+    (void)advance(w, &w->cursor, period, t, v, s);
     if (w->n == 0) {
         w->t0 = t;
-        w->v0 = theta;
+        w->v0 = v;
     }
     w->n++;
     /* Keep sample first - 1 (the interval holding the window's start). */
     if (w->cursor.first >= 1 && w->cursor.first - 1 > w->base) w->base = w->cursor.first - 1;
+}
+
+/* The slopes (4)-(5) of x and y: the centre of mass's velocity. */
+static double x_slope(const ControllerParameters *p, double theta, double omega, double u)
+{
+    return u * cos(theta) - omega * p->wheel_offset * sin(theta);
+}
+
+static double y_slope(const ControllerParameters *p, double theta, double omega, double u)
+{
+    return u * sin(theta) + omega * p->wheel_offset * cos(theta);
+}
+
+void controller_commit(Window *w, SpeedLoop *speed, WaypointState *waypoints,
+                       const ControllerParameters *p, double t, double theta, double omega,
+                       double x, double y, double u, const ControllerOutputs *out)
+{
+    const double period = controller_period(p);
+    *speed = speed_loop_after(speed, p, t, x, y);
+    window_push(w, period, t, theta, omega);
+    if (p->waypoint_count > 0) {
+        window_push(&waypoints->x, period, t, x, x_slope(p, theta, omega, u));
+        window_push(&waypoints->y, period, t, y, y_slope(p, theta, omega, u));
+        waypoints->reached = out->waypoints_reached;
+        if (out->waypoints_reached < p->waypoint_count) {
+            waypoints->reference = out->theta_reference;
+            waypoints->has_reference = 1;
+        }
+    }
+}
+
+void waypoint_state_init(WaypointState *s)
+{
+    memset(s, 0, sizeof *s);
+    window_init(&s->x);
+    window_init(&s->y);
+}
+
+void waypoint_state_free(WaypointState *s, ControllerRelease release)
+{
+    window_free(&s->x, release);
+    window_free(&s->y, release);
+    waypoint_state_init(s);
+}
+
+int waypoint_state_reserve(WaypointState *s, const ControllerParameters *p,
+                           ControllerAllocate allocate, ControllerRelease release)
+{
+    if (p->waypoint_count <= 0) return 0;
+    if (window_reserve(&s->x, allocate, release) != 0) return -1;
+    return window_reserve(&s->y, allocate, release);
 }
 
 /* ------------------------------------------------------------- the grid */
@@ -261,7 +317,9 @@ double controller_coming_step(const ControllerParameters *p, double t, double st
     merge = GRID_MERGE_FRACTION * h;
     /* The reference's kinks: each step after the first and one window later (the turn's
      * turn_time with schedule_count 0), in increasing order as the harness merges them. */
-    if (p->schedule_count == 0) {
+    if (p->waypoint_count > 0) {
+        /* the bearing has no kinks known in advance: the multiples alone */
+    } else if (p->schedule_count == 0) {
         breakpoints[n_breakpoints++] = p->turn_time;
         breakpoints[n_breakpoints++] = p->turn_time + period;
     } else {
@@ -422,9 +480,36 @@ static double reference_integral(const ControllerParameters *p, double a, double
     return total;
 }
 
-void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,
-                         double t, double theta, double omega, double x, double y,
-                         double stop_time, ControllerOutputs *out)
+/* theta_r, its rate and the waypoints reached at a sample whose period means are theta_bar
+ * (theta_mean), x_bar, y_bar and the rates x_rate, y_rate (see controller_core.h). */
+static void waypoint_law(const WaypointState *s, const ControllerParameters *p, double theta_mean,
+                         double x_bar, double y_bar, double x_rate, double y_rate,
+                         int *reached, double *theta_r, double *theta_r_rate)
+{
+    const double two_pi = 2.0 * PI;
+    int k = s->reached;
+    while (k < p->waypoint_count && k >= 0 &&
+           hypot(x_bar - p->waypoint_x[k], y_bar - p->waypoint_y[k]) < p->acceptance_radius)
+        ++k;
+    *reached = k;
+    *theta_r_rate = 0.0;
+    if (k >= p->waypoint_count || k < 0) {
+        *theta_r = s->has_reference ? s->reference : theta_mean;
+        return;
+    }
+    {
+        const double dx = p->waypoint_x[k] - x_bar, dy = p->waypoint_y[k] - y_bar;
+        const double angle = atan2(dy, dx);
+        /* the branch nearest theta_bar: round half to even, as Python's round */
+        *theta_r = angle + two_pi * nearbyint((theta_mean - angle) / two_pi);
+        /* d/dt atan2(dy, dx) with d(dx)/dt = -x_bar', d(dy)/dt = -y_bar' */
+        *theta_r_rate = (dx * -y_rate - dy * -x_rate) / (dx * dx + dy * dy);
+    }
+}
+
+void controller_evaluate(Window *w, const SpeedLoop *speed, WaypointState *waypoints,
+                         const ControllerParameters *p, double t, double theta, double omega,
+                         double x, double y, double u, double stop_time, ControllerOutputs *out)
 {
     const SpeedLoop loop = speed_loop_after(speed, p, t, x, y);
     WindowCursor scratch = w->cursor;
@@ -436,12 +521,31 @@ void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerPara
 
     out->theta_mean = window.integral / period;
     out->theta_reference = reference(p, t + middle);
+    out->x_mean = 0.0;
+    out->y_mean = 0.0;
+    out->waypoints_reached = 0;
     if (p->law == LAW_INTEGRAL) {
         double error = window.integral - reference_integral(p, start, t);
         ti = -p->ki * error;
         ti_rate = -p->ki * ((theta - reference(p, t + middle))
                             - (window.v_start - reference(p, start + middle)));
         ti_accel = -p->ki * (omega - window.s_start);
+    } else if (p->law == LAW_PD && p->waypoint_count > 0) {
+        WindowCursor sx = waypoints->x.cursor, sy = waypoints->y.cursor;
+        WindowValue wx = advance(&waypoints->x, &sx, period, t, x, x_slope(p, theta, omega, u));
+        WindowValue wy = advance(&waypoints->y, &sy, period, t, y, y_slope(p, theta, omega, u));
+        double omega_bar = (theta - window.v_start) / period;
+        double omega_bar_rate = (omega - window.s_start) / period, theta_r_rate;
+        out->x_mean = wx.integral / period;
+        out->y_mean = wy.integral / period;
+        waypoint_law(waypoints, p, out->theta_mean, out->x_mean, out->y_mean,
+                     (x - wx.v_start) / period, (y - wy.v_start) / period,
+                     &out->waypoints_reached, &out->theta_reference, &theta_r_rate);
+        if (out->waypoints_reached < p->waypoint_count) {
+            ti = -p->kp * (out->theta_mean - out->theta_reference) - p->kd * omega_bar;
+            ti_rate = -p->kp * (omega_bar - theta_r_rate) - p->kd * omega_bar_rate;
+            ti_accel = -p->kp * omega_bar_rate;
+        }
     } else if (p->law == LAW_PD) {
         double omega_bar = (theta - window.v_start) / period;
         double omega_bar_rate = (omega - window.s_start) / period;

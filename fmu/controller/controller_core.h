@@ -51,9 +51,9 @@ typedef enum { LAW_NONE = 0, LAW_INTEGRAL = 1, LAW_PD = 2 } ControllerLaw;
 #define CONTROLLER_PARAMETER_FIELD(arg, enum_, vr, name, field, kind, start, type, unit, min, \
                                    max, rule, description)                                  \
     CONTROLLER_CTYPE_##kind field;
-#define CONTROLLER_ARRAY_FIELD(arg, enum_, vr, first, name, field, start, type, unit, rule, \
-                               description)                                            \
-    double field[CONTROLLER_SCHEDULE_MAX];
+#define CONTROLLER_ARRAY_FIELD(arg, enum_, vr, first, size, count, name, field, start, type, \
+                               unit, rule, description)                                   \
+    double field[size];
 typedef struct {
     CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_FIELD, ~)
     CONTROLLER_ARRAYS(CONTROLLER_ARRAY_FIELD, ~)
@@ -90,12 +90,29 @@ typedef struct {
     double t0, x0, y0;      /* the sample at the last boundary */
 } SpeedLoop;
 
+/* Waypoint following (docs/scenarios.md [heading] waypoints; law 2 with waypoint_count > 0):
+ * with the period means x_bar, y_bar, theta_bar (windows of x and y like theta's, their slopes
+ * (4)-(5): x' = u cos theta - omega b sin theta, y' = u sin theta + omega b cos theta), at each
+ * communication point every waypoint with |(x_bar, y_bar) - waypoint| < acceptance_radius is
+ * reached in turn; the next one's bearing atan2(y_w - y_bar, x_w - x_bar), unwrapped to the
+ * branch nearest theta_bar (the nearest multiple of 2 pi rounded half to even), is theta_r of
+ * the PD law, with its rate d theta_r/dt from x_bar' = (x(t) - x(t - T))/T, y_bar' likewise.
+ * After the last, T_I = 0 and theta_r keeps its last value (theta_bar if there never was one). */
+typedef struct {
+    Window x, y;            /* the windows of x and y (only with waypoint_count > 0) */
+    int reached;            /* waypoints reached so far, 0 .. waypoint_count */
+    int has_reference;      /* 1 once a bearing was computed */
+    double reference;       /* the last bearing theta_r [rad] */
+} WaypointState;
+
 typedef struct {
     double tau, tau_rate, tau_accel;
     double heading_torque, theta_mean, theta_reference;
     double feedforward_torque;
     double noise_torque;
     double amplitude;       /* the feedforward amplitude A in force */
+    double x_mean, y_mean;  /* the period means of x and y (0 without waypoints) */
+    int waypoints_reached;
 } ControllerOutputs;
 
 typedef void *(*ControllerAllocate)(size_t n, size_t size);
@@ -124,12 +141,21 @@ int window_reserve(Window *w, ControllerAllocate allocate, ControllerRelease rel
  * omega) as the latest (t after the last committed time); stop_time < 0:
  * none.  Changes nothing but the scratch slot of the sample (reserve
  * first). */
-void controller_evaluate(Window *w, const SpeedLoop *speed, const ControllerParameters *p,
-                         double t, double theta, double omega, double x, double y,
-                         double stop_time, ControllerOutputs *out);
-/* Commits (t, theta, omega, x, y) as the latest sample (reserve first). */
-void controller_commit(Window *w, SpeedLoop *speed, const ControllerParameters *p, double t,
-                       double theta, double omega, double x, double y);
+void controller_evaluate(Window *w, const SpeedLoop *speed, WaypointState *waypoints,
+                         const ControllerParameters *p, double t, double theta, double omega,
+                         double x, double y, double u, double stop_time, ControllerOutputs *out);
+/* Commits (t, theta, omega, x, y, u) as the latest sample (reserve first); out: what
+ * controller_evaluate gave for it (the waypoints reached and theta_r are kept). */
+void controller_commit(Window *w, SpeedLoop *speed, WaypointState *waypoints,
+                       const ControllerParameters *p, double t, double theta, double omega,
+                       double x, double y, double u, const ControllerOutputs *out);
+
+/* The waypoint state before the first sample, and its windows' release. */
+void waypoint_state_init(WaypointState *s);
+void waypoint_state_free(WaypointState *s, ControllerRelease release);
+/* Room for the coming sample in the windows of x and y (nothing without waypoints): 0 or -1. */
+int waypoint_state_reserve(WaypointState *s, const ControllerParameters *p,
+                           ControllerAllocate allocate, ControllerRelease release);
 
 /* The speed loop before the first sample. */
 void speed_loop_init(SpeedLoop *s);

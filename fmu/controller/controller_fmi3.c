@@ -56,18 +56,18 @@ static const SleighHostDialect DIALECT = {
 /* ------------------------------------------------------------ get and set */
 
 /* The element value references (FMI 2.0's) FMI 3.0 value reference vr stands for, into
- * out (room for CONTROLLER_SCHEDULE_MAX): an array's elements, else vr itself; their
+ * out (room for CONTROLLER_ARRAY_MAX): an array's elements, else vr itself; their
  * number, 0 for an element's own reference (not an FMI 3.0 variable). */
 static size_t elements_of(fmi3ValueReference vr, unsigned out[])
 {
     size_t k;
-#define EXPAND(arg, enum_, vr_, first, name, field, start, type, unit, rule, description) \
+#define EXPAND(arg, enum_, vr_, first, size, count, name, field, start, type, unit, rule,  \
+               description)                                                             \
     if (vr == (fmi3ValueReference)(vr_)) {                                               \
-        for (k = 0; k < CONTROLLER_SCHEDULE_MAX; ++k) out[k] = (unsigned)(first) + (unsigned)k; \
-        return CONTROLLER_SCHEDULE_MAX;                                                   \
+        for (k = 0; k < (size); ++k) out[k] = (unsigned)(first) + (unsigned)k;          \
+        return (size);                                                                    \
     }                                                                                     \
-    if (vr >= (fmi3ValueReference)(first) &&                                              \
-        vr < (fmi3ValueReference)(first) + CONTROLLER_SCHEDULE_MAX)                       \
+    if (vr >= (fmi3ValueReference)(first) && vr < (fmi3ValueReference)(first) + (size))   \
         return 0;
     CONTROLLER_ARRAYS(EXPAND, ~)
 #undef EXPAND
@@ -76,13 +76,13 @@ static size_t elements_of(fmi3ValueReference vr, unsigned out[])
 }
 
 /* Float64 get and set with arrays: every value reference checked and nValues the number of
- * values they hold (an array's CONTROLLER_SCHEDULE_MAX) before anything is read or set; a set
+ * values they hold (an array's size) before anything is read or set; a set
  * that fails part-way leaves the instance as it was. */
 static SleighStatus float64_access(SleighHost *h, const char *function, const fmi3ValueReference vr[],
                                    size_t nvr, double out[], const double in[], size_t nValues)
 {
     CtrlInstance *const c = (CtrlInstance *)h;
-    unsigned elements[CONTROLLER_SCHEDULE_MAX];
+    unsigned elements[CONTROLLER_ARRAY_MAX];
     size_t i, total = 0, n;
     CtrlData before;
     const int set = in != NULL;

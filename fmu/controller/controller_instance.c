@@ -7,7 +7,7 @@
 #include "controller_variables.h"
 
 #define CTRL(h) ((CtrlInstance *)(h))
-#define STATE_VERSION 3u /* 2: the checksum at the end; 3: noise, speed loop, x and y */
+#define STATE_VERSION 4u /* 2: the checksum at the end; 3: noise, speed loop, x and y; 4: waypoints */
 
 /* ------------------------------------------------------------- the data */
 
@@ -15,12 +15,14 @@ static void clear_run(SleighHost *h)
 {
     CtrlInstance *const c = CTRL(h);
     window_free(&c->d.window, h->release);
+    waypoint_state_free(&c->d.waypoints, h->release);
     c->d.time = 0.0;
     c->d.stop_time = -1.0;
     c->d.theta = 0.0;
     c->d.omega = 0.0;
     c->d.x = 0.0;
     c->d.y = 0.0;
+    c->d.u = 0.0;
     speed_loop_init(&c->d.speed);
     c->outputs_valid = 0;
 }
@@ -30,6 +32,7 @@ static void ctrl_init(SleighHost *h)
     CtrlInstance *const c = CTRL(h);
     h->phase = &c->d.phase;
     window_init(&c->d.window);
+    waypoint_state_init(&c->d.waypoints);
 }
 
 static void ctrl_reset(SleighHost *h)
@@ -40,16 +43,25 @@ static void ctrl_reset(SleighHost *h)
     c->d.phase = PHASE_INSTANTIATED;
 }
 
-static void ctrl_release(SleighHost *h) { window_free(&CTRL(h)->d.window, h->release); }
+static void ctrl_release(SleighHost *h)
+{
+    window_free(&CTRL(h)->d.window, h->release);
+    waypoint_state_free(&CTRL(h)->d.waypoints, h->release);
+}
 
-/* Copies the stored samples of src into dst (its own exact-size arrays). */
-static int copy_window(Window *dst, const Window *src, ControllerAllocate allocate,
-                       ControllerRelease release)
+/* A copy of src with exact-size arrays of its own in *out (an empty window without arrays
+ * stays without): 0, or -1 if out of memory (nothing allocated). */
+static int duplicate_window(Window *out, const Window *src, ControllerAllocate allocate,
+                            ControllerRelease release)
 {
     uint64_t k;
     Window fresh = *src; /* counters and sums; arrays of its own, room for base .. n */
     fresh.capacity = 0;
     fresh.t = fresh.v = fresh.s = fresh.w = NULL;
+    if (src->capacity == 0) {
+        *out = fresh;
+        return 0;
+    }
     if (window_reserve(&fresh, allocate, release) != 0) return -1;
     for (k = src->base; k < src->n; ++k) {
         uint64_t from = k & (src->capacity - 1u), to = k & (fresh.capacity - 1u);
@@ -58,19 +70,31 @@ static int copy_window(Window *dst, const Window *src, ControllerAllocate alloca
         fresh.s[to] = src->s[from];
         fresh.w[to] = src->w[from];
     }
-    window_free(dst, release);
-    *dst = fresh;
+    *out = fresh;
     return 0;
 }
 
-/* A copy of from's data into to, the window's arrays of its own. */
+/* A copy of from's data into to, the windows' arrays of its own; on failure to is as it was. */
 static int copy_data(CtrlData *to, const CtrlData *from, ControllerAllocate allocate,
                      ControllerRelease release)
 {
-    Window window = to->window;
-    if (copy_window(&window, &from->window, allocate, release) != 0) return -1;
+    Window window, wx, wy;
+    if (duplicate_window(&window, &from->window, allocate, release) != 0) return -1;
+    if (duplicate_window(&wx, &from->waypoints.x, allocate, release) != 0) {
+        window_free(&window, release);
+        return -1;
+    }
+    if (duplicate_window(&wy, &from->waypoints.y, allocate, release) != 0) {
+        window_free(&window, release);
+        window_free(&wx, release);
+        return -1;
+    }
+    window_free(&to->window, release);
+    waypoint_state_free(&to->waypoints, release);
     *to = *from;
     to->window = window;
+    to->waypoints.x = wx;
+    to->waypoints.y = wy;
     return 0;
 }
 
@@ -91,6 +115,7 @@ static int ctrl_restore(SleighHost *h, const void *payload)
 static void ctrl_drop(SleighHost *h, void *payload)
 {
     window_free(&((CtrlData *)payload)->window, h->release);
+    waypoint_state_free(&((CtrlData *)payload)->waypoints, h->release);
 }
 
 /* The serialised layout: 3 + N_INTEGER_PARAMETERS words (magic, version,
@@ -99,8 +124,11 @@ static void ctrl_drop(SleighHost *h, void *payload)
  * order of the table (controller_parameters.h), 4 counters
  * (base, n, first, since_anchor), 4 doubles (t0, v0, sum, compensation),
  * 8 doubles (the inputs x, y; the speed loop: started 0 or 1, amplitude, next
- * boundary, t0, x0, y0), the array parameters (CONTROLLER_SCHEDULE_MAX doubles each, in
- * the table's order), then per stored sample t, v, s, w, host byte order; last, the checksum
+ * boundary, t0, x0, y0), 2 words (waypoints reached, has_reference) and 2 + 8 doubles (the
+ * input u, the last bearing; t0, v0, sum, compensation of the windows of x, then y), the array
+ * parameters (each whole, in the table's order), then per stored sample t, v, s, w (and with
+ * waypoint_count > 0 v, s, w of x and of y: their windows share theta's times and counters),
+ * host byte order; last, the checksum
  * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
  * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
  * initialization, 4 step, 8 terminated. */
@@ -108,31 +136,38 @@ static void ctrl_drop(SleighHost *h, void *payload)
 #define N_INTEGER_PARAMETERS CONTROLLER_N_PARAMETERS_INTEGER
 #define N_WORDS (3 + N_INTEGER_PARAMETERS)
 #define N_SPEED 8
-#define ARRAY_ONE(arg, enum_, vr, first, name, field, start, type, unit, rule, description) +1
-#define N_ARRAYS (0 CONTROLLER_ARRAYS(ARRAY_ONE, ~))
-#define N_ARRAY_VALUES (N_ARRAYS * CONTROLLER_SCHEDULE_MAX)
+#define N_WAYPOINT_WORDS 2
+#define N_WAYPOINT_REALS 10
+#define ARRAY_SIZE(arg, enum_, vr, first, size, count, name, field, start, type, unit, rule, \
+                   description)                                                            \
+    +(size)
+#define N_ARRAY_VALUES (0 CONTROLLER_ARRAYS(ARRAY_SIZE, ~))
 #define HEADER_SIZE                                                                      \
-    (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8 + N_SPEED * 8 + N_ARRAY_VALUES * 8)
+    (N_WORDS * 4 + (4 + N_REAL_PARAMETERS) * 8 + 4 * 8 + 4 * 8 + N_SPEED * 8 +            \
+     N_WAYPOINT_WORDS * 4 + N_WAYPOINT_REALS * 8 + N_ARRAY_VALUES * 8)
 
 /* The array parameters' values in the serialised order, to or from out. */
 static void arrays_out(const ControllerParameters *p, double *out)
 {
-    int i = 0;
-#define ARRAY_OUT(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
-    memcpy(out + CONTROLLER_SCHEDULE_MAX * i++, p->field, sizeof p->field);
+#define ARRAY_OUT(arg, enum_, vr, first, size, count, name, field, start, type, unit, rule, \
+                  description)                                                            \
+    memcpy(out, p->field, sizeof p->field);                                               \
+    out += (size);
     CONTROLLER_ARRAYS(ARRAY_OUT, ~)
 #undef ARRAY_OUT
 }
 
 static void arrays_in(ControllerParameters *p, const double *in)
 {
-    int i = 0;
-#define ARRAY_IN(arg, enum_, vr, first, name, field, start, type, unit, rule, description) \
-    memcpy(p->field, in + CONTROLLER_SCHEDULE_MAX * i++, sizeof p->field);
+#define ARRAY_IN(arg, enum_, vr, first, size, count, name, field, start, type, unit, rule, \
+                 description)                                                            \
+    memcpy(p->field, in, sizeof p->field);                                               \
+    in += (size);
     CONTROLLER_ARRAYS(ARRAY_IN, ~)
 #undef ARRAY_IN
 }
-#define SAMPLE_SIZE (4 * 8)
+/* The bytes of one stored sample: t, v, s, w of theta, and v, s, w of x and y with waypoints. */
+#define SAMPLE_SIZE_OF(params) ((params).waypoint_count > 0 ? 10 * 8 : 4 * 8)
 #define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
 
@@ -149,9 +184,10 @@ static double *real_parameter(ControllerParameters *p, unsigned vr)
     default: break;
     }
 #undef REAL_CASE
-    /* An element of an array (FMI 2.0's name[i], i = 1 .. CONTROLLER_SCHEDULE_MAX). */
-#define ELEMENT(arg, enum_, vr_, first, name, field, start, type, unit, rule, description) \
-    if (vr >= (unsigned)(first) && vr < (unsigned)(first) + CONTROLLER_SCHEDULE_MAX)       \
+    /* An element of an array (FMI 2.0's name[i], i = 1 .. size). */
+#define ELEMENT(arg, enum_, vr_, first, size, count, name, field, start, type, unit, rule,  \
+                description)                                                             \
+    if (vr >= (unsigned)(first) && vr < (unsigned)(first) + (unsigned)(size))              \
         return &p->field[vr - (unsigned)(first)];
     CONTROLLER_ARRAYS(ELEMENT, ~)
 #undef ELEMENT
@@ -216,7 +252,8 @@ static size_t ctrl_serial_size(const SleighHost *h, const void *payload)
 {
     const CtrlData *s = (const CtrlData *)payload;
     (void)h;
-    return HEADER_SIZE + (size_t)(s->window.n - s->window.base) * SAMPLE_SIZE + CHECKSUM_SIZE;
+    return HEADER_SIZE + (size_t)(s->window.n - s->window.base) * SAMPLE_SIZE_OF(s->params) +
+           CHECKSUM_SIZE;
 }
 
 static unsigned char *put(unsigned char *p, const void *x, size_t n)
@@ -251,9 +288,12 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     const CtrlData *s = (const CtrlData *)payload;
     const size_t needed = ctrl_serial_size(h, payload);
     unsigned char *const start = out;
-    uint32_t words[N_WORDS];
+    uint32_t words[N_WORDS], waypoint_words[N_WAYPOINT_WORDS];
     uint64_t counters[4], k;
     double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
+    double waypoint_reals[N_WAYPOINT_REALS];
+    const Window *wx = &s->waypoints.x, *wy = &s->waypoints.y;
+    const int with_waypoints = s->params.waypoint_count > 0;
     ControllerParameters params;
     int i;
     (void)interface;
@@ -292,16 +332,39 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     out = put(out, counters, sizeof counters);
     out = put(out, sums, sizeof sums);
     out = put(out, speed, sizeof speed);
+    waypoint_words[0] = (uint32_t)(int32_t)s->waypoints.reached;
+    waypoint_words[1] = s->waypoints.has_reference ? 1u : 0u;
+    waypoint_reals[0] = s->u;
+    waypoint_reals[1] = s->waypoints.reference;
+    waypoint_reals[2] = wx->t0;
+    waypoint_reals[3] = wx->v0;
+    waypoint_reals[4] = wx->cursor.sum;
+    waypoint_reals[5] = wx->cursor.compensation;
+    waypoint_reals[6] = wy->t0;
+    waypoint_reals[7] = wy->v0;
+    waypoint_reals[8] = wy->cursor.sum;
+    waypoint_reals[9] = wy->cursor.compensation;
+    out = put(out, waypoint_words, sizeof waypoint_words);
+    out = put(out, waypoint_reals, sizeof waypoint_reals);
     arrays_out(&params, arrays);
     out = put(out, arrays, sizeof arrays);
     for (k = s->window.base; k < s->window.n; ++k) {
         uint64_t j = k & (s->window.capacity - 1u);
-        double sample[4];
+        double sample[10];
         sample[0] = s->window.t[j];
         sample[1] = s->window.v[j];
         sample[2] = s->window.s[j];
         sample[3] = s->window.w[j];
-        out = put(out, sample, sizeof sample);
+        if (with_waypoints) {
+            uint64_t jx = k & (wx->capacity - 1u), jy = k & (wy->capacity - 1u);
+            sample[4] = wx->v[jx];
+            sample[5] = wx->s[jx];
+            sample[6] = wx->w[jx];
+            sample[7] = wy->v[jy];
+            sample[8] = wy->s[jy];
+            sample[9] = wy->w[jy];
+        }
+        out = put(out, sample, with_waypoints ? 10 * 8 : 4 * 8);
     }
     put_checksum(out, sleigh_checksum(start, needed - CHECKSUM_SIZE));
     return SLEIGH_OK;
@@ -311,13 +374,16 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
                                 size_t size, void *payload)
 {
     CtrlData *s = (CtrlData *)payload;
-    uint32_t words[N_WORDS];
+    uint32_t words[N_WORDS], waypoint_words[N_WAYPOINT_WORDS];
     uint64_t counters[4], stored, k;
     double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
+    double waypoint_reals[N_WAYPOINT_REALS];
     double previous = -HUGE_VAL;
     const unsigned char *p = in, *samples;
     const char *problem;
-    int i;
+    ControllerParameters params;
+    size_t sample_size;
+    int i, with_waypoints;
     if (size < HEADER_SIZE + CHECKSUM_SIZE)
         return sleigh_host_error(h, function, "%zu bytes are too few for a state (at least %d)",
                                  size, HEADER_SIZE + CHECKSUM_SIZE);
@@ -326,6 +392,8 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     p = take(p, counters, sizeof counters);
     p = take(p, sums, sizeof sums);
     p = take(p, speed, sizeof speed);
+    p = take(p, waypoint_words, sizeof waypoint_words);
+    p = take(p, waypoint_reals, sizeof waypoint_reals);
     p = take(p, arrays, sizeof arrays);
     samples = p;
     if (words[0] != h->dialect->state_magic)
@@ -339,14 +407,26 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     if (phase_of_code(words[2]) == 0)
         return sleigh_host_error(h, function, "bad phase %u in the serialized state",
                                  (unsigned)words[2]);
+    for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
+        *integer_parameter(&params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
+    for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
+    arrays_in(&params, arrays);
+    problem = controller_check_parameters(&params);
+    if (problem != NULL) return sleigh_host_error(h, function, "serialized state: %s", problem);
+    with_waypoints = params.waypoint_count > 0;
+    sample_size = SAMPLE_SIZE_OF(params);
     {
-        ControllerParameters params;
-        for (i = 0; i < N_INTEGER_PARAMETERS; ++i)
-            *integer_parameter(&params, INTEGER_PARAMETER_VRS[i]) = (int)(int32_t)words[3 + i];
-        for (i = 0; i < N_REAL_PARAMETERS; ++i) *real_parameter(&params, REAL_PARAMETER_VRS[i]) = reals[4 + i];
-        arrays_in(&params, arrays);
-        problem = controller_check_parameters(&params);
-        if (problem != NULL) return sleigh_host_error(h, function, "serialized state: %s", problem);
+        const int32_t reached = (int32_t)waypoint_words[0];
+        if (reached < 0 || reached > params.waypoint_count)
+            return sleigh_host_error(h, function, "serialized state: %d waypoints reached of "
+                                     "waypoint_count = %d", (int)reached, params.waypoint_count);
+        if (waypoint_words[1] > 1u)
+            return sleigh_host_error(h, function, "serialized state: the waypoints' has_reference "
+                                     "flag is %u, not 0 or 1", (unsigned)waypoint_words[1]);
+        for (i = 0; i < N_WAYPOINT_REALS; ++i)
+            if (!isfinite(waypoint_reals[i]))
+                return sleigh_host_error(h, function, "serialized state: a non-finite input u or "
+                                         "waypoint value");
     }
     for (i = 0; i < 4; ++i)
         if (!isfinite(reals[i]) || !isfinite(sums[i]))
@@ -362,14 +442,15 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
         counters[0] != (counters[2] > 0 ? counters[2] - 1 : 0))
         return sleigh_host_error(h, function, "serialized state: inconsistent sample counters");
     stored = counters[1] - counters[0];
-    if (stored > (size - HEADER_SIZE) / SAMPLE_SIZE || size != HEADER_SIZE + stored * SAMPLE_SIZE)
+    if (stored > (size - HEADER_SIZE) / sample_size || size != HEADER_SIZE + stored * sample_size)
         return sleigh_host_error(h, function, "%zu bytes do not hold the %llu samples the state names",
                                  size, (unsigned long long)stored);
     for (k = 0; k < stored; ++k) {
-        double sample[4];
-        take(samples + k * SAMPLE_SIZE, sample, sizeof sample);
-        if (!isfinite(sample[0]) || !isfinite(sample[1]) || !isfinite(sample[2]) || !isfinite(sample[3]) ||
-            !(sample[0] > previous))
+        double sample[10];
+        int finite = 1, j;
+        take(samples + k * sample_size, sample, sample_size);
+        for (j = 0; j < (int)(sample_size / 8); ++j) finite = finite && isfinite(sample[j]);
+        if (!finite || !(sample[0] > previous))
             return sleigh_host_error(h, function, "serialized state: sample %llu is not finite or not later",
                                      (unsigned long long)(counters[0] + k));
         previous = sample[0];
@@ -377,27 +458,64 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     if (stored > 0 && !(reals[0] > previous))
         return sleigh_host_error(h, function, "serialized state: the time is not after the last sample");
     window_init(&s->window);
+    waypoint_state_init(&s->waypoints);
     s->window.base = counters[0];
     s->window.n = counters[1];
-    if (window_reserve(&s->window, h->allocate, h->release) != 0) {
+    s->window.cursor.first = counters[2];
+    s->window.cursor.since_anchor = counters[3];
+    /* The windows of x and y: theta's times and counters (they are committed together). */
+    s->waypoints.x = s->window;
+    s->waypoints.y = s->window;
+    if (window_reserve(&s->window, h->allocate, h->release) != 0 ||
+        (with_waypoints && (window_reserve(&s->waypoints.x, h->allocate, h->release) != 0 ||
+                            window_reserve(&s->waypoints.y, h->allocate, h->release) != 0))) {
         window_free(&s->window, h->release);
+        waypoint_state_free(&s->waypoints, h->release);
         return sleigh_host_error(h, function, "out of memory");
     }
+    if (!with_waypoints) {
+        window_init(&s->waypoints.x);
+        window_init(&s->waypoints.y);
+    }
     for (k = 0; k < stored; ++k) {
-        double sample[4];
+        double sample[10];
         uint64_t j = (counters[0] + k) & (s->window.capacity - 1u);
-        take(samples + k * SAMPLE_SIZE, sample, sizeof sample);
+        take(samples + k * sample_size, sample, sample_size);
         s->window.t[j] = sample[0];
         s->window.v[j] = sample[1];
         s->window.s[j] = sample[2];
         s->window.w[j] = sample[3];
+        if (with_waypoints) {
+            Window *wx = &s->waypoints.x, *wy = &s->waypoints.y;
+            uint64_t jx = (counters[0] + k) & (wx->capacity - 1u), jy = (counters[0] + k) & (wy->capacity - 1u);
+            wx->t[jx] = sample[0];
+            wx->v[jx] = sample[4];
+            wx->s[jx] = sample[5];
+            wx->w[jx] = sample[6];
+            wy->t[jy] = sample[0];
+            wy->v[jy] = sample[7];
+            wy->s[jy] = sample[8];
+            wy->w[jy] = sample[9];
+        }
     }
-    s->window.cursor.first = counters[2];
-    s->window.cursor.since_anchor = counters[3];
     s->window.t0 = sums[0];
     s->window.v0 = sums[1];
     s->window.cursor.sum = sums[2];
     s->window.cursor.compensation = sums[3];
+    if (with_waypoints) {
+        s->waypoints.x.t0 = waypoint_reals[2];
+        s->waypoints.x.v0 = waypoint_reals[3];
+        s->waypoints.x.cursor.sum = waypoint_reals[4];
+        s->waypoints.x.cursor.compensation = waypoint_reals[5];
+        s->waypoints.y.t0 = waypoint_reals[6];
+        s->waypoints.y.v0 = waypoint_reals[7];
+        s->waypoints.y.cursor.sum = waypoint_reals[8];
+        s->waypoints.y.cursor.compensation = waypoint_reals[9];
+    }
+    s->waypoints.reached = (int)(int32_t)waypoint_words[0];
+    s->waypoints.has_reference = waypoint_words[1] == 1u;
+    s->waypoints.reference = waypoint_reals[1];
+    s->u = waypoint_reals[0];
     s->phase = phase_of_code(words[2]);
     s->time = reals[0];
     s->stop_time = reals[1];
@@ -459,11 +577,12 @@ SleighStatus ctrl_terminate(SleighHost *h)
 static SleighStatus update_outputs(CtrlInstance *c, const char *function)
 {
     if (c->outputs_valid) return SLEIGH_OK;
-    if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0)
+    if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0 ||
+        waypoint_state_reserve(&c->d.waypoints, &c->d.params, c->host.allocate, c->host.release) != 0)
         return sleigh_host_error(&c->host, function, "out of memory (sample window of %llu samples)",
                                  (unsigned long long)window_stored(&c->d.window));
-    controller_evaluate(&c->d.window, &c->d.speed, &c->d.params, c->d.time, c->d.theta, c->d.omega,
-                        c->d.x, c->d.y, c->d.stop_time, &c->outputs);
+    controller_evaluate(&c->d.window, &c->d.speed, &c->d.waypoints, &c->d.params, c->d.time,
+                        c->d.theta, c->d.omega, c->d.x, c->d.y, c->d.u, c->d.stop_time, &c->outputs);
     c->outputs_valid = 1;
     return SLEIGH_OK;
 }
@@ -479,6 +598,8 @@ static const char *non_finite_output(const ControllerOutputs *o, int derivatives
     if (!isfinite(o->feedforward_torque)) return "feedforward_torque";
     if (!isfinite(o->noise_torque)) return "noise_torque";
     if (!isfinite(o->amplitude)) return "amplitude";
+    if (!isfinite(o->x_mean)) return "x_mean";
+    if (!isfinite(o->y_mean)) return "y_mean";
     if (derivatives && !isfinite(o->tau_rate)) return "the first derivative of tau";
     if (derivatives && !isfinite(o->tau_accel)) return "the second derivative of tau";
     return NULL;
@@ -500,12 +621,13 @@ static SleighStatus discard_non_finite(CtrlInstance *c, const char *function, co
 
 static int is_output(unsigned vr)
 {
-    return (vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE) || vr == CVR_AMPLITUDE;
+    return (vr >= CVR_TAU && vr <= CVR_NOISE_TORQUE) || vr == CVR_AMPLITUDE || vr == CVR_X_MEAN ||
+           vr == CVR_Y_MEAN;
 }
 
 static int is_input(unsigned vr)
 {
-    return vr == CVR_THETA || vr == CVR_OMEGA || vr == CVR_X || vr == CVR_Y;
+    return vr == CVR_THETA || vr == CVR_OMEGA || vr == CVR_X || vr == CVR_Y || vr == CVR_U;
 }
 
 static const char *input_name(unsigned vr)
@@ -514,6 +636,7 @@ static const char *input_name(unsigned vr)
     case CVR_THETA: return "theta";
     case CVR_OMEGA: return "omega";
     case CVR_X: return "x";
+    case CVR_U: return "u";
     default: return "y";
     }
 }
@@ -545,7 +668,10 @@ SleighStatus ctrl_get_real(SleighHost *h, const char *function, const unsigned v
         case CVR_OMEGA: value[i] = c->d.omega; break;
         case CVR_X: value[i] = c->d.x; break;
         case CVR_Y: value[i] = c->d.y; break;
+        case CVR_U: value[i] = c->d.u; break;
         case CVR_AMPLITUDE: value[i] = o->amplitude; break;
+        case CVR_X_MEAN: value[i] = o->x_mean; break;
+        case CVR_Y_MEAN: value[i] = o->y_mean; break;
         case CVR_TAU: value[i] = o->tau; break;
         case CVR_THETA_MEAN: value[i] = o->theta_mean; break;
         case CVR_HEADING_TORQUE: value[i] = o->heading_torque; break;
@@ -565,7 +691,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
     CtrlInstance *const c = CTRL(h);
     size_t i;
     ControllerParameters next = c->d.params;
-    double inputs[4];
+    double inputs[5];
     const char *problem;
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
@@ -596,12 +722,14 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
     inputs[1] = c->d.omega;
     inputs[2] = c->d.x;
     inputs[3] = c->d.y;
+    inputs[4] = c->d.u;
     for (i = 0; i < nvr; ++i) {
         switch (vr[i]) {
         case CVR_THETA: inputs[0] = value[i]; break;
         case CVR_OMEGA: inputs[1] = value[i]; break;
         case CVR_X: inputs[2] = value[i]; break;
         case CVR_Y: inputs[3] = value[i]; break;
+        case CVR_U: inputs[4] = value[i]; break;
         default: break;
         }
     }
@@ -610,6 +738,7 @@ SleighStatus ctrl_set_real(SleighHost *h, const char *function, const unsigned v
     c->d.omega = inputs[1];
     c->d.x = inputs[2];
     c->d.y = inputs[3];
+    c->d.u = inputs[4];
     c->outputs_valid = 0;
     return SLEIGH_OK;
 }
@@ -622,10 +751,21 @@ SleighStatus ctrl_get_integer(SleighHost *h, const char *function, const unsigne
     if (nvr > 0 && (vr == NULL || value == NULL))
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
     ControllerParameters scratch = c->d.params;
-    for (i = 0; i < nvr; ++i)
-        if (integer_parameter(&scratch, vr[i]) == NULL)
+    int need_outputs = 0;
+    for (i = 0; i < nvr; ++i) {
+        if (vr[i] == CVR_WAYPOINTS_REACHED) {
+            if (c->d.phase == PHASE_INSTANTIATED)
+                return sleigh_host_error(h, function, "waypoints_reached (an output) is known from "
+                                         "initialization mode on");
+            need_outputs = 1;
+        } else if (integer_parameter(&scratch, vr[i]) == NULL) {
             return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
-    for (i = 0; i < nvr; ++i) value[i] = (int32_t)*integer_parameter(&scratch, vr[i]);
+        }
+    }
+    if (need_outputs && update_outputs(c, function) != SLEIGH_OK) return SLEIGH_ERROR;
+    for (i = 0; i < nvr; ++i)
+        value[i] = vr[i] == CVR_WAYPOINTS_REACHED ? (int32_t)c->outputs.waypoints_reached
+                                                  : (int32_t)*integer_parameter(&scratch, vr[i]);
     return SLEIGH_OK;
 }
 
@@ -640,6 +780,9 @@ SleighStatus ctrl_set_integer(SleighHost *h, const char *function, const unsigne
         return sleigh_host_error(h, function, "vr or value is NULL with nvr = %zu", nvr);
     for (i = 0; i < nvr; ++i) {
         int *target = integer_parameter(&next, vr[i]);
+        if (vr[i] == CVR_WAYPOINTS_REACHED)
+            return sleigh_host_error(h, function, "waypoints_reached (value reference %u) is an output "
+                                     "(not settable)", vr[i]);
         if (target == NULL)
             return sleigh_host_error(h, function, "no Integer variable has value reference %u", vr[i]);
         if (c->d.phase != PHASE_INSTANTIATED && c->d.phase != PHASE_INITIALIZATION)
@@ -691,6 +834,7 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     const char *bad;
     Window before;
     SpeedLoop speed_before;
+    WaypointState waypoints_before;
     if (last_successful_time != NULL) *last_successful_time = c->d.time;
     if (!isfinite(t) || fabs(t - c->d.time) > tolerance)
         return sleigh_host_error(h, function, "currentCommunicationPoint %.17g is not the instance's time %.17g",
@@ -699,7 +843,8 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
         return sleigh_host_error(h, function, "communicationStepSize must be finite and > 0, got %g", step);
     if (!isfinite(c->d.time + step) || !(c->d.time + step > c->d.time))
         return sleigh_host_error(h, function, "t + h = %g + %g is not a later finite time", c->d.time, step);
-    if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0)
+    if (window_reserve(&c->d.window, c->host.allocate, c->host.release) != 0 ||
+        waypoint_state_reserve(&c->d.waypoints, &c->d.params, c->host.allocate, c->host.release) != 0)
         return sleigh_host_error(h, function, "out of memory (sample window of %llu samples)",
                                  (unsigned long long)window_stored(&c->d.window));
     if (update_outputs(c, function) != SLEIGH_OK) return SLEIGH_ERROR;
@@ -708,11 +853,15 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
     if (bad != NULL) return discard_non_finite(c, function, bad);
     before = c->d.window; /* committing writes only the scratch slot: this undoes it */
     speed_before = c->d.speed;
-    controller_commit(&c->d.window, &c->d.speed, &c->d.params, c->d.time, c->d.theta, c->d.omega,
-                      c->d.x, c->d.y);
-    if (!isfinite(c->d.window.cursor.sum + c->d.window.cursor.compensation)) {
+    waypoints_before = c->d.waypoints;
+    controller_commit(&c->d.window, &c->d.speed, &c->d.waypoints, &c->d.params, c->d.time,
+                      c->d.theta, c->d.omega, c->d.x, c->d.y, c->d.u, &c->outputs);
+    if (!isfinite(c->d.window.cursor.sum + c->d.window.cursor.compensation) ||
+        !isfinite(c->d.waypoints.x.cursor.sum + c->d.waypoints.x.cursor.compensation) ||
+        !isfinite(c->d.waypoints.y.cursor.sum + c->d.waypoints.y.cursor.compensation)) {
         c->d.window = before;
         c->d.speed = speed_before;
+        c->d.waypoints = waypoints_before;
         return discard_non_finite(c, function, "the window's integral of theta");
     }
     sleigh_host_log(h, SLEIGH_OK, LOG_CALLS,

@@ -26,8 +26,9 @@
 typedef struct {
     unsigned phase;
     double time, stop_time;       /* stop_time < 0: none */
-    double theta, omega, x, y;    /* the inputs */
+    double theta, omega, x, y, u; /* the inputs */
     SpeedLoop speed;              /* the speed loop's state */
+    WaypointState waypoints;      /* its windows' arrays its own (waypoint_count > 0) */
     ControllerParameters params;
     Window window;                /* its own arrays, holding the stored samples */
 } CtrlData;

@@ -21,10 +21,11 @@
  *   LIMIT        > 0, INF allowed (min "5e-324", the smallest positive double);
  *   LAW          an integer 0, 1 or 2 (min "0", max "2");
  *   SEED         an integer >= 0 (min "0", max "2147483647", Int32's largest);
- *   SCHEDULE_COUNT an integer 0 .. CONTROLLER_SCHEDULE_MAX (min "0", max "16").
+ *   SCHEDULE_COUNT an integer 0 .. CONTROLLER_SCHEDULE_MAX (min "0", max "16");
+ *   WAYPOINT_COUNT an integer 0 .. CONTROLLER_WAYPOINT_MAX (min "0", max "64").
  * Every parameter is causality="parameter" variability="fixed" initial="exact".  arg is
  * passed through to P unchanged.  The order is the serialised order (state format version
- * 3): do not change it without a new format version.
+ * 4): do not change it without a new format version.
  */
 #ifndef CONTROLLER_PARAMETERS_H
 #define CONTROLLER_PARAMETERS_H
@@ -74,24 +75,41 @@
     P(arg, CVR_SCHEDULE_COUNT, 27, "schedule_count", schedule_count, INTEGER, 0, "", "", "0",   \
       "16", SCHEDULE_COUNT,                                                                   \
       "Steps of the reference schedule (0: the turn of turn_time, heading_before, "           \
-      "heading_after)")
+      "heading_after)")                                                                      \
+    P(arg, CVR_WAYPOINT_COUNT, 28, "waypoint_count", waypoint_count, INTEGER, 0, "", "", "0",   \
+      "64", WAYPOINT_COUNT,                                                                   \
+      "Waypoints to follow with law 2 (0: none); the targets are waypoint_x, waypoint_y")     \
+    P(arg, CVR_ACCEPTANCE_RADIUS, 29, "acceptance_radius", acceptance_radius, REAL, 1.0,       \
+      "Length", "m", "5e-324", "", POSITIVE,                                                  \
+      "A waypoint is reached when the period-mean position is closer than this")             \
+    P(arg, CVR_WHEEL_OFFSET, 32, "wheel_offset", wheel_offset, REAL, 1.0, "Length", "m", "0",  \
+      "", NONNEGATIVE,                                                                        \
+      "The plant's b, for the slopes (4)-(5) of x and y in their period means (waypoints)")
 
-/* The array parameters: FMI 3.0 arrays of CONTROLLER_SCHEDULE_MAX elements; FMI 2.0 scalars
- * name[1] .. name[N] with value references first .. first + N - 1.
+/* The array parameters: FMI 3.0 arrays of size elements; FMI 2.0 scalars name[1] .. name[size]
+ * with value references first .. first + size - 1.
  * A(arg, enum (FMI 3.0 value reference), value reference, first element's value reference,
- *   name, field, start (of element i = 0 .. N - 1, an expression in i), declared type, unit,
- *   rule, description).  The default times 0, 1, .., 15 s increase, so any schedule_count
- *   is valid with the defaults.
- * Only the first schedule_count elements are checked (and used); serialised after the
- * scalars, in this order. */
+ *   size, count (the field of the count of elements in use), name, field, start (of element
+ *   i = 0 .. size - 1, an expression in i), declared type, unit, rule, description).  The
+ *   default times 0, 1, .., 15 s increase, so any schedule_count is valid with the defaults.
+ * Only the first count elements are checked (and used); serialised after the scalars, in
+ * this order, each array whole. */
 #define CONTROLLER_SCHEDULE_MAX 16
+#define CONTROLLER_WAYPOINT_MAX 64
+/* The largest size of an array (FMI 3.0 value-reference expansion buffers). */
+#define CONTROLLER_ARRAY_MAX CONTROLLER_WAYPOINT_MAX
 #define CONTROLLER_ARRAYS(A, arg)                                                             \
-    A(arg, CVR_SCHEDULE_TIME, 40, 100, "schedule_time", schedule_time, (double)(i), "Time", "s", \
-      FINITE, "Times t_i of the reference schedule's steps (strictly increasing)")            \
-    A(arg, CVR_SCHEDULE_HEADING, 41, 200, "schedule_heading", schedule_heading, 0.0, "Angle", \
-      "rad", FINITE,                                                                          \
+    A(arg, CVR_SCHEDULE_TIME, 40, 100, CONTROLLER_SCHEDULE_MAX, schedule_count,               \
+      "schedule_time", schedule_time, (double)(i), "Time", "s", FINITE,                       \
+      "Times t_i of the reference schedule's steps (strictly increasing)")                    \
+    A(arg, CVR_SCHEDULE_HEADING, 41, 200, CONTROLLER_SCHEDULE_MAX, schedule_count,            \
+      "schedule_heading", schedule_heading, 0.0, "Angle", "rad", FINITE,                      \
       "Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), "        \
-      "theta_0 before t_0")
+      "theta_0 before t_0")                                                                   \
+    A(arg, CVR_WAYPOINT_X, 42, 300, CONTROLLER_WAYPOINT_MAX, waypoint_count, "waypoint_x",    \
+      waypoint_x, 0.0, "Length", "m", FINITE, "x of the waypoints, in the order followed")   \
+    A(arg, CVR_WAYPOINT_Y, 43, 400, CONTROLLER_WAYPOINT_MAX, waypoint_count, "waypoint_y",    \
+      waypoint_y, 0.0, "Length", "m", FINITE, "y of the waypoints, in the order followed")
 
 /* What each rule says in a refusal ("ki must be finite and >= 0"). */
 #define CONTROLLER_RULE_TEXT_FINITE "finite"
@@ -102,6 +120,7 @@
 #define CONTROLLER_RULE_TEXT_LAW "0 (none), 1 (integral) or 2 (PD)"
 #define CONTROLLER_RULE_TEXT_SEED "an integer >= 0"
 #define CONTROLLER_RULE_TEXT_SCHEDULE_COUNT "an integer 0 .. 16"
+#define CONTROLLER_RULE_TEXT_WAYPOINT_COUNT "an integer 0 .. 64"
 
 /* The C type of each kind. */
 #define CONTROLLER_CTYPE_REAL double

@@ -12,6 +12,7 @@ enum {
     CVR_OMEGA = 1,
     CVR_X = 8,
     CVR_Y = 9,
+    CVR_U = 31,
     /* outputs */
     CVR_TAU = 2,
     CVR_THETA_MEAN = 3,
@@ -20,6 +21,9 @@ enum {
     CVR_FEEDFORWARD_TORQUE = 6,
     CVR_NOISE_TORQUE = 7,
     CVR_AMPLITUDE = 30,
+    CVR_X_MEAN = 33,
+    CVR_Y_MEAN = 34,
+    CVR_WAYPOINTS_REACHED = 35, /* Integer / Int32 */
     /* parameters: the table's (controller_parameters.h) */
 #define CONTROLLER_PARAMETER_VR(arg, enum_, vr, name, field, kind, start, type, unit, min, max, \
                                 rule, description)                                            \
@@ -27,8 +31,8 @@ enum {
     CONTROLLER_PARAMETERS(CONTROLLER_PARAMETER_VR, ~)
 #undef CONTROLLER_PARAMETER_VR
     /* array parameters: the FMI 3.0 array's value reference, and FMI 2.0's first element's */
-#define CONTROLLER_ARRAY_VR(arg, enum_, vr, first, name, field, start, type, unit, rule, \
-                            description)                                               \
+#define CONTROLLER_ARRAY_VR(arg, enum_, vr, first, size, count, name, field, start, type, \
+                            unit, rule, description)                                   \
     enum_ = vr, enum_##_FIRST = first,
     CONTROLLER_ARRAYS(CONTROLLER_ARRAY_VR, ~)
 #undef CONTROLLER_ARRAY_VR

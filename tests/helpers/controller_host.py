@@ -22,7 +22,7 @@ VR = {v.get("name"): int(v.get("valueReference")) for v in _ROOT.iter("ScalarVar
 GUID = _ROOT.get("guid")
 OUTPUTS = ["tau", "theta_mean", "heading_torque", "theta_reference", "feedforward_torque"]
 #: The Integer (FMI 3.0: Int32) parameters.
-INTEGERS = ("law", "seed")
+INTEGERS = ("law", "seed", "schedule_count", "waypoint_count")
 OK, ERROR = 0, 3
 _names = itertools.count()
 _unzipped: dict[Path, str] = {}
