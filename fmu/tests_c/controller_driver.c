@@ -1,7 +1,8 @@
 /* A C host for valgrind (./build.sh valgrind): loads the controller's FMI 2.0 library
  * (or, built with -DCONTROLLER_FMI3, its FMI 3.0 library), runs the turn's law over a
  * synthetic heading for 20 000 steps (the window's ring buffer grows, drops old samples and
- * re-anchors), saves, serialises, deserialises and restores FMU states, resets, refuses
+ * re-anchors), then after a reset the same with waypoints (the windows of x and y too; a
+ * count and an element out of range refused), saves, serialises, deserialises and restores FMU states, resets, refuses
  * bad input, and frees everything.  Exit 0 when every call returned what it should.
  *
  * usage: controller_driver LIBRARY
@@ -46,11 +47,23 @@ static void check(int ok, const char *what)
     }
 }
 
-static void signal_at(double t, double v[2])
+/* theta, omega, x, y, u */
+static void signal_at(double t, double v[5])
 {
     v[0] = 0.4 * sin(1.3 * t) + 0.02 * t;
     v[1] = 0.52 * cos(1.3 * t) + 0.02;
+    v[2] = 0.2 * t + 0.1 * sin(t);
+    v[3] = 2.0 * sin(0.003 * t);
+    v[4] = 0.2 + 0.05 * sin(1.7 * t);
 }
+
+/* The second round's waypoints: law 2, 3 waypoints on the path (the last far away). */
+static const unsigned LAW_VR = 13, COUNT_VR = 28, REACHED_VR = 35, WAYPOINT_X1 = 300,
+                      WAYPOINT_Y1 = 400;
+#ifdef CONTROLLER_FMI3
+static const unsigned ARRAY_VRS3[2] = {42, 43};
+#endif
+static const double WAYPOINTS_X[3] = {20.0, 60.0, 1e4}, WAYPOINTS_Y[3] = {0.6, 1.55, 0.0};
 
 #ifdef CONTROLLER_FMI3
 static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
@@ -68,10 +81,12 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 
 int main(int argc, char **argv)
 {
-    const unsigned in_vr[2] = {0, 1}, out_vr[3] = {2, 3, 4}, tau2[2] = {2, 2}, amp_vr = 10;
+    const unsigned in_vr[5] = {0, 1, 8, 9, 31}, out_vr[3] = {2, 3, 4}, tau2[2] = {2, 2}, amp_vr = 10;
     const int orders[2] = {1, 2};
-    double v[2], out[3], der[2], t = 0.0, saved_out[3], amplitude = -1.1403, nan = NAN;
-    int k, round;
+    double v[5], out[3], der[2], t = 0.0, saved_out[3], amplitude = -1.1403, nan = NAN;
+    int k, round, reached = 0, law = 2, count = 3, too_many = 65;
+    unsigned vr_beyond = WAYPOINT_X1 + 64;
+    const double one = 1.0;
     unsigned char *bytes;
     size_t size = 0;
     if (argc != 2) return 2;
@@ -88,6 +103,8 @@ int main(int argc, char **argv)
     LOAD(fmi3ResetTYPE, fmi3Reset);
     LOAD(fmi3SetFloat64TYPE, fmi3SetFloat64);
     LOAD(fmi3GetFloat64TYPE, fmi3GetFloat64);
+    LOAD(fmi3SetInt32TYPE, fmi3SetInt32);
+    LOAD(fmi3GetInt32TYPE, fmi3GetInt32);
     LOAD(fmi3GetOutputDerivativesTYPE, fmi3GetOutputDerivatives);
     LOAD(fmi3DoStepTYPE, fmi3DoStep);
     LOAD(fmi3GetFMUStateTYPE, fmi3GetFMUState);
@@ -101,9 +118,15 @@ int main(int argc, char **argv)
     fmi3FMUState state = NULL, copy = NULL, kept = NULL;
     fmi3Boolean event, terminate, early;
     double last;
-#define SETUP() (fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3True, 2000.0) == fmi3OK && \
-                 fmi3SetFloat64(c, &amp_vr, 1, &amplitude, 1) == fmi3OK && fmi3ExitInitializationMode(c) == fmi3OK)
-#define SET_IN(x) fmi3SetFloat64(c, in_vr, 2, x, 2)
+#define BEGIN() (fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3True, 2000.0) == fmi3OK && \
+                 fmi3SetFloat64(c, &amp_vr, 1, &amplitude, 1) == fmi3OK)
+#define END() (fmi3ExitInitializationMode(c) == fmi3OK)
+#define SET_INT(vr, x) fmi3SetInt32(c, &(vr), 1, x, 1)
+#define GET_INT(vr, x) fmi3GetInt32(c, &(vr), 1, x, 1)
+/* FMI 3.0: the arrays' own references (42, 43), 64 values each */
+#define SET_ARRAYS(xs, ys, values) ((void)(xs), (void)(ys), fmi3SetFloat64(c, ARRAY_VRS3, 2, values, 128))
+#define SET_REALS(vr, n, x) fmi3SetFloat64(c, vr, n, x, n)
+#define SET_IN(x) fmi3SetFloat64(c, in_vr, 5, x, 5)
 #define GET_OUT(x) fmi3GetFloat64(c, out_vr, 3, x, 3)
 #define GET_DER(x) fmi3GetOutputDerivatives(c, tau2, 2, orders, x, 2)
 #define STEP(t) fmi3DoStep(c, t, H, fmi3True, &event, &terminate, &early, &last)
@@ -126,6 +149,8 @@ int main(int argc, char **argv)
     LOAD(fmi2ResetTYPE, fmi2Reset);
     LOAD(fmi2SetRealTYPE, fmi2SetReal);
     LOAD(fmi2GetRealTYPE, fmi2GetReal);
+    LOAD(fmi2SetIntegerTYPE, fmi2SetInteger);
+    LOAD(fmi2GetIntegerTYPE, fmi2GetInteger);
     LOAD(fmi2GetRealOutputDerivativesTYPE, fmi2GetRealOutputDerivatives);
     LOAD(fmi2DoStepTYPE, fmi2DoStep);
     LOAD(fmi2GetFMUstateTYPE, fmi2GetFMUstate);
@@ -138,10 +163,16 @@ int main(int argc, char **argv)
     fmi2Component c = fmi2Instantiate("driver", fmi2CoSimulation, TOKEN, "", &callbacks,
                                       fmi2False, fmi2False);
     fmi2FMUstate state = NULL, copy = NULL, kept = NULL;
-#define SETUP() (fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, 2000.0) == fmi2OK && \
+#define BEGIN() (fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, 2000.0) == fmi2OK && \
                  fmi2EnterInitializationMode(c) == fmi2OK && \
-                 fmi2SetReal(c, &amp_vr, 1, &amplitude) == fmi2OK && fmi2ExitInitializationMode(c) == fmi2OK)
-#define SET_IN(x) fmi2SetReal(c, in_vr, 2, x)
+                 fmi2SetReal(c, &amp_vr, 1, &amplitude) == fmi2OK)
+#define END() (fmi2ExitInitializationMode(c) == fmi2OK)
+#define SET_INT(vr, x) fmi2SetInteger(c, &(vr), 1, x)
+#define GET_INT(vr, x) fmi2GetInteger(c, &(vr), 1, x)
+/* FMI 2.0: the elements waypoint_x[1] .. [64], waypoint_y[1] .. [64] */
+#define SET_ARRAYS(xs, ys, values) fmi2SetReal(c, xs, 128, values)
+#define SET_REALS(vr, n, x) fmi2SetReal(c, vr, n, x)
+#define SET_IN(x) fmi2SetReal(c, in_vr, 5, x)
 #define GET_OUT(x) fmi2GetReal(c, out_vr, 3, x)
 #define GET_DER(x) fmi2GetRealOutputDerivatives(c, tau2, 2, orders, x)
 #define STEP(t) fmi2DoStep(c, t, H, fmi2True)
@@ -158,7 +189,25 @@ int main(int argc, char **argv)
 #endif
     if (c == NULL) return 2;
     for (round = 0; round < 2; ++round) {  /* the second round after a reset */
-        check(SETUP(), "initialisation");
+        check(BEGIN(), "initialisation");
+        if (round == 1) {
+            unsigned elements[128];
+            double values[128] = {0.0};
+            for (k = 0; k < 64; ++k) {
+                elements[k] = WAYPOINT_X1 + (unsigned)k;
+                elements[64 + k] = WAYPOINT_Y1 + (unsigned)k;
+            }
+            for (k = 0; k < 3; ++k) {
+                values[k] = WAYPOINTS_X[k];
+                values[64 + k] = WAYPOINTS_Y[k];
+            }
+            check(SET_INT(COUNT_VR, &too_many) == ERR, "refuse waypoint_count 65");
+            check(SET_REALS(&vr_beyond, 1, &one) == ERR, "refuse waypoint_x[65]");
+            check(SET_INT(LAW_VR, &law) == OK && SET_INT(COUNT_VR, &count) == OK &&
+                  SET_ARRAYS(elements, elements + 64, values) == OK,
+                  "waypoints");
+        }
+        check(END(), "end of initialisation");
         t = 0.0;
         for (k = 0; k < STEPS; ++k) {
             signal_at(t, v);
@@ -172,6 +221,8 @@ int main(int argc, char **argv)
             check(STEP(t) == OK, "step");
             t += H;
         }
+        check(GET_INT(REACHED_VR, &reached) == OK && reached == (round == 1 ? 2 : 0),
+              "waypoints reached");
         check(STATE_SIZE(state, &size) == OK, "state size");
         bytes = malloc(size);
         check(bytes != NULL && SERIALIZE(state, bytes, size) == OK, "serialise");
