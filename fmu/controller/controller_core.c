@@ -311,30 +311,37 @@ static void consider(double *next, double candidate, double after)
 double controller_coming_step(const ControllerParameters *p, double t, double stop_time)
 {
     double h = p->communication_step, period = controller_period(p), next, merge, k;
-    double breakpoints[2 * CONTROLLER_SCHEDULE_MAX];
-    int i, n_breakpoints = 0;
+    double breakpoints[2 * CONTROLLER_SCHEDULE_MAX + 3];
+    int i, j, n_breakpoints = 0;
     if (!(h > 0.0)) return 0.0;
     merge = GRID_MERGE_FRACTION * h;
-    /* The reference's kinks: each step after the first and one window later (the turn's
-     * turn_time with schedule_count 0), in increasing order as the harness merges them. */
-    if (p->waypoint_count > 0) {
-        /* the bearing has no kinks known in advance: the multiples alone */
+    /* The reference's kinks, as the harness inserts them (harness/scenarios/run.py): law 1
+     * each step after the first and one window later (the turn's turn_time with
+     * schedule_count 0), law 2 each step alone, law 0 and waypoints none. */
+    if (p->waypoint_count > 0 || p->law == LAW_NONE) {
+        /* the bearing has no kinks known in advance */
     } else if (p->schedule_count == 0) {
         breakpoints[n_breakpoints++] = p->turn_time;
-        breakpoints[n_breakpoints++] = p->turn_time + period;
+        if (p->law == LAW_INTEGRAL) breakpoints[n_breakpoints++] = p->turn_time + period;
     } else {
-        int j;
         for (i = 1; i < p->schedule_count; ++i) {
             breakpoints[n_breakpoints++] = p->schedule_time[i];
-            breakpoints[n_breakpoints++] = p->schedule_time[i] + period;
+            if (p->law == LAW_INTEGRAL)
+                breakpoints[n_breakpoints++] = p->schedule_time[i] + period;
         }
-        for (i = 1; i < n_breakpoints; ++i) /* insertion sort, at most 30 */
-            for (j = i; j > 0 && breakpoints[j] < breakpoints[j - 1]; --j) {
-                double swap = breakpoints[j];
-                breakpoints[j] = breakpoints[j - 1];
-                breakpoints[j - 1] = swap;
-            }
     }
+    /* The speed loop's boundaries k T (k >= 1) near t. */
+    if (p->speed_gain > 0.0) {
+        double k0 = floor(t / period);
+        for (i = 0; i < 3 && isfinite(k0) && k0 < 9007199254740992.0; ++i)
+            if (k0 + i >= 1.0) breakpoints[n_breakpoints++] = (k0 + i) * period;
+    }
+    for (i = 1; i < n_breakpoints; ++i) /* insertion sort, at most 35 */
+        for (j = i; j > 0 && breakpoints[j] < breakpoints[j - 1]; --j) {
+            double swap = breakpoints[j];
+            breakpoints[j] = breakpoints[j - 1];
+            breakpoints[j - 1] = swap;
+        }
     /* The first multiple beyond t (a multiple within merge of t is t's own);
      * none representable (t / h beyond 2^53, or not finite): no step known. */
     k = floor(t / h);

@@ -105,7 +105,10 @@ class ScenarioSetup:
 
     @property
     def controller(self) -> SumOfControllers:
-        parts = [self.feedforward] + [p for p in (self.heading, self.noise) if p is not None]
+        parts: list[Controller] = []
+        for part in (self.feedforward, self.heading, self.noise):   # the core is all three
+            if part is not None and all(part is not p for p in parts):
+                parts.append(part)
         return SumOfControllers(parts)
 
 
@@ -304,8 +307,41 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
     return setup
 
 
+def _core_setup(scenario: Scenario) -> ScenarioSetup:
+    """A scenario whose laws are all built in (no [path], no "module:Class" law): the
+    controller FMU's C core does feedforward, heading law and noise
+    (:class:`~harness.control.core.ControllerCore`)."""
+    from ..control.core import ControllerCore, core_breakpoints
+
+    heading, forcing = scenario.heading, scenario.forcing
+    amplitude, warnings = feedforward_design(scenario)
+    speed_loop = forcing.speed_gain > 0.0
+    schedule = heading.reference or ((0.0, 0.0),)
+    try:
+        core = ControllerCore(
+            law=heading.law, forcing_amplitude=amplitude, forcing_frequency=forcing.omega,
+            communication_step=scenario.step, stop_time=scenario.duration, ki=heading.ki,
+            kp=heading.kp, kd=heading.kd, torque_limit=heading.torque_limit,
+            schedule=None if heading.waypoints else schedule, waypoints=heading.waypoints,
+            acceptance_radius=heading.acceptance_radius,
+            wheel_offset=scenario.model.wheel_offset, speed_gain=forcing.speed_gain,
+            speed_start=forcing.speed_start,
+            target_vnet=forcing.vnet if forcing.vnet is not None else 1.0,
+            torque_noise=scenario.torque_noise, seed=scenario.seed)
+    except ControllerError as exc:
+        raise ScenarioError(f"heading: {exc}") from None
+    breakpoints = core_breakpoints(heading.law, None if heading.waypoints else schedule,
+                                   scenario.period, scenario.duration, speed_loop,
+                                   bool(heading.waypoints))
+    grid = communication_grid(scenario.duration, scenario.step, breakpoints=breakpoints)
+    return ScenarioSetup(scenario, amplitude, core, None if heading.law == "none" else core,
+                         None, grid, warnings=tuple(warnings))
+
+
 def _prepare_controllers(scenario: Scenario) -> ScenarioSetup:
     heading = scenario.heading
+    if scenario.reference_path is None and heading.law in LAWS:
+        return _core_setup(scenario)
     period = scenario.period
     b = scenario.model.wheel_offset
     breakpoints: list[float] = []
