@@ -131,6 +131,11 @@ SCENARIO_REGRESSION_REL = 1e-8
 MAX_REGRESSION_SAMPLES = 100_000
 #: At most this many points in a heading reference schedule or a waypoint list.
 MAX_SCHEDULE_POINTS = 10_000
+#: The controller FMU's capacities (fmu/controller/controller_parameters.h), which the built-in
+#: laws run on: reference steps (a "module:Class" law's reference may have MAX_SCHEDULE_POINTS)
+#: and waypoints.
+CONTROLLER_SCHEDULE_MAX = 16
+CONTROLLER_WAYPOINT_MAX = 64
 #: The time column of every CSV the project writes (FMI's name of the independent variable).
 TIME_COLUMN = "time"
 MAX_REFERENCE_HEADING = 4.0 * 3.141592653589793  # rad: |theta_r| above this is refused (degrees by mistake?)

@@ -8,7 +8,8 @@
  *   law 0: T_I = 0;
  *   law 1: T_I = -K_I e_theta,  e_theta = int_{t-T}^{t} (theta - theta_r) ds  (25)-(26);
  *   law 2: T_I = -kp (theta_bar - theta_r) - kd omega_bar,
- *          theta_bar = e/T of theta, omega_bar = (theta(t) - theta(t-T))/T;
+ *          theta_bar = e/T of theta, omega_bar = (theta(t) - theta(t-T))/T; with
+ *          waypoint_count > 0 theta_r is the next waypoint's bearing (WaypointState below);
  *   every law clipped to +-torque_limit (rate and acceleration 0 while clipped);
  *   tau = A sin(Omega t + phase) + T_I + torque_noise z_k, z_k the k-th standard normal
  *   draw of seed at communication point k, held over the step (derivatives 0).
@@ -26,9 +27,11 @@
  * the quadratic through the feedforward at t, t + h/2, t + h and the exact
  * ones of T_I from the samples, h being the coming communication step.  The
  * FMU cannot know h before the step, so it assumes the grid of the
- * harness (harness/simulation/grid.py): multiples of communication_step,
- * the reference's kinks turn_time and turn_time + T inserted (one within
- * 1e-3 h of a multiple replaces it), the last step ending at the stop time.
+ * harness (harness/simulation/grid.py, harness/control/core.py core_breakpoints):
+ * multiples of communication_step with inserted (one within 1e-3 h of a multiple
+ * replaces it) the reference's steps after the first (turn_time with schedule_count 0)
+ * and, for law 1, each one period T later (law 0 and waypoints: none), and the speed
+ * loop's k T (speed_gain > 0); the last step ending at the stop time.
  * communication_step = 0: the exact Taylor derivatives of the feedforward.
  */
 #ifndef CONTROLLER_CORE_H

@@ -27,14 +27,15 @@ from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 from typing import Mapping, Sequence
 
+from .. import defaults
 from ..errors import ControllerError, HarnessError
 from .base import TorqueCommand
 
 __all__ = ["ControllerCore", "core_breakpoints", "MAX_SCHEDULE_STEPS", "MAX_WAYPOINTS"]
 
 #: The controller FMU's capacities (fmu/controller/controller_parameters.h).
-MAX_SCHEDULE_STEPS = 16
-MAX_WAYPOINTS = 64
+MAX_SCHEDULE_STEPS = defaults.CONTROLLER_SCHEDULE_MAX
+MAX_WAYPOINTS = defaults.CONTROLLER_WAYPOINT_MAX
 _LAWS = {"none": 0, "integral": 1, "pd": 2}
 _INPUTS = ("theta", "omega", "x", "y", "u")
 _OUTPUTS = ("tau", "theta_mean", "heading_torque", "theta_reference", "feedforward_torque",
@@ -64,7 +65,8 @@ class ControllerCore:
     ``pd``); ``forcing_amplitude`` A [N m], ``forcing_frequency`` Omega [rad/s];
     ``speed_gain`` [N s] > 0 turns the speed loop on (``target_vnet`` [m/s],
     ``speed_start`` [s]); ``torque_noise`` [N m] with ``seed``; ``wheel_offset`` b [m] (the
-    slopes (4)-(5) of x, y); ``communication_step`` h [s] and ``stop_time`` [s]: the grid the
+    slopes (4)-(5) of x, y); ``observed``: the signals :meth:`observations` reports (default:
+    those of the law); ``communication_step`` h [s] and ``stop_time`` [s]: the grid the
     output derivatives assume.  ``reached_times``: the times [s] the waypoints were reached.
     """
 
@@ -76,6 +78,7 @@ class ControllerCore:
                  acceptance_radius: float = 1.0, wheel_offset: float = 1.0,
                  speed_gain: float = 0.0, speed_start: float = 0.0, target_vnet: float = 1.0,
                  torque_noise: float = 0.0, seed: int = 0,
+                 observed: Sequence[str] | None = None,
                  fmu_path: str | Path | None = None) -> None:
         if law not in _LAWS:
             raise ControllerError(f"the controller core has no law {law!r} (none, integral, pd)")
@@ -106,8 +109,9 @@ class ControllerCore:
             values[f"waypoint_x[{i + 1}]"] = x
             values[f"waypoint_y[{i + 1}]"] = y
         self._values = values
-        #: the observed signals: those the law has (as the former Python laws reported)
-        observed = ["theta_mean", "feedforward_torque"]
+        #: the observed signals: those the law has (as the former Python laws reported), or
+        #: the ``observed`` given
+        chosen, observed = observed, ["theta_mean", "feedforward_torque"]
         if law != "none":
             observed += ["heading_torque"]
         if law == "pd":
@@ -118,6 +122,8 @@ class ControllerCore:
             observed += ["noise_torque"]
         if waypoints:
             observed += ["x_mean", "y_mean"]
+        if chosen is not None:
+            observed = list(chosen)
         self._observed = [(name, _OUTPUTS.index(name)) for name in observed]
         self._open(fmu_path)
         self._initialized = False

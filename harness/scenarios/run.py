@@ -61,10 +61,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import defaults
-from ..control import (Controller, IntegralHeadingController, PDHeadingController, PeriodMeans,
-                       ReferenceSchedule, SaturatedHeading, SinusoidalFeedforward,
-                       SpeedLoopFeedforward, SumOfControllers, TorqueCommand, TorqueNoise,
-                       WaypointController)
+from ..control import (Controller, PeriodMeans, ReferenceSchedule, SaturatedHeading,
+                       SumOfControllers, TorqueCommand)
 from ..control.base import checked_command, observations_of
 from ..errors import INTERRUPTS, ControllerError, HarnessError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, open_plant
@@ -307,79 +305,62 @@ def _prepare(scenario: Scenario) -> ScenarioSetup:
     return setup
 
 
-def _core_setup(scenario: Scenario) -> ScenarioSetup:
-    """A scenario whose laws are all built in (no [path], no "module:Class" law): the
-    controller FMU's C core does feedforward, heading law and noise
-    (:class:`~harness.control.core.ControllerCore`)."""
-    from ..control.core import ControllerCore, core_breakpoints
+def _core(scenario: Scenario, law: str, amplitude: float, speed_loop: bool,
+          observed: tuple[str, ...] | None = None):
+    """The controller FMU's C core (:class:`~harness.control.core.ControllerCore`) for the
+    scenario's law ``law`` (``"none"``: feedforward, speed loop and noise alone)."""
+    from ..control.core import ControllerCore
 
     heading, forcing = scenario.heading, scenario.forcing
-    amplitude, warnings = feedforward_design(scenario)
-    speed_loop = forcing.speed_gain > 0.0
-    schedule = heading.reference or ((0.0, 0.0),)
+    waypoints = heading.waypoints if law == "pd" else None
     try:
-        core = ControllerCore(
-            law=heading.law, forcing_amplitude=amplitude, forcing_frequency=forcing.omega,
+        return ControllerCore(
+            law=law, forcing_amplitude=amplitude, forcing_frequency=forcing.omega,
             communication_step=scenario.step, stop_time=scenario.duration, ki=heading.ki,
             kp=heading.kp, kd=heading.kd, torque_limit=heading.torque_limit,
-            schedule=None if heading.waypoints else schedule, waypoints=heading.waypoints,
-            acceptance_radius=heading.acceptance_radius,
-            wheel_offset=scenario.model.wheel_offset, speed_gain=forcing.speed_gain,
-            speed_start=forcing.speed_start,
+            schedule=None if waypoints else (heading.reference or ((0.0, 0.0),)),
+            waypoints=waypoints, acceptance_radius=heading.acceptance_radius,
+            wheel_offset=scenario.model.wheel_offset,
+            speed_gain=forcing.speed_gain if speed_loop else 0.0, speed_start=forcing.speed_start,
             target_vnet=forcing.vnet if forcing.vnet is not None else 1.0,
-            torque_noise=scenario.torque_noise, seed=scenario.seed)
+            torque_noise=scenario.torque_noise, seed=scenario.seed, observed=observed)
     except ControllerError as exc:
         raise ScenarioError(f"heading: {exc}") from None
-    breakpoints = core_breakpoints(heading.law, None if heading.waypoints else schedule,
-                                   scenario.period, scenario.duration, speed_loop,
-                                   bool(heading.waypoints))
-    grid = communication_grid(scenario.duration, scenario.step, breakpoints=breakpoints)
-    return ScenarioSetup(scenario, amplitude, core, None if heading.law == "none" else core,
-                         None, grid, warnings=tuple(warnings))
 
 
 def _prepare_controllers(scenario: Scenario) -> ScenarioSetup:
-    heading = scenario.heading
-    if scenario.reference_path is None and heading.law in LAWS:
-        return _core_setup(scenario)
+    """Every built-in law (feedforward, heading law, speed loop, noise) runs in the
+    controller FMU's C core; a [path] follower or a "module:Class" heading law runs in
+    Python beside it (the core then gives the feedforward, speed loop and noise)."""
+    from ..control.core import core_breakpoints
+
+    heading, forcing = scenario.heading, scenario.forcing
     period = scenario.period
-    b = scenario.model.wheel_offset
-    breakpoints: list[float] = []
-    controller: Controller | None
+    amplitude, warnings = feedforward_design(scenario)
+    speed_loop = forcing.speed_gain > 0.0
+    if scenario.reference_path is None and heading.law in LAWS:
+        core = _core(scenario, heading.law, amplitude, speed_loop)
+        breakpoints = core_breakpoints(heading.law, heading.reference or ((0.0, 0.0),), period,
+                                       scenario.duration, speed_loop, bool(heading.waypoints))
+        grid = communication_grid(scenario.duration, scenario.step, breakpoints=breakpoints)
+        return ScenarioSetup(scenario, amplitude, core, None if heading.law == "none" else core,
+                             None, grid, warnings=tuple(warnings))
+    controller: Controller
     path_feedforward = None
     if scenario.reference_path is not None:
-        controller, path_feedforward = _path_follower(scenario, feedforward_amplitude(scenario))
-    elif heading.law == "integral":
-        reference = ReferenceSchedule(heading.reference or ((0.0, 0.0),))
-        controller = SaturatedHeading(IntegralHeadingController(heading.ki, period, reference),
-                                      heading.torque_limit)
-        for t in reference.switch_times:
-            breakpoints += [t, t + period]
-    elif heading.law == "pd" and heading.waypoints is not None:
-        controller = WaypointController(heading.kp, heading.kd, period, heading.waypoints,
-                                        heading.acceptance_radius, b, heading.torque_limit)
-    elif heading.law == "pd":
-        reference = ReferenceSchedule(heading.reference or ((0.0, 0.0),))
-        controller = PDHeadingController(heading.kp, heading.kd, period, reference, b,
-                                         heading.torque_limit)
-        breakpoints += list(reference.switch_times)
-    elif heading.law == "none":
-        controller = None
+        controller, path_feedforward = _path_follower(scenario, amplitude)
     else:
         controller = SaturatedHeading(_custom_law(scenario), heading.torque_limit)
-    amplitude, warnings = feedforward_design(scenario)
-    forcing = scenario.forcing
+    noise: Controller | None = None
     if path_feedforward is not None:
-        feedforward = path_feedforward
-        breakpoints += [k * period for k in range(1, int(scenario.duration / period) + 1)]
-    elif forcing.speed_gain > 0.0:
-        assert forcing.vnet is not None
-        feedforward: Controller = SpeedLoopFeedforward(amplitude, forcing.omega, forcing.vnet,
-                                                       forcing.speed_gain, forcing.speed_start)
-        breakpoints += [k * period for k in range(1, int(scenario.duration / period) + 1)]
+        # the path's scheduled feedforward, with k T breakpoints; the core adds the noise only
+        feedforward: Controller = path_feedforward
+        breakpoints = [k * period for k in range(1, int(scenario.duration / period) + 1)]
+        if scenario.torque_noise > 0.0:
+            noise = _core(scenario, "none", 0.0, False, observed=("noise_torque",))
     else:
-        feedforward = SinusoidalFeedforward(amplitude, forcing.omega)
-    noise = TorqueNoise(scenario.torque_noise, scenario.seed) if scenario.torque_noise > 0 else None
+        feedforward = _core(scenario, "none", amplitude, speed_loop)
+        breakpoints = core_breakpoints("none", None, period, scenario.duration, speed_loop, False)
     grid = communication_grid(scenario.duration, scenario.step, breakpoints=sorted(breakpoints))
     return ScenarioSetup(scenario, amplitude, feedforward, controller, noise, grid,
                          warnings=tuple(warnings))

@@ -439,6 +439,12 @@ def _heading(reader: _Reader, duration: float, folder: Path) -> HeadingSettings:
                                                f"{math.radians(135.0)!r})")
     if waypoints is not None and law != "pd":
         raise reader.fail("waypoints", f'waypoints are followed by law = "pd", not {law!r}')
+    caps = (("reference", reference, defaults.CONTROLLER_SCHEDULE_MAX, "steps"),
+            ("waypoints", waypoints, defaults.CONTROLLER_WAYPOINT_MAX, "waypoints"))
+    for key, value, cap, what in caps:
+        if law in LAWS and value is not None and len(value) > cap:
+            raise reader.fail(key, f"has {len(value)} entries; the built-in laws run in the "
+                                   f"controller FMU, which holds at most {cap} {what}")
     if law in ("integral", "pd") and reference is None and waypoints is None:
         reference = ((0.0, 0.0),)
     options = reader.table.get("options", {})
