@@ -53,21 +53,25 @@ def test_shipped_scenarios_exist_with_references():
 
 
 def test_paper_turn_scenario_equals_sleigh_turn(results):
-    """Bit for bit against the turn's Python engine (the scenario runs the same Python
-    controllers); within 1e-12 rad / 1e-9 against its default, native engine (issue 13)."""
-    metrics = results("paper-turn").metrics
+    """The scenario's law is the controller FMU's C core, as in the turn's default, native
+    engine: the plant's outputs bit for bit, the metrics equal (settling within 1e-9 s: theta_bar
+    is summed by another window); within 1e-12 rad and 1e-9 s of the turn's Python engine
+    (harness/control/integral.py, a second implementation of the law)."""
+    result = results("paper-turn")
+    metrics = result.metrics
     native = run_turn(TurnConfig())
     assert native.engine == "native"
-    assert np.max(np.abs(results("paper-turn").signals["theta_mean"] - native.theta_mean)) <= 1e-12
+    np.testing.assert_array_equal(result.signals["theta"], native.theta)
+    assert np.max(np.abs(result.signals["theta_mean"] - native.theta_mean)) <= 1e-12
     assert abs(metrics["settling_time"] - native.settling_time) <= 1e-9
-    turn = run_turn(TurnConfig(), engine="python")
-    assert metrics["settling_time"] == turn.settling_time
     assert round(metrics["settling_time"], 1) == 76.5
-    assert metrics["heading_final"] == turn.heading_final
-    assert metrics["vnet_final"] == turn.vnet
-    assert metrics["peak_heading_torque"] == turn.peak_integral_torque
-    assert metrics["amplitude"] == turn.amplitude
-    np.testing.assert_array_equal(results("paper-turn").signals["theta_mean"], turn.theta_mean)
+    assert metrics["heading_final"] == native.heading_final
+    assert metrics["vnet_final"] == native.vnet
+    assert metrics["peak_heading_torque"] == native.peak_integral_torque
+    assert metrics["amplitude"] == native.amplitude
+    turn = run_turn(TurnConfig(), engine="python")
+    assert np.max(np.abs(result.signals["theta_mean"] - turn.theta_mean)) <= 1e-12
+    assert abs(metrics["settling_time"] - turn.settling_time) <= 1e-9
 
 
 def test_pd_turn_against_independent_scipy_loop(results):
