@@ -143,6 +143,12 @@ def test_noise_is_seeded_and_changes_the_run(results):
     assert abs(np.std(noise) - 0.02) < 0.002 and abs(np.mean(noise)) < 0.002
     clean = results("pd-turn").signals["theta"]
     assert np.max(np.abs(noisy.signals["theta"] - clean)) > 1e-3
+    # The stream is the C generator's (docs/scenarios.md), from the independent reference:
+    # draw k at communication point k, held over the step.
+    from helpers.noise_reference import normal_draws
+
+    expected = 0.02 * np.array(normal_draws(1, noise.size))
+    np.testing.assert_array_equal(noise, expected)
 
 
 @pytest.mark.parametrize("name", SHIPPED)
