@@ -23,6 +23,7 @@ packaged FMU, and costs a few microseconds a step (four C calls).
 from __future__ import annotations
 
 import math
+import weakref
 from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -141,6 +142,8 @@ class ControllerCore:
         except HarnessError as exc:
             raise ControllerError(str(exc)) from None
         slave = self.slave
+        # the instance is freed with the controller (or by close())
+        self._release = weakref.finalize(self, slave.close)
         self._in_vr, self._out_vr = slave.vrs(_INPUTS), slave.vrs(_OUTPUTS)
         self._in = (c_double * len(_INPUTS))()
         self._out = (c_double * len(_OUTPUTS))()
@@ -197,4 +200,5 @@ class ControllerCore:
         return dict(self._last)
 
     def close(self) -> None:
-        self.slave.close()
+        """Free the FMU instance now (else when the controller is collected)."""
+        self._release()
