@@ -16,6 +16,9 @@ from fmpy.fmi3 import FMU3Slave
 from helpers.fmi2_callbacks import recording_callbacks
 
 OK, ERROR = 0, 3
+#: Integer start values a variable's bound needs beside it (the controller's waypoints are
+#: followed by law 2 only: its fmi*ExitInitializationMode refuses waypoint_count > 0 else).
+CONTEXT = {"waypoint_count": {"law": 2}}
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,7 @@ def probe(path: Path, name: str, value: float | int) -> Outcome:
     log: list[tuple[int, str, str]] = []
     instance = "probe"  # one at a time; a fixed name keeps the logged messages the same
     v3 = md.fmiVersion.startswith("3")
+    vr_of = {v.name: v.valueReference for v in md.modelVariables}
     cls = FMU3Slave if v3 else FMU2Slave
     fmu = cls(guid=md.guid, unzipDirectory=unzipped, instanceName=instance,
               modelIdentifier=md.coSimulation.modelIdentifier)
@@ -49,6 +53,8 @@ def probe(path: Path, name: str, value: float | int) -> Outcome:
         fmu.instantiate(logMessage=logger3)
         setter = {"Float64": "setFloat64", "Int32": "setInt32"}[variable.type]
         calls = [("fmi3EnterInitializationMode", lambda: fmu.enterInitializationMode(startTime=0.0)),
+                 *[(f"fmi3SetInt32 {k}", lambda k=k, x=x: fmu.setInt32([vr_of[k]], [x]))
+                   for k, x in CONTEXT.get(name, {}).items()],
                  (f"fmi3S{setter[1:]}", lambda: getattr(fmu, setter)([variable.valueReference], [value])),
                  ("fmi3ExitInitializationMode", fmu.exitInitializationMode)]
     else:
@@ -57,6 +63,8 @@ def probe(path: Path, name: str, value: float | int) -> Outcome:
         setter = {"Real": "setReal", "Integer": "setInteger"}[variable.type]
         calls = [("fmi2SetupExperiment", lambda: fmu.setupExperiment(startTime=0.0)),
                  ("fmi2EnterInitializationMode", fmu.enterInitializationMode),
+                 *[(f"fmi2SetInteger {k}", lambda k=k, x=x: fmu.setInteger([vr_of[k]], [x]))
+                   for k, x in CONTEXT.get(name, {}).items()],
                  (f"fmi2{setter[0].upper()}{setter[1:]}",
                   lambda: getattr(fmu, setter)([variable.valueReference], [value])),
                  ("fmi2ExitInitializationMode", fmu.exitInitializationMode)]
