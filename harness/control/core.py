@@ -130,6 +130,12 @@ class ControllerCore:
         self._initialized = False
         self.reset()
 
+    @property
+    def parameters(self) -> dict[str, float | int]:
+        """The controller FMU's parameter values of this law (name -> value): what the core
+        sets before initialisation, and what an SSP export binds (one place)."""
+        return dict(self._values)
+
     def _open(self, fmu_path) -> None:
         from ..native.master import default_controller_path
         from ..system.slave import Fmi2Slave

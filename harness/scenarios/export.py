@@ -27,27 +27,29 @@ from ..system.ssp import Component, Connection, SystemDescription, write_ssp
 from .run import ScenarioSetup
 from .spec import LAWS
 
-__all__ = ["controller_parameters", "scenario_system", "write_scenario_ssp", "LAW_CODES",
-           "PLANT_SOURCE", "CONTROLLER_SOURCE"]
+__all__ = ["controller_parameters", "scenario_system", "write_scenario_ssp", "PLANT_SOURCE", "CONTROLLER_SOURCE"]
 
 PLANT_SOURCE = "resources/ChaplyginSleigh.fmu"
 CONTROLLER_SOURCE = "resources/SleighController.fmu"
 
-#: The controller FMU's ``law`` parameter for each built-in law.
-LAW_CODES = {"none": 0, "integral": 1, "pd": 2}
-
-#: Controller outputs recorded as connectors when the FMU has them.
+#: Controller outputs made connectors when the FMU has them (Real ones: the SSD writes every
+#: connector as ssc:Real, so the Integer ``waypoints_reached`` is not among them).
 CONTROLLER_OUTPUTS = ("tau", "theta_mean", "heading_torque", "theta_reference", "noise_torque",
-                      "amplitude", "waypoints_reached")
+                      "amplitude", "x_mean", "y_mean")
 
 
 def controller_parameters(setup: ScenarioSetup) -> dict[str, float | int]:
-    """The controller FMU's parameter values for ``setup`` (a prepared scenario).
+    """The controller FMU's parameter values for ``setup`` (a prepared scenario): those of
+    the C core the Python engine runs (:attr:`ControllerCore.parameters`), so both engines and
+    the archive bind the same values.  An infinite ``torque_limit`` (no limit) is left at the
+    FMU's default, INF, which SSV readers such as libcosim do not parse.
 
     Raises ScenarioError (naming the file and key) for what the controller FMU does not
     build in."""
+    from ..control.core import ControllerCore
+
     scenario = setup.scenario
-    heading, forcing = scenario.heading, scenario.forcing
+    heading = scenario.heading
 
     def refuse(key: str, problem: str) -> ScenarioError:
         return ScenarioError(f"{scenario.file}: {key}: {problem}; the controller FMU builds "
@@ -57,33 +59,11 @@ def controller_parameters(setup: ScenarioSetup) -> dict[str, float | int]:
         raise refuse("plan", "a planned path is followed by the harness's path follower")
     if scenario.reference_path is not None:
         raise refuse("path", "a reference path is followed by the harness's path follower")
-    if heading.law not in LAWS:
+    if heading.law not in LAWS or not isinstance(setup.feedforward, ControllerCore):
         raise refuse("heading.law", f"{heading.law!r} is a Python law")
-    values: dict[str, float | int] = {
-        "forcing_amplitude": float(setup.amplitude), "forcing_frequency": float(forcing.omega),
-        "forcing_phase": 0.0, "law": LAW_CODES[heading.law], "ki": heading.ki, "kp": heading.kp,
-        "kd": heading.kd,
-        "communication_step": scenario.step, "torque_noise": scenario.torque_noise,
-        "seed": int(scenario.seed)}
-    if math.isfinite(heading.torque_limit):  # INF is the FMU's default ("none"), and SSV
-        values["torque_limit"] = heading.torque_limit   # readers such as libcosim refuse "INF"
-    if forcing.speed_gain > 0.0:
-        assert forcing.vnet is not None
-        values.update(speed_gain=forcing.speed_gain, speed_start=forcing.speed_start,
-                      target_vnet=forcing.vnet)
-    if heading.waypoints is not None:
-        values.update(waypoint_count=len(heading.waypoints),
-                      acceptance_radius=heading.acceptance_radius,
-                      wheel_offset=scenario.model.wheel_offset)
-        for i, (x, y) in enumerate(heading.waypoints, start=1):
-            values[f"waypoint_x[{i}]"] = float(x)
-            values[f"waypoint_y[{i}]"] = float(y)
-    else:
-        schedule = heading.reference or ((0.0, 0.0),)
-        values["schedule_count"] = len(schedule)
-        for i, (t, theta) in enumerate(schedule, start=1):
-            values[f"schedule_time[{i}]"] = float(t)
-            values[f"schedule_heading[{i}]"] = float(theta)
+    values = setup.feedforward.parameters
+    if not math.isfinite(values.get("torque_limit", 0.0)):
+        del values["torque_limit"]
     return values
 
 
