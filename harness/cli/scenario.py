@@ -43,7 +43,7 @@ def _run(args: argparse.Namespace) -> None:
         for warning in setup.warnings:
             sys.stderr.write(f"sleigh run: warning: {warning}\n")
     for scenario, setup in zip(scenarios, setups):
-        result = run_scenario(scenario, setup)
+        result = run_scenario(scenario, setup, engine=args.engine)
         write_outputs(out, result, animate=args.animate)
         if args.json:
             print(metrics_line(result.metrics), flush=True)
@@ -116,6 +116,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--overwrite", action="store_true",
                    help="replace the outputs of earlier runs of the same names in DIR (without "
                         "it, an existing NAME.csv, NAME.png, NAME.json or NAME.gif is refused)")
+    p.add_argument("--engine", choices=defaults.TURN_ENGINES, default=None,
+                   help="native: the plant and the controller FMU's C core on the native master "
+                        "(one C call a run); python: the harness's loop (needed for [path], "
+                        "[plan] and module:Class laws); default: native where every law is "
+                        "built in and the plant is FMI 2.0, else python")
     p.add_argument("--ssp", default=None, metavar="OUT.ssp",
                    help="write the one scenario FILE as an SSP 1.0 archive (plant and controller "
                         "FMUs, every law parameter, the connections with units, the duration) "

@@ -74,6 +74,7 @@ from ..simulation.metrics import obstacle_clearance, run_metrics
 from .spec import LAWS, Scenario, law_class
 
 __all__ = ["ScenarioSetup", "ScenarioResult", "prepare", "run_scenario", "metrics",
+           "native_core", "choose_scenario_engine",
            "feedforward_amplitude", "feedforward_design"]
 
 
@@ -368,15 +369,67 @@ def _prepare_controllers(scenario: Scenario) -> ScenarioSetup:
                          warnings=tuple(warnings))
 
 
-def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None) -> ScenarioResult:
-    """Run ``scenario`` through the FMU (its ``fmu`` or the default) on the [plant]."""
+def native_core(setup: ScenarioSetup):
+    """The C core that runs every law of ``setup`` (:class:`ControllerCore`), or None when a
+    part of it runs in Python (a [path] follower, a ``module:Class`` law)."""
+    from ..control.core import ControllerCore
+
+    core = setup.feedforward
+    if (isinstance(core, ControllerCore) and setup.heading in (None, core)
+            and setup.noise is None):
+        return core
+    return None
+
+
+def choose_scenario_engine(setup: ScenarioSetup, engine: str | None, plant) -> str:
+    """``engine`` checked (``native`` | ``python``), or (None) ``native`` where the C core runs
+    every law, the plant is FMI 2.0 and the native master's library is there, else ``python``.
+    ScenarioError if ``native`` is asked for and cannot run."""
+    from ..native.master import default_library_path
+
+    if engine is not None and engine not in defaults.TURN_ENGINES:
+        raise ScenarioError(f"engine must be one of {', '.join(defaults.TURN_ENGINES)}, "
+                            f"got {engine!r}")
+    if engine == "python":
+        return engine
+    reason = None
+    if native_core(setup) is None:
+        reason = (f"heading.law {setup.scenario.heading.law!r} runs in Python"
+                  if setup.scenario.reference_path is None else
+                  "the path follower runs in Python")
+    elif not plant.supports_input_derivatives:
+        reason = f"the native engine needs an FMI 2.0 plant ({plant.path.name} is FMI 3.0)"
+    elif not default_library_path().is_file():
+        reason = f"the native master library is missing: {default_library_path()} (run ./build.sh)"
+    if reason is None:
+        return "native"
+    if engine == "native":
+        raise ScenarioError(f"{reason}; use --engine python")
+    return "python"
+
+
+def run_scenario(scenario: Scenario, setup: ScenarioSetup | None = None, *,
+                 engine: str | None = None) -> ScenarioResult:
+    """Run ``scenario`` through the FMU (its ``fmu`` or the default) on the [plant].
+
+    ``engine``: ``"native"`` (the plant and the controller FMU's C core on the native master
+    in one C call, :func:`harness.native.closed_loop.run_core_native`), ``"python"`` (the
+    loop :func:`run_closed_loop`), or None: native where it can run
+    (:func:`choose_scenario_engine`).  Both give the same run to round-off."""
     setup = setup if setup is not None else prepare(scenario)
     scenario = setup.scenario     # a [plan] scenario's carries its planned path
     custom = scenario.heading.law not in LAWS
     with _naming_file(scenario), open_plant(scenario.fmu, parameters=scenario.plant) as plant:
+        chosen = choose_scenario_engine(setup, engine, plant)
         try:
-            run = run_closed_loop(plant, setup.controller, setup.grid,
-                                  initial_state=setup.initial_state)
+            if chosen == "native":
+                from ..native.closed_loop import run_core_native
+
+                run = run_core_native(plant, native_core(setup), setup.grid,
+                                      initial_state=setup.initial_state)
+            else:
+                run = run_closed_loop(plant, setup.controller, setup.grid,
+                                      initial_state=setup.initial_state)
         except (HarnessError, *INTERRUPTS):
             raise
         except BaseException as exc:   # a user's "module:Class" law that raised (even SystemExit)
