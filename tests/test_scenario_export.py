@@ -138,3 +138,30 @@ def test_the_archive_reproduces_the_scenario_on_the_python_engine(archives):
         result = run_scenario(scenario, setup)
         difference = np.max(np.abs(result.signals["theta_mean"] - run.signals["controller.theta_mean"]))
         assert difference <= 1e-9, (scenario.name, difference)
+
+
+def test_sleigh_system_prints_the_metrics_of_sleigh_run(archives, tmp_path):
+    """``sleigh system --ssp OUT.ssp --master harness --json``: the keys and values of
+    ``sleigh run --json`` (the harness master runs the grid the controller FMU assumes)."""
+    import json
+
+    keys = ("name", "amplitude", "heading_final", "settling_time", "overshoot", "vnet_final",
+            "peak_heading_torque", "waypoint_times", "energy")
+    done = sleigh("run", *map(str, EXPORTABLE), "--out", str(tmp_path / "runs"), "--json",
+                  cwd=tmp_path, timeout=600)
+    assert done.returncode == 0, done.stderr
+    expected = {m["name"]: m for m in map(json.loads, done.stdout.splitlines())}
+    for path in EXPORTABLE:
+        name = load_scenario(path).name
+        done = sleigh("system", "--ssp", str(archives[path.stem]), "--master", "harness",
+                      "--json", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        metrics = json.loads(done.stdout)
+        assert list(metrics)[:len(keys)] == list(keys)
+        for key in keys:
+            want, got = expected[name][key], metrics[key]
+            if isinstance(want, float):
+                assert got == pytest.approx(want, rel=1e-9, abs=1e-12), (name, key)
+            else:
+                assert got == want, (name, key)
+

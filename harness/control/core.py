@@ -32,7 +32,7 @@ from .. import defaults
 from ..errors import ControllerError, HarnessError
 from .base import TorqueCommand
 
-__all__ = ["ControllerCore", "core_breakpoints", "MAX_SCHEDULE_STEPS", "MAX_WAYPOINTS"]
+__all__ = ["ControllerCore", "core_breakpoints", "assumed_breakpoints", "MAX_SCHEDULE_STEPS", "MAX_WAYPOINTS"]
 
 #: The controller FMU's capacities (fmu/controller/controller_parameters.h).
 MAX_SCHEDULE_STEPS = defaults.CONTROLLER_SCHEDULE_MAX
@@ -56,6 +56,25 @@ def core_breakpoints(law: str, schedule: Sequence[Sequence[float]] | None, perio
     if speed_loop:
         points += [k * period for k in range(1, int(duration / period) + 1)]
     return sorted(points)
+
+
+def assumed_breakpoints(values: Mapping[str, float | int], duration: float) -> list[float]:
+    """The breakpoints [s] the controller FMU with the parameter ``values`` (name -> value,
+    as an SSP binds them; missing names take the FMU's defaults) assumes in its grid
+    (``controller_coming_step``): :func:`core_breakpoints` of its law, schedule (or, with
+    ``schedule_count`` 0, the turn's step at ``turn_time``), waypoints and speed loop."""
+    law = {0: "none", 1: "integral", 2: "pd"}.get(int(values.get("law", 1)), "none")
+    frequency = float(values.get("forcing_frequency", defaults.FORCING_FREQUENCY))
+    count = int(values.get("schedule_count", 0))
+    if count > 0:
+        schedule = [(float(values.get(f"schedule_time[{i}]", i - 1)),
+                     float(values.get(f"schedule_heading[{i}]", 0.0))) for i in range(1, count + 1)]
+    else:
+        schedule = [(0.0, 0.0), (float(values.get("turn_time", defaults.TURN_TIME)), 0.0)]
+    return [b for b in core_breakpoints(law, schedule, 2.0 * math.pi / frequency, duration,
+                                        float(values.get("speed_gain", 0.0)) > 0.0,
+                                        int(values.get("waypoint_count", 0)) > 0)
+            if 0.0 < b < duration]
 
 
 class ControllerCore:

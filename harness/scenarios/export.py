@@ -116,8 +116,7 @@ def scenario_system(setup: ScenarioSetup, plant_fmu: str | Path,
         raise SspError(f"the plant FMU {plant_fmu} has no output {missing[0]!r} that the "
                        "controller FMU needs")
     connections.append(Connection("controller", "tau", "plant", "tau"))
-    name = "".join(part.capitalize() for part in scenario.name.replace("_", "-").split("-")) or "Scenario"
-    return SystemDescription(name, (plant, controller), tuple(connections), 0.0,
+    return SystemDescription(scenario.name, (plant, controller), tuple(connections), 0.0,
                              scenario.duration, scenario.step)
 
 

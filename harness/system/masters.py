@@ -62,7 +62,7 @@ from .. import defaults
 from ..errors import SspError
 from ..fmu.archive import safe_extract, unpack_fmu
 from ..fmu.plant import temporary_folder
-from ..simulation.grid import communication_grid, turn_grid
+from ..simulation.grid import communication_grid
 from ..simulation.metrics import run_metrics
 from ..simulation.turn import LAW_INTEGRAL
 from .slave import Fmi2Slave
@@ -80,7 +80,7 @@ NS = 1_000_000_000
 #: (component, variable) recorded at every communication point.
 RECORDED = (("plant", "theta"), ("plant", "omega"), ("plant", "u"), ("plant", "x"),
             ("plant", "y"), ("plant", "phi_dot"), ("controller", "tau"), ("controller", "theta_mean"),
-            ("controller", "heading_torque"))
+            ("controller", "heading_torque"), ("controller", "x_mean"), ("controller", "y_mean"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -245,9 +245,13 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
     system, step = load_system(ssp_path, step)
     duration = system.stop_time - system.start_time
     if exchange == "gauss-seidel":
+        # the grid the controller's output derivatives assume (its law's kinks): the turn's
+        # turn_grid for the turn, a scenario's grid for an archive sleigh run --ssp wrote
+        from ..control.core import assumed_breakpoints
+
         controller = system.component("controller").parameters
-        turn = float(controller.get("turn_time", defaults.TURN_TIME))
-        grid = turn_grid(duration, step, turn, _period(system), system.start_time)
+        grid = system.start_time + communication_grid(
+            duration, step, breakpoints=assumed_breakpoints(controller, duration))
     else:
         grid = system.start_time + communication_grid(duration, step)
         derivatives = False
@@ -535,8 +539,11 @@ def system_metrics(run: SystemRun) -> dict[str, Any]:
     whatever the master, computed by :func:`harness.simulation.metrics.run_metrics`: the
     torque the plant was given is ``controller.tau`` (held over the step; with the harness
     master's derivatives, its Taylor polynomial from ``plant.tau_rate``, ``plant.tau_accel``),
-    the reference's step the controller's ``turn_time``, ``heading_before`` ->
-    ``heading_after`` (none with ``law`` 0), no waypoints (null).  ``energy`` is null when
+    the reference's last step that of the controller's schedule (``schedule_count`` > 0, an
+    archive of ``sleigh run --ssp``) or its ``turn_time``, ``heading_before`` ->
+    ``heading_after`` (none with ``law`` 0 or waypoints), the waypoint times from the recorded
+    period means by the core's acceptance rule (``[]`` without waypoints, as ``sleigh run``
+    says; null where the master did not record the means).  ``energy`` is null when
     the master could not record ``plant.phi_dot`` (fmpy records only the SSD's connectors)."""
     controller = run.parameters.get("controller", {})
     plant = run.parameters.get("plant", {})
@@ -550,10 +557,29 @@ def system_metrics(run: SystemRun) -> dict[str, Any]:
     if derivatives:
         signals["torque_rate"], signals["torque_accel"] = s["plant.tau_rate"], s["plant.tau_accel"]
     law = int(controller.get("law", LAW_INTEGRAL))
-    last_step = None if law == 0 else (
-        float(controller.get("turn_time", defaults.TURN_TIME)),
-        float(controller.get("heading_before", defaults.HEADING_BEFORE)),
-        float(controller.get("heading_after", defaults.HEADING_AFTER)))
+    count = int(controller.get("schedule_count", 0))
+    waypoint_count = int(controller.get("waypoint_count", 0))
+    if law == 0 or waypoint_count > 0:
+        last_step = None
+    elif count > 0:   # a scenario's reference (sleigh run --ssp)
+        from ..control import ReferenceSchedule
+
+        last_step = ReferenceSchedule([
+            (float(controller.get(f"schedule_time[{i}]", i - 1)),
+             float(controller.get(f"schedule_heading[{i}]", 0.0))) for i in range(1, count + 1)
+        ]).last_step()
+    else:
+        last_step = (float(controller.get("turn_time", defaults.TURN_TIME)),
+                     float(controller.get("heading_before", defaults.HEADING_BEFORE)),
+                     float(controller.get("heading_after", defaults.HEADING_AFTER)))
+    reached: list[float] | None = [] if waypoint_count == 0 else None   # as sleigh run says
+    if waypoint_count > 0 and "controller.x_mean" in s:
+        from ..native.closed_loop import waypoint_times
+
+        reached = waypoint_times(run.time, s["controller.x_mean"], s["controller.y_mean"], [
+            (float(controller.get(f"waypoint_x[{i}]", 0.0)),
+             float(controller.get(f"waypoint_y[{i}]", 0.0))) for i in range(1, waypoint_count + 1)],
+            float(controller.get("acceptance_radius", 1.0)))
     amplitude = controller.get("forcing_amplitude")
     return run_metrics(
         run.time, signals, name=run.name,
@@ -562,7 +588,7 @@ def system_metrics(run: SystemRun) -> dict[str, Any]:
                                                     defaults.FORCING_FREQUENCY)),
         wheel_offset=float(plant.get("b", defaults.WHEEL_OFFSET)),
         rotor_inertia=float(plant.get("I_r", defaults.ROTOR_INERTIA)),
-        last_step=last_step, waypoint_times=None, input_derivatives=derivatives)
+        last_step=last_step, waypoint_times=reached, input_derivatives=derivatives)
 
 
 def turn_metrics(run: SystemRun) -> dict[str, float]:
