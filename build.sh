@@ -110,7 +110,7 @@ compile_shooting() {
         && [ "$out" -nt build.sh ]; then return 0; fi
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
-    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$SHOOTING_SOURCE" -lm
+    "$CC" "${CFLAGS_STRICT[@]}" -ffp-contract=off "$@" -I"$(fmi_headers)" -shared -o "$out" "$SHOOTING_SOURCE" -lm
 }
 
 # compile OUT [extra flags...]: the FMI 2.0 shared library.

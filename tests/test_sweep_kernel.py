@@ -1,6 +1,9 @@
 """The shooting kernel (harness/native/shooting.c, harness/native/shooting.py): the FMU's
 period maps and sampled periods of the limit-cycle shooting in one C call each.
 
+* the warm Newton of a point (Broyden, the forward-difference monodromy, the stopping
+  tests) in one C call gives the pure-Python loop's bits, along grid lines of warm starts,
+  and within 1e-6 of scipy; a guess the FMU fails on falls back to the path from rest;
 * kernel vs the pure-Python path (the library missing) vs an independent scipy DOP853
   shooting (tests/helpers/shooting.py) at hard points: large A, small Omega, A ~ 1e-3 --
   the two paths give the same numbers, both within 1e-6 of scipy;
@@ -122,7 +125,7 @@ def _raw_run(kernel, **changes):
 
 def test_bad_arguments_are_an_error_status_not_a_crash(plant):
     kernel = shooting_kernel(plant)
-    assert kernel._run is not None and ABI == 1
+    assert kernel._run is not None and ABI == 2
     status, _, rows = _raw_run(kernel)
     assert status == 0 and np.all(np.isfinite(rows))
     nan_times = (c_double * 2)(0.0, math.nan)
@@ -200,3 +203,80 @@ def test_a_failing_fmu_call_is_the_same_plant_error_on_both_paths(tmp_path):
     assert kernel[1].startswith("the FMU rejected its start values: ")
     assert kernel[1].endswith("rel_tol must be finite and > 0 fmi2ExitInitializationMode Error")
     assert float(kernel[2]) > 0.0  # the plant shoots on afterwards
+
+
+_WARM_CHAIN = """
+import sys
+from harness.fmu.plant import open_plant
+from harness.sweeps.blocks import Neighbours
+from harness.analysis.limit_cycle import find_limit_cycle
+lines = [[(40.0, 0.5 + 0.5 * k) for k in range(8)], [(2.0 * k, 0.5) for k in range(1, 9)],
+         [(1e-3 * k, 1.0) for k in range(1, 5)]]
+with open_plant(sys.argv[1]) as plant:
+    for line in lines:
+        neighbours = Neighbours()
+        for amplitude, forcing_frequency in line:
+            cycle = find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False,
+                                     guess=neighbours.guess(amplitude, forcing_frequency))
+            neighbours.add(cycle)
+            print(repr(cycle))
+"""
+
+
+def _warm_chain(**env: str) -> list[str]:
+    done = subprocess.run([sys.executable, "-c", _WARM_CHAIN, str(FMU_PATH)], capture_output=True,
+                          text=True, env=dict(os.environ, **env), timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.strip().splitlines()
+
+
+def test_the_warm_newton_in_one_c_call_gives_the_python_loops_bits(tmp_path):
+    """Warm starts along an Omega line at A = 40 (large, slow cycles), an A line at
+    Omega = 0.5 and tiny amplitudes (a multiplier near 1: the finite-difference Newton):
+    every field of every cycle (fixed point, residual, iterations, periods, monodromy,
+    measures) is the same from the kernel's warm Newton and from the Python loop."""
+    kernel = _warm_chain()
+    python = _warm_chain(SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
+    assert len(kernel) == 20 and kernel == python
+    assert all("converged=True" in line for line in kernel)
+    # the warm path did the work (no fall-back to the transient from rest: <= 8 periods)
+    periods = [int(line.split("periods=")[1].split(",")[0]) for line in kernel]
+    assert max(periods[1:8] + periods[9:16]) <= 8, periods
+
+
+@pytest.mark.parametrize("amplitude, forcing_frequency", [(40.0, 2.5), (16.0, 0.5)])
+def test_warm_cycles_match_scipy(plant, amplitude, forcing_frequency):
+    """A warm start from a neighbour's cycle (the kernel's warm Newton) reaches the cycle an
+    independent scipy DOP853 shooting finds, to 1e-6 relative."""
+    step = (0.0, 0.5) if amplitude == 40.0 else (2.0, 0.0)
+    neighbour = find_limit_cycle(amplitude - step[0], forcing_frequency - step[1], plant=plant,
+                                 with_hb_error=False)
+    cycle = find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False,
+                             guess=neighbour)
+    assert cycle.converged and cycle.residual <= 1e-10 and cycle.periods <= 8
+    reference = scipy_limit_cycle(amplitude, forcing_frequency)
+    for key in ("u0", "vnet", "vnet_signed"):
+        assert getattr(cycle, key) == pytest.approx(reference[key], rel=1e-6), key
+    assert cycle.initial_state == pytest.approx(reference["initial_state"], rel=1e-6)
+
+
+def test_a_warm_guess_the_fmu_fails_on_falls_back_and_bad_arguments_are_refused(plant):
+    from dataclasses import replace
+
+    kernel = shooting_kernel(plant)
+    good = find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False)
+    from harness.analysis.limit_cycle import _PeriodMap, _warm_settings
+    period_map = _PeriodMap(plant, 2.0, 1.0)
+    settings = _warm_settings(period_map, 1e-10)
+    result = kernel.warm_newton(period_map._template, period_map.period, np.array([1e300, 1e300]),
+                                np.array(good.monodromy), settings)
+    assert not result.reached_tol and result.iterations == 0 and result.periods == 1
+    assert math.isnan(result.image[0]) and math.isinf(result.residual)
+    with pytest.raises(PlantError, match="refused the warm Newton"):
+        kernel.warm_newton(period_map._template, math.nan, np.array(good.initial_state),
+                           np.array(good.monodromy), settings)
+    # a guess the FMU fails on: the warm attempt's period, then the path from rest
+    bad = replace(good, initial_state=(1e300, 1e300))
+    cycle = find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False, guess=bad)
+    assert cycle.converged and cycle.u0 == pytest.approx(good.u0, rel=1e-9)
+    assert cycle.periods == good.periods + 1

@@ -3,8 +3,9 @@
  * (8 periods), period maps of 3 states in one call (the second repeating the first bit for
  * bit), a sampled period (257 points), runs whose FMU call fails (a state of 1e300: NaN
  * rows, the next run fine), and refused arguments (NULL pointers, no points, a NaN step or
- * time, absurd sizes: SLEIGH_SHOOTING_BAD_ARGUMENT, no FMI call).  Exit 0 when every check
- * holds.
+ * time, absurd sizes: SLEIGH_SHOOTING_BAD_ARGUMENT, no FMI call), and the warm Newton
+ * (sleigh_shooting_warm_newton) from a perturbed cycle, from a state the FMU fails on, and with
+ * refused arguments.  Exit 0 when every check holds.
  *
  * usage: shooting_driver PLANT.so SHOOTING.so
  */
@@ -63,6 +64,10 @@ int main(int argc, char **argv) {
     SleighShootingFailure failure;
     int (*abi)(void);
     SleighShootingRunTYPE *run;
+    SleighShootingWarmNewtonTYPE *warm;
+    SleighWarmSettings settings;
+    SleighWarmResult result;
+    double cycle[2], monodromy[4], scratch[START_COUNT];
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2TerminateTYPE *terminate;
@@ -85,6 +90,7 @@ int main(int argc, char **argv) {
     load(plant_library, "fmi2Terminate", &terminate);
     load(kernel_library, "sleigh_shooting_abi", &abi);
     load(kernel_library, "sleigh_shooting_run", &run);
+    load(kernel_library, "sleigh_shooting_warm_newton", &warm);
     CHECK(abi() == SLEIGH_SHOOTING_ABI);
 
     fmi2Component plant = instantiate("plant", fmi2CoSimulation, SLEIGH_GUID, "", &callbacks,
@@ -147,6 +153,45 @@ int main(int argc, char **argv) {
               uw_vr, 2, 0, images, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
     CHECK(run(&api, plant, 1, start_vr, START_COUNT, rest, 1, NULL, period, (size_t)1 << 40,
               uw_vr, 2, 0, images, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
+    /* The warm Newton (limit_cycle.py's constants) from a cycle 1e-3 off the settled state, with
+     * the identity minus nothing as its monodromy guess: Broyden converges to 1e-10. */
+    settings.tol = 1e-10;
+    settings.monodromy_residual = 1e-6;
+    settings.polish_floor = 1e-14;
+    settings.polish_factor = 10.0;
+    settings.divergence_factor = 10.0;
+    settings.max_step_relative = 2.0;
+    settings.fd_relative_step = 1e-6;
+    settings.residual_scale_floor = 1e-300;
+    settings.resolution_limit = 1e-12;
+    settings.forced_scale = 2.0 / 2.5;
+    settings.max_iterations = 40;
+    settings.polish_iterations = 3;
+    settings.check_resolution = 1;
+    CHECK(run(&api, plant, 1, start_vr, START_COUNT, rest, 1, NULL, period, 41, uw_vr, 2, 0,
+              cycle, &failure) == fmi2OK);
+    cycle[0] *= 1.001;
+    monodromy[0] = monodromy[3] = 0.0;
+    monodromy[1] = monodromy[2] = 0.0;
+    memcpy(scratch, rest, sizeof rest);
+    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, period, cycle, monodromy,
+               &settings, &result, &failure) == fmi2OK);
+    CHECK(result.reached_tol && result.residual <= 1e-10 && result.has_measured);
+    CHECK(result.periods == (size_t)result.iterations + 3 && failure.failed_runs == 0);
+    CHECK(fabs(failure.time - period) < 1e-9);
+    /* From u = w = 1e300: the first period map fails (NaN), no step, not converged. */
+    cycle[0] = cycle[1] = 1e300;
+    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, period, cycle, monodromy,
+               &settings, &result, &failure) >= fmi2Discard);
+    CHECK(!result.reached_tol && result.iterations == 0 && result.periods == 1);
+    CHECK(failure.failed_runs == 1 && isnan(result.image[0]) && isinf(result.residual));
+    /* Refused: no api, u's index past the start values, a NaN period. */
+    CHECK(warm(NULL, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, period, cycle, monodromy,
+               &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
+    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, START_COUNT - 1, uw_vr, period,
+               cycle, monodromy, &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
+    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, NAN, cycle, monodromy,
+               &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
     /* The instance still shoots after all that. */
     CHECK(run(&api, plant, 1, start_vr, START_COUNT, starts, 1, NULL, period, 2, uw_vr, 2, 0,
               images, &failure) == fmi2OK);
@@ -161,6 +206,6 @@ int main(int argc, char **argv) {
         return 1;
     }
     printf("shooting kernel: settling, period maps, a sampled period, failing runs, refused "
-           "arguments\n");
+           "arguments, the warm Newton\n");
     return 0;
 }

@@ -712,6 +712,48 @@ def _near_enough(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
     return float(np.max(np.abs(state - at))) <= WARM_MONODROMY_DISTANCE * scale
 
 
+def _python_max_abs(a: float, b: float) -> float:
+    """``np.max(np.abs([a, b]))`` (NaN when either is), in scalar arithmetic."""
+    x, y = abs(a), abs(b)
+    if x != x or y != y:
+        return math.nan
+    return x if x >= y else y
+
+
+def _solve2(j: list[float], b0: float, b1: float) -> tuple[float, float] | None:
+    """``j x = b`` for the row-major 2x2 ``j`` (Gaussian elimination, partial pivoting), in
+    scalar IEEE arithmetic (as the kernel's ``solve2``); None when a pivot is exactly 0."""
+    a00, a01, a10, a11 = j
+    if abs(a10) > abs(a00):
+        a00, a01, a10, a11, b0, b1 = a10, a11, a00, a01, b1, b0
+    if a00 == 0.0:
+        return None
+    ell = a10 / a00
+    u11 = a11 - ell * a01
+    if u11 == 0.0:
+        return None
+    x1 = (b1 - ell * b0) / u11
+    return (b0 - a01 * x1) / a00, x1
+
+
+def _warm_settings(period_map: _PeriodMap, tol: float):
+    """The kernel's SleighWarmSettings: this module's constants and the resolution test."""
+    from ..native.shooting import WarmSettings
+
+    tolerances = getattr(period_map.plant, "tolerances", None)
+    params = getattr(period_map.plant, "params", None)
+    check = tolerances is not None and params is not None
+    forced = (max(abs(period_map.forcing.amplitude), abs(period_map.bias))
+              / (float(params.alpha) * period_map.forcing.frequency)) if check else math.nan
+    return WarmSettings(tol=tol, monodromy_residual=WARM_MONODROMY_RESIDUAL, polish_floor=POLISH_FLOOR,
+                        polish_factor=POLISH_FACTOR, divergence_factor=WARM_DIVERGENCE_FACTOR,
+                        max_step_relative=MAX_STEP_RELATIVE, fd_relative_step=FD_RELATIVE_STEP,
+                        residual_scale_floor=RESIDUAL_SCALE_FLOOR,
+                        resolution_limit=float(tolerances.abs_tol) if check else math.nan,
+                        forced_scale=forced, max_iterations=WARM_NEWTON_ITERATIONS,
+                        polish_iterations=POLISH_ITERATIONS, check_resolution=1 if check else 0)
+
+
 def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
                  ) -> tuple[_NewtonOutcome, NDArray[np.float64],
                             tuple[NDArray[np.float64], NDArray[np.float64]] | None]:
@@ -726,54 +768,80 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
     does; a polishing step that does not lower the residual is not taken.  A step beyond
     the divergence bound, or ``WARM_NEWTON_ITERATIONS`` steps, end the attempt (the caller
     falls back to the path from rest).
+
+    Where the shooting kernel is there the whole loop is one C call
+    (``sleigh_shooting_warm_newton``); this is its reference, operation for operation in
+    scalar IEEE arithmetic (2x2 Gaussian elimination, no fused multiply-add), so both give
+    the same bits (tests/test_sweep_kernel.py).
     """
-    state = np.array(guess.initial_state, dtype=float)
-    image = period_map(state)
-    residual = _scaled_residual(state, image)
-    jacobian = np.array(guess.monodromy, dtype=float) - np.eye(2)
+    if period_map.kernel is not None:
+        result = period_map.kernel.warm_newton(period_map._template, period_map.period,
+                                               np.array(guess.initial_state, dtype=float),
+                                               np.array(guess.monodromy, dtype=float),
+                                               _warm_settings(period_map, tol))
+        period_map.periods += int(result.periods)
+        state = np.array(result.state[:], dtype=float)
+        measured = None
+        if result.has_measured:
+            measured = (np.array(result.measured_at[:], dtype=float),
+                        np.array(result.measured[:], dtype=float).reshape(2, 2))
+        outcome = _NewtonOutcome(state=state, residual=float(result.residual),
+                                 reached_tol=bool(result.reached_tol),
+                                 iterations=int(result.iterations))
+        return outcome, np.array(result.image[:], dtype=float), measured
+    s0, s1 = (float(v) for v in guess.initial_state)
+    i0, i1 = (float(v) for v in period_map(np.array([s0, s1])))
+    residual = _scaled_residual((s0, s1), (i0, i1))
+    (m00, m01), (m10, m11) = guess.monodromy
+    j = [float(m00) - 1.0, float(m01) - 0.0, float(m10) - 0.0, float(m11) - 1.0]
     start_residual = residual
     iterations = polish = 0
     measured: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
     while iterations < WARM_NEWTON_ITERATIONS and math.isfinite(residual):
-        if _below_resolution(period_map, state, image):
+        if _below_resolution(period_map, (s0, s1), (i0, i1)):
             break
         if measured is None and residual <= WARM_MONODROMY_RESIDUAL:
             # Near the fixed point: the monodromy by forward differences (2 periods), for
             # the last steps (Newton's quadratic convergence) and for the multipliers.
-            measured = (state, period_map.forward_monodromy(state, image))
+            measured = (np.array([s0, s1]),
+                        period_map.forward_monodromy(np.array([s0, s1]), np.array([i0, i1])))
             if not np.all(np.isfinite(measured[1])):
                 break
-            jacobian = measured[1] - np.eye(2)
+            m = measured[1]
+            j = [float(m[0, 0]) - 1.0, float(m[0, 1]) - 0.0, float(m[1, 0]) - 0.0, float(m[1, 1]) - 1.0]
         if residual <= tol and (polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR):
             break
-        defect = image - state
-        try:
-            step = np.linalg.solve(jacobian, -defect)
-        except np.linalg.LinAlgError:
+        d0, d1 = i0 - s0, i1 - s1
+        step = _solve2(j, -d0, -d1)
+        if step is None:
             break
-        scale = max(1.0, float(np.max(np.abs(state))))
-        length = float(np.max(np.abs(step)))
-        if residual <= tol and length <= tol * max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state)))):
+        scale = max(1.0, _python_max_abs(s0, s1))
+        length = _python_max_abs(step[0], step[1])
+        if residual <= tol and length <= tol * max(RESIDUAL_SCALE_FLOOR, _python_max_abs(s0, s1)):
             break  # the state's own error (Newton's next correction) is below tol too
         if not math.isfinite(length) or length > MAX_STEP_RELATIVE * scale:
             break
         iterations += 1
-        trial = state + step
-        trial_image = period_map(trial)
-        trial_residual = _scaled_residual(trial, trial_image)
+        t0, t1 = s0 + step[0], s1 + step[1]
+        ti0, ti1 = (float(v) for v in period_map(np.array([t0, t1])))
+        trial_residual = _scaled_residual((t0, t1), (ti0, ti1))
         if not trial_residual < WARM_DIVERGENCE_FACTOR * start_residual:
             break  # diverging: leave it to the path from rest
         if residual <= tol and not trial_residual < residual:
             break  # polishing that does not pay: keep the converged state
-        change = (trial_image - trial) - defect
-        jacobian = jacobian + np.outer(change - jacobian @ step, step) / float(step @ step)
+        # Broyden's rank-one update: j += outer(change - j step, step) / (step . step)
+        ss = step[0] * step[0] + step[1] * step[1]
+        for k, change in enumerate(((ti0 - t0) - d0, (ti1 - t1) - d1)):
+            r = change - (j[2 * k] * step[0] + j[2 * k + 1] * step[1])
+            j[2 * k] = j[2 * k] + (r * step[0]) / ss if ss != 0.0 else math.nan
+            j[2 * k + 1] = j[2 * k + 1] + (r * step[1]) / ss if ss != 0.0 else math.nan
         polish, settled = _polished(residual, trial_residual, tol, polish)
-        state, image, residual = trial, trial_image, trial_residual
+        s0, s1, i0, i1, residual = t0, t1, ti0, ti1, trial_residual
         if settled:
             break
-    reached = residual <= tol or _below_resolution(period_map, state, image)
-    return (_NewtonOutcome(state=state, residual=residual, reached_tol=reached, iterations=iterations),
-            image, measured)
+    reached = residual <= tol or _below_resolution(period_map, (s0, s1), (i0, i1))
+    return (_NewtonOutcome(state=np.array([s0, s1]), residual=residual, reached_tol=reached,
+                           iterations=iterations), np.array([i0, i1]), measured)
 
 
 def extrapolated_guess(nearest: LimitCycle, second: LimitCycle | None, amplitude: float,

@@ -17,6 +17,10 @@
  * failure goes into *failure, and the next run starts with fmi2Reset (as the Python path's
  * next Plant.reset does).  Bad arguments (NULL pointers, no points, a non-finite time or
  * step, absurd sizes) return SLEIGH_SHOOTING_BAD_ARGUMENT before any FMI call.
+ *
+ * sleigh_shooting_warm_newton (issue 20, item 2): a grid point's whole warm Newton (Broyden's
+ * updates, the forward-difference monodromy, the stopping and divergence tests) in one call,
+ * each period map one run as above; see the section at the end of this file.
  */
 #include "shooting.h"
 
@@ -57,17 +61,82 @@ static int bad_arguments(const SleighShootingApi *api, fmi2Component component,
     return 0;
 }
 
-SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
-    const SleighShootingApi *api, fmi2Component component, int initialized,
-    const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
-    size_t runs, const double *times, double step, size_t count,
-    const fmi2ValueReference *read_vr, size_t read_count, int record_all, double *rows,
-    SleighShootingFailure *failure) {
-    size_t r, k;
-    int result = (int)fmi2OK;
-    const size_t run_width = record_all ? count * read_count : read_count;
-    double t = 0.0;
+/* One run (see the top of this file): fmi2Reset when `reset`, the start, then count - 1 steps;
+ * `out` (run_width values, or NULL when read_count is 0) is NaN when an FMI call fails. */
+static fmi2Status one_run(const SleighShootingApi *api, fmi2Component component, int reset,
+                          const fmi2ValueReference *start_vr, size_t start_count,
+                          const double *start_values, const double *times, double step,
+                          size_t count, const fmi2ValueReference *read_vr, size_t read_count,
+                          int record_all, double *out, int *call_out, size_t *done_out, double *t_out) {
+    const double start = times != NULL ? times[0] : 0.0;
+    fmi2Status status = fmi2OK;
+    int call = -1;
+    size_t k, done = 0;
+    double t = start;
 
+    if (reset) {
+        status = api->reset(component);
+        call = SHOOTING_CALL_RESET;
+    }
+    if (status < fmi2Discard) {
+        status = api->setup_experiment(component, fmi2False, 0.0, start, fmi2False, 0.0);
+        call = SHOOTING_CALL_SETUP_EXPERIMENT;
+    }
+    if (status < fmi2Discard) {
+        status = api->enter_initialization_mode(component);
+        call = SHOOTING_CALL_ENTER_INITIALIZATION;
+    }
+    if (status < fmi2Discard && start_count > 0) {
+        status = api->set_real(component, start_vr, start_count, start_values);
+        call = SHOOTING_CALL_SET_REAL;
+    }
+    if (status < fmi2Discard) {
+        status = api->exit_initialization_mode(component);
+        call = SHOOTING_CALL_EXIT_INITIALIZATION;
+    }
+    if (status < fmi2Discard && record_all && read_count > 0) {
+        status = api->get_real(component, read_vr, read_count, out);
+        call = SHOOTING_CALL_GET_REAL;
+    }
+    for (k = 1; k < count && status < fmi2Discard; ++k) {
+        const double h = times != NULL ? times[k] - t : step;
+        status = api->do_step(component, t, h, fmi2True);
+        call = SHOOTING_CALL_DO_STEP;
+        if (status >= fmi2Discard) break;
+        t = t + h;
+        done = k;
+        if (record_all && read_count > 0) {
+            status = api->get_real(component, read_vr, read_count, out + k * read_count);
+            call = SHOOTING_CALL_GET_REAL;
+        }
+    }
+    if (status < fmi2Discard && !record_all && read_count > 0) {
+        status = api->get_real(component, read_vr, read_count, out);
+        call = SHOOTING_CALL_GET_REAL;
+    }
+    if (status >= fmi2Discard && out != NULL) fill_nan(out, record_all ? count * read_count : read_count);
+    *call_out = call;
+    *done_out = done;
+    *t_out = t;
+    return status;
+}
+
+/* Records a failed run r in *failure (the first one's details; all of them counted). */
+static void note_failure(SleighShootingFailure *failure, fmi2Status status, int call, size_t r,
+                         size_t done, int *result) {
+    if (failure != NULL) {
+        if (failure->failed_runs == 0) {
+            failure->status = (int)status;
+            failure->call = call;
+            failure->run = r;
+            failure->completed_steps = done;
+        }
+        failure->failed_runs += 1;
+    }
+    if (*result == (int)fmi2OK) *result = (int)status;
+}
+
+static void clear_failure(SleighShootingFailure *failure) {
     if (failure != NULL) {
         failure->status = (int)fmi2OK;
         failure->call = -1;
@@ -76,6 +145,20 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
         failure->failed_runs = 0;
         failure->time = 0.0;
     }
+}
+
+SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
+    size_t runs, const double *times, double step, size_t count,
+    const fmi2ValueReference *read_vr, size_t read_count, int record_all, double *rows,
+    SleighShootingFailure *failure) {
+    size_t r;
+    int result = (int)fmi2OK;
+    const size_t run_width = record_all ? count * read_count : read_count;
+    double t = 0.0;
+
+    clear_failure(failure);
     if (bad_arguments(api, component, start_vr, start_count, start_values, runs, times, step, count,
                       read_vr, read_count, rows)) {
         if (failure != NULL) failure->status = SLEIGH_SHOOTING_BAD_ARGUMENT;
@@ -83,66 +166,218 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
     }
     for (r = 0; r < runs; ++r) {
         double *out = rows != NULL ? rows + r * run_width : NULL;
-        const double start = times != NULL ? times[0] : 0.0;
-        fmi2Status status = fmi2OK;
         int call = -1;
         size_t done = 0;
-
-        t = start;
-        if (initialized || r > 0) {
-            status = api->reset(component);
-            call = SHOOTING_CALL_RESET;
-        }
-        if (status < fmi2Discard) {
-            status = api->setup_experiment(component, fmi2False, 0.0, start, fmi2False, 0.0);
-            call = SHOOTING_CALL_SETUP_EXPERIMENT;
-        }
-        if (status < fmi2Discard) {
-            status = api->enter_initialization_mode(component);
-            call = SHOOTING_CALL_ENTER_INITIALIZATION;
-        }
-        if (status < fmi2Discard && start_count > 0) {
-            status = api->set_real(component, start_vr, start_count, start_values + r * start_count);
-            call = SHOOTING_CALL_SET_REAL;
-        }
-        if (status < fmi2Discard) {
-            status = api->exit_initialization_mode(component);
-            call = SHOOTING_CALL_EXIT_INITIALIZATION;
-        }
-        if (status < fmi2Discard && record_all && read_count > 0) {
-            status = api->get_real(component, read_vr, read_count, out);
-            call = SHOOTING_CALL_GET_REAL;
-        }
-        for (k = 1; k < count && status < fmi2Discard; ++k) {
-            const double h = times != NULL ? times[k] - t : step;
-            status = api->do_step(component, t, h, fmi2True);
-            call = SHOOTING_CALL_DO_STEP;
-            if (status >= fmi2Discard) break;
-            t = t + h;
-            done = k;
-            if (record_all && read_count > 0) {
-                status = api->get_real(component, read_vr, read_count, out + k * read_count);
-                call = SHOOTING_CALL_GET_REAL;
-            }
-        }
-        if (status < fmi2Discard && !record_all && read_count > 0) {
-            status = api->get_real(component, read_vr, read_count, out);
-            call = SHOOTING_CALL_GET_REAL;
-        }
-        if (status >= fmi2Discard) {
-            if (out != NULL) fill_nan(out, run_width);
-            if (failure != NULL) {
-                if (failure->failed_runs == 0) {
-                    failure->status = (int)status;
-                    failure->call = call;
-                    failure->run = r;
-                    failure->completed_steps = done;
-                }
-                failure->failed_runs += 1;
-            }
-            if (result == (int)fmi2OK) result = (int)status;
-        }
+        const fmi2Status status = one_run(api, component, initialized || r > 0, start_vr, start_count,
+                                          start_values + r * start_count, times, step, count, read_vr,
+                                          read_count, record_all, out, &call, &done, &t);
+        if (status >= fmi2Discard) note_failure(failure, status, call, r, done, &result);
     }
     if (failure != NULL) failure->time = t;
     return result;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * The warm Newton of one grid point (harness/analysis/limit_cycle.py, _warm_newton): every
+ * operation of the pure-Python loop in the same order (scalar IEEE arithmetic, no fused
+ * multiply-add: build.sh compiles with -ffp-contract=off), so both give the same bits.
+ * ------------------------------------------------------------------------------------- */
+
+/* Python's max(a, b): a unless b > a (so max(1.0, NaN) is 1.0). */
+static double py_max(double a, double b) { return b > a ? b : a; }
+
+/* numpy's max(abs(x)) of two values (NaN when either is). */
+static double max_abs(double a, double b) {
+    const double x = fabs(a), y = fabs(b);
+    if (isnan(x) || isnan(y)) return NAN;
+    return x >= y ? x : y;
+}
+
+typedef struct {
+    const SleighShootingApi *api;
+    fmi2Component component;
+    int reset;
+    const fmi2ValueReference *start_vr;
+    size_t start_count;
+    double *starts; /* the template, u and w at u_index */
+    size_t u_index;
+    const fmi2ValueReference *uw_vr;
+    double period;
+    size_t periods;
+    int result;
+    double t;
+    SleighShootingFailure *failure;
+} PeriodMap;
+
+/* P(u, w): one period from (u, w) at forcing phase 0 (NaN when an FMI call fails). */
+static void period_map(PeriodMap *m, double u, double w, double image[2]) {
+    int call = -1;
+    size_t done = 0;
+    fmi2Status status;
+    m->starts[m->u_index] = u;
+    m->starts[m->u_index + 1] = w;
+    status = one_run(m->api, m->component, m->reset, m->start_vr, m->start_count, m->starts, NULL,
+                     m->period, 2, m->uw_vr, 2, 0, image, &call, &done, &m->t);
+    if (status >= fmi2Discard) note_failure(m->failure, status, call, m->periods, done, &m->result);
+    m->reset = 1;
+    m->periods += 1;
+}
+
+static double scaled_residual(const double s[2], const double i[2], double scale_floor) {
+    if (!(isfinite(i[0]) && isfinite(i[1]) && isfinite(s[0]) && isfinite(s[1]))) return INFINITY;
+    return py_max(fabs(i[0] - s[0]), fabs(i[1] - s[1]))
+           / py_max(scale_floor, py_max(fabs(s[0]), fabs(s[1])));
+}
+
+static int below_resolution(const SleighWarmSettings *c, const double s[2], const double i[2]) {
+    if (!c->check_resolution) return 0;
+    if (!(isfinite(i[0]) && isfinite(i[1]) && isfinite(s[0]) && isfinite(s[1]))) return 0;
+    return c->forced_scale <= c->resolution_limit
+           && py_max(fabs(s[0]), fabs(s[1])) <= c->resolution_limit
+           && py_max(fabs(i[0]), fabs(i[1])) <= c->resolution_limit;
+}
+
+/* dP/dx at s by forward differences from i = P(s) (2 periods), row-major into m. */
+static void forward_monodromy(PeriodMap *map, const SleighWarmSettings *c, const double s[2],
+                              const double i[2], double m[4]) {
+    const double h = c->fd_relative_step * py_max(1.0, max_abs(s[0], s[1]));
+    double a[2], b[2];
+    period_map(map, s[0] + h, s[1] + 0.0, a);
+    period_map(map, s[0] + 0.0, s[1] + h, b);
+    m[0] = (a[0] - i[0]) / h;
+    m[2] = (a[1] - i[1]) / h;
+    m[1] = (b[0] - i[0]) / h;
+    m[3] = (b[1] - i[1]) / h;
+}
+
+/* j x = b for the 2x2 row-major j: Gaussian elimination with partial pivoting; 0 when a pivot
+ * is exactly zero (singular). */
+static int solve2(const double j[4], const double b[2], double x[2]) {
+    double a00 = j[0], a01 = j[1], a10 = j[2], a11 = j[3], b0 = b[0], b1 = b[1], l, u11;
+    if (fabs(a10) > fabs(a00)) {
+        double swap;
+        swap = a00; a00 = a10; a10 = swap;
+        swap = a01; a01 = a11; a11 = swap;
+        swap = b0; b0 = b1; b1 = swap;
+    }
+    if (a00 == 0.0) return 0;
+    l = a10 / a00;
+    u11 = a11 - l * a01;
+    if (u11 == 0.0) return 0;
+    x[1] = (b1 - l * b0) / u11;
+    x[0] = (b0 - a01 * x[1]) / a00;
+    return 1;
+}
+
+SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, double *start_values, size_t u_index,
+    const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
+    const double guess_monodromy[4], const SleighWarmSettings *c, SleighWarmResult *out,
+    SleighShootingFailure *failure) {
+    PeriodMap map;
+    double s[2], im[2], j[4], residual, start_residual;
+    int iterations = 0, polish = 0, k;
+
+    clear_failure(failure);
+    if (api == NULL || component == NULL || api->reset == NULL || api->setup_experiment == NULL
+        || api->enter_initialization_mode == NULL || api->exit_initialization_mode == NULL
+        || api->set_real == NULL || api->get_real == NULL || api->do_step == NULL
+        || start_vr == NULL || start_values == NULL || start_count > MAX_WIDTH
+        || u_index + 1 >= start_count || uw_vr == NULL || guess_state == NULL
+        || guess_monodromy == NULL || c == NULL || out == NULL || !isfinite(period)
+        || c->max_iterations < 0 || c->max_iterations > 1000000) {
+        if (failure != NULL) failure->status = SLEIGH_SHOOTING_BAD_ARGUMENT;
+        return SLEIGH_SHOOTING_BAD_ARGUMENT;
+    }
+    map.api = api;
+    map.component = component;
+    map.reset = initialized;
+    map.start_vr = start_vr;
+    map.start_count = start_count;
+    map.starts = start_values;
+    map.u_index = u_index;
+    map.uw_vr = uw_vr;
+    map.period = period;
+    map.periods = 0;
+    map.result = (int)fmi2OK;
+    map.t = 0.0;
+    map.failure = failure;
+
+    out->has_measured = 0;
+    for (k = 0; k < 4; ++k) out->measured[k] = NAN;
+    out->measured_at[0] = out->measured_at[1] = NAN;
+    s[0] = guess_state[0];
+    s[1] = guess_state[1];
+    period_map(&map, s[0], s[1], im);
+    residual = scaled_residual(s, im, c->residual_scale_floor);
+    j[0] = guess_monodromy[0] - 1.0;
+    j[1] = guess_monodromy[1] - 0.0;
+    j[2] = guess_monodromy[2] - 0.0;
+    j[3] = guess_monodromy[3] - 1.0;
+    start_residual = residual;
+    while (iterations < c->max_iterations && isfinite(residual)) {
+        double d[2], minus_d[2], step[2], t[2], ti[2], trial_residual, scale, length, ss;
+        int settled = 0;
+        if (below_resolution(c, s, im)) break;
+        if (!out->has_measured && residual <= c->monodromy_residual) {
+            double *m = out->measured;
+            forward_monodromy(&map, c, s, im, m);
+            out->has_measured = 1;
+            out->measured_at[0] = s[0];
+            out->measured_at[1] = s[1];
+            if (!(isfinite(m[0]) && isfinite(m[1]) && isfinite(m[2]) && isfinite(m[3]))) break;
+            j[0] = m[0] - 1.0;
+            j[1] = m[1] - 0.0;
+            j[2] = m[2] - 0.0;
+            j[3] = m[3] - 1.0;
+        }
+        if (residual <= c->tol && (polish >= c->polish_iterations || residual <= c->polish_floor)) break;
+        d[0] = im[0] - s[0];
+        d[1] = im[1] - s[1];
+        minus_d[0] = -d[0];
+        minus_d[1] = -d[1];
+        if (!solve2(j, minus_d, step)) break;
+        scale = py_max(1.0, max_abs(s[0], s[1]));
+        length = max_abs(step[0], step[1]);
+        if (residual <= c->tol
+            && length <= c->tol * py_max(c->residual_scale_floor, max_abs(s[0], s[1]))) break;
+        if (!isfinite(length) || length > c->max_step_relative * scale) break;
+        iterations += 1;
+        t[0] = s[0] + step[0];
+        t[1] = s[1] + step[1];
+        period_map(&map, t[0], t[1], ti);
+        trial_residual = scaled_residual(t, ti, c->residual_scale_floor);
+        if (!(trial_residual < c->divergence_factor * start_residual)) break;
+        if (residual <= c->tol && !(trial_residual < residual)) break;
+        /* Broyden's rank-one update: j += outer(change - j step, step) / (step . step) */
+        ss = step[0] * step[0] + step[1] * step[1];
+        for (k = 0; k < 2; ++k) {
+            const double change = (ti[k] - t[k]) - d[k];
+            const double r = change - (j[2 * k] * step[0] + j[2 * k + 1] * step[1]);
+            j[2 * k] = ss != 0.0 ? j[2 * k] + (r * step[0]) / ss : NAN;
+            j[2 * k + 1] = ss != 0.0 ? j[2 * k + 1] + (r * step[1]) / ss : NAN;
+        }
+        if (residual <= c->tol) {
+            const double improvement = trial_residual > 0.0 ? residual / trial_residual : INFINITY;
+            polish += 1;
+            settled = improvement < c->polish_factor;
+        }
+        s[0] = t[0];
+        s[1] = t[1];
+        im[0] = ti[0];
+        im[1] = ti[1];
+        residual = trial_residual;
+        if (settled) break;
+    }
+    out->state[0] = s[0];
+    out->state[1] = s[1];
+    out->image[0] = im[0];
+    out->image[1] = im[1];
+    out->residual = residual;
+    out->iterations = iterations;
+    out->reached_tol = residual <= c->tol || below_resolution(c, s, im);
+    out->periods = map.periods;
+    if (failure != NULL) failure->time = map.t;
+    return map.result;
 }

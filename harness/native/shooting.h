@@ -16,7 +16,7 @@
 #endif
 
 /* Bumped whenever a structure or signature below changes (checked by the binding). */
-#define SLEIGH_SHOOTING_ABI 1
+#define SLEIGH_SHOOTING_ABI 2
 
 /* Returned (and put in failure->status) for arguments the kernel refuses (no FMI call made). */
 #define SLEIGH_SHOOTING_BAD_ARGUMENT (-1)
@@ -68,6 +68,57 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
     const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
     size_t runs, const double *times, double step, size_t count,
     const fmi2ValueReference *read_vr, size_t read_count, int record_all, double *rows,
+    SleighShootingFailure *failure);
+
+/* The constants of the warm Newton (harness/analysis/limit_cycle.py's WARM_* and others) and
+ * the resolution test of _below_resolution (check_resolution 0: the plant has no tolerances). */
+typedef struct {
+    double tol;
+    double monodromy_residual;
+    double polish_floor;
+    double polish_factor;
+    double divergence_factor;
+    double max_step_relative;
+    double fd_relative_step;
+    double residual_scale_floor;
+    double resolution_limit;
+    double forced_scale;
+    int max_iterations;
+    int polish_iterations;
+    int check_resolution;
+} SleighWarmSettings;
+
+/* Where the warm Newton ended: the state, its image P(state), the scaled residual, the Newton
+ * iterations, whether it reached tol; the forward-difference monodromy (row-major) and the
+ * state it was measured at when has_measured; the periods integrated. */
+typedef struct {
+    double state[2];
+    double image[2];
+    double residual;
+    double measured_at[2];
+    double measured[4];
+    int has_measured;
+    int reached_tol;
+    int iterations;
+    size_t periods;
+} SleighWarmResult;
+
+/* The warm Newton of one point from a neighbour's cycle (guess_state, guess_monodromy
+ * row-major), each period map a run as sleigh_shooting_run makes it from start_values (the
+ * template; its u and w at u_index, u_index + 1 are overwritten); fmi2OK, the first failing
+ * FMI status (that period map NaN; *failure counts them, `run` is the period map's index) or
+ * SLEIGH_SHOOTING_BAD_ARGUMENT. */
+typedef int SleighShootingWarmNewtonTYPE(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, double *start_values, size_t u_index,
+    const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
+    const double guess_monodromy[4], const SleighWarmSettings *settings, SleighWarmResult *result,
+    SleighShootingFailure *failure);
+SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, double *start_values, size_t u_index,
+    const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
+    const double guess_monodromy[4], const SleighWarmSettings *settings, SleighWarmResult *result,
     SleighShootingFailure *failure);
 
 #endif

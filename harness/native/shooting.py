@@ -31,9 +31,10 @@ from ..errors import PlantError
 from ..fmu.binary import check_library
 from ..fmu.plant import STATE_NAMES, ForcingSpec, Plant
 
-__all__ = ["ShootingKernel", "shooting_kernel", "default_shooting_library", "ABI"]
+__all__ = ["ShootingKernel", "shooting_kernel", "default_shooting_library", "ABI", "WarmSettings",
+           "WarmResult"]
 
-ABI = 1
+ABI = 2
 BAD_ARGUMENT = -1
 CALL_NAMES = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetReal",
               "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2GetReal")
@@ -56,6 +57,24 @@ class _Api(Structure):
 class _Failure(Structure):
     _fields_ = [("status", c_int), ("call", c_int), ("run", c_size_t),
                 ("completed_steps", c_size_t), ("failed_runs", c_size_t), ("time", c_double)]
+
+
+class WarmSettings(Structure):
+    """SleighWarmSettings: the warm Newton's constants and resolution test."""
+    _fields_ = [("tol", c_double), ("monodromy_residual", c_double), ("polish_floor", c_double),
+                ("polish_factor", c_double), ("divergence_factor", c_double),
+                ("max_step_relative", c_double), ("fd_relative_step", c_double),
+                ("residual_scale_floor", c_double), ("resolution_limit", c_double),
+                ("forced_scale", c_double), ("max_iterations", c_int),
+                ("polish_iterations", c_int), ("check_resolution", c_int)]
+
+
+class WarmResult(Structure):
+    """SleighWarmResult: where the warm Newton ended (see shooting.h)."""
+    _fields_ = [("state", c_double * 2), ("image", c_double * 2), ("residual", c_double),
+                ("measured_at", c_double * 2), ("measured", c_double * 4),
+                ("has_measured", c_int), ("reached_tol", c_int), ("iterations", c_int),
+                ("periods", c_size_t)]
 
 
 def default_shooting_library() -> Path:
@@ -81,6 +100,7 @@ def _load(path: Path) -> Any:
         library = CDLL(key)
         abi = library.sleigh_shooting_abi
         run = library.sleigh_shooting_run
+        warm = library.sleigh_shooting_warm_newton
     except (OSError, AttributeError) as exc:
         raise PlantError(f"cannot load the shooting kernel {path}: {exc}") from None
     abi.restype = c_int
@@ -91,6 +111,10 @@ def _load(path: Path) -> Any:
     run.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
                     c_void_p, c_double, c_size_t, c_void_p, c_size_t, c_int, c_void_p,
                     POINTER(_Failure)]
+    warm.restype = c_int
+    warm.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
+                     c_void_p, c_double, c_void_p, c_void_p, POINTER(WarmSettings),
+                     POINTER(WarmResult), POINTER(_Failure)]
     _LIBRARIES[key] = library
     return library
 
@@ -106,6 +130,8 @@ class ShootingKernel:
         except AttributeError as exc:
             raise PlantError(f"the FMU's binary lacks an FMI 2.0 function: {exc}") from None
         self._run = library.sleigh_shooting_run
+        self._warm = library.sleigh_shooting_warm_newton
+        self._warm_result = WarmResult()
         self._component = plant._fmu.component
         self._start_vr = plant._start_vr
         self._start_count = len(plant._start_vr)
@@ -179,6 +205,30 @@ class ShootingKernel:
             self.plant._failure_message = None
             completed[int(failure.run)] = int(failure.completed_steps)
         return images, completed
+
+    def warm_newton(self, template: NDArray[np.float64], period: float,
+                    guess_state: NDArray[np.float64], guess_monodromy: NDArray[np.float64],
+                    settings: WarmSettings) -> WarmResult:
+        """The warm Newton of :func:`harness.analysis.limit_cycle._warm_newton` in one C call
+        (every period map a run as :meth:`period_maps` makes it; a failing one is NaN, its
+        message dropped, as there)."""
+        plant = self.plant
+        plant._check_open()
+        starts = np.array(template, dtype=np.float64)
+        state = np.ascontiguousarray(guess_state, dtype=np.float64)
+        monodromy = np.ascontiguousarray(guess_monodromy, dtype=np.float64).reshape(4)
+        result, failure = self._warm_result, self._failure
+        status = self._warm(self._api, self._component, 1 if plant._initialized else 0,
+                            self._start_vr, self._start_count, starts.ctypes.data, _U_START,
+                            self._uw_vr, float(period), state.ctypes.data, monodromy.ctypes.data,
+                            settings, result, failure)
+        if status == BAD_ARGUMENT:
+            raise PlantError(f"the shooting kernel refused the warm Newton's arguments (period {period!r})")
+        plant._initialized = True
+        plant.time = float(failure.time)
+        if failure.failed_runs:
+            plant._failure_message = None
+        return result
 
     def sample(self, template: NDArray[np.float64], state: Sequence[float],
                times: NDArray[np.float64]) -> NDArray[np.float64]:
