@@ -158,6 +158,13 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
                               double t_end, double *y, double *step_hint,
                               const DopriSettings *s, DopriStats *stats_out)
 {
+    return dopri54_integrate_fsal(rhs, ctx, n, time, t_end, y, step_hint, s, stats_out, NULL);
+}
+
+DopriStatus dopri54_integrate_fsal(DopriRhs rhs, void *ctx, int n, double *time,
+                                   double t_end, double *y, double *step_hint,
+                                   const DopriSettings *s, DopriStats *stats_out, DopriFsal *fsal)
+{
     double k[N_STAGES][DOPRI_MAX_DIM], ynew[DOPRI_MAX_DIM], err[DOPRI_MAX_DIM];
     DopriStats stats = {0, 0, 0};
     DopriStatus status = DOPRI_SUCCESS;
@@ -167,11 +174,17 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
 
     if (rhs == NULL || y == NULL || step_hint == NULL || s == NULL || n <= 0 ||
         n > DOPRI_MAX_DIM || !(t_end > t) || !isfinite(t) || !isfinite(t_end) ||
-        !(s->rel_tol > 0.0) || !(s->abs_tol >= 0.0) || s->max_steps <= 0)
+        !(s->rel_tol > 0.0) || !(s->abs_tol >= 0.0) || s->max_steps <= 0) {
+        if (fsal != NULL) fsal->valid = 0;
         return DOPRI_BAD_ARGUMENT;
+    }
 
-    rhs(ctx, t, y, k[0]);
-    stats.rhs_evaluations++;
+    if (fsal != NULL && fsal->valid) {
+        for (i = 0; i < n; ++i) k[0][i] = fsal->f[i];
+    } else {
+        rhs(ctx, t, y, k[0]);
+        stats.rhs_evaluations++;
+    }
     if (!all_finite(n, k[0])) {
         status = DOPRI_NONFINITE;
         goto done;
@@ -240,7 +253,13 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *ctx, int n, double *time,
         }
     }
     if (status == DOPRI_SUCCESS) *step_hint = h;
+    if (fsal != NULL) {
+        /* k[0] is f(t_end, y): the last accepted step's last stage */
+        fsal->valid = status == DOPRI_SUCCESS;
+        for (i = 0; i < n; ++i) fsal->f[i] = k[0][i];
+    }
 done:
+    if (fsal != NULL && status != DOPRI_SUCCESS) fsal->valid = 0;
     *time = t;
     if (stats_out != NULL) {
         stats_out->rhs_evaluations += stats.rhs_evaluations;

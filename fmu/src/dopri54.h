@@ -44,6 +44,22 @@ DopriStatus dopri54_integrate(DopriRhs rhs, void *context, int dim,
                               double *step_hint, const DopriSettings *settings,
                               DopriStats *stats);
 
+/* First same as last across calls: f(t_end, y(t_end)) of a successful call (valid = 1), for
+ * a next call that starts from that very point (the caller keeps it only while the time,
+ * state and right-hand side are unchanged, bit for bit), whose first stage it then is
+ * instead of an evaluation: the same numbers, one evaluation less per call. */
+typedef struct {
+    int valid;
+    double f[DOPRI_MAX_DIM];
+} DopriFsal;
+
+/* dopri54_integrate with fsal (may be NULL): in, f(*time, state) when fsal->valid; out, the
+ * derivative at the end (valid on success, else 0). */
+DopriStatus dopri54_integrate_fsal(DopriRhs rhs, void *context, int dim,
+                                   double *time, double t_end, double *state,
+                                   double *step_hint, const DopriSettings *settings,
+                                   DopriStats *stats, DopriFsal *fsal);
+
 const char *dopri54_status_message(DopriStatus status);
 
 #endif

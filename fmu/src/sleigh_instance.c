@@ -273,6 +273,26 @@ int sleigh_check_step(const ModelData *d, double t, double h, const char *functi
 int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats,
                 const char *function, char msg[SLEIGH_MESSAGE_SIZE])
 {
+    return sleigh_step_cached(d, t, h, restore, stats, NULL, function, msg);
+}
+
+/* Whether f is the same function at the same point for a and b: the time, the state, the
+ * input's polynomial and the parameters are the same bits. */
+static int same_derivative_inputs(const ModelData *a, const ModelData *b)
+{
+    return memcmp(&a->time, &b->time, sizeof a->time) == 0
+           && memcmp(a->state, b->state, sizeof a->state) == 0
+           && memcmp(&a->tau, &b->tau, sizeof a->tau) == 0
+           && memcmp(&a->tau_rate, &b->tau_rate, sizeof a->tau_rate) == 0
+           && memcmp(&a->tau_accel, &b->tau_accel, sizeof a->tau_accel) == 0
+           && memcmp(&a->input_time, &b->input_time, sizeof a->input_time) == 0
+           && memcmp(&a->params, &b->params, sizeof a->params) == 0;
+}
+
+int sleigh_step_cached(ModelData *d, double t, double h, int restore, DopriStats *stats,
+                       SleighFsalCache *cache, const char *function,
+                       char msg[SLEIGH_MESSAGE_SIZE])
+{
     const double t_start = t, t_end = t + h;
     const ModelData before = *d;
     DopriSettings settings;
@@ -282,10 +302,13 @@ int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats
     settings.rel_tol = d->params.rel_tol;
     settings.abs_tol = d->params.abs_tol;
     settings.max_steps = MAX_STEPS_PER_DO_STEP;
-    status = dopri54_integrate(rhs, d, SLEIGH_N_STATES, &t, t_end, d->state, &d->step_hint,
-                               &settings, stats);
+    if (cache != NULL && cache->fsal.valid && !same_derivative_inputs(&cache->key, d))
+        cache->fsal.valid = 0;
+    status = dopri54_integrate_fsal(rhs, d, SLEIGH_N_STATES, &t, t_end, d->state, &d->step_hint,
+                                    &settings, stats, cache != NULL ? &cache->fsal : NULL);
     d->time = t;
     d->last_successful_time = t;
+    if (cache != NULL && status == DOPRI_SUCCESS) cache->key = *d;
     if (status == DOPRI_SUCCESS) return 0;
     if (restore) {
         *d = before;

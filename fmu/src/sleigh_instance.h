@@ -107,6 +107,21 @@ int sleigh_check_step(const ModelData *d, double t, double h, const char *functi
 int sleigh_step(ModelData *d, double t, double h, int restore, DopriStats *stats,
                 const char *function, char msg[SLEIGH_MESSAGE_SIZE]);
 
+/* The integrator's first-same-as-last stage kept between steps (not part of an FMU state):
+ * f at the end of the last successful step and the model data it was computed from.  A
+ * step starting from bit for bit the same time, state, input and parameters uses it instead
+ * of evaluating f again (the same numbers: f is a pure function of them), e.g. each of the
+ * 256 doSteps of a sampled period. */
+typedef struct {
+    ModelData key;
+    DopriFsal fsal;
+} SleighFsalCache;
+
+/* sleigh_step with cache (may be NULL). */
+int sleigh_step_cached(ModelData *d, double t, double h, int restore, DopriStats *stats,
+                       SleighFsalCache *cache, const char *function,
+                       char msg[SLEIGH_MESSAGE_SIZE]);
+
 /* --------------------------------------------------------- serialisation */
 
 /*

@@ -27,6 +27,7 @@ static void plant_reset(SleighHost *h)
 {
     sleigh_reset_data(&P(h)->data);
     memset(&P(h)->stats, 0, sizeof P(h)->stats);
+    P(h)->fsal.fsal.valid = 0;
 }
 
 /* An FMU state: a copy of the model data. */
@@ -252,8 +253,8 @@ SleighStatus sleigh_plant_do_step(SleighHost *h, const char *function, double t,
     int discarded;
     if (sleigh_check_step(&P(h)->data, t, step, function, msg)) return core_error(h, msg);
     sleigh_host_log(h, SLEIGH_OK, LOG_CALLS, "%s: t = %.17g, h = %.17g", function, t, step);
-    discarded = sleigh_step(&P(h)->data, t, step, PLANT_DIALECT(h)->discard_restores_step_start, &P(h)->stats,
-                            function, msg);
+    discarded = sleigh_step_cached(&P(h)->data, t, step, PLANT_DIALECT(h)->discard_restores_step_start,
+                                   &P(h)->stats, &P(h)->fsal, function, msg);
     if (last_successful_time != NULL) *last_successful_time = P(h)->data.last_successful_time;
     if (discarded) {
         if (last_successful_time != NULL) *last_successful_time = P(h)->data.time;

@@ -23,6 +23,7 @@ typedef struct {
     SleighHost host; /* first: a SleighHost * is a SleighPlant * */
     ModelData data;
     DopriStats stats;
+    SleighFsalCache fsal; /* between doSteps only: not part of an FMU state */
 } SleighPlant;
 
 /* What the plant needs to know of an FMI version (the dialect's model_dialect). */

@@ -673,11 +673,14 @@ def _rest_point(amplitude: float, forcing_frequency: float, params: SleighParame
 
 
 def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy: NDArray[np.float64],
-                     iterations: int, *, samples_per_period: int, with_hb_error: bool) -> LimitCycle:
-    """The converged, stable cycle of ``outcome``: one sampled period and its measures."""
+                     iterations: int, *, samples_per_period: int, with_hb_error: bool,
+                     multipliers: tuple[complex, ...] | None = None) -> LimitCycle:
+    """The converged, stable cycle of ``outcome``: one sampled period and its measures
+    (``multipliers``: those of ``monodromy`` when the caller has them already)."""
     plant, forcing, bias = period_map.plant, period_map.forcing, period_map.bias
     amplitude, forcing_frequency = forcing.amplitude, forcing.frequency
-    multipliers = _multipliers(monodromy)
+    if multipliers is None:
+        multipliers = _multipliers(monodromy)
     largest = max(abs(m) for m in multipliers)
     samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period, bias=bias)
     period_map.periods += 1
@@ -877,6 +880,7 @@ def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess:
     """Warm Newton from ``guess``; today's path from rest where it fails or lands on an
     unstable cycle.  ``periods`` counts both (the warm attempt's periods are not hidden)."""
     period_map = _PeriodMap(plant, amplitude, forcing_frequency, bias)
+    multipliers: tuple[complex, ...] | None = None
     if guess.max_multiplier > 1.0 - WARM_SLOW_MARGIN:
         # A multiplier near 1: M - I is nearly singular and Broyden's approximation of its
         # small eigenvalue is poor; today's Newton (finite differences, central at tol) from
@@ -891,17 +895,21 @@ def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess:
             # fixed point, else at it (2 periods from P(state)).
             monodromy = (measured[1] if measured is not None and _near_enough(measured[0], outcome.state)
                          else period_map.forward_monodromy(outcome.state, image))
-            if (np.all(np.isfinite(monodromy))
-                    and max(abs(m) for m in _multipliers(monodromy)) > 1.0 - WARM_SLOW_MARGIN):
-                # Stability is decided near |mu| = 1: central differences (4 periods), whose
-                # error (~1e-12) is far below STABILITY_SLACK, as the path from rest does.
-                monodromy = period_map.monodromy(outcome.state)
+            if np.all(np.isfinite(monodromy)):
+                multipliers = _multipliers(monodromy)
+                if max(abs(m) for m in multipliers) > 1.0 - WARM_SLOW_MARGIN:
+                    # Stability is decided near |mu| = 1: central differences (4 periods), whose
+                    # error (~1e-12) is far below STABILITY_SLACK, as the path from rest does.
+                    monodromy = period_map.monodromy(outcome.state)
+                    multipliers = None
     if monodromy is not None and np.all(np.isfinite(monodromy)):
-        largest = max(abs(m) for m in _multipliers(monodromy))
+        if multipliers is None:
+            multipliers = _multipliers(monodromy)
+        largest = max(abs(m) for m in multipliers)
         if largest <= 1.0 + STABILITY_SLACK:
             return _converged_cycle(period_map, outcome, monodromy, outcome.iterations,
                                     samples_per_period=samples_per_period,
-                                    with_hb_error=with_hb_error)
+                                    with_hb_error=with_hb_error, multipliers=multipliers)
     cold = _solve_with(plant, amplitude, forcing_frequency, transient_periods=transient_periods, tol=tol,
                        samples_per_period=samples_per_period, with_hb_error=with_hb_error, bias=bias)
     return replace(cold, periods=cold.periods + period_map.periods,
@@ -933,7 +941,7 @@ def _solve_with(plant: Plant, amplitude: float, forcing_frequency: float, *, tra
             if largest <= 1.0 + STABILITY_SLACK:
                 return _converged_cycle(period_map, outcome, monodromy, iterations,
                                         samples_per_period=samples_per_period,
-                                        with_hb_error=with_hb_error)
+                                        with_hb_error=with_hb_error, multipliers=multipliers)
         elif outcome.residual < best[0]:
             best = (outcome.residual, outcome.state, None)
     residual, state, monodromy = best
