@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 from pathlib import Path
 
@@ -67,10 +68,17 @@ def test_item2_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
         assert wait_until(lambda: data_lines(journal) > 0, 60)
         holder = json.loads(lock.read_text())
         assert holder["pid"] == first.pid
-        for extra in ([], ["--resume"], ["--overwrite"]):
-            second = sleigh("sweep", *long_grid, "--out", "out", "--workers", "1", *extra, cwd=tmp_path)
-            line = _one_error_line(second)
-            assert f"in use by another sweep (pid {first.pid} on" in line, line
+        # Stopped (alive, holding the lock) while the others try: a fast sweep must not end
+        # before they have run.
+        os.kill(first.pid, signal.SIGSTOP)
+        try:
+            for extra in ([], ["--resume"], ["--overwrite"]):
+                second = sleigh("sweep", *long_grid, "--out", "out", "--workers", "1", *extra,
+                                cwd=tmp_path)
+                line = _one_error_line(second)
+                assert f"in use by another sweep (pid {first.pid} on" in line, line
+        finally:
+            os.kill(first.pid, signal.SIGCONT)
         out, err = first.communicate(timeout=120)
     finally:
         if first.poll() is None:

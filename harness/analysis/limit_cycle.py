@@ -36,6 +36,9 @@ finite-difference Newton where the guess has such a multiplier).  Where that fai
 on an unstable cycle, the path from rest above; ``periods`` counts both.  The period map is
 the FMU's throughout, so the cycle is the same to the shooting tolerance; the multipliers
 carry the forward difference's error (<~ 1e-6 absolute, vs ~1e-9 for the central one).
+Where the shooting kernel is there (:mod:`harness.native.shooting`) the whole warm Newton of
+a point is one C call over the FMU's FMI functions; the Python loop is its reference, in the
+same scalar IEEE operations, and both give the same bits.
 
 A constant bias torque ``T_b`` (``tau = A sin(Omega t) + T_b``, issue 19's turning orbits)
 enters through the FMU's input ``tau`` (added to the built-in forcing inside the FMU; a

@@ -1,5 +1,6 @@
 """The ctypes binding of the shooting kernel (``shooting.c``): the limit cycle's period maps
-and sampled periods through the FMU in one C call each.
+and sampled periods through the FMU in one C call each, and a grid point's whole warm Newton
+(:meth:`ShootingKernel.warm_newton`, ``sleigh_shooting_warm_newton``) in one call.
 
 :func:`shooting_kernel` gives the :class:`ShootingKernel` of an FMI 2.0
 :class:`~harness.fmu.plant.Plant` (one per plant, made on first use), or None when the
