@@ -154,3 +154,12 @@ def test_tasks_are_the_grids_warm_blocks_from_their_first_point():
     for before, after in zip(everything, everything[1:]):   # neighbours all the way
         assert (before[0] == after[0] and abs(before[1] - after[1]) == 0.5) or \
             (before[1] == after[1] and abs(before[0] - after[0]) == 1.0)
+
+
+def test_a_pool_takes_the_same_tasks_last_to_first():
+    """reverse=True (the local pool's order: the cheap small-amplitude blocks last) yields
+    the very tasks of the grid order, last to first."""
+    grid = SweepGrid(tuple(float(a) for a in range(1, 5)), tuple(0.5 + 0.5 * k for k in range(20)))
+    for missing in ([3, 39, 40, 70], range(80), [79]):
+        forward = list(warm_tasks(grid, missing))
+        assert list(warm_tasks(grid, missing, reverse=True)) == forward[::-1]

@@ -90,7 +90,7 @@ def warm_block_count(grid, indices: Sequence[int]) -> int:
     return int(np.unique(_serpentine(grid, indices) // WARM_BLOCK).size)
 
 
-def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
+def warm_tasks(grid, indices: Sequence[int], reverse: bool = False) -> Iterator[WarmTask]:
     """The tasks of the grid indices ``indices``, one per warm block holding any, made one
     at a time: the blocks are ``WARM_BLOCK`` consecutive positions of the serpentine order
     (:func:`_serpentine`), so each point of a block but the first has its grid neighbour
@@ -99,11 +99,17 @@ def warm_tasks(grid, indices: Sequence[int]) -> Iterator[WarmTask]:
     A row depends only on its block's points before it, never on the workers, the task
     order or which rows a resumed sweep already had: a resumed sweep's rows are byte for
     byte those of a clean one (the block's earlier points are solved again, not written).
+
+    ``reverse``: the blocks last to first (the same tasks): a pool's last tasks are then the
+    grid's first blocks, its small amplitudes, the cheapest (a Fig. 9 block at A = 40 costs
+    about twice one at A = 1), so the workers end closer together.
     """
     positions = np.sort(_serpentine(grid, indices))
     blocks = positions // WARM_BLOCK
     starts = np.flatnonzero(np.diff(blocks, prepend=-1)) if positions.size else np.zeros(0, int)
-    for k, start in enumerate(starts):
+    order = range(starts.size - 1, -1, -1) if reverse else range(starts.size)
+    for k in order:
+        start = starts[k]
         stop = int(starts[k + 1]) if k + 1 < starts.size else positions.size
         wanted = positions[start:stop]
         first, last = int(blocks[start]) * WARM_BLOCK, int(wanted[-1])

@@ -183,7 +183,9 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
             with contextlib.closing(client) if client is not None else contextlib.nullcontext():
                 journal = storage.Journal(journal_file, record, fresh=not resume)
                 try:
-                    tasks = warm_tasks(grid, index.missing())  # made one at a time
+                    # made one at a time; a local pool takes them last to first (cheapest last)
+                    pooled = client is None and n_workers > 1
+                    tasks = warm_tasks(grid, index.missing(), reverse=pooled)
                     blocks = warm_block_count(grid, index.missing())
                     if client is not None:
                         batches = _run_dask(tasks, source, client, worker_timeout, len(missing))
