@@ -279,7 +279,7 @@ def test_sleigh_system_prints_the_sleigh_run_metrics_for_every_master(tmp_path):
         assert done.returncode == 0, done.stderr
         result = json.loads(done.stdout)
         assert tuple(result)[:len(RUN_METRIC_KEYS)] == RUN_METRIC_KEYS
-        assert result["waypoint_times"] is None and result["name"] == "SleighTurn"
+        assert result["waypoint_times"] == [] and result["name"] == "SleighTurn"  # as sleigh run says
         results[(master,) + extra] = result
     harness = results[("harness",)]
     # Gauss-Seidel with derivatives is sleigh run's (Python engine) exchange

@@ -34,9 +34,8 @@ from __future__ import annotations
 
 import os
 import shutil
-import sys
 import weakref
-from ctypes import (CDLL, POINTER, Structure, c_char, c_double, c_int, c_size_t, c_uint,
+from ctypes import (POINTER, Structure, c_char, c_double, c_int, c_size_t, c_uint,
                     c_void_p, cast, pointer)
 from dataclasses import dataclass
 from importlib import resources
@@ -48,8 +47,8 @@ from numpy.typing import NDArray
 
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
+from .library import load_checked, packaged_library
 from ..fmu.archive import check_archive, unpack_fmu
-from ..fmu.binary import check_library
 from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
@@ -216,13 +215,7 @@ def run_master(instances: Sequence[MasterInstance], connections: Sequence[Master
 
 def default_library_path() -> Path:
     """``$SLEIGH_MASTER_LIB``, else the library packaged in ``harness/data/``."""
-    override = os.environ.get(defaults.MASTER_LIBRARY_ENVIRONMENT_VARIABLE)
-    if override:
-        return Path(override)
-    extension = ".dll" if sys.platform == "win32" else (
-        ".dylib" if sys.platform == "darwin" else ".so")
-    return Path(str(resources.files("harness") / "data"
-                    / (defaults.MASTER_LIBRARY_STEM + extension)))
+    return packaged_library(defaults.MASTER_LIBRARY_STEM, defaults.MASTER_LIBRARY_ENVIRONMENT_VARIABLE)
 
 
 def default_controller_path() -> Path:
@@ -241,34 +234,17 @@ def native_available(library: str | Path | None = None,
     return library.is_file() and controller.is_file()
 
 
-_LIBRARIES: dict[str, Any] = {}
-
-
 def load_library(path: str | Path | None = None) -> Any:
     """The native master's CDLL (loaded once per path), or NativeMasterError."""
     path = Path(path) if path is not None else default_library_path()
-    key = str(path)
-    if key in _LIBRARIES:
-        return _LIBRARIES[key]
-    if not path.is_file():
-        raise NativeMasterError(f"the native master library is missing: {path} (run ./build.sh)")
-    check_library(path, NativeMasterError)
-    try:
-        library = CDLL(str(path))
-        abi = library.sleigh_master_abi
+    library, new = load_checked(path, "the native master library", "sleigh_master_abi", ABI,
+                                NativeMasterError, ("sleigh_master_run",))
+    if new:
+        real_array = POINTER(c_double)
         run = library.sleigh_master_run
-    except (OSError, AttributeError) as exc:
-        raise NativeMasterError(f"cannot load the native master {path}: {exc}") from None
-    abi.restype = c_int
-    abi.argtypes = []
-    if abi() != ABI:
-        raise NativeMasterError(f"{path} has ABI {abi()}, the binding needs {ABI} "
-                                "(rebuild with ./build.sh)")
-    real_array = POINTER(c_double)
-    run.restype = c_int
-    run.argtypes = [POINTER(_Instance), c_size_t, POINTER(_Connection), c_size_t, c_int,
-                    real_array, c_size_t, real_array, POINTER(_Failure)]
-    _LIBRARIES[key] = library
+        run.restype = c_int
+        run.argtypes = [POINTER(_Instance), c_size_t, POINTER(_Connection), c_size_t, c_int,
+                        real_array, c_size_t, real_array, POINTER(_Failure)]
     return library
 
 

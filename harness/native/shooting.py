@@ -17,10 +17,7 @@ updated after each call, so Python calls on the plant may follow.
 from __future__ import annotations
 
 import math
-import os
-import sys
-from ctypes import CDLL, POINTER, Structure, c_double, c_int, c_size_t, c_uint, c_void_p, cast
-from importlib import resources
+from ctypes import POINTER, Structure, c_double, c_int, c_size_t, c_uint, c_void_p, cast
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -28,8 +25,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import defaults
+from .library import load_checked, packaged_library
 from ..errors import PlantError
-from ..fmu.binary import check_library
 from ..fmu.plant import STATE_NAMES, ForcingSpec, Plant
 
 __all__ = ["ShootingKernel", "shooting_kernel", "default_shooting_library", "ABI", "WarmSettings",
@@ -80,43 +77,23 @@ class WarmResult(Structure):
 
 def default_shooting_library() -> Path:
     """``$SLEIGH_SHOOTING_LIB``, else the library packaged in ``harness/data/``."""
-    override = os.environ.get(defaults.SHOOTING_LIBRARY_ENVIRONMENT_VARIABLE)
-    if override:
-        return Path(override)
-    extension = ".dll" if sys.platform == "win32" else (
-        ".dylib" if sys.platform == "darwin" else ".so")
-    return Path(str(resources.files("harness") / "data"
-                    / (defaults.SHOOTING_LIBRARY_STEM + extension)))
-
-
-_LIBRARIES: dict[str, Any] = {}
+    return packaged_library(defaults.SHOOTING_LIBRARY_STEM,
+                            defaults.SHOOTING_LIBRARY_ENVIRONMENT_VARIABLE)
 
 
 def _load(path: Path) -> Any:
-    key = str(path)
-    if key in _LIBRARIES:
-        return _LIBRARIES[key]
-    check_library(path, PlantError)
-    try:
-        library = CDLL(key)
-        abi = library.sleigh_shooting_abi
-        run = library.sleigh_shooting_run
-        warm = library.sleigh_shooting_warm_newton
-    except (OSError, AttributeError) as exc:
-        raise PlantError(f"cannot load the shooting kernel {path}: {exc}") from None
-    abi.restype = c_int
-    abi.argtypes = []
-    if abi() != ABI:
-        raise PlantError(f"{path} has ABI {abi()}, the binding needs {ABI} (rebuild with ./build.sh)")
-    run.restype = c_int
-    run.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
-                    c_void_p, c_double, c_size_t, c_void_p, c_size_t, c_int, c_void_p,
-                    POINTER(_Failure)]
-    warm.restype = c_int
-    warm.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
-                     c_void_p, c_double, c_void_p, c_void_p, POINTER(WarmSettings),
-                     POINTER(WarmResult), POINTER(_Failure)]
-    _LIBRARIES[key] = library
+    library, new = load_checked(path, "the shooting kernel", "sleigh_shooting_abi", ABI,
+                                PlantError, ("sleigh_shooting_run", "sleigh_shooting_warm_newton"))
+    if new:
+        run, warm = library.sleigh_shooting_run, library.sleigh_shooting_warm_newton
+        run.restype = c_int
+        run.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
+                        c_void_p, c_double, c_size_t, c_void_p, c_size_t, c_int, c_void_p,
+                        POINTER(_Failure)]
+        warm.restype = c_int
+        warm.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
+                         c_void_p, c_double, c_void_p, c_void_p, POINTER(WarmSettings),
+                         POINTER(WarmResult), POINTER(_Failure)]
     return library
 
 
