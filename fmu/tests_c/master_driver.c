@@ -39,24 +39,7 @@ typedef struct {
 } Fmi2;
 
 
-static void *open_or_die(const char *path) {
-    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (library == NULL) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        exit(2);
-    }
-    return library;
-}
-
-/* POSIX guarantees the object-to-function pointer conversion of dlsym. */
-static void load(void *library, const char *name, void *field) {
-    void *address = dlsym(library, name);
-    if (address == NULL) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(2);
-    }
-    memcpy(field, &address, sizeof address);
-}
+#include "dl_load.h" /* open_or_die, load */
 
 static void load_fmi2(void *library, Fmi2 *api) {
     memset(api, 0, sizeof *api);

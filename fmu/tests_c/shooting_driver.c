@@ -24,24 +24,7 @@
 #define SAMPLES 257
 #define PI 3.14159265358979323846
 
-static void *open_or_die(const char *path) {
-    void *library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (library == NULL) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        exit(2);
-    }
-    return library;
-}
-
-/* POSIX guarantees the object-to-function pointer conversion of dlsym. */
-static void load(void *library, const char *name, void *field) {
-    void *address = dlsym(library, name);
-    if (address == NULL) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(2);
-    }
-    memcpy(field, &address, sizeof address);
-}
+#include "dl_load.h" /* open_or_die, load */
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
