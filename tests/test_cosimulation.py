@@ -107,8 +107,10 @@ def test_input_interpolation_has_its_order(unzipped, model_description, order):
 
 def test_integrator_statistics_are_logged_at_terminate(unzipped, model_description):
     """logStatistics reports the work done; the count is consistent with
-    Dormand-Prince's cost: per doStep one fresh k1, six stages per attempted
-    step, plus one evaluation for the first step-size estimate."""
+    Dormand-Prince's cost: one fresh k1 at the first doStep (each later one takes the
+    previous step's last stage: first same as last, the time, state and input unchanged
+    between doSteps), six stages per attempted step, plus one evaluation for the first
+    step-size estimate."""
     import re
 
     host = make_host(unzipped, model_description, start={"forcing_amplitude": 2.0})
@@ -123,4 +125,4 @@ def test_integrator_statistics_are_logged_at_terminate(unzipped, model_descripti
     rhs, accepted, rejected = map(int, re.findall(
         r"(\d+) right-hand-side evaluations, (\d+) accepted and (\d+) rejected", messages[0])[0])
     assert accepted >= 20
-    assert rhs == 20 + 6 * (accepted + rejected) + 1
+    assert rhs == 1 + 6 * (accepted + rejected) + 1
