@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fmpy import extract
 
-from helpers.controller_host import ERROR, VR, make_controller, status_of
+from helpers.controller_host import ERROR, VR, assert_refused_in_one_message, make_controller, status_of
 from helpers.controller_host3 import Host3
 from helpers.paths import CONTROLLER_FMU3_PATH
 
@@ -130,15 +130,7 @@ def test_fmi3_a_failed_set_changes_nothing(tmp_path):
     ("schedule_heading[0]", lambda f: f.getReal([199]), ("no Real variable", "199")),
 ], ids=lambda v: v if isinstance(v, str) else "")
 def test_fmi2_bad_counts_and_indices_are_refused(case, call, words):
-    host = make_controller(initialize=False)
-    try:
-        host.fmu.setupExperiment(startTime=0.0)
-        host.fmu.enterInitializationMode()
-        host.log.clear()
-        assert status_of(lambda: call(host.fmu)) == ERROR, case
-        assert len(host.log) == 1 and all(w in host.log[0].message for w in words), host.log
-    finally:
-        host.free()
+    assert_refused_in_one_message(call, words)
 
 
 @pytest.mark.parametrize("times, heading, words", [

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from fmpy import extract
 
-from helpers.controller_host import ERROR, VR, make_controller, status_of
+from helpers.controller_host import ERROR, VR, assert_refused_in_one_message, make_controller, status_of
 from helpers.controller_host3 import Host3
 from helpers.paths import CONTROLLER_FMU3_PATH
 from helpers.waypoint_reference import WaypointReference
@@ -179,16 +179,7 @@ def test_a_serialised_state_carries_the_waypoints():
      ("waypoints_reached", "initialization")),
 ], ids=lambda v: v if isinstance(v, str) else "")
 def test_fmi2_bad_counts_and_indices_are_refused(case, call, words):
-    host = make_controller(initialize=False)
-    try:
-        if "before" not in case:
-            host.fmu.setupExperiment(startTime=0.0)
-            host.fmu.enterInitializationMode()
-        host.log.clear()
-        assert status_of(lambda: call(host.fmu)) == ERROR, case
-        assert len(host.log) == 1 and all(w in host.log[0].message for w in words), host.log
-    finally:
-        host.free()
+    assert_refused_in_one_message(call, words, initialized="before" not in case)
 
 
 @pytest.mark.parametrize("settings, words", [

@@ -1,5 +1,5 @@
 /* The check counter of the C hosts for valgrind (fmu_driver.c, fmu3_driver.c,
- * master_driver.c): CHECK(cond) reports a failed condition with its line and counts it;
+ * master_driver.c, shooting_driver.c): CHECK(cond) reports a failed condition with its line and counts it;
  * a host exits non-zero when failures > 0. */
 #ifndef DRIVER_CHECK_H
 #define DRIVER_CHECK_H
@@ -15,5 +15,11 @@ static int failures = 0;
             ++failures;                                                              \
         }                                                                            \
     } while (0)
+
+/* The host's exit status: 1 with the count of failed checks on stderr, else 0 with
+ * `summary` (what was checked) on stdout. */
+#define CHECKS_DONE(...)                                                  \
+    (failures ? (fprintf(stderr, "%d check(s) failed\n", failures), 1)    \
+              : (printf(__VA_ARGS__), 0))
 
 #endif

@@ -280,12 +280,7 @@ int main(int argc, char **argv) {
     dlclose(master_library);
     dlclose(controller_library);
     dlclose(plant_library);
-    if (failures) {
-        fprintf(stderr, "%d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("native master: bad arguments refused, 3 Gauss-Seidel runs (one with the connections "
-           "shuffled) and a Jacobi run of %d points, a refused controller step%s\n", POINTS,
-           argc == 5 ? ", the turn on an FMI 3.0 plant" : "");
-    return 0;
+    return CHECKS_DONE("native master: bad arguments refused, 3 Gauss-Seidel runs (one with the "
+                       "connections shuffled) and a Jacobi run of %d points, a refused controller "
+                       "step%s\n", POINTS, argc == 5 ? ", the turn on an FMI 3.0 plant" : "");
 }

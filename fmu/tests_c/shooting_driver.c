@@ -184,11 +184,6 @@ int main(int argc, char **argv) {
     free_instance(plant);
     dlclose(kernel_library);
     dlclose(plant_library);
-    if (failures) {
-        fprintf(stderr, "%d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("shooting kernel: settling, period maps, a sampled period, failing runs, refused "
-           "arguments, the warm Newton\n");
-    return 0;
+    return CHECKS_DONE("shooting kernel: settling, period maps, a sampled period, failing runs, "
+                       "refused arguments, the warm Newton\n");
 }

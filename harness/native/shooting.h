@@ -57,18 +57,15 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_abi(void);
 
 /* `runs` runs of the plant (see shooting.c); fmi2OK (0), the first failing FMI status, or
  * SLEIGH_SHOOTING_BAD_ARGUMENT. */
+/* Each entry point is declared through its function type (the type the drivers load it as),
+ * so the prototype is written once. */
 typedef int SleighShootingRunTYPE(
     const SleighShootingApi *api, fmi2Component component, int initialized,
     const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
     size_t runs, const double *times, double step, size_t count,
     const fmi2ValueReference *read_vr, size_t read_count, int record_all, double *rows,
     SleighShootingFailure *failure);
-SLEIGH_SHOOTING_EXPORT int sleigh_shooting_run(
-    const SleighShootingApi *api, fmi2Component component, int initialized,
-    const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
-    size_t runs, const double *times, double step, size_t count,
-    const fmi2ValueReference *read_vr, size_t read_count, int record_all, double *rows,
-    SleighShootingFailure *failure);
+SLEIGH_SHOOTING_EXPORT SleighShootingRunTYPE sleigh_shooting_run;
 
 /* The constants of the warm Newton (harness/analysis/limit_cycle.py's WARM_* and others) and
  * the resolution test of _below_resolution (check_resolution 0: the plant has no tolerances). */
@@ -114,11 +111,6 @@ typedef int SleighShootingWarmNewtonTYPE(
     const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
     const double guess_monodromy[4], const SleighWarmSettings *settings, SleighWarmResult *result,
     SleighShootingFailure *failure);
-SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
-    const SleighShootingApi *api, fmi2Component component, int initialized,
-    const fmi2ValueReference *start_vr, size_t start_count, double *start_values, size_t u_index,
-    const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
-    const double guess_monodromy[4], const SleighWarmSettings *settings, SleighWarmResult *result,
-    SleighShootingFailure *failure);
+SLEIGH_SHOOTING_EXPORT SleighShootingWarmNewtonTYPE sleigh_shooting_warm_newton;
 
 #endif

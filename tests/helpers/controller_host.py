@@ -106,3 +106,20 @@ def heading_signal(t: float) -> tuple[float, float]:
     """A heading and its rate with a drift and two frequencies (rad, rad/s)."""
     return (0.4 * math.sin(1.3 * t) + 0.02 * t + 0.1 * math.cos(0.37 * t + 0.5),
             0.52 * math.cos(1.3 * t) + 0.02 - 0.037 * math.sin(0.37 * t + 0.5))
+
+
+def assert_refused_in_one_message(call, words, *, initialized: bool = True) -> None:
+    """``call(fmu)`` on a fresh FMI 2.0 controller (in initialisation mode, or just
+    instantiated) returns fmi2Error and logs exactly one message holding every one of
+    ``words``; the instance is freed."""
+    host = make_controller(initialize=False)
+    try:
+        if initialized:
+            host.fmu.setupExperiment(startTime=0.0)
+            host.fmu.enterInitializationMode()
+        host.log.clear()
+        assert status_of(lambda: call(host.fmu)) == ERROR, words
+        assert len(host.log) == 1 and all(w in host.log[0].message for w in words), host.log
+    finally:
+        host.free()
+
