@@ -93,25 +93,24 @@ compile_sources() {
     "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -Ifmu/src -shared -o "$out" "${sources[@]}" -lm
 }
 
-# compile_master OUT [extra flags...]: the native master's shared library, if out of date.
-compile_master() {
-    local out=$1; shift
-    if [ -f "$out" ] && [ "$out" -nt "$MASTER_SOURCE" ] && [ "$out" -nt "${MASTER_SOURCE%.c}.h" ] \
+# compile_library SOURCE OUT [extra flags...]: a native library of the harness (SOURCE.c with
+# its SOURCE.h) into OUT, if out of date.
+compile_library() {
+    local source=$1 out=$2; shift 2
+    if [ -f "$out" ] && [ "$out" -nt "$source" ] && [ "$out" -nt "${source%.c}.h" ] \
         && [ "$out" -nt build.sh ]; then return 0; fi
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
-    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$MASTER_SOURCE"
+    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -shared -o "$out" "$source" -lm
 }
 
-# compile_shooting OUT [extra flags...]: the shooting kernel's shared library, if out of date.
-compile_shooting() {
-    local out=$1; shift
-    if [ -f "$out" ] && [ "$out" -nt "$SHOOTING_SOURCE" ] && [ "$out" -nt "${SHOOTING_SOURCE%.c}.h" ] \
-        && [ "$out" -nt build.sh ]; then return 0; fi
-    mkdir -p "$(dirname "$out")"
-    log "compiling $out"
-    "$CC" "${CFLAGS_STRICT[@]}" -ffp-contract=off "$@" -I"$(fmi_headers)" -shared -o "$out" "$SHOOTING_SOURCE" -lm
-}
+# compile_master OUT [extra flags...]: the native master's shared library.
+compile_master() { local out=$1; shift; compile_library "$MASTER_SOURCE" "$out" "$@"; }
+
+# compile_shooting OUT [extra flags...]: the shooting kernel's shared library (no FMA
+# contraction: the same bits as the pure-Python reference loop).
+compile_shooting() { local out=$1; shift; compile_library "$SHOOTING_SOURCE" "$out" -ffp-contract=off "$@"; }
+
 
 # compile OUT [extra flags...]: the FMI 2.0 shared library.
 compile() {
