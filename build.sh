@@ -229,6 +229,14 @@ ensure_libclang_for_cargo() {
     fi
 }
 
+# Ecos (the ecospy wheel, tests/test_ecos.py) links Debian's oneTBB runtime.
+ensure_libtbb_for_ecos() {
+    ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12' && return 0
+    log "installing libtbb12 from Debian's packages (for Ecos's check of the SSP archives)"
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        --no-install-recommends libtbb12 >/dev/null; } || log "libtbb12 not installed: the Ecos check is skipped"
+}
+
 # The report pages' browser test (tests/helpers/browser.py) drives Debian's chromium through
 # Playwright (whose own browser downloads are never used).
 ensure_chromium() {
@@ -581,7 +589,7 @@ main() {
     case "$command" in
         build) setup_venv; build_fmu ;;
         reproduce) setup_venv; build_fmu; shift || true; .venv/bin/sleigh reproduce "$@" ;;
-        test) setup_venv; build_fmu; ensure_libclang_for_cargo; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
+        test) setup_venv; build_fmu; ensure_libclang_for_cargo; ensure_libtbb_for_ecos; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
         wheel) setup_venv; build_fmu; build_wheel ;;
         docs) setup_venv; build_docs ;;

@@ -19,7 +19,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "robustness.md"
 TEST_FILES = ["tests/test_bad_input.py", "tests/test_fmi3.py", "tests/test_fuzz_findings.py",
-              "tests/test_issue11.py", "tests/test_controller_bad_input.py",
+              "tests/test_importer_findings.py", "tests/test_controller_bad_input.py",
               "tests/test_controller_fmi3.py", "tests/test_instance_registry.py",
               "tests/test_controller_state_checksum.py", "tests/test_controller_finite_outputs.py",
               "tests/test_declared_ranges.py"]

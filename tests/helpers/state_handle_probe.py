@@ -1,4 +1,4 @@
-"""Run by tests/test_issue11.py in a child process (a crash must fail one
+"""Run by tests/test_importer_findings.py in a child process (a crash must fail one
 test, not kill the suite): hand an FMU instance FMU-state handles that are
 not its live states, in every FMU-state function, as importers do by
 mistake, and print one JSON line per call: the case, the function, the

@@ -1,4 +1,4 @@
-"""Regression tests for what testing the FMU in importers found (issue 11),
+"""Regression tests for what testing the FMU in importers found (state handles, phases, units, messages),
 each reproducing the original failure first (run against the build before
 the fix, every one of them failed as its docstring says):
 
