@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 import math
-from ctypes import POINTER, c_double, c_uint, pointer
+from ctypes import POINTER, c_double, c_int32, c_uint, pointer
 
 import numpy as np
 import pytest
@@ -111,6 +111,23 @@ def test_bad_arguments_are_refused_by_the_c_entry_point():
         wide = (native._Instance * 2)(instances[0], instances[1])
         wide[1].recorded_count = 4097
         cases.append((call(table=wide), "instance 1: recorded_count 4097"))
+        integer_rows = np.zeros((3, 1), dtype=np.int32)
+        integer_recorded = (c_uint * 1)(plant.vr["theta"])
+        for field, value, expected in (
+                ("recorded_integer_count", 4097, "instance 1: recorded_integer_count 4097"),
+                ("integer_record", None, "instance 1: recorded_integers, integer_record or "
+                                         "fmi2GetInteger is NULL")):
+            table = (native._Instance * 2)(instances[0], instances[1])
+            table[1].recorded_integers, table[1].recorded_integer_count = integer_recorded, 1
+            table[1].integer_record = integer_rows.ctypes.data_as(POINTER(c_int32))
+            setattr(table[1], field, value)
+            cases.append((call(table=table), expected))
+        without_get_integer = native._Api(2, api.set_real, api.get_real, None, None, api.do_step)
+        table = (native._Instance * 2)(instances[0], instances[1])
+        table[1].api = pointer(without_get_integer)
+        table[1].recorded_integers, table[1].recorded_integer_count = integer_recorded, 1
+        table[1].integer_record = integer_rows.ctypes.data_as(POINTER(c_int32))
+        cases.append((call(table=table), "fmi2GetInteger is NULL"))
         no_api = (native._Instance * 2)(instances[0], instances[1])
         no_api[1].api = None
         cases.append((call(table=no_api), "instance 1: api is NULL"))

@@ -121,6 +121,11 @@ def test_libcosim_runs_every_archive_as_the_harness_jacobi_master_does(archives)
         for key in ("plant.theta", "plant.x", "controller.tau", "controller.theta_mean"):
             difference = np.max(np.abs(ours.signals[key] - theirs.signals[key]))
             assert difference <= 1e-9, (name, key, difference)
+        # the controller's Integer output, recorded by both masters
+        assert np.array_equal(ours.signals["controller.waypoints_reached"],
+                              theirs.signals["controller.waypoints_reached"]), name
+        if name == "square":
+            assert ours.signals["controller.waypoints_reached"][-1] == 4
 
 
 def test_the_archive_reproduces_the_scenario_on_the_python_engine(archives):

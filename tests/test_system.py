@@ -125,9 +125,11 @@ def test_fmpy_simulate_ssp_runs_the_archive_like_the_harness_jacobi_master(ssp, 
     assert len(run.time) == len(jacobi.time)
     assert np.max(np.abs(run.time - jacobi.time)) < 1e-9
     # fmpy records the SSD's connectors only (no plant.phi_dot, and the turn's archive has no
-    # controller.x_mean, y_mean connectors): every one of them here.
+    # controller.x_mean, y_mean connectors, nor the Integer waypoints_reached): every one of
+    # them here.
     assert set(run.signals) == set(jacobi.signals) - {"plant.phi_dot", "controller.x_mean",
-                                                      "controller.y_mean"}
+                                                      "controller.y_mean",
+                                                      "controller.waypoints_reached"}
     worst = max(float(np.max(np.abs(run.signals[n] - jacobi.signals[n]))) for n in run.signals)
     print(f"fmpy simulate_ssp vs harness master (Jacobi): {worst:.2g}")
     assert worst <= 1e-9

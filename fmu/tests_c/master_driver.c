@@ -11,6 +11,7 @@
  */
 #include <dlfcn.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,6 +50,7 @@ static void load_fmi2(void *library, Fmi2 *api) {
     load(library, "fmi2SetRealInputDerivatives", &api->loop.set_input_derivatives);
     load(library, "fmi2GetRealOutputDerivatives", &api->loop.get_output_derivatives);
     load(library, "fmi2DoStep", &api->loop.do_step);
+    load(library, "fmi2GetInteger", &api->loop.get_integer);
     load(library, "fmi2Instantiate", &api->instantiate);
     load(library, "fmi2FreeInstance", &api->free_instance);
     load(library, "fmi2SetupExperiment", &api->setup_experiment);
@@ -118,9 +120,11 @@ static void fmi3_plant_turn(const char *path, SleighMasterRunTYPE *run, const Fm
     CHECK(plant != NULL);
     if (plant == NULL) return;
     const SleighMasterInstance instances[2] = {
-        {&api, plant, plant_recorded, 2, plant_rows},
-        {&controller_api->loop, controller, controller_recorded, CONTROLLER_WIDTH,
-         controller_rows}};
+        {.api = &api, .component = plant, .recorded = plant_recorded, .recorded_count = 2,
+         .record = plant_rows},
+        {.api = &controller_api->loop, .component = controller,
+         .recorded = controller_recorded, .recorded_count = CONTROLLER_WIDTH,
+         .record = controller_rows}};
     CHECK(run(instances, 2, connections, 3, 0, grid, POINTS, NULL, &failure) ==
               SLEIGH_MASTER_BAD_ARGUMENT &&
           strstr(failure.message, "FMI 3.0") != NULL);
@@ -195,6 +199,9 @@ int main(int argc, char **argv) {
     static double controller_rows[POINTS * CONTROLLER_WIDTH], rates[POINTS * 3 * 2];
     const fmi2ValueReference plant_recorded[PLANT_WIDTH] = {1, 2, 3, 4, 5, 6, 7, 15, 16};
     const fmi2ValueReference controller_recorded[CONTROLLER_WIDTH] = {2, 3, 4};
+    /* the controller's Integer law (13, a parameter: 1) and waypoints_reached (35: 0) */
+    const fmi2ValueReference controller_integers[2] = {13, 35};
+    static int32_t controller_integer_rows[POINTS * 2];
     /* plant.theta (3), plant.omega (2) -> controller.theta (0), .omega (1); tau 2 -> 0 */
     const SleighMasterConnection connections[3] = {
         {.source = 0, .target = 1, .source_vr = 3, .target_vr = 0, .feedthrough = 0},
@@ -234,9 +241,12 @@ int main(int argc, char **argv) {
         return 2;
     }
     const SleighMasterInstance instances[2] = {
-        {&plant_api.loop, plant, plant_recorded, PLANT_WIDTH, plant_rows},
-        {&controller_api.loop, controller, controller_recorded, CONTROLLER_WIDTH,
-         controller_rows}};
+        {.api = &plant_api.loop, .component = plant, .recorded = plant_recorded,
+         .recorded_count = PLANT_WIDTH, .record = plant_rows},
+        {.api = &controller_api.loop, .component = controller, .recorded = controller_recorded,
+         .recorded_count = CONTROLLER_WIDTH, .record = controller_rows,
+         .recorded_integers = controller_integers, .recorded_integer_count = 2,
+         .integer_record = controller_integer_rows}};
     bad_arguments(run, instances, connections, grid);
     first_theta_mean = NAN;
     for (round = 0; round < 3; ++round) {
@@ -253,6 +263,9 @@ int main(int argc, char **argv) {
         CHECK(isfinite(theta_mean) && fabs(theta_mean - 1.5707963267948966) < 0.1);
         CHECK(rates[(POINTS / 2) * 6 + (round == 2 ? 0 : 4)] != 0.0); /* tau's rate recorded */
         CHECK(rates[(POINTS / 2) * 6 + (round == 2 ? 2 : 0)] == 0.0); /* none on theta */
+        CHECK(controller_integer_rows[0] == 1 && controller_integer_rows[1] == 0 &&
+              controller_integer_rows[(POINTS - 1) * 2] == 1 &&
+              controller_integer_rows[(POINTS - 1) * 2 + 1] == 0); /* Integer outputs recorded */
         if (round == 0) first_theta_mean = theta_mean;
         else CHECK(theta_mean == first_theta_mean); /* a reset run repeats bit for bit */
     }

@@ -10,14 +10,13 @@ orders 1 and 2 into the plant, then both step to ``t_{k+1}``.  So both engines m
 with the same values, and their runs agree to round-off (a test holds every shipped
 scenario's period-mean heading to 1e-9 rad and its waypoint times exactly).
 
-The waypoint times: the native master records Real outputs only, so the times are found
-from the recorded period means ``x_mean, y_mean`` by the core's own acceptance rule
-(``fmu/controller/controller_core.c``: while waypoint ``k`` is within ``acceptance_radius``
-of ``(x_bar, y_bar)``, ``k`` is reached at that point).
+The waypoint times are read from the core itself: the master records its Integer output
+``waypoints_reached`` at every point, and waypoint ``k`` was reached at the first point whose
+count is ``k`` or more (:func:`reached_times`, as the Python engine reads it after each
+step).
 """
 from __future__ import annotations
 
-import math
 from typing import Any, Sequence
 
 import numpy as np
@@ -28,24 +27,19 @@ from ..fmu.plant import OUTPUT_NAMES, ForcingSpec
 from ..simulation.loop import ClosedLoopRun, checked_grid
 from .master import MasterConnection, MasterFailure, MasterInstance, fmi2_api, run_master
 
-__all__ = ["run_core_native", "CORE_INPUTS", "waypoint_times"]
+__all__ = ["run_core_native", "CORE_INPUTS", "reached_times"]
 
 #: The controller inputs taken from the plant output of the same name.
 CORE_INPUTS = ("theta", "omega", "x", "y", "u")
 
 
-def waypoint_times(time: NDArray[np.float64], x_mean: NDArray[np.float64],
-                   y_mean: NDArray[np.float64], waypoints: Sequence[Sequence[float]],
-                   acceptance_radius: float) -> list[float]:
-    """The times [s] the waypoints were reached (see the module notes)."""
-    reached: list[float] = []
-    k = 0
-    for t, x, y in zip(time.tolist(), x_mean.tolist(), y_mean.tolist()):
-        while k < len(waypoints) and math.hypot(x - waypoints[k][0],
-                                                y - waypoints[k][1]) < acceptance_radius:
-            reached.append(float(t))
-            k += 1
-    return reached
+def reached_times(time: NDArray[np.float64], counts: NDArray[np.integer]) -> list[float]:
+    """The times [s] the waypoints were reached, from the controller's recorded
+    ``waypoints_reached`` ``counts`` at the points ``time``: waypoint ``k`` at the first
+    point whose count is ``k`` or more."""
+    counts = np.asarray(counts)
+    reached = int(counts.max()) if counts.size else 0
+    return [float(time[int(np.argmax(counts >= k))]) for k in range(1, reached + 1)]
 
 
 def run_core_native(plant: Any, core: Any, grid: Any, *,
@@ -70,7 +64,8 @@ def run_core_native(plant: Any, core: Any, grid: Any, *,
     instances = [MasterInstance(fmi2_api(plant._fmu.dll),
                                 plant._fmu.component, [plant.vr[n] for n in OUTPUT_NAMES]),
                  MasterInstance(fmi2_api(slave.fmu.dll), slave.fmu.component,
-                                list(slave.vrs(_OUTPUTS)))]
+                                list(slave.vrs(_OUTPUTS)),
+                                list(slave.vrs(["waypoints_reached"])))]
     connections = [MasterConnection(0, plant.vr[name], 1, slave.vrs([name])[0], False)
                    for name in CORE_INPUTS]
     connections.append(MasterConnection(1, slave.vrs(["tau"])[0], 0, plant.vr["tau"], True, True))
@@ -92,9 +87,8 @@ def run_core_native(plant: Any, core: Any, grid: Any, *,
     column = {name: observed_rows[:, i] for i, name in enumerate(_OUTPUTS)}
     observations = {name: column[name].copy() for name, _ in core._observed}
     if core.waypoints:
-        core.reached_times = waypoint_times(points, column["x_mean"], column["y_mean"],
-                                            core.waypoints, float(core.parameters["acceptance_radius"]))
-        counts = np.searchsorted(np.asarray(core.reached_times), points, side="right")
+        counts = run.integer_records[1][:, 0]
+        core.reached_times = reached_times(points, counts)
         observations["waypoint_index"] = counts.astype(float)
     rates = run.derivatives[:, len(CORE_INPUTS), :]
     outputs = {name: rows[:, i].copy() for i, name in enumerate(OUTPUT_NAMES)}

@@ -107,6 +107,15 @@ static int check_arguments(const SleighMasterInstance *instances, size_t instanc
                        SLEIGH_MASTER_MAX_RECORDED);
         if (in->recorded_count > 0 && (in->recorded == NULL || in->record == NULL))
             return BAD("instance %zu: recorded or record is NULL", i);
+        if (in->recorded_integer_count > SLEIGH_MASTER_MAX_RECORDED)
+            return BAD("instance %zu: recorded_integer_count %zu is above %d", i,
+                       in->recorded_integer_count, SLEIGH_MASTER_MAX_RECORDED);
+        if (in->recorded_integer_count > 0 &&
+            (in->recorded_integers == NULL || in->integer_record == NULL ||
+             (in->api->fmi_version == 2 ? in->api->get_integer == NULL
+                                        : in->api->get_int32 == NULL)))
+            return BAD("instance %zu: recorded_integers, integer_record or fmi%dGet%s is NULL", i,
+                       in->api->fmi_version, in->api->fmi_version == 2 ? "Integer" : "Int32");
     }
     for (i = 0; i < connection_count; ++i) {
         const SleighMasterConnection *c = &connections[i];
@@ -186,6 +195,18 @@ static int get_values(const SleighMasterInstance *in, const fmi2ValueReference *
                : (int)in->api->get_float64(in->component, vr, n, values, n);
 }
 
+/* fmi2Integer is int, which is 32 bits wherever this library is built (checked here). */
+typedef char integer_is_32_bits[sizeof(fmi2Integer) == sizeof(int32_t) ? 1 : -1];
+
+static int get_integers(const SleighMasterInstance *in, size_t k) {
+    const size_t n = in->recorded_integer_count;
+    int32_t *row = in->integer_record + k * n;
+    return in->api->fmi_version == 2
+               ? (int)in->api->get_integer(in->component, in->recorded_integers, n,
+                                           (fmi2Integer *)row)
+               : (int)in->api->get_int32(in->component, in->recorded_integers, n, row, n);
+}
+
 static int set_values(const SleighMasterInstance *in, const fmi2ValueReference *vr, size_t n,
                       const double *values) {
     return in->api->fmi_version == 2
@@ -245,9 +266,10 @@ static int write_connection(const Loop *loop, size_t j, size_t k, double t) {
 
 static int record_instance(const Loop *loop, size_t i, size_t k, double t) {
     const SleighMasterInstance *in = &loop->instances[i];
-    if (in->recorded_count == 0) return 0;
-    FMI(get_values(in, in->recorded, in->recorded_count, in->record + k * in->recorded_count),
-        i, CALL_GET_REAL, k, t);
+    if (in->recorded_count > 0)
+        FMI(get_values(in, in->recorded, in->recorded_count,
+                       in->record + k * in->recorded_count), i, CALL_GET_REAL, k, t);
+    if (in->recorded_integer_count > 0) FMI(get_integers(in, k), i, CALL_GET_INTEGER, k, t);
     return 0;
 }
 

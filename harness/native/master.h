@@ -6,6 +6,7 @@
 #define SLEIGH_MASTER_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "fmi2Functions.h"
 #include "fmi3FunctionTypes.h"
@@ -17,7 +18,7 @@
 #endif
 
 /* Bumped whenever a structure or signature below changes (checked by the binding). */
-#define SLEIGH_MASTER_ABI 2
+#define SLEIGH_MASTER_ABI 3
 
 /* Caps on the caller's counts (a larger one is a bad argument). */
 #define SLEIGH_MASTER_MAX_INSTANCES 64
@@ -27,7 +28,9 @@
 /* The entry points the loop calls, per instance: fmi_version 2 (the fmi2 ones; the
  * derivative ones may be NULL when no connection with derivatives touches the instance) or
  * 3 (the fmi3 ones: Float64 values; output derivatives may be NULL; FMI 3.0 has no input
- * derivatives, so a connection with derivatives into an FMI 3.0 instance is refused). */
+ * derivatives, so a connection with derivatives into an FMI 3.0 instance is refused).
+ * get_integer / get_int32 (last, so older positional initialisers leave them NULL) are
+ * needed only by an instance that records Integer / Int32 outputs. */
 typedef struct {
     int fmi_version;
     fmi2SetRealTYPE *set_real;
@@ -39,16 +42,23 @@ typedef struct {
     fmi3GetFloat64TYPE *get_float64;
     fmi3GetOutputDerivativesTYPE *get_output_derivatives3;
     fmi3DoStepTYPE *do_step3;
+    fmi2GetIntegerTYPE *get_integer;
+    fmi3GetInt32TYPE *get_int32;
 } SleighMasterApi;
 
-/* One co-simulation instance (fmi2Component or fmi3Instance), initialised by the caller, and what to record of it:
- * recorded[0 .. recorded_count - 1] into record, row-major (points x recorded_count). */
+/* One co-simulation instance (fmi2Component or fmi3Instance), initialised by the caller, and
+ * what to record of it: the Real / Float64 outputs recorded[0 .. recorded_count - 1] into
+ * record, and the Integer / Int32 outputs recorded_integers[0 .. recorded_integer_count - 1]
+ * into integer_record, each row-major (points x count), at the same moment. */
 typedef struct {
     const SleighMasterApi *api;
     fmi2Component component;
     const fmi2ValueReference *recorded;
     size_t recorded_count;
     double *record;
+    const fmi2ValueReference *recorded_integers;
+    size_t recorded_integer_count;
+    int32_t *integer_record;
 } SleighMasterInstance;
 
 /* One connection: output source_vr of instance `source` -> input target_vr of `target`.
@@ -84,7 +94,8 @@ enum SleighMasterCall {
     CALL_GET_OUTPUT_DERIVATIVES = 2,
     CALL_SET_INPUT_DERIVATIVES = 3,
     CALL_DO_STEP = 4,
-    CALL_ARGUMENTS = 5
+    CALL_ARGUMENTS = 5,
+    CALL_GET_INTEGER = 6
 };
 
 SLEIGH_MASTER_EXPORT int sleigh_master_abi(void);

@@ -35,7 +35,7 @@ from __future__ import annotations
 import os
 import shutil
 import weakref
-from ctypes import (POINTER, Structure, c_char, c_double, c_int, c_size_t, c_uint,
+from ctypes import (POINTER, Structure, c_char, c_double, c_int, c_int32, c_size_t, c_uint,
                     c_void_p, cast, pointer)
 from dataclasses import dataclass
 from importlib import resources
@@ -57,12 +57,12 @@ __all__ = ["ControllerFmu", "run_native", "run_master", "MasterInstance", "Maste
            "default_library_path", "default_controller_path", "load_library",
            "CONTROLLER_RECORDED", "ABI", "EXCHANGES"]
 
-ABI = 2
+ABI = 3
 MESSAGE_SIZE = 160
 EXCHANGES = ("gauss-seidel", "jacobi")
 CONTROLLER_RECORDED = ("tau", "theta_mean", "heading_torque")
 CALL_NAMES = ("fmi2GetReal", "fmi2SetReal", "fmi2GetRealOutputDerivatives",
-              "fmi2SetRealInputDerivatives", "fmi2DoStep", "arguments")
+              "fmi2SetRealInputDerivatives", "fmi2DoStep", "arguments", "fmi2GetInteger")
 STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 FIRST_FAILING_STATUS = 2  # fmi2Discard
 _FUNCTIONS = ("fmi2SetReal", "fmi2GetReal", "fmi2SetRealInputDerivatives",
@@ -74,13 +74,16 @@ class _Api(Structure):
     _fields_ = [("fmi_version", c_int), ("set_real", c_void_p), ("get_real", c_void_p),
                 ("set_input_derivatives", c_void_p), ("get_output_derivatives", c_void_p),
                 ("do_step", c_void_p), ("set_float64", c_void_p), ("get_float64", c_void_p),
-                ("get_output_derivatives3", c_void_p), ("do_step3", c_void_p)]
+                ("get_output_derivatives3", c_void_p), ("do_step3", c_void_p),
+                ("get_integer", c_void_p), ("get_int32", c_void_p)]
 
 
 class _Instance(Structure):
     """SleighMasterInstance: one instance and what to record of it."""
     _fields_ = [("api", POINTER(_Api)), ("component", c_void_p), ("recorded", POINTER(c_uint)),
-                ("recorded_count", c_size_t), ("record", POINTER(c_double))]
+                ("recorded_count", c_size_t), ("record", POINTER(c_double)),
+                ("recorded_integers", POINTER(c_uint)), ("recorded_integer_count", c_size_t),
+                ("integer_record", POINTER(c_int32))]
 
 
 class _Connection(Structure):
@@ -97,14 +100,16 @@ class _Failure(Structure):
 def fmi2_api(dll: Any) -> _Api:
     """The master's FMI 2.0 entry points of a library fmpy loaded (``FMU2Slave.dll``)."""
     try:
-        return _Api(2, *[cast(dll[name], c_void_p).value for name in _FUNCTIONS])
+        return _Api(2, *[cast(dll[name], c_void_p).value for name in _FUNCTIONS],
+                    None, None, None, None, cast(dll["fmi2GetInteger"], c_void_p).value, None)
     except AttributeError as exc:
         raise NativeMasterError(f"the FMU's binary lacks an FMI 2.0 function: {exc}") from None
 
 
 def fmi3_api(dll: Any) -> _Api:
     """The master's FMI 3.0 entry points of a library fmpy loaded (``FMU3Slave.dll``):
-    fmi3SetFloat64, fmi3GetFloat64, fmi3GetOutputDerivatives (None if absent), fmi3DoStep."""
+    fmi3SetFloat64, fmi3GetFloat64, fmi3GetOutputDerivatives (None if absent), fmi3DoStep,
+    fmi3GetInt32."""
     def address(name: str, required: bool = True) -> int | None:
         try:
             return cast(dll[name], c_void_p).value
@@ -115,7 +120,7 @@ def fmi3_api(dll: Any) -> _Api:
 
     return _Api(3, None, None, None, None, None, address("fmi3SetFloat64"),
                 address("fmi3GetFloat64"), address("fmi3GetOutputDerivatives", False),
-                address("fmi3DoStep"))
+                address("fmi3DoStep"), None, address("fmi3GetInt32"))
 
 
 _api = fmi2_api
@@ -124,11 +129,13 @@ _api = fmi2_api
 @dataclass(frozen=True)
 class MasterInstance:
     """One initialised FMI 2.0 instance for :func:`run_master`: its entry points
-    (:func:`fmi2_api`), its component pointer and the value references to record."""
+    (:func:`fmi2_api`), its component pointer and the value references to record: Real
+    outputs (``recorded``) and Integer outputs (``recorded_integers``)."""
 
     api: Any
     component: Any
     recorded: Sequence[int] = ()
+    recorded_integers: Sequence[int] = ()
 
 
 @dataclass(frozen=True)
@@ -148,11 +155,13 @@ class MasterConnection:
 
 @dataclass(frozen=True, eq=False)
 class MasterRun:
-    """What :func:`run_master` recorded: per instance (points, len(recorded)) rows, and the
-    derivatives handed over, (points, connections, 2) (orders 1 and 2; 0 where none)."""
+    """What :func:`run_master` recorded: per instance (points, len(recorded)) rows, the
+    derivatives handed over, (points, connections, 2) (orders 1 and 2; 0 where none), and
+    per instance (points, len(recorded_integers)) rows of its Integer outputs."""
 
     records: list[NDArray[np.float64]]
     derivatives: NDArray[np.float64]
+    integer_records: list[NDArray[np.int32]]
 
 
 class MasterFailure(NativeMasterError):
@@ -190,11 +199,17 @@ def run_master(instances: Sequence[MasterInstance], connections: Sequence[Master
     apis = [instance.api for instance in instances]
     vrs = [(c_uint * len(instance.recorded))(*instance.recorded) for instance in instances]
     records = [np.zeros((count, len(instance.recorded))) for instance in instances]
+    integer_vrs = [(c_uint * len(instance.recorded_integers))(*instance.recorded_integers)
+                   for instance in instances]
+    integer_records = [np.zeros((count, len(instance.recorded_integers)), dtype=np.int32)
+                       for instance in instances]
     real = POINTER(c_double)
     table = (_Instance * max(len(instances), 1))()
     for i, instance in enumerate(instances):
         table[i] = _Instance(pointer(apis[i]), instance.component, vrs[i], len(vrs[i]),
-                             records[i].ctypes.data_as(real))
+                             records[i].ctypes.data_as(real), integer_vrs[i],
+                             len(integer_vrs[i]),
+                             integer_records[i].ctypes.data_as(POINTER(c_int32)))
     links = (_Connection * max(len(connections), 1))()
     for j, c in enumerate(connections):
         links[j] = _Connection(c.source, c.target, c.source_vr, c.target_vr,
@@ -210,7 +225,7 @@ def run_master(instances: Sequence[MasterInstance], connections: Sequence[Master
         raise MasterFailure(f"the native master: {failure.message.decode('utf-8', 'replace')}",
                             status=failure.status, instance=failure.instance, call=call,
                             point=int(failure.point), time=float(failure.time))
-    return MasterRun(records, rates)
+    return MasterRun(records, rates, integer_records)
 
 
 def default_library_path() -> Path:

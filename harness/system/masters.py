@@ -81,6 +81,8 @@ NS = 1_000_000_000
 RECORDED = (("plant", "theta"), ("plant", "omega"), ("plant", "u"), ("plant", "x"),
             ("plant", "y"), ("plant", "phi_dot"), ("controller", "tau"), ("controller", "theta_mean"),
             ("controller", "heading_torque"), ("controller", "x_mean"), ("controller", "y_mean"))
+#: The Integer outputs recorded where a master can (the harness master, libcosim), as floats.
+RECORDED_INTEGERS = (("controller", "waypoints_reached"),)
 
 
 @dataclass(frozen=True, eq=False)
@@ -282,8 +284,11 @@ def _master_run(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
     names = list(slaves)
     index = {name: i for i, name in enumerate(names)}
     recorded = {c: [v for cc, v in RECORDED if cc == c and v in slaves[c].vr] for c in names}
+    integers = {c: [v for cc, v in RECORDED_INTEGERS if cc == c and v in slaves[c].vr]
+                for c in names}
     instances = [MasterInstance(fmi2_api(slaves[c].fmu.dll), slaves[c].fmu.component,
-                                [slaves[c].vr[v] for v in recorded[c]]) for c in names]
+                                [slaves[c].vr[v] for v in recorded[c]],
+                                [slaves[c].vr[v] for v in integers[c]]) for c in names]
     connections, derivative_inputs = [], []
     for link in system.connections:
         source, target = slaves[link.start_element], slaves[link.end_element]
@@ -308,6 +313,8 @@ def _master_run(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
     for i, c in enumerate(names):
         for j, v in enumerate(recorded[c]):
             signals[f"{c}.{v}"] = run.records[i][:, j].copy()
+        for j, v in enumerate(integers[c]):
+            signals[f"{c}.{v}"] = run.integer_records[i][:, j].astype(float)
     for j, name in enumerate(derivative_inputs):
         if name is not None:   # what the target was handed: tau's rate and acceleration
             signals[f"{name}_rate"] = run.derivatives[:, j, 0].copy()
@@ -423,19 +430,23 @@ def run_libcosim_here(ssp_path: str | Path, step: float) -> SystemRun:
     for component in system.components:
         for variable in execution.slave_variables(indices[component.name]):
             references[(component.name, variable.name.decode())] = variable.reference
-    recorded = [key for key in RECORDED if key in references]
-    for key in recorded:
+    from libcosimpy.CosimEnums import CosimVariableType
+
+    recorded = [(key, False) for key in RECORDED if key in references]
+    recorded += [(key, True) for key in RECORDED_INTEGERS if key in references]
+    for key, integer in recorded:
         observer.start_time_series(indices[key[0]], value_reference=references[key],
-                                   variable_type=_real_type())
+                                   variable_type=(CosimVariableType.INTEGER if integer
+                                                  else CosimVariableType.REAL))
     start = clock.perf_counter()
     if not execution.step(steps):
         raise SspError("libcosim failed to step the system")
     seconds = clock.perf_counter() - start
     signals = {}
     times = None
-    for key in recorded:
+    for key, integer in recorded:
         sample_times, numbers, values = _libcosim_samples(observer, indices[key[0]],
-                                                          references[key], steps + 1)
+                                                          references[key], steps + 1, integer)
         if list(numbers) != list(range(steps + 1)):
             raise SspError(f"libcosim recorded steps {numbers[:3]}...{numbers[-3:]} of "
                                f"{key[0]}.{key[1]}, not 0..{steps}")
@@ -445,8 +456,10 @@ def run_libcosim_here(ssp_path: str | Path, step: float) -> SystemRun:
                      {c.name: dict(c.parameters) for c in system.components}, system.name)
 
 
-def _libcosim_samples(observer, slave_index: int, reference: int, count: int):
-    """(time points [ns], step numbers, values) of a time series from step 0.
+def _libcosim_samples(observer, slave_index: int, reference: int, count: int,
+                      integer: bool = False):
+    """(time points [ns], step numbers, values as floats) of a Real (or ``integer``: an
+    Integer) time series from step 0.
 
     libcosimpy 0.0.6's ``time_series_real_samples`` trims its lists by the number of step
     numbers equal to 0, which drops a sample whenever step 0 is among them, so the C
@@ -458,10 +471,11 @@ def _libcosim_samples(observer, slave_index: int, reference: int, count: int):
 
     times = (c_int64 * count)()
     numbers = (c_int64 * count)()
-    values = (c_double * count)()
-    function = wrap_function(lib=libcosimc(), funcname="cosim_observer_slave_get_real_samples",
+    values = ((c_int if integer else c_double) * count)()
+    kind = "integer" if integer else "real"
+    function = wrap_function(lib=libcosimc(), funcname=f"cosim_observer_slave_get_{kind}_samples",
                              argtypes=[POINTER(CosimObserver), c_int, c_uint32, c_int64, c_size_t,
-                                       c_double * count, c_int64 * count, c_int64 * count],
+                                       type(values), c_int64 * count, c_int64 * count],
                              restype=c_int64)
     got = function(observer._CosimObserver__ptr, slave_index, reference, 0, count, values,
                    numbers, times)
@@ -469,12 +483,6 @@ def _libcosim_samples(observer, slave_index: int, reference: int, count: int):
         raise SspError("libcosim: cannot read the recorded time series")
     return (np.asarray(times[:got], dtype=float), list(numbers[:got]),
             np.asarray(values[:got], dtype=float))
-
-
-def _real_type():
-    from libcosimpy.CosimEnums import CosimVariableType
-
-    return CosimVariableType.REAL
 
 
 @contextmanager
@@ -541,9 +549,9 @@ def system_metrics(run: SystemRun) -> dict[str, Any]:
     master's derivatives, its Taylor polynomial from ``plant.tau_rate``, ``plant.tau_accel``),
     the reference's last step that of the controller's schedule (``schedule_count`` > 0, an
     archive of ``sleigh run --ssp``) or its ``turn_time``, ``heading_before`` ->
-    ``heading_after`` (none with ``law`` 0 or waypoints), the waypoint times from the recorded
-    period means by the core's acceptance rule (``[]`` without waypoints, as ``sleigh run``
-    says; null where the master did not record the means).  ``energy`` is null when
+    ``heading_after`` (none with ``law`` 0 or waypoints), the waypoint times from the
+    controller's recorded Integer output ``waypoints_reached`` (``[]`` without waypoints, as
+    ``sleigh run`` says; null where the master did not record it: fmpy).  ``energy`` is null when
     the master could not record ``plant.phi_dot`` (fmpy records only the SSD's connectors)."""
     controller = run.parameters.get("controller", {})
     plant = run.parameters.get("plant", {})
@@ -573,13 +581,10 @@ def system_metrics(run: SystemRun) -> dict[str, Any]:
                      float(controller.get("heading_before", defaults.HEADING_BEFORE)),
                      float(controller.get("heading_after", defaults.HEADING_AFTER)))
     reached: list[float] | None = [] if waypoint_count == 0 else None   # as sleigh run says
-    if waypoint_count > 0 and "controller.x_mean" in s:
-        from ..native.closed_loop import waypoint_times
+    if waypoint_count > 0 and "controller.waypoints_reached" in s:
+        from ..native.closed_loop import reached_times
 
-        reached = waypoint_times(run.time, s["controller.x_mean"], s["controller.y_mean"], [
-            (float(controller.get(f"waypoint_x[{i}]", 0.0)),
-             float(controller.get(f"waypoint_y[{i}]", 0.0))) for i in range(1, waypoint_count + 1)],
-            float(controller.get("acceptance_radius", 1.0)))
+        reached = reached_times(run.time, s["controller.waypoints_reached"])
     amplitude = controller.get("forcing_amplitude")
     return run_metrics(
         run.time, signals, name=run.name,
