@@ -74,7 +74,7 @@ def test_native_master_is_the_harness_master(tmp_path, step):
     worst = 0.0
     for component, variable in RECORDED:
         if component == "controller" and variable not in mapping:
-            continue   # x_mean, y_mean: the waypoint law's (0 in the turn); the turn keeps none
+            continue   # x_mean, y_mean: the turn's run keeps none
         field = variable if component == "plant" else mapping[variable]
         d = float(np.max(np.abs(system.signals[f"{component}.{variable}"]
                                 - getattr(native, field))))

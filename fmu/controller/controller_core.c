@@ -268,9 +268,10 @@ void controller_commit(Window *w, SpeedLoop *speed, WaypointState *waypoints,
     const double period = controller_period(p);
     *speed = speed_loop_after(speed, p, t, x, y);
     window_push(w, period, t, theta, omega);
+    /* x and y have windows for every law: x_mean and y_mean are always outputs */
+    window_push(&waypoints->x, period, t, x, x_slope(p, theta, omega, u));
+    window_push(&waypoints->y, period, t, y, y_slope(p, theta, omega, u));
     if (p->waypoint_count > 0) {
-        window_push(&waypoints->x, period, t, x, x_slope(p, theta, omega, u));
-        window_push(&waypoints->y, period, t, y, y_slope(p, theta, omega, u));
         waypoints->reached = out->waypoints_reached;
         if (out->waypoints_reached < p->waypoint_count) {
             waypoints->reference = out->theta_reference;
@@ -296,7 +297,7 @@ void waypoint_state_free(WaypointState *s, ControllerRelease release)
 int waypoint_state_reserve(WaypointState *s, const ControllerParameters *p,
                            ControllerAllocate allocate, ControllerRelease release)
 {
-    if (p->waypoint_count <= 0) return 0;
+    (void)p; /* every law keeps the windows of x and y (x_mean, y_mean) */
     if (window_reserve(&s->x, allocate, release) != 0) return -1;
     return window_reserve(&s->y, allocate, release);
 }
@@ -526,10 +527,14 @@ void controller_evaluate(Window *w, const SpeedLoop *speed, WaypointState *waypo
     double ti = 0.0, ti_rate = 0.0, ti_accel = 0.0, f0, ff_rate, ff_accel;
     double a = loop.amplitude, omega_f = p->forcing_frequency, phase = p->forcing_phase;
 
+    WindowCursor sx = waypoints->x.cursor, sy = waypoints->y.cursor;
+    WindowValue wx = advance(&waypoints->x, &sx, period, t, x, x_slope(p, theta, omega, u));
+    WindowValue wy = advance(&waypoints->y, &sy, period, t, y, y_slope(p, theta, omega, u));
+
     out->theta_mean = window.integral / period;
     out->theta_reference = reference(p, t + middle);
-    out->x_mean = 0.0;
-    out->y_mean = 0.0;
+    out->x_mean = wx.integral / period;
+    out->y_mean = wy.integral / period;
     out->waypoints_reached = 0;
     if (p->law == LAW_INTEGRAL) {
         double error = window.integral - reference_integral(p, start, t);
@@ -538,13 +543,8 @@ void controller_evaluate(Window *w, const SpeedLoop *speed, WaypointState *waypo
                             - (window.v_start - reference(p, start + middle)));
         ti_accel = -p->ki * (omega - window.s_start);
     } else if (p->law == LAW_PD && p->waypoint_count > 0) {
-        WindowCursor sx = waypoints->x.cursor, sy = waypoints->y.cursor;
-        WindowValue wx = advance(&waypoints->x, &sx, period, t, x, x_slope(p, theta, omega, u));
-        WindowValue wy = advance(&waypoints->y, &sy, period, t, y, y_slope(p, theta, omega, u));
         double omega_bar = (theta - window.v_start) / period;
         double omega_bar_rate = (omega - window.s_start) / period, theta_r_rate;
-        out->x_mean = wx.integral / period;
-        out->y_mean = wy.integral / period;
         waypoint_law(waypoints, p, out->theta_mean, out->x_mean, out->y_mean,
                      (x - wx.v_start) / period, (y - wy.v_start) / period,
                      &out->waypoints_reached, &out->theta_reference, &theta_r_rate);

@@ -102,7 +102,7 @@ typedef struct {
  * the PD law, with its rate d theta_r/dt from x_bar' = (x(t) - x(t - T))/T, y_bar' likewise.
  * After the last, T_I = 0 and theta_r keeps its last value (theta_bar if there never was one). */
 typedef struct {
-    Window x, y;            /* the windows of x and y (only with waypoint_count > 0) */
+    Window x, y;            /* the windows of x and y (every law: x_mean, y_mean) */
     int reached;            /* waypoints reached so far, 0 .. waypoint_count */
     int has_reference;      /* 1 once a bearing was computed */
     double reference;       /* the last bearing theta_r [rad] */
@@ -114,7 +114,7 @@ typedef struct {
     double feedforward_torque;
     double noise_torque;
     double amplitude;       /* the feedforward amplitude A in force */
-    double x_mean, y_mean;  /* the period means of x and y (0 without waypoints) */
+    double x_mean, y_mean;  /* the period means of x and y (every law) */
     int waypoints_reached;
 } ControllerOutputs;
 

@@ -7,7 +7,8 @@
 #include "controller_variables.h"
 
 #define CTRL(h) ((CtrlInstance *)(h))
-#define STATE_VERSION 4u /* 2: the checksum at the end; 3: noise, speed loop, x and y; 4: waypoints */
+#define STATE_VERSION 5u /* 2: the checksum at the end; 3: noise, speed loop, x and y; 4: waypoints;
+                           * 5: the windows of x and y for every law */
 
 /* ------------------------------------------------------------- the data */
 
@@ -126,8 +127,8 @@ static void ctrl_drop(SleighHost *h, void *payload)
  * 8 doubles (the inputs x, y; the speed loop: started 0 or 1, amplitude, next
  * boundary, t0, x0, y0), 2 words (waypoints reached, has_reference) and 2 + 8 doubles (the
  * input u, the last bearing; t0, v0, sum, compensation of the windows of x, then y), the array
- * parameters (each whole, in the table's order), then per stored sample t, v, s, w (and with
- * waypoint_count > 0 v, s, w of x and of y: their windows share theta's times and counters),
+ * parameters (each whole, in the table's order), then per stored sample t, v, s, w and
+ * v, s, w of x and of y (their windows share theta's times and counters; every law has them),
  * host byte order; last, the checksum
  * of everything before it (sleigh_checksum, 8 bytes little-endian, as the
  * plant's).  The phase as versions 1 and 2 number it: 1 instantiated, 2
@@ -166,8 +167,8 @@ static void arrays_in(ControllerParameters *p, const double *in)
     CONTROLLER_ARRAYS(ARRAY_IN, ~)
 #undef ARRAY_IN
 }
-/* The bytes of one stored sample: t, v, s, w of theta, and v, s, w of x and y with waypoints. */
-#define SAMPLE_SIZE_OF(params) ((params).waypoint_count > 0 ? 10 * 8 : 4 * 8)
+/* The bytes of one stored sample: t, v, s, w of theta, and v, s, w of x and y. */
+#define SAMPLE_SIZE (10 * 8)
 #define CHECKSUM_SIZE 8
 #define TERMINATED_CODE 8u
 
@@ -252,7 +253,7 @@ static size_t ctrl_serial_size(const SleighHost *h, const void *payload)
 {
     const CtrlData *s = (const CtrlData *)payload;
     (void)h;
-    return HEADER_SIZE + (size_t)(s->window.n - s->window.base) * SAMPLE_SIZE_OF(s->params) +
+    return HEADER_SIZE + (size_t)(s->window.n - s->window.base) * SAMPLE_SIZE +
            CHECKSUM_SIZE;
 }
 
@@ -293,7 +294,6 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
     double reals[4 + N_REAL_PARAMETERS], sums[4], speed[N_SPEED], arrays[N_ARRAY_VALUES];
     double waypoint_reals[N_WAYPOINT_REALS];
     const Window *wx = &s->waypoints.x, *wy = &s->waypoints.y;
-    const int with_waypoints = s->params.waypoint_count > 0;
     ControllerParameters params;
     int i;
     (void)interface;
@@ -355,7 +355,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
         sample[1] = s->window.v[j];
         sample[2] = s->window.s[j];
         sample[3] = s->window.w[j];
-        if (with_waypoints) {
+        {
             uint64_t jx = k & (wx->capacity - 1u), jy = k & (wy->capacity - 1u);
             sample[4] = wx->v[jx];
             sample[5] = wx->s[jx];
@@ -364,7 +364,7 @@ static SleighStatus ctrl_encode(SleighHost *h, const char *function, SleighInter
             sample[8] = wy->s[jy];
             sample[9] = wy->w[jy];
         }
-        out = put(out, sample, with_waypoints ? 10 * 8 : 4 * 8);
+        out = put(out, sample, SAMPLE_SIZE);
     }
     put_checksum(out, sleigh_checksum(start, needed - CHECKSUM_SIZE));
     return SLEIGH_OK;
@@ -382,8 +382,8 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     const unsigned char *p = in, *samples;
     const char *problem;
     ControllerParameters params;
-    size_t sample_size;
-    int i, with_waypoints;
+    const size_t sample_size = SAMPLE_SIZE;
+    int i;
     if (size < HEADER_SIZE + CHECKSUM_SIZE)
         return sleigh_host_error(h, function, "%zu bytes are too few for a state (at least %d)",
                                  size, HEADER_SIZE + CHECKSUM_SIZE);
@@ -413,8 +413,6 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     arrays_in(&params, arrays);
     problem = controller_check_parameters(&params);
     if (problem != NULL) return sleigh_host_error(h, function, "serialized state: %s", problem);
-    with_waypoints = params.waypoint_count > 0;
-    sample_size = SAMPLE_SIZE_OF(params);
     {
         const int32_t reached = (int32_t)waypoint_words[0];
         if (reached < 0 || reached > params.waypoint_count)
@@ -467,15 +465,11 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     s->waypoints.x = s->window;
     s->waypoints.y = s->window;
     if (window_reserve(&s->window, h->allocate, h->release) != 0 ||
-        (with_waypoints && (window_reserve(&s->waypoints.x, h->allocate, h->release) != 0 ||
-                            window_reserve(&s->waypoints.y, h->allocate, h->release) != 0))) {
+        window_reserve(&s->waypoints.x, h->allocate, h->release) != 0 ||
+        window_reserve(&s->waypoints.y, h->allocate, h->release) != 0) {
         window_free(&s->window, h->release);
         waypoint_state_free(&s->waypoints, h->release);
         return sleigh_host_error(h, function, "out of memory");
-    }
-    if (!with_waypoints) {
-        window_init(&s->waypoints.x);
-        window_init(&s->waypoints.y);
     }
     for (k = 0; k < stored; ++k) {
         double sample[10];
@@ -485,7 +479,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
         s->window.v[j] = sample[1];
         s->window.s[j] = sample[2];
         s->window.w[j] = sample[3];
-        if (with_waypoints) {
+        {
             Window *wx = &s->waypoints.x, *wy = &s->waypoints.y;
             uint64_t jx = (counters[0] + k) & (wx->capacity - 1u), jy = (counters[0] + k) & (wy->capacity - 1u);
             wx->t[jx] = sample[0];
@@ -502,7 +496,7 @@ static SleighStatus ctrl_decode(SleighHost *h, const char *function, const unsig
     s->window.v0 = sums[1];
     s->window.cursor.sum = sums[2];
     s->window.cursor.compensation = sums[3];
-    if (with_waypoints) {
+    {
         s->waypoints.x.t0 = waypoint_reals[2];
         s->waypoints.x.v0 = waypoint_reals[3];
         s->waypoints.x.cursor.sum = waypoint_reals[4];

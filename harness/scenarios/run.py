@@ -454,14 +454,32 @@ def _heading_torque(setup: ScenarioSetup, run: ClosedLoopRun) -> NDArray[np.floa
     return np.asarray(observed)
 
 
+_MEANS = ("theta_mean", "x_mean", "y_mean")
+
+
+def _period_means(setup: ScenarioSetup, run: ClosedLoopRun) -> tuple[NDArray[np.float64], ...]:
+    """theta_bar [rad], x_bar, y_bar [m] at every point: the controller's own (the C core's
+    outputs, recorded by either engine; a [path] follower's), else (a ``module:Class`` law
+    that reports other means only) the window integrals of :class:`PeriodMeans` here.  The
+    controller's slopes of x, y use the ``[model]`` wheel offset ``b``, the only one it knows."""
+    observed = run.observations
+    if all(name in observed for name in _MEANS):
+        recorded = tuple(np.asarray(observed[name], dtype=float) for name in _MEANS)
+        if all(np.all(np.isfinite(column)) for column in recorded):
+            return recorded
+    scenario, columns = setup.scenario, run.outputs
+    means = PeriodMeans(scenario.period, scenario.model.wheel_offset)
+    rows = np.array([[m.theta, m.x, m.y] for m in (
+        means.update(t, {k: columns[k][i] for k in ("u", "omega", "theta", "x", "y")})
+        for i, t in enumerate(run.time.tolist()))])
+    return rows[:, 0], rows[:, 1], rows[:, 2]
+
+
 def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.float64]]:
     """Every output, theta_bar/x_bar/y_bar, theta_r, the torques and the energy integrands."""
     scenario = setup.scenario
     columns = dict(run.outputs)
-    means = PeriodMeans(scenario.period, scenario.plant.wheel_offset)
-    mean_rows = np.array([[m.theta, m.x, m.y] for m in (
-        means.update(t, {k: columns[k][i] for k in ("u", "omega", "theta", "x", "y")})
-        for i, t in enumerate(run.time.tolist()))])
+    means = _period_means(setup, run)
     reference = run.observations.get("theta_reference")
     if reference is None:
         schedule = scenario.heading.reference
@@ -477,7 +495,7 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
     signals = {name: columns[name] for name in OUTPUT_NAMES}
     signals["torque_rate"], signals["torque_accel"] = run.torque_rate, run.torque_accel
     signals.update({
-        "theta_mean": mean_rows[:, 0], "x_mean": mean_rows[:, 1], "y_mean": mean_rows[:, 2],
+        "theta_mean": means[0], "x_mean": means[1], "y_mean": means[2],
         "theta_reference": np.asarray(reference, dtype=float),
         "heading_torque": _heading_torque(setup, run),
         "feedforward_torque": np.asarray(run.observations.get(

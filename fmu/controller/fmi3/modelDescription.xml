@@ -85,8 +85,8 @@
     <Float64 name="schedule_time" valueReference="40" causality="parameter" variability="fixed" declaredType="Time" start="0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15" description="Times t_i of the reference schedule's steps (strictly increasing)"><Dimension start="16"/></Float64>
     <Float64 name="schedule_heading" valueReference="41" causality="parameter" variability="fixed" declaredType="Angle" start="0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0" description="Headings theta_i of the reference schedule: theta_r = theta_i on [t_i, t_i+1), theta_0 before t_0"><Dimension start="16"/></Float64>
     <Float64 name="u" valueReference="31" causality="input" variability="continuous" declaredType="Velocity" start="0" description="Contact-point speed u (the plant's u), for the slopes (4)-(5) of x and y (waypoints)"/>
-    <Float64 name="x_mean" valueReference="33" causality="output" variability="continuous" declaredType="Length" description="Period-mean x (1/T) int_{t-T}^{t} x ds (waypoints; 0 without)"/>
-    <Float64 name="y_mean" valueReference="34" causality="output" variability="continuous" declaredType="Length" description="Period-mean y (1/T) int_{t-T}^{t} y ds (waypoints; 0 without)"/>
+    <Float64 name="x_mean" valueReference="33" causality="output" variability="continuous" declaredType="Length" description="Period-mean x (1/T) int_{t-T}^{t} x ds (every law)"/>
+    <Float64 name="y_mean" valueReference="34" causality="output" variability="continuous" declaredType="Length" description="Period-mean y (1/T) int_{t-T}^{t} y ds (every law)"/>
     <Int32 name="waypoints_reached" valueReference="35" causality="output" variability="discrete" description="Waypoints reached so far (0 .. waypoint_count)"/>
     <Int32 name="waypoint_count" valueReference="28" causality="parameter" variability="fixed" start="0" min="0" max="64" description="Waypoints to follow with law 2 (0: none); the targets are waypoint_x, waypoint_y"/>
     <Float64 name="acceptance_radius" valueReference="29" causality="parameter" variability="fixed" declaredType="Length" start="1" min="5e-324" description="A waypoint is reached when the period-mean position is closer than this"/>
