@@ -128,22 +128,46 @@ class ControllerCore:
         for i, (x, y) in enumerate(waypoints):
             values[f"waypoint_x[{i + 1}]"] = x
             values[f"waypoint_y[{i + 1}]"] = y
+        self._start(values, observed, fmu_path)
+
+    @classmethod
+    def of_parameters(cls, values: Mapping[str, float | int], *, stop_time: float,
+                      observed: Sequence[str] | None = None,
+                      fmu_path: str | Path | None = None) -> "ControllerCore":
+        """The core with the controller FMU's parameter ``values`` as they are (name ->
+        value, e.g. :func:`harness.simulation.turn.controller_values` or an SSP's bound
+        values; missing names keep the FMU's defaults), run to ``stop_time`` [s]."""
+        core = cls.__new__(cls)
+        code = int(values.get("law", 1))
+        if code not in _LAWS.values():
+            raise ControllerError(f"the controller core has no law {code!r} (0, 1, 2)")
+        core.law = next(name for name, number in _LAWS.items() if number == code)
+        count = int(values.get("waypoint_count", 0))
+        core.waypoints = [(float(values[f"waypoint_x[{i}]"]), float(values[f"waypoint_y[{i}]"]))
+                          for i in range(1, count + 1)]
+        core.stop_time = float(stop_time)
+        core._start(dict(values), observed, fmu_path)
+        return core
+
+    def _start(self, values: dict[str, float | int], observed: Sequence[str] | None,
+               fmu_path) -> None:
         self._values = values
         #: the observed signals: those the law has (as the former Python laws reported), or
         #: the ``observed`` given
-        chosen, observed = observed, ["theta_mean", "feedforward_torque"]
-        if law != "none":
+        chosen, observed = observed, ["theta_mean", "x_mean", "y_mean", "feedforward_torque"]
+        if self.law != "none":
             observed += ["heading_torque"]
-        if law == "pd":
+        if self.law == "pd":
             observed += ["theta_reference"]
-        if speed_gain > 0.0:
+        if float(values.get("speed_gain", 0.0)) > 0.0:
             observed += ["amplitude"]
-        if torque_noise > 0.0:
+        if float(values.get("torque_noise", 0.0)) > 0.0:
             observed += ["noise_torque"]
-        if waypoints:
-            observed += ["x_mean", "y_mean"]
         if chosen is not None:
             observed = list(chosen)
+        unknown = [name for name in observed if name not in _OUTPUTS]
+        if unknown:
+            raise ControllerError(f"the controller core has no output {unknown[0]!r}")
         self._observed = [(name, _OUTPUTS.index(name)) for name in observed]
         self._open(fmu_path)
         self._initialized = False
@@ -219,9 +243,9 @@ class ControllerCore:
         return TorqueCommand(out[0], self._derivatives[0], self._derivatives[1])
 
     def observations(self) -> dict[str, float]:
-        """The FMU's ``theta_mean``, ``feedforward_torque`` and, as the law has them,
-        ``heading_torque``, ``theta_reference``, ``amplitude``, ``noise_torque``, ``x_mean``,
-        ``y_mean``, ``waypoint_index``."""
+        """The FMU's period means ``theta_mean`` [rad], ``x_mean``, ``y_mean`` [m] (every
+        law), ``feedforward_torque`` and, as the law has them, ``heading_torque``,
+        ``theta_reference``, ``amplitude``, ``noise_torque``, ``waypoint_index``."""
         return dict(self._last)
 
     def close(self) -> None:

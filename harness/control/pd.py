@@ -4,24 +4,32 @@ SI units: time [s], angles [rad], torques [N m]; ``kp`` [N m/rad], ``kd`` [N m s
 
     T_I = clip(-kp (theta_bar - theta_r) - kd omega_bar, +-torque_limit)
 
-with ``theta_bar``, ``omega_bar`` the trailing period means of
-:mod:`harness.control.schedule` and ``theta_r`` a :class:`ReferenceSchedule`.  Like the
-integral law, it acts on period means only, so on the limit cycle with the right mean heading
-it is zero: the fast oscillation is left to the feedforward.  The rate handed to the plant is
-the exact derivative of the unsaturated law at ``t`` (``d theta_bar/dt = omega_bar``,
-``d omega_bar/dt = (omega(t) - omega(t-T))/T``), 0 while saturated; the acceleration is the
-``kp`` part of the second derivative (``omega'`` is not measured).
+with ``theta_bar``, ``omega_bar`` the trailing period means.  Like the integral law, it acts
+on period means only, so on the limit cycle with the right mean heading it is zero: the fast
+oscillation is left to the feedforward.  The rate handed to the plant is the exact derivative
+of the unsaturated law at ``t`` (``d theta_bar/dt = omega_bar``, ``d omega_bar/dt =
+(omega(t) - omega(t-T))/T``), 0 while saturated; the acceleration is the ``kp`` part of the
+second derivative (``omega'`` is not measured).
+
+The law with a reference schedule or waypoints exists once, in the controller FMU's C core:
+:func:`PDHeadingController` returns a :class:`~harness.control.ControllerCore` with law
+``pd``.  :func:`pd_torque` is the one Python form of the formula, for the ``[path]``
+follower (:mod:`harness.motion.guidance`), whose ``theta_r`` comes from a projection on the
+path at every point, whose ``omega_bar`` is shifted by the curvature's ``omega_ff`` and whose
+torque has the bias ``T_ff`` added: the C core would need a heading-reference input, a rate
+offset and a bias input (new FMU variables) to serve it.
 """
 from __future__ import annotations
 
 import math
 from typing import Mapping
 
+from .. import defaults
 from ..errors import ControllerError
 from .base import TorqueCommand, checked_command
-from .schedule import MeanState, PeriodMeans, ReferenceSchedule
+from .schedule import MeanState, ReferenceSchedule
 
-__all__ = ["PDHeadingController", "SaturatedHeading", "saturate", "check_gains"]
+__all__ = ["PDHeadingController", "SaturatedHeading", "saturate", "check_gains", "pd_torque"]
 
 
 def check_gains(torque_limit: float, **gains: float) -> None:
@@ -41,40 +49,34 @@ def saturate(value: float, rate: float, accel: float, limit: float) -> TorqueCom
     return TorqueCommand(value, rate, accel)
 
 
-class PDHeadingController:
-    """``T_I = clip(-kp (theta_bar - theta_r) - kd omega_bar, +-torque_limit)`` (a Controller)."""
+def pd_torque(mean: MeanState, theta_r: float, kp: float, kd: float,
+              theta_r_rate: float = 0.0) -> TorqueCommand:
+    """The unsaturated PD torque ``-kp (theta_bar - theta_r) - kd omega_bar`` [N m] of the
+    means ``mean`` and the reference ``theta_r`` [rad] (rate ``theta_r_rate`` [rad/s]), with
+    its rate and the ``kp`` part of its acceleration (see the module notes)."""
+    value = -kp * (mean.theta - theta_r) - kd * mean.omega
+    rate = -kp * (mean.omega - theta_r_rate) - kd * mean.omega_rate
+    return TorqueCommand(value, rate, -kp * mean.omega_rate)
 
-    def __init__(self, kp: float, kd: float, window: float, reference: ReferenceSchedule,
-                 wheel_offset: float, torque_limit: float = math.inf) -> None:
-        self.kp, self.kd = float(kp), float(kd)
-        self.torque_limit = float(torque_limit)
-        check_gains(self.torque_limit, kp=self.kp, kd=self.kd)
-        self.reference = reference
-        self.means = PeriodMeans(window, wheel_offset)
-        self._last: dict[str, float] = {}
 
-    def reset(self) -> None:
-        self.means.reset()
-        self._last = {}
+def PDHeadingController(kp: float, kd: float, window: float, reference: ReferenceSchedule,
+                        wheel_offset: float, torque_limit: float = math.inf, *,
+                        communication_step: float = defaults.COMMUNICATION_STEP,
+                        stop_time: float = 1.0e9):
+    """``T_I = clip(-kp (theta_bar - theta_r) - kd omega_bar, +-torque_limit)`` over the
+    trailing window ``window`` T [s] with ``theta_r`` the steps of ``reference``: a
+    :class:`~harness.control.ControllerCore` with law ``pd`` (no feedforward), the C core's
+    law.  ``wheel_offset`` b [m] gives the slopes of x, y (its ``x_mean``, ``y_mean``);
+    ``communication_step`` [s] and ``stop_time`` [s]: the grid its output derivatives
+    assume (the PD law's own rate does not depend on them)."""
+    from .core import ControllerCore
 
-    def law(self, mean: MeanState, theta_r: float, theta_r_rate: float = 0.0) -> TorqueCommand:
-        """The saturated PD torque for the means ``mean`` and reference ``theta_r``."""
-        value = -self.kp * (mean.theta - theta_r) - self.kd * mean.omega
-        rate = -self.kp * (mean.omega - theta_r_rate) - self.kd * mean.omega_rate
-        accel = -self.kp * mean.omega_rate
-        return saturate(value, rate, accel, self.torque_limit)
-
-    def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
-        mean = self.means.update(t, outputs)
-        theta_r = self.reference.value(t + 0.5 * step)
-        command = self.law(mean, theta_r)
-        self._last = {"theta_mean": mean.theta, "theta_reference": theta_r,
-                      "heading_torque": command.value}
-        return command
-
-    def observations(self) -> dict[str, float]:
-        """``theta_mean``, ``theta_reference`` [rad] and ``heading_torque`` T_I [N m]."""
-        return dict(self._last)
+    check_gains(float(torque_limit), kp=float(kp), kd=float(kd))
+    return ControllerCore(law="pd", forcing_amplitude=0.0, forcing_frequency=2.0 * math.pi / window,
+                          communication_step=communication_step, stop_time=stop_time,
+                          kp=kp, kd=kd, torque_limit=torque_limit,
+                          schedule=list(zip(reference.times, reference.values)),
+                          wheel_offset=wheel_offset)
 
 
 class SaturatedHeading:

@@ -16,8 +16,9 @@ error ``e``, > 0 left; :mod:`harness.motion.paths`, searched near the last ``s``
                                               theta_bar
     T         = clip(T_ff - kp (theta_bar - theta_r) - kd (omega_bar - omega_ff), +-torque_limit)
 
-The feedback is the PD law of :class:`~harness.control.PDHeadingController` (its ``law``),
-with ``omega_bar - omega_ff`` for ``omega_bar``; with ``curvature_feedforward = False`` both
+The feedback is the PD formula :func:`~harness.control.pd.pd_torque` (the Python form of
+the C core's PD law; why it stays in Python: its notes), with ``omega_bar - omega_ff`` for
+``omega_bar``, on the period means of :class:`~harness.control.PeriodMeans`; with ``curvature_feedforward = False`` both
 ``T_ff``, ``omega_ff`` and ``delta_ff`` are 0 (the LOS + PD law alone).  ``A`` is the feedforward
 amplitude in force: fixed, or scheduled along the path (a speed per segment) by
 :class:`ScheduledFeedforward`, which changes it only at ``t = kT`` (``sin = 0``).
@@ -30,8 +31,8 @@ from typing import Mapping, Sequence
 
 from ..control.base import TorqueCommand
 from ..control.feedforward import SinusoidalFeedforward
-from ..control.pd import PDHeadingController, saturate
-from ..control.schedule import ReferenceSchedule
+from ..control.pd import check_gains, pd_torque, saturate
+from ..control.schedule import PeriodMeans
 from ..errors import ControllerError
 from .paths import ReferencePath
 from .turning import AveragedModel
@@ -70,13 +71,14 @@ class PathFollower:
         self.segment_starts = tuple(starts)
         self.segment_amplitudes = (None if segment_amplitudes is None
                                    else tuple(float(a) for a in segment_amplitudes))
-        self.pd = PDHeadingController(kp, kd, window, ReferenceSchedule([(0.0, 0.0)]),
-                                      wheel_offset, math.inf)
+        self.kp, self.kd = float(kp), float(kd)
+        check_gains(math.inf, kp=self.kp, kd=self.kd)
+        self.means = PeriodMeans(window, wheel_offset)
         self.window = max(SEARCH_MINIMUM, SEARCH_LOOKAHEADS * self.lookahead)
         self.reset()
 
     def reset(self) -> None:
-        self.pd.reset()
+        self.means.reset()
         self.s: float | None = None
         self.amplitude = self.initial_amplitude
         self._last: dict[str, float] = {}
@@ -92,7 +94,7 @@ class PathFollower:
         return self.segment_amplitudes[k]
 
     def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
-        mean = self.pd.means.update(t, outputs)
+        mean = self.means.update(t, outputs)
         projection = self.path.project(mean.x, mean.y, self.s,
                                        None if self.s is None else self.window)
         self.s = projection.s
@@ -108,7 +110,7 @@ class PathFollower:
         # the branch of theta_r nearest theta_bar (the path's heading is known mod 2 pi)
         theta_r = los + 2.0 * math.pi * round((mean.theta - los) / (2.0 * math.pi))
         shifted = dataclasses.replace(mean, omega=mean.omega - omega_ff)
-        feedback = self.pd.law(shifted, theta_r, 0.0)
+        feedback = pd_torque(shifted, theta_r, self.kp, self.kd)
         command = saturate(bias + feedback.value, feedback.rate, feedback.accel, self.torque_limit)
         self._last = {"theta_mean": mean.theta, "theta_reference": theta_r,
                       "heading_torque": command.value, "x_mean": mean.x, "y_mean": mean.y,

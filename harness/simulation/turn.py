@@ -7,14 +7,14 @@ heading law, on one of two engines (``TurnResult.engine``):
   (:mod:`harness.native.master`, one C call for the whole run, the harness master's
   Gauss-Seidel exchange with the controller's output derivatives, held for an FMI 3.0
   plant as on the Python engine);
-* ``python``: the Python controllers through :func:`~harness.simulation.run_closed_loop`.
+* ``python``: the same controller FMU's C core as a Python
+  :class:`~harness.control.Controller` (:class:`~harness.control.ControllerCore` with
+  :func:`controller_values`) through :func:`~harness.simulation.run_closed_loop`.
 
-Both give the same period-mean heading to ~1e-13 rad (tests/test_native.py).
+Both give the same period-mean heading to ~1e-13 rad (tests/test_native.py): the law
+(feedforward ``A sin(Omega t)`` plus the integral law (25)-(26)) exists once, in C.
 
-SI units: time [s], angles [rad], torques [N m], ``K_I`` [N m/(rad s)].  The controllers
-are :class:`~harness.control.SinusoidalFeedforward` and
-:class:`~harness.control.IntegralHeadingController` (see :mod:`harness.control.integral`
-for the window integral and the choice of the 0.05 s step), summed.
+SI units: time [s], angles [rad], torques [N m], ``K_I`` [N m/(rad s)].
 """
 from __future__ import annotations
 
@@ -26,15 +26,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import defaults, validation
-from ..control import HeadingReference, IntegralHeadingController, SinusoidalFeedforward, \
-    SumOfControllers
+from ..control import ControllerCore, HeadingReference
 from ..errors import NativeMasterError, ScenarioError
 from ..fmu.plant import OUTPUT_NAMES, Plant, open_plant
 from .grid import turn_grid
 from .loop import run_closed_loop
 from .metrics import run_metrics
 
-__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "choose_engine",
+__all__ = ["TurnConfig", "TurnResult", "run_turn", "controller_values", "turn_core", "choose_engine",
            "LAW_INTEGRAL"]
 
 #: The controller FMU's ``law`` of the paper's integral heading law (25)-(26).
@@ -131,7 +130,7 @@ class TurnResult:
         final_integral_torque: T_I at the end [N m].
         peak_feedforward_torque: |A| [N m], for comparison.
         engine: which closed loop ran: ``"native"`` (controller FMU + native master) or
-            ``"python"`` (Python controllers, run_closed_loop).
+            ``"python"`` (the C core as a Python controller, run_closed_loop).
     """
 
     config: TurnConfig
@@ -184,6 +183,16 @@ def controller_values(config: TurnConfig, amplitude: float) -> dict[str, float |
             "forcing_phase": 0.0, "law": LAW_INTEGRAL, "ki": config.ki, "turn_time": config.turn_time,
             "heading_before": config.heading_before, "heading_after": config.heading_after,
             "communication_step": config.step}
+
+
+def turn_core(config: TurnConfig, amplitude: float, stop_time: float,
+              controller: object | None = None) -> ControllerCore:
+    """The turn's controller (feedforward plus integral law, :func:`controller_values`) as
+    the controller FMU's C core for the Python loop, run to ``stop_time`` [s]; on the FMU of
+    ``controller`` (a :class:`~harness.native.master.ControllerFmu`) if one is given."""
+    return ControllerCore.of_parameters(controller_values(config, amplitude), stop_time=stop_time,
+                                        observed=("theta_mean", "heading_torque"),
+                                        fmu_path=getattr(controller, "path", None))
 
 
 def choose_engine(engine: str | None, plant: Plant | None = None,
@@ -267,13 +276,14 @@ def _run_turn_on(plant: Plant, config: TurnConfig, amplitude: float, engine: str
             _native_signals(plant, config, amplitude, grid, controller)
         derivatives = plant.supports_input_derivatives
     else:
-        law = SumOfControllers([
-            SinusoidalFeedforward(amplitude, config.forcing_frequency),
-            IntegralHeadingController(config.ki, period, config.reference)])
+        law = turn_core(config, amplitude, float(grid[-1]), controller)
         # From rest, no built-in forcing: the whole torque comes through tau.
-        run = run_closed_loop(plant, law, grid)
+        try:
+            run = run_closed_loop(plant, law, grid)
+        finally:
+            law.close()
         columns = run.outputs
-        integral_torque = run.observations["integral_torque"]
+        integral_torque = run.observations["heading_torque"]
         theta_mean = run.observations["theta_mean"]
         torque, torque_rate, torque_accel = run.torque, run.torque_rate, run.torque_accel
         derivatives = run.input_derivatives

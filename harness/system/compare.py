@@ -25,10 +25,11 @@ __all__ = ["compare_masters", "python_loop_run"]
 
 
 def python_loop_run(ssp_path: str | Path) -> tuple[np.ndarray, np.ndarray, float, int]:
-    """``sleigh turn``'s loop (Python controllers over the plant FMU) for the system's
+    """``sleigh turn``'s Python loop (the controller FMU's C core as a Python controller,
+    :class:`~harness.control.ControllerCore`, with the archive's controller parameters, over
+    the plant FMU by :func:`~harness.simulation.run_closed_loop`) for the system's
     parameters: (time, theta_mean, seconds of the stepping loop, steps)."""
-    from ..control import (HeadingReference, IntegralHeadingController,
-                           SinusoidalFeedforward, SumOfControllers)
+    from ..control import ControllerCore
     from ..fmu.plant import open_plant
     from ..simulation.grid import turn_grid
     from ..simulation.loop import run_closed_loop
@@ -36,17 +37,17 @@ def python_loop_run(ssp_path: str | Path) -> tuple[np.ndarray, np.ndarray, float
     system, step = load_system(ssp_path, None)
     c = system.component("controller").parameters
     period = 2.0 * math.pi / float(c["forcing_frequency"])
-    turn = float(c["turn_time"])
-    grid = turn_grid(system.stop_time - system.start_time, step, turn, period,
+    grid = turn_grid(system.stop_time - system.start_time, step, float(c["turn_time"]), period,
                      system.start_time)
-    controller = SumOfControllers([
-        SinusoidalFeedforward(float(c["forcing_amplitude"]), float(c["forcing_frequency"])),
-        IntegralHeadingController(float(c["ki"]), period, HeadingReference(
-            float(c["heading_before"]), float(c["heading_after"]), turn))])
-    with open_plant() as plant:
-        start = clock.perf_counter()
-        run = run_closed_loop(plant, controller, grid)
-        seconds = clock.perf_counter() - start
+    controller = ControllerCore.of_parameters(c, stop_time=float(grid[-1]),
+                                              observed=("theta_mean",))
+    try:
+        with open_plant() as plant:
+            start = clock.perf_counter()
+            run = run_closed_loop(plant, controller, grid)
+            seconds = clock.perf_counter() - start
+    finally:
+        controller.close()
     return grid, run.observations["theta_mean"], seconds, len(grid) - 1
 
 
