@@ -5,9 +5,9 @@ beyond the paper (PD on the period-mean heading); every built-in law of the scen
 through :class:`~harness.control.core.ControllerCore`."""
 from .base import Controller, SumOfControllers, TorqueCommand, ZeroTorque, observations_of
 from .feedforward import SinusoidalFeedforward, sample_interpolating_derivatives
-from .integral import ControlSample, HeadingReference, HermiteHistory, IntegralHeadingController
+from .integral import ControlSample, HeadingReference, IntegralHeadingController
 from .pd import PDHeadingController, SaturatedHeading
-from .schedule import MeanState, PeriodMeans, ReferenceSchedule
+from .schedule import HermiteHistory, MeanState, PeriodMeans, ReferenceSchedule
 from .core import ControllerCore
 
 __all__ = ["Controller", "TorqueCommand", "ZeroTorque", "SumOfControllers", "observations_of",

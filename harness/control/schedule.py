@@ -8,10 +8,9 @@ Definitions (issue 10), with the sleigh at rest at heading 0 and at the origin b
     x_bar, y_bar likewise (period means of the centre of mass, (4)-(5) giving their slopes).
 
 The window integrals are exact integrals of the cubic Hermite interpolant of the samples
-(:class:`~harness.control.integral.HermiteHistory`) kept as O(1) running sums
-(:class:`~harness.control.integral.TrailingWindow`), the same rule as the paper's integral
-law (25), so ``theta_bar`` here is bit-for-bit the window of
-:class:`~harness.control.integral.IntegralHeadingController`.
+(:class:`HermiteHistory`) kept as O(1) running sums (:class:`TrailingWindow`), the same rule
+as the controller FMU's C core (the paper's integral law (25)).  They serve the laws that run
+in Python (the ``[path]`` follower, the gym environment); every built-in law runs in C.
 """
 from __future__ import annotations
 
@@ -22,9 +21,196 @@ from typing import Mapping, Sequence
 
 from .. import defaults
 from ..errors import ControllerError
-from .integral import HermiteHistory, TrailingWindow
 
-__all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState"]
+__all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState", "HermiteHistory", "TrailingWindow"]
+
+
+class HermiteHistory:
+    """Samples ``(t_k, f_k, f'_k)`` of a signal and exact integrals of their cubic Hermite interpolant.
+
+    Before the first sample the signal is held at its first value (slope 0: a sleigh at
+    rest before the run starts).  Times must increase strictly.  :meth:`integral`
+    recomputes from the stored samples (correctly rounded, ``math.fsum``); the controller's
+    trailing window uses :class:`TrailingWindow` (O(1) per sample).
+    """
+
+    def __init__(self) -> None:
+        self._times: list[float] = []
+        self._values: list[float] = []
+        self._slopes: list[float] = []
+        self._interval_integrals: list[float] = []
+
+    def __len__(self) -> int:
+        return len(self._times)
+
+    def append(self, time: float, value: float, slope: float) -> None:
+        """Store a sample: time [s], value, and its time derivative (value/s)."""
+        if self._times:
+            if not time > self._times[-1]:
+                raise ControllerError(f"sample times must increase: {time!r} after {self._times[-1]!r}")
+            h = time - self._times[-1]
+            va, sa = self._values[-1], self._slopes[-1]
+            self._interval_integrals.append(h * (0.5 * (va + value) + h * (sa - slope) / 12.0))
+        self._times.append(float(time))
+        self._values.append(float(value))
+        self._slopes.append(float(slope))
+
+    # -- the interpolant on interval k = [t_k, t_{k+1}] ---------------------
+
+    def _interval(self, time: float) -> int:
+        """Index k of the interval [t_k, t_{k+1}] containing ``time`` (t_0 <= time <= t_last)."""
+        k = bisect.bisect_right(self._times, time) - 1
+        return min(max(k, 0), len(self._times) - 2)
+
+    def _partial_integral(self, k: int, time: float) -> float:
+        """int_{t_k}^{time} of the Hermite cubic on interval k."""
+        t0 = self._times[k]
+        h = self._times[k + 1] - t0
+        s = (time - t0) / h
+        s2, s3, s4 = s * s, s * s * s, s * s * s * s
+        return h * (self._values[k] * (0.5 * s4 - s3 + s)
+                    + h * self._slopes[k] * (0.25 * s4 - 2.0 * s3 / 3.0 + 0.5 * s2)
+                    + self._values[k + 1] * (s3 - 0.5 * s4)
+                    + h * self._slopes[k + 1] * (0.25 * s4 - s3 / 3.0))
+
+    def _check_range(self, time: float) -> None:
+        if not self._times:
+            raise ControllerError("no samples stored")
+        last = self._times[-1]
+        if time > last + 1e-12 * max(1.0, abs(last)):
+            raise ControllerError(f"time {time!r} is after the last sample {last!r}")
+
+    def value(self, time: float) -> float:
+        """The interpolant at ``time`` (held first value before the first sample)."""
+        self._check_range(time)
+        if time <= self._times[0] or len(self._times) == 1:
+            return self._values[0]
+        return self._value_on(self._interval(time), time)
+
+    def _value_on(self, k: int, time: float) -> float:
+        """The Hermite cubic of interval k at ``time``."""
+        t0 = self._times[k]
+        h = self._times[k + 1] - t0
+        s = (time - t0) / h
+        s2, s3 = s * s, s * s * s
+        return (self._values[k] * (2.0 * s3 - 3.0 * s2 + 1.0)
+                + h * self._slopes[k] * (s3 - 2.0 * s2 + s)
+                + self._values[k + 1] * (3.0 * s2 - 2.0 * s3)
+                + h * self._slopes[k + 1] * (s3 - s2))
+
+    def slope(self, time: float) -> float:
+        """The interpolant's time derivative at ``time`` (0 before the first sample)."""
+        self._check_range(time)
+        if time < self._times[0] or len(self._times) == 1:
+            return 0.0 if time < self._times[0] else self._slopes[0]
+        return self._slope_on(self._interval(time), time)
+
+    def _slope_on(self, k: int, time: float) -> float:
+        """The time derivative of the Hermite cubic of interval k at ``time``."""
+        t0 = self._times[k]
+        h = self._times[k + 1] - t0
+        s = (time - t0) / h
+        s2 = s * s
+        return ((self._values[k] - self._values[k + 1]) * (6.0 * s2 - 6.0 * s) / h
+                + self._slopes[k] * (3.0 * s2 - 4.0 * s + 1.0)
+                + self._slopes[k + 1] * (3.0 * s2 - 2.0 * s))
+
+    def integral(self, start: float, end: float) -> float:
+        """int_start^end of the interpolant (start <= end <= last sample time)."""
+        self._check_range(end)
+        if end < start:
+            raise ControllerError(f"integral bounds reversed: {start!r} > {end!r}")
+        first = self._times[0]
+        pieces: list[float] = []
+        if start < first:
+            pieces.append(self._values[0] * (min(end, first) - start))
+            start = first
+        if end > start:
+            ka, kb = self._interval(start), self._interval(end)
+            if ka == kb:
+                pieces.append(self._partial_integral(kb, end))
+                pieces.append(-self._partial_integral(ka, start))
+            else:
+                pieces.append(self._interval_integrals[ka])
+                pieces.append(-self._partial_integral(ka, start))
+                pieces.extend(self._interval_integrals[ka + 1:kb])
+                pieces.append(self._partial_integral(kb, end))
+        return math.fsum(pieces)
+
+
+class TrailingWindow:
+    """``int_{t-W}^{t} f ds`` over a trailing window of fixed length ``W`` [s] of a
+    :class:`HermiteHistory`, in O(1) per sample.
+
+    The whole intervals inside the window are kept as a running Neumaier-compensated sum
+    (intervals are added as samples arrive and subtracted as the window's start passes
+    them); every :data:`REANCHOR_INTERVAL` samples the sum is recomputed from the stored
+    interval integrals with ``math.fsum``, so rounding cannot accumulate.  The interval
+    containing the window's start contributes its exact partial Hermite integral, found by
+    a pointer that only moves forward (no search).  Agrees with
+    :meth:`HermiteHistory.integral` (correctly rounded) to ~1e-15 relative.
+    """
+
+    #: Samples between re-anchorings of the running sum.
+    REANCHOR_INTERVAL = 256
+
+    def __init__(self, history: HermiteHistory, window: float) -> None:
+        self.history = history
+        self.window = float(window)
+        self._first = 0          # first interval index in the running sum
+        self._sum = 0.0          # Neumaier sum of interval integrals [first, n - 2]
+        self._compensation = 0.0
+        self._counted = 0        # interval integrals added so far
+        self._since_anchor = 0
+
+    def _add(self, x: float) -> None:
+        total = self._sum + x
+        if abs(self._sum) >= abs(x):
+            self._compensation += (self._sum - total) + x
+        else:
+            self._compensation += (x - total) + self._sum
+        self._sum = total
+
+    def _reanchor(self) -> None:
+        self._sum = math.fsum(self.history._interval_integrals[self._first:])
+        self._compensation = 0.0
+        self._since_anchor = 0
+
+    def start_interval(self) -> int:
+        """Index k of the interval holding the window's start (-1: before the first sample).
+
+        Brings the running sum up to date with the history's samples (call after each
+        ``history.append``)."""
+        history = self.history
+        integrals = history._interval_integrals
+        while self._counted < len(integrals):
+            self._add(integrals[self._counted])
+            self._counted += 1
+            self._since_anchor += 1
+        times = history._times
+        start = times[-1] - self.window
+        if start < times[0]:
+            return -1
+        # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
+        last_interval = len(times) - 2
+        while self._first <= last_interval and times[self._first] <= start:
+            self._add(-integrals[self._first])
+            self._first += 1
+        if self._since_anchor >= self.REANCHOR_INTERVAL:
+            self._reanchor()
+        return self._first - 1
+
+    def integral(self) -> tuple[float, int]:
+        """(``int_{t-W}^{t} f ds``, the start interval index), t the last sample time."""
+        history = self.history
+        k = self.start_interval()
+        running = self._sum + self._compensation
+        if k < 0:
+            return history._values[0] * (history._times[0] - (history._times[-1] - self.window)) \
+                + running, k
+        start = history._times[-1] - self.window
+        return (history._interval_integrals[k] - history._partial_integral(k, start)) \
+            + running, k
 
 
 class ReferenceSchedule:
@@ -146,19 +332,24 @@ class PeriodMeans:
         self.y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
         T = self.window
         start = time - T
-        (theta_integral, _), (x_integral, _), (y_integral, _) = (
+        (theta_integral, k), (x_integral, _), (y_integral, _) = (
             window.integral() for window in self._windows)
+        # the interpolants at the window's start: on interval k (the three share the times),
+        # or before the first sample (held values, slope 0); at ``time``, the sample itself
+        theta, x, y = self.theta, self.x, self.y
+        if k < 0:
+            theta_then, omega_then, x_then, y_then = theta._values[0], 0.0, x._values[0], y._values[0]
+        else:
+            theta_then, omega_then = theta._value_on(k, start), theta._slope_on(k, start)
+            x_then, y_then = x._value_on(k, start), y._value_on(k, start)
         return MeanState(
-            theta=theta_integral / T,
-            omega=(self.theta.value(time) - self.theta.value(start)) / T,
-            omega_rate=(self.theta.slope(time) - self.theta.slope(start)) / T,
+            theta=theta_integral / T, omega=(th - theta_then) / T, omega_rate=(w - omega_then) / T,
             x=x_integral / T, y=y_integral / T,
-            x_rate=(self.x.value(time) - self.x.value(start)) / T,
-            y_rate=(self.y.value(time) - self.y.value(start)) / T)
+            x_rate=(x._values[-1] - x_then) / T, y_rate=(y._values[-1] - y_then) / T)
 
     def at(self, time: float) -> MeanState:
         """The means at any ``time`` up to the last sample (recomputed from the samples; the
-        running :class:`~harness.control.integral.TrailingWindow` sums serve :meth:`update`)."""
+        running :class:`TrailingWindow` sums serve :meth:`update`)."""
         T = self.window
         start = time - T
         theta_then = self.theta.value(start)

@@ -199,7 +199,8 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
     # Fixed margins, not tight_layout: the same room for every run (the path legend beside its
     # panel included), without tight_layout's extra draw of every text (40 % of the figure).
     fig.subplots_adjust(**PLOT_MARGINS)
-    fig.savefig(path, dpi=100, format="png")
+    # PNG compression level 1: the same pixels, a third of the encoder's time of the default 6
+    fig.savefig(path, dpi=100, format="png", pil_kwargs={"compress_level": 1})
     plt.close(fig)
     return path
 
