@@ -55,6 +55,7 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 import numpy as np
@@ -140,13 +141,42 @@ def feedforward_design(scenario: Scenario, vnet: float | None = None) -> tuple[f
         return forcing.amplitude, []
     vnet = forcing.vnet if vnet is None else vnet
     assert vnet is not None
+    key = (_file_identity(scenario.fmu), scenario.model, float(vnet), float(forcing.omega),
+           str(forcing.harmonics))
+    if key not in _DESIGNS:
+        _DESIGNS[key] = _design(scenario, vnet)
+    amplitude, warning = _DESIGNS[key]
+    return amplitude, ([] if warning is None else [f"{scenario.file}: {warning}"])
+
+
+#: The feedforward designs made in this process (``sleigh run`` of several files on one
+#: [model] and target solves each once): (FMU file identity, [model], vnet, Omega,
+#: harmonics) -> (A, warning or None).
+_DESIGNS: dict[tuple, tuple[float, str | None]] = {}
+
+
+def _file_identity(path) -> tuple:
+    """The FMU a design was made with: its path, size and modification time (None: the
+    default FMU's)."""
+    from ..fmu import default_fmu_path
+
+    chosen = Path(path) if path is not None else default_fmu_path()
+    try:
+        info = chosen.stat()
+    except OSError:
+        return (str(chosen),)
+    return (str(chosen.resolve()), info.st_size, info.st_mtime_ns)
+
+
+def _design(scenario: Scenario, vnet: float) -> tuple[float, str | None]:
+    forcing = scenario.forcing
     from ..analysis.exact_feedforward import (solve_exact_feedforward, truncation_estimate,
                                               truncation_warning)
 
     with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
         if forcing.harmonics == "exact":
             return solve_exact_feedforward(vnet, forcing.omega, plant=model_plant,
-                                           sign=defaults.FEEDFORWARD_SIGN).amplitude, []
+                                           sign=defaults.FEEDFORWARD_SIGN).amplitude, None
         from ..analysis.feedforward import solve_feedforward
 
         sol = solve_feedforward(vnet, forcing.omega, harmonics=int(forcing.harmonics),
@@ -154,7 +184,7 @@ def feedforward_design(scenario: Scenario, vnet: float | None = None) -> tuple[f
         estimate, _ = truncation_estimate(sol, model_plant)
     warning = truncation_warning(estimate, sol.vnet, int(forcing.harmonics), sol.amplitude,
                                  'set [forcing] harmonics = "exact"')
-    return sol.amplitude, ([] if warning is None else [f"{scenario.file}: {warning}"])
+    return sol.amplitude, warning
 
 
 #: Bias nodes of a path scenario's averaged model (a cubic spline in T_b between them).
