@@ -55,6 +55,7 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 import numpy as np
@@ -140,13 +141,42 @@ def feedforward_design(scenario: Scenario, vnet: float | None = None) -> tuple[f
         return forcing.amplitude, []
     vnet = forcing.vnet if vnet is None else vnet
     assert vnet is not None
+    key = (_file_identity(scenario.fmu), scenario.model, float(vnet), float(forcing.omega),
+           str(forcing.harmonics))
+    if key not in _DESIGNS:
+        _DESIGNS[key] = _design(scenario, vnet)
+    amplitude, warning = _DESIGNS[key]
+    return amplitude, ([] if warning is None else [f"{scenario.file}: {warning}"])
+
+
+#: The feedforward designs made in this process (``sleigh run`` of several files on one
+#: [model] and target solves each once): (FMU file identity, [model], vnet, Omega,
+#: harmonics) -> (A, warning or None).
+_DESIGNS: dict[tuple, tuple[float, str | None]] = {}
+
+
+def _file_identity(path) -> tuple:
+    """The FMU a design was made with: its path, size and modification time (None: the
+    default FMU's)."""
+    from ..fmu import default_fmu_path
+
+    chosen = Path(path) if path is not None else default_fmu_path()
+    try:
+        info = chosen.stat()
+    except OSError:
+        return (str(chosen),)
+    return (str(chosen.resolve()), info.st_size, info.st_mtime_ns)
+
+
+def _design(scenario: Scenario, vnet: float) -> tuple[float, str | None]:
+    forcing = scenario.forcing
     from ..analysis.exact_feedforward import (solve_exact_feedforward, truncation_estimate,
                                               truncation_warning)
 
     with open_plant(scenario.fmu, parameters=scenario.model) as model_plant:
         if forcing.harmonics == "exact":
             return solve_exact_feedforward(vnet, forcing.omega, plant=model_plant,
-                                           sign=defaults.FEEDFORWARD_SIGN).amplitude, []
+                                           sign=defaults.FEEDFORWARD_SIGN).amplitude, None
         from ..analysis.feedforward import solve_feedforward
 
         sol = solve_feedforward(vnet, forcing.omega, harmonics=int(forcing.harmonics),
@@ -154,7 +184,7 @@ def feedforward_design(scenario: Scenario, vnet: float | None = None) -> tuple[f
         estimate, _ = truncation_estimate(sol, model_plant)
     warning = truncation_warning(estimate, sol.vnet, int(forcing.harmonics), sol.amplitude,
                                  'set [forcing] harmonics = "exact"')
-    return sol.amplitude, ([] if warning is None else [f"{scenario.file}: {warning}"])
+    return sol.amplitude, warning
 
 
 #: Bias nodes of a path scenario's averaged model (a cubic spline in T_b between them).
@@ -454,14 +484,32 @@ def _heading_torque(setup: ScenarioSetup, run: ClosedLoopRun) -> NDArray[np.floa
     return np.asarray(observed)
 
 
+_MEANS = ("theta_mean", "x_mean", "y_mean")
+
+
+def _period_means(setup: ScenarioSetup, run: ClosedLoopRun) -> tuple[NDArray[np.float64], ...]:
+    """theta_bar [rad], x_bar, y_bar [m] at every point: the controller's own (the C core's
+    outputs, recorded by either engine; a [path] follower's), else (a ``module:Class`` law
+    that reports other means only) the window integrals of :class:`PeriodMeans` here.  The
+    controller's slopes of x, y use the ``[model]`` wheel offset ``b``, the only one it knows."""
+    observed = run.observations
+    if all(name in observed for name in _MEANS):
+        recorded = tuple(np.asarray(observed[name], dtype=float) for name in _MEANS)
+        if all(np.all(np.isfinite(column)) for column in recorded):
+            return recorded
+    scenario, columns = setup.scenario, run.outputs
+    means = PeriodMeans(scenario.period, scenario.model.wheel_offset)
+    rows = np.array([[m.theta, m.x, m.y] for m in (
+        means.update(t, {k: columns[k][i] for k in ("u", "omega", "theta", "x", "y")})
+        for i, t in enumerate(run.time.tolist()))])
+    return rows[:, 0], rows[:, 1], rows[:, 2]
+
+
 def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.float64]]:
     """Every output, theta_bar/x_bar/y_bar, theta_r, the torques and the energy integrands."""
     scenario = setup.scenario
     columns = dict(run.outputs)
-    means = PeriodMeans(scenario.period, scenario.plant.wheel_offset)
-    mean_rows = np.array([[m.theta, m.x, m.y] for m in (
-        means.update(t, {k: columns[k][i] for k in ("u", "omega", "theta", "x", "y")})
-        for i, t in enumerate(run.time.tolist()))])
+    means = _period_means(setup, run)
     reference = run.observations.get("theta_reference")
     if reference is None:
         schedule = scenario.heading.reference
@@ -477,7 +525,7 @@ def _signals(setup: ScenarioSetup, run: ClosedLoopRun) -> dict[str, NDArray[np.f
     signals = {name: columns[name] for name in OUTPUT_NAMES}
     signals["torque_rate"], signals["torque_accel"] = run.torque_rate, run.torque_accel
     signals.update({
-        "theta_mean": mean_rows[:, 0], "x_mean": mean_rows[:, 1], "y_mean": mean_rows[:, 2],
+        "theta_mean": means[0], "x_mean": means[1], "y_mean": means[2],
         "theta_reference": np.asarray(reference, dtype=float),
         "heading_torque": _heading_torque(setup, run),
         "feedforward_torque": np.asarray(run.observations.get(
