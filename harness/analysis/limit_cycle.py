@@ -515,21 +515,31 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
 # -----------------------------------------------------------------------------------------
 
 
-def _trig_interpolate(samples: NDArray[np.float64], factor: int) -> NDArray[np.float64] | None:
-    """Samples of the trigonometric interpolant ``factor`` times denser (None if unresolved)."""
-    n = samples.size
-    spectrum = np.fft.rfft(samples)
-    magnitude = np.abs(spectrum[1:])
-    peak = float(np.max(magnitude)) if magnitude.size else 0.0
-    if peak == 0.0:
-        return np.full(n * factor, float(samples[0]))
-    top = magnitude[magnitude.size // 2:]
-    if float(np.max(top)) > RESOLVED_SPECTRUM_FRACTION * peak:
-        return None
-    if n % 2 == 0:
-        spectrum = spectrum.copy()
-        spectrum[-1] *= 0.5  # split the Nyquist term between +- frequencies
-    return np.fft.irfft(spectrum, n=n * factor) * factor
+def _trig_interpolate(samples: NDArray[np.float64], factor: int) -> list[NDArray[np.float64] | None]:
+    """Per row of ``samples`` (``(k, n)``: ``k`` signals of ``n`` uniform samples), the samples
+    of its trigonometric interpolant ``factor`` times denser (None where unresolved).  The
+    rows share one ``rfft`` and one ``irfft`` call (a sweep point measures ``u`` and ``w``
+    together: half the FFT calls, the same numbers as one call a row)."""
+    rows, n = samples.shape
+    spectrum = np.fft.rfft(samples, axis=1)
+    magnitude = np.abs(spectrum[:, 1:])
+    width = magnitude.shape[1]
+    dense: list[NDArray[np.float64] | None] = [None] * rows
+    transform = []
+    for r in range(rows):
+        peak = float(np.max(magnitude[r])) if width else 0.0
+        if peak == 0.0:
+            dense[r] = np.full(n * factor, float(samples[r, 0]))
+        elif not float(np.max(magnitude[r, width // 2:])) > RESOLVED_SPECTRUM_FRACTION * peak:
+            transform.append(r)
+    if transform:
+        chosen = spectrum[transform]
+        if n % 2 == 0:
+            chosen[:, -1] *= 0.5  # split the Nyquist term between +- frequencies
+        values = np.fft.irfft(chosen, n=n * factor, axis=1) * factor
+        for row, r in zip(values, transform):
+            dense[r] = row
+    return dense
 
 
 def _parabolic_extremum(values: NDArray[np.float64], index: int) -> float:
@@ -545,6 +555,17 @@ def _parabolic_extremum(values: NDArray[np.float64], index: int) -> float:
     return float(centre - 0.25 * (left - right) * offset)
 
 
+def _half_peaks_to_peaks(signals: NDArray[np.float64]) -> list[float]:
+    """:func:`half_peak_to_peak` of each row of ``signals`` (``(k, n)``, ``n >= 3``)."""
+    out = []
+    for values, dense in zip(signals, _trig_interpolate(signals, INTERPOLATION_FACTOR)):
+        grid = values if dense is None else dense
+        high = max(_parabolic_extremum(grid, int(np.argmax(grid))), float(np.max(values)))
+        low = min(_parabolic_extremum(grid, int(np.argmin(grid))), float(np.min(values)))
+        out.append(0.5 * (high - low))
+    return out
+
+
 def half_peak_to_peak(periodic_samples: Sequence[float]) -> float:
     """``(max - min) / 2`` of a smooth periodic signal from ``N`` uniform samples of one period.
 
@@ -555,11 +576,7 @@ def half_peak_to_peak(periodic_samples: Sequence[float]) -> float:
     values = np.asarray(periodic_samples, dtype=float).ravel()
     if values.size < 3:
         raise LimitCycleError(f"need at least 3 samples per period, got {values.size}")
-    dense = _trig_interpolate(values, INTERPOLATION_FACTOR)
-    grid = values if dense is None else dense
-    high = max(_parabolic_extremum(grid, int(np.argmax(grid))), float(np.max(values)))
-    low = min(_parabolic_extremum(grid, int(np.argmin(grid))), float(np.min(values)))
-    return 0.5 * (high - low)
+    return _half_peaks_to_peaks(values[None, :])[0]
 
 
 def sample_cycle(plant: Plant, amplitude: float, forcing_frequency: float, initial_state: Sequence[float],
@@ -619,10 +636,10 @@ def _measure(samples: CycleSamples, period: float) -> _Measures:
     mean_heading = float((np.sum(theta[1:-1]) + 0.5 * (theta[0] + theta[-1])) / n)
     dx = float(samples.x[-1] - samples.x[0])
     dy = float(samples.y[-1] - samples.y[0])
+    c_u, c_w = _half_peaks_to_peaks(np.vstack([u, w]))
     return _Measures(
         u0=float(np.mean(u)),
-        C_u=half_peak_to_peak(u),
-        C_w=half_peak_to_peak(w),
+        C_u=c_u, C_w=c_w,
         vnet=math.hypot(dx, dy) / period,
         vnet_signed=(dx * math.cos(mean_heading) + dy * math.sin(mean_heading)) / period,
         mean_heading=mean_heading,
@@ -656,8 +673,24 @@ def _hb_error(amplitude: float, forcing_frequency: float, params: SleighParamete
 
 
 def _multipliers(monodromy: NDArray[np.float64]) -> tuple[complex, ...]:
-    values = np.linalg.eigvals(monodromy)
-    ordered = sorted((complex(v) for v in values), key=lambda z: (-abs(z), -z.real, -z.imag))
+    """The eigenvalues of the 2x2 ``monodromy``, largest modulus first: the roots of
+    ``mu^2 - tr M mu + det M``, the discriminant as ``((a - d) / 2)^2 + b c`` (no cancellation
+    of ``tr^2 / 4`` against ``det``), the smaller real root as ``det / larger`` (NaN entries:
+    NaN multipliers, which no stability test passes)."""
+    (a, b), (c, d) = ((float(v) for v in row) for row in monodromy)
+    half_trace = 0.5 * (a + d)
+    discriminant = 0.25 * (a - d) * (a - d) + b * c
+    if discriminant >= 0.0:
+        root = math.sqrt(discriminant)
+        larger = half_trace + math.copysign(root, half_trace)
+        smaller = (a * d - b * c) / larger if larger != 0.0 else half_trace - root
+        values = (complex(larger, 0.0), complex(smaller, 0.0))
+    elif discriminant < 0.0:
+        root = math.sqrt(-discriminant)
+        values = (complex(half_trace, root), complex(half_trace, -root))
+    else:
+        values = (complex(math.nan, math.nan),) * 2
+    ordered = sorted(values, key=lambda z: (-abs(z), -z.real, -z.imag))
     return tuple(ordered)
 
 
@@ -691,7 +724,7 @@ def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy:
     hb = (_hb_error(amplitude, forcing_frequency, plant.params, measures)
           if with_hb_error and bias == 0.0 else None)
     return LimitCycle(
-        amplitude=amplitude, forcing_frequency=forcing_frequency, **asdict(measures), periods=period_map.periods,
+        amplitude=amplitude, forcing_frequency=forcing_frequency, **vars(measures), periods=period_map.periods,
         converged=True, multipliers=multipliers, max_multiplier=float(largest),
         residual=outcome.residual,
         initial_state=(float(outcome.state[0]), float(outcome.state[1])),
@@ -707,8 +740,8 @@ def _usable_guess(guess: LimitCycle | None, bias: float) -> bool:
         return False
     if guess.initial_state == (0.0, 0.0):
         return False
-    values = np.array(guess.monodromy, dtype=float)
-    return bool(np.all(np.isfinite(values))) and bool(np.all(np.isfinite(guess.initial_state)))
+    return (all(math.isfinite(float(v)) for row in guess.monodromy for v in row)
+            and all(math.isfinite(float(v)) for v in guess.initial_state))
 
 
 def _near_enough(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
@@ -1162,7 +1195,7 @@ def cycle_from(plant: Plant, amplitude: float, forcing_frequency: float, guess: 
     samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period)
     period_map.periods += 1
     return LimitCycle(amplitude=amplitude, forcing_frequency=forcing_frequency,
-                      **asdict(_measure(samples, period_map.period)), periods=period_map.periods,
+                      **vars(_measure(samples, period_map.period)), periods=period_map.periods,
                       converged=True, multipliers=multipliers,
                       max_multiplier=float(max(abs(m) for m in multipliers)),
                       residual=outcome.residual, initial_state=state, hb_error=None,

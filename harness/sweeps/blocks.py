@@ -45,16 +45,31 @@ class Neighbours:
 
     def guess(self, amplitude: float, forcing_frequency: float) -> LimitCycle | None:
         best: tuple[float, LimitCycle, LimitCycle | None] | None = None
-        for same, value, of in ((lambda c: c.amplitude == amplitude, forcing_frequency,
-                                 lambda c: c.forcing_frequency),
-                                (lambda c: c.forcing_frequency == forcing_frequency, amplitude,
-                                 lambda c: c.amplitude)):
-            line = sorted((c for c in self._cycles if same(c)), key=lambda c: abs(of(c) - value))
-            if not line:
+        for along_omega in (True, False):
+            value = forcing_frequency if along_omega else amplitude
+            # The nearest and next nearest cycle on the line, the earlier one first among
+            # equals (a stable sort's first two, in one pass).
+            first = second = None
+            first_gap = second_gap = 0.0
+            for cycle in self._cycles:
+                if along_omega:
+                    if cycle.amplitude != amplitude:
+                        continue
+                    gap = abs(cycle.forcing_frequency - value)
+                else:
+                    if cycle.forcing_frequency != forcing_frequency:
+                        continue
+                    gap = abs(cycle.amplitude - value)
+                if first is None or gap < first_gap:
+                    first, first_gap, second, second_gap = cycle, gap, first, first_gap
+                elif second is None or gap < second_gap:
+                    second, second_gap = cycle, gap
+            if first is None:
                 continue
-            distance = abs(of(line[0]) - value) / max(abs(value), abs(of(line[0])), 1e-300)
+            at = first.forcing_frequency if along_omega else first.amplitude
+            distance = abs(at - value) / max(abs(value), abs(at), 1e-300)
             if best is None or distance < best[0]:
-                best = (distance, line[0], line[1] if len(line) > 1 else None)
+                best = (distance, first, second)
         if best is None:
             return None
         return extrapolated_guess(best[1], best[2], amplitude, forcing_frequency)
