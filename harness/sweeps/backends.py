@@ -8,7 +8,8 @@ the same machine) or its bytes (Dask: the workers need no shared path).  A worke
 the sha256 before it opens the FMU, so every row of a sweep comes from the same FMU.
 
 Local pool workers die with the sweep: they ignore SIGINT (the sweep stops them), ask the
-kernel for SIGKILL when their parent (the forkserver) dies, and a watchdog thread ends a
+kernel for SIGTERM when their parent (the sweep process, forked from on Linux, or the
+forkserver) dies, and a watchdog thread ends a
 worker whose sweep process is gone.  An interrupted or failed pool is killed, never
 joined, so that Ctrl-C or SIGTERM ends the sweep at once.
 """
@@ -23,6 +24,7 @@ import multiprocessing
 import multiprocessing.util
 import os
 import signal
+import sys
 import tempfile
 import threading
 import time
@@ -186,9 +188,10 @@ def _watchdog(sweep_pid: int, parent_pid: int) -> None:
 
 def _worker_init(sweep_pid: int, forkserver_pid: int | None) -> None:
     """Pool worker set-up: ignore SIGINT (the sweep stops its workers), leave cleanly on
-    SIGTERM, get SIGTERM when the forkserver dies (PR_SET_PDEATHSIG; a worker whose
-    forkserver died before that is asked leaves at once) and, through a watchdog, leave
-    when the sweep process or the forkserver is gone."""
+    SIGTERM, get SIGTERM when its parent dies (the sweep process it was forked from, or the
+    forkserver: ``forkserver_pid``; PR_SET_PDEATHSIG; a worker whose parent died before that
+    is asked leaves at once) and, through a watchdog, leave when the sweep process or that
+    parent is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, lambda signum, frame: _leave(128 + signum))
     try:
@@ -287,13 +290,28 @@ def _is_alive(process) -> bool:
         return False
 
 
-def _run_pool(tasks: Iterator[WarmTask], source: FmuSource,
-              workers: int) -> Iterator[list[SweepRow]]:
+def _pool_context() -> tuple[multiprocessing.context.BaseContext, int | None]:
+    """The pool's start method and the workers' parent pid.
+
+    Linux: ``fork`` from this process, which has imported the harness already and holds no
+    FMU (it only hashes the file) -- a worker then starts in milliseconds instead of the
+    ~0.55 s a fresh interpreter spends importing numpy, fmpy and the harness before the
+    first fork (serial: it was most of a 2-worker sweep's start-up, issue 20).  Elsewhere
+    (macOS, where forking a process that loaded system frameworks is unsafe): the
+    forkserver, preloaded with the sweep modules."""
+    if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("fork"), os.getpid()
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload(["harness.sweeps"])
+    return context, _forkserver_pid()
+
+
+def _run_pool(tasks: Iterator[WarmTask], source: FmuSource,
+              workers: int) -> Iterator[list[SweepRow]]:
+    context, parent = _pool_context()
     pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=workers, mp_context=context, initializer=_worker_init,
-        initargs=(os.getpid(), _forkserver_pid()))
+        initargs=(os.getpid(), parent))
     finished = False
     try:
         running: set[concurrent.futures.Future] = set()
