@@ -79,6 +79,7 @@ samples and validation; splitting the measures off would only move private helpe
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Iterator, Sequence
@@ -526,11 +527,13 @@ def _trig_interpolate(samples: NDArray[np.float64], factor: int) -> list[NDArray
     width = magnitude.shape[1]
     dense: list[NDArray[np.float64] | None] = [None] * rows
     transform = []
+    peaks = magnitude.max(axis=1) if width else np.zeros(rows)
+    tops = magnitude[:, width // 2:].max(axis=1) if width else np.zeros(rows)
     for r in range(rows):
-        peak = float(np.max(magnitude[r])) if width else 0.0
+        peak = float(peaks[r])
         if peak == 0.0:
             dense[r] = np.full(n * factor, float(samples[r, 0]))
-        elif not float(np.max(magnitude[r, width // 2:])) > RESOLVED_SPECTRUM_FRACTION * peak:
+        elif not float(tops[r]) > RESOLVED_SPECTRUM_FRACTION * peak:
             transform.append(r)
     if transform:
         chosen = spectrum[transform]
@@ -718,7 +721,14 @@ def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy:
     if multipliers is None:
         multipliers = _multipliers(monodromy)
     largest = max(abs(m) for m in multipliers)
-    samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period, bias=bias)
+    if period_map.kernel is not None:  # sample_cycle's kernel call, its checks and template done
+        times = np.arange(samples_per_period + 1, dtype=float) * (period_map.period / samples_per_period)
+        states = period_map.kernel.sample(period_map._template, outcome.state, times)
+        samples = CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
+                               x=states[:, 3], y=states[:, 4])
+    else:
+        samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period,
+                               bias=bias)
     period_map.periods += 1
     measures = _measure(samples, period_map.period)
     hb = (_hb_error(amplitude, forcing_frequency, plant.params, measures)
@@ -747,8 +757,9 @@ def _usable_guess(guess: LimitCycle | None, bias: float) -> bool:
 def _near_enough(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
     """Whether a forward-difference monodromy measured at ``at`` serves at ``state``: within
     ``WARM_MONODROMY_DISTANCE`` (relative to max|state|), below its own error."""
-    scale = max(RESIDUAL_SCALE_FLOOR, float(np.max(np.abs(state))))
-    return float(np.max(np.abs(state - at))) <= WARM_MONODROMY_DISTANCE * scale
+    s0, s1 = float(state[0]), float(state[1])
+    scale = max(RESIDUAL_SCALE_FLOOR, _python_max_abs(s0, s1))
+    return _python_max_abs(s0 - float(at[0]), s1 - float(at[1])) <= WARM_MONODROMY_DISTANCE * scale
 
 
 def _python_max_abs(a: float, b: float) -> float:
@@ -775,22 +786,38 @@ def _solve2(j: list[float], b0: float, b1: float) -> tuple[float, float] | None:
     return (b0 - a01 * x1) / a00, x1
 
 
+#: The kernel's settings structure per thread (a sweep's Dask worker runs points in threads,
+#: and the kernel call releases the GIL) and set of constants; its per-point fields are set
+#: at each call.
+_WARM_SETTINGS = threading.local()
+
+
 def _warm_settings(period_map: _PeriodMap, tol: float):
     """The kernel's SleighWarmSettings: this module's constants and the resolution test."""
-    from ..native.shooting import WarmSettings
-
     tolerances = getattr(period_map.plant, "tolerances", None)
     params = getattr(period_map.plant, "params", None)
     check = tolerances is not None and params is not None
     forced = (max(abs(period_map.forcing.amplitude), abs(period_map.bias))
               / (float(params.alpha) * period_map.forcing.frequency)) if check else math.nan
-    return WarmSettings(tol=tol, monodromy_residual=WARM_MONODROMY_RESIDUAL, polish_floor=POLISH_FLOOR,
-                        polish_factor=POLISH_FACTOR, divergence_factor=WARM_DIVERGENCE_FACTOR,
-                        max_step_relative=MAX_STEP_RELATIVE, fd_relative_step=FD_RELATIVE_STEP,
-                        residual_scale_floor=RESIDUAL_SCALE_FLOOR,
-                        resolution_limit=float(tolerances.abs_tol) if check else math.nan,
-                        forced_scale=forced, max_iterations=WARM_NEWTON_ITERATIONS,
-                        polish_iterations=POLISH_ITERATIONS, check_resolution=1 if check else 0)
+    constants = (WARM_MONODROMY_RESIDUAL, POLISH_FLOOR, POLISH_FACTOR, WARM_DIVERGENCE_FACTOR,
+                 MAX_STEP_RELATIVE, FD_RELATIVE_STEP, RESIDUAL_SCALE_FLOOR, WARM_NEWTON_ITERATIONS,
+                 POLISH_ITERATIONS)
+    made = _WARM_SETTINGS.__dict__
+    settings = made.get(constants)
+    if settings is None:  # made once (a ctypes structure of 13 fields costs a sweep point ~2 %)
+        from ..native.shooting import WarmSettings
+
+        settings = made[constants] = WarmSettings(
+            monodromy_residual=WARM_MONODROMY_RESIDUAL, polish_floor=POLISH_FLOOR,
+            polish_factor=POLISH_FACTOR, divergence_factor=WARM_DIVERGENCE_FACTOR,
+            max_step_relative=MAX_STEP_RELATIVE, fd_relative_step=FD_RELATIVE_STEP,
+            residual_scale_floor=RESIDUAL_SCALE_FLOOR, max_iterations=WARM_NEWTON_ITERATIONS,
+            polish_iterations=POLISH_ITERATIONS)
+    settings.tol = tol
+    settings.resolution_limit = float(tolerances.abs_tol) if check else math.nan
+    settings.forced_scale = forced
+    settings.check_resolution = 1 if check else 0
+    return settings
 
 
 def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
