@@ -146,3 +146,42 @@ def test_cli_limit_cycle_bad_omega_is_one_line(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "'0'" in err[0]
+
+
+def test_the_closed_form_multipliers_are_the_eigenvalues():
+    """The 2x2 monodromy's multipliers (roots of mu^2 - tr mu + det) against LAPACK's
+    eigenvalues: real pairs, complex pairs, a double root, near-singular and Fig. 9-like
+    contracting matrices; NaN entries give NaN multipliers, not an exception."""
+    from harness.analysis.limit_cycle import _multipliers
+
+    rng = np.random.default_rng(7)
+    matrices = [rng.normal(size=(2, 2)) * 10.0 ** rng.uniform(-6, 1) for _ in range(300)]
+    matrices += [np.array([[0.5, 0.0], [0.0, 0.5]]), np.array([[1.0, 1e-9], [0.0, 1.0 - 1e-12]]),
+                 np.array([[0.0, -1.0], [1.0, 0.0]]), np.array([[1e-3, 0.2], [-0.1, 3e-3]])]
+    for matrix in matrices:
+        ours = _multipliers(matrix)
+        lapack = sorted(np.linalg.eigvals(matrix), key=lambda z: (-abs(z), -z.real, -z.imag))
+        scale = max(1.0, float(np.max(np.abs(matrix))))
+        assert len(ours) == 2
+        for mine, theirs in zip(ours, lapack):
+            assert abs(mine - theirs) <= 1e-12 * scale, (matrix, ours, lapack)
+        assert abs(ours[0] * ours[1] - np.linalg.det(matrix)) <= 1e-12 * scale ** 2
+    assert all(math.isnan(abs(m)) for m in _multipliers(np.array([[math.nan, 0.0], [0.0, 1.0]])))
+
+
+def test_half_peaks_of_several_signals_at_once_are_each_signals_own():
+    """The sweep measures u and w in one FFT pair: each row's value is the bits of
+    half_peak_to_peak on that row alone (resolved, unresolved and constant rows)."""
+    from harness.analysis.limit_cycle import _half_peaks_to_peaks
+
+    t = np.arange(256) * (2 * math.pi / 256)
+    rows = np.vstack([0.3 + 1.7 * np.sin(t + 0.2) + 0.01 * np.cos(5 * t),
+                      np.sign(np.sin(t)),            # a square wave: not resolved
+                      np.full(256, 0.25),
+                      np.exp(np.cos(t)) - 1.0])
+    together = _half_peaks_to_peaks(rows)
+    assert together == [half_peak_to_peak(row) for row in rows]
+    assert together[0] == pytest.approx(half_peak_to_peak(0.3 + 1.7 * np.sin(t + 0.2)
+                                                          + 0.01 * np.cos(5 * t)))
+    assert together[2] == 0.0
+    assert together[3] == pytest.approx(0.5 * (math.e - 1.0 / math.e), rel=1e-12)

@@ -163,3 +163,32 @@ def test_a_pool_takes_the_same_tasks_last_to_first():
     for missing in ([3, 39, 40, 70], range(80), [79]):
         forward = list(warm_tasks(grid, missing))
         assert list(warm_tasks(grid, missing, reverse=True)) == forward[::-1]
+
+
+def test_the_guess_is_the_nearest_cycle_on_the_nearer_line_ties_to_the_earlier():
+    """Neighbours' one-pass search against a brute force over every remembered cycle: the
+    line whose nearest cycle is relatively closer, its nearest and next nearest cycles (the
+    earlier-added first among equal distances), as a stable sort would give them."""
+
+    base = find_limit_cycle(5.0, 2.0, with_hb_error=False)
+    rng = np.random.default_rng(3)
+    amplitudes, omegas = (1.0, 2.0, 3.0, 4.0, 5.0), (0.5, 1.0, 1.5, 2.0, 2.5)
+    for _ in range(40):
+        cycles = [replace(base, amplitude=float(rng.choice(amplitudes)),
+                          forcing_frequency=float(rng.choice(omegas)),
+                          initial_state=(float(rng.uniform(0.1, 1.0)), float(rng.uniform(-1, 1))))
+                  for _ in range(int(rng.integers(1, 20)))]
+        neighbours = Neighbours()
+        for cycle in cycles:
+            neighbours.add(cycle)
+        a, w = float(rng.choice(amplitudes)), float(rng.choice(omegas))
+        best = None
+        for same, value, of in ((lambda c: c.amplitude == a, w, lambda c: c.forcing_frequency),
+                                (lambda c: c.forcing_frequency == w, a, lambda c: c.amplitude)):
+            line = sorted((c for c in cycles if same(c)), key=lambda c: abs(of(c) - value))
+            if line:
+                distance = abs(of(line[0]) - value) / max(abs(value), abs(of(line[0])), 1e-300)
+                if best is None or distance < best[0]:
+                    best = (distance, line[0], line[1] if len(line) > 1 else None)
+        expected = None if best is None else extrapolated_guess(best[1], best[2], a, w)
+        assert neighbours.guess(a, w) == expected
