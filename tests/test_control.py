@@ -14,6 +14,7 @@ from scipy.integrate import solve_ivp
 from harness.control import HeadingReference, HermiteHistory, IntegralHeadingController
 from harness.errors import ScenarioError
 from harness.simulation import TurnConfig, run_turn, settling_time, simulate_open_loop
+from helpers.integral_reference import IntegralLawReference
 from helpers.reference_model import ALPHA, B, C, I_BODY, I_ROTOR, M, reference, sine
 
 from helpers.paths import ROOT  # noqa: E402
@@ -97,7 +98,7 @@ def test_controller_output_is_exact_for_a_cubic_heading_across_the_reference_jum
     """T_I (25)-(26) and its two derivatives, with theta_r's jump inside the window."""
     gain, period, switch = 0.003, 2.0 * math.pi, 10.0
     ref = HeadingReference(before=0.0, after=0.5 * math.pi, switch_time=switch)
-    controller = IntegralHeadingController(gain, period, ref)
+    controller = IntegralLawReference(gain, period, ref)
     slope, antiderivative = CUBIC.deriv(), CUBIC.integ()
     times = np.arange(0.0, 14.0 + 1e-9, 0.07)
     for i, t in enumerate(times):
@@ -263,7 +264,7 @@ def test_turn_cli_prints_exactly_the_summary_keys():
 def test_trailing_window_equals_the_full_recomputation(window):
     """The O(1) running window against HermiteHistory.integral (math.fsum over the stored
     samples) at every point of a long irregular run: no drift, to 1e-13."""
-    from harness.control.integral import TrailingWindow
+    from harness.control.schedule import TrailingWindow
 
     rng = np.random.default_rng(3)
     history = HermiteHistory()
@@ -277,3 +278,30 @@ def test_trailing_window_equals_the_full_recomputation(window):
         full = history.integral(t - window, t)
         worst = max(worst, abs(fast - full) / max(1.0, abs(full)))
     assert worst <= 1e-13, worst
+
+
+def test_the_integral_law_is_the_c_core_and_the_written_out_law_reproduces_it():
+    """harness.control.IntegralHeadingController is the controller FMU's C core (law
+    integral); in the closed loop with the FMU it gives the heading of the law written out
+    in Python (tests/helpers/integral_reference.py) across the reference's jump."""
+    from harness.control import ControllerCore, SinusoidalFeedforward, SumOfControllers
+    from harness.fmu.plant import open_plant
+    from harness.simulation.grid import communication_grid
+    from harness.simulation.loop import run_closed_loop
+    from helpers.paths import FMU_PATH
+
+    ref = HeadingReference(0.0, 0.5 * math.pi, 20.0)
+    period, duration = 2.0 * math.pi, 40.0
+    grid = communication_grid(duration, 0.05, breakpoints=[20.0, 20.0 + period])
+    core = IntegralHeadingController(0.003, period, ref, stop_time=duration)
+    assert isinstance(core, ControllerCore) and core.law == "integral"
+    headings = []
+    for law in (core, IntegralLawReference(0.003, period, ref)):
+        with open_plant(FMU_PATH) as plant:
+            run = run_closed_loop(plant, SumOfControllers([SinusoidalFeedforward(-1.1403, 1.0),
+                                                           law]), grid)
+        headings.append(run.outputs["theta"])
+    assert np.max(np.abs(headings[0] - headings[1])) <= 1e-10
+    with open_plant(FMU_PATH) as plant:
+        open_loop = run_closed_loop(plant, SinusoidalFeedforward(-1.1403, 1.0), grid)
+    assert abs(headings[0][-1] - open_loop.outputs["theta"][-1]) > 1e-3  # the law acted

@@ -1,11 +1,11 @@
 """The controller FMU (dist/SleighController.fmu) against independent truth:
 
-* the harness's Python controllers (harness/control: IntegralHeadingController +
-  SinusoidalFeedforward, the code `sleigh turn` runs) on a synthetic heading signal:
-  torque, rate and acceleration at every point;
+* the integral law written out in Python (tests/helpers/integral_reference.py) plus the
+  harness's SinusoidalFeedforward on a synthetic heading signal: torque, rate and
+  acceleration at every point;
 * the window against the full correctly rounded recomputation (HermiteHistory.integral,
   math.fsum) over a long run (re-anchoring keeps it from drifting);
-* the PD law and the saturation against their definitions (issue 10) evaluated from
+* the PD law and the saturation against their definitions evaluated from
   HermiteHistory;
 * FMU state and serialisation: a restored or deserialised instance continues bit for bit;
 * the value references and GUID of the C code against the model description.
@@ -19,9 +19,10 @@ from xml.etree import ElementTree
 import numpy as np
 import pytest
 
-from harness.control import (HeadingReference, HermiteHistory, IntegralHeadingController,
-                             SinusoidalFeedforward, SumOfControllers)
+from harness.control import (HeadingReference, HermiteHistory, SinusoidalFeedforward,
+                             SumOfControllers)
 from harness.simulation.grid import communication_grid
+from helpers.integral_reference import IntegralLawReference
 from helpers.controller_host import GUID, OUTPUTS, VR, heading_signal, make_controller
 from helpers.paths import ROOT
 
@@ -47,7 +48,7 @@ def drive(host, grid, signal=heading_signal):
 def python_reference(grid, amplitude=TURN["forcing_amplitude"], ki=TURN["ki"]):
     controller = SumOfControllers([
         SinusoidalFeedforward(amplitude, 1.0),
-        IntegralHeadingController(ki, PERIOD, HeadingReference(0.0, 0.5 * math.pi, 150.0))])
+        IntegralLawReference(ki, PERIOD, HeadingReference(0.0, 0.5 * math.pi, 150.0))])
     rows, means = [], []
     for k, t in enumerate(grid):
         theta, omega = heading_signal(t)

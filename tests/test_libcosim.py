@@ -97,9 +97,10 @@ def _closed_loop(step_fn, states_fn, set_tau_fn, amplitude: float, step: float, 
     FMU's built-in forcing (exact inside the integrator) and T_I, which
     varies slowly, held over each step at its midpoint value
     T_I + (h/2) dT_I/dt: libcosim has no input derivatives."""
-    from harness.control import HeadingReference, IntegralHeadingController
+    from harness.control import HeadingReference
+    from helpers.integral_reference import IntegralLawReference
 
-    controller = IntegralHeadingController(0.003, 2.0 * math.pi, HeadingReference())
+    controller = IntegralLawReference(0.003, 2.0 * math.pi, HeadingReference())
     n = int(round(duration / step))
     rows = np.empty((n + 1, 7))
     for k in range(n + 1):

@@ -5,13 +5,13 @@ beyond the paper (PD on the period-mean heading); every built-in law of the scen
 through :class:`~harness.control.core.ControllerCore`."""
 from .base import Controller, SumOfControllers, TorqueCommand, ZeroTorque, observations_of
 from .feedforward import SinusoidalFeedforward, sample_interpolating_derivatives
-from .integral import ControlSample, HeadingReference, IntegralHeadingController
+from .integral import HeadingReference, IntegralHeadingController
 from .pd import PDHeadingController, SaturatedHeading
 from .schedule import HermiteHistory, MeanState, PeriodMeans, ReferenceSchedule
 from .core import ControllerCore
 
 __all__ = ["Controller", "TorqueCommand", "ZeroTorque", "SumOfControllers", "observations_of",
-           "SinusoidalFeedforward", "sample_interpolating_derivatives", "ControlSample",
+           "SinusoidalFeedforward", "sample_interpolating_derivatives",
            "HeadingReference", "HermiteHistory", "IntegralHeadingController", "ControllerCore",
            "PDHeadingController", "SaturatedHeading", "MeanState", "PeriodMeans",
            "ReferenceSchedule"]

@@ -13,20 +13,14 @@ Control law (26) with the sliding-window error (25)::
 ``A`` is the feedforward amplitude of Section 5 (:func:`harness.analysis.feedforward.solve_feedforward`,
 negative branch, ``A = -1.1403`` for ``v_net = 0.2``, ``Omega = 1``).
 
-How the window is computed (O(1) per point, and no drift):
-  * the FMU's ``theta`` and ``omega = dtheta/dt`` are stored at every communication point;
-    between points ``theta`` is the cubic Hermite interpolant of those values and slopes
-    (error O(h^4) locally, exact for cubics);
-  * the window integral is the exact integral of the interpolant over each whole interval,
-    ``h (th_a + th_b)/2 + h^2 (w_a - w_b)/12``, kept as a running compensated (Neumaier)
-    sum that is re-anchored from the stored samples with ``math.fsum`` every 256 points
-    (:class:`TrailingWindow`), plus the exact partial integral of the interval where the
-    window edge ``t - T`` falls between samples; it agrees with the full correctly
-    rounded recomputation (:meth:`HermiteHistory.integral`) to ~1e-15 relative;
-  * ``theta_r`` is a step, integrated analytically; the reference's jump and its echo one
-    window later (``t_turn + T``) are inserted as communication points so that no step
-    straddles a kink of ``T_I``;
-  * before the first sample the sleigh is at rest: ``theta`` is held at its initial value.
+The law exists once, in the controller FMU's C core (``fmu/src/controller``):
+:func:`IntegralHeadingController` returns a :class:`~harness.control.ControllerCore` with
+law ``integral``.  The core keeps the window as the exact integral of the samples' cubic
+Hermite interpolant (values ``theta``, slopes ``omega``: O(h^4) locally), integrates
+``theta_r``'s steps analytically, and holds ``theta`` at its first value before the first
+sample (the sleigh at rest); the grid has a point at each jump of ``theta_r`` and one window
+later, so that no step straddles a kink of ``T_I``.  tests/helpers/integral_reference.py
+writes the same law out in Python, independently, as the tests' reference.
 
 The torque handed to the FMU at each communication point is the total ``tau`` with its
 first two derivatives (``fmi2SetRealInputDerivatives``): for the sinusoid the derivatives
@@ -50,15 +44,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-
-from typing import Mapping
-
 from .. import defaults
-from .base import TorqueCommand
-from .schedule import HermiteHistory, TrailingWindow
 
-__all__ = ["HermiteHistory", "TrailingWindow", "HeadingReference", "ControlSample",
-           "IntegralHeadingController"]
+__all__ = ["HeadingReference", "IntegralHeadingController"]
 
 
 @dataclass(frozen=True)
@@ -79,83 +67,24 @@ class HeadingReference:
             0.0, end - max(start, self.switch_time))
 
 
-@dataclass(frozen=True)
-class ControlSample:
-    """The integral controller's output at one communication point.
+def IntegralHeadingController(gain: float, window: float, reference: HeadingReference, *,
+                              wheel_offset: float = defaults.WHEEL_OFFSET,
+                              communication_step: float = defaults.COMMUNICATION_STEP,
+                              stop_time: float = 1.0e9):
+    """``T_I = -K_I e_theta`` (26) over the trailing window ``window`` T [s] (25), with
+    ``gain`` K_I [N m/(rad s)] and ``theta_r`` the step ``reference``: a
+    :class:`~harness.control.ControllerCore` with law ``integral`` (no feedforward), the C
+    core's law.  ``wheel_offset`` b [m] gives the slopes of x, y (its ``x_mean``,
+    ``y_mean``); ``communication_step`` [s] and ``stop_time`` [s]: the grid its output
+    derivatives assume."""
+    from ..errors import ControllerError
+    from .core import ControllerCore
 
-    Attributes:
-        integral_torque: ``T_I = -K_I e_theta`` [N m] (26).
-        integral_torque_rate: dT_I/dt [N m/s] over the coming step.
-        integral_torque_accel: d2T_I/dt2 [N m/s^2] at the point.
-        heading_error_integral: ``e_theta`` (25) [rad s].
-        period_mean_heading: (1/T) int_{t-T}^{t} theta dt [rad] (trailing period mean).
-    """
-
-    integral_torque: float
-    integral_torque_rate: float
-    integral_torque_accel: float
-    heading_error_integral: float
-    period_mean_heading: float
-
-
-class IntegralHeadingController:
-    """The sliding-window integral controller (25)-(26), fed one sample per communication point.
-
-    A :class:`~harness.control.Controller`: :meth:`command` reads ``theta`` and ``omega``
-    from the plant's outputs and returns ``T_I`` with its rate and acceleration;
-    :meth:`observations` gives the period-mean heading and ``T_I`` of the last command.
-    Mutable by nature (it keeps the sample history); :meth:`reset` empties it.
-    """
-
-    def __init__(self, gain: float, window: float, reference: HeadingReference) -> None:
-        """gain: ``K_I`` [N m/(rad s)]; window: ``T`` [s]; reference: ``theta_r``."""
-        self.gain = float(gain)
-        self.window = float(window)
-        self.reference = reference
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget the sample history (a new run from rest)."""
-        self.history = HermiteHistory()
-        self._trailing = TrailingWindow(self.history, self.window)
-        self.last: ControlSample | None = None
-
-    def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
-        """``T_I`` at ``t`` [s] and its derivatives over the coming ``step`` [s] (26)."""
-        sample = self.update(t, outputs["theta"], outputs["omega"], step)
-        self.last = sample
-        return TorqueCommand(sample.integral_torque, sample.integral_torque_rate,
-                             sample.integral_torque_accel)
-
-    def observations(self) -> dict[str, float]:
-        """``theta_mean`` [rad] (the window mean) and ``integral_torque`` [N m] of the last
-        :meth:`command`."""
-        sample = self.last
-        if sample is None:
-            return {"theta_mean": math.nan, "integral_torque": math.nan}
-        return {"theta_mean": sample.period_mean_heading, "integral_torque": sample.integral_torque}
-
-    def update(self, time: float, theta: float, omega: float, next_step: float) -> ControlSample:
-        """Store ``theta``, ``omega = dtheta/dt`` at ``time`` [s] and return the controller output.
-
-        ``next_step`` [s] is the length of the coming communication step; the reference is
-        evaluated in its middle so that ``dT_I/dt`` is the one valid over the whole step
-        (the communication grid has a point at every jump of theta_r(t) and theta_r(t - T)).
-        """
-        history = self.history
-        history.append(time, theta, omega)
-        start = time - self.window
-        heading_integral, k = self._trailing.integral()
-        error = heading_integral - self.reference.integral(start, time)
-        if k < 0:  # the window starts before the first sample: the sleigh was at rest
-            value_at_start, slope_at_start = history._values[0], 0.0
-        else:
-            value_at_start = history._value_on(k, start)
-            slope_at_start = history._slope_on(k, start)
-        middle = 0.5 * next_step
-        rate = -self.gain * ((theta - self.reference.value(time + middle))
-                             - (value_at_start - self.reference.value(start + middle)))
-        accel = -self.gain * (omega - slope_at_start)
-        return ControlSample(integral_torque=-self.gain * error, integral_torque_rate=rate,
-                             integral_torque_accel=accel, heading_error_integral=error,
-                             period_mean_heading=heading_integral / self.window)
+    if not (math.isfinite(gain) and gain >= 0.0):
+        raise ControllerError(f"ki must be a finite number >= 0, got {gain!r}")
+    return ControllerCore(law="integral", forcing_amplitude=0.0,
+                          forcing_frequency=2.0 * math.pi / window,
+                          communication_step=communication_step, stop_time=stop_time, ki=gain,
+                          schedule=[(0.0, reference.before),
+                                    (reference.switch_time, reference.after)],
+                          wheel_offset=wheel_offset)
