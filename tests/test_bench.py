@@ -24,7 +24,7 @@ def test_c_turn_loop_agrees_with_the_harness(fmu_path):
     """The C reference loop of the speed comparison computes the same turn (final period-mean
     heading to 1e-12 rad), so its per-step cost is a like-for-like comparison."""
     from harness.simulation import TurnConfig
-    from harness.speed import closed_loop_against_c
+    from harness.bench.closed_loop import closed_loop_against_c
 
     amplitude = TurnConfig().resolved_amplitude()
     result = closed_loop_against_c(fmu_path, amplitude, repeats=1)
@@ -34,7 +34,7 @@ def test_c_turn_loop_agrees_with_the_harness(fmu_path):
     assert result["native_us"] > 0.0 and result["native_master_us"] > 0.0
     assert result["native_ratio"] == result["native_us"] / result["c_us"]
     assert result["native_theta_mean_difference_rad"] <= 1e-12
-    from harness.speed import speed_table
+    from harness.bench.closed_loop import speed_table
 
     lines = speed_table(result, {"turn_json_s": 0.3, "turn_target_s": 0.4, "help_s": 0.05,
                                  "help_target_s": 0.2})
@@ -43,7 +43,7 @@ def test_c_turn_loop_agrees_with_the_harness(fmu_path):
 
 
 def test_bench_without_a_c_compiler_stops_before_any_work(tmp_path):
-    """The bench compiles its C reference loops (package data, harness/data/bench/) at run
+    """The bench compiles its C reference loops (package data, harness/bench/c/) at run
     time: without a compiler it says so in one line, exit 2, before measuring anything (the
     measurements before the C comparison take 17-40 s)."""
     import os

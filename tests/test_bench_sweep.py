@@ -1,5 +1,5 @@
 """`sleigh bench --sweep`: the whole grid by the harness's sweep against the C floor of the
-shooting (harness/data/bench/shooting_floor.c over the FMU's own sources), per point."""
+shooting (harness/bench/c/shooting_floor.c over the FMU's own sources), per point."""
 from __future__ import annotations
 
 import json
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.sweep_speed import FLOOR_COLUMNS, ShootingFloor
+from harness.bench.sweep import FLOOR_COLUMNS, ShootingFloor
 from helpers.shooting import scipy_limit_cycle, scipy_monodromy
 
 ROOT = Path(__file__).resolve().parents[1]

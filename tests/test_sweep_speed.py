@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from harness.analysis import limit_cycle
-from harness.sweep_speed import fig9_points, shooting_against_c, sweep_speed_table
+from harness.bench.sweep import fig9_points, shooting_against_c, sweep_speed_table
 from helpers import fig9_shooting
 
 REFERENCE = Path(__file__).parent / "helpers" / "data" / "fig9_shooting_main.csv"
@@ -80,7 +80,7 @@ def test_bench_scaling_below_the_smallest_sweep_is_refused(tmp_path):
 def test_scaling_and_dask_benchmarks_run_and_their_table_shows_every_measure(fmu_path):
     """Small sizes (the bench runs 1k..100k points): each sweep in a fresh process, the Dask
     runs on a real scheduler and 2 workers, their CSVs byte-identical to the local one."""
-    from harness.sweep_speed import dask_efficiency, sweep_scaling
+    from harness.bench.sweep import dask_efficiency, sweep_scaling
 
     scaling = sweep_scaling((100, 200), fmu_path=fmu_path)
     assert [run["points"] for run in scaling["runs"]] == [100, 200]

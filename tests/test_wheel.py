@@ -48,9 +48,9 @@ def test_the_wheel_holds_every_module_and_the_package_data(installed):
     assert modules <= names, sorted(modules - names)
     for data in ("harness/data/ChaplyginSleigh.fmu", "harness/data/ChaplyginSleigh-fmi3.fmu",
                  "harness/data/SleighController.fmu", "harness/data/SleighController-fmi3.fmu",
-                 "harness/data/SleighTurn.ssp", "harness/data/bench/turn_loop.c",
-                 "harness/data/bench/shooting_loop.c", "harness/data/bench/bench_common.h",
-                 "harness/data/bench/shooting_floor.c",
+                 "harness/data/SleighTurn.ssp", "harness/bench/c/turn_loop.c",
+                 "harness/bench/c/shooting_loop.c", "harness/bench/c/bench_common.h",
+                 "harness/bench/c/shooting_floor.c",
                  "harness/data/regression/turn.csv", "harness/data/regression/tolerances.json"):
         assert data in names, data
 
@@ -105,8 +105,8 @@ def test_installed_wheel_reports_a_missing_fmu_in_one_line(installed, tmp_path):
 def test_installed_wheel_compiles_the_bench_c_loops(installed, tmp_path):
     """`sleigh bench` outside the tree: its C reference loops are package data of the wheel
     and compile there (with the system C compiler), not looked up in a source tree."""
-    code = ("import sys, tempfile; from pathlib import Path; import harness.speed as s, "
-            "harness.sweep_speed as w; print(s.C_SOURCE); "
+    code = ("import sys, tempfile; from pathlib import Path; import harness.bench.closed_loop as s, "
+            "harness.bench.sweep as w; print(s.C_SOURCE); "
             "[print(s.compile_reference_loop(c, Path(sys.argv[1]))) for c in (s.C_SOURCE, w.C_SOURCE)]; "
             "f = w.ShootingFloor(); print(f.binary.name, f.run([(10.0, 2.0)], 1).rows[0, 0]); f.close()")
     done = _run([str(installed / "python"), "-c", code, str(tmp_path)], tmp_path)

@@ -16,10 +16,10 @@ Measured side by side in one process (median of ``repeats`` runs after one warm-
   divided by its number of steps, and a bare ``Plant.step`` + ``outputs`` loop) against
   a bare fmpy ``FMU2Slave.doStep`` loop on the same FMU, same step, same forcing.
 * ``sweep_floor``: the whole Fig. 9 grid by the harness's sweep on 1 and 2 workers against
-  the C floor of the best shooting algorithm (:func:`harness.sweep_speed.sweep_against_floor`;
+  the C floor of the best shooting algorithm (:func:`harness.bench.sweep.sweep_against_floor`;
   unless ``BenchConfig.sweep`` is False; ``BenchConfig.only_sweep``: nothing else).
 * ``sweep_vs_c``: the shooting per point against the same shooting in C
-  (:mod:`harness.sweep_speed`); ``sweep_scaling`` and ``sweep_dask``: sweeps of 1k, 10k,
+  (:mod:`harness.bench.sweep`); ``sweep_scaling`` and ``sweep_dask``: sweeps of 1k, 10k,
   100k points and Dask on 2 workers (only with ``BenchConfig.scaling_counts``, minutes).
 
 SI units: seconds for wall-clock times, microseconds where the key says ``_us``.
@@ -38,13 +38,13 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from . import defaults
-from .control import HeadingReference, sample_interpolating_derivatives
-from .errors import PlantError
-from .fmu.archive import check_archive, unpack_fmu
-from .fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
-from .parameters import SleighParameters
-from .simulation.turn import TurnConfig, run_turn
+from .. import defaults
+from ..control import HeadingReference, sample_interpolating_derivatives
+from ..errors import PlantError
+from ..fmu.archive import check_archive, unpack_fmu
+from ..fmu.plant import Plant, Tolerances, default_fmu_path, open_plant, temporary_folder
+from ..parameters import SleighParameters
+from ..simulation.turn import TurnConfig, run_turn
 
 __all__ = ["ScipyTurn", "integrate_turn_scipy", "BenchConfig", "run_benchmarks", "format_table"]
 
@@ -144,17 +144,17 @@ class BenchConfig:
         repeats: timed repetitions per measurement (median reported), >= 1.
         turn: the closed-loop scenario (amplitude fixed by :func:`run_benchmarks`).
         sweep: also time the whole grid against the C floor
-            (:func:`harness.sweep_speed.sweep_against_floor`).
+            (:func:`harness.bench.sweep.sweep_against_floor`).
         sweep_workers: worker counts of the harness's sweep.
         sweep_amplitudes, sweep_omegas: its grid [N m], [rad/s] (default: Fig. 9's).
         sweep_repeats: its interleaved timed runs (median), >= 2.
         only_sweep: measure the sweep alone (``sleigh bench --sweep``).
         fmu_path: the FMU (default ``dist/ChaplyginSleigh.fmu``).
         shooting: also compare the shooting per point with the C loop
-            (:func:`harness.sweep_speed.shooting_against_c`) on the Fig. 9 grid thinned to
+            (:func:`harness.bench.sweep.shooting_against_c`) on the Fig. 9 grid thinned to
             ``shooting_resolution`` = (n_A, n_Omega).
-        scaling_counts: sweep sizes of :func:`harness.sweep_speed.sweep_scaling` and the
-            Dask efficiency (:func:`harness.sweep_speed.dask_efficiency`, on the largest
+        scaling_counts: sweep sizes of :func:`harness.bench.sweep.sweep_scaling` and the
+            Dask efficiency (:func:`harness.bench.sweep.dask_efficiency`, on the largest
             count up to ``defaults.BENCH_DASK_POINTS``); empty (the default) skips both
             (minutes).
     """
@@ -258,7 +258,7 @@ def _matching_tolerance(turn_config: TurnConfig, amplitude: float, grid: NDArray
 
 def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
     """All measurements, a JSON-ready dict (module docstring); first, the C loops' compiler."""
-    from .speed import check_reference_loops
+    from .closed_loop import check_reference_loops
     check_reference_loops()
     fmu_path = Path(config.fmu_path) if config.fmu_path is not None else default_fmu_path()
     if config.only_sweep:
@@ -321,17 +321,17 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
                       "harness_us": harness_us, "plant_us": plant_us, "fmpy_dostep_us": bare_us,
                       "ratio": harness_us / bare_us, "plant_ratio": plant_us / bare_us}
 
-    from .speed import closed_loop_against_c, startup_times
+    from .closed_loop import closed_loop_against_c, startup_times
 
     result["closed_loop_vs_c"] = closed_loop_against_c(fmu_path, amplitude, config.repeats)
     result["startup"] = startup_times(fmu_path, config.repeats)
     if config.shooting:
-        from .sweep_speed import fig9_points, shooting_against_c
+        from .sweep import fig9_points, shooting_against_c
 
         result["sweep_vs_c"] = shooting_against_c(
             fmu_path, fig9_points(tuple(config.shooting_resolution)), config.repeats)
     if config.scaling_counts:
-        from .sweep_speed import dask_efficiency, sweep_scaling
+        from .sweep import dask_efficiency, sweep_scaling
 
         result["sweep_scaling"] = sweep_scaling(tuple(config.scaling_counts), fmu_path=fmu_path)
         result["sweep_dask"] = dask_efficiency(
@@ -342,7 +342,7 @@ def run_benchmarks(config: BenchConfig = BenchConfig()) -> dict[str, Any]:
 
 
 def _sweep_floor(config: BenchConfig, fmu_path: Path) -> dict[str, Any]:
-    from .sweep_speed import sweep_against_floor
+    from .sweep import sweep_against_floor
 
     return sweep_against_floor(config.sweep_amplitudes, config.sweep_omegas,
                                repeats=config.sweep_repeats,
@@ -352,7 +352,7 @@ def _sweep_floor(config: BenchConfig, fmu_path: Path) -> dict[str, Any]:
 def format_table(result: dict[str, Any]) -> str:
     """A readable table of :func:`run_benchmarks`' result."""
     if "turn" not in result:  # ``only_sweep``
-        from .sweep_speed import sweep_floor_table
+        from .sweep import sweep_floor_table
 
         return "\n".join(sweep_floor_table(result["sweep_floor"]))
     turn, step = result["turn"], result["step"]
@@ -381,16 +381,16 @@ def format_table(result: dict[str, Any]) -> str:
         f"{result['dostep_h001']['us']:9.2f} us",
     ]
     if "closed_loop_vs_c" in result:
-        from .speed import speed_table
+        from .closed_loop import speed_table
 
         lines += [""] + speed_table(result["closed_loop_vs_c"], result["startup"])
     if "sweep_vs_c" in result or "sweep_scaling" in result:
-        from .sweep_speed import sweep_speed_table
+        from .sweep import sweep_speed_table
 
         lines += [""] + sweep_speed_table(result.get("sweep_vs_c"), result.get("sweep_scaling"),
                                           result.get("sweep_dask"))
     if "sweep_floor" in result:
-        from .sweep_speed import sweep_floor_table
+        from .sweep import sweep_floor_table
 
         lines += [""] + sweep_floor_table(result["sweep_floor"])
     return "\n".join(lines)

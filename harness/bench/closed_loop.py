@@ -6,7 +6,7 @@ same FMU binary, and the start-up of whole ``sleigh`` processes (part of ``sleig
   engine (the Python controllers, ``harness_us``), on the native engine (the controller
   FMU and the plant stepped by the native master of :mod:`harness.native`, ``native_us``:
   the whole ``run_turn`` call, resets and metrics included; ``native_master_us``: the one C
-  call of the loop alone), and ``harness/data/bench/turn_loop.c`` (compiled here with the system C
+  call of the loop alone), and ``harness/bench/c/turn_loop.c`` (compiled here with the system C
   compiler and fmpy's FMI headers, run on the ``.so`` unpacked from the same FMU,
   ``c_us``).  Runs are interleaved (Python, native, C, Python, ...) so that all see the
   same machine load; medians are reported with the load average before and after.  The C
@@ -31,10 +31,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Sequence
 
-from .errors import HarnessError
-from .fmu.plant import OUTPUT_NAMES, open_plant
-from .simulation.grid import turn_grid
-from .simulation.turn import TurnConfig, controller_values, run_turn
+from ..errors import HarnessError
+from ..fmu.plant import OUTPUT_NAMES, open_plant
+from ..simulation.grid import turn_grid
+from ..simulation.turn import TurnConfig, controller_values, run_turn
 
 __all__ = ["closed_loop_against_c", "startup_times", "speed_table", "TARGET_RATIO",
            "TARGET_TURN_S", "TARGET_HELP_S"]
@@ -44,7 +44,7 @@ TARGET_TURN_S = 0.4
 TARGET_HELP_S = 0.2
 #: The C sources of the bench's reference loops: package data (shipped in the wheel), compiled
 #: at run time with the system C compiler (``$CC``, else ``cc``) and fmpy's FMI headers.
-C_SOURCE_FOLDER = Path(str(resources.files("harness") / "data" / "bench"))
+C_SOURCE_FOLDER = Path(str(resources.files("harness") / "bench" / "c"))
 C_SOURCE = C_SOURCE_FOLDER / "turn_loop.c"
 
 
@@ -71,7 +71,7 @@ def check_reference_loops(*sources: Path) -> Path:
 
 def compile_reference_loop(source: Path, folder: Path, extra_sources: Sequence[Path] = (),
                            include: Path | None = None) -> Path:
-    """A C reference loop of the bench (``harness/data/bench/*.c``), built into ``folder``
+    """A C reference loop of the bench (``harness/bench/c/*.c``), built into ``folder``
     with the system C compiler and fmpy's FMI headers (and ``extra_sources``, e.g. the FMU's
     own model sources, with their folder ``include``); HarnessError with one line if it
     cannot be."""
@@ -91,7 +91,7 @@ def compile_reference_loop(source: Path, folder: Path, extra_sources: Sequence[P
 
 def _native_runner(plant, config: TurnConfig, grid) -> tuple[Any, Any]:
     """(controller FMU or None, a closure timing the native master's C call alone [s])."""
-    from .native.master import ControllerFmu, native_available, run_native
+    from ..native.master import ControllerFmu, native_available, run_native
 
     if not native_available():
         return None, None
@@ -218,7 +218,7 @@ def speed_table(closed_loop: dict[str, Any], startup: dict[str, Any]) -> list[st
         "(run_turn: Python controllers)",
         *native,
         f"{'  closed loop per step, C over the same .so':<44}{c['c_us']:9.2f} us "
-        "(harness/data/bench/turn_loop.c)",
+        "(harness/bench/c/turn_loop.c)",
         f"{'  ratio python engine / C':<44}{c['ratio']:9.2f}",
         *ratios,
         f"{'  |theta_mean(end)| python - C':<44}{c['theta_mean_difference_rad']:9.1e} rad",

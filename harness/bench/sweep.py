@@ -2,7 +2,7 @@
 
 * ``shooting``: :func:`harness.analysis.limit_cycle.find_limit_cycle` per ``(A, Omega)``
   point (one reused plant, no harmonic balance, as a sweep's worker does) against the same
-  shooting written in C, ``harness/data/bench/shooting_loop.c`` (compiled here with the system C
+  shooting written in C, ``harness/bench/c/shooting_loop.c`` (compiled here with the system C
   compiler and fmpy's FMI headers, run on the ``.so`` unpacked from the same FMU), over the
   same points.  Runs are interleaved (Python, C, Python, C, ...) so that both see the same
   machine load; medians per point are reported with the load average, the forcing periods
@@ -21,7 +21,7 @@
 * ``sweep_floor`` (:func:`sweep_against_floor`, ``sleigh bench --sweep``): the WHOLE grid
   (default Fig. 9's, 1640 points) by :func:`harness.sweeps.run.run_sweep` on 1 and on 2
   workers against the C floor of the best shooting algorithm,
-  ``harness/data/bench/shooting_floor.c``, compiled with the FMU's own model sources (its
+  ``harness/bench/c/shooting_floor.c``, compiled with the FMU's own model sources (its
   ``sources/`` folder): from rest (4 transient periods of the reduced system) or from the
   converged grid neighbour, Newton from the first iterate with the 2x2 monodromy from the
   variational equations (one 6-state period an iteration), one sampled period; per point
@@ -51,8 +51,8 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import HarnessError
-from .speed import C_SOURCE_FOLDER, compile_reference_loop
+from ..errors import HarnessError
+from .closed_loop import C_SOURCE_FOLDER, compile_reference_loop
 
 __all__ = ["shooting_against_c", "sweep_scaling", "dask_efficiency", "sweep_speed_table",
            "TARGET_RATIO", "SCALING_COUNTS", "FloorRun", "ShootingFloor", "sweep_against_floor",
@@ -85,8 +85,8 @@ def fig9_points(resolution: tuple[int, int] = (41, 40)) -> list[tuple[float, flo
 def shooting_against_c(fmu_path: str | Path, points: Sequence[tuple[float, float]],
                        repeats: int = 5) -> dict[str, Any]:
     """Per-point cost of the shooting, harness vs C over the same .so, interleaved medians."""
-    from .analysis.limit_cycle import find_limit_cycle
-    from .fmu.plant import START_NAMES, STATE_NAMES, open_plant
+    from ..analysis.limit_cycle import find_limit_cycle
+    from ..fmu.plant import START_NAMES, STATE_NAMES, open_plant
 
     with tempfile.TemporaryDirectory(prefix="sleigh-sweep-speed-") as tmp, \
             open_plant(fmu_path) as plant:
@@ -148,7 +148,7 @@ _CHILD = """
 import json, resource, sys, time
 from harness.sweeps.run import run_sweep
 from harness.sweeps.spec import SweepGrid
-from harness.sweep_speed import scaling_grid
+from harness.bench.sweep import scaling_grid
 points, workers = int(sys.argv[1]), int(sys.argv[2])
 scheduler, out, fmu = sys.argv[3] or None, sys.argv[4], sys.argv[5] or None
 amplitudes, omegas = scaling_grid(points)
@@ -357,12 +357,12 @@ class FloorRun:
 
 
 class ShootingFloor:
-    """``harness/data/bench/shooting_floor.c`` compiled with the FMU's own model sources
+    """``harness/bench/c/shooting_floor.c`` compiled with the FMU's own model sources
     (:data:`FLOOR_FMU_SOURCES`, read from its ``sources/`` folder) in a temporary folder;
     a context manager.  The FMU's default parameters and :class:`~harness.fmu.plant.Tolerances`."""
 
     def __init__(self, fmu_path: str | Path | None = None) -> None:
-        from .fmu.plant import default_fmu_path
+        from ..fmu.plant import default_fmu_path
 
         self._tmp = tempfile.TemporaryDirectory(prefix="sleigh-floor-")
         try:
@@ -390,8 +390,8 @@ class ShootingFloor:
         """Shoot every ``(A [N m], Omega [rad/s])`` of ``points`` (amplitude-major rows of
         ``row_length``; ``warm`` starts from the previous point of the row, else the one
         above); the median of ``repeats`` timed passes."""
-        from .fmu.plant import Tolerances
-        from .parameters import SleighParameters
+        from ..fmu.plant import Tolerances
+        from ..parameters import SleighParameters
 
         if mode not in FLOOR_MODES:
             raise HarnessError(f"the floor's mode must be one of {FLOOR_MODES}, not {mode!r}")
@@ -420,7 +420,7 @@ def _unpack_sources(fmu_path: Path, folder: Path) -> Path:
     import re
     import zipfile
 
-    from .fmu.archive import check_archive
+    from ..fmu.archive import check_archive
 
     check_archive(fmu_path, HarnessError, verify=False)
     folder.mkdir(parents=True, exist_ok=True)
@@ -456,8 +456,8 @@ def sweep_against_floor(amplitudes: Sequence[float], omegas: Sequence[float], *,
     the floor's), RHS evaluations a point (the floor's; None for the harness:
     :data:`HARNESS_RHS_NOTE`), the ratio harness (1 worker) / row; the 2-worker efficiency
     ``t_1 / (2 t_2)``; and the agreement of the harness's CSV with the floor's cycles."""
-    from .sweeps.run import run_sweep
-    from .sweeps.spec import SweepGrid
+    from ..sweeps.run import run_sweep
+    from ..sweeps.spec import SweepGrid
 
     if repeats < 2:
         raise HarnessError(f"the sweep bench takes the median of >= 2 repeats, not {repeats}")
