@@ -311,27 +311,27 @@ run_valgrind() {
     compile build/valgrind/fmi2/ChaplyginSleigh.so -g
     compile_sources build/valgrind/fmi3/ChaplyginSleigh.so "${SOURCES3[@]}" -- -g
     local driver_flags=(-std=c99 -O1 -g -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src)
-    "$CC" "${driver_flags[@]}" -o build/valgrind/fmu_driver fmu/tests_c/fmu_driver.c -ldl -lm
-    "$CC" "${driver_flags[@]}" -o build/valgrind/fmu3_driver fmu/tests_c/fmu3_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -o build/valgrind/fmu_driver tests/c/fmu_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -o build/valgrind/fmu3_driver tests/c/fmu3_driver.c -ldl -lm
     log "valgrind memcheck: closed loop, FMU state and serialisation, model exchange, reset, bad input"
     memcheck fmi2 build/valgrind/fmu_driver build/valgrind/fmi2/ChaplyginSleigh.so
     memcheck fmi3 build/valgrind/fmu3_driver build/valgrind/fmi3/ChaplyginSleigh.so
     # The controller FMU (issue 12): the turn's law over 20 000 steps, FMU states, reset.
     compile_controller build/valgrind/ctrl2/SleighController.so -g
     compile_sources build/valgrind/ctrl3/SleighController.so "${CTRL_SOURCES3[@]}" -- -g
-    "$CC" "${driver_flags[@]}" -o build/valgrind/controller_driver fmu/tests_c/controller_driver.c -ldl -lm
-    "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver fmu/tests_c/controller_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -o build/valgrind/controller_driver tests/c/controller_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -DCONTROLLER_FMI3 -o build/valgrind/controller3_driver tests/c/controller_driver.c -ldl -lm
     memcheck controller-fmi2 build/valgrind/controller_driver build/valgrind/ctrl2/SleighController.so
     memcheck controller-fmi3 build/valgrind/controller3_driver build/valgrind/ctrl3/SleighController.so
     # The native master: N FMI 2.0 / 3.0 instances over a connection list in one call.
     compile_master build/valgrind/master/sleigh_master.so -g
-    "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/master_driver fmu/tests_c/master_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/master_driver tests/c/master_driver.c -ldl -lm
     memcheck native-master build/valgrind/master_driver build/valgrind/fmi2/ChaplyginSleigh.so \
         build/valgrind/ctrl2/SleighController.so build/valgrind/master/sleigh_master.so \
         build/valgrind/fmi3/ChaplyginSleigh.so
     # The shooting kernel (issue 20): period maps, a sampled period, failing runs, bad arguments.
     compile_shooting build/valgrind/shooting/sleigh_shooting.so -g
-    "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/shooting_driver fmu/tests_c/shooting_driver.c -ldl -lm
+    "$CC" "${driver_flags[@]}" -Iharness/native -o build/valgrind/shooting_driver tests/c/shooting_driver.c -ldl -lm
     memcheck shooting-kernel build/valgrind/shooting_driver build/valgrind/fmi2/ChaplyginSleigh.so \
         build/valgrind/shooting/sleigh_shooting.so
 }
@@ -493,9 +493,9 @@ run_cross() {
     cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux-fmi2/SleighController.so "${CTRL_SOURCES[@]}" -- "${arm[@]}" -Ifmu/src
     cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${arm[@]}" -Ifmu/src
     mkdir -p build/cross
-    "$CC" "${host_flags[@]}" -o build/cross/cross_host fmu/tests_c/cross_host.c -ldl
-    x86_64-w64-mingw32-gcc "${host_flags[@]}" "${win[@]}" -o build/cross/cross_host.exe fmu/tests_c/cross_host.c
-    aarch64-linux-gnu-gcc "${host_flags[@]}" -o build/cross/cross_host_aarch64 fmu/tests_c/cross_host.c -ldl
+    "$CC" "${host_flags[@]}" -o build/cross/cross_host tests/c/cross_host.c -ldl
+    x86_64-w64-mingw32-gcc "${host_flags[@]}" "${win[@]}" -o build/cross/cross_host.exe tests/c/cross_host.c
+    aarch64-linux-gnu-gcc "${host_flags[@]}" -o build/cross/cross_host_aarch64 tests/c/cross_host.c -ldl
     log "running linux64, win64 (wine) and aarch64-linux (qemu-user): the plant's open loop and the turn"
     build/cross/cross_host 2 build/linux64/ChaplyginSleigh.so > build/cross/linux64-fmi2.txt
     build/cross/cross_host 3 build/x86_64-linux/ChaplyginSleigh.so > build/cross/linux64-fmi3.txt

@@ -3,7 +3,7 @@ instances over a list of connections, Gauss-Seidel or Jacobi.
 
 * every bad argument of the C entry point, through ctypes, is refused with status -1 and a
   message naming it, before any FMI call (the library runs under ASan in
-  ./build.sh sanitize, and fmu/tests_c/master_driver.c under valgrind);
+  ./build.sh sanitize, and tests/c/master_driver.c under valgrind);
 * the Gauss-Seidel order is the connections' dependency order, not the list's: a shuffled
   list runs bit for bit the same; an algebraic loop through feedthrough is refused;
 * two closed loops in one call (four instances) are each their own two-instance run, bit

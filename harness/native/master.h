@@ -1,6 +1,6 @@
 /* The native master's interface (harness/native/master.c): the structures its callers fill
  * and its entry points.  Included by master.c and by the valgrind host
- * fmu/tests_c/master_driver.c; harness/native/master.py mirrors it with ctypes (and checks
+ * tests/c/master_driver.c; harness/native/master.py mirrors it with ctypes (and checks
  * SLEIGH_MASTER_ABI). */
 #ifndef SLEIGH_MASTER_H
 #define SLEIGH_MASTER_H

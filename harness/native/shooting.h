@@ -1,6 +1,6 @@
 /* The shooting kernel's interface (harness/native/shooting.c): the FMI 2.0 entry points it
  * calls and its entry point.  Included by shooting.c and by the valgrind host
- * fmu/tests_c/shooting_driver.c; harness/native/shooting.py mirrors it with ctypes (and
+ * tests/c/shooting_driver.c; harness/native/shooting.py mirrors it with ctypes (and
  * checks SLEIGH_SHOOTING_ABI). */
 #ifndef SLEIGH_SHOOTING_H
 #define SLEIGH_SHOOTING_H
