@@ -34,19 +34,23 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 PYTHON=${PYTHON:-python3}
 CC=${CC:-cc}
 CFLAGS_STRICT=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -fPIC -fvisibility=hidden)
-COMMON_SOURCES=(fmu/src/sleigh_model.c fmu/src/sleigh_math.c fmu/src/dopri54.c fmu/src/sleigh_instance.c fmu/src/sleigh_host.c fmu/src/sleigh_plant.c)
-SOURCES=("${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c)
-SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/fmi3_glue.c)
-HEADERS=(fmu/src/sleigh_model.h fmu/src/sleigh_math.h fmu/src/sleigh_glibc.h fmu/src/dopri54.h fmu/src/sleigh_variables.h fmu/src/sleigh_instance.h fmu/src/sleigh_host.h fmu/src/sleigh_plant.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h fmu/src/sleigh_parameters.h)
+COMMON_SOURCES=(fmu/src/plant/sleigh_model.c fmu/src/plant/sleigh_math.c fmu/src/plant/dopri54.c fmu/src/plant/sleigh_instance.c fmu/src/common/sleigh_host.c fmu/src/plant/sleigh_plant.c)
+SOURCES=("${COMMON_SOURCES[@]}" fmu/src/plant/fmi2_glue.c)
+SOURCES3=("${COMMON_SOURCES[@]}" fmu/src/plant/fmi3_glue.c)
+HEADERS=(fmu/src/plant/sleigh_model.h fmu/src/plant/sleigh_math.h fmu/src/common/sleigh_glibc.h fmu/src/plant/dopri54.h fmu/src/plant/sleigh_variables.h fmu/src/plant/sleigh_instance.h fmu/src/common/sleigh_host.h fmu/src/plant/sleigh_plant.h fmu/src/common/sleigh_forward.h fmu/src/common/sleigh_fmi2_glue.h fmu/src/common/sleigh_fmi3_glue.h fmu/src/plant/sleigh_parameters.h)
 FMU=dist/ChaplyginSleigh.fmu
 FMU3=dist/ChaplyginSleigh-fmi3.fmu
 # The controller FMU (issue 12): its own physics-free core and model, over the plant's generic
-# host layer (fmu/src/sleigh_host.c) and its own glue.
-CTRL_COMMON=(fmu/controller/controller_core.c fmu/controller/controller_instance.c fmu/src/sleigh_host.c)
-CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi2.c)
-CTRL_HEADERS=(fmu/controller/controller_core.h fmu/controller/controller_instance.h fmu/controller/controller_variables.h fmu/controller/controller_parameters.h
-              fmu/src/sleigh_glibc.h fmu/src/sleigh_host.h fmu/src/sleigh_forward.h fmu/src/sleigh_fmi2_glue.h fmu/src/sleigh_fmi3_glue.h)
-CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/controller/controller_fmi3.c)
+# host layer (fmu/src/common/sleigh_host.c) and its own glue.
+CTRL_COMMON=(fmu/src/controller/controller_core.c fmu/src/controller/controller_instance.c fmu/src/common/sleigh_host.c)
+CTRL_SOURCES=("${CTRL_COMMON[@]}" fmu/src/controller/controller_fmi2.c)
+CTRL_HEADERS=(fmu/src/controller/controller_core.h fmu/src/controller/controller_instance.h fmu/src/controller/controller_variables.h fmu/src/controller/controller_parameters.h
+              fmu/src/common/sleigh_glibc.h fmu/src/common/sleigh_host.h fmu/src/common/sleigh_forward.h fmu/src/common/sleigh_fmi2_glue.h fmu/src/common/sleigh_fmi3_glue.h)
+CTRL_SOURCES3=("${CTRL_COMMON[@]}" fmu/src/controller/controller_fmi3.c)
+# The C by role: fmu/src/common (what both FMUs share: host layer, glue headers, glibc shim),
+# fmu/src/plant, fmu/src/controller; every folder on the include path (the sources/ of each
+# FMU are flat: the same #include lines build there).
+FMU_INCLUDES=(-Ifmu/src/common -Ifmu/src/plant -Ifmu/src/controller)
 CTRL_FMU=dist/SleighController.fmu
 CTRL_FMU3=dist/SleighController-fmi3.fmu
 SSP=dist/SleighTurn.ssp
@@ -90,7 +94,7 @@ compile_sources() {
     if [ -f "$out" ] && [ "$out" -nt "$newest" ]; then return 0; fi
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
-    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" -Ifmu/src -shared -o "$out" "${sources[@]}" -lm
+    "$CC" "${CFLAGS_STRICT[@]}" "$@" -I"$(fmi_headers)" "${FMU_INCLUDES[@]}" -shared -o "$out" "${sources[@]}" -lm
 }
 
 # compile_library SOURCE OUT [extra flags...]: a native library of the harness (SOURCE.c with
@@ -310,7 +314,7 @@ run_valgrind() {
     fi
     compile build/valgrind/fmi2/ChaplyginSleigh.so -g
     compile_sources build/valgrind/fmi3/ChaplyginSleigh.so "${SOURCES3[@]}" -- -g
-    local driver_flags=(-std=c99 -O1 -g -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src)
+    local driver_flags=(-std=c99 -O1 -g -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" "${FMU_INCLUDES[@]}")
     "$CC" "${driver_flags[@]}" -o build/valgrind/fmu_driver tests/c/fmu_driver.c -ldl -lm
     "$CC" "${driver_flags[@]}" -o build/valgrind/fmu3_driver tests/c/fmu3_driver.c -ldl -lm
     log "valgrind memcheck: closed loop, FMU state and serialisation, model exchange, reset, bad input"
@@ -359,7 +363,7 @@ fuzz_coverage() {
         log "no llvm-profdata/llvm-cov: coverage report skipped"; return 0
     fi
     clang -std=c99 -O0 -g -fprofile-instr-generate -fcoverage-mapping -fsanitize=fuzzer \
-        -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller \
+        -DMAX_STEPS_PER_DO_STEP=20000L -I"$(fmi_headers)" "${FMU_INCLUDES[@]}" \
         -o "$dir/cov_fuzzer" "fuzz/$name.c" "$@" -lm
     rm -f "$dir"/cov-*.profraw
     LLVM_PROFILE_FILE="$dir/cov-%p.profraw" "$dir/cov_fuzzer" -runs=0 "$dir/corpus" >/dev/null 2>&1 || true
@@ -382,7 +386,7 @@ fuzz_one() {
         clang -std=c99 -g -O1 -Wall -Wextra -Werror -fno-omit-frame-pointer \
             -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
             -DMAX_STEPS_PER_DO_STEP=20000L \
-            -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller -o "$out" "fuzz/$name.c" "$@" -lm
+            -I"$(fmi_headers)" "${FMU_INCLUDES[@]}" -o "$out" "fuzz/$name.c" "$@" -lm
     fi
     # Work on a copy of the committed seeds: new finds stay in build/.
     rm -rf "$dir/corpus" && mkdir -p "$dir/corpus" "$dir/artifacts"
@@ -447,7 +451,7 @@ cross_compile() {
     shift
     mkdir -p "$(dirname "$out")"
     log "compiling $out"
-    "$cc" -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror "$@" -I"$(fmi_headers)" -shared \
+    "$cc" -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror "$@" -I"$(fmi_headers)" "${FMU_INCLUDES[@]}" -shared \
         -o "$out" "${sources[@]}" -lm
 }
 
@@ -464,7 +468,7 @@ add_cross() {
 # The cross binaries in the dist FMUs, when they are up to date.
 pack_cross_binaries() {
     local newest
-    newest=$(ls -t "${COMMON_SOURCES[@]}" fmu/src/fmi2_glue.c fmu/src/fmi3_glue.c "${HEADERS[@]}" | head -n 1)
+    newest=$(ls -t "${COMMON_SOURCES[@]}" fmu/src/plant/fmi2_glue.c fmu/src/plant/fmi3_glue.c "${HEADERS[@]}" | head -n 1)
     add_cross "$FMU" "$newest" "${PLANT_CROSS2[@]}"
     add_cross "$FMU3" "$newest" "${PLANT_CROSS3[@]}"
 }
@@ -480,7 +484,7 @@ pack_controller_cross_binaries() {
 # plant's open loop A = 2, Omega = 1, 50 s at 0.1 s, and the turn (plant and controller in
 # closed loop, 50 s at 0.05 s); then pack them.
 run_cross() {
-    local host_flags=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" -Ifmu/src -Ifmu/controller)
+    local host_flags=(-std=c99 -O2 -Wall -Wextra -Wpedantic -Werror -I"$(fmi_headers)" "${FMU_INCLUDES[@]}")
     local win=(-D__USE_MINGW_ANSI_STDIO=1 -static-libgcc)
     local arm=(-fPIC -fvisibility=hidden)
     ensure_cross_tools
@@ -488,10 +492,10 @@ run_cross() {
     cross_compile x86_64-w64-mingw32-gcc build/x86_64-windows/ChaplyginSleigh.dll "${SOURCES3[@]}" -- "${win[@]}"
     cross_compile aarch64-linux-gnu-gcc build/aarch64-linux-fmi2/ChaplyginSleigh.so "${SOURCES[@]}" -- "${arm[@]}"
     cross_compile aarch64-linux-gnu-gcc build/aarch64-linux/ChaplyginSleigh.so "${SOURCES3[@]}" -- "${arm[@]}"
-    cross_compile x86_64-w64-mingw32-gcc build/ctrl/win64/SleighController.dll "${CTRL_SOURCES[@]}" -- "${win[@]}" -Ifmu/src
-    cross_compile x86_64-w64-mingw32-gcc build/ctrl/x86_64-windows/SleighController.dll "${CTRL_SOURCES3[@]}" -- "${win[@]}" -Ifmu/src
-    cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux-fmi2/SleighController.so "${CTRL_SOURCES[@]}" -- "${arm[@]}" -Ifmu/src
-    cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${arm[@]}" -Ifmu/src
+    cross_compile x86_64-w64-mingw32-gcc build/ctrl/win64/SleighController.dll "${CTRL_SOURCES[@]}" -- "${win[@]}"
+    cross_compile x86_64-w64-mingw32-gcc build/ctrl/x86_64-windows/SleighController.dll "${CTRL_SOURCES3[@]}" -- "${win[@]}"
+    cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux-fmi2/SleighController.so "${CTRL_SOURCES[@]}" -- "${arm[@]}"
+    cross_compile aarch64-linux-gnu-gcc build/ctrl/aarch64-linux/SleighController.so "${CTRL_SOURCES3[@]}" -- "${arm[@]}"
     mkdir -p build/cross
     "$CC" "${host_flags[@]}" -o build/cross/cross_host tests/c/cross_host.c -ldl
     x86_64-w64-mingw32-gcc "${host_flags[@]}" "${win[@]}" -o build/cross/cross_host.exe tests/c/cross_host.c

@@ -131,7 +131,7 @@ SCENARIO_REGRESSION_REL = 1e-8
 MAX_REGRESSION_SAMPLES = 100_000
 #: At most this many points in a heading reference schedule or a waypoint list.
 MAX_SCHEDULE_POINTS = 10_000
-#: The controller FMU's capacities (fmu/controller/controller_parameters.h), which the built-in
+#: The controller FMU's capacities (fmu/src/controller/controller_parameters.h), which the built-in
 #: laws run on: reference steps (a "module:Class" law's reference may have MAX_SCHEDULE_POINTS)
 #: and waypoints.
 CONTROLLER_SCHEDULE_MAX = 16

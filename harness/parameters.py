@@ -6,7 +6,7 @@ All quantities are in SI units.
 
 The fields have descriptive names (``mass``, ``inertia``, ...); the FMU's and the scenario
 files' names ``m, I, I_r, b, c`` are accepted as keyword arguments and read as properties
-(:data:`FMU_NAMES`).  The validation is the C model's (``fmu/src/sleigh_parameters.h``):
+(:data:`FMU_NAMES`).  The validation is the C model's (``fmu/src/plant/sleigh_parameters.h``):
 ``m`` and ``I_r`` finite and > 0, ``I``, ``b`` and ``c`` finite and >= 0.
 """
 

@@ -1,4 +1,4 @@
-/* Prints the controller's parameter table (fmu/controller/controller_parameters.h), one line
+/* Prints the controller's parameter table (fmu/src/controller/controller_parameters.h), one line
  * per parameter, fields separated by tabs: value reference, name, kind, start, declared type,
  * unit, min, max, rule, description, the default the C code actually sets, and what
  * controller_check_parameters says of the defaults with this one parameter set to each

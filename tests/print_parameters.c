@@ -1,4 +1,4 @@
-/* Prints the parameter table (fmu/src/sleigh_parameters.h), one line per
+/* Prints the parameter table (fmu/src/plant/sleigh_parameters.h), one line per
  * parameter, fields separated by '|': value reference, name, start, declared
  * type, unit, min, max, causality, variability, rule, description, and the
  * default the C code actually sets, for tests/test_parameter_table.py. */

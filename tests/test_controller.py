@@ -23,7 +23,7 @@ from harness.control import (HeadingReference, HermiteHistory, IntegralHeadingCo
                              SinusoidalFeedforward, SumOfControllers)
 from harness.simulation.grid import communication_grid
 from helpers.controller_host import GUID, OUTPUTS, VR, heading_signal, make_controller
-from helpers.paths import ROOT
+from helpers.paths import C_CONTROLLER, ROOT
 
 PERIOD = 2.0 * math.pi
 TURN = {"forcing_amplitude": -1.1403, "forcing_frequency": 1.0, "ki": 0.003, "turn_time": 150.0,
@@ -196,10 +196,10 @@ def test_fmu_state_and_serialisation_continue_bit_for_bit():
 
 
 def test_c_tables_agree_with_the_model_description():
-    header = (ROOT / "fmu" / "controller" / "controller_variables.h").read_text()
+    header = (C_CONTROLLER / "controller_variables.h").read_text()
     c_vr = {name.lower(): int(value) for name, value in re.findall(r"CVR_(\w+) = (\d+)", header)}
     # The parameters' value references come from the parameter table.
-    table = (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text()
+    table = (C_CONTROLLER / "controller_parameters.h").read_text()
     rows = re.findall(r"P\(arg, CVR_(\w+), (\d+),", table)
     assert rows and not set(name.lower() for name, _ in rows) & set(c_vr)
     c_vr.update({name.lower(): int(value) for name, value in rows})
@@ -221,7 +221,7 @@ def test_c_tables_agree_with_the_model_description():
     vr3 = {v.get("name"): int(v.get("valueReference")) for v in root3.find("ModelVariables")}
     assert vr3 == c_vr
     assert root3.get("instantiationToken") == GUID
-    glue = (ROOT / "fmu" / "controller" / "controller_fmi2.c").read_text()
+    glue = (C_CONTROLLER / "controller_fmi2.c").read_text()
     assert f'#define GUID "{GUID}"' in glue
 
 

@@ -19,7 +19,7 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
 
 from helpers.controller_host import (ERROR, GUID, OUTPUTS, VR, heading_signal,
                                      make_controller, status_of, unzipped)
-from helpers.paths import ROOT
+from helpers.paths import C_CONTROLLER
 from helpers.state_format import sealed
 
 TURN = {"forcing_amplitude": -1.1403, "ki": 0.003}
@@ -224,12 +224,12 @@ def test_bad_fmu_states_are_refused():
         expect(host, "fmi2DeSerializeFMUstate truncated by one sample",
                lambda: deserialize(sealed(blob[:-40] + bytes(8))), "samples")
         # The words (magic, version, phase, the integer parameters) and the doubles (time,
-        # stop time, theta, omega, the real parameters) of fmu/controller/controller_parameters.h.
+        # stop time, theta, omega, the real parameters) of fmu/src/controller/controller_parameters.h.
         kinds = re.findall(r"P\(arg, CVR_\w+, \d+, \"\w+\", \w+, (REAL|INTEGER),",
-                           (ROOT / "fmu" / "controller" / "controller_parameters.h").read_text())
+                           (C_CONTROLLER / "controller_parameters.h").read_text())
         words, doubles = 4 * (3 + kinds.count("INTEGER")), 8 * (4 + kinds.count("REAL"))
         assert (words, doubles) == (4 * 7, 8 * 21)
-        arrays = len(re.findall(r"A\(arg, CVR_\w+,", (ROOT / "fmu" / "controller" /
+        arrays = len(re.findall(r"A\(arg, CVR_\w+,", (C_CONTROLLER /
                                                    "controller_parameters.h").read_text()))
         assert arrays == 4
         # counters, sums, x, y and the speed loop, the waypoints' 2 words and 10 doubles, the

@@ -1,4 +1,4 @@
-"""The controller FMU on the plant's generic host layer (fmu/src/sleigh_host.c): FMU states
+"""The controller FMU on the plant's generic host layer (fmu/src/common/sleigh_host.c): FMU states
 are checked by address in the instance's registry and deserialised in place as the plant's
 are, and log categories are switched one by one."""
 from __future__ import annotations

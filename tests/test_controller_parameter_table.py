@@ -1,8 +1,8 @@
-"""The controller's one parameter table (fmu/controller/controller_parameters.h) against
+"""The controller's one parameter table (fmu/src/controller/controller_parameters.h) against
 both controller model descriptions, attribute by attribute; against what the C code does
 with it (defaults, each rule probed on both sides of its boundary, the FMU refusing); and
 Python's defaults and validation (harness/defaults.py, the scenario reader, and the plant's
-SleighParameters against fmu/src/sleigh_parameters.h) against the C tables."""
+SleighParameters against fmu/src/plant/sleigh_parameters.h) against the C tables."""
 from __future__ import annotations
 
 import math
@@ -13,7 +13,7 @@ import sys
 import pytest
 from lxml import etree
 
-from helpers.paths import ROOT
+from helpers.paths import C_CONTROLLER, C_INCLUDES, C_PLANT, ROOT
 from helpers.scenario_texts import GOOD, replaced
 
 CONTROLLER = ROOT / "fmu" / "controller"
@@ -55,9 +55,8 @@ EXTRA_CHECKS = {("communication_step", 5e-324): "communication_step must be 0 or
 def _compile_and_run(tmp_path_factory, source: str, *sources: str, include: str) -> str:
     cc = os.environ.get("CC", "cc")
     exe = tmp_path_factory.mktemp("table") / "print"
-    # fmu/src too, as build.sh has it: the controller core includes sleigh_glibc.h.
-    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{include}",
-                    f"-I{ROOT / 'fmu' / 'src'}",
+    # Every C folder too, as build.sh has it: the controller core includes sleigh_glibc.h.
+    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{include}", *C_INCLUDES,
                     str(ROOT / "tests" / source), *map(str, sources), "-o", str(exe), "-lm"],
                    check=True)
     return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
@@ -66,7 +65,7 @@ def _compile_and_run(tmp_path_factory, source: str, *sources: str, include: str)
 @pytest.fixture(scope="module")
 def table(tmp_path_factory):
     out = _compile_and_run(tmp_path_factory, "print_controller_parameters.c",
-                           CONTROLLER / "controller_core.c", include=str(CONTROLLER))
+                           C_CONTROLLER / "controller_core.c", include=str(C_CONTROLLER))
     rows, probes, count = [], None, None
     for line in out.splitlines():
         parts = line.split("\t")
@@ -90,7 +89,7 @@ def table(tmp_path_factory):
 @pytest.fixture(scope="module")
 def arrays(tmp_path_factory):
     out = _compile_and_run(tmp_path_factory, "print_controller_parameters.c",
-                           CONTROLLER / "controller_core.c", include=str(CONTROLLER))
+                           C_CONTROLLER / "controller_core.c", include=str(C_CONTROLLER))
     names = ["vr", "first", "length", "name", "type", "unit", "rule", "description"]
     rows = []
     for line in out.splitlines():
@@ -105,9 +104,8 @@ def arrays(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def plant_table(tmp_path_factory):
-    src = ROOT / "fmu" / "src"
-    out = _compile_and_run(tmp_path_factory, "print_parameters.c", src / "sleigh_model.c",
-                           src / "sleigh_math.c", include=str(src))
+    out = _compile_and_run(tmp_path_factory, "print_parameters.c", C_PLANT / "sleigh_model.c",
+                           C_PLANT / "sleigh_math.c", include=str(C_PLANT))
     names = ["vr", "name", "start", "type", "unit", "min", "max", "causality", "variability",
              "rule", "description", "c_default"]
     return [dict(zip(names, line.split("|"))) for line in out.splitlines()

@@ -1,5 +1,5 @@
 """The plant FMU keeps the integrator's first-same-as-last stage between doSteps
-(fmu/src/dopri54.c ``dopri54_integrate_fsal``, fmu/src/sleigh_instance.c
+(fmu/src/plant/dopri54.c ``dopri54_integrate_fsal``, fmu/src/plant/sleigh_instance.c
 ``sleigh_step_cached``): a doStep that starts from bit for bit the time, state, input and
 parameters the last one ended at uses f from there instead of evaluating it again (one
 right-hand-side evaluation less per doStep: 256 of the ~1800 of a sampled period).

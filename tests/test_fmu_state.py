@@ -22,7 +22,7 @@ PARAM_VRS = [VR[k] for k in ("m", "I", "I_r", "b", "c", "forcing_amplitude", "fo
 START = {"forcing_amplitude": 2.0, "c": 0.7}
 H = 0.1
 
-# The serialised layout documented in fmu/src/sleigh_instance.h (format version 1).
+# The serialised layout documented in fmu/src/plant/sleigh_instance.h (format version 1).
 HEADER = struct.Struct("<4sIIII")
 
 

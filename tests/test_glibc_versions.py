@@ -1,7 +1,7 @@
 """The Linux binaries load on glibc 2.17 (manylinux2014: RHEL/CentOS 7 and later): no
 versioned symbol newer than GLIBC_2.17 in any .so of any FMU (dist/*.fmu, the FMUs inside
 the SSP archive and the harness's package data, every platform they hold: x86_64 and
-aarch64) nor in the native master.  Before fmu/src/sleigh_glibc.h the plant asked for
+aarch64) nor in the native master.  Before fmu/src/common/sleigh_glibc.h the plant asked for
 pow@GLIBC_2.29."""
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers.paths import ROOT, SSP_PATH
+from helpers.paths import C_COMMON, ROOT, SSP_PATH
 
 OLDEST = (2, 17)
 MASTER = ROOT / "harness" / "data" / "sleigh_master.so"
@@ -81,6 +81,6 @@ def test_the_check_sees_pow_at_glibc_2_29(tmp_path):
     assert too_new(library) == ["pow@GLIBC_2.29"]
     source.write_text('#include <math.h>\n#include "sleigh_glibc.h"\n'
                       "double power(double x, double y) { return pow(x, y); }\n")
-    subprocess.run(["cc", "-shared", "-fPIC", f"-I{ROOT / 'fmu' / 'src'}", "-o", str(library),
+    subprocess.run(["cc", "-shared", "-fPIC", f"-I{C_COMMON}", "-o", str(library),
                     str(source), "-lm"], check=True)
     assert too_new(library) == []

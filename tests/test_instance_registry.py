@@ -4,7 +4,7 @@ wild pointer (a copy of a live instance's first bytes in a ctypes buffer).
 Each call returns fmi2Error/fmi3Error (3), logs nothing (there is no
 instance to log through) and writes nothing; the process lives and the live
 instance still steps.  Before the registry of live instances
-(fmu/src/sleigh_host.c) the child died: SIGSEGV or glibc's double-free
+(fmu/src/common/sleigh_host.c) the child died: SIGSEGV or glibc's double-free
 abort.
 
 Each checked call prints "ROBUSTNESS | case | status | category | message"

@@ -10,7 +10,7 @@ from xml.etree import ElementTree
 import fmpy
 from lxml import etree
 
-from helpers.paths import ROOT
+from helpers.paths import C_INCLUDES, C_PLANT, ROOT
 from helpers.fmu_host import STATES, VR, make_host
 
 XML = ROOT / "fmu" / "modelDescription.xml"
@@ -51,8 +51,8 @@ def test_source_files_are_packed_and_compile(unzipped, tmp_path):
 def _c_table(tmp_path) -> dict[str, dict]:
     cc = os.environ.get("CC", "cc")
     exe = tmp_path / "print_variables"
-    src = ROOT / "fmu" / "src"
-    subprocess.run([cc, "-std=c99", "-Wall", "-Werror", f"-I{src}",
+    src = C_PLANT
+    subprocess.run([cc, "-std=c99", "-Wall", "-Werror", *C_INCLUDES,
                     str(ROOT / "tests" / "print_variables.c"), str(src / "sleigh_model.c"), str(src / "sleigh_math.c"),
                     "-o", str(exe), "-lm"], check=True)
     lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.split("\n")

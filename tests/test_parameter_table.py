@@ -1,4 +1,4 @@
-"""The one parameter table (fmu/src/sleigh_parameters.h) against both model
+"""The one parameter table (fmu/src/plant/sleigh_parameters.h) against both model
 descriptions, attribute by attribute: value reference, start, min, max,
 unit (through the declared type), causality, variability, description; and
 against what the C code does with it (defaults, validation rule, the
@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from helpers.paths import ROOT
+from helpers.paths import C_INCLUDES, C_PLANT, ROOT
 
 XML2 = ROOT / "fmu" / "modelDescription.xml"
 XML3 = ROOT / "fmu" / "fmi3" / "modelDescription.xml"
@@ -25,8 +25,8 @@ FIELDS = ["vr", "name", "start", "type", "unit", "min", "max", "causality", "var
 def table(tmp_path_factory):
     cc = os.environ.get("CC", "cc")
     exe = tmp_path_factory.mktemp("params") / "print_parameters"
-    src = ROOT / "fmu" / "src"
-    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{src}",
+    src = C_PLANT
+    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *C_INCLUDES,
                     str(ROOT / "tests" / "print_parameters.c"), str(src / "sleigh_model.c"), str(src / "sleigh_math.c"),
                     "-o", str(exe), "-lm"], check=True)
     out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout

@@ -2,7 +2,7 @@
 
 :class:`ControllerCore` is a :class:`~harness.control.Controller` for
 :func:`harness.simulation.run_closed_loop` that drives the controller FMU (FMI 2.0,
-``fmu/controller/controller_core.c``) through fmpy with preallocated ctypes arrays
+``fmu/src/controller/controller_core.c``) through fmpy with preallocated ctypes arrays
 (:class:`harness.system.slave.Fmi2Slave`): at each communication point ``t`` it sets the
 inputs ``theta, omega, x, y, u`` from the plant's outputs, reads ``tau`` [N m] with its
 output derivatives [N m/s, N m/s^2] and the observed signals, and takes the FMU's step
@@ -34,7 +34,7 @@ from .base import TorqueCommand
 
 __all__ = ["ControllerCore", "core_breakpoints", "assumed_breakpoints", "MAX_SCHEDULE_STEPS", "MAX_WAYPOINTS"]
 
-#: The controller FMU's capacities (fmu/controller/controller_parameters.h).
+#: The controller FMU's capacities (fmu/src/controller/controller_parameters.h).
 MAX_SCHEDULE_STEPS = defaults.CONTROLLER_SCHEDULE_MAX
 MAX_WAYPOINTS = defaults.CONTROLLER_WAYPOINT_MAX
 _LAWS = {"none": 0, "integral": 1, "pd": 2}

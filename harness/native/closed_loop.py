@@ -12,7 +12,7 @@ scenario's period-mean heading to 1e-9 rad and its waypoint times exactly).
 
 The waypoint times: the native master records Real outputs only, so the times are found
 from the recorded period means ``x_mean, y_mean`` by the core's own acceptance rule
-(``fmu/controller/controller_core.c``: while waypoint ``k`` is within ``acceptance_radius``
+(``fmu/src/controller/controller_core.c``: while waypoint ``k`` is within ``acceptance_radius``
 of ``(x_bar, y_bar)``, ``k`` is reached at that point).
 """
 from __future__ import annotations

@@ -4,7 +4,7 @@ amplitude solved on the ``[model]``, the connections (with the FMUs' units on ev
 connector) and the duration and step.  Any FMI importer that reads SSP (libcosim, fmpy's
 SSP runner, ``sleigh system --ssp``) then runs the scenario without the harness.
 
-What the controller FMU builds in (``fmu/controller/controller_parameters.h``): the laws
+What the controller FMU builds in (``fmu/src/controller/controller_parameters.h``): the laws
 ``none``, ``integral`` (25)-(26) and ``pd``, the torque limit, a reference schedule of up to
 ``schedule_count`` steps, waypoints (where the controller FMU has them), the speed loop and
 the torque noise.  A scenario that needs anything else (a ``"module:Class"`` law, a

@@ -274,7 +274,7 @@ def _parameters(reader: _Reader, base: SleighParameters) -> SleighParameters:
 
 
 def _forcing(reader: _Reader) -> ForcingSettings:
-    # The controller's rule for forcing_frequency (fmu/controller/controller_parameters.h).
+    # The controller's rule for forcing_frequency (fmu/src/controller/controller_parameters.h).
     omega = reader.number("omega", defaults.FORCING_FREQUENCY,
                           minimum=defaults.MIN_FORCING_FREQUENCY)
     has_vnet, has_amplitude = reader.has("vnet"), reader.has("amplitude")

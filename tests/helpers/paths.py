@@ -16,3 +16,9 @@ CONTROLLER_FMU3_PATH = Path(os.environ.get("SLEIGH_CTRL_FMU3",
                                            ROOT / "dist" / "SleighController-fmi3.fmu"))
 SSP_PATH = ROOT / "dist" / "SleighTurn.ssp"
 SSP_SCHEMA_DIR = ROOT.parent / "shared" / "ssp-schema"
+# The FMUs' C by role, every folder on the include path as build.sh's FMU_INCLUDES: what both
+# FMUs share (host layer, glue headers, glibc shim), the plant's and the controller's.
+C_COMMON = ROOT / "fmu" / "src" / "common"
+C_PLANT = ROOT / "fmu" / "src" / "plant"
+C_CONTROLLER = ROOT / "fmu" / "src" / "controller"
+C_INCLUDES = [f"-I{folder}" for folder in (C_COMMON, C_PLANT, C_CONTROLLER)]

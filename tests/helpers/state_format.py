@@ -8,7 +8,7 @@ FIELDS = (["time", "u", "omega", "theta", "x", "y", "phi", "phi_dot", "tau", "ta
 
 
 def fnv1a(data: bytes) -> int:
-    """The checksum of both FMUs' serialised states (sleigh_checksum in fmu/src/sleigh_host.c)."""
+    """The checksum of both FMUs' serialised states (sleigh_checksum in fmu/src/common/sleigh_host.c)."""
     h = 1469598103934665603
     for byte in data:
         h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF

@@ -1,5 +1,5 @@
 /*
- * The one table of the controller's parameters, as fmu/src/sleigh_parameters.h is the
+ * The one table of the controller's parameters, as fmu/src/plant/sleigh_parameters.h is the
  * plant's.  It generates the fields of ControllerParameters and their defaults
  * (controller_core.[ch]), the per-parameter validation (controller_check_parameters; the
  * checks that tie two parameters together follow it by hand), the value references

@@ -1,7 +1,7 @@
 /*
  * The generic host layer behind both FMI versions and both models (the
- * plant, fmu/src/sleigh_plant.c, and the heading controller,
- * fmu/controller/controller_instance.c): everything their four glues
+ * plant, fmu/src/plant/sleigh_plant.c, and the heading controller,
+ * fmu/src/controller/controller_instance.c): everything their four glues
  * (fmi2_glue.c, fmi3_glue.c, controller_fmi2.c, controller_fmi3.c) do
  * alike, written once.  Instantiation and the instance name, the allocator
  * pair, logging through one message buffer, log categories, the interface

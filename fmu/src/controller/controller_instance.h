@@ -1,6 +1,6 @@
 /*
  * The sleigh controller as a model of the plant's generic host layer
- * (fmu/src/sleigh_host.h, which does instantiation, logging, the entry
+ * (fmu/src/common/sleigh_host.h, which does instantiation, logging, the entry
  * checks and the FMU-state registry for both FMUs): the controller's
  * instance (the host's part, its data and the cached outputs), its FMU
  * state (a copy of the data whose sample window has arrays of its own)

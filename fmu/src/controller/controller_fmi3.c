@@ -1,9 +1,9 @@
 /*
  * FMI 3.0 co-simulation glue of the sleigh controller: translation only,
- * over the same host layer (fmu/src/sleigh_host.c) and model
+ * over the same host layer (fmu/src/common/sleigh_host.c) and model
  * (controller_instance.c) as the FMI 2.0 glue.  The mask table says, per
  * function, which interface and phases it is allowed in; ENTER
- * (fmu/src/sleigh_fmi3_glue.h, shared with the plant's FMI 3.0 glue)
+ * (fmu/src/common/sleigh_fmi3_glue.h, shared with the plant's FMI 3.0 glue)
  * checks it and names the function.
  *
  * Implemented: co-simulation instantiation and state machine (no event

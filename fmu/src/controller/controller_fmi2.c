@@ -1,9 +1,9 @@
 /*
  * FMI 2.0 co-simulation glue of the sleigh controller: translation only,
- * over the plant's generic host layer (fmu/src/sleigh_host.c) with the
+ * over the plant's generic host layer (fmu/src/common/sleigh_host.c) with the
  * controller as its model (controller_instance.c).  The mask table says,
  * per function, which interface and phases it is allowed in; ENTER
- * (fmu/src/sleigh_fmi2_glue.h, shared with the plant's FMI 2.0 glue)
+ * (fmu/src/common/sleigh_fmi2_glue.h, shared with the plant's FMI 2.0 glue)
  * checks it and names the function; every body then maps FMI 2.0 types
  * and statuses.
  */
