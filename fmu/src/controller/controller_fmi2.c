@@ -51,12 +51,15 @@
 /* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
-    {"Real", "step mode", "step mode", "an input cannot be set after termination", "GUID",
-     "Real and Integer"},
-    GUID,
-    0x43544C32u, /* "CTL2", also the first word of a serialised state */
-    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) | SLEIGH_LOG_BIT(LOG_CALLS),
-    0, 0, 0, emit, &CTRL_MODEL, NULL};
+    .names = {.real_type = "Real", .step_phase = "step mode", .step_failed_phase = "step mode",
+              .input_refusal = "an input cannot be set after termination", .token_name = "GUID",
+              .variable_types = "Real and Integer"},
+    .token = GUID,
+    .state_magic = 0x43544C32u, /* "CTL2", also the first word of a serialised state */
+    .log_categories = SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) |
+                      SLEIGH_LOG_BIT(LOG_CALLS),
+    .prefix_instance_name = 0, .has_time_variable = 0, .time_vr = 0,
+    .emit = emit, .model = &CTRL_MODEL, .model_dialect = NULL};
 
 /* ------------------------------------------------------------ get and set */
 

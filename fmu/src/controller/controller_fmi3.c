@@ -46,12 +46,15 @@
 /* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
-    {"Float64", "step mode", "step mode", "an input cannot be set after termination",
-     "instantiationToken", "Float64 and Int32"},
-    TOKEN,
-    0x43544C33u, /* "CTL3", also the first word of a serialised state */
-    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) | SLEIGH_LOG_BIT(LOG_CALLS),
-    1, 1, CVR_TIME, emit, &CTRL_MODEL, NULL};
+    .names = {.real_type = "Float64", .step_phase = "step mode", .step_failed_phase = "step mode",
+              .input_refusal = "an input cannot be set after termination",
+              .token_name = "instantiationToken", .variable_types = "Float64 and Int32"},
+    .token = TOKEN,
+    .state_magic = 0x43544C33u, /* "CTL3", also the first word of a serialised state */
+    .log_categories = SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) |
+                      SLEIGH_LOG_BIT(LOG_CALLS),
+    .prefix_instance_name = 1, .has_time_variable = 1, .time_vr = CVR_TIME,
+    .emit = emit, .model = &CTRL_MODEL, .model_dialect = NULL};
 
 /* ------------------------------------------------------------ get and set */
 

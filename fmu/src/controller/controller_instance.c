@@ -876,11 +876,14 @@ SleighStatus ctrl_do_step(SleighHost *h, const char *function, double t, double 
 /* ------------------------------------------------------------ the model */
 
 const SleighModel CTRL_MODEL = {
-    "instance", SLEIGH_INTERFACE_BIT(SLEIGH_CS), sizeof(CtrlInstance), sizeof(CtrlData),
+    .instance_noun = "instance", .interfaces = SLEIGH_INTERFACE_BIT(SLEIGH_CS),
+    .instance_size = sizeof(CtrlInstance), .state_size = sizeof(CtrlData),
     /* loggingOn alone: errors and discards only; the per-step lines of
      * logCalls only when named in SetDebugLogging (a line costs ~20 times a step). */
-    0u,
-    ctrl_init, ctrl_reset, ctrl_release,
-    ctrl_save, ctrl_restore, ctrl_drop,
-    ctrl_serial_size, ctrl_encode, ctrl_decode,
-    ctrl_setup, ctrl_exit_initialization, ctrl_terminate, ctrl_do_step, ctrl_output_derivatives};
+    .logging_on = 0u,
+    .init = ctrl_init, .reset = ctrl_reset, .release = ctrl_release,
+    .save = ctrl_save, .restore = ctrl_restore, .drop = ctrl_drop,
+    .serial_size = ctrl_serial_size, .encode = ctrl_encode, .decode = ctrl_decode,
+    .start = ctrl_setup, .exit_initialization = ctrl_exit_initialization,
+    .terminate = ctrl_terminate, .do_step = ctrl_do_step,
+    .output_derivatives = ctrl_output_derivatives};

@@ -59,17 +59,21 @@
 /* --------------------------------------------------------- the version */
 
 static const SleighPlantDialect PLANT = {
-    {{'C', 'S', 'L', 'G'}, 1, {fmi2ModelExchange, fmi2CoSimulation}},
-    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES},
-    0};
+    .format = {.magic = {'C', 'S', 'L', 'G'}, .input_derivatives = 1,
+               .owner_code = {fmi2ModelExchange, fmi2CoSimulation}},
+    .state_phases = {[SLEIGH_ME] = SLEIGH_ME_PHASES, [SLEIGH_CS] = SLEIGH_CS_PHASES},
+    .discard_restores_step_start = 0};
 
 static const SleighHostDialect DIALECT = {
-    {"Real", "step complete", "step failed",
-     "an input cannot be set after a discarded step or fmi2Terminate", "GUID", "Real"},
-    SLEIGH_GUID,
-    0x534C4731u, /* "SLG1" */
-    SLEIGH_LOG_BIT(N_LOG_CATEGORIES) - 1u, /* every category */
-    0, 0, 0, emit, &SLEIGH_PLANT_MODEL, &PLANT};
+    .names = {.real_type = "Real", .step_phase = "step complete",
+              .step_failed_phase = "step failed",
+              .input_refusal = "an input cannot be set after a discarded step or fmi2Terminate",
+              .token_name = "GUID", .variable_types = "Real"},
+    .token = SLEIGH_GUID,
+    .state_magic = 0x534C4731u, /* "SLG1" */
+    .log_categories = SLEIGH_LOG_BIT(N_LOG_CATEGORIES) - 1u, /* every category */
+    .prefix_instance_name = 0, .has_time_variable = 0, .time_vr = 0,
+    .emit = emit, .model = &SLEIGH_PLANT_MODEL, .model_dialect = &PLANT};
 
 /* ------------------------------------- the functions forwarded alike */
 

@@ -69,17 +69,21 @@
  * FMI 2.0 glue's with its own magic and the input alone (no input
  * derivatives in FMI 3.0).  No logStatistics in FMI 3.0. */
 static const SleighPlantDialect PLANT = {
-    {{'C', 'S', 'L', '3'}, 0, {1, 2}},
-    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES & ~PHASE_STEP_FAILED},
-    1};
+    .format = {.magic = {'C', 'S', 'L', '3'}, .input_derivatives = 0, .owner_code = {1, 2}},
+    .state_phases = {[SLEIGH_ME] = SLEIGH_ME_PHASES,
+                     [SLEIGH_CS] = SLEIGH_CS_PHASES & ~PHASE_STEP_FAILED},
+    .discard_restores_step_start = 1};
 
 static const SleighHostDialect DIALECT = {
-    {"Float64", "step mode", "step mode after a discarded step",
-     "an input can only be set before the simulation ends", "instantiationToken", "Float64"},
-    SLEIGH_GUID,
-    0x534C4733u, /* "SLG3" */
-    SLEIGH_LOG_BIT(LOG_STATISTICS) - 1u, /* the categories before logStatistics */
-    1, 1, TIME_VR, emit, &SLEIGH_PLANT_MODEL, &PLANT};
+    .names = {.real_type = "Float64", .step_phase = "step mode",
+              .step_failed_phase = "step mode after a discarded step",
+              .input_refusal = "an input can only be set before the simulation ends",
+              .token_name = "instantiationToken", .variable_types = "Float64"},
+    .token = SLEIGH_GUID,
+    .state_magic = 0x534C4733u, /* "SLG3" */
+    .log_categories = SLEIGH_LOG_BIT(LOG_STATISTICS) - 1u, /* the categories before logStatistics */
+    .prefix_instance_name = 1, .has_time_variable = 1, .time_vr = TIME_VR,
+    .emit = emit, .model = &SLEIGH_PLANT_MODEL, .model_dialect = &PLANT};
 
 /* Never called: a compile error (duplicate case) if TIME_VR collides with a
  * value reference of the table. */

@@ -11,7 +11,8 @@
 /* ----------------------------------------------------- variable registry */
 
 static const VariableInfo VARIABLES[] = {
-#define AS_VARIABLE_INFO(vr, name, kind, slot) {vr, name, kind, slot},
+#define AS_VARIABLE_INFO(vr_, name_, kind_, slot_) \
+    {.vr = vr_, .name = name_, .kind = kind_, .slot = slot_},
     SLEIGH_VARIABLES(AS_VARIABLE_INFO)
 #undef AS_VARIABLE_INFO
 };

@@ -359,11 +359,13 @@ SleighStatus sleigh_plant_completed_integrator_step(SleighHost *h, const char *f
 /* ------------------------------------------------------------ the model */
 
 const SleighModel SLEIGH_PLANT_MODEL = {
-    "FMU instance", SLEIGH_INTERFACE_BIT(SLEIGH_ME) | SLEIGH_INTERFACE_BIT(SLEIGH_CS),
-    sizeof(SleighPlant), sizeof(ModelData),
-    SLEIGH_LOG_BIT(LOG_STATUS_WARNING),
-    plant_init, plant_reset, NULL,
-    plant_save, plant_restore, NULL,
-    plant_serial_size, plant_encode, plant_decode,
-    sleigh_plant_start, sleigh_plant_exit_initialization, sleigh_plant_terminate,
-    sleigh_plant_do_step, sleigh_plant_output_derivatives};
+    .instance_noun = "FMU instance",
+    .interfaces = SLEIGH_INTERFACE_BIT(SLEIGH_ME) | SLEIGH_INTERFACE_BIT(SLEIGH_CS),
+    .instance_size = sizeof(SleighPlant), .state_size = sizeof(ModelData),
+    .logging_on = SLEIGH_LOG_BIT(LOG_STATUS_WARNING),
+    .init = plant_init, .reset = plant_reset, .release = NULL,
+    .save = plant_save, .restore = plant_restore, .drop = NULL,
+    .serial_size = plant_serial_size, .encode = plant_encode, .decode = plant_decode,
+    .start = sleigh_plant_start, .exit_initialization = sleigh_plant_exit_initialization,
+    .terminate = sleigh_plant_terminate, .do_step = sleigh_plant_do_step,
+    .output_derivatives = sleigh_plant_output_derivatives};
