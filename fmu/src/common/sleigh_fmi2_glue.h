@@ -19,9 +19,6 @@
 #include "sleigh_forward.h"
 #include "sleigh_host.h"
 
-#define ANY SLEIGH_ANY_INTERFACE
-#define ME SLEIGH_ME
-#define CS SLEIGH_CS
 
 /* Declares the function's name and its checked instance h; returns
  * fmi2Error (after the host logged why) when the call is not allowed by

@@ -23,11 +23,8 @@
 #include "sleigh_forward.h"
 #include "sleigh_host.h"
 
-#define ANY SLEIGH_ANY_INTERFACE
-#define ME SLEIGH_ME
-#define CS SLEIGH_CS
 /* Not supported (any phase; the message says why). */
-#define MASK_UNSUPPORTED ANY, ALL_PHASES
+#define MASK_UNSUPPORTED SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
 
 /* Declares the function's name and its checked instance h; returns
  * fmi3Error (after the host logged why) when the call is not allowed by
@@ -351,5 +348,14 @@ fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference 
     (void)clockReference, (void)activationTime;
     UNSUPPORTED(fmi3ActivateModelPartition, "this FMU implements no scheduled execution")
 }
+
+/* The helpers of this header alone; what the glue uses after it stays (ENTER, FAIL,
+ * SCALAR_ACCESS, NO_SUCH_TYPE, UNSUPPORTED and what they expand to). */
+#undef NO_CLOCK
+#undef NO_CLOCKS
+#undef NO_STRUCTURAL
+#undef IN_XML
+#undef VR_ARGS
+#undef UNUSED_VR_ARGS
 
 #endif

@@ -21,7 +21,7 @@ typedef enum {
 
 typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE } SleighOutput;
 
-#define PARAMETER_SLOT(field) offsetof(SleighParameters, field)
+#define SLEIGH_PARAMETER_SLOT(field) offsetof(SleighParameters, field)
 
 /* X(value_reference, name, kind, slot); the parameters' rows come from the
  * parameter table (sleigh_parameters.h). */
@@ -48,7 +48,7 @@ typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE } SleighOutput;
 /* A row of the parameter table as a row of this one. */
 #define SLEIGH_PARAMETER_VARIABLE(X, vr, name, field, start, type, unit, min, max, causality, \
                                   variability, rule, description)                           \
-    X(vr, name, VAR_PARAMETER, PARAMETER_SLOT(field))
+    X(vr, name, VAR_PARAMETER, SLEIGH_PARAMETER_SLOT(field))
 
 #define SLEIGH_GUID "{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
 #define SLEIGH_MODEL_IDENTIFIER "ChaplyginSleigh"
