@@ -23,12 +23,12 @@
 /* Declares the function's name and its checked instance h; returns
  * fmi2Error (after the host logged why) when the call is not allowed by
  * the glue's MASK_<fn>. */
-#define ENTER(c, fn)                                                        \
+#define SLEIGH_ENTER(c, fn)                                                 \
     const char *const function = #fn;                                       \
     SleighHost *const h = sleigh_host_enter((c), function, MASK_##fn);      \
     if (h == NULL) return fmi2Error
 
-#define FAIL(...) ((fmi2Status)sleigh_host_error(h, function, __VA_ARGS__))
+#define SLEIGH_FAIL(...) ((fmi2Status)sleigh_host_error(h, function, __VA_ARGS__))
 
 typedef char statuses_agree[(fmi2OK == (int)SLEIGH_OK && fmi2Warning == (int)SLEIGH_WARNING &&
                              fmi2Discard == (int)SLEIGH_DISCARD &&
@@ -74,20 +74,20 @@ static int instantiation(SleighInstantiation *args, fmi2String instanceName, fmi
 
 /* A getter or setter of one type: the glue's mask, then call(h, function,
  * value references, n, values). */
-#define VALUE_ACCESS(fn, CType, constness, call)                                            \
+#define SLEIGH_VALUE_ACCESS(fn, CType, constness, call)                                     \
     fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,              \
                   constness CType value[])                                                 \
     {                                                                                      \
-        ENTER(c, fn);                                                                      \
+        SLEIGH_ENTER(c, fn);                                                               \
         return status(call(h, function, vrs(vr), nvr, value));                             \
     }
 
 /* The getters and setters of a type the FMU has no variable of. */
-#define NO_SUCH_TYPE(access, Type, CType, constness)                                         \
+#define SLEIGH_NO_SUCH_TYPE(access, Type, CType, constness)                                  \
     fmi2Status fmi2##access##Type(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, \
                                   constness CType value[])                                   \
     {                                                                                        \
-        ENTER(c, fmi2##access##Type);                                                        \
+        SLEIGH_ENTER(c, fmi2##access##Type);                                                 \
         return status(sleigh_host_no_such_variables(h, function, #Type, vrs(vr), nvr, value, \
                                                     nvr));                                   \
     }
@@ -128,21 +128,21 @@ SLEIGH_FORWARDED_HOST(AS_FMI2_FUNCTION)
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    ENTER(c, fmi2SetupExperiment);
+    SLEIGH_ENTER(c, fmi2SetupExperiment);
     return status(sleigh_host_start(h, function, toleranceDefined, tolerance, startTime,
                                     stopTimeDefined, stopTime));
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    ENTER(c, fmi2EnterInitializationMode);
+    SLEIGH_ENTER(c, fmi2EnterInitializationMode);
     return status(sleigh_host_enter_phase(h, PHASE_INITIALIZATION));
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
-    ENTER(c, fmi2GetRealOutputDerivatives);
+    SLEIGH_ENTER(c, fmi2GetRealOutputDerivatives);
     return status(sleigh_host_output_derivatives(h, function, vrs(vr), nvr,
                                                  (const int32_t *)order, value));
 }
@@ -150,7 +150,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    ENTER(c, fmi2DoStep);
+    SLEIGH_ENTER(c, fmi2DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     return status(sleigh_host_do_step(h, function, currentCommunicationPoint,
                                       communicationStepSize, NULL));

@@ -24,18 +24,18 @@
 #include "sleigh_host.h"
 
 /* Not supported (any phase; the message says why). */
-#define MASK_UNSUPPORTED SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
+#define SLEIGH_MASK_UNSUPPORTED SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
 
 /* Declares the function's name and its checked instance h; returns
  * fmi3Error (after the host logged why) when the call is not allowed by
- * mask (ENTER: the glue's MASK_<fn>). */
-#define ENTER_MASK(instance, fn, mask)                                  \
+ * mask (SLEIGH_ENTER: the glue's MASK_<fn>). */
+#define SLEIGH_ENTER_MASK(instance, fn, mask)                           \
     const char *const function = #fn;                                   \
     SleighHost *const h = sleigh_host_enter((instance), function, mask); \
     if (h == NULL) return fmi3Error
-#define ENTER(instance, fn) ENTER_MASK(instance, fn, MASK_##fn)
+#define SLEIGH_ENTER(instance, fn) SLEIGH_ENTER_MASK(instance, fn, MASK_##fn)
 
-#define FAIL(...) ((fmi3Status)sleigh_host_error(h, function, __VA_ARGS__))
+#define SLEIGH_FAIL(...) ((fmi3Status)sleigh_host_error(h, function, __VA_ARGS__))
 
 typedef char statuses_agree[(fmi3OK == (int)SLEIGH_OK && fmi3Warning == (int)SLEIGH_WARNING &&
                              fmi3Discard == (int)SLEIGH_DISCARD &&
@@ -74,21 +74,21 @@ static SleighInstantiation instantiation(const char *function, SleighInterface i
 }
 
 /* Every variable is a scalar: nValues must equal nValueReferences. */
-#define CHECK_SCALARS(nvr, nv)                                                               \
+#define SLEIGH_CHECK_SCALARS(nvr, nv)                                                        \
     do {                                                                                     \
         if ((nv) != (nvr))                                                                   \
-            return FAIL("nValues = %zu for %zu value references (all scalars)", (size_t)(nv), \
-                        (size_t)(nvr));                                                      \
+            return SLEIGH_FAIL("nValues = %zu for %zu value references (all scalars)",        \
+                               (size_t)(nv), (size_t)(nvr));                                 \
     } while (0)
 
 /* A getter or setter of scalars of one type: the glue's mask, the scalar
  * check, then call(h, function, value references, n, values). */
-#define SCALAR_ACCESS(fn, CType, constness, call)                                          \
+#define SLEIGH_SCALAR_ACCESS(fn, CType, constness, call)                                   \
     fmi3Status fn(fmi3Instance instance, const fmi3ValueReference valueReferences[],     \
                   size_t nValueReferences, constness CType values[], size_t nValues)      \
     {                                                                                     \
-        ENTER(instance, fn);                                                              \
-        CHECK_SCALARS(nValueReferences, nValues);                                         \
+        SLEIGH_ENTER(instance, fn);                                                       \
+        SLEIGH_CHECK_SCALARS(nValueReferences, nValues);                                  \
         return status(call(h, function, vrs(valueReferences), nValueReferences, values)); \
     }
 
@@ -183,7 +183,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
                                        fmi3Float64 tolerance, fmi3Float64 startTime,
                                        fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
-    ENTER(instance, fmi3EnterInitializationMode);
+    SLEIGH_ENTER(instance, fmi3EnterInitializationMode);
     if (sleigh_host_start(h, function, toleranceDefined, tolerance, startTime, stopTimeDefined,
                           stopTime) != SLEIGH_OK)
         return fmi3Error;
@@ -194,8 +194,8 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
                                     size_t nValueReferences, const fmi3Int32 orders[],
                                     fmi3Float64 values[], size_t nValues)
 {
-    ENTER(instance, fmi3GetOutputDerivatives);
-    CHECK_SCALARS(nValueReferences, nValues);
+    SLEIGH_ENTER(instance, fmi3GetOutputDerivatives);
+    SLEIGH_CHECK_SCALARS(nValueReferences, nValues);
     return status(sleigh_host_output_derivatives(h, function, vrs(valueReferences),
                                                  nValueReferences, orders, values));
 }
@@ -215,7 +215,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
 {
-    ENTER(instance, fmi3DoStep);
+    SLEIGH_ENTER(instance, fmi3DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (sleigh_host_check_outputs(h, function, eventHandlingNeeded && terminateSimulation &&
                                                    earlyReturn && lastSuccessfulTime))
@@ -228,36 +228,37 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 /* ------------------------------------------- types without variables */
 
 /* The getters and setters of a type the FMU has no variable of. */
-#define NO_SUCH_ACCESS(access, Type, CType, constness)                                        \
+#define SLEIGH_NO_SUCH_ACCESS(access, Type, CType, constness)                                 \
     fmi3Status fmi3##access##Type(fmi3Instance instance,                                     \
                                   const fmi3ValueReference valueReferences[],                \
                                   size_t nValueReferences, constness CType values[],         \
                                   size_t nValues)                                            \
     {                                                                                        \
-        ENTER_MASK(instance, fmi3##access##Type, MASK_UNSUPPORTED);                          \
+        SLEIGH_ENTER_MASK(instance, fmi3##access##Type, SLEIGH_MASK_UNSUPPORTED);            \
         return status(sleigh_host_no_such_variables(h, function, #Type, vrs(valueReferences), \
                                                     nValueReferences, values, nValues));     \
     }
-#define NO_SUCH_TYPE(Type, CType) NO_SUCH_ACCESS(Get, Type, CType, ) NO_SUCH_ACCESS(Set, Type, CType, const)
+#define SLEIGH_NO_SUCH_TYPE(Type, CType) \
+    SLEIGH_NO_SUCH_ACCESS(Get, Type, CType, ) SLEIGH_NO_SUCH_ACCESS(Set, Type, CType, const)
 
-NO_SUCH_TYPE(Float32, fmi3Float32)
-NO_SUCH_TYPE(Int8, fmi3Int8)
-NO_SUCH_TYPE(UInt8, fmi3UInt8)
-NO_SUCH_TYPE(Int16, fmi3Int16)
-NO_SUCH_TYPE(UInt16, fmi3UInt16)
-NO_SUCH_TYPE(UInt32, fmi3UInt32)
-NO_SUCH_TYPE(Int64, fmi3Int64)
-NO_SUCH_TYPE(UInt64, fmi3UInt64)
-NO_SUCH_TYPE(Boolean, fmi3Boolean)
-NO_SUCH_TYPE(String, fmi3String)
+SLEIGH_NO_SUCH_TYPE(Float32, fmi3Float32)
+SLEIGH_NO_SUCH_TYPE(Int8, fmi3Int8)
+SLEIGH_NO_SUCH_TYPE(UInt8, fmi3UInt8)
+SLEIGH_NO_SUCH_TYPE(Int16, fmi3Int16)
+SLEIGH_NO_SUCH_TYPE(UInt16, fmi3UInt16)
+SLEIGH_NO_SUCH_TYPE(UInt32, fmi3UInt32)
+SLEIGH_NO_SUCH_TYPE(Int64, fmi3Int64)
+SLEIGH_NO_SUCH_TYPE(UInt64, fmi3UInt64)
+SLEIGH_NO_SUCH_TYPE(Boolean, fmi3Boolean)
+SLEIGH_NO_SUCH_TYPE(String, fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                          size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
                          size_t nValues)
 {
-    ENTER_MASK(instance, fmi3GetBinary, MASK_UNSUPPORTED);
+    SLEIGH_ENTER_MASK(instance, fmi3GetBinary, SLEIGH_MASK_UNSUPPORTED);
     if (nValueReferences > 0 && valueSizes == NULL)
-        return FAIL("not supported: valueSizes is NULL and there is no Binary variable");
+        return SLEIGH_FAIL("not supported: valueSizes is NULL and there is no Binary variable");
     return status(sleigh_host_no_such_variables(h, function, "Binary", vrs(valueReferences),
                                                 nValueReferences, values, nValues));
 }
@@ -266,18 +267,18 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
                          size_t nValueReferences, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues)
 {
-    ENTER_MASK(instance, fmi3SetBinary, MASK_UNSUPPORTED);
+    SLEIGH_ENTER_MASK(instance, fmi3SetBinary, SLEIGH_MASK_UNSUPPORTED);
     if (nValueReferences > 0 && valueSizes == NULL)
-        return FAIL("not supported: valueSizes is NULL and there is no Binary variable");
+        return SLEIGH_FAIL("not supported: valueSizes is NULL and there is no Binary variable");
     return status(sleigh_host_no_such_variables(h, function, "Binary", vrs(valueReferences),
                                                 nValueReferences, values, nValues));
 }
 
 /* ------------------------------------------------ unsupported features */
 
-#define UNSUPPORTED(fn, why)                                     \
+#define SLEIGH_UNSUPPORTED(fn, why)                              \
     {                                                            \
-        ENTER_MASK(instance, fn, MASK_UNSUPPORTED);              \
+        SLEIGH_ENTER_MASK(instance, fn, SLEIGH_MASK_UNSUPPORTED);              \
         return status(sleigh_host_unsupported(h, function, why)); \
     }
 #define NO_CLOCKS "this FMU has no clocks"
@@ -288,14 +289,14 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueRe
 #define UNUSED_VR_ARGS (void)valueReferences, (void)nValueReferences
 
 fmi3Status fmi3EnterStepMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterStepMode, "without event mode (hasEventMode=\"false\") "
+SLEIGH_UNSUPPORTED(fmi3EnterStepMode, "without event mode (hasEventMode=\"false\") "
             "fmi3ExitInitializationMode enters step mode")
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterConfigurationMode, NO_STRUCTURAL)
+SLEIGH_UNSUPPORTED(fmi3EnterConfigurationMode, NO_STRUCTURAL)
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
-UNSUPPORTED(fmi3ExitConfigurationMode, NO_STRUCTURAL)
+SLEIGH_UNSUPPORTED(fmi3ExitConfigurationMode, NO_STRUCTURAL)
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
-UNSUPPORTED(fmi3EvaluateDiscreteStates,
+SLEIGH_UNSUPPORTED(fmi3EvaluateDiscreteStates,
             "this FMU has no discrete states (providesEvaluateDiscreteStates=\"false\")")
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
@@ -303,7 +304,7 @@ fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
                                                size_t *nDependencies)
 {
     (void)valueReference, (void)nDependencies;
-    UNSUPPORTED(fmi3GetNumberOfVariableDependencies, IN_XML)
+    SLEIGH_UNSUPPORTED(fmi3GetNumberOfVariableDependencies, IN_XML)
 }
 
 fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
@@ -314,7 +315,7 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 {
     (void)dependent, (void)elementIndicesOfDependent, (void)independents;
     (void)elementIndicesOfIndependents, (void)dependencyKinds, (void)nDependencies;
-    UNSUPPORTED(fmi3GetVariableDependencies, IN_XML)
+    SLEIGH_UNSUPPORTED(fmi3GetVariableDependencies, IN_XML)
 }
 
 /* A clock function of this FMU, which has no clocks: its name, the (void) casts of its own
@@ -323,7 +324,7 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
     fmi3Status fn(fmi3Instance instance, VR_ARGS, __VA_ARGS__) \
     {                                                          \
         UNUSED_VR_ARGS, unused;                                \
-        UNSUPPORTED(fn, NO_CLOCKS)                             \
+        SLEIGH_UNSUPPORTED(fn, NO_CLOCKS)                      \
     }
 
 NO_CLOCK(fmi3GetClock, (void)values, fmi3Clock values[])
@@ -346,11 +347,11 @@ fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference 
                                       fmi3Float64 activationTime)
 {
     (void)clockReference, (void)activationTime;
-    UNSUPPORTED(fmi3ActivateModelPartition, "this FMU implements no scheduled execution")
+    SLEIGH_UNSUPPORTED(fmi3ActivateModelPartition, "this FMU implements no scheduled execution")
 }
 
-/* The helpers of this header alone; what the glue uses after it stays (ENTER, FAIL,
- * SCALAR_ACCESS, NO_SUCH_TYPE, UNSUPPORTED and what they expand to). */
+/* The helpers of this header alone; what the glue uses after it stays (SLEIGH_ENTER, SLEIGH_FAIL,
+ * SLEIGH_SCALAR_ACCESS, SLEIGH_NO_SUCH_TYPE, SLEIGH_UNSUPPORTED and what they expand to). */
 #undef NO_CLOCK
 #undef NO_CLOCKS
 #undef NO_STRUCTURAL

@@ -19,11 +19,11 @@
 #ifndef SLEIGH_FORWARD_H
 #define SLEIGH_FORWARD_H
 
-/* One forwarded function: the glue's ENTER and status() do the rest. */
+/* One forwarded function: the glue's SLEIGH_ENTER and status() do the rest. */
 #define SLEIGH_FORWARD_FUNCTION(status_type, name, parameters, call)                            \
     status_type name parameters                                                                 \
     {                                                                                           \
-        ENTER(c, name);                                                                         \
+        SLEIGH_ENTER(c, name);                                                                  \
         return status(call);                                                                    \
     }
 

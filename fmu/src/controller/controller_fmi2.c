@@ -2,7 +2,7 @@
  * FMI 2.0 co-simulation glue of the sleigh controller: translation only,
  * over the plant's generic host layer (fmu/src/common/sleigh_host.c) with the
  * controller as its model (controller_instance.c).  The mask table says,
- * per function, which interface and phases it is allowed in; ENTER
+ * per function, which interface and phases it is allowed in; SLEIGH_ENTER
  * (fmu/src/common/sleigh_fmi2_glue.h, shared with the plant's FMI 2.0 glue)
  * checks it and names the function; every body then maps FMI 2.0 types
  * and statuses.
@@ -63,16 +63,16 @@ static const SleighHostDialect DIALECT = {
 
 /* ------------------------------------------------------------ get and set */
 
-VALUE_ACCESS(fmi2GetReal, fmi2Real, , ctrl_get_real)
-VALUE_ACCESS(fmi2SetReal, fmi2Real, const, ctrl_set_real)
-VALUE_ACCESS(fmi2GetInteger, fmi2Integer, , ctrl_get_integer)
-VALUE_ACCESS(fmi2SetInteger, fmi2Integer, const, ctrl_set_integer)
+SLEIGH_VALUE_ACCESS(fmi2GetReal, fmi2Real, , ctrl_get_real)
+SLEIGH_VALUE_ACCESS(fmi2SetReal, fmi2Real, const, ctrl_set_real)
+SLEIGH_VALUE_ACCESS(fmi2GetInteger, fmi2Integer, , ctrl_get_integer)
+SLEIGH_VALUE_ACCESS(fmi2SetInteger, fmi2Integer, const, ctrl_set_integer)
 
 /* The getters and setters of the types this FMU has no variable of. */
-NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
-NO_SUCH_TYPE(Get, String, fmi2String, )
-NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
-NO_SUCH_TYPE(Set, String, fmi2String, const)
+SLEIGH_NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
+SLEIGH_NO_SUCH_TYPE(Get, String, fmi2String, )
+SLEIGH_NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
+SLEIGH_NO_SUCH_TYPE(Set, String, fmi2String, const)
 
 /* ------------------------------------------------- directional derivatives */
 
@@ -80,10 +80,10 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
                                         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
-    ENTER(c, fmi2GetDirectionalDerivative);
+    SLEIGH_ENTER(c, fmi2GetDirectionalDerivative);
     (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown;
     (void)dvUnknown;
-    return FAIL("not provided (providesDirectionalDerivative=\"false\")");
+    return SLEIGH_FAIL("not provided (providesDirectionalDerivative=\"false\")");
 }
 
 /* --------------------------------------------------------- co-simulation */
@@ -91,7 +91,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    ENTER(c, fmi2SetRealInputDerivatives);
+    SLEIGH_ENTER(c, fmi2SetRealInputDerivatives);
     (void)vr, (void)nvr, (void)order, (void)value;
     return status(sleigh_host_unsupported(h, function, "canInterpolateInputs=\"false\": the "
                                           "controller samples its inputs"));
@@ -99,18 +99,18 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    ENTER(c, fmi2CancelStep);
-    return FAIL("no asynchronous step to cancel (fmi2DoStep always completes)");
+    SLEIGH_ENTER(c, fmi2CancelStep);
+    return SLEIGH_FAIL("no asynchronous step to cancel (fmi2DoStep always completes)");
 }
 
 /* fmi2DoStep never returns fmi2Pending: no status to report. */
 #define NO_STATUS(fn, Type)                                                                   \
     fmi2Status fn(fmi2Component c, const fmi2StatusKind s, Type *value)                      \
     {                                                                                         \
-        ENTER(c, fn);                                                                         \
+        SLEIGH_ENTER(c, fn);                                                                  \
         (void)s;                                                                              \
-        if (value == NULL) return FAIL("value is NULL");                                      \
-        return FAIL("no status to report: fmi2DoStep never returns fmi2Pending");             \
+        if (value == NULL) return SLEIGH_FAIL("value is NULL");                               \
+        return SLEIGH_FAIL("no status to report: fmi2DoStep never returns fmi2Pending");      \
     }
 NO_STATUS(fmi2GetStatus, fmi2Status)
 NO_STATUS(fmi2GetRealStatus, fmi2Real)

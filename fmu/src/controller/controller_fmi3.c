@@ -2,7 +2,7 @@
  * FMI 3.0 co-simulation glue of the sleigh controller: translation only,
  * over the same host layer (fmu/src/common/sleigh_host.c) and model
  * (controller_instance.c) as the FMI 2.0 glue.  The mask table says, per
- * function, which interface and phases it is allowed in; ENTER
+ * function, which interface and phases it is allowed in; SLEIGH_ENTER
  * (fmu/src/common/sleigh_fmi3_glue.h, shared with the plant's FMI 3.0 glue)
  * checks it and names the function.
  *
@@ -122,7 +122,7 @@ static SleighStatus float64_access(SleighHost *h, const char *function, const fm
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues)
 {
-    ENTER(instance, fmi3GetFloat64);
+    SLEIGH_ENTER(instance, fmi3GetFloat64);
     return status(float64_access(h, function, valueReferences, nValueReferences, values, NULL,
                                  nValues));
 }
@@ -130,14 +130,14 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
 {
-    ENTER(instance, fmi3SetFloat64);
+    SLEIGH_ENTER(instance, fmi3SetFloat64);
     if (nValueReferences > 0 && values == NULL)
-        return FAIL("values is NULL with nValueReferences = %zu", nValueReferences);
+        return SLEIGH_FAIL("values is NULL with nValueReferences = %zu", nValueReferences);
     return status(float64_access(h, function, valueReferences, nValueReferences, NULL, values,
                                  nValues));
 }
-SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
-SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
+SLEIGH_SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
+SLEIGH_SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
 
 /* ------------------------------------------------ unsupported features */
 
@@ -154,7 +154,7 @@ SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
         (void)sensitivity, (void)nSensitivity
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterEventMode, NO_EVENT_MODE)
+SLEIGH_UNSUPPORTED(fmi3EnterEventMode, NO_EVENT_MODE)
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
                                     fmi3Boolean *terminateSimulation,
@@ -165,46 +165,46 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
     (void)discreteStatesNeedUpdate, (void)terminateSimulation;
     (void)nominalsOfContinuousStatesChanged, (void)valuesOfContinuousStatesChanged;
     (void)nextEventTimeDefined, (void)nextEventTime;
-    UNSUPPORTED(fmi3UpdateDiscreteStates, NO_EVENT_MODE)
+    SLEIGH_UNSUPPORTED(fmi3UpdateDiscreteStates, NO_EVENT_MODE)
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, PARTIAL_ARGS)
 {
     UNUSED_PARTIAL_ARGS;
-    UNSUPPORTED(fmi3GetDirectionalDerivative,
+    SLEIGH_UNSUPPORTED(fmi3GetDirectionalDerivative,
                 "directional derivatives are not provided (providesDirectionalDerivatives=\"false\")")
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, PARTIAL_ARGS)
 {
     UNUSED_PARTIAL_ARGS;
-    UNSUPPORTED(fmi3GetAdjointDerivative,
+    SLEIGH_UNSUPPORTED(fmi3GetAdjointDerivative,
                 "adjoint derivatives are not provided (providesAdjointDerivatives=\"false\")")
 }
 
 /* Model exchange. */
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterContinuousTimeMode, NOT_ME)
+SLEIGH_UNSUPPORTED(fmi3EnterContinuousTimeMode, NOT_ME)
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
 {
     (void)noSetFMUStatePriorToCurrentPoint, (void)enterEventMode, (void)terminateSimulation;
-    UNSUPPORTED(fmi3CompletedIntegratorStep, NOT_ME)
+    SLEIGH_UNSUPPORTED(fmi3CompletedIntegratorStep, NOT_ME)
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
 {
     (void)time;
-    UNSUPPORTED(fmi3SetTime, NOT_ME)
+    SLEIGH_UNSUPPORTED(fmi3SetTime, NOT_ME)
 }
 
 #define ME_VECTOR(fn, constness)                                                \
     fmi3Status fn(fmi3Instance instance, constness fmi3Float64 x[], size_t nx) \
     {                                                                           \
         (void)x, (void)nx;                                                      \
-        UNSUPPORTED(fn, NOT_ME)                                                 \
+        SLEIGH_UNSUPPORTED(fn, NOT_ME)                                          \
     }
 ME_VECTOR(fmi3SetContinuousStates, const)
 ME_VECTOR(fmi3GetContinuousStateDerivatives, )
@@ -216,7 +216,7 @@ ME_VECTOR(fmi3GetNominalsOfContinuousStates, )
     fmi3Status fn(fmi3Instance instance, size_t *number) \
     {                                                   \
         (void)number;                                   \
-        UNSUPPORTED(fn, NOT_ME)                         \
+        SLEIGH_UNSUPPORTED(fn, NOT_ME)                  \
     }
 ME_NUMBER(fmi3GetNumberOfEventIndicators)
 ME_NUMBER(fmi3GetNumberOfContinuousStates)

@@ -1,7 +1,7 @@
 /*
  * FMI 2.0 glue for the Chaplygin sleigh: translation only.  The mask table
  * below says, per function, which interface and phases it is allowed in;
- * ENTER (sleigh_fmi2_glue.h, shared with the controller's FMI 2.0 glue)
+ * SLEIGH_ENTER (sleigh_fmi2_glue.h, shared with the controller's FMI 2.0 glue)
  * checks it through the host layer (sleigh_host.c) and names the function;
  * every body then translates FMI 2.0 types and statuses to the plant's
  * functions (sleigh_plant.c), which do the work.
@@ -81,16 +81,16 @@ SLEIGH_FORWARDED_PLANT(AS_FMI2_FUNCTION)
 
 /* ------------------------------------------------------------ get and set */
 
-VALUE_ACCESS(fmi2GetReal, fmi2Real, , sleigh_plant_get_real)
-VALUE_ACCESS(fmi2SetReal, fmi2Real, const, sleigh_plant_set_real)
+SLEIGH_VALUE_ACCESS(fmi2GetReal, fmi2Real, , sleigh_plant_get_real)
+SLEIGH_VALUE_ACCESS(fmi2SetReal, fmi2Real, const, sleigh_plant_set_real)
 
 /* The getters and setters of the types this FMU has no variable of. */
-NO_SUCH_TYPE(Get, Integer, fmi2Integer, )
-NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
-NO_SUCH_TYPE(Get, String, fmi2String, )
-NO_SUCH_TYPE(Set, Integer, fmi2Integer, const)
-NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
-NO_SUCH_TYPE(Set, String, fmi2String, const)
+SLEIGH_NO_SUCH_TYPE(Get, Integer, fmi2Integer, )
+SLEIGH_NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
+SLEIGH_NO_SUCH_TYPE(Get, String, fmi2String, )
+SLEIGH_NO_SUCH_TYPE(Set, Integer, fmi2Integer, const)
+SLEIGH_NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
+SLEIGH_NO_SUCH_TYPE(Set, String, fmi2String, const)
 
 /* ------------------------------------------------- directional derivatives */
 
@@ -98,7 +98,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
                                         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
-    ENTER(c, fmi2GetDirectionalDerivative);
+    SLEIGH_ENTER(c, fmi2GetDirectionalDerivative);
     return status(sleigh_plant_derivatives(h, function, 0, vrs(vUnknown_ref), nUnknown,
                                            vrs(vKnown_ref), nKnown, dvKnown, dvUnknown));
 }
@@ -108,56 +108,57 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    ENTER(c, fmi2SetRealInputDerivatives);
+    SLEIGH_ENTER(c, fmi2SetRealInputDerivatives);
     return status(sleigh_plant_set_input_derivatives(h, function, vrs(vr), nvr,
                                                      (const int32_t *)order, value));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    ENTER(c, fmi2CancelStep);
-    return FAIL("fmi2DoStep always completes synchronously; nothing to cancel");
+    SLEIGH_ENTER(c, fmi2CancelStep);
+    return SLEIGH_FAIL("fmi2DoStep always completes synchronously; nothing to cancel");
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    ENTER(c, fmi2GetStatus);
-    if (value == NULL) return FAIL("value is NULL");
-    if (s != fmi2DoStepStatus) return FAIL("status kind %d is not an fmi2Status", (int)s);
+    SLEIGH_ENTER(c, fmi2GetStatus);
+    if (value == NULL) return SLEIGH_FAIL("value is NULL");
+    if (s != fmi2DoStepStatus) return SLEIGH_FAIL("status kind %d is not an fmi2Status", (int)s);
     *value = sleigh_plant(h)->data.phase == PHASE_STEP_FAILED ? fmi2Discard : fmi2OK;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    ENTER(c, fmi2GetRealStatus);
-    if (value == NULL) return FAIL("value is NULL");
-    if (s != fmi2LastSuccessfulTime) return FAIL("status kind %d is not a Real status", (int)s);
+    SLEIGH_ENTER(c, fmi2GetRealStatus);
+    if (value == NULL) return SLEIGH_FAIL("value is NULL");
+    if (s != fmi2LastSuccessfulTime)
+        return SLEIGH_FAIL("status kind %d is not a Real status", (int)s);
     *value = sleigh_plant(h)->data.last_successful_time;
     return fmi2OK;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    ENTER(c, fmi2GetIntegerStatus);
+    SLEIGH_ENTER(c, fmi2GetIntegerStatus);
     (void)value;
-    return FAIL("status kind %d is not an Integer status", (int)s);
+    return SLEIGH_FAIL("status kind %d is not an Integer status", (int)s);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    ENTER(c, fmi2GetBooleanStatus);
-    if (value == NULL) return FAIL("value is NULL");
-    if (s != fmi2Terminated) return FAIL("status kind %d is not a Boolean status", (int)s);
+    SLEIGH_ENTER(c, fmi2GetBooleanStatus);
+    if (value == NULL) return SLEIGH_FAIL("value is NULL");
+    if (s != fmi2Terminated) return SLEIGH_FAIL("status kind %d is not a Boolean status", (int)s);
     *value = fmi2False; /* the model never asks to stop */
     return fmi2OK;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    ENTER(c, fmi2GetStringStatus);
-    if (value == NULL) return FAIL("value is NULL");
-    if (s != fmi2PendingStatus) return FAIL("status kind %d is not a String status", (int)s);
+    SLEIGH_ENTER(c, fmi2GetStringStatus);
+    if (value == NULL) return SLEIGH_FAIL("value is NULL");
+    if (s != fmi2PendingStatus) return SLEIGH_FAIL("status kind %d is not a String status", (int)s);
     *value = "no asynchronous step in progress";
     return fmi2OK;
 }
@@ -166,7 +167,7 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
 {
-    ENTER(c, fmi2NewDiscreteStates);
+    SLEIGH_ENTER(c, fmi2NewDiscreteStates);
     if (sleigh_host_check_outputs(h, function, eventInfo != NULL) != SLEIGH_OK) return fmi2Error;
     memset(eventInfo, 0, sizeof *eventInfo); /* all fmi2False, nextEventTime 0 */
     return fmi2OK;
@@ -175,7 +176,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
 {
-    ENTER(c, fmi2CompletedIntegratorStep);
+    SLEIGH_ENTER(c, fmi2CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (sleigh_plant_completed_integrator_step(h, function, enterEventMode != NULL &&
                                                                 terminateSimulation != NULL))

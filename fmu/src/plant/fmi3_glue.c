@@ -2,7 +2,7 @@
  * FMI 3.0 glue for the Chaplygin sleigh: translation only, over the same
  * host layer (sleigh_host.c) and plant (sleigh_plant.c) as the FMI 2.0
  * glue.  The mask table below says, per function, which interface and
- * phases it is allowed in; ENTER (sleigh_fmi3_glue.h, shared with the
+ * phases it is allowed in; SLEIGH_ENTER (sleigh_fmi3_glue.h, shared with the
  * controller's FMI 3.0 glue) checks it and names the function; every body
  * translates FMI 3.0 types and statuses to the plant's functions, which do
  * the work.
@@ -102,12 +102,12 @@ int sleigh_fmi3_time_vr_is_unique(unsigned vr)
 
 /* ------------------------------------------------------------ get and set */
 
-SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , sleigh_plant_get_real)
-SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, sleigh_plant_set_real)
+SLEIGH_SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , sleigh_plant_get_real)
+SLEIGH_SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, sleigh_plant_set_real)
 
 /* The getters and setters of the types this FMU has no variable of (the
  * others: sleigh_fmi3_glue.h). */
-NO_SUCH_TYPE(Int32, fmi3Int32)
+SLEIGH_NO_SUCH_TYPE(Int32, fmi3Int32)
 
 /* ------------------------------------------------- partial derivatives */
 
@@ -119,7 +119,7 @@ static fmi3Status partial_derivatives(SleighHost *h, const char *function, int a
 {
     const size_t seeds = adjoint ? nUnknowns : nKnowns, results = adjoint ? nKnowns : nUnknowns;
     if (nSeed != seeds || nSensitivity != results)
-        return FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
+        return SLEIGH_FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
                     nSeed, nSensitivity, seeds, results);
     return status(sleigh_plant_derivatives(h, function, adjoint, vrs(unknowns), nUnknowns,
                                            vrs(knowns), nKnowns, seed, sensitivity));
@@ -130,7 +130,7 @@ static fmi3Status partial_derivatives(SleighHost *h, const char *function, int a
                   const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], \
                   size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)                \
     {                                                                                           \
-        ENTER(instance, fn);                                                                    \
+        SLEIGH_ENTER(instance, fn);                                                             \
         return partial_derivatives(h, function, adjoint, unknowns, nUnknowns, knowns, nKnowns,  \
                                    seed, nSeed, sensitivity, nSensitivity);                     \
     }
@@ -145,7 +145,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *valuesOfContinuousStatesChanged,
                                     fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime)
 {
-    ENTER(instance, fmi3UpdateDiscreteStates);
+    SLEIGH_ENTER(instance, fmi3UpdateDiscreteStates);
     if (sleigh_host_check_outputs(h, function, discreteStatesNeedUpdate && terminateSimulation &&
                                                    nominalsOfContinuousStatesChanged &&
                                                    valuesOfContinuousStatesChanged &&
@@ -162,7 +162,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
 {
-    ENTER(instance, fmi3CompletedIntegratorStep);
+    SLEIGH_ENTER(instance, fmi3CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (sleigh_plant_completed_integrator_step(h, function, enterEventMode && terminateSimulation))
         return fmi3Error;
@@ -173,7 +173,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
 #define GET_NUMBER(fn, what, number)                                           \
     fmi3Status fn(fmi3Instance instance, size_t *what)                         \
     {                                                                          \
-        ENTER(instance, fn);                                                   \
+        SLEIGH_ENTER(instance, fn);                                            \
         if (sleigh_host_check_outputs(h, function, what != NULL) != SLEIGH_OK) \
             return fmi3Error;                                                  \
         *what = number;                                                        \
