@@ -40,6 +40,9 @@ def build_archive(model_description: Path, binary: Path, documentation: Path,
     """The bytes of the .fmu zip: model description, binary, sources, docs."""
     listed = listed_source_files(model_description)
     present = {s.name for s in sources}
+    if len(present) != len(sources):  # sources/ is flat: fmu/src/{common,plant,controller} meet there
+        twice = sorted({s.name for s in sources if [t.name for t in sources].count(s.name) > 1})
+        raise SystemExit(f"packaging: two sources named {', '.join(twice)}: sources/ is flat")
     missing = listed - present
     if missing:
         raise SystemExit(f"packaging: <SourceFiles> lists {sorted(missing)} but they were not given")
