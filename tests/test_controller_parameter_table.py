@@ -57,7 +57,7 @@ def _compile_and_run(tmp_path_factory, source: str, *sources: str, include: str)
     exe = tmp_path_factory.mktemp("table") / "print"
     # Every C folder too, as build.sh has it: the controller core includes sleigh_glibc.h.
     subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", f"-I{include}", *C_INCLUDES,
-                    str(ROOT / "tests" / source), *map(str, sources), "-o", str(exe), "-lm"],
+                    str(ROOT / "tests" / "c" / source), *map(str, sources), "-o", str(exe), "-lm"],
                    check=True)
     return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
 

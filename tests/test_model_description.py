@@ -53,7 +53,7 @@ def _c_table(tmp_path) -> dict[str, dict]:
     exe = tmp_path / "print_variables"
     src = C_PLANT
     subprocess.run([cc, "-std=c99", "-Wall", "-Werror", *C_INCLUDES,
-                    str(ROOT / "tests" / "print_variables.c"), str(src / "sleigh_model.c"), str(src / "sleigh_math.c"),
+                    str(ROOT / "tests" / "c" / "print_variables.c"), str(src / "sleigh_model.c"), str(src / "sleigh_math.c"),
                     "-o", str(exe), "-lm"], check=True)
     lines = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.split("\n")
     table = {}

@@ -27,7 +27,7 @@ def table(tmp_path_factory):
     exe = tmp_path_factory.mktemp("params") / "print_parameters"
     src = C_PLANT
     subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *C_INCLUDES,
-                    str(ROOT / "tests" / "print_parameters.c"), str(src / "sleigh_model.c"), str(src / "sleigh_math.c"),
+                    str(ROOT / "tests" / "c" / "print_parameters.c"), str(src / "sleigh_model.c"), str(src / "sleigh_math.c"),
                     "-o", str(exe), "-lm"], check=True)
     out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
     rows, count = [], None
