@@ -13,37 +13,41 @@
 
 /* ------------------------------------------------------------ mask table */
 
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
-#define MASK_fmi2SetDebugLogging SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetupExperiment SLEIGH_ANY_INTERFACE, PHASE_INSTANTIATED
-#define MASK_fmi2EnterInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INSTANTIATED
-#define MASK_fmi2ExitInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INITIALIZATION
-#define MASK_fmi2Terminate SLEIGH_ANY_INTERFACE, PHASE_INITIALIZATION | PHASE_STEP
-#define MASK_fmi2Reset SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetReal SLEIGH_ANY_INTERFACE, OUTPUT_PHASES
-#define MASK_fmi2GetInteger SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetReal SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetInteger SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetBoolean SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetBoolean SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetString SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetString SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2FreeFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SerializedFMUstateSize SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SerializeFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2DeSerializeFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetDirectionalDerivative SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetRealInputDerivatives SLEIGH_CS, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetRealOutputDerivatives SLEIGH_CS, OUTPUT_PHASES
-#define MASK_fmi2DoStep SLEIGH_CS, PHASE_STEP
-#define MASK_fmi2CancelStep SLEIGH_CS, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetStatus SLEIGH_CS, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetRealStatus SLEIGH_CS, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetIntegerStatus SLEIGH_CS, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetBooleanStatus SLEIGH_CS, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetStringStatus SLEIGH_CS, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode ANY, PHASE_INITIALIZATION
+#define MASK_fmi2Terminate ANY, PHASE_INITIALIZATION | PHASE_STEP
+#define MASK_fmi2Reset ANY, ALL_PHASES
+#define MASK_fmi2GetReal ANY, OUTPUT_PHASES
+#define MASK_fmi2GetInteger ANY, ALL_PHASES
+#define MASK_fmi2SetReal ANY, ALL_PHASES
+#define MASK_fmi2SetInteger ANY, ALL_PHASES
+#define MASK_fmi2GetBoolean ANY, ALL_PHASES
+#define MASK_fmi2SetBoolean ANY, ALL_PHASES
+#define MASK_fmi2GetString ANY, ALL_PHASES
+#define MASK_fmi2SetString ANY, ALL_PHASES
+#define MASK_fmi2GetFMUstate ANY, ALL_PHASES
+#define MASK_fmi2SetFMUstate ANY, ALL_PHASES
+#define MASK_fmi2FreeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2SerializedFMUstateSize ANY, ALL_PHASES
+#define MASK_fmi2SerializeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2DeSerializeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2GetDirectionalDerivative ANY, ALL_PHASES
+#define MASK_fmi2SetRealInputDerivatives CS, ALL_PHASES
+#define MASK_fmi2GetRealOutputDerivatives CS, OUTPUT_PHASES
+#define MASK_fmi2DoStep CS, PHASE_STEP
+#define MASK_fmi2CancelStep CS, ALL_PHASES
+#define MASK_fmi2GetStatus CS, ALL_PHASES
+#define MASK_fmi2GetRealStatus CS, ALL_PHASES
+#define MASK_fmi2GetIntegerStatus CS, ALL_PHASES
+#define MASK_fmi2GetBooleanStatus CS, ALL_PHASES
+#define MASK_fmi2GetStringStatus CS, ALL_PHASES
 
 /* The functions every FMI 2.0 glue has alike (they check the table above). */
 #include "sleigh_fmi2_glue.h"

@@ -21,24 +21,28 @@
 
 /* ------------------------------------------------------------ mask table */
 
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
-#define MASK_fmi3SetDebugLogging SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3EnterInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INSTANTIATED
-#define MASK_fmi3ExitInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INITIALIZATION
-#define MASK_fmi3Terminate SLEIGH_ANY_INTERFACE, PHASE_INITIALIZATION | PHASE_STEP
-#define MASK_fmi3Reset SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetFloat64 SLEIGH_ANY_INTERFACE, OUTPUT_PHASES
-#define MASK_fmi3SetFloat64 SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetInt32 SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SetInt32 SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SetFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3FreeFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SerializedFMUStateSize SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SerializeFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3DeserializeFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetOutputDerivatives SLEIGH_CS, OUTPUT_PHASES
-#define MASK_fmi3DoStep SLEIGH_CS, PHASE_STEP
+#define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
+#define MASK_fmi3ExitInitializationMode ANY, PHASE_INITIALIZATION
+#define MASK_fmi3Terminate ANY, PHASE_INITIALIZATION | PHASE_STEP
+#define MASK_fmi3Reset ANY, ALL_PHASES
+#define MASK_fmi3GetFloat64 ANY, OUTPUT_PHASES
+#define MASK_fmi3SetFloat64 ANY, ALL_PHASES
+#define MASK_fmi3GetInt32 ANY, ALL_PHASES
+#define MASK_fmi3SetInt32 ANY, ALL_PHASES
+#define MASK_fmi3GetFMUState ANY, ALL_PHASES
+#define MASK_fmi3SetFMUState ANY, ALL_PHASES
+#define MASK_fmi3FreeFMUState ANY, ALL_PHASES
+#define MASK_fmi3SerializedFMUStateSize ANY, ALL_PHASES
+#define MASK_fmi3SerializeFMUState ANY, ALL_PHASES
+#define MASK_fmi3DeserializeFMUState ANY, ALL_PHASES
+#define MASK_fmi3GetOutputDerivatives CS, OUTPUT_PHASES
+#define MASK_fmi3DoStep CS, PHASE_STEP
 
 /* The functions every FMI 3.0 glue has alike (they check the table above). */
 #include "sleigh_fmi3_glue.h"

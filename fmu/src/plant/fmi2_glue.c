@@ -12,46 +12,50 @@
 
 /* ------------------------------------------------------------ mask table */
 
-#define MASK_fmi2SetDebugLogging SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetupExperiment SLEIGH_ANY_INTERFACE, PHASE_INSTANTIATED
-#define MASK_fmi2EnterInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INSTANTIATED
-#define MASK_fmi2ExitInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INITIALIZATION
-#define MASK_fmi2Terminate SLEIGH_ANY_INTERFACE, SLEIGH_INITIALIZED_PHASES & ~PHASE_TERMINATED
-#define MASK_fmi2Reset SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetReal SLEIGH_ANY_INTERFACE, SLEIGH_GET_PHASES
-#define MASK_fmi2SetReal SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetInteger SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetBoolean SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetString SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetInteger SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetBoolean SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetString SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SetFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2FreeFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SerializedFMUstateSize SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2SerializeFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2DeSerializeFMUstate SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetDirectionalDerivative SLEIGH_ANY_INTERFACE, SLEIGH_GET_PHASES
-#define MASK_fmi2SetRealInputDerivatives SLEIGH_CS, SLEIGH_BEFORE_INIT_PHASES | PHASE_STEP
-#define MASK_fmi2GetRealOutputDerivatives SLEIGH_CS, PHASE_STEP | PHASE_STEP_FAILED | PHASE_TERMINATED
-#define MASK_fmi2DoStep SLEIGH_CS, PHASE_STEP
-#define MASK_fmi2CancelStep SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetStatus SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetRealStatus SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetIntegerStatus SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetBooleanStatus SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2GetStringStatus SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi2EnterEventMode SLEIGH_ME, PHASE_EVENT | PHASE_CONTINUOUS
-#define MASK_fmi2NewDiscreteStates SLEIGH_ME, PHASE_EVENT
-#define MASK_fmi2EnterContinuousTimeMode SLEIGH_ME, PHASE_EVENT
-#define MASK_fmi2CompletedIntegratorStep SLEIGH_ME, PHASE_CONTINUOUS
-#define MASK_fmi2SetTime SLEIGH_ME, PHASE_EVENT | PHASE_CONTINUOUS
-#define MASK_fmi2SetContinuousStates SLEIGH_ME, PHASE_CONTINUOUS
-#define MASK_fmi2GetDerivatives SLEIGH_ME, SLEIGH_GET_PHASES
-#define MASK_fmi2GetEventIndicators SLEIGH_ME, SLEIGH_GET_PHASES
-#define MASK_fmi2GetContinuousStates SLEIGH_ME, SLEIGH_GET_PHASES
-#define MASK_fmi2GetNominalsOfContinuousStates SLEIGH_ME, SLEIGH_ALL_PHASES
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
+#define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
+#define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
+#define MASK_fmi2ExitInitializationMode ANY, PHASE_INITIALIZATION
+#define MASK_fmi2Terminate ANY, INITIALIZED_PHASES & ~PHASE_TERMINATED
+#define MASK_fmi2Reset ANY, ALL_PHASES
+#define MASK_fmi2GetReal ANY, GET_PHASES
+#define MASK_fmi2SetReal ANY, ALL_PHASES
+#define MASK_fmi2GetInteger ANY, ALL_PHASES
+#define MASK_fmi2GetBoolean ANY, ALL_PHASES
+#define MASK_fmi2GetString ANY, ALL_PHASES
+#define MASK_fmi2SetInteger ANY, ALL_PHASES
+#define MASK_fmi2SetBoolean ANY, ALL_PHASES
+#define MASK_fmi2SetString ANY, ALL_PHASES
+#define MASK_fmi2GetFMUstate ANY, ALL_PHASES
+#define MASK_fmi2SetFMUstate ANY, ALL_PHASES
+#define MASK_fmi2FreeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2SerializedFMUstateSize ANY, ALL_PHASES
+#define MASK_fmi2SerializeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2DeSerializeFMUstate ANY, ALL_PHASES
+#define MASK_fmi2GetDirectionalDerivative ANY, GET_PHASES
+#define MASK_fmi2SetRealInputDerivatives CS, BEFORE_INIT_PHASES | PHASE_STEP
+#define MASK_fmi2GetRealOutputDerivatives CS, PHASE_STEP | PHASE_STEP_FAILED | PHASE_TERMINATED
+#define MASK_fmi2DoStep CS, PHASE_STEP
+#define MASK_fmi2CancelStep ANY, ALL_PHASES
+#define MASK_fmi2GetStatus ANY, ALL_PHASES
+#define MASK_fmi2GetRealStatus ANY, ALL_PHASES
+#define MASK_fmi2GetIntegerStatus ANY, ALL_PHASES
+#define MASK_fmi2GetBooleanStatus ANY, ALL_PHASES
+#define MASK_fmi2GetStringStatus ANY, ALL_PHASES
+#define MASK_fmi2EnterEventMode ME, PHASE_EVENT | PHASE_CONTINUOUS
+#define MASK_fmi2NewDiscreteStates ME, PHASE_EVENT
+#define MASK_fmi2EnterContinuousTimeMode ME, PHASE_EVENT
+#define MASK_fmi2CompletedIntegratorStep ME, PHASE_CONTINUOUS
+#define MASK_fmi2SetTime ME, PHASE_EVENT | PHASE_CONTINUOUS
+#define MASK_fmi2SetContinuousStates ME, PHASE_CONTINUOUS
+#define MASK_fmi2GetDerivatives ME, GET_PHASES
+#define MASK_fmi2GetEventIndicators ME, GET_PHASES
+#define MASK_fmi2GetContinuousStates ME, GET_PHASES
+#define MASK_fmi2GetNominalsOfContinuousStates ME, ALL_PHASES
 
 /* The functions every FMI 2.0 glue has alike (they check the table above). */
 #include "sleigh_fmi2_glue.h"

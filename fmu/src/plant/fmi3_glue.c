@@ -29,36 +29,40 @@
 
 /* ------------------------------------------------------------ mask table */
 
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
 #define CS_STEP (PHASE_STEP | PHASE_TERMINATED) /* no "step failed" in FMI 3.0 */
-#define MASK_fmi3SetDebugLogging SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3EnterInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INSTANTIATED
-#define MASK_fmi3ExitInitializationMode SLEIGH_ANY_INTERFACE, PHASE_INITIALIZATION
-#define MASK_fmi3EnterEventMode SLEIGH_ME, PHASE_EVENT | PHASE_CONTINUOUS
-#define MASK_fmi3Terminate SLEIGH_ANY_INTERFACE, SLEIGH_INITIALIZED_PHASES & ~PHASE_TERMINATED
-#define MASK_fmi3Reset SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetFloat64 SLEIGH_ANY_INTERFACE, SLEIGH_GET_PHASES
-#define MASK_fmi3SetFloat64 SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SetFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3FreeFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SerializedFMUStateSize SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3SerializeFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3DeserializeFMUState SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetDirectionalDerivative SLEIGH_ANY_INTERFACE, SLEIGH_GET_PHASES
-#define MASK_fmi3GetAdjointDerivative SLEIGH_ANY_INTERFACE, SLEIGH_GET_PHASES
-#define MASK_fmi3UpdateDiscreteStates SLEIGH_ME, PHASE_EVENT
-#define MASK_fmi3EnterContinuousTimeMode SLEIGH_ME, PHASE_EVENT
-#define MASK_fmi3CompletedIntegratorStep SLEIGH_ME, PHASE_CONTINUOUS
-#define MASK_fmi3SetTime SLEIGH_ME, PHASE_EVENT | PHASE_CONTINUOUS
-#define MASK_fmi3SetContinuousStates SLEIGH_ME, PHASE_CONTINUOUS
-#define MASK_fmi3GetContinuousStateDerivatives SLEIGH_ME, SLEIGH_GET_PHASES
-#define MASK_fmi3GetEventIndicators SLEIGH_ME, SLEIGH_GET_PHASES
-#define MASK_fmi3GetContinuousStates SLEIGH_ME, SLEIGH_GET_PHASES
-#define MASK_fmi3GetNominalsOfContinuousStates SLEIGH_ME, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetNumberOfEventIndicators SLEIGH_ME, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetNumberOfContinuousStates SLEIGH_ME, SLEIGH_ALL_PHASES
-#define MASK_fmi3GetOutputDerivatives SLEIGH_CS, CS_STEP
-#define MASK_fmi3DoStep SLEIGH_CS, PHASE_STEP
+#define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
+#define MASK_fmi3ExitInitializationMode ANY, PHASE_INITIALIZATION
+#define MASK_fmi3EnterEventMode ME, PHASE_EVENT | PHASE_CONTINUOUS
+#define MASK_fmi3Terminate ANY, INITIALIZED_PHASES & ~PHASE_TERMINATED
+#define MASK_fmi3Reset ANY, ALL_PHASES
+#define MASK_fmi3GetFloat64 ANY, GET_PHASES
+#define MASK_fmi3SetFloat64 ANY, ALL_PHASES
+#define MASK_fmi3GetFMUState ANY, ALL_PHASES
+#define MASK_fmi3SetFMUState ANY, ALL_PHASES
+#define MASK_fmi3FreeFMUState ANY, ALL_PHASES
+#define MASK_fmi3SerializedFMUStateSize ANY, ALL_PHASES
+#define MASK_fmi3SerializeFMUState ANY, ALL_PHASES
+#define MASK_fmi3DeserializeFMUState ANY, ALL_PHASES
+#define MASK_fmi3GetDirectionalDerivative ANY, GET_PHASES
+#define MASK_fmi3GetAdjointDerivative ANY, GET_PHASES
+#define MASK_fmi3UpdateDiscreteStates ME, PHASE_EVENT
+#define MASK_fmi3EnterContinuousTimeMode ME, PHASE_EVENT
+#define MASK_fmi3CompletedIntegratorStep ME, PHASE_CONTINUOUS
+#define MASK_fmi3SetTime ME, PHASE_EVENT | PHASE_CONTINUOUS
+#define MASK_fmi3SetContinuousStates ME, PHASE_CONTINUOUS
+#define MASK_fmi3GetContinuousStateDerivatives ME, GET_PHASES
+#define MASK_fmi3GetEventIndicators ME, GET_PHASES
+#define MASK_fmi3GetContinuousStates ME, GET_PHASES
+#define MASK_fmi3GetNominalsOfContinuousStates ME, ALL_PHASES
+#define MASK_fmi3GetNumberOfEventIndicators ME, ALL_PHASES
+#define MASK_fmi3GetNumberOfContinuousStates ME, ALL_PHASES
+#define MASK_fmi3GetOutputDerivatives CS, CS_STEP
+#define MASK_fmi3DoStep CS, PHASE_STEP
 
 /* The functions every FMI 3.0 glue has alike (they check the table above). */
 #include "sleigh_fmi3_glue.h"
