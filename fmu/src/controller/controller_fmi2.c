@@ -1,9 +1,9 @@
 /*
  * FMI 2.0 co-simulation glue of the sleigh controller: translation only,
- * over the plant's generic host layer (fmu/src/sleigh_host.c) with the
+ * over the plant's generic host layer (fmu/src/common/sleigh_host.c) with the
  * controller as its model (controller_instance.c).  The mask table says,
- * per function, which interface and phases it is allowed in; ENTER
- * (fmu/src/sleigh_fmi2_glue.h, shared with the plant's FMI 2.0 glue)
+ * per function, which interface and phases it is allowed in; SLEIGH_ENTER
+ * (fmu/src/common/sleigh_fmi2_glue.h, shared with the plant's FMI 2.0 glue)
  * checks it and names the function; every body then maps FMI 2.0 types
  * and statuses.
  */
@@ -13,6 +13,10 @@
 
 /* ------------------------------------------------------------ mask table */
 
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
 #define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
@@ -51,25 +55,28 @@
 /* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
-    {"Real", "step mode", "step mode", "an input cannot be set after termination", "GUID",
-     "Real and Integer"},
-    GUID,
-    0x43544C32u, /* "CTL2", also the first word of a serialised state */
-    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) | SLEIGH_LOG_BIT(LOG_CALLS),
-    0, 0, 0, emit, &CTRL_MODEL, NULL};
+    .names = {.real_type = "Real", .step_phase = "step mode", .step_failed_phase = "step mode",
+              .input_refusal = "an input cannot be set after termination", .token_name = "GUID",
+              .variable_types = "Real and Integer"},
+    .token = GUID,
+    .state_magic = 0x43544C32u, /* "CTL2", also the first word of a serialised state */
+    .log_categories = SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) |
+                      SLEIGH_LOG_BIT(LOG_CALLS),
+    .prefix_instance_name = 0, .has_time_variable = 0, .time_vr = 0,
+    .emit = emit, .model = &CTRL_MODEL, .model_dialect = NULL};
 
 /* ------------------------------------------------------------ get and set */
 
-VALUE_ACCESS(fmi2GetReal, fmi2Real, , ctrl_get_real)
-VALUE_ACCESS(fmi2SetReal, fmi2Real, const, ctrl_set_real)
-VALUE_ACCESS(fmi2GetInteger, fmi2Integer, , ctrl_get_integer)
-VALUE_ACCESS(fmi2SetInteger, fmi2Integer, const, ctrl_set_integer)
+SLEIGH_VALUE_ACCESS(fmi2GetReal, fmi2Real, , ctrl_get_real)
+SLEIGH_VALUE_ACCESS(fmi2SetReal, fmi2Real, const, ctrl_set_real)
+SLEIGH_VALUE_ACCESS(fmi2GetInteger, fmi2Integer, , ctrl_get_integer)
+SLEIGH_VALUE_ACCESS(fmi2SetInteger, fmi2Integer, const, ctrl_set_integer)
 
 /* The getters and setters of the types this FMU has no variable of. */
-NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
-NO_SUCH_TYPE(Get, String, fmi2String, )
-NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
-NO_SUCH_TYPE(Set, String, fmi2String, const)
+SLEIGH_NO_SUCH_TYPE(Get, Boolean, fmi2Boolean, )
+SLEIGH_NO_SUCH_TYPE(Get, String, fmi2String, )
+SLEIGH_NO_SUCH_TYPE(Set, Boolean, fmi2Boolean, const)
+SLEIGH_NO_SUCH_TYPE(Set, String, fmi2String, const)
 
 /* ------------------------------------------------- directional derivatives */
 
@@ -77,10 +84,10 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         size_t nUnknown, const fmi2ValueReference vKnown_ref[],
                                         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
-    ENTER(c, fmi2GetDirectionalDerivative);
+    SLEIGH_ENTER(c, fmi2GetDirectionalDerivative);
     (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown;
     (void)dvUnknown;
-    return FAIL("not provided (providesDirectionalDerivative=\"false\")");
+    return SLEIGH_FAIL("not provided (providesDirectionalDerivative=\"false\")");
 }
 
 /* --------------------------------------------------------- co-simulation */
@@ -88,7 +95,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    ENTER(c, fmi2SetRealInputDerivatives);
+    SLEIGH_ENTER(c, fmi2SetRealInputDerivatives);
     (void)vr, (void)nvr, (void)order, (void)value;
     return status(sleigh_host_unsupported(h, function, "canInterpolateInputs=\"false\": the "
                                           "controller samples its inputs"));
@@ -96,18 +103,18 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    ENTER(c, fmi2CancelStep);
-    return FAIL("no asynchronous step to cancel (fmi2DoStep always completes)");
+    SLEIGH_ENTER(c, fmi2CancelStep);
+    return SLEIGH_FAIL("no asynchronous step to cancel (fmi2DoStep always completes)");
 }
 
 /* fmi2DoStep never returns fmi2Pending: no status to report. */
 #define NO_STATUS(fn, Type)                                                                   \
     fmi2Status fn(fmi2Component c, const fmi2StatusKind s, Type *value)                      \
     {                                                                                         \
-        ENTER(c, fn);                                                                         \
+        SLEIGH_ENTER(c, fn);                                                                  \
         (void)s;                                                                              \
-        if (value == NULL) return FAIL("value is NULL");                                      \
-        return FAIL("no status to report: fmi2DoStep never returns fmi2Pending");             \
+        if (value == NULL) return SLEIGH_FAIL("value is NULL");                               \
+        return SLEIGH_FAIL("no status to report: fmi2DoStep never returns fmi2Pending");      \
     }
 NO_STATUS(fmi2GetStatus, fmi2Status)
 NO_STATUS(fmi2GetRealStatus, fmi2Real)

@@ -1,9 +1,9 @@
 /*
  * FMI 3.0 co-simulation glue of the sleigh controller: translation only,
- * over the same host layer (fmu/src/sleigh_host.c) and model
+ * over the same host layer (fmu/src/common/sleigh_host.c) and model
  * (controller_instance.c) as the FMI 2.0 glue.  The mask table says, per
- * function, which interface and phases it is allowed in; ENTER
- * (fmu/src/sleigh_fmi3_glue.h, shared with the plant's FMI 3.0 glue)
+ * function, which interface and phases it is allowed in; SLEIGH_ENTER
+ * (fmu/src/common/sleigh_fmi3_glue.h, shared with the plant's FMI 3.0 glue)
  * checks it and names the function.
  *
  * Implemented: co-simulation instantiation and state machine (no event
@@ -21,6 +21,10 @@
 
 /* ------------------------------------------------------------ mask table */
 
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
 #define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
@@ -46,12 +50,15 @@
 /* --------------------------------------------------------- the version */
 
 static const SleighHostDialect DIALECT = {
-    {"Float64", "step mode", "step mode", "an input cannot be set after termination",
-     "instantiationToken", "Float64 and Int32"},
-    TOKEN,
-    0x43544C33u, /* "CTL3", also the first word of a serialised state */
-    SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) | SLEIGH_LOG_BIT(LOG_CALLS),
-    1, 1, CVR_TIME, emit, &CTRL_MODEL, NULL};
+    .names = {.real_type = "Float64", .step_phase = "step mode", .step_failed_phase = "step mode",
+              .input_refusal = "an input cannot be set after termination",
+              .token_name = "instantiationToken", .variable_types = "Float64 and Int32"},
+    .token = TOKEN,
+    .state_magic = 0x43544C33u, /* "CTL3", also the first word of a serialised state */
+    .log_categories = SLEIGH_LOG_BIT(LOG_STATUS_ERROR) | SLEIGH_LOG_BIT(LOG_STATUS_DISCARD) |
+                      SLEIGH_LOG_BIT(LOG_CALLS),
+    .prefix_instance_name = 1, .has_time_variable = 1, .time_vr = CVR_TIME,
+    .emit = emit, .model = &CTRL_MODEL, .model_dialect = NULL};
 
 /* ------------------------------------------------------------ get and set */
 
@@ -119,7 +126,7 @@ static SleighStatus float64_access(SleighHost *h, const char *function, const fm
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues)
 {
-    ENTER(instance, fmi3GetFloat64);
+    SLEIGH_ENTER(instance, fmi3GetFloat64);
     return status(float64_access(h, function, valueReferences, nValueReferences, values, NULL,
                                  nValues));
 }
@@ -127,14 +134,14 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues)
 {
-    ENTER(instance, fmi3SetFloat64);
+    SLEIGH_ENTER(instance, fmi3SetFloat64);
     if (nValueReferences > 0 && values == NULL)
-        return FAIL("values is NULL with nValueReferences = %zu", nValueReferences);
+        return SLEIGH_FAIL("values is NULL with nValueReferences = %zu", nValueReferences);
     return status(float64_access(h, function, valueReferences, nValueReferences, NULL, values,
                                  nValues));
 }
-SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
-SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
+SLEIGH_SCALAR_ACCESS(fmi3GetInt32, fmi3Int32, , ctrl_get_integer)
+SLEIGH_SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
 
 /* ------------------------------------------------ unsupported features */
 
@@ -151,7 +158,7 @@ SCALAR_ACCESS(fmi3SetInt32, fmi3Int32, const, ctrl_set_integer)
         (void)sensitivity, (void)nSensitivity
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterEventMode, NO_EVENT_MODE)
+SLEIGH_UNSUPPORTED(fmi3EnterEventMode, NO_EVENT_MODE)
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
                                     fmi3Boolean *terminateSimulation,
@@ -162,46 +169,46 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
     (void)discreteStatesNeedUpdate, (void)terminateSimulation;
     (void)nominalsOfContinuousStatesChanged, (void)valuesOfContinuousStatesChanged;
     (void)nextEventTimeDefined, (void)nextEventTime;
-    UNSUPPORTED(fmi3UpdateDiscreteStates, NO_EVENT_MODE)
+    SLEIGH_UNSUPPORTED(fmi3UpdateDiscreteStates, NO_EVENT_MODE)
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, PARTIAL_ARGS)
 {
     UNUSED_PARTIAL_ARGS;
-    UNSUPPORTED(fmi3GetDirectionalDerivative,
+    SLEIGH_UNSUPPORTED(fmi3GetDirectionalDerivative,
                 "directional derivatives are not provided (providesDirectionalDerivatives=\"false\")")
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, PARTIAL_ARGS)
 {
     UNUSED_PARTIAL_ARGS;
-    UNSUPPORTED(fmi3GetAdjointDerivative,
+    SLEIGH_UNSUPPORTED(fmi3GetAdjointDerivative,
                 "adjoint derivatives are not provided (providesAdjointDerivatives=\"false\")")
 }
 
 /* Model exchange. */
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
-UNSUPPORTED(fmi3EnterContinuousTimeMode, NOT_ME)
+SLEIGH_UNSUPPORTED(fmi3EnterContinuousTimeMode, NOT_ME)
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
 {
     (void)noSetFMUStatePriorToCurrentPoint, (void)enterEventMode, (void)terminateSimulation;
-    UNSUPPORTED(fmi3CompletedIntegratorStep, NOT_ME)
+    SLEIGH_UNSUPPORTED(fmi3CompletedIntegratorStep, NOT_ME)
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
 {
     (void)time;
-    UNSUPPORTED(fmi3SetTime, NOT_ME)
+    SLEIGH_UNSUPPORTED(fmi3SetTime, NOT_ME)
 }
 
 #define ME_VECTOR(fn, constness)                                                \
     fmi3Status fn(fmi3Instance instance, constness fmi3Float64 x[], size_t nx) \
     {                                                                           \
         (void)x, (void)nx;                                                      \
-        UNSUPPORTED(fn, NOT_ME)                                                 \
+        SLEIGH_UNSUPPORTED(fn, NOT_ME)                                          \
     }
 ME_VECTOR(fmi3SetContinuousStates, const)
 ME_VECTOR(fmi3GetContinuousStateDerivatives, )
@@ -213,7 +220,7 @@ ME_VECTOR(fmi3GetNominalsOfContinuousStates, )
     fmi3Status fn(fmi3Instance instance, size_t *number) \
     {                                                   \
         (void)number;                                   \
-        UNSUPPORTED(fn, NOT_ME)                         \
+        SLEIGH_UNSUPPORTED(fn, NOT_ME)                  \
     }
 ME_NUMBER(fmi3GetNumberOfEventIndicators)
 ME_NUMBER(fmi3GetNumberOfContinuousStates)

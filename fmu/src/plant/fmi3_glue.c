@@ -2,7 +2,7 @@
  * FMI 3.0 glue for the Chaplygin sleigh: translation only, over the same
  * host layer (sleigh_host.c) and plant (sleigh_plant.c) as the FMI 2.0
  * glue.  The mask table below says, per function, which interface and
- * phases it is allowed in; ENTER (sleigh_fmi3_glue.h, shared with the
+ * phases it is allowed in; SLEIGH_ENTER (sleigh_fmi3_glue.h, shared with the
  * controller's FMI 3.0 glue) checks it and names the function; every body
  * translates FMI 3.0 types and statuses to the plant's functions, which do
  * the work.
@@ -29,6 +29,10 @@
 
 /* ------------------------------------------------------------ mask table */
 
+/* The table's short names, this file's own (no header defines a name this short). */
+#define ANY SLEIGH_ANY_INTERFACE
+#define ME SLEIGH_ME
+#define CS SLEIGH_CS
 #define CS_STEP (PHASE_STEP | PHASE_TERMINATED) /* no "step failed" in FMI 3.0 */
 #define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
 #define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
@@ -69,17 +73,21 @@
  * FMI 2.0 glue's with its own magic and the input alone (no input
  * derivatives in FMI 3.0).  No logStatistics in FMI 3.0. */
 static const SleighPlantDialect PLANT = {
-    {{'C', 'S', 'L', '3'}, 0, {1, 2}},
-    {SLEIGH_ME_PHASES, SLEIGH_CS_PHASES & ~PHASE_STEP_FAILED},
-    1};
+    .format = {.magic = {'C', 'S', 'L', '3'}, .input_derivatives = 0, .owner_code = {1, 2}},
+    .state_phases = {[SLEIGH_ME] = SLEIGH_ME_PHASES,
+                     [SLEIGH_CS] = SLEIGH_CS_PHASES & ~PHASE_STEP_FAILED},
+    .discard_restores_step_start = 1};
 
 static const SleighHostDialect DIALECT = {
-    {"Float64", "step mode", "step mode after a discarded step",
-     "an input can only be set before the simulation ends", "instantiationToken", "Float64"},
-    SLEIGH_GUID,
-    0x534C4733u, /* "SLG3" */
-    SLEIGH_LOG_BIT(LOG_STATISTICS) - 1u, /* the categories before logStatistics */
-    1, 1, TIME_VR, emit, &SLEIGH_PLANT_MODEL, &PLANT};
+    .names = {.real_type = "Float64", .step_phase = "step mode",
+              .step_failed_phase = "step mode after a discarded step",
+              .input_refusal = "an input can only be set before the simulation ends",
+              .token_name = "instantiationToken", .variable_types = "Float64"},
+    .token = SLEIGH_GUID,
+    .state_magic = 0x534C4733u, /* "SLG3" */
+    .log_categories = SLEIGH_LOG_BIT(LOG_STATISTICS) - 1u, /* the categories before logStatistics */
+    .prefix_instance_name = 1, .has_time_variable = 1, .time_vr = TIME_VR,
+    .emit = emit, .model = &SLEIGH_PLANT_MODEL, .model_dialect = &PLANT};
 
 /* Never called: a compile error (duplicate case) if TIME_VR collides with a
  * value reference of the table. */
@@ -98,12 +106,12 @@ int sleigh_fmi3_time_vr_is_unique(unsigned vr)
 
 /* ------------------------------------------------------------ get and set */
 
-SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , sleigh_plant_get_real)
-SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, sleigh_plant_set_real)
+SLEIGH_SCALAR_ACCESS(fmi3GetFloat64, fmi3Float64, , sleigh_plant_get_real)
+SLEIGH_SCALAR_ACCESS(fmi3SetFloat64, fmi3Float64, const, sleigh_plant_set_real)
 
 /* The getters and setters of the types this FMU has no variable of (the
  * others: sleigh_fmi3_glue.h). */
-NO_SUCH_TYPE(Int32, fmi3Int32)
+SLEIGH_NO_SUCH_TYPE(Int32, fmi3Int32)
 
 /* ------------------------------------------------- partial derivatives */
 
@@ -115,7 +123,7 @@ static fmi3Status partial_derivatives(SleighHost *h, const char *function, int a
 {
     const size_t seeds = adjoint ? nUnknowns : nKnowns, results = adjoint ? nKnowns : nUnknowns;
     if (nSeed != seeds || nSensitivity != results)
-        return FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
+        return SLEIGH_FAIL("nSeed = %zu and nSensitivity = %zu, expected %zu and %zu (all scalars)",
                     nSeed, nSensitivity, seeds, results);
     return status(sleigh_plant_derivatives(h, function, adjoint, vrs(unknowns), nUnknowns,
                                            vrs(knowns), nKnowns, seed, sensitivity));
@@ -126,7 +134,7 @@ static fmi3Status partial_derivatives(SleighHost *h, const char *function, int a
                   const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], \
                   size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)                \
     {                                                                                           \
-        ENTER(instance, fn);                                                                    \
+        SLEIGH_ENTER(instance, fn);                                                             \
         return partial_derivatives(h, function, adjoint, unknowns, nUnknowns, knowns, nKnowns,  \
                                    seed, nSeed, sensitivity, nSensitivity);                     \
     }
@@ -141,7 +149,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *valuesOfContinuousStatesChanged,
                                     fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime)
 {
-    ENTER(instance, fmi3UpdateDiscreteStates);
+    SLEIGH_ENTER(instance, fmi3UpdateDiscreteStates);
     if (sleigh_host_check_outputs(h, function, discreteStatesNeedUpdate && terminateSimulation &&
                                                    nominalsOfContinuousStatesChanged &&
                                                    valuesOfContinuousStatesChanged &&
@@ -158,7 +166,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
 {
-    ENTER(instance, fmi3CompletedIntegratorStep);
+    SLEIGH_ENTER(instance, fmi3CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (sleigh_plant_completed_integrator_step(h, function, enterEventMode && terminateSimulation))
         return fmi3Error;
@@ -169,7 +177,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
 #define GET_NUMBER(fn, what, number)                                           \
     fmi3Status fn(fmi3Instance instance, size_t *what)                         \
     {                                                                          \
-        ENTER(instance, fn);                                                   \
+        SLEIGH_ENTER(instance, fn);                                            \
         if (sleigh_host_check_outputs(h, function, what != NULL) != SLEIGH_OK) \
             return fmi3Error;                                                  \
         *what = number;                                                        \
