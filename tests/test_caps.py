@@ -33,7 +33,7 @@ CASES = [
 
 
 @pytest.mark.parametrize("argv, value", CASES, ids=[" ".join(c[0][:1] + c[0][-2:]) for c in CASES])
-def test_item6_size_arguments_are_capped_up_front(tmp_path, capsys, argv, value):
+def test_size_arguments_are_capped_up_front(tmp_path, capsys, argv, value):
     argv = [str(tmp_path / "out") if a == "OUT" else a for a in argv]
     start = time.perf_counter()
     with _returns() as status:
@@ -62,7 +62,7 @@ class _returns:
         return False
 
 
-def test_item6_caps_are_documented_in_defaults():
+def test_caps_are_documented_in_defaults():
     text = open(defaults.__file__).read()
     for name in ("MAX_GRID_POINTS", "MAX_SPEC_VALUES", "MAX_WORKERS", "MAX_TIMEOUT", "MAX_LOOP_STEPS",
                  "MAX_SAMPLES_PER_PERIOD", "MAX_TRANSIENT_PERIODS", "MAX_PATH_PERIODS",

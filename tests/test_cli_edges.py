@@ -32,7 +32,7 @@ def _unpacked(tmp: Path) -> list[Path]:
 # -- 11: a bad --scheduler ---------------------------------------------------------------------
 
 @pytest.mark.parametrize("address", ["nonsense", "", "tcp://:8786"])
-def test_item11_bad_scheduler_is_one_line_at_once(tmp_path, address):
+def test_bad_scheduler_is_one_line_at_once(tmp_path, address):
     """One line, and no wait after it: the process ends within 2 s of printing its
     error (before the fix Client.__del__ added about 4 s and a 9-line traceback at exit).
     Timed from the line, not from the start, so the import of distributed, 1.5-3 s on a
@@ -57,7 +57,7 @@ def test_item11_bad_scheduler_is_one_line_at_once(tmp_path, address):
 
 # -- 12, 13: the reproduce folder ------------------------------------------------------------------
 
-def test_item12_reproduce_refuses_an_empty_out_and_a_foreign_folder(tmp_path):
+def test_reproduce_refuses_an_empty_out_and_a_foreign_folder(tmp_path):
     proc = sleigh("reproduce", "--out", "", "--no-sweeps", "--quiet", cwd=tmp_path)
     assert proc.returncode == 2 and proc.stderr == "sleigh reproduce: error: out must name a folder, got ''\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scratch"]  # was: 25 files here
@@ -71,7 +71,7 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
-def test_item13_an_interrupted_reproduce_leaves_the_previous_output_whole(tmp_path):
+def test_an_interrupted_reproduce_leaves_the_previous_output_whole(tmp_path):
     first = sleigh("reproduce", "--out", "results", "--no-sweeps", "--quiet", cwd=tmp_path)
     assert first.returncode == 0, first.stderr
     before = _snapshot(tmp_path / "results")
@@ -94,7 +94,7 @@ def test_item13_an_interrupted_reproduce_leaves_the_previous_output_whole(tmp_pa
 
 # -- 14: negative SPECs ----------------------------------------------------------------------------
 
-def test_item14_a_spec_may_start_with_a_minus_sign(tmp_path):
+def test_a_spec_may_start_with_a_minus_sign(tmp_path):
     for option in (["--amplitude", "-2:2:3"], ["--amplitude=-2:2:3"]):
         out = f"out{len(option)}"
         proc = sleigh("sweep", *option, "--omega", "1", "--out", out, "--workers", "1", "--json",
@@ -109,7 +109,7 @@ def test_item14_a_spec_may_start_with_a_minus_sign(tmp_path):
 
 # -- 15: --help ------------------------------------------------------------------------------------
 
-def test_item15_help_shows_defaults_and_caps(tmp_path):
+def test_help_shows_defaults_and_caps(tmp_path):
     helps = {cmd: sleigh(cmd, "--help", cwd=tmp_path).stdout
              for cmd in ("sweep", "limit-cycle", "closed-paths", "paths", "turn", "hb", "bench")}
     flat = {cmd: " ".join(text.split()) for cmd, text in helps.items()}
@@ -126,7 +126,7 @@ def test_item15_help_shows_defaults_and_caps(tmp_path):
 
 # -- 16: unpacked FMUs -----------------------------------------------------------------------------
 
-def test_item16_no_unpacked_fmu_is_left_behind(tmp_path):
+def test_no_unpacked_fmu_is_left_behind(tmp_path):
     env = environment(tmp_path)
     # A CLI run stopped by SIGTERM with its plant open.
     proc = start("turn", "--duration", "3000", cwd=tmp_path, env=env)
@@ -165,12 +165,12 @@ def test_item16_no_unpacked_fmu_is_left_behind(tmp_path):
 LONG = ["--amplitude", "0.5:40:60", "--omega", "0.5:20:20", "--workers", "1"]  # 1200 pt, ~3 s
 
 
-def test_item17_no_progress_bar_in_a_log(tmp_path):
+def test_no_progress_bar_in_a_log(tmp_path):
     proc = sleigh("sweep", *LONG, "--out", "log", cwd=tmp_path)
     assert proc.returncode == 0 and proc.stderr == "", repr(proc.stderr[:200])  # was: \r updates
 
 
-def test_item17_the_progress_bar_is_shown_on_a_terminal(tmp_path):
+def test_the_progress_bar_is_shown_on_a_terminal(tmp_path):
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))  # a real width
     try:
@@ -195,7 +195,7 @@ def test_item17_the_progress_bar_is_shown_on_a_terminal(tmp_path):
 
 # -- 18: regression --------------------------------------------------------------------------------
 
-def test_item18_regression_report_and_band_cap(tmp_path):
+def test_regression_report_and_band_cap(tmp_path):
     proc = sleigh("regression", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "0x its band" not in proc.stdout  # was: "worst signal u at 0x its band"

@@ -76,7 +76,7 @@ def _wait_for_workers(scheduler: str, count: int) -> None:
         client.wait_for_workers(count, timeout=60)
 
 
-def test_item7_fmu_bytes_are_shipped_and_rows_equal_a_local_run(tmp_path, scheduler):
+def test_fmu_bytes_are_shipped_and_rows_equal_a_local_run(tmp_path, scheduler):
     worker = _worker(scheduler, tmp_path / "elsewhere", "w-ship")
     try:
         _wait_for_workers(scheduler, 1)
@@ -92,7 +92,7 @@ def test_item7_fmu_bytes_are_shipped_and_rows_equal_a_local_run(tmp_path, schedu
     assert (tmp_path / "dask" / "sweep.csv").read_bytes() == (tmp_path / "local" / "sweep.csv").read_bytes()
 
 
-def test_item7_a_worker_that_cannot_open_the_fmu_is_named(tmp_path, scheduler):
+def test_a_worker_that_cannot_open_the_fmu_is_named(tmp_path, scheduler):
     # Its disk is full: the shipped FMU (48 kB) cannot be written.
     worker = _worker(scheduler, tmp_path / "broken", "w-broken", preexec_fn=_small_disk)
     try:
@@ -107,7 +107,7 @@ def test_item7_a_worker_that_cannot_open_the_fmu_is_named(tmp_path, scheduler):
     assert "cannot open the FMU" in lines[0] and "File too large" in lines[0], lines
 
 
-def test_item7_losing_every_worker_ends_the_sweep_with_its_rows_saved(tmp_path, scheduler):
+def test_losing_every_worker_ends_the_sweep_with_its_rows_saved(tmp_path, scheduler):
     worker = _worker(scheduler, tmp_path / "doomed", "w-doomed")
     sweep = None
     try:
@@ -136,7 +136,7 @@ def test_item7_losing_every_worker_ends_the_sweep_with_its_rows_saved(tmp_path, 
     assert 64 <= len(rows) < grid.size and not journal.exists()
 
 
-def test_item4_a_worker_checks_the_fmu_sha256(fmu_path):
+def test_a_worker_checks_the_fmu_sha256(fmu_path):
     from harness.errors import SweepError
     from harness.sweeps.backends import FmuSource, compute_chunk
 

@@ -23,7 +23,7 @@ LIMIT = 5.0
     (signal.SIGKILL, False, -9),
 ], ids=["int-group-1", "int-group-2", "int-group-3", "int-main", "term-main", "term-group",
         "kill-main"])
-def test_item5_signals_end_the_sweep_with_rows_saved_and_no_orphans(tmp_path, signum, to_group, status):
+def test_signals_end_the_sweep_with_rows_saved_and_no_orphans(tmp_path, signum, to_group, status):
     out = tmp_path / "out"
     proc = start("sweep", "--amplitude", SPECS[0], "--omega", SPECS[1], "--out", "out",
                  "--workers", "2", cwd=tmp_path, env=environment(tmp_path, PYTHONFAULTHANDLER="1"))

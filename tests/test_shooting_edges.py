@@ -23,7 +23,7 @@ def plant(fmu_path):
 
 
 @pytest.mark.parametrize("omega", [1.0, 0.5, 2.0])
-def test_item8_every_log_spaced_amplitude_converges(plant, omega):
+def test_every_log_spaced_amplitude_converges(plant, omega):
     """Was: 11 of 61 failed at Omega = 1 (A ~ 6e-4 .. 6.3e-3), 10 at 0.5, 13 at 2."""
     failed = [a for a in LOG_AMPLITUDES
               if not find_limit_cycle(a, omega, plant=plant, with_hb_error=False).converged]
@@ -32,7 +32,7 @@ def test_item8_every_log_spaced_amplitude_converges(plant, omega):
 
 @pytest.mark.parametrize("amplitude, omega", [(6.9e-4, 1.0), (2.5e-3, 1.0), (5.9e-3, 1.0),
                                               (1e-3, 0.5), (0.01, 2.0)])
-def test_item8_small_amplitude_cycles_match_independent_scipy_shooting(plant, amplitude, omega):
+def test_small_amplitude_cycles_match_independent_scipy_shooting(plant, amplitude, omega):
     ours = find_limit_cycle(amplitude, omega, plant=plant, with_hb_error=False)
     ref = scipy_limit_cycle(amplitude, omega, relative=True)
     assert ours.converged and ours.residual <= DEFAULT_TOLERANCE
@@ -40,7 +40,7 @@ def test_item8_small_amplitude_cycles_match_independent_scipy_shooting(plant, am
     assert ours.vnet_signed == pytest.approx(ref["vnet_signed"], rel=1e-6)
 
 
-def test_item8_cli_sweep_and_closed_paths_at_small_amplitudes(tmp_path):
+def test_cli_sweep_and_closed_paths_at_small_amplitudes(tmp_path):
     spec = ",".join(repr(a) for a in LOG_AMPLITUDES)
     proc = sleigh("sweep", "--amplitude", spec, "--omega", "1", "--out", "out", "--workers", "1",
                   "--json", cwd=tmp_path)
@@ -53,17 +53,17 @@ def test_item8_cli_sweep_and_closed_paths_at_small_amplitudes(tmp_path):
 
 
 @pytest.mark.parametrize("omega, max_amplitude", [(1e300, 200.0), (1.0, 1e-300)])
-def test_item9_exact_zeros_are_not_closed_paths(plant, omega, max_amplitude):
+def test_exact_zeros_are_not_closed_paths(plant, omega, max_amplitude):
     """Was: every grid amplitude (Omega = 1e300), or all 40 (max 1e-300)."""
     assert closed_path_amplitudes(omega, max_amplitude, plant=plant, grid_points=40) == ()
 
 
-def test_item9_the_paper_closed_paths_are_unchanged(plant):
+def test_the_paper_closed_paths_are_unchanged(plant):
     roots = closed_path_amplitudes(1.0, 200.0, plant=plant)
     assert [round(r, 4) for r in roots] == [16.8158, 175.4128]
 
 
-def test_item10_a_limit_cycle_that_does_not_converge_exits_2_with_its_json(tmp_path):
+def test_a_limit_cycle_that_does_not_converge_exits_2_with_its_json(tmp_path):
     proc = sleigh("limit-cycle", "--amplitude", "1e12", "--omega", "1", "--json", cwd=tmp_path)
     assert proc.returncode == 2  # was 0
     result = json.loads(proc.stdout)

@@ -31,7 +31,7 @@ def complete(tmp_path) -> Path:
     return tmp_path / "out" / "sweep.csv"
 
 
-def test_item1_resume_with_another_grid_keeps_every_row(tmp_path, complete):
+def test_resume_with_another_grid_keeps_every_row(tmp_path, complete):
     before = complete.read_bytes()
     proc = sleigh("sweep", "--amplitude", "1:5:5", "--omega", "1", "--out", "out", "--resume",
                   "--workers", "1", cwd=tmp_path)
@@ -40,7 +40,7 @@ def test_item1_resume_with_another_grid_keeps_every_row(tmp_path, complete):
     assert complete.read_bytes() == before  # was: 7 of 3660 lines left, exit 0
 
 
-def test_item2_plain_sweep_never_truncates_and_a_failed_overwrite_keeps_the_old_file(tmp_path, complete):
+def test_plain_sweep_never_truncates_and_a_failed_overwrite_keeps_the_old_file(tmp_path, complete):
     before = complete.read_bytes()
     proc = sleigh("sweep", *GRID, "--out", "out", "--workers", "1", cwd=tmp_path)
     assert "exists; pass --resume to continue it or --overwrite" in _one_error_line(proc)
@@ -59,7 +59,7 @@ def test_item2_plain_sweep_never_truncates_and_a_failed_overwrite_keeps_the_old_
     assert proc.returncode == 0 and complete.read_bytes() == before
 
 
-def test_item2_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
+def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
     long_grid = ["--amplitude", "0.5:30:60", "--omega", "0.5:10:20"]  # 1200 points, a few s
     first = start("sweep", *long_grid, "--out", "out", "--workers", "1", "--json", cwd=tmp_path)
     try:
@@ -90,7 +90,7 @@ def test_item2_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
     assert not lock.exists() and not journal.exists()
 
 
-def test_item2_a_stale_lock_is_taken_over(tmp_path):
+def test_a_stale_lock_is_taken_over(tmp_path):
     (tmp_path / "out").mkdir()
     dead = subprocess.Popen(["true"])
     dead.wait()
@@ -113,7 +113,7 @@ def _edit(csv: Path, number: int, **values: str) -> None:
     csv.write_text("".join(lines))
 
 
-def test_item3_resume_refuses_duplicate_and_non_finite_converged_rows(tmp_path, complete):
+def test_resume_refuses_duplicate_and_non_finite_converged_rows(tmp_path, complete):
     good = complete.read_text()
     lines = good.splitlines(keepends=True)
     # A duplicate (A, Omega) with other values, appended as line 8.
@@ -133,7 +133,7 @@ def test_item3_resume_refuses_duplicate_and_non_finite_converged_rows(tmp_path, 
         assert f"line 4: a converged row with {column} = {float(value)!r}" in line, line
 
 
-def test_item4_resume_refuses_another_fmu(tmp_path, complete):
+def test_resume_refuses_another_fmu(tmp_path, complete):
     before = complete.read_bytes()
     perturbed = rewrite_fmu(FMU_PATH, tmp_path / "perturbed.fmu", comment="another build")
     for fmu, difference in ((perturbed, "fmu_sha256 is"), (FMU3_PATH, "fmu_sha256 is")):
