@@ -24,7 +24,7 @@
 #include "sleigh_host.h"
 
 /* Not supported (any phase; the message says why). */
-#define SLEIGH_MASK_UNSUPPORTED SLEIGH_ANY_INTERFACE, ALL_PHASES
+#define SLEIGH_MASK_UNSUPPORTED SLEIGH_ANY_INTERFACE, SLEIGH_ALL_PHASES
 
 /* Declares the function's name and its checked instance h; returns
  * fmi3Error (after the host logged why) when the call is not allowed by

@@ -18,36 +18,36 @@
 #define ME SLEIGH_ME
 #define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
-#define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi2SetDebugLogging ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
 #define MASK_fmi2ExitInitializationMode ANY, PHASE_INITIALIZATION
 #define MASK_fmi2Terminate ANY, PHASE_INITIALIZATION | PHASE_STEP
-#define MASK_fmi2Reset ANY, ALL_PHASES
+#define MASK_fmi2Reset ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi2GetReal ANY, OUTPUT_PHASES
-#define MASK_fmi2GetInteger ANY, ALL_PHASES
-#define MASK_fmi2SetReal ANY, ALL_PHASES
-#define MASK_fmi2SetInteger ANY, ALL_PHASES
-#define MASK_fmi2GetBoolean ANY, ALL_PHASES
-#define MASK_fmi2SetBoolean ANY, ALL_PHASES
-#define MASK_fmi2GetString ANY, ALL_PHASES
-#define MASK_fmi2SetString ANY, ALL_PHASES
-#define MASK_fmi2GetFMUstate ANY, ALL_PHASES
-#define MASK_fmi2SetFMUstate ANY, ALL_PHASES
-#define MASK_fmi2FreeFMUstate ANY, ALL_PHASES
-#define MASK_fmi2SerializedFMUstateSize ANY, ALL_PHASES
-#define MASK_fmi2SerializeFMUstate ANY, ALL_PHASES
-#define MASK_fmi2DeSerializeFMUstate ANY, ALL_PHASES
-#define MASK_fmi2GetDirectionalDerivative ANY, ALL_PHASES
-#define MASK_fmi2SetRealInputDerivatives CS, ALL_PHASES
+#define MASK_fmi2GetInteger ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetReal ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetInteger ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetBoolean ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetBoolean ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetString ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetString ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2FreeFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SerializedFMUstateSize ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SerializeFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2DeSerializeFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetDirectionalDerivative ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetRealInputDerivatives CS, SLEIGH_ALL_PHASES
 #define MASK_fmi2GetRealOutputDerivatives CS, OUTPUT_PHASES
 #define MASK_fmi2DoStep CS, PHASE_STEP
-#define MASK_fmi2CancelStep CS, ALL_PHASES
-#define MASK_fmi2GetStatus CS, ALL_PHASES
-#define MASK_fmi2GetRealStatus CS, ALL_PHASES
-#define MASK_fmi2GetIntegerStatus CS, ALL_PHASES
-#define MASK_fmi2GetBooleanStatus CS, ALL_PHASES
-#define MASK_fmi2GetStringStatus CS, ALL_PHASES
+#define MASK_fmi2CancelStep CS, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetStatus CS, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetRealStatus CS, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetIntegerStatus CS, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetBooleanStatus CS, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetStringStatus CS, SLEIGH_ALL_PHASES
 
 /* The functions every FMI 2.0 glue has alike (they check the table above). */
 #include "sleigh_fmi2_glue.h"

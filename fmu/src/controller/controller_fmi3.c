@@ -26,21 +26,21 @@
 #define ME SLEIGH_ME
 #define CS SLEIGH_CS
 #define OUTPUT_PHASES (PHASE_INITIALIZATION | PHASE_STEP | PHASE_TERMINATED)
-#define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi3SetDebugLogging ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
 #define MASK_fmi3ExitInitializationMode ANY, PHASE_INITIALIZATION
 #define MASK_fmi3Terminate ANY, PHASE_INITIALIZATION | PHASE_STEP
-#define MASK_fmi3Reset ANY, ALL_PHASES
+#define MASK_fmi3Reset ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi3GetFloat64 ANY, OUTPUT_PHASES
-#define MASK_fmi3SetFloat64 ANY, ALL_PHASES
-#define MASK_fmi3GetInt32 ANY, ALL_PHASES
-#define MASK_fmi3SetInt32 ANY, ALL_PHASES
-#define MASK_fmi3GetFMUState ANY, ALL_PHASES
-#define MASK_fmi3SetFMUState ANY, ALL_PHASES
-#define MASK_fmi3FreeFMUState ANY, ALL_PHASES
-#define MASK_fmi3SerializedFMUStateSize ANY, ALL_PHASES
-#define MASK_fmi3SerializeFMUState ANY, ALL_PHASES
-#define MASK_fmi3DeserializeFMUState ANY, ALL_PHASES
+#define MASK_fmi3SetFloat64 ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetInt32 ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SetInt32 ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SetFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3FreeFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SerializedFMUStateSize ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SerializeFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3DeserializeFMUState ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi3GetOutputDerivatives CS, OUTPUT_PHASES
 #define MASK_fmi3DoStep CS, PHASE_STEP
 

@@ -16,46 +16,46 @@
 #define ANY SLEIGH_ANY_INTERFACE
 #define ME SLEIGH_ME
 #define CS SLEIGH_CS
-#define MASK_fmi2SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi2SetDebugLogging ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi2SetupExperiment ANY, PHASE_INSTANTIATED
 #define MASK_fmi2EnterInitializationMode ANY, PHASE_INSTANTIATED
 #define MASK_fmi2ExitInitializationMode ANY, PHASE_INITIALIZATION
-#define MASK_fmi2Terminate ANY, INITIALIZED_PHASES & ~PHASE_TERMINATED
-#define MASK_fmi2Reset ANY, ALL_PHASES
-#define MASK_fmi2GetReal ANY, GET_PHASES
-#define MASK_fmi2SetReal ANY, ALL_PHASES
-#define MASK_fmi2GetInteger ANY, ALL_PHASES
-#define MASK_fmi2GetBoolean ANY, ALL_PHASES
-#define MASK_fmi2GetString ANY, ALL_PHASES
-#define MASK_fmi2SetInteger ANY, ALL_PHASES
-#define MASK_fmi2SetBoolean ANY, ALL_PHASES
-#define MASK_fmi2SetString ANY, ALL_PHASES
-#define MASK_fmi2GetFMUstate ANY, ALL_PHASES
-#define MASK_fmi2SetFMUstate ANY, ALL_PHASES
-#define MASK_fmi2FreeFMUstate ANY, ALL_PHASES
-#define MASK_fmi2SerializedFMUstateSize ANY, ALL_PHASES
-#define MASK_fmi2SerializeFMUstate ANY, ALL_PHASES
-#define MASK_fmi2DeSerializeFMUstate ANY, ALL_PHASES
-#define MASK_fmi2GetDirectionalDerivative ANY, GET_PHASES
-#define MASK_fmi2SetRealInputDerivatives CS, BEFORE_INIT_PHASES | PHASE_STEP
+#define MASK_fmi2Terminate ANY, SLEIGH_INITIALIZED_PHASES & ~PHASE_TERMINATED
+#define MASK_fmi2Reset ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetReal ANY, SLEIGH_GET_PHASES
+#define MASK_fmi2SetReal ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetInteger ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetBoolean ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetString ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetInteger ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetBoolean ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetString ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SetFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2FreeFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SerializedFMUstateSize ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2SerializeFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2DeSerializeFMUstate ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetDirectionalDerivative ANY, SLEIGH_GET_PHASES
+#define MASK_fmi2SetRealInputDerivatives CS, SLEIGH_BEFORE_INIT_PHASES | PHASE_STEP
 #define MASK_fmi2GetRealOutputDerivatives CS, PHASE_STEP | PHASE_STEP_FAILED | PHASE_TERMINATED
 #define MASK_fmi2DoStep CS, PHASE_STEP
-#define MASK_fmi2CancelStep ANY, ALL_PHASES
-#define MASK_fmi2GetStatus ANY, ALL_PHASES
-#define MASK_fmi2GetRealStatus ANY, ALL_PHASES
-#define MASK_fmi2GetIntegerStatus ANY, ALL_PHASES
-#define MASK_fmi2GetBooleanStatus ANY, ALL_PHASES
-#define MASK_fmi2GetStringStatus ANY, ALL_PHASES
+#define MASK_fmi2CancelStep ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetStatus ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetRealStatus ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetIntegerStatus ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetBooleanStatus ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi2GetStringStatus ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi2EnterEventMode ME, PHASE_EVENT | PHASE_CONTINUOUS
 #define MASK_fmi2NewDiscreteStates ME, PHASE_EVENT
 #define MASK_fmi2EnterContinuousTimeMode ME, PHASE_EVENT
 #define MASK_fmi2CompletedIntegratorStep ME, PHASE_CONTINUOUS
 #define MASK_fmi2SetTime ME, PHASE_EVENT | PHASE_CONTINUOUS
 #define MASK_fmi2SetContinuousStates ME, PHASE_CONTINUOUS
-#define MASK_fmi2GetDerivatives ME, GET_PHASES
-#define MASK_fmi2GetEventIndicators ME, GET_PHASES
-#define MASK_fmi2GetContinuousStates ME, GET_PHASES
-#define MASK_fmi2GetNominalsOfContinuousStates ME, ALL_PHASES
+#define MASK_fmi2GetDerivatives ME, SLEIGH_GET_PHASES
+#define MASK_fmi2GetEventIndicators ME, SLEIGH_GET_PHASES
+#define MASK_fmi2GetContinuousStates ME, SLEIGH_GET_PHASES
+#define MASK_fmi2GetNominalsOfContinuousStates ME, SLEIGH_ALL_PHASES
 
 /* The functions every FMI 2.0 glue has alike (they check the table above). */
 #include "sleigh_fmi2_glue.h"

@@ -34,33 +34,33 @@
 #define ME SLEIGH_ME
 #define CS SLEIGH_CS
 #define CS_STEP (PHASE_STEP | PHASE_TERMINATED) /* no "step failed" in FMI 3.0 */
-#define MASK_fmi3SetDebugLogging ANY, ALL_PHASES
+#define MASK_fmi3SetDebugLogging ANY, SLEIGH_ALL_PHASES
 #define MASK_fmi3EnterInitializationMode ANY, PHASE_INSTANTIATED
 #define MASK_fmi3ExitInitializationMode ANY, PHASE_INITIALIZATION
 #define MASK_fmi3EnterEventMode ME, PHASE_EVENT | PHASE_CONTINUOUS
-#define MASK_fmi3Terminate ANY, INITIALIZED_PHASES & ~PHASE_TERMINATED
-#define MASK_fmi3Reset ANY, ALL_PHASES
-#define MASK_fmi3GetFloat64 ANY, GET_PHASES
-#define MASK_fmi3SetFloat64 ANY, ALL_PHASES
-#define MASK_fmi3GetFMUState ANY, ALL_PHASES
-#define MASK_fmi3SetFMUState ANY, ALL_PHASES
-#define MASK_fmi3FreeFMUState ANY, ALL_PHASES
-#define MASK_fmi3SerializedFMUStateSize ANY, ALL_PHASES
-#define MASK_fmi3SerializeFMUState ANY, ALL_PHASES
-#define MASK_fmi3DeserializeFMUState ANY, ALL_PHASES
-#define MASK_fmi3GetDirectionalDerivative ANY, GET_PHASES
-#define MASK_fmi3GetAdjointDerivative ANY, GET_PHASES
+#define MASK_fmi3Terminate ANY, SLEIGH_INITIALIZED_PHASES & ~PHASE_TERMINATED
+#define MASK_fmi3Reset ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetFloat64 ANY, SLEIGH_GET_PHASES
+#define MASK_fmi3SetFloat64 ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SetFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3FreeFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SerializedFMUStateSize ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3SerializeFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3DeserializeFMUState ANY, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetDirectionalDerivative ANY, SLEIGH_GET_PHASES
+#define MASK_fmi3GetAdjointDerivative ANY, SLEIGH_GET_PHASES
 #define MASK_fmi3UpdateDiscreteStates ME, PHASE_EVENT
 #define MASK_fmi3EnterContinuousTimeMode ME, PHASE_EVENT
 #define MASK_fmi3CompletedIntegratorStep ME, PHASE_CONTINUOUS
 #define MASK_fmi3SetTime ME, PHASE_EVENT | PHASE_CONTINUOUS
 #define MASK_fmi3SetContinuousStates ME, PHASE_CONTINUOUS
-#define MASK_fmi3GetContinuousStateDerivatives ME, GET_PHASES
-#define MASK_fmi3GetEventIndicators ME, GET_PHASES
-#define MASK_fmi3GetContinuousStates ME, GET_PHASES
-#define MASK_fmi3GetNominalsOfContinuousStates ME, ALL_PHASES
-#define MASK_fmi3GetNumberOfEventIndicators ME, ALL_PHASES
-#define MASK_fmi3GetNumberOfContinuousStates ME, ALL_PHASES
+#define MASK_fmi3GetContinuousStateDerivatives ME, SLEIGH_GET_PHASES
+#define MASK_fmi3GetEventIndicators ME, SLEIGH_GET_PHASES
+#define MASK_fmi3GetContinuousStates ME, SLEIGH_GET_PHASES
+#define MASK_fmi3GetNominalsOfContinuousStates ME, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetNumberOfEventIndicators ME, SLEIGH_ALL_PHASES
+#define MASK_fmi3GetNumberOfContinuousStates ME, SLEIGH_ALL_PHASES
 #define MASK_fmi3GetOutputDerivatives CS, CS_STEP
 #define MASK_fmi3DoStep CS, PHASE_STEP
 

@@ -93,13 +93,13 @@ const char *sleigh_set_refusal(const SleighDialect *dialect, const ModelData *d,
     const unsigned phase = d->phase;
     switch (v->kind) {
     case VAR_INPUT:
-        if (phase & (BEFORE_INIT_PHASES | PHASE_STEP | PHASE_EVENT | PHASE_CONTINUOUS)) return NULL;
+        if (phase & (SLEIGH_BEFORE_INIT_PHASES | PHASE_STEP | PHASE_EVENT | PHASE_CONTINUOUS)) return NULL;
         return dialect->input_refusal;
     case VAR_STATE:
-        if (phase & BEFORE_INIT_PHASES) return NULL;
+        if (phase & SLEIGH_BEFORE_INIT_PHASES) return NULL;
         return "an output can only be set (as a start value) before initialization ends";
     case VAR_PARAMETER:
-        if (phase & BEFORE_INIT_PHASES) return NULL;
+        if (phase & SLEIGH_BEFORE_INIT_PHASES) return NULL;
         return "a fixed parameter cannot be set after initialization";
     case VAR_DERIVATIVE:
     case VAR_OUTPUT: return "a calculated variable cannot be set";
@@ -455,7 +455,7 @@ int sleigh_decode_data(const SleighSerialFormat *format, const unsigned char *in
         }
     }
     problem = sleigh_validate_parameters(&data.params);
-    if (problem != NULL && (phase & INITIALIZED_PHASES)) {
+    if (problem != NULL && (phase & SLEIGH_INITIALIZED_PHASES)) {
         snprintf(msg, SLEIGH_MESSAGE_SIZE, "%s: invalid parameter: %s", function, problem);
         return 1;
     }

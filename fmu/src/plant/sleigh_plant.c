@@ -75,7 +75,7 @@ static SleighStatus check_owner_and_phase(SleighHost *h, const char *function, u
         return sleigh_host_error(h, function, "a %s state given to a %s instance",
                                  sleigh_interface_name((SleighInterface)interface),
                                  sleigh_interface_name(h->interface));
-    if (!sleigh_is_phase(phase, ALL_PHASES))
+    if (!sleigh_is_phase(phase, SLEIGH_ALL_PHASES))
         return sleigh_host_error(h, function, "invalid phase %u (not one phase)", (unsigned)phase);
     if (!sleigh_is_phase(phase, PLANT_DIALECT(h)->state_phases[h->interface]))
         return sleigh_host_error(h, function, "a state in %s is not a state of a %s instance",
