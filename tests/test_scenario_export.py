@@ -170,3 +170,19 @@ def test_sleigh_system_prints_the_metrics_of_sleigh_run(archives, tmp_path):
             else:
                 assert got == want, (name, key)
 
+
+
+@pytest.mark.skipif(SANITIZED, reason="libcosim's own binaries are not built with the sanitizers")
+def test_sleigh_system_compares_every_master_on_a_scenario_archive(archives, tmp_path):
+    """``--master all`` on an archive of ``sleigh run --ssp`` (it assumed the turn's
+    ``turn_time`` and the default plant): the Python loop of the C core runs the harness
+    master's Gauss-Seidel grid with the archive's plant parameters (mismatch binds I = 1.5
+    kg m^2 against the default 1.0), so the two agree to round-off; libcosim equals the Jacobi master."""
+    import json
+
+    done = sleigh("system", "--ssp", str(archives["mismatch"]), "--master", "all", "--repeats",
+                  "1", "--json", cwd=tmp_path, env=environment(tmp_path), timeout=600)
+    assert done.returncode == 0, done.stderr
+    agreements = json.loads(done.stdout.splitlines()[-1])["agreements"]
+    assert agreements["harness_gauss_seidel_derivatives_vs_turn"] <= 1e-9, agreements
+    assert agreements["harness_jacobi_vs_libcosim"] <= 1e-9, agreements

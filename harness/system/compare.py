@@ -10,7 +10,6 @@ The agreements (max over the run of |delta theta_mean|, rad):
 """
 from __future__ import annotations
 
-import math
 import time as clock
 from pathlib import Path
 from typing import Any
@@ -18,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import SspError
-from .masters import (LibcosimUnavailable, SystemRun, load_system, run_fmpy, run_harness,
-                      run_libcosim, turn_metrics)
+from .masters import (LibcosimUnavailable, SystemRun, gauss_seidel_grid, load_system, run_fmpy,
+                      run_harness, run_libcosim, turn_metrics)
 
 __all__ = ["compare_masters", "python_loop_run"]
 
@@ -28,21 +27,25 @@ def python_loop_run(ssp_path: str | Path) -> tuple[np.ndarray, np.ndarray, float
     """``sleigh turn``'s Python loop (the controller FMU's C core as a Python controller,
     :class:`~harness.control.ControllerCore`, with the archive's controller parameters, over
     the plant FMU by :func:`~harness.simulation.run_closed_loop`) for the system's
-    parameters: (time, theta_mean, seconds of the stepping loop, steps)."""
+    parameters: (time, theta_mean, seconds of the stepping loop, steps), on the grid of the
+    harness master's Gauss-Seidel run, with the plant's bound mass, geometry, damping and
+    tolerances (any archive: the turn's, or a scenario's of ``sleigh run --ssp``)."""
     from ..control import ControllerCore
-    from ..fmu.plant import open_plant
-    from ..simulation.grid import turn_grid
+    from ..fmu.plant import Tolerances, open_plant
+    from ..parameters import SleighParameters
     from ..simulation.loop import run_closed_loop
 
     system, step = load_system(ssp_path, None)
     c = system.component("controller").parameters
-    period = 2.0 * math.pi / float(c["forcing_frequency"])
-    grid = turn_grid(system.stop_time - system.start_time, step, float(c["turn_time"]), period,
-                     system.start_time)
+    bound = system.component("plant").parameters
+    grid = gauss_seidel_grid(system, step)
+    parameters = SleighParameters(**{k: float(bound[k]) for k in ("m", "I", "I_r", "b", "c")
+                                     if k in bound})
+    tolerances = Tolerances(**{k: float(bound[k]) for k in ("rel_tol", "abs_tol") if k in bound})
     controller = ControllerCore.of_parameters(c, stop_time=float(grid[-1]),
                                               observed=("theta_mean",))
     try:
-        with open_plant() as plant:
+        with open_plant(parameters=parameters, tolerances=tolerances) as plant:
             start = clock.perf_counter()
             run = run_closed_loop(plant, controller, grid)
             seconds = clock.perf_counter() - start

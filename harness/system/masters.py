@@ -65,7 +65,7 @@ from ..fmu.plant import temporary_folder
 from ..simulation.grid import communication_grid
 from ..simulation.metrics import run_metrics
 from ..simulation.turn import LAW_INTEGRAL
-from .slave import Fmi2Slave
+from .slave import Fmi2Slave, Fmi3Slave, open_slave
 from .ssp import INT32_MAX, INT32_MIN, SystemDescription, read_ssp
 
 __all__ = ["SystemRun", "run_harness", "run_libcosim", "run_fmpy", "turn_metrics",
@@ -129,6 +129,22 @@ def _declared(variable, bound: str):
     return value
 
 
+#: FMI 3.0 types checked as the FMI 2.0 ones (the 32-bit range of Int32, the Real rules).
+_FMI3_KINDS = {"Float64": "Real", "Float32": "Real", "Int32": "Integer"}
+
+
+def _array_element(variables: Mapping[str, Any], name: str):
+    """The FMI 3.0 array variable of a binding ``base[k]`` whose 1-based ``k`` is within its
+    one dimension (the FMI 2.0 controller's scalar names bind an FMI 3.0 array's elements),
+    else None."""
+    base, bracket, rest = name.partition("[")
+    array = variables.get(base) if bracket else None
+    if array is None or len(array.dimensions) != 1 or array.dimensions[0].start is None:
+        return None
+    index = rest[:-1] if rest.endswith("]") else ""
+    return array if index.isdigit() and 1 <= int(index) <= int(array.dimensions[0].start) else None
+
+
 def check_bindings(ssp_path: Path, system: SystemDescription) -> None:
     """Refuse a binding that names no variable of its component's FMU, has another type,
     or lies outside the 32-bit range (Integer, Enumeration) or the variable's declared
@@ -151,10 +167,10 @@ def check_bindings(ssp_path: Path, system: SystemDescription) -> None:
         variables = {v.name: v for v in description.modelVariables}
         for name, value in component.parameters.items():
             where = f"{ssp_path}: binding {component.name}.{name} = {value!r}"
-            variable = variables.get(name)
+            variable = variables.get(name) or _array_element(variables, name)
             if variable is None:
                 raise SspError(f"{where}: {component.source} has no variable {name!r}")
-            kind = variable.type
+            kind = _FMI3_KINDS.get(variable.type, variable.type)
             if kind == "Boolean":
                 if not isinstance(value, bool):
                     raise SspError(f"{where}: the variable is Boolean")
@@ -238,6 +254,18 @@ def load_system(ssp_path: str | Path, step: float | None) -> tuple[SystemDescrip
     return system, step
 
 
+def gauss_seidel_grid(system: SystemDescription, step: float) -> NDArray[np.float64]:
+    """The grid [s] the controller's output derivatives assume (its law's kinks inserted):
+    the turn's ``turn_grid`` for the turn, a scenario's grid for an archive ``sleigh run
+    --ssp`` wrote."""
+    from ..control.core import assumed_breakpoints
+
+    duration = system.stop_time - system.start_time
+    controller = system.component("controller").parameters
+    return system.start_time + communication_grid(
+        duration, step, breakpoints=assumed_breakpoints(controller, duration))
+
+
 def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives: bool = True,
                 exchange: str = "gauss-seidel") -> SystemRun:
     """Run the archive with the harness's master (see the module docstring)."""
@@ -247,22 +275,16 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
     system, step = load_system(ssp_path, step)
     duration = system.stop_time - system.start_time
     if exchange == "gauss-seidel":
-        # the grid the controller's output derivatives assume (its law's kinks): the turn's
-        # turn_grid for the turn, a scenario's grid for an archive sleigh run --ssp wrote
-        from ..control.core import assumed_breakpoints
-
-        controller = system.component("controller").parameters
-        grid = system.start_time + communication_grid(
-            duration, step, breakpoints=assumed_breakpoints(controller, duration))
+        grid = gauss_seidel_grid(system, step)
     else:
         grid = system.start_time + communication_grid(duration, step)
         derivatives = False
     directory = _scratch()
-    slaves: dict[str, Fmi2Slave] = {}
+    slaves: dict[str, Fmi2Slave | Fmi3Slave] = {}
     try:
         paths = _extract(ssp_path, system, directory)
         for component in system.components:
-            slaves[component.name] = Fmi2Slave(paths[component.name], component.name)
+            slaves[component.name] = open_slave(paths[component.name], component.name)
         for component in system.components:
             values = dict(component.parameters)
             if "communication_step" in values:  # the controller's derivatives assume the grid
@@ -275,18 +297,20 @@ def run_harness(ssp_path: str | Path, *, step: float | None = None, derivatives:
         shutil.rmtree(directory, ignore_errors=True)
 
 
-def _master_run(system: SystemDescription, slaves: Mapping[str, Fmi2Slave],
+def _master_run(system: SystemDescription, slaves: Mapping[str, Fmi2Slave | Fmi3Slave],
                 grid: NDArray[np.float64], derivatives: bool, exchange: str) -> SystemRun:
     """The native master (:func:`harness.native.master.run_master`) over the slaves."""
     from ..native.master import MasterConnection, MasterFailure, MasterInstance, fmi2_api, \
-        run_master
+        fmi3_api, run_master
 
     names = list(slaves)
     index = {name: i for i, name in enumerate(names)}
     recorded = {c: [v for cc, v in RECORDED if cc == c and v in slaves[c].vr] for c in names}
     integers = {c: [v for cc, v in RECORDED_INTEGERS if cc == c and v in slaves[c].vr]
                 for c in names}
-    instances = [MasterInstance(fmi2_api(slaves[c].fmu.dll), slaves[c].fmu.component,
+    apis = {c: (fmi2_api if slaves[c].fmi_version == "2.0" else fmi3_api)(slaves[c].fmu.dll)
+            for c in names}
+    instances = [MasterInstance(apis[c], slaves[c].fmu.component,
                                 [slaves[c].vr[v] for v in recorded[c]],
                                 [slaves[c].vr[v] for v in integers[c]]) for c in names]
     connections, derivative_inputs = [], []
@@ -329,6 +353,25 @@ class LibcosimUnavailable(SspError):
     skips libcosim with a note)."""
 
 
+def refuse_fmi3_components(ssp_path: Path, system: SystemDescription, master: str) -> None:
+    """One line, before ``master`` (libcosim, fmpy: FMI 2.0 only here) is handed an archive
+    with FMI 3.0 components (their own errors name a path or a missing library)."""
+    import zipfile
+
+    from fmpy import read_model_description
+
+    newer = []
+    with zipfile.ZipFile(ssp_path) as archive:
+        for component in system.components:
+            with archive.open(component.source) as fmu:
+                if read_model_description(fmu).fmiVersion.startswith("3."):
+                    newer.append(component.name)
+    if newer:
+        raise SspError(f"{ssp_path}: {master} runs FMI 2.0 components only, and "
+                       f"{', '.join(newer)} {'is' if len(newer) == 1 else 'are'} FMI 3.0; "
+                       "use --master harness")
+
+
 def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
     """Run the archive with OSP libcosim from the SSP alone (fixed step, its own exchange).
 
@@ -342,6 +385,7 @@ def run_libcosim(ssp_path: str | Path, *, step: float | None = None) -> SystemRu
     ssp_path = Path(ssp_path)
     system, step = load_system(ssp_path, step)
     _libcosim_steps(system, step)
+    refuse_fmi3_components(ssp_path, system, "libcosim")
     if importlib.util.find_spec("libcosimpy") is None:
         raise LibcosimUnavailable("libcosim is not installed (pip install libcosimpy)")
     directory = Path(_scratch())
@@ -506,6 +550,7 @@ def run_fmpy(ssp_path: str | Path, *, step: float | None = None) -> SystemRun:
 
     ssp_path = Path(ssp_path)
     system, step = load_system(ssp_path, step)
+    refuse_fmi3_components(ssp_path, system, "fmpy's simulate_ssp")
     try:
         ssd = read_ssd(str(ssp_path))
     except Exception as exc:

@@ -1,10 +1,13 @@
-"""One FMI 2.0 co-simulation instance of any FMU, for the harness's own SSP master.
+"""One co-simulation instance of any FMU, for the harness's own SSP master.
 
-:class:`Fmi2Slave` loads an FMU with fmpy's ``FMU2Slave`` and binds the per-step calls
-(``fmi2SetReal``, ``fmi2GetReal``, ``fmi2SetRealInputDerivatives``,
+:class:`Fmi2Slave` loads an FMI 2.0 FMU with fmpy's ``FMU2Slave`` and binds the per-step
+calls (``fmi2SetReal``, ``fmi2GetReal``, ``fmi2SetRealInputDerivatives``,
 ``fmi2GetRealOutputDerivatives``, ``fmi2DoStep``) through preallocated ctypes arrays, as
-:class:`harness.fmu.plant.Fmi2Plant` does for the plant.  A failing call raises
-:class:`~harness.errors.SspError` with the FMU's own log message.
+:class:`harness.fmu.plant.Fmi2Plant` does for the plant.  :class:`Fmi3Slave` loads an FMI
+3.0 FMU with ``FMU3Slave`` for the native master, which steps it through ``fmi3`` calls; an
+SSP binding ``name[k]`` of an FMI 3.0 array sets element ``k`` (1-based, the FMI 2.0
+controller's scalar names).  :func:`open_slave` picks the class by ``fmiVersion``.  A
+failing call raises :class:`~harness.errors.SspError` with the FMU's own log message.
 """
 from __future__ import annotations
 
@@ -19,31 +22,44 @@ from ..fmu.archive import check_archive, unpack_fmu
 from ..fmu.plant import temporary_folder
 from ..fmu.release import release_fmi2_instance
 
-__all__ = ["Fmi2Slave"]
+__all__ = ["Fmi2Slave", "Fmi3Slave", "open_slave"]
 
 FIRST_FAILING_STATUS = 2  # fmi2Discard
+
+
+def _read_description(path: Path):
+    from fmpy import read_model_description
+
+    check_archive(path, SspError, verify=False)  # safe_extract enforces
+    try:
+        return read_model_description(str(path))
+    except Exception as exc:
+        raise SspError(f"{path}: cannot read the model description: {exc}") from None
+
+
+def open_slave(fmu_path: str | Path, instance_name: str) -> "Fmi2Slave | Fmi3Slave":
+    """An :class:`Fmi2Slave` or :class:`Fmi3Slave` by the FMU's ``fmiVersion``."""
+    version = _read_description(Path(fmu_path)).fmiVersion
+    return (Fmi3Slave if version.startswith("3.") else Fmi2Slave)(fmu_path, instance_name)
 
 
 class Fmi2Slave:
     """An instantiated FMI 2.0 CS slave: ``vr`` maps variable names to value references,
     ``types`` maps them to ``Real``/``Integer``/``Boolean``/``String``."""
 
+    fmi_version = "2.0"
+
     def __init__(self, fmu_path: str | Path, instance_name: str) -> None:
-        from fmpy import read_model_description
         from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                                fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE, free)
 
         self.path = Path(fmu_path)
         self.name = instance_name
-        check_archive(self.path, SspError, verify=False)  # safe_extract enforces
-        try:
-            description = read_model_description(str(self.path))
-        except Exception as exc:
-            raise SspError(f"{self.path}: cannot read the model description: {exc}") from None
+        description = _read_description(self.path)
         if description.fmiVersion != "2.0" or description.coSimulation is None:
-            raise SspError(f"{self.path}: the harness master needs FMI 2.0 co-simulation "
-                               f"(fmiVersion {description.fmiVersion})")
+            raise SspError(f"{self.path}: the harness master needs FMI 2.0 or 3.0 co-simulation "
+                           f"(fmiVersion {description.fmiVersion})")
         self.description = description
         self.vr = {v.name: v.valueReference for v in description.modelVariables}
         self.types = {v.name: v.type for v in description.modelVariables}
@@ -175,6 +191,120 @@ class Fmi2Slave:
         self._cleanup()
 
     def __enter__(self) -> "Fmi2Slave":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class Fmi3Slave:
+    """An instantiated FMI 3.0 CS slave for the native master (which steps it through
+    ``fmi3SetFloat64``, ``fmi3GetFloat64``, ``fmi3GetOutputDerivatives`` and ``fmi3DoStep``
+    itself): the set-up half of :class:`Fmi2Slave`.  FMI 3.0 has no input derivatives, so
+    ``can_interpolate_inputs`` is False."""
+
+    fmi_version = "3.0"
+    can_interpolate_inputs = False
+    _log = Fmi2Slave._log
+    _fail = Fmi2Slave._fail
+    has_feedthrough = Fmi2Slave.has_feedthrough
+    vrs = Fmi2Slave.vrs
+
+    def __init__(self, fmu_path: str | Path, instance_name: str) -> None:
+        from fmpy.fmi3 import FMU3Slave
+
+        self.path = Path(fmu_path)
+        self.name = instance_name
+        description = _read_description(self.path)
+        if not description.fmiVersion.startswith("3.") or description.coSimulation is None:
+            raise SspError(f"{self.path}: the harness master needs FMI 2.0 or 3.0 co-simulation "
+                           f"(fmiVersion {description.fmiVersion})")
+        self.description = description
+        self.vr = {v.name: v.valueReference for v in description.modelVariables}
+        self.types = {v.name: v.type for v in description.modelVariables}
+        self._sizes = {v.name: int(v.dimensions[0].start) for v in description.modelVariables
+                       if len(v.dimensions) == 1 and v.dimensions[0].start is not None}
+        self.max_output_derivative_order = int(
+            getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
+        self._message: str | None = None
+        self._dir = temporary_folder("sleigh-ssp-")
+        self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
+        try:
+            unpack_fmu(self.path, self._dir, description, SspError)
+            self.fmu = FMU3Slave(guid=description.guid, unzipDirectory=self._dir,
+                                 modelIdentifier=description.coSimulation.modelIdentifier,
+                                 instanceName=instance_name)
+        except SspError:
+            self._cleanup()
+            raise
+        except Exception as exc:
+            self._cleanup()
+            detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise SspError(f"{instance_name} ({self.path.name}): cannot load the FMU: "
+                           f"{detail}") from None
+        try:
+            self.fmu.instantiate(logMessage=lambda env, status, category, message:
+                                 self._log(env, None, status, category, message))
+        except Exception:
+            self.fmu.freeLibrary()
+            self._cleanup()
+            raise SspError(f"{instance_name}: fmi3InstantiateCoSimulation failed: "
+                           f"{self._message}") from None
+        self._open = True
+
+    def _array_values(self, values: Mapping[str, float | int]) -> dict[str, float | int | list]:
+        """``values`` with every ``name[k]`` of an FMI 3.0 array folded into the array's
+        whole value (its start values with those elements replaced)."""
+        folded: dict[str, float | int | list] = {}
+        for name, value in values.items():
+            base, bracket, rest = name.partition("[")
+            if bracket and base in self._sizes and name not in self.vr:
+                index = rest[:-1] if rest.endswith("]") else ""
+                if not index.isdigit() or not 1 <= int(index) <= self._sizes[base]:
+                    raise SspError(f"{self.name}: {name!r}: {base} has elements 1 .. "
+                                   f"{self._sizes[base]}")
+                if base not in folded:
+                    folded[base] = list(self.fmu.getFloat64([self.vr[base]],
+                                                            nValues=self._sizes[base]))
+                folded[base][int(index) - 1] = value
+            else:
+                folded[name] = value
+        return folded
+
+    def initialize(self, start: float, stop: float, values: Mapping[str, float | int]) -> None:
+        """Initialisation mode with the start ``values``, exit (FMI 3.0 order)."""
+        fmu = self.fmu
+        try:
+            fmu.enterInitializationMode(startTime=start, stopTime=stop)
+            for name, value in self._array_values(values).items():
+                kind = self.types.get(name)
+                if kind is None:
+                    raise SspError(f"{self.name} has no variable {name!r}")
+                vr = [self.vr[name]]
+                if isinstance(value, list):
+                    fmu.setFloat64(vr, [float(v) for v in value])
+                elif kind in ("Float64", "Float32"):
+                    fmu.setFloat64(vr, [float(value)])
+                elif kind in ("Int32", "Enumeration"):
+                    fmu.setInt32(vr, [int(value)])
+                elif kind == "Boolean":
+                    fmu.setBoolean(vr, [bool(value)])
+                else:
+                    fmu.setString(vr, [str(value)])
+            fmu.exitInitializationMode()
+        except SspError:
+            raise
+        except Exception:
+            raise self._fail("initialization") from None
+
+    def close(self) -> None:
+        if not self._open:
+            return
+        self._open = False
+        release_fmi2_instance(self.fmu, terminate=True)  # fmpy's FMU3Slave has the same calls
+        self._cleanup()
+
+    def __enter__(self) -> "Fmi3Slave":
         return self
 
     def __exit__(self, *exc: object) -> None:
