@@ -43,6 +43,42 @@ def open_slave(fmu_path: str | Path, instance_name: str) -> "Fmi2Slave | Fmi3Sla
     return (Fmi3Slave if version.startswith("3.") else Fmi2Slave)(fmu_path, instance_name)
 
 
+def _load(slave: "Fmi2Slave | Fmi3Slave", fmu_path: str | Path, instance_name: str,
+          fmu_class: type) -> object:
+    """The set-up both slave classes share: the model description (of the slave's
+    ``fmi_version``, co-simulation), the name tables, the FMU unpacked into a temporary folder
+    (removed with the slave) and loaded as fmpy's ``fmu_class``; returns the description."""
+    slave.path = Path(fmu_path)
+    slave.name = instance_name
+    description = _read_description(slave.path)
+    if (description.fmiVersion[0] != slave.fmi_version[0]
+            or description.coSimulation is None):
+        raise SspError(f"{slave.path}: the harness master needs FMI 2.0 or 3.0 co-simulation "
+                       f"(fmiVersion {description.fmiVersion})")
+    slave.description = description
+    slave.vr = {v.name: v.valueReference for v in description.modelVariables}
+    slave.types = {v.name: v.type for v in description.modelVariables}
+    slave.max_output_derivative_order = int(
+        getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
+    slave._message = None
+    slave._dir = temporary_folder("sleigh-ssp-")
+    slave._cleanup = weakref.finalize(slave, shutil.rmtree, slave._dir, True)
+    try:
+        unpack_fmu(slave.path, slave._dir, description, SspError)
+        slave.fmu = fmu_class(guid=description.guid, unzipDirectory=slave._dir,
+                              modelIdentifier=description.coSimulation.modelIdentifier,
+                              instanceName=instance_name)
+    except SspError:
+        slave._cleanup()
+        raise
+    except Exception as exc:
+        slave._cleanup()
+        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SspError(f"{instance_name} ({slave.path.name}): cannot load the FMU: "
+                       f"{detail}") from None
+    return description
+
+
 class Fmi2Slave:
     """An instantiated FMI 2.0 CS slave: ``vr`` maps variable names to value references,
     ``types`` maps them to ``Real``/``Integer``/``Boolean``/``String``."""
@@ -54,34 +90,8 @@ class Fmi2Slave:
                                fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE, free)
 
-        self.path = Path(fmu_path)
-        self.name = instance_name
-        description = _read_description(self.path)
-        if description.fmiVersion != "2.0" or description.coSimulation is None:
-            raise SspError(f"{self.path}: the harness master needs FMI 2.0 or 3.0 co-simulation "
-                           f"(fmiVersion {description.fmiVersion})")
-        self.description = description
-        self.vr = {v.name: v.valueReference for v in description.modelVariables}
-        self.types = {v.name: v.type for v in description.modelVariables}
-        self.max_output_derivative_order = int(
-            getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
+        description = _load(self, fmu_path, instance_name, FMU2Slave)
         self.can_interpolate_inputs = bool(description.coSimulation.canInterpolateInputs)
-        self._message: str | None = None
-        self._dir = temporary_folder("sleigh-ssp-")
-        self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
-        try:
-            unpack_fmu(self.path, self._dir, description, SspError)
-            self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
-                                 modelIdentifier=description.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
-        except SspError:
-            self._cleanup()
-            raise
-        except Exception as exc:
-            self._cleanup()
-            detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise SspError(f"{instance_name} ({self.path.name}): cannot load the FMU: "
-                           f"{detail}") from None
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -213,35 +223,9 @@ class Fmi3Slave:
     def __init__(self, fmu_path: str | Path, instance_name: str) -> None:
         from fmpy.fmi3 import FMU3Slave
 
-        self.path = Path(fmu_path)
-        self.name = instance_name
-        description = _read_description(self.path)
-        if not description.fmiVersion.startswith("3.") or description.coSimulation is None:
-            raise SspError(f"{self.path}: the harness master needs FMI 2.0 or 3.0 co-simulation "
-                           f"(fmiVersion {description.fmiVersion})")
-        self.description = description
-        self.vr = {v.name: v.valueReference for v in description.modelVariables}
-        self.types = {v.name: v.type for v in description.modelVariables}
+        description = _load(self, fmu_path, instance_name, FMU3Slave)
         self._sizes = {v.name: int(v.dimensions[0].start) for v in description.modelVariables
                        if len(v.dimensions) == 1 and v.dimensions[0].start is not None}
-        self.max_output_derivative_order = int(
-            getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
-        self._message: str | None = None
-        self._dir = temporary_folder("sleigh-ssp-")
-        self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
-        try:
-            unpack_fmu(self.path, self._dir, description, SspError)
-            self.fmu = FMU3Slave(guid=description.guid, unzipDirectory=self._dir,
-                                 modelIdentifier=description.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
-        except SspError:
-            self._cleanup()
-            raise
-        except Exception as exc:
-            self._cleanup()
-            detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise SspError(f"{instance_name} ({self.path.name}): cannot load the FMU: "
-                           f"{detail}") from None
         try:
             self.fmu.instantiate(logMessage=lambda env, status, category, message:
                                  self._log(env, None, status, category, message))
