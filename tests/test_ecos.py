@@ -24,7 +24,7 @@ from harness.system.masters import run_harness, system_metrics
 from harness.system.ssp import SSD, SSV
 from helpers import ecos
 from helpers.paths import ROOT
-from helpers.processes import environment, sleigh
+from helpers.exported import export_scenarios
 
 pytestmark = [
     pytest.mark.skipif(bool(os.environ.get("SLEIGH_SANITIZED")),
@@ -38,15 +38,8 @@ SCENARIOS = ["square", "pd-turn"]  # 4 waypoints; a reference schedule of 2 step
 
 @pytest.fixture(scope="module")
 def archives(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ecos")
-    written = {}
-    for name in SCENARIOS:
-        target = out / f"{name}.ssp"
-        done = sleigh("run", str(ROOT / "scenarios" / f"{name}.toml"), "--ssp", str(target),
-                      cwd=out, env=environment(out))
-        assert done.returncode == 0, done.stderr
-        written[name] = target
-    return written
+    return export_scenarios([ROOT / "scenarios" / f"{name}.toml" for name in SCENARIOS],
+                            tmp_path_factory.mktemp("ecos"))
 
 
 def _bound_parameters(archive) -> tuple[str, float, dict[str, float]]:

@@ -18,6 +18,7 @@ from harness.system.masters import run_harness, system_metrics
 from harness.system.turn import CONTROLLER_SOURCE, PLANT_SOURCE
 from helpers.archives import SSD_NAME, turn_ssp, write_zip
 from helpers.paths import (CONTROLLER_FMU3_PATH, CONTROLLER_FMU_PATH, FMU3_PATH, FMU_PATH, ROOT)
+from helpers.exported import export_scenarios
 from helpers.processes import environment, sleigh
 
 
@@ -39,10 +40,7 @@ def _with_fmi3(archive, target, ssd_edit=None):
 @pytest.fixture(scope="module")
 def square_archives(tmp_path_factory):
     out = tmp_path_factory.mktemp("fmi3")
-    fmi2 = out / "square.ssp"
-    done = sleigh("run", str(ROOT / "scenarios" / "square.toml"), "--ssp", str(fmi2), cwd=out,
-                  env=environment(out))
-    assert done.returncode == 0, done.stderr
+    fmi2 = export_scenarios([ROOT / "scenarios" / "square.toml"], out)["square"]
     return fmi2, _with_fmi3(fmi2, out / "square-fmi3.ssp")
 
 

@@ -24,6 +24,7 @@ from lxml import etree
 from harness.scenarios.spec import load_scenario
 from harness.system.ssp import SSC, SSD, SSV
 from helpers.paths import ROOT, SSP_SCHEMA_DIR
+from helpers.exported import export_scenarios
 from helpers.processes import environment, sleigh
 
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
@@ -43,15 +44,7 @@ FOLLOWERS = [p for p in SCENARIOS if not _exportable(p)]
 @pytest.fixture(scope="module")
 def archives(tmp_path_factory):
     """Every exportable scenario written by a real ``sleigh run --ssp`` process."""
-    out = tmp_path_factory.mktemp("exported")
-    written = {}
-    for path in EXPORTABLE:
-        target = out / f"{path.stem}.ssp"
-        done = sleigh("run", str(path), "--ssp", str(target), cwd=out, env=environment(out))
-        assert done.returncode == 0, done.stderr
-        assert f"wrote {target}" in done.stdout
-        written[path.stem] = target
-    return written
+    return export_scenarios(EXPORTABLE, tmp_path_factory.mktemp("exported"))
 
 
 def test_every_shipped_scenario_is_exported_or_refused_in_one_line(archives, tmp_path):
