@@ -42,12 +42,13 @@ import numpy as np
 
 from .. import defaults
 from ..errors import PlantError
-from .archive import check_archive, safe_extract
+from .archive import check_archive, safe_extract, unpack_fmu
 from ..parameters import SleighParameters
 from .binary import check_library, fmu_library_path
 
 __all__ = ["Plant", "Fmi2Plant", "Fmi3Plant", "open_plant", "default_fmu_path", "remove_unpacked_fmus",
-           "remove_stale_unpacked", "temporary_folder", "TEMPORARY_PREFIXES",
+           "remove_stale_unpacked", "temporary_folder", "load_unpacked",
+           "TEMPORARY_PREFIXES",
            "ForcingSpec", "Tolerances", "STATE_NAMES", "OUTPUT_NAMES", "START_NAMES"]
 
 LOG = logging.getLogger("harness")
@@ -168,6 +169,30 @@ def temporary_folder(prefix: str) -> str:
     assert prefix in TEMPORARY_PREFIXES, prefix
     _remove_stale_unpacked()
     return tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-")
+
+
+def load_unpacked(owner: object, path: Path, description: Any, fmu_class: type,
+                  instance_name: str, prefix: str, error: type[Exception], failure: Any,
+                  passed: type[Exception] | None = None) -> tuple[str, Any, Any]:
+    """The FMU at ``path`` unpacked (:func:`~harness.fmu.archive.unpack_fmu`) into a
+    :func:`temporary_folder` removed with ``owner``, and loaded as fmpy's ``fmu_class``:
+    (folder, its cleanup, the fmpy object).  ``error``: the class :func:`unpack_fmu` raises.
+    On any failure the folder is removed and ``failure(first line of the error)`` is raised,
+    except errors of type ``passed``, which are raised as they are."""
+    folder = temporary_folder(prefix)
+    cleanup = weakref.finalize(owner, shutil.rmtree, folder, True)
+    try:
+        unpack_fmu(path, folder, description, error)
+        fmu = fmu_class(guid=description.guid, unzipDirectory=folder,
+                        modelIdentifier=description.coSimulation.modelIdentifier,
+                        instanceName=instance_name)
+    except Exception as exc:
+        cleanup()
+        if passed is not None and isinstance(exc, passed):
+            raise
+        text = str(exc).strip()
+        raise failure(text.splitlines()[0] if text else type(exc).__name__) from None
+    return folder, cleanup, fmu
 
 
 def remove_stale_unpacked() -> None:

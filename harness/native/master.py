@@ -33,8 +33,6 @@ native engine steps; split, the ctypes mirror of one header would be spread over
 from __future__ import annotations
 
 import os
-import shutil
-import weakref
 from ctypes import (POINTER, Structure, c_char, c_double, c_int, c_int32, c_size_t, c_uint,
                     c_void_p, cast, pointer)
 from dataclasses import dataclass
@@ -48,8 +46,8 @@ from numpy.typing import NDArray
 from .. import defaults
 from ..errors import NativeMasterError, PlantError
 from .library import load_checked, packaged_library
-from ..fmu.archive import check_archive, unpack_fmu
-from ..fmu.plant import temporary_folder
+from ..fmu.archive import check_archive
+from ..fmu.plant import load_unpacked
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["ControllerFmu", "run_native", "run_master", "MasterInstance", "MasterConnection",
@@ -294,17 +292,11 @@ class ControllerFmu:
         self.message: str | None = None
         self._open = False
         self._initialized = False
-        self._dir = temporary_folder("sleigh-ctrl-")
-        self._cleanup = weakref.finalize(self, shutil.rmtree, self._dir, True)
-        try:
-            unpack_fmu(self.path, self._dir, description, NativeMasterError)
-            self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=self._dir,
-                                 modelIdentifier=description.coSimulation.modelIdentifier,
-                                 instanceName=instance_name)
-        except Exception as exc:
-            self._cleanup()
-            raise NativeMasterError(f"cannot load the controller FMU {self.path}: "
-                                    f"{_first_line(exc)}") from None
+        self._dir, self._cleanup, self.fmu = load_unpacked(
+            self, self.path, description, FMU2Slave, instance_name, "sleigh-ctrl-",
+            NativeMasterError,
+            lambda detail: NativeMasterError(f"cannot load the controller FMU {self.path}: "
+                                             f"{detail}"))
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)

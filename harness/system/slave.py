@@ -11,15 +11,13 @@ failing call raises :class:`~harness.errors.SspError` with the FMU's own log mes
 """
 from __future__ import annotations
 
-import shutil
-import weakref
 from ctypes import POINTER, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 from typing import Mapping, Sequence
 
 from ..errors import SspError
-from ..fmu.archive import check_archive, unpack_fmu
-from ..fmu.plant import temporary_folder
+from ..fmu.archive import check_archive
+from ..fmu.plant import load_unpacked
 from ..fmu.release import release_fmi2_instance
 
 __all__ = ["Fmi2Slave", "Fmi3Slave", "open_slave"]
@@ -61,21 +59,10 @@ def _load(slave: "Fmi2Slave | Fmi3Slave", fmu_path: str | Path, instance_name: s
     slave.max_output_derivative_order = int(
         getattr(description.coSimulation, "maxOutputDerivativeOrder", 0) or 0)
     slave._message = None
-    slave._dir = temporary_folder("sleigh-ssp-")
-    slave._cleanup = weakref.finalize(slave, shutil.rmtree, slave._dir, True)
-    try:
-        unpack_fmu(slave.path, slave._dir, description, SspError)
-        slave.fmu = fmu_class(guid=description.guid, unzipDirectory=slave._dir,
-                              modelIdentifier=description.coSimulation.modelIdentifier,
-                              instanceName=instance_name)
-    except SspError:
-        slave._cleanup()
-        raise
-    except Exception as exc:
-        slave._cleanup()
-        detail = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SspError(f"{instance_name} ({slave.path.name}): cannot load the FMU: "
-                       f"{detail}") from None
+    slave._dir, slave._cleanup, slave.fmu = load_unpacked(
+        slave, slave.path, description, fmu_class, instance_name, "sleigh-ssp-", SspError,
+        lambda detail: SspError(f"{instance_name} ({slave.path.name}): cannot load the FMU: "
+                                f"{detail}"), passed=SspError)
     return description
 
 
