@@ -2,17 +2,18 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from .. import defaults
+from .main import positive_int
 
 
 def _run(args: argparse.Namespace) -> None:
-    from ..scenarios.output import METRIC_COLUMNS, INDEX_NAME, existing_output, metrics_line, \
-        write_outputs
-    from ..scenarios.run import prepare, run_scenario
+    from ..scenarios.batch import default_jobs, run_scenarios, stderr_progress
+    from ..scenarios.output import METRIC_COLUMNS, INDEX_NAME, commit_outputs, existing_output
     from ..scenarios.spec import load_scenario, shown_path
     from ..errors import ScenarioError
 
@@ -38,18 +39,18 @@ def _run(args: argparse.Namespace) -> None:
     if taken is not None:
         raise ScenarioError(f"{shown_path(taken)} exists (an earlier run of scenario {taken.stem!r}); "
                             "pass --overwrite to replace it")
-    setups = [prepare(scenario) for scenario in scenarios]
-    for setup in setups:
-        for warning in setup.warnings:
-            sys.stderr.write(f"sleigh run: warning: {warning}\n")
-    for scenario, setup in zip(scenarios, setups):
-        result = run_scenario(scenario, setup, engine=args.engine)
-        write_outputs(out, result, animate=args.animate)
+    jobs = args.jobs if args.jobs is not None else default_jobs(len(scenarios))
+    runs = run_scenarios(scenarios, engine=args.engine, animate=args.animate, jobs=jobs,
+                         on_warning=lambda w: sys.stderr.write(f"sleigh run: warning: {w}\n"),
+                         progress=stderr_progress)
+    for outputs in runs:
+        commit_outputs(out, outputs)
         if args.json:
-            print(metrics_line(result.metrics), flush=True)
+            print(outputs.line, flush=True)
         else:
-            shown = METRIC_COLUMNS + tuple(c for c in PLAN_COLUMNS if c in result.metrics)
-            print(_text(result.metrics, shown), flush=True)
+            metrics = json.loads(outputs.line)
+            shown = METRIC_COLUMNS + tuple(c for c in PLAN_COLUMNS if c in metrics)
+            print(_text(metrics, shown), flush=True)
     index = out / INDEX_NAME
     if not args.json:
         sys.stdout.write(f"wrote {index}\n")
@@ -116,6 +117,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--overwrite", action="store_true",
                    help="replace the outputs of earlier runs of the same names in DIR (without "
                         "it, an existing NAME.csv, NAME.png, NAME.json or NAME.gif is refused)")
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
+                   help="processes running the files side by side (default: one per core, at "
+                        "most one per file); with more than one, every run ends before any "
+                        "file is written, so a failure writes nothing")
     p.add_argument("--engine", choices=defaults.TURN_ENGINES, default=None,
                    help="native: the plant and the controller FMU's C core on the native master "
                         "(one C call a run); python: the harness's loop (needed for [path], "

@@ -16,10 +16,13 @@ its ``NAME.gif``, which showed the earlier run.
 from __future__ import annotations
 
 import html
+import io
 import json
 import math
+import tempfile
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, BinaryIO, Iterable, Mapping, Sequence
 from urllib.parse import quote
 
 import numpy as np
@@ -32,7 +35,8 @@ from ..validation import finite_json, json_default
 from .run import ScenarioResult
 from .spec import ANIMATION_SUFFIX, OUTPUT_SUFFIXES
 
-__all__ = ["write_csv", "write_plot", "write_outputs", "write_index", "index_page", "folder_runs",
+__all__ = ["write_csv", "write_plot", "write_outputs", "render_outputs", "commit_outputs",
+           "RenderedOutputs", "write_index", "index_page", "folder_runs",
            "output_paths", "existing_output", "metrics_line", "window_vnet", "path_view", "METRICS",
            "METRIC_COLUMNS", "OUTPUT_SUFFIXES", "INDEX_NAME", "write_animation", "animation_path"]
 
@@ -81,12 +85,13 @@ def metrics_line(metrics: Mapping[str, Any]) -> str:
                       default=json_default)
 
 
-def write_csv(path: Path, result: ScenarioResult) -> Path:
+def write_csv(destination: Path | BinaryIO, result: ScenarioResult) -> Path | BinaryIO:
+    """NAME.csv into ``destination`` (a path or a binary stream)."""
     names = list(result.signals)
     data = np.column_stack([result.run.time] + [result.signals[n] for n in names])
-    np.savetxt(path, data, delimiter=",", fmt="%.17g", header=",".join([defaults.TIME_COLUMN] + names),
-               comments="")
-    return path
+    np.savetxt(destination, data, delimiter=",", fmt="%.17g",
+               header=",".join([defaults.TIME_COLUMN] + names), comments="")
+    return destination
 
 
 def window_vnet(time: np.ndarray, x: np.ndarray, y: np.ndarray, period: float) -> np.ndarray:
@@ -136,7 +141,8 @@ PLOT_MARGINS = {"left": 0.07, "right": 0.98, "bottom": 0.07, "top": 0.95, "wspac
                 "hspace": 0.3}
 
 
-def write_plot(path: Path, result: ScenarioResult) -> Path:
+def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | BinaryIO:
+    """NAME.png into ``destination`` (a path or a binary stream)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -200,9 +206,9 @@ def write_plot(path: Path, result: ScenarioResult) -> Path:
     # panel included), without tight_layout's extra draw of every text (40 % of the figure).
     fig.subplots_adjust(**PLOT_MARGINS)
     # PNG compression level 1: the same pixels, a third of the encoder's time of the default 6
-    fig.savefig(path, dpi=100, format="png", pil_kwargs={"compress_level": 1})
+    fig.savefig(destination, dpi=100, format="png", pil_kwargs={"compress_level": 1})
     plt.close(fig)
-    return path
+    return destination
 
 
 INDEX_NAME = "index.html"
@@ -246,33 +252,67 @@ def existing_output(directory: Path, names: Sequence[str]) -> Path | None:
     return None
 
 
+@dataclass(frozen=True)
+class RenderedOutputs:
+    """One scenario's files, made but not written: ``files`` maps each suffix
+    (:data:`OUTPUT_SUFFIXES`, and ``.gif`` when animated) to the file's bytes, ``line`` is
+    the metrics line.  Made where the run ran (a worker process of ``sleigh run --jobs``),
+    written by :func:`commit_outputs`."""
+
+    name: str
+    line: str
+    files: dict[str, bytes]
+
+    @property
+    def animated(self) -> bool:
+        return ANIMATION_SUFFIX in self.files
+
+
 @reports_os_errors
-def write_outputs(directory: Path, result: ScenarioResult, *, animate: bool = False) -> list[Path]:
-    """NAME.csv, NAME.png and NAME.json of one scenario (and NAME.gif if ``animate``), and
-    ``index.html`` rebuilt for the folder, committed together
-    (:func:`harness.fileio.atomic_paths`): an interrupted or failed write leaves the folder's
-    earlier complete files as they were.  Without ``animate``, an earlier NAME.gif (of the
-    run replaced) is removed after the commit."""
+def render_outputs(result: ScenarioResult, *, animate: bool = False) -> RenderedOutputs:
+    """NAME.csv, NAME.png and NAME.json of one scenario (and NAME.gif if ``animate``) as
+    bytes (:class:`RenderedOutputs`)."""
+    files: dict[str, bytes] = {}
+    for suffix, write in ((".csv", write_csv), (".png", write_plot)):
+        stream = io.BytesIO()
+        write(stream, result)
+        files[suffix] = stream.getvalue()
+    line = metrics_line(result.metrics)
+    files[".json"] = (line + "\n").encode()
+    if animate:
+        with tempfile.TemporaryDirectory(prefix="sleigh-gif-") as folder:
+            files[ANIMATION_SUFFIX] = write_animation(Path(folder) / "run.gif", result).read_bytes()
+    return RenderedOutputs(result.scenario.name, line, files)
+
+
+@reports_os_errors
+def commit_outputs(directory: Path, rendered: RenderedOutputs) -> list[Path]:
+    """Write one scenario's :class:`RenderedOutputs` and ``index.html`` rebuilt for the
+    folder, committed together (:func:`harness.fileio.atomic_paths`): an interrupted or
+    failed write leaves the folder's earlier complete files as they were.  Without an
+    animation, an earlier NAME.gif (of the run replaced) is removed after the commit."""
     directory.mkdir(parents=True, exist_ok=True)
-    name = result.scenario.name
+    name = rendered.name
     paths = output_paths(directory, name)
     gif = animation_path(directory, name)
-    finals = paths + ([gif] if animate else []) + [directory / INDEX_NAME]
-    line = metrics_line(result.metrics)
-    with atomic_paths(finals) as temporaries:
-        csv_tmp, png_tmp, json_tmp = temporaries[:3]
-        write_csv(csv_tmp, result)
-        write_plot(png_tmp, result)
-        if animate:
-            write_animation(temporaries[3], result)
-        json_tmp.write_text(line + "\n")
+    files = paths + ([gif] if rendered.animated else [])
+    with atomic_paths(files + [directory / INDEX_NAME]) as temporaries:
+        for path, temporary in zip(files, temporaries):
+            temporary.write_bytes(rendered.files[path.suffix])
         runs = folder_runs(directory)
-        runs[name] = json.loads(line)
-        animated = _animated(directory, runs) - {name} | ({name} if animate else set())
+        runs[name] = json.loads(rendered.line)
+        animated = _animated(directory, runs) - {name} | ({name} if rendered.animated else set())
         temporaries[-1].write_text(index_page(runs.values(), animated))
-    if not animate:
+    if not rendered.animated:
         gif.unlink(missing_ok=True)
-    return paths + ([gif] if animate else [])
+    return files
+
+
+def write_outputs(directory: Path, result: ScenarioResult, *, animate: bool = False) -> list[Path]:
+    """NAME.csv, NAME.png and NAME.json of one scenario (and NAME.gif if ``animate``), and
+    ``index.html`` rebuilt for the folder: :func:`render_outputs` then
+    :func:`commit_outputs`."""
+    return commit_outputs(directory, render_outputs(result, animate=animate))
 
 
 def _animated(directory: Path, runs: Iterable[str]) -> set[str]:
