@@ -48,6 +48,7 @@
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -65,6 +66,7 @@
     <SimpleType name="MomentOfInertia"><Real quantity="MomentOfInertia" unit="kg.m2"/></SimpleType>
     <SimpleType name="DampingCoefficient"><Real quantity="DampingCoefficient" unit="N.s/m"/></SimpleType>
     <SimpleType name="Tolerance"><Real quantity="Tolerance" unit="1"/></SimpleType>
+    <SimpleType name="Switch"><Real unit="1"/></SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -105,6 +107,11 @@
     <!-- index 25 --><ScalarVariable name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque"><Real declaredType="Angle" start="0"/></ScalarVariable>
     <!-- index 26 --><ScalarVariable name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))"><Real declaredType="Tolerance" start="1e-10" min="5e-324"/></ScalarVariable>
     <!-- index 27 --><ScalarVariable name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator"><Real declaredType="Tolerance" start="1e-12" min="0"/></ScalarVariable>
+    <!-- index 28 --><ScalarVariable name="sensitivities" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="1: integrate the variational equations of (u, omega) with the state (the outputs du_du0 .. domega_domega0); 0: do not (they stay the identity)"><Real declaredType="Switch" start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 29 --><ScalarVariable name="du_du0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d u / d u(t_0): the sensitivity of u to its value at the end of initialisation (the variational equations of (u, omega), integrated when sensitivities = 1; else 1)"><Real unit="1"/></ScalarVariable>
+    <!-- index 30 --><ScalarVariable name="du_domega0" valueReference="32" causality="output" variability="continuous" initial="calculated" description="d u / d omega(t_0): the sensitivity of u to omega at the end of initialisation (integrated when sensitivities = 1; else 0)"><Real unit="m"/></ScalarVariable>
+    <!-- index 31 --><ScalarVariable name="domega_du0" valueReference="33" causality="output" variability="continuous" initial="calculated" description="d omega / d u(t_0): the sensitivity of omega to u at the end of initialisation (integrated when sensitivities = 1; else 0)"><Real unit="1/m"/></ScalarVariable>
+    <!-- index 32 --><ScalarVariable name="domega_domega0" valueReference="34" causality="output" variability="continuous" initial="calculated" description="d omega / d omega(t_0): the sensitivity of omega to its value at the end of initialisation (integrated when sensitivities = 1; else 1)"><Real unit="1"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -118,6 +125,10 @@
       <Unknown index="8" dependencies="8"/>
       <Unknown index="16" dependencies="2 3 8"/>
       <Unknown index="17" dependencies="1 2 3"/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="9" dependencies="2 3"/>
@@ -138,6 +149,10 @@
       <Unknown index="15" dependencies="1 20 23 24 25"/>
       <Unknown index="16" dependencies="2 3 8 18 19 20 21"/>
       <Unknown index="17" dependencies="1 2 3 18 19 20 21 23 24 25"/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

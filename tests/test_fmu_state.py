@@ -22,7 +22,7 @@ PARAM_VRS = [VR[k] for k in ("m", "I", "I_r", "b", "c", "forcing_amplitude", "fo
 START = {"forcing_amplitude": 2.0, "c": 0.7}
 H = 0.1
 
-# The serialised layout documented in fmu/src/plant/sleigh_instance.h (format version 1).
+# The serialised layout documented in fmu/src/plant/sleigh_instance.h (format version 2).
 HEADER = struct.Struct("<4sIIII")
 
 
@@ -129,7 +129,7 @@ def test_serialized_state_continues_bit_identically_in_a_fresh_instance(cs):
 
     # the bytes hold what the instance reports
     magic, version, total, fmu_type, phase = HEADER.unpack_from(blob)
-    assert (magic, version, total, fmu_type) == (b"CSLG", 1, len(blob), 1)
+    assert (magic, version, total, fmu_type) == (b"CSLG", 2, len(blob), 1)
     values = dict(zip(FIELDS, struct.unpack_from(f"<{N_DOUBLES}d", blob, HEADER.size)))
     assert values["time"] == t
     assert [values[n] for n in ("u", "omega", "theta", "x", "y", "phi", "phi_dot")] == \
@@ -259,7 +259,7 @@ def test_truncated_or_extended_state_is_refused(cs, change):
     (lambda b: reseal(b[:16] + struct.pack("<I", 1 << 9) + b[20:]), ["invalid phase 512"]),
     (lambda b: reseal(b[:12] + struct.pack("<I", 0) + b[16:]),
      ["a model-exchange state given to a co-simulation instance"]),
-    (lambda b: reseal(b[:4] + struct.pack("<I", 2) + b[8:]), ["format version 2"]),
+    (lambda b: reseal(b[:4] + struct.pack("<I", 1) + b[8:]), ["format version 1"]),
 ])
 def test_well_sealed_but_invalid_content_is_refused(cs, edit, words):
     """Edits with a correct checksum: the content itself is validated."""

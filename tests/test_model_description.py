@@ -114,7 +114,8 @@ def test_model_structure_matches_the_jacobian(unzipped, model_description):
 
 def test_initial_unknowns_are_derivatives_and_calculated_outputs(model_description):
     names = {u.variable.name for u in model_description.initialUnknowns}
-    assert names == {f"der({s})" for s in STATES} | {"kinetic_energy", "constraint_force"}
+    assert names == ({f"der({s})" for s in STATES} | {"kinetic_energy", "constraint_force"}
+                     | {"du_du0", "du_domega0", "domega_du0", "domega_domega0"})
     for u in model_description.initialUnknowns:
         for d in u.dependencies:
             assert d.initial == "exact" or d.causality in ("input", "parameter"), d.name

@@ -80,37 +80,41 @@ def test_c_defaults_are_the_table_starts(table):
 
 def test_rules_agree_with_the_xml_min(table):
     """A rule >= 0 is declared as min="0", a rule > 0 as min="5e-324" (the smallest positive
-    double: FMI's min is inclusive); a finite-only one has no min."""
-    expected = {"POSITIVE": "5e-324", "NONNEGATIVE": "0", "FINITE": ""}
+    double: FMI's min is inclusive); a finite-only one has no min; a switch (0 or 1) min="0"
+    and max="1"."""
+    expected = {"POSITIVE": "5e-324", "NONNEGATIVE": "0", "FINITE": "", "SWITCH": "0"}
     assert float("5e-324") == math.ulp(0.0)
     for row in table:
         assert row["min"] == expected[row["rule"]], row["name"]
         if row["rule"] == "POSITIVE":
             assert float(row["start"]) > 0
+        assert row["max"] == ("1" if row["rule"] == "SWITCH" else ""), row["name"]
         if row["min"]:
             assert float(row["start"]) >= float(row["min"])
 
 
 def test_serialised_layout_follows_the_table(table):
-    """tests/helpers/state_format.py's FIELDS (the documented format version 1)
+    """tests/helpers/state_format.py's FIELDS (the documented format version 2)
     hold the parameters in the table's order."""
     from helpers.state_format import FIELDS as SERIAL_FIELDS, N_DOUBLES
 
     names = [r["name"] for r in table]
     start = SERIAL_FIELDS.index(names[0])
     assert SERIAL_FIELDS[start:start + len(names)] == names
-    assert N_DOUBLES == len(SERIAL_FIELDS) == 1 + 7 + 4 + len(names) + 2
+    assert N_DOUBLES == len(SERIAL_FIELDS) == 1 + 7 + 4 + 4 + len(names) + 2
 
 
 @pytest.mark.parametrize("rule, bad", [("POSITIVE", [0.0, -1.0, -1e-300]),
                                        ("NONNEGATIVE", [-1e-300, -1.0]),
-                                       ("FINITE", [])])
+                                       ("FINITE", []),
+                                       ("SWITCH", [0.5, -1.0, 2.0, 1e-300])])
 def test_the_fmu_enforces_each_rule(table, rule, bad, unzipped, model_description):
     """Finite values against the rule: refused at fmi2ExitInitializationMode
     with the table's wording; non-finite ones: refused when set."""
     from helpers.fmu_host import ERROR, VR, make_host, status_of
 
-    text = {"POSITIVE": "finite and > 0", "NONNEGATIVE": "finite and >= 0", "FINITE": "finite"}[rule]
+    text = {"POSITIVE": "finite and > 0", "NONNEGATIVE": "finite and >= 0", "FINITE": "finite",
+            "SWITCH": "0 or 1"}[rule]
     for row in [r for r in table if r["rule"] == rule]:
         for value in bad + [math.inf, -math.inf, math.nan]:
             h = make_host(unzipped, model_description, initialize=False)

@@ -41,6 +41,7 @@
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -58,6 +59,7 @@
     <Float64Type name="MomentOfInertia" quantity="MomentOfInertia" unit="kg.m2"/>
     <Float64Type name="DampingCoefficient" quantity="DampingCoefficient" unit="N.s/m"/>
     <Float64Type name="Tolerance" quantity="Tolerance" unit="1"/>
+    <Float64Type name="Switch" unit="1"/>
   </TypeDefinitions>
 
   <LogCategories>
@@ -98,6 +100,11 @@
     <Float64 name="forcing_phase" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="Phase of the built-in torque" declaredType="Angle" start="0"/>
     <Float64 name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))" declaredType="Tolerance" start="1e-10" min="5e-324"/>
     <Float64 name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator" declaredType="Tolerance" start="1e-12" min="0"/>
+    <Float64 name="sensitivities" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="1: integrate the variational equations of (u, omega) with the state (the outputs du_du0 .. domega_domega0); 0: do not (they stay the identity)" declaredType="Switch" start="0" min="0" max="1"/>
+    <Float64 name="du_du0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d u / d u(t_0): the sensitivity of u to its value at the end of initialisation (the variational equations of (u, omega), integrated when sensitivities = 1; else 1)" unit="1"/>
+    <Float64 name="du_domega0" valueReference="32" causality="output" variability="continuous" initial="calculated" description="d u / d omega(t_0): the sensitivity of u to omega at the end of initialisation (integrated when sensitivities = 1; else 0)" unit="m"/>
+    <Float64 name="domega_du0" valueReference="33" causality="output" variability="continuous" initial="calculated" description="d omega / d u(t_0): the sensitivity of omega to u at the end of initialisation (integrated when sensitivities = 1; else 0)" unit="1/m"/>
+    <Float64 name="domega_domega0" valueReference="34" causality="output" variability="continuous" initial="calculated" description="d omega / d omega(t_0): the sensitivity of omega to its value at the end of initialisation (integrated when sensitivities = 1; else 1)" unit="1"/>
   </ModelVariables>
 
   <ModelStructure>
@@ -110,6 +117,10 @@
     <Output valueReference="7" dependencies="7"/>
     <Output valueReference="15" dependencies="1 2 7"/>
     <Output valueReference="16" dependencies="0 1 2"/>
+    <Output valueReference="31" dependencies=""/>
+    <Output valueReference="32" dependencies=""/>
+    <Output valueReference="33" dependencies=""/>
+    <Output valueReference="34" dependencies=""/>
     <ContinuousStateDerivative valueReference="8" dependencies="1 2"/>
     <ContinuousStateDerivative valueReference="9" dependencies="0 1 2"/>
     <ContinuousStateDerivative valueReference="10" dependencies="2"/>
@@ -126,5 +137,9 @@
     <InitialUnknown valueReference="14" dependencies="0 22 25 26 27"/>
     <InitialUnknown valueReference="15" dependencies="1 2 7 20 21 22 23"/>
     <InitialUnknown valueReference="16" dependencies="0 1 2 20 21 22 23 25 26 27"/>
+    <InitialUnknown valueReference="31" dependencies=""/>
+    <InitialUnknown valueReference="32" dependencies=""/>
+    <InitialUnknown valueReference="33" dependencies=""/>
+    <InitialUnknown valueReference="34" dependencies=""/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,9 +1,10 @@
-"""The serialised FMU-state format, version 1, as documented: the doubles in order."""
+"""The serialised FMU-state format, version 2, as documented: the doubles in order."""
 
-N_DOUBLES = 24
-FIELDS = (["time", "u", "omega", "theta", "x", "y", "phi", "phi_dot", "tau", "tau_rate",
+N_DOUBLES = 29
+FIELDS = (["time", "u", "omega", "theta", "x", "y", "phi", "phi_dot", "du_du0", "du_domega0",
+           "domega_du0", "domega_domega0", "tau", "tau_rate",
            "tau_accel", "input_time", "m", "I", "I_r", "b", "c", "forcing_amplitude",
-           "forcing_frequency", "forcing_phase", "rel_tol", "abs_tol", "step_hint",
+           "forcing_frequency", "forcing_phase", "rel_tol", "abs_tol", "sensitivities", "step_hint",
            "last_successful_time"])
 
 

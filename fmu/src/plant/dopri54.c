@@ -62,11 +62,18 @@ static int all_finite(int n, const double *v)
     return 1;
 }
 
+/* The number of components that control the step: settings' error_dim, or all n. */
+static int controlled(int n, const DopriSettings *s)
+{
+    return (s->error_dim > 0 && s->error_dim < n) ? s->error_dim : n;
+}
+
 static double error_norm(int n, const double *y0, const double *y1,
                          const double *err, const DopriSettings *s)
 {
     double sum = 0.0;
     int i;
+    n = controlled(n, s);
     for (i = 0; i < n; ++i) {
         const double scale = s->abs_tol + s->rel_tol * fmax(fabs(y0[i]), fabs(y1[i]));
         double r;
@@ -88,31 +95,32 @@ static double initial_step(DopriRhs rhs, void *ctx, int n, double t, double span
 {
     double y1[DOPRI_MAX_DIM], f1[DOPRI_MAX_DIM];
     double d0 = 0.0, d1 = 0.0, d2 = 0.0, h0, h1;
+    const int m = controlled(n, s);
     int i;
     /* Components with a zero scale (abs_tol = 0 and y = 0) have no size to
      * measure: leave them out of this estimate. */
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < m; ++i) {
         const double scale = s->abs_tol + s->rel_tol * fabs(y[i]);
         if (!(scale > 0.0)) continue;
         d0 += (y[i] / scale) * (y[i] / scale);
         d1 += (f0[i] / scale) * (f0[i] / scale);
     }
-    d0 = sqrt(d0 / n);
-    d1 = sqrt(d1 / n);
+    d0 = sqrt(d0 / m);
+    d1 = sqrt(d1 / m);
     h0 = (d0 < START_SMALL_NORM || d1 < START_SMALL_NORM) ? START_FALLBACK
                                                           : START_FRACTION * d0 / d1;
     h0 = fmin(h0, span);
     for (i = 0; i < n; ++i) y1[i] = y[i] + h0 * f0[i];
     rhs(ctx, t + h0, y1, f1);
     stats->rhs_evaluations++;
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < m; ++i) {
         const double scale = s->abs_tol + s->rel_tol * fabs(y[i]);
         double r;
         if (!(scale > 0.0)) continue;
         r = (f1[i] - f0[i]) / scale;
         d2 += r * r;
     }
-    d2 = sqrt(d2 / n) / h0;
+    d2 = sqrt(d2 / m) / h0;
     if (!isfinite(d2)) return h0;
     h1 = (fmax(d1, d2) <= START_FLAT_NORM) ? fmax(START_FALLBACK, h0 * START_FLAT_SHRINK)
                                             : sleigh_pow(START_FRACTION / fmax(d1, d2), START_ORDER_ROOT);
@@ -174,7 +182,7 @@ DopriStatus dopri54_integrate_fsal(DopriRhs rhs, void *ctx, int n, double *time,
 
     if (rhs == NULL || y == NULL || step_hint == NULL || s == NULL || n <= 0 ||
         n > DOPRI_MAX_DIM || !(t_end > t) || !isfinite(t) || !isfinite(t_end) ||
-        !(s->rel_tol > 0.0) || !(s->abs_tol >= 0.0) || s->max_steps <= 0) {
+        !(s->rel_tol > 0.0) || !(s->abs_tol >= 0.0) || s->max_steps <= 0 || s->error_dim < 0) {
         if (fsal != NULL) fsal->valid = 0;
         return DOPRI_BAD_ARGUMENT;
     }

@@ -16,6 +16,10 @@ typedef struct {
     double rel_tol;
     double abs_tol;
     long max_steps;          /* accepted + rejected steps per call, > 0 */
+    int error_dim;           /* the first error_dim components control the step (its error
+                              * norm and the starting step); 0: all.  The others ride along:
+                              * the controlled ones are then bit for bit what they are when
+                              * integrated alone, e.g. a state with its variational equations. */
 } DopriSettings;
 
 typedef struct {

@@ -39,11 +39,20 @@ static double *parameter_slot(SleighParameters *p, size_t offset)
 
 /* ------------------------------------------------------------ model data */
 
+static void identity_sensitivity(ModelData *d)
+{
+    d->sensitivity[0] = 1.0;
+    d->sensitivity[1] = 0.0;
+    d->sensitivity[2] = 0.0;
+    d->sensitivity[3] = 1.0;
+}
+
 void sleigh_reset_data(ModelData *d)
 {
     memset(d, 0, sizeof *d);
     d->phase = PHASE_INSTANTIATED;
     sleigh_default_parameters(&d->params);
+    identity_sensitivity(d);
 }
 
 double sleigh_input_torque(const ModelData *d, double time)
@@ -64,6 +73,16 @@ static void rhs(void *context, double time, const double *state, double *derivat
     sleigh_derivatives(&d->params, time, state, sleigh_input_torque(d, time), derivative);
 }
 
+/* The state and, after it, the sensitivities (SLEIGH_N_STATES + SLEIGH_N_SENSITIVITIES). */
+static void rhs_with_sensitivities(void *context, double time, const double *state,
+                                   double *derivative)
+{
+    const ModelData *d = (const ModelData *)context;
+    sleigh_derivatives(&d->params, time, state, sleigh_input_torque(d, time), derivative);
+    sleigh_variational_derivatives(&d->params, state, state + SLEIGH_N_STATES,
+                                   derivative + SLEIGH_N_STATES);
+}
+
 void sleigh_state_derivatives(const ModelData *d, double deriv[SLEIGH_N_STATES])
 {
     sleigh_derivatives(&d->params, d->time, d->state, sleigh_input_torque(d, d->time), deriv);
@@ -81,6 +100,7 @@ double sleigh_real_value(const ModelData *d, const VariableInfo *v)
         return deriv[v->slot];
     case VAR_OUTPUT:
         if (v->slot == OUTPUT_KINETIC_ENERGY) return sleigh_kinetic_energy(&d->params, d->state);
+        if (v->slot >= OUTPUT_SENSITIVITY) return d->sensitivity[v->slot - OUTPUT_SENSITIVITY];
         return sleigh_constraint_force(&d->params, d->time, d->state, tau);
     case VAR_PARAMETER: return *parameter_slot((SleighParameters *)&d->params, v->slot);
     }
@@ -165,6 +185,7 @@ int sleigh_exit_initialization(ModelData *d, unsigned next_phase, const char *fu
         }
     d->step_hint = 0.0;
     d->last_successful_time = d->time;
+    identity_sensitivity(d);
     d->phase = next_phase;
     return 0;
 }
@@ -189,6 +210,7 @@ double sleigh_partial(const Sensitivities *s, const VariableInfo *unknown,
     case VAR_STATE: return (!from_tau && unknown->slot == j) ? 1.0 : 0.0;
     case VAR_OUTPUT:
         if (unknown->slot == OUTPUT_KINETIC_ENERGY) return from_tau ? 0.0 : s->grad_energy[j];
+        if (unknown->slot >= OUTPUT_SENSITIVITY) return 0.0; /* a state of its own */
         return from_tau ? s->force_tau : s->grad_force[j];
     default: return 0.0;
     }
@@ -218,6 +240,11 @@ double sleigh_output_derivative(const ModelData *d, const VariableInfo *v,
     int j;
     if (v->kind == VAR_STATE) {
         sum = deriv[v->slot];
+    } else if (v->slot >= OUTPUT_SENSITIVITY) {
+        double dphi[SLEIGH_N_SENSITIVITIES];
+        if (d->params.sensitivities != 1.0) return 0.0; /* the identity throughout */
+        sleigh_variational_derivatives(&d->params, d->state, d->sensitivity, dphi);
+        sum = dphi[v->slot - OUTPUT_SENSITIVITY];
     } else if (v->slot == OUTPUT_KINETIC_ENERGY) {
         sleigh_kinetic_energy_gradient(&d->params, d->state, grad);
         for (j = 0; j < SLEIGH_N_STATES; ++j) sum += grad[j] * deriv[j];
@@ -283,6 +310,7 @@ static int same_derivative_inputs(const ModelData *a, const ModelData *b)
 {
     return memcmp(&a->time, &b->time, sizeof a->time) == 0
            && memcmp(a->state, b->state, sizeof a->state) == 0
+           && memcmp(a->sensitivity, b->sensitivity, sizeof a->sensitivity) == 0
            && memcmp(&a->tau, &b->tau, sizeof a->tau) == 0
            && memcmp(&a->tau_rate, &b->tau_rate, sizeof a->tau_rate) == 0
            && memcmp(&a->tau_accel, &b->tau_accel, sizeof a->tau_accel) == 0
@@ -296,17 +324,33 @@ int sleigh_step_cached(ModelData *d, double t, double h, int restore, DopriStats
 {
     const double t_start = t, t_end = t + h;
     const ModelData before = *d;
+    const int with_sensitivities = d->params.sensitivities == 1.0;
+    double y[SLEIGH_N_STATES + SLEIGH_N_SENSITIVITIES];
     DopriSettings settings;
     DopriStatus status;
+    int i;
     if (d->input_time == d->time) d->input_time = t;
     d->time = t;
     settings.rel_tol = d->params.rel_tol;
     settings.abs_tol = d->params.abs_tol;
     settings.max_steps = MAX_STEPS_PER_DO_STEP;
+    settings.error_dim = SLEIGH_N_STATES; /* the sensitivities ride along: the same state */
     if (cache != NULL && cache->fsal.valid && !same_derivative_inputs(&cache->key, d))
         cache->fsal.valid = 0;
-    status = dopri54_integrate_fsal(rhs, d, SLEIGH_N_STATES, &t, t_end, d->state, &d->step_hint,
-                                    &settings, stats, cache != NULL ? &cache->fsal : NULL);
+    if (with_sensitivities) {
+        for (i = 0; i < SLEIGH_N_STATES; ++i) y[i] = d->state[i];
+        for (i = 0; i < SLEIGH_N_SENSITIVITIES; ++i) y[SLEIGH_N_STATES + i] = d->sensitivity[i];
+        status = dopri54_integrate_fsal(rhs_with_sensitivities, d,
+                                        SLEIGH_N_STATES + SLEIGH_N_SENSITIVITIES, &t, t_end, y,
+                                        &d->step_hint, &settings, stats,
+                                        cache != NULL ? &cache->fsal : NULL);
+        for (i = 0; i < SLEIGH_N_STATES; ++i) d->state[i] = y[i];
+        for (i = 0; i < SLEIGH_N_SENSITIVITIES; ++i) d->sensitivity[i] = y[SLEIGH_N_STATES + i];
+    } else {
+        status = dopri54_integrate_fsal(rhs, d, SLEIGH_N_STATES, &t, t_end, d->state,
+                                        &d->step_hint, &settings, stats,
+                                        cache != NULL ? &cache->fsal : NULL);
+    }
     d->time = t;
     d->last_successful_time = t;
     if (cache != NULL && status == DOPRI_SUCCESS) cache->key = *d;
@@ -330,9 +374,9 @@ int sleigh_step_cached(ModelData *d, double t, double h, int restore, DopriStats
 
 /* --------------------------------------------------------- serialisation */
 
-#define SERIAL_VERSION 1u
+#define SERIAL_VERSION 2u
 #define SERIAL_HEADER 20u
-#define MAX_SERIAL_DOUBLES (1 + SLEIGH_N_STATES + 4 + SLEIGH_N_PARAMETERS + 2)
+#define MAX_SERIAL_DOUBLES (1 + SLEIGH_N_STATES + SLEIGH_N_SENSITIVITIES + 4 + SLEIGH_N_PARAMETERS + 2)
 
 /* Little-endian unsigned integers of `bytes` bytes, whatever the host. */
 static void put_le(unsigned char *p, uint64_t v, int bytes)
@@ -356,6 +400,7 @@ static int serial_fields(const SleighSerialFormat *format, ModelData *d,
     SleighParameters *p = &d->params;
     fields[k++] = &d->time;
     for (i = 0; i < SLEIGH_N_STATES; ++i) fields[k++] = &d->state[i];
+    for (i = 0; i < SLEIGH_N_SENSITIVITIES; ++i) fields[k++] = &d->sensitivity[i];
     fields[k++] = &d->tau;
     if (format->input_derivatives) {
         fields[k++] = &d->tau_rate;

@@ -48,6 +48,9 @@ typedef struct {
     unsigned phase;
     double time;
     double state[SLEIGH_N_STATES];
+    double sensitivity[SLEIGH_N_SENSITIVITIES]; /* Phi (sleigh_model.h): the identity at the
+                                                 * end of initialisation, integrated with the
+                                                 * state when params.sensitivities is 1 */
     double tau, tau_rate, tau_accel, input_time;
     SleighParameters params;
     double step_hint;             /* integrator's proposed next step, s */
@@ -125,10 +128,10 @@ int sleigh_step_cached(ModelData *d, double t, double h, int restore, DopriStats
 /* --------------------------------------------------------- serialisation */
 
 /*
- * Serialised format, version 1, all integers and doubles little-endian:
+ * Serialised format, version 2, all integers and doubles little-endian:
  *   magic (4 bytes) | u32 version | u32 total size | u32 owner type | u32 phase |
  *   n x f64 (IEEE 754 bits) | u64 FNV-1a of all bytes before it
- * The doubles: time, the states, the input (tau alone, or with input
+ * The doubles: time, the states, the four sensitivities (Phi row-major), the input (tau alone, or with input
  * derivatives tau, tau_rate, tau_accel, input_time), the parameters (in the
  * order of the parameter table, sleigh_parameters.h),
  * step_hint, last_successful_time.

@@ -15,13 +15,14 @@ void sleigh_default_parameters(SleighParameters *p)
 #undef SET_DEFAULT
 }
 
-enum { RULE_POSITIVE, RULE_NONNEGATIVE, RULE_FINITE };
+enum { RULE_POSITIVE, RULE_NONNEGATIVE, RULE_FINITE, RULE_SWITCH };
 
 static int rule_holds(int rule, double v)
 {
     if (!isfinite(v)) return 0;
     if (rule == RULE_POSITIVE) return v > 0.0;
     if (rule == RULE_NONNEGATIVE) return v >= 0.0;
+    if (rule == RULE_SWITCH) return v == 0.0 || v == 1.0;
     return 1;
 }
 
@@ -69,6 +70,23 @@ void sleigh_derivatives(const SleighParameters *p, double time,
     d[SLEIGH_Y] = u * st + w * b * ct;
     d[SLEIGH_PHI] = s[SLEIGH_PHI_DOT];
     d[SLEIGH_PHI_DOT] = -torque / p->rotor_inertia;
+}
+
+void sleigh_variational_derivatives(const SleighParameters *p,
+                                    const double s[SLEIGH_N_STATES],
+                                    const double phi[SLEIGH_N_SENSITIVITIES],
+                                    double dphi[SLEIGH_N_SENSITIVITIES])
+{
+    const double m = p->mass, b = p->wheel_offset, alpha = sleigh_alpha(p);
+    const double u = s[SLEIGH_U], w = s[SLEIGH_OMEGA];
+    const double j00 = -p->damping / m, j01 = 2.0 * b * w;
+    const double j10 = -m * b * w / alpha, j11 = -m * b * u / alpha;
+    int k;
+    for (k = 0; k < 2; ++k) { /* column k: the derivatives with respect to u0 (k = 0), omega0 */
+        const double du = phi[k], dw = phi[2 + k];
+        dphi[k] = j00 * du + j01 * dw;
+        dphi[2 + k] = j10 * du + j11 * dw;
+    }
 }
 
 double sleigh_kinetic_energy(const SleighParameters *p, const double s[SLEIGH_N_STATES])

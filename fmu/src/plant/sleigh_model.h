@@ -61,6 +61,19 @@ void sleigh_derivatives(const SleighParameters *p, double time,
                         const double state[SLEIGH_N_STATES], double tau,
                         double deriv[SLEIGH_N_STATES]);
 
+/* The variational equations of the reduced system (u, omega), (6)-(7):
+ *   d/dt Phi = J(u, omega) Phi,  J = [[-c/m, 2 b omega], [-m b omega / alpha, -m b u / alpha]],
+ * Phi = d(u, omega)(t) / d(u, omega)(t_0) row-major (Phi[0] = du/du0, Phi[1] = du/domega0,
+ * Phi[2] = domega/du0, Phi[3] = domega/domega0), Phi(t_0) the identity.  (u, omega) do not
+ * depend on the other states, and the torque not on the state, so Phi over a forcing period
+ * is the monodromy matrix of the period map of (u, omega). */
+enum { SLEIGH_N_SENSITIVITIES = 4 };
+
+void sleigh_variational_derivatives(const SleighParameters *p,
+                                    const double state[SLEIGH_N_STATES],
+                                    const double phi[SLEIGH_N_SENSITIVITIES],
+                                    double dphi[SLEIGH_N_SENSITIVITIES]);
+
 /* Paper (1): 0.5 m (u^2 + b^2 w^2) + 0.5 I w^2 + 0.5 I_r (w + phi_dot)^2, J */
 double sleigh_kinetic_energy(const SleighParameters *p,
                              const double state[SLEIGH_N_STATES]);

@@ -10,10 +10,10 @@
  *   causality, variability, rule, description)
  * min and max are the XML's attributes ("" where absent); rule is what
  * fmi*ExitInitializationMode and deserialisation check: POSITIVE (finite
- * and > 0), NONNEGATIVE (finite and >= 0) or FINITE.  A declared min is
+ * and > 0), NONNEGATIVE (finite and >= 0), FINITE or SWITCH (0 or 1, min "0" max "1").  A declared min is
  * exact (FMI's min is inclusive): NONNEGATIVE's is "0", POSITIVE's "5e-324",
  * the smallest positive double (x > 0 is x >= 5e-324).  arg is passed through
- * to P unchanged.  The order is the serialised order (format version 1):
+ * to P unchanged.  The order is the serialised order (format version 2):
  * do not change it without a new format version.
  */
 #ifndef SLEIGH_PARAMETERS_H
@@ -40,12 +40,18 @@
     P(arg, 28, "rel_tol", rel_tol, 1e-10, "Tolerance", "1", "5e-324", "", "parameter", "fixed", \
       POSITIVE, "Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))")     \
     P(arg, 29, "abs_tol", abs_tol, 1e-12, "Tolerance", "1", "0", "", "parameter", "fixed",      \
-      NONNEGATIVE, "Absolute tolerance of the co-simulation integrator")
+      NONNEGATIVE, "Absolute tolerance of the co-simulation integrator")                      \
+    P(arg, 30, "sensitivities", sensitivities, 0.0, "Switch", "1", "0", "1", "parameter",      \
+      "fixed", SWITCH,                                                                          \
+      "1: integrate the variational equations of (u, omega) with the state (the outputs "     \
+      "du_du0 .. domega_domega0); 0: do not (they stay the identity)")
 
-/* What each rule says in a refusal ("m must be finite and > 0"). */
+/* What each rule says in a refusal ("m must be finite and > 0"); SWITCH: 0 or 1 (a Real,
+ * as every variable of this FMU: its glue has Real variables only). */
 #define SLEIGH_RULE_TEXT_POSITIVE "finite and > 0"
 #define SLEIGH_RULE_TEXT_NONNEGATIVE "finite and >= 0"
 #define SLEIGH_RULE_TEXT_FINITE "finite"
+#define SLEIGH_RULE_TEXT_SWITCH "0 or 1"
 
 #define SLEIGH_PARAMETER_COUNT_ONE(arg, vr, name, field, start, type, unit, min, max, causality, \
                                    variability, rule, description)                             \

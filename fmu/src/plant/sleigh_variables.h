@@ -19,12 +19,15 @@ typedef enum {
     VAR_PARAMETER    /* slot: byte offset in SleighParameters */
 } VariableKind;
 
-typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE } SleighOutput;
+/* OUTPUT_SENSITIVITY + k: the entry k of the sensitivity matrix Phi (sleigh_model.h,
+ * row-major), integrated when the parameter `sensitivities` is 1, else the identity. */
+typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE, OUTPUT_SENSITIVITY } SleighOutput;
 
 #define SLEIGH_PARAMETER_SLOT(field) offsetof(SleighParameters, field)
 
 /* X(value_reference, name, kind, slot); the parameters' rows come from the
- * parameter table (sleigh_parameters.h). */
+ * parameter table (sleigh_parameters.h).  The last four: d(u, omega)(t) / d(u, omega)(t_0),
+ * t_0 the end of initialisation (sleigh_model.h's Phi). */
 #define SLEIGH_VARIABLES(X)                                              \
     X(0, "tau", VAR_INPUT, 0)                                            \
     X(1, "u", VAR_STATE, SLEIGH_U)                                       \
@@ -43,7 +46,11 @@ typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE } SleighOutput;
     X(14, "der(phi_dot)", VAR_DERIVATIVE, SLEIGH_PHI_DOT)                \
     X(15, "kinetic_energy", VAR_OUTPUT, OUTPUT_KINETIC_ENERGY)           \
     X(16, "constraint_force", VAR_OUTPUT, OUTPUT_CONSTRAINT_FORCE)       \
-    SLEIGH_PARAMETERS(SLEIGH_PARAMETER_VARIABLE, X)
+    SLEIGH_PARAMETERS(SLEIGH_PARAMETER_VARIABLE, X)                      \
+    X(31, "du_du0", VAR_OUTPUT, OUTPUT_SENSITIVITY + 0)                  \
+    X(32, "du_domega0", VAR_OUTPUT, OUTPUT_SENSITIVITY + 1)              \
+    X(33, "domega_du0", VAR_OUTPUT, OUTPUT_SENSITIVITY + 2)              \
+    X(34, "domega_domega0", VAR_OUTPUT, OUTPUT_SENSITIVITY + 3)
 
 /* A row of the parameter table as a row of this one. */
 #define SLEIGH_PARAMETER_VARIABLE(X, vr, name, field, start, type, unit, min, max, causality, \

@@ -276,6 +276,7 @@ int main(int argc, char **argv) {
     f.p.mass = v[0]; f.p.inertia = v[1]; f.p.rotor_inertia = v[2]; f.p.wheel_offset = v[3];
     f.p.damping = v[4]; f.p.rel_tol = v[5]; f.p.abs_tol = v[6];
     f.settings.rel_tol = v[5]; f.settings.abs_tol = v[6]; f.settings.max_steps = 1000000L;
+    f.settings.error_dim = 0;
 
     double seconds[MAX_REPEATS];
     for (int r = 0; r < repeats; r++) {
