@@ -67,6 +67,9 @@
     <SimpleType name="DampingCoefficient"><Real quantity="DampingCoefficient" unit="N.s/m"/></SimpleType>
     <SimpleType name="Tolerance"><Real quantity="Tolerance" unit="1"/></SimpleType>
     <SimpleType name="Switch"><Real unit="1"/></SimpleType>
+    <SimpleType name="Sensitivity"><Real unit="1"/></SimpleType>
+    <SimpleType name="SensitivityLength"><Real unit="m"/></SimpleType>
+    <SimpleType name="SensitivityPerLength"><Real unit="1/m"/></SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -108,10 +111,10 @@
     <!-- index 26 --><ScalarVariable name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))"><Real declaredType="Tolerance" start="1e-10" min="5e-324"/></ScalarVariable>
     <!-- index 27 --><ScalarVariable name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator"><Real declaredType="Tolerance" start="1e-12" min="0"/></ScalarVariable>
     <!-- index 28 --><ScalarVariable name="sensitivities" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="1: integrate the variational equations of (u, omega) with the state (the outputs du_du0 .. domega_domega0); 0: do not (they stay the identity)"><Real declaredType="Switch" start="0" min="0" max="1"/></ScalarVariable>
-    <!-- index 29 --><ScalarVariable name="du_du0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d u / d u(t_0): the sensitivity of u to its value at the end of initialisation (the variational equations of (u, omega), integrated when sensitivities = 1; else 1)"><Real unit="1"/></ScalarVariable>
-    <!-- index 30 --><ScalarVariable name="du_domega0" valueReference="32" causality="output" variability="continuous" initial="calculated" description="d u / d omega(t_0): the sensitivity of u to omega at the end of initialisation (integrated when sensitivities = 1; else 0)"><Real unit="m"/></ScalarVariable>
-    <!-- index 31 --><ScalarVariable name="domega_du0" valueReference="33" causality="output" variability="continuous" initial="calculated" description="d omega / d u(t_0): the sensitivity of omega to u at the end of initialisation (integrated when sensitivities = 1; else 0)"><Real unit="1/m"/></ScalarVariable>
-    <!-- index 32 --><ScalarVariable name="domega_domega0" valueReference="34" causality="output" variability="continuous" initial="calculated" description="d omega / d omega(t_0): the sensitivity of omega to its value at the end of initialisation (integrated when sensitivities = 1; else 1)"><Real unit="1"/></ScalarVariable>
+    <!-- index 29 --><ScalarVariable name="du_du0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d u / d u(t_0): the sensitivity of u to its value at the end of initialisation (the variational equations of (u, omega), integrated when sensitivities = 1; else 1)"><Real declaredType="Sensitivity"/></ScalarVariable>
+    <!-- index 30 --><ScalarVariable name="du_domega0" valueReference="32" causality="output" variability="continuous" initial="calculated" description="d u / d omega(t_0): the sensitivity of u to omega at the end of initialisation (integrated when sensitivities = 1; else 0)"><Real declaredType="SensitivityLength"/></ScalarVariable>
+    <!-- index 31 --><ScalarVariable name="domega_du0" valueReference="33" causality="output" variability="continuous" initial="calculated" description="d omega / d u(t_0): the sensitivity of omega to u at the end of initialisation (integrated when sensitivities = 1; else 0)"><Real declaredType="SensitivityPerLength"/></ScalarVariable>
+    <!-- index 32 --><ScalarVariable name="domega_domega0" valueReference="34" causality="output" variability="continuous" initial="calculated" description="d omega / d omega(t_0): the sensitivity of omega to its value at the end of initialisation (integrated when sensitivities = 1; else 1)"><Real declaredType="Sensitivity"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

@@ -228,7 +228,7 @@ def test_bad_setup_experiment_is_refused(new, undisturbed):
 def test_unknown_value_references_are_refused(new, undisturbed):
     host = new()
     t, _ = steps(host, 0.0)
-    for vr in (17, 19, 30, 99, 2**32 - 1):
+    for vr in (17, 19, 35, 99, 2**32 - 1):
         expect(host, f"fmi2GetReal vr {vr}", lambda: host.fmu.getReal([vr]), ERROR,
                f"no Real variable has value reference {vr}")
         expect(host, f"fmi2SetReal vr {vr}", lambda: host.fmu.setReal([vr], [0.0]), ERROR,

@@ -163,7 +163,8 @@ UNITS = {"tau": "N.m", "u": "m/s", "omega": "rad/s", "theta": "rad", "x": "m", "
          "der(phi_dot)": "rad/s2", "kinetic_energy": "J", "constraint_force": "N", "m": "kg",
          "I": "kg.m2", "I_r": "kg.m2", "b": "m", "c": "N.s/m", "forcing_amplitude": "N.m",
          "forcing_frequency": "rad/s", "forcing_phase": "rad", "rel_tol": "1", "abs_tol": "1",
-         "time": "s"}
+         "time": "s", "sensitivities": "1", "du_du0": "1", "du_domega0": "m",
+         "domega_du0": "1/m", "domega_domega0": "1"}
 
 
 def _typed_units(xml: Path):

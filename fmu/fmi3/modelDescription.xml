@@ -60,6 +60,9 @@
     <Float64Type name="DampingCoefficient" quantity="DampingCoefficient" unit="N.s/m"/>
     <Float64Type name="Tolerance" quantity="Tolerance" unit="1"/>
     <Float64Type name="Switch" unit="1"/>
+    <Float64Type name="Sensitivity" unit="1"/>
+    <Float64Type name="SensitivityLength" unit="m"/>
+    <Float64Type name="SensitivityPerLength" unit="1/m"/>
   </TypeDefinitions>
 
   <LogCategories>
@@ -101,10 +104,10 @@
     <Float64 name="rel_tol" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="Relative tolerance of the co-simulation integrator (Dormand-Prince 5(4))" declaredType="Tolerance" start="1e-10" min="5e-324"/>
     <Float64 name="abs_tol" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="Absolute tolerance of the co-simulation integrator" declaredType="Tolerance" start="1e-12" min="0"/>
     <Float64 name="sensitivities" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="1: integrate the variational equations of (u, omega) with the state (the outputs du_du0 .. domega_domega0); 0: do not (they stay the identity)" declaredType="Switch" start="0" min="0" max="1"/>
-    <Float64 name="du_du0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d u / d u(t_0): the sensitivity of u to its value at the end of initialisation (the variational equations of (u, omega), integrated when sensitivities = 1; else 1)" unit="1"/>
-    <Float64 name="du_domega0" valueReference="32" causality="output" variability="continuous" initial="calculated" description="d u / d omega(t_0): the sensitivity of u to omega at the end of initialisation (integrated when sensitivities = 1; else 0)" unit="m"/>
-    <Float64 name="domega_du0" valueReference="33" causality="output" variability="continuous" initial="calculated" description="d omega / d u(t_0): the sensitivity of omega to u at the end of initialisation (integrated when sensitivities = 1; else 0)" unit="1/m"/>
-    <Float64 name="domega_domega0" valueReference="34" causality="output" variability="continuous" initial="calculated" description="d omega / d omega(t_0): the sensitivity of omega to its value at the end of initialisation (integrated when sensitivities = 1; else 1)" unit="1"/>
+    <Float64 name="du_du0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d u / d u(t_0): the sensitivity of u to its value at the end of initialisation (the variational equations of (u, omega), integrated when sensitivities = 1; else 1)" declaredType="Sensitivity"/>
+    <Float64 name="du_domega0" valueReference="32" causality="output" variability="continuous" initial="calculated" description="d u / d omega(t_0): the sensitivity of u to omega at the end of initialisation (integrated when sensitivities = 1; else 0)" declaredType="SensitivityLength"/>
+    <Float64 name="domega_du0" valueReference="33" causality="output" variability="continuous" initial="calculated" description="d omega / d u(t_0): the sensitivity of omega to u at the end of initialisation (integrated when sensitivities = 1; else 0)" declaredType="SensitivityPerLength"/>
+    <Float64 name="domega_domega0" valueReference="34" causality="output" variability="continuous" initial="calculated" description="d omega / d omega(t_0): the sensitivity of omega to its value at the end of initialisation (integrated when sensitivities = 1; else 1)" declaredType="Sensitivity"/>
   </ModelVariables>
 
   <ModelStructure>
