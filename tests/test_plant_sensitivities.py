@@ -97,10 +97,10 @@ def test_the_sensitivities_over_a_period_are_the_monodromy_of_an_independent_int
         unzipped, model_description, steps):
     _, fmu = _run2(unzipped, model_description, 1.0, steps, PERIOD)
     variational, differences = _reference_monodromy(PERIOD)
-    assert np.max(np.abs(variational - differences)) < 1e-7  # the two references agree
+    assert np.max(np.abs(variational - differences)) < 1e-9  # the two references agree (2.1e-10)
     scale = np.max(np.abs(variational))
     # The FMU's rel_tol is 1e-10 on its state; the sensitivities ride on the same steps.
-    assert np.max(np.abs(fmu[-1] - variational)) <= 1e-8 * scale, (fmu[-1], variational)
+    assert np.max(np.abs(fmu[-1] - variational)) <= 2e-9 * scale, (fmu[-1], variational)  # 2.9e-10
 
 
 def test_the_base_trajectory_is_bit_identical_with_the_sensitivities_on_or_off(
