@@ -29,13 +29,13 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
 With ``guess`` (a converged neighbour's cycle; a sweep's earlier points of the same warm
 block, :mod:`harness.sweeps.backends`) the transient is skipped: Newton starts at the guess's
 fixed point (linearly extrapolated along the grid line, :func:`extrapolated_guess`), its
-Jacobian the guess's monodromy with Broyden's rank-one updates (one period an iteration),
-replaced by a forward-difference monodromy (2 periods) once the residual is at 1e-6, which
-also gives the multipliers (central differences where ``|mu|`` is within 1e-5 of 1; today's
-finite-difference Newton where the guess has such a multiplier).  Where that fails or lands
-on an unstable cycle, the path from rest above; ``periods`` counts both.  The period map is
-the FMU's throughout, so the cycle is the same to the shooting tolerance; the multipliers
-carry the forward difference's error (<~ 1e-6 absolute, vs ~1e-9 for the central one).
+Jacobian ``M(x) - I`` at every iterate, the monodromy ``M`` from the FMU's variational
+equations of (u, w) integrated in the same period as the map (the plant's sensitivities; one
+period an iteration), which at the last iterate also gives the multipliers (today's
+finite-difference Newton where the guess has a multiplier within 1e-5 of 1).  Where that
+fails or lands on an unstable cycle, the path from rest above; ``periods`` counts both.  The
+period map is the FMU's throughout, so the cycle is the same to the shooting tolerance; the
+multipliers carry the integrator's error (~3e-10 relative on the monodromy).
 Where the shooting kernel is there (:mod:`harness.native.shooting`) the whole warm Newton of
 a point is one C call over the FMU's FMI functions; the Python loop is its reference, in the
 same scalar IEEE operations, and both give the same bits.
@@ -137,16 +137,8 @@ MONODROMY_REUSE_DISTANCE = 1e-9
 #: Iterations of the warm Newton from a neighbour's cycle before it gives up (and the point
 #: falls back to the path from rest).
 WARM_NEWTON_ITERATIONS = 12
-#: Residual at which the warm Newton measures the monodromy (forward differences, 2 periods)
-#: and uses it for its last steps and the multipliers; the state moves by about this much
-#: afterwards, about the forward difference's own error (FD_RELATIVE_STEP).
-WARM_MONODROMY_RESIDUAL = 1e-6
-#: The measured monodromy serves the multipliers while the state is within this (relative).
-WARM_MONODROMY_DISTANCE = 1e-5
 #: A guess with a multiplier within this of 1 (e.g. A ~ 1e-3) starts today's finite-difference
-#: Newton instead of Broyden's (whose approximation of the small eigenvalue of M - I is poor);
-#: a warm point's forward-difference multipliers (error <~ 1e-6) are redone by central
-#: differences when the largest is within this of 1 (where the stability test needs them).
+#: Newton (central differences at tol) from the guess instead of the warm Newton.
 WARM_SLOW_MARGIN = 1e-5
 #: The warm Newton gives up when a step raises the residual beyond this times its first one.
 WARM_DIVERGENCE_FACTOR = 10.0
@@ -333,6 +325,23 @@ class _PeriodMap:
         except PlantError:
             return np.full(2, math.nan)
         return self.plant.state()[:2]
+
+    def with_monodromy(self, state: NDArray[np.float64]
+                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(P(state), dP/dx at state)``: the monodromy from the FMU's variational equations
+        of (u, w), integrated in the same period as the map (the plant's sensitivities), else
+        (an FMU without them) by forward differences (2 periods more); NaN if the FMU fails."""
+        if not self.plant.has_sensitivities:
+            image = self(state)
+            return image, self.forward_monodromy(state, image)
+        self.periods += 1
+        try:
+            self.plant.reset(initial_state=(float(state[0]), float(state[1])),
+                             forcing=self.forcing, start_time=0.0, sensitivities=True)
+            self._advance()
+        except PlantError:
+            return np.full(2, math.nan), np.full((2, 2), math.nan)
+        return self.plant.state()[:2], self.plant.sensitivities()
 
     def from_rest(self, periods: int) -> NDArray[np.float64]:
         """``(u, w)`` after ``periods`` periods from rest, one doStep per period."""
@@ -754,14 +763,6 @@ def _usable_guess(guess: LimitCycle | None, bias: float) -> bool:
             and all(math.isfinite(float(v)) for v in guess.initial_state))
 
 
-def _near_enough(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
-    """Whether a forward-difference monodromy measured at ``at`` serves at ``state``: within
-    ``WARM_MONODROMY_DISTANCE`` (relative to max|state|), below its own error."""
-    s0, s1 = float(state[0]), float(state[1])
-    scale = max(RESIDUAL_SCALE_FLOOR, _python_max_abs(s0, s1))
-    return _python_max_abs(s0 - float(at[0]), s1 - float(at[1])) <= WARM_MONODROMY_DISTANCE * scale
-
-
 def _python_max_abs(a: float, b: float) -> float:
     """``np.max(np.abs([a, b]))`` (NaN when either is), in scalar arithmetic."""
     x, y = abs(a), abs(b)
@@ -799,18 +800,17 @@ def _warm_settings(period_map: _PeriodMap, tol: float):
     check = tolerances is not None and params is not None
     forced = (max(abs(period_map.forcing.amplitude), abs(period_map.bias))
               / (float(params.alpha) * period_map.forcing.frequency)) if check else math.nan
-    constants = (WARM_MONODROMY_RESIDUAL, POLISH_FLOOR, POLISH_FACTOR, WARM_DIVERGENCE_FACTOR,
-                 MAX_STEP_RELATIVE, FD_RELATIVE_STEP, RESIDUAL_SCALE_FLOOR, WARM_NEWTON_ITERATIONS,
-                 POLISH_ITERATIONS)
+    constants = (POLISH_FLOOR, POLISH_FACTOR, WARM_DIVERGENCE_FACTOR, MAX_STEP_RELATIVE,
+                 RESIDUAL_SCALE_FLOOR, WARM_NEWTON_ITERATIONS, POLISH_ITERATIONS)
     made = _WARM_SETTINGS.__dict__
     settings = made.get(constants)
     if settings is None:  # made once (a ctypes structure of 13 fields costs a sweep point ~2 %)
         from ..native.shooting import WarmSettings
 
         settings = made[constants] = WarmSettings(
-            monodromy_residual=WARM_MONODROMY_RESIDUAL, polish_floor=POLISH_FLOOR,
+            polish_floor=POLISH_FLOOR,
             polish_factor=POLISH_FACTOR, divergence_factor=WARM_DIVERGENCE_FACTOR,
-            max_step_relative=MAX_STEP_RELATIVE, fd_relative_step=FD_RELATIVE_STEP,
+            max_step_relative=MAX_STEP_RELATIVE,
             residual_scale_floor=RESIDUAL_SCALE_FLOOR, max_iterations=WARM_NEWTON_ITERATIONS,
             polish_iterations=POLISH_ITERATIONS)
     settings.tol = tol
@@ -821,60 +821,50 @@ def _warm_settings(period_map: _PeriodMap, tol: float):
 
 
 def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
-                 ) -> tuple[_NewtonOutcome, NDArray[np.float64],
-                            tuple[NDArray[np.float64], NDArray[np.float64]] | None]:
+                 ) -> tuple[_NewtonOutcome, NDArray[np.float64], NDArray[np.float64] | None]:
     """Newton on ``P(x) - x`` from a neighbour's fixed point, from the first iterate.
 
-    The Jacobian starts as the neighbour's monodromy minus ``I`` and takes Broyden's rank-one
-    update after every step (one period an iteration: no finite differences); a step may
-    raise the residual (the Broyden Jacobian is still learning) but not beyond
-    ``WARM_DIVERGENCE_FACTOR`` times the first one.  It stops when
-    the residual is at ``tol`` and Newton's next correction (the state's error) is at ``tol``
-    relative too: a slow direction (multiplier ~ 1) gets its extra step, no other point
-    does; a polishing step that does not lower the residual is not taken.  A step beyond
-    the divergence bound, or ``WARM_NEWTON_ITERATIONS`` steps, end the attempt (the caller
-    falls back to the path from rest).
+    Each period map gives the monodromy at its start too (the FMU's variational equations,
+    :meth:`_PeriodMap.with_monodromy`): Newton's Jacobian is ``M(x) - I`` at every iterate,
+    one period an iteration, and the monodromy at the last state serves the multipliers.  A
+    step may raise the residual but not beyond ``WARM_DIVERGENCE_FACTOR`` times the first
+    one.  It stops when the residual is at ``tol`` and Newton's next correction (the state's
+    error) is at ``tol`` relative too; a polishing step that does not lower the residual is
+    not taken.  A step beyond the divergence bound, or ``WARM_NEWTON_ITERATIONS`` steps, end
+    the attempt (the caller falls back to the path from rest).  Returns the outcome, ``P`` of
+    its state and the monodromy at its state (None if not finite).
 
-    Where the shooting kernel is there the whole loop is one C call
-    (``sleigh_shooting_warm_newton``); this is its reference, operation for operation in
-    scalar IEEE arithmetic (2x2 Gaussian elimination, no fused multiply-add), so both give
+    Where the shooting kernel is there (and the FMU has sensitivities) the whole loop is one
+    C call (``sleigh_shooting_warm_newton``); this is its reference, operation for operation
+    in scalar IEEE arithmetic (2x2 Gaussian elimination, no fused multiply-add), so both give
     the same bits (tests/test_sweep_kernel.py).
     """
-    if period_map.kernel is not None:
-        result = period_map.kernel.warm_newton(period_map._template, period_map.period,
-                                               np.array(guess.initial_state, dtype=float),
-                                               np.array(guess.monodromy, dtype=float),
-                                               _warm_settings(period_map, tol))
+    kernel = period_map.kernel
+    if kernel is not None and kernel.has_sensitivities:
+        result = kernel.warm_newton(period_map._template, period_map.period,
+                                    np.array(guess.initial_state, dtype=float),
+                                    _warm_settings(period_map, tol))
         period_map.periods += int(result.periods)
-        state = np.array(result.state[:], dtype=float)
-        measured = None
-        if result.has_measured:
-            measured = (np.array(result.measured_at[:], dtype=float),
-                        np.array(result.measured[:], dtype=float).reshape(2, 2))
-        outcome = _NewtonOutcome(state=state, residual=float(result.residual),
+        outcome = _NewtonOutcome(state=np.array(result.state[:], dtype=float),
+                                 residual=float(result.residual),
                                  reached_tol=bool(result.reached_tol),
                                  iterations=int(result.iterations))
-        return outcome, np.array(result.image[:], dtype=float), measured
+        monodromy = (np.array(result.monodromy[:], dtype=float).reshape(2, 2)
+                     if result.has_monodromy else None)
+        return outcome, np.array(result.image[:], dtype=float), monodromy
     s0, s1 = (float(v) for v in guess.initial_state)
-    i0, i1 = (float(v) for v in period_map(np.array([s0, s1])))
+    image, m = period_map.with_monodromy(np.array([s0, s1]))
+    i0, i1 = float(image[0]), float(image[1])
     residual = _scaled_residual((s0, s1), (i0, i1))
-    (m00, m01), (m10, m11) = guess.monodromy
-    j = [float(m00) - 1.0, float(m01) - 0.0, float(m10) - 0.0, float(m11) - 1.0]
     start_residual = residual
     iterations = polish = 0
-    measured: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
     while iterations < WARM_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, (s0, s1), (i0, i1)):
             break
-        if measured is None and residual <= WARM_MONODROMY_RESIDUAL:
-            # Near the fixed point: the monodromy by forward differences (2 periods), for
-            # the last steps (Newton's quadratic convergence) and for the multipliers.
-            measured = (np.array([s0, s1]),
-                        period_map.forward_monodromy(np.array([s0, s1]), np.array([i0, i1])))
-            if not np.all(np.isfinite(measured[1])):
-                break
-            m = measured[1]
-            j = [float(m[0, 0]) - 1.0, float(m[0, 1]) - 0.0, float(m[1, 0]) - 0.0, float(m[1, 1]) - 1.0]
+        if not np.all(np.isfinite(m)):
+            break
+        # Newton's Jacobian: the monodromy at s from the same period as P(s), minus I
+        j = [float(m[0, 0]) - 1.0, float(m[0, 1]) - 0.0, float(m[1, 0]) - 0.0, float(m[1, 1]) - 1.0]
         if residual <= tol and (polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR):
             break
         d0, d1 = i0 - s0, i1 - s1
@@ -889,25 +879,21 @@ def _warm_newton(period_map: _PeriodMap, guess: LimitCycle, tol: float
             break
         iterations += 1
         t0, t1 = s0 + step[0], s1 + step[1]
-        ti0, ti1 = (float(v) for v in period_map(np.array([t0, t1])))
+        trial_image, trial_m = period_map.with_monodromy(np.array([t0, t1]))
+        ti0, ti1 = float(trial_image[0]), float(trial_image[1])
         trial_residual = _scaled_residual((t0, t1), (ti0, ti1))
         if not trial_residual < WARM_DIVERGENCE_FACTOR * start_residual:
             break  # diverging: leave it to the path from rest
         if residual <= tol and not trial_residual < residual:
             break  # polishing that does not pay: keep the converged state
-        # Broyden's rank-one update: j += outer(change - j step, step) / (step . step)
-        ss = step[0] * step[0] + step[1] * step[1]
-        for k, change in enumerate(((ti0 - t0) - d0, (ti1 - t1) - d1)):
-            r = change - (j[2 * k] * step[0] + j[2 * k + 1] * step[1])
-            j[2 * k] = j[2 * k] + (r * step[0]) / ss if ss != 0.0 else math.nan
-            j[2 * k + 1] = j[2 * k + 1] + (r * step[1]) / ss if ss != 0.0 else math.nan
         polish, settled = _polished(residual, trial_residual, tol, polish)
-        s0, s1, i0, i1, residual = t0, t1, ti0, ti1, trial_residual
+        s0, s1, i0, i1, m, residual = t0, t1, ti0, ti1, trial_m, trial_residual
         if settled:
             break
     reached = residual <= tol or _below_resolution(period_map, (s0, s1), (i0, i1))
     return (_NewtonOutcome(state=np.array([s0, s1]), residual=residual, reached_tol=reached,
-                           iterations=iterations), np.array([i0, i1]), measured)
+                           iterations=iterations), np.array([i0, i1]),
+            np.array(m, dtype=float) if np.all(np.isfinite(m)) else None)
 
 
 def extrapolated_guess(nearest: LimitCycle, second: LimitCycle | None, amplitude: float,
@@ -945,26 +931,16 @@ def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess:
     period_map = _PeriodMap(plant, amplitude, forcing_frequency, bias)
     multipliers: tuple[complex, ...] | None = None
     if guess.max_multiplier > 1.0 - WARM_SLOW_MARGIN:
-        # A multiplier near 1: M - I is nearly singular and Broyden's approximation of its
-        # small eigenvalue is poor; today's Newton (finite differences, central at tol) from
-        # the guess, only the transient skipped.
+        # A multiplier near 1: M - I is nearly singular; today's Newton (finite differences,
+        # central at tol) from the guess, only the transient skipped.
         outcome = _newton(period_map, np.array(guess.initial_state, dtype=float), tol)
         monodromy = outcome.monodromy(period_map) if outcome.reached_tol else None
     else:
-        outcome, image, measured = _warm_newton(period_map, guess, tol)
-        monodromy = None
-        if outcome.reached_tol:
-            # The multipliers' monodromy: the forward differences Newton measured near the
-            # fixed point, else at it (2 periods from P(state)).
-            monodromy = (measured[1] if measured is not None and _near_enough(measured[0], outcome.state)
-                         else period_map.forward_monodromy(outcome.state, image))
-            if np.all(np.isfinite(monodromy)):
-                multipliers = _multipliers(monodromy)
-                if max(abs(m) for m in multipliers) > 1.0 - WARM_SLOW_MARGIN:
-                    # Stability is decided near |mu| = 1: central differences (4 periods), whose
-                    # error (~1e-12) is far below STABILITY_SLACK, as the path from rest does.
-                    monodromy = period_map.monodromy(outcome.state)
-                    multipliers = None
+        outcome, _, at_state = _warm_newton(period_map, guess, tol)
+        # The multipliers' monodromy: the variational one at the state itself, from its own
+        # period map (error ~3e-10, tests/test_plant_sensitivities.py: far below
+        # STABILITY_SLACK, so it decides stability near |mu| = 1 too).
+        monodromy = at_state if outcome.reached_tol else None
     if monodromy is not None and np.all(np.isfinite(monodromy)):
         if multipliers is None:
             multipliers = _multipliers(monodromy)
@@ -1043,9 +1019,9 @@ def find_limit_cycle(amplitude: float, forcing_frequency: float, *, fmu_path: st
             only without a bias (the harmonic balance has none).
         bias: ``T_b`` [N m], the constant torque through the FMU's input ``tau``.
         guess: a converged neighbour's cycle (e.g. the previous grid point of a sweep):
-            Newton starts at its fixed point with its monodromy (Broyden updates, one period
-            an iteration) and the multipliers come from forward differences (2 periods);
-            where that fails or lands on an unstable cycle, the path from rest as without it.
+            Newton starts at its fixed point, with the FMU's variational monodromy at each
+            iterate (one period an iteration), which also gives the multipliers; where that
+            fails or lands on an unstable cycle, the path from rest as without it.
             The fixed point is the same to the shooting tolerance.
 
     Returns:

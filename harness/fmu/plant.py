@@ -58,6 +58,11 @@ OUTPUT_NAMES = STATE_NAMES + ("kinetic_energy", "constraint_force")
 #: Parameters set at every reset, in the order of the values Plant.reset builds.
 START_NAMES = ("m", "I", "I_r", "b", "c", "forcing_amplitude", "forcing_frequency",
                "forcing_phase", "rel_tol", "abs_tol")
+#: The plant's switch of its variational equations of (u, omega) and their four outputs
+#: d(u, omega)(t) / d(u, omega)(t_0), row-major (an FMU without them still runs; see
+#: :attr:`Plant.has_sensitivities`).
+SENSITIVITY_SWITCH = "sensitivities"
+SENSITIVITY_NAMES = ("du_du0", "du_domega0", "domega_du0", "domega_domega0")
 #: Every variable the harness reads or writes (checked against the model description).
 REQUIRED_NAMES = ("tau",) + OUTPUT_NAMES + START_NAMES
 #: FMI status codes (the same numbers in FMI 2.0 and 3.0) and their names.
@@ -325,6 +330,17 @@ class Plant:
         self._start_value = (c_double * len(self._start_names))()
         self._tau_vr = (c_uint * 1)(self.vr["tau"])
         self._tau_value = (c_double * 1)()
+        #: Whether the FMU integrates the variational equations of (u, omega) on request
+        #: (``reset(..., sensitivities=True)``, then :meth:`sensitivities`).
+        self.has_sensitivities = all(n in self.vr for n in (SENSITIVITY_SWITCH,) + SENSITIVITY_NAMES)
+        self._with_sensitivities = False
+        if self.has_sensitivities:
+            names = self._start_names + (SENSITIVITY_SWITCH,)
+            self._sensitive_start_vr = (c_uint * len(names))(*[self.vr[n] for n in names])
+            self._sensitive_start_value = (c_double * len(names))()
+            self._sensitivity_vr = (c_uint * 4)(*[self.vr[n] for n in SENSITIVITY_NAMES])
+            self._sensitivity_value = (c_double * 4)()
+            self._sensitivity_view = np.frombuffer(self._sensitivity_value, dtype=np.float64)
         self.time = 0.0
         self._initialized = False
 
@@ -360,16 +376,26 @@ class Plant:
     # -- lifecycle ------------------------------------------------------------------------
 
     def reset(self, initial_state: Sequence[float] | None = None,
-              forcing: ForcingSpec = ForcingSpec(), start_time: float = 0.0) -> None:
+              forcing: ForcingSpec = ForcingSpec(), start_time: float = 0.0,
+              sensitivities: bool = False) -> None:
         """(Re)initialise: parameters, forcing, start time [s] and states.
 
         ``initial_state`` is (u, omega, theta, x, y, phi, phi_dot) in SI units, or a prefix
-        of it (e.g. just (u, omega)); missing entries are 0.
+        of it (e.g. just (u, omega)); missing entries are 0.  ``sensitivities``: the FMU
+        integrates the variational equations of (u, omega) from here (:meth:`sensitivities`;
+        PlantError if it has none).
         """
         self._check_open()
+        if sensitivities and not self.has_sensitivities:
+            raise PlantError(f"{self.path} has no sensitivities (the parameter "
+                             f"{SENSITIVITY_SWITCH} and the outputs {', '.join(SENSITIVITY_NAMES)})")
         values = self.start_values(initial_state, forcing)
+        target = self._sensitive_start_value if sensitivities else self._start_value
         for k, value in enumerate(values):
-            self._start_value[k] = value
+            target[k] = value
+        if sensitivities:
+            target[len(values)] = 1.0
+        self._with_sensitivities = bool(sensitivities)
         try:
             if self._initialized:
                 self._reset()
@@ -485,6 +511,20 @@ class Plant:
         self._read(self._output_vr, self._output_value)
         return self._output_value[:]
 
+    def sensitivities(self) -> np.ndarray:
+        """d(u, omega) / d(u, omega)(t_0) (2 x 2), t_0 the last :meth:`reset`, which asked for
+        them (the monodromy matrix of the period map after one forcing period)."""
+        if not self._with_sensitivities:
+            raise PlantError("the plant was reset without sensitivities")
+        self._read(self._sensitivity_vr, self._sensitivity_value)
+        return self._sensitivity_view.copy().reshape(2, 2)
+
+    def _start_arrays(self):
+        """The value references and values of the last reset's start values."""
+        if self._with_sensitivities:
+            return self._sensitive_start_vr, self._sensitive_start_value
+        return self._start_vr, self._start_value
+
     def state(self) -> np.ndarray:
         """(u, omega, theta, x, y, phi, phi_dot), SI units."""
         self._read(self._state_vr, self._state_value)
@@ -590,7 +630,8 @@ class Fmi2Plant(Plant):
         fmu = self._fmu
         fmu.setupExperiment(startTime=start_time)
         fmu.enterInitializationMode()
-        fmu.fmi2SetReal(fmu.component, self._start_vr, len(self._start_value), self._start_value)
+        vr, value = self._start_arrays()
+        fmu.fmi2SetReal(fmu.component, vr, len(value), value)
         fmu.exitInitializationMode()
 
     def _bind_hot_path(self) -> None:
@@ -688,8 +729,9 @@ class Fmi3Plant(Plant):
     def _initialize(self, start_time: float) -> None:
         fmu = self._fmu
         fmu.enterInitializationMode(startTime=start_time)
-        count = len(self._start_value)
-        fmu.fmi3SetFloat64(fmu.component, self._start_vr, count, self._start_value, count)
+        vr, value = self._start_arrays()
+        count = len(value)
+        fmu.fmi3SetFloat64(fmu.component, vr, count, value, count)
         fmu.exitInitializationMode()
 
     def _bind_hot_path(self) -> None:

@@ -18,9 +18,10 @@
  * next Plant.reset does).  Bad arguments (NULL pointers, no points, a non-finite time or
  * step, absurd sizes) return SLEIGH_SHOOTING_BAD_ARGUMENT before any FMI call.
  *
- * sleigh_shooting_warm_newton (issue 20, item 2): a grid point's whole warm Newton (Broyden's
- * updates, the forward-difference monodromy, the stopping and divergence tests) in one call,
- * each period map one run as above; see the section at the end of this file.
+ * sleigh_shooting_warm_newton (issue 20, items 1 and 2): a grid point's whole warm Newton
+ * (Newton's steps with the monodromy of the FMU's variational equations, integrated in the
+ * same period as the map, the stopping and divergence tests) in one call, each period map
+ * one run as above; see the section at the end of this file.
  */
 #include "shooting.h"
 
@@ -201,7 +202,7 @@ typedef struct {
     size_t start_count;
     double *starts; /* the template, u and w at u_index */
     size_t u_index;
-    const fmi2ValueReference *uw_vr;
+    const fmi2ValueReference *map_vr; /* u, w and the four sensitivities */
     double period;
     size_t periods;
     int result;
@@ -209,16 +210,21 @@ typedef struct {
     SleighShootingFailure *failure;
 } PeriodMap;
 
-/* P(u, w): one period from (u, w) at forcing phase 0 (NaN when an FMI call fails). */
-static void period_map(PeriodMap *m, double u, double w, double image[2]) {
-    int call = -1;
+/* P(u, w) and the monodromy dP/dx at (u, w) (row-major, the FMU's sensitivities after the
+ * period): one period from (u, w) at forcing phase 0 (NaN when an FMI call fails). */
+static void period_map(PeriodMap *m, double u, double w, double image[2], double monodromy[4]) {
+    int call = -1, k;
     size_t done = 0;
+    double read[6];
     fmi2Status status;
     m->starts[m->u_index] = u;
     m->starts[m->u_index + 1] = w;
     status = one_run(m->api, m->component, m->reset, m->start_vr, m->start_count, m->starts, NULL,
-                     m->period, 2, m->uw_vr, 2, 0, image, &call, &done, &m->t);
+                     m->period, 2, m->map_vr, 6, 0, read, &call, &done, &m->t);
     if (status >= fmi2Discard) note_failure(m->failure, status, call, m->periods, done, &m->result);
+    image[0] = read[0];
+    image[1] = read[1];
+    for (k = 0; k < 4; ++k) monodromy[k] = read[2 + k];
     m->reset = 1;
     m->periods += 1;
 }
@@ -237,17 +243,8 @@ static int below_resolution(const SleighWarmSettings *c, const double s[2], cons
            && py_max(fabs(i[0]), fabs(i[1])) <= c->resolution_limit;
 }
 
-/* dP/dx at s by forward differences from i = P(s) (2 periods), row-major into m. */
-static void forward_monodromy(PeriodMap *map, const SleighWarmSettings *c, const double s[2],
-                              const double i[2], double m[4]) {
-    const double h = c->fd_relative_step * py_max(1.0, max_abs(s[0], s[1]));
-    double a[2], b[2];
-    period_map(map, s[0] + h, s[1] + 0.0, a);
-    period_map(map, s[0] + 0.0, s[1] + h, b);
-    m[0] = (a[0] - i[0]) / h;
-    m[2] = (a[1] - i[1]) / h;
-    m[1] = (b[0] - i[0]) / h;
-    m[3] = (b[1] - i[1]) / h;
+static int all_finite4(const double m[4]) {
+    return isfinite(m[0]) && isfinite(m[1]) && isfinite(m[2]) && isfinite(m[3]);
 }
 
 /* j x = b for the 2x2 row-major j: Gaussian elimination with partial pivoting; 0 when a pivot
@@ -272,11 +269,10 @@ static int solve2(const double j[4], const double b[2], double x[2]) {
 SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
     const SleighShootingApi *api, fmi2Component component, int initialized,
     const fmi2ValueReference *start_vr, size_t start_count, double *start_values, size_t u_index,
-    const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
-    const double guess_monodromy[4], const SleighWarmSettings *c, SleighWarmResult *out,
-    SleighShootingFailure *failure) {
+    const fmi2ValueReference *map_vr, double period, const double guess_state[2],
+    const SleighWarmSettings *c, SleighWarmResult *out, SleighShootingFailure *failure) {
     PeriodMap map;
-    double s[2], im[2], j[4], residual, start_residual;
+    double s[2], im[2], m[4], j[4], residual, start_residual;
     int iterations = 0, polish = 0, k;
 
     clear_failure(failure);
@@ -284,8 +280,8 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
         || api->enter_initialization_mode == NULL || api->exit_initialization_mode == NULL
         || api->set_real == NULL || api->get_real == NULL || api->do_step == NULL
         || start_vr == NULL || start_values == NULL || start_count > MAX_WIDTH
-        || u_index + 1 >= start_count || uw_vr == NULL || guess_state == NULL
-        || guess_monodromy == NULL || c == NULL || out == NULL || !isfinite(period)
+        || u_index + 1 >= start_count || map_vr == NULL || guess_state == NULL
+        || c == NULL || out == NULL || !isfinite(period)
         || c->max_iterations < 0 || c->max_iterations > 1000000) {
         if (failure != NULL) failure->status = SLEIGH_SHOOTING_BAD_ARGUMENT;
         return SLEIGH_SHOOTING_BAD_ARGUMENT;
@@ -297,41 +293,28 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
     map.start_count = start_count;
     map.starts = start_values;
     map.u_index = u_index;
-    map.uw_vr = uw_vr;
+    map.map_vr = map_vr;
     map.period = period;
     map.periods = 0;
     map.result = (int)fmi2OK;
     map.t = 0.0;
     map.failure = failure;
 
-    out->has_measured = 0;
-    for (k = 0; k < 4; ++k) out->measured[k] = NAN;
-    out->measured_at[0] = out->measured_at[1] = NAN;
     s[0] = guess_state[0];
     s[1] = guess_state[1];
-    period_map(&map, s[0], s[1], im);
+    period_map(&map, s[0], s[1], im, m);
     residual = scaled_residual(s, im, c->residual_scale_floor);
-    j[0] = guess_monodromy[0] - 1.0;
-    j[1] = guess_monodromy[1] - 0.0;
-    j[2] = guess_monodromy[2] - 0.0;
-    j[3] = guess_monodromy[3] - 1.0;
     start_residual = residual;
     while (iterations < c->max_iterations && isfinite(residual)) {
-        double d[2], minus_d[2], step[2], t[2], ti[2], trial_residual, scale, length, ss;
+        double d[2], minus_d[2], step[2], t[2], ti[2], tm[4], trial_residual, scale, length;
         int settled = 0;
         if (below_resolution(c, s, im)) break;
-        if (!out->has_measured && residual <= c->monodromy_residual) {
-            double *m = out->measured;
-            forward_monodromy(&map, c, s, im, m);
-            out->has_measured = 1;
-            out->measured_at[0] = s[0];
-            out->measured_at[1] = s[1];
-            if (!(isfinite(m[0]) && isfinite(m[1]) && isfinite(m[2]) && isfinite(m[3]))) break;
-            j[0] = m[0] - 1.0;
-            j[1] = m[1] - 0.0;
-            j[2] = m[2] - 0.0;
-            j[3] = m[3] - 1.0;
-        }
+        if (!all_finite4(m)) break;
+        /* Newton's Jacobian: the monodromy at s from the same period as P(s), minus I */
+        j[0] = m[0] - 1.0;
+        j[1] = m[1] - 0.0;
+        j[2] = m[2] - 0.0;
+        j[3] = m[3] - 1.0;
         if (residual <= c->tol && (polish >= c->polish_iterations || residual <= c->polish_floor)) break;
         d[0] = im[0] - s[0];
         d[1] = im[1] - s[1];
@@ -346,18 +329,10 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
         iterations += 1;
         t[0] = s[0] + step[0];
         t[1] = s[1] + step[1];
-        period_map(&map, t[0], t[1], ti);
+        period_map(&map, t[0], t[1], ti, tm);
         trial_residual = scaled_residual(t, ti, c->residual_scale_floor);
         if (!(trial_residual < c->divergence_factor * start_residual)) break;
         if (residual <= c->tol && !(trial_residual < residual)) break;
-        /* Broyden's rank-one update: j += outer(change - j step, step) / (step . step) */
-        ss = step[0] * step[0] + step[1] * step[1];
-        for (k = 0; k < 2; ++k) {
-            const double change = (ti[k] - t[k]) - d[k];
-            const double r = change - (j[2 * k] * step[0] + j[2 * k + 1] * step[1]);
-            j[2 * k] = ss != 0.0 ? j[2 * k] + (r * step[0]) / ss : NAN;
-            j[2 * k + 1] = ss != 0.0 ? j[2 * k + 1] + (r * step[1]) / ss : NAN;
-        }
         if (residual <= c->tol) {
             const double improvement = trial_residual > 0.0 ? residual / trial_residual : INFINITY;
             polish += 1;
@@ -367,6 +342,7 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
         s[1] = t[1];
         im[0] = ti[0];
         im[1] = ti[1];
+        for (k = 0; k < 4; ++k) m[k] = tm[k];
         residual = trial_residual;
         if (settled) break;
     }
@@ -374,6 +350,8 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
     out->state[1] = s[1];
     out->image[0] = im[0];
     out->image[1] = im[1];
+    for (k = 0; k < 4; ++k) out->monodromy[k] = m[k];
+    out->has_monodromy = all_finite4(m);
     out->residual = residual;
     out->iterations = iterations;
     out->reached_tol = residual <= c->tol || below_resolution(c, s, im);

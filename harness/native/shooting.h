@@ -16,7 +16,7 @@
 #endif
 
 /* Bumped whenever a structure or signature below changes (checked by the binding). */
-#define SLEIGH_SHOOTING_ABI 2
+#define SLEIGH_SHOOTING_ABI 3
 
 /* Returned (and put in failure->status) for arguments the kernel refuses (no FMI call made). */
 #define SLEIGH_SHOOTING_BAD_ARGUMENT (-1)
@@ -71,12 +71,10 @@ SLEIGH_SHOOTING_EXPORT SleighShootingRunTYPE sleigh_shooting_run;
  * the resolution test of _below_resolution (check_resolution 0: the plant has no tolerances). */
 typedef struct {
     double tol;
-    double monodromy_residual;
     double polish_floor;
     double polish_factor;
     double divergence_factor;
     double max_step_relative;
-    double fd_relative_step;
     double residual_scale_floor;
     double resolution_limit;
     double forced_scale;
@@ -86,31 +84,31 @@ typedef struct {
 } SleighWarmSettings;
 
 /* Where the warm Newton ended: the state, its image P(state), the scaled residual, the Newton
- * iterations, whether it reached tol; the forward-difference monodromy (row-major) and the
- * state it was measured at when has_measured; the periods integrated. */
+ * iterations, whether it reached tol; the monodromy dP/dx at the state (row-major, the FMU's
+ * sensitivities over its period map) and whether it is finite; the periods integrated. */
 typedef struct {
     double state[2];
     double image[2];
     double residual;
-    double measured_at[2];
-    double measured[4];
-    int has_measured;
+    double monodromy[4];
+    int has_monodromy;
     int reached_tol;
     int iterations;
     size_t periods;
 } SleighWarmResult;
 
-/* The warm Newton of one point from a neighbour's cycle (guess_state, guess_monodromy
- * row-major), each period map a run as sleigh_shooting_run makes it from start_values (the
- * template; its u and w at u_index, u_index + 1 are overwritten); fmi2OK, the first failing
+/* The warm Newton of one point from a neighbour's fixed point guess_state, each period map a
+ * run as sleigh_shooting_run makes it from start_values (the template, with the plant's
+ * `sensitivities` switch on; its u and w at u_index, u_index + 1 are overwritten), reading
+ * map_vr: u, omega and the four sensitivities du_du0, du_domega0, domega_du0,
+ * domega_domega0 (the monodromy at the period's start, for Newton's step); fmi2OK, the first failing
  * FMI status (that period map NaN; *failure counts them, `run` is the period map's index) or
  * SLEIGH_SHOOTING_BAD_ARGUMENT. */
 typedef int SleighShootingWarmNewtonTYPE(
     const SleighShootingApi *api, fmi2Component component, int initialized,
     const fmi2ValueReference *start_vr, size_t start_count, double *start_values, size_t u_index,
-    const fmi2ValueReference *uw_vr, double period, const double guess_state[2],
-    const double guess_monodromy[4], const SleighWarmSettings *settings, SleighWarmResult *result,
-    SleighShootingFailure *failure);
+    const fmi2ValueReference *map_vr, double period, const double guess_state[2],
+    const SleighWarmSettings *settings, SleighWarmResult *result, SleighShootingFailure *failure);
 SLEIGH_SHOOTING_EXPORT SleighShootingWarmNewtonTYPE sleigh_shooting_warm_newton;
 
 #endif

@@ -27,12 +27,12 @@ from numpy.typing import NDArray
 from .. import defaults
 from .library import load_checked, packaged_library
 from ..errors import PlantError
-from ..fmu.plant import STATE_NAMES, ForcingSpec, Plant
+from ..fmu.plant import SENSITIVITY_NAMES, STATE_NAMES, ForcingSpec, Plant
 
 __all__ = ["ShootingKernel", "shooting_kernel", "default_shooting_library", "ABI", "WarmSettings",
            "WarmResult"]
 
-ABI = 2
+ABI = 3
 BAD_ARGUMENT = -1
 CALL_NAMES = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetReal",
               "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2GetReal")
@@ -59,9 +59,9 @@ class _Failure(Structure):
 
 class WarmSettings(Structure):
     """SleighWarmSettings: the warm Newton's constants and resolution test."""
-    _fields_ = [("tol", c_double), ("monodromy_residual", c_double), ("polish_floor", c_double),
+    _fields_ = [("tol", c_double), ("polish_floor", c_double),
                 ("polish_factor", c_double), ("divergence_factor", c_double),
-                ("max_step_relative", c_double), ("fd_relative_step", c_double),
+                ("max_step_relative", c_double),
                 ("residual_scale_floor", c_double), ("resolution_limit", c_double),
                 ("forced_scale", c_double), ("max_iterations", c_int),
                 ("polish_iterations", c_int), ("check_resolution", c_int)]
@@ -70,8 +70,8 @@ class WarmSettings(Structure):
 class WarmResult(Structure):
     """SleighWarmResult: where the warm Newton ended (see shooting.h)."""
     _fields_ = [("state", c_double * 2), ("image", c_double * 2), ("residual", c_double),
-                ("measured_at", c_double * 2), ("measured", c_double * 4),
-                ("has_measured", c_int), ("reached_tol", c_int), ("iterations", c_int),
+                ("monodromy", c_double * 4),
+                ("has_monodromy", c_int), ("reached_tol", c_int), ("iterations", c_int),
                 ("periods", c_size_t)]
 
 
@@ -92,7 +92,7 @@ def _load(path: Path) -> Any:
                         POINTER(_Failure)]
         warm.restype = c_int
         warm.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
-                         c_void_p, c_double, c_void_p, c_void_p, POINTER(WarmSettings),
+                         c_void_p, c_double, c_void_p, POINTER(WarmSettings),
                          POINTER(WarmResult), POINTER(_Failure)]
     return library
 
@@ -115,6 +115,13 @@ class ShootingKernel:
         self._start_count = len(plant._start_vr)
         self._state_vr = plant._state_vr
         self._uw_vr = (c_uint * 2)(plant.vr["u"], plant.vr["omega"])
+        #: The warm Newton's period maps: the start values with the FMU's sensitivities on,
+        #: reading u, omega and the monodromy (None: the FMU has no sensitivities).
+        self.has_sensitivities = bool(plant.has_sensitivities)
+        if self.has_sensitivities:
+            self._warm_start_vr = plant._sensitive_start_vr
+            self._map_vr = (c_uint * 6)(plant.vr["u"], plant.vr["omega"],
+                                        *[plant.vr[n] for n in SENSITIVITY_NAMES])
         self._failure = _Failure()
 
     def template(self, forcing: ForcingSpec) -> NDArray[np.float64]:
@@ -185,20 +192,21 @@ class ShootingKernel:
         return images, completed
 
     def warm_newton(self, template: NDArray[np.float64], period: float,
-                    guess_state: NDArray[np.float64], guess_monodromy: NDArray[np.float64],
-                    settings: WarmSettings) -> WarmResult:
+                    guess_state: NDArray[np.float64], settings: WarmSettings) -> WarmResult:
         """The warm Newton of :func:`harness.analysis.limit_cycle._warm_newton` in one C call
-        (every period map a run as :meth:`period_maps` makes it; a failing one is NaN, its
-        message dropped, as there)."""
+        (every period map a run as :meth:`period_maps` makes it, with the FMU's sensitivities
+        on; a failing one is NaN, its message dropped, as there).  Only for a plant with
+        sensitivities (:attr:`has_sensitivities`)."""
         plant = self.plant
         plant._check_open()
-        starts = np.array(template, dtype=np.float64)
+        if not self.has_sensitivities:
+            raise PlantError(f"{plant.path} has no sensitivities: no warm Newton in the kernel")
+        starts = np.append(np.asarray(template, dtype=np.float64), 1.0)  # sensitivities = 1
         state = np.ascontiguousarray(guess_state, dtype=np.float64)
-        monodromy = np.ascontiguousarray(guess_monodromy, dtype=np.float64).reshape(4)
         result, failure = self._warm_result, self._failure
         status = self._warm(self._api, self._component, 1 if plant._initialized else 0,
-                            self._start_vr, self._start_count, starts.ctypes.data, _U_START,
-                            self._uw_vr, float(period), state.ctypes.data, monodromy.ctypes.data,
+                            self._warm_start_vr, len(self._warm_start_vr), starts.ctypes.data,
+                            _U_START, self._map_vr, float(period), state.ctypes.data,
                             settings, result, failure)
         if status == BAD_ARGUMENT:
             raise PlantError(f"the shooting kernel refused the warm Newton's arguments (period {period!r})")

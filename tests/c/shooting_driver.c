@@ -21,6 +21,7 @@
 #include "sleigh_variables.h" /* SLEIGH_GUID */
 
 #define START_COUNT 17
+#define WARM_COUNT (START_COUNT + 1) /* and the plant's sensitivities switch (vr 30) */
 #define SAMPLES 257
 #define PI 3.14159265358979323846
 
@@ -38,6 +39,11 @@ int main(int argc, char **argv) {
     const double rest[START_COUNT] = {1.0, 1.0, 0.5, 1.0, 0.5, 2.0, 1.0, 0.0, 1e-10, 1e-12,
                                       0, 0, 0, 0, 0, 0, 0};
     const fmi2ValueReference uw_vr[2] = {1, 2};
+    /* The warm Newton's: START_NAMES + STATE_NAMES + sensitivities = 1; it reads u, omega and
+     * du_du0, du_domega0, domega_du0, domega_domega0. */
+    const fmi2ValueReference warm_vr[WARM_COUNT] = {20, 21, 22, 23, 24, 25, 26, 27, 28,
+                                                    29, 1, 2, 3, 4, 5, 6, 7, 30};
+    const fmi2ValueReference map_vr[6] = {1, 2, 31, 32, 33, 34};
     const fmi2ValueReference state_vr[7] = {1, 2, 3, 4, 5, 6, 7};
     const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     static double starts[3 * START_COUNT], images[3 * 2], samples[SAMPLES * 7];
@@ -50,7 +56,7 @@ int main(int argc, char **argv) {
     SleighShootingWarmNewtonTYPE *warm;
     SleighWarmSettings settings;
     SleighWarmResult result;
-    double cycle[2], monodromy[4], scratch[START_COUNT];
+    double cycle[2], scratch[WARM_COUNT];
     fmi2InstantiateTYPE *instantiate;
     fmi2FreeInstanceTYPE *free_instance;
     fmi2TerminateTYPE *terminate;
@@ -136,15 +142,13 @@ int main(int argc, char **argv) {
               uw_vr, 2, 0, images, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
     CHECK(run(&api, plant, 1, start_vr, START_COUNT, rest, 1, NULL, period, (size_t)1 << 40,
               uw_vr, 2, 0, images, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
-    /* The warm Newton (limit_cycle.py's constants) from a cycle 1e-3 off the settled state, with
-     * the identity minus nothing as its monodromy guess: Broyden converges to 1e-10. */
+    /* The warm Newton (limit_cycle.py's constants) from a cycle 1e-3 off the settled state:
+     * Newton with the FMU's monodromy converges to 1e-10, one period an iteration. */
     settings.tol = 1e-10;
-    settings.monodromy_residual = 1e-6;
     settings.polish_floor = 1e-14;
     settings.polish_factor = 10.0;
     settings.divergence_factor = 10.0;
     settings.max_step_relative = 2.0;
-    settings.fd_relative_step = 1e-6;
     settings.residual_scale_floor = 1e-300;
     settings.resolution_limit = 1e-12;
     settings.forced_scale = 2.0 / 2.5;
@@ -154,26 +158,25 @@ int main(int argc, char **argv) {
     CHECK(run(&api, plant, 1, start_vr, START_COUNT, rest, 1, NULL, period, 41, uw_vr, 2, 0,
               cycle, &failure) == fmi2OK);
     cycle[0] *= 1.001;
-    monodromy[0] = monodromy[3] = 0.0;
-    monodromy[1] = monodromy[2] = 0.0;
     memcpy(scratch, rest, sizeof rest);
-    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, period, cycle, monodromy,
+    scratch[START_COUNT] = 1.0;
+    CHECK(warm(&api, plant, 1, warm_vr, WARM_COUNT, scratch, 10, map_vr, period, cycle,
                &settings, &result, &failure) == fmi2OK);
-    CHECK(result.reached_tol && result.residual <= 1e-10 && result.has_measured);
-    CHECK(result.periods == (size_t)result.iterations + 3 && failure.failed_runs == 0);
+    CHECK(result.reached_tol && result.residual <= 1e-10 && result.has_monodromy);
+    CHECK(result.periods == (size_t)result.iterations + 1 && failure.failed_runs == 0);
     CHECK(fabs(failure.time - period) < 1e-9);
     /* From u = w = 1e300: the first period map fails (NaN), no step, not converged. */
     cycle[0] = cycle[1] = 1e300;
-    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, period, cycle, monodromy,
+    CHECK(warm(&api, plant, 1, warm_vr, WARM_COUNT, scratch, 10, map_vr, period, cycle,
                &settings, &result, &failure) >= fmi2Discard);
     CHECK(!result.reached_tol && result.iterations == 0 && result.periods == 1);
     CHECK(failure.failed_runs == 1 && isnan(result.image[0]) && isinf(result.residual));
     /* Refused: no api, u's index past the start values, a NaN period. */
-    CHECK(warm(NULL, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, period, cycle, monodromy,
+    CHECK(warm(NULL, plant, 1, warm_vr, WARM_COUNT, scratch, 10, map_vr, period, cycle,
                &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
-    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, START_COUNT - 1, uw_vr, period,
-               cycle, monodromy, &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
-    CHECK(warm(&api, plant, 1, start_vr, START_COUNT, scratch, 10, uw_vr, NAN, cycle, monodromy,
+    CHECK(warm(&api, plant, 1, warm_vr, WARM_COUNT, scratch, WARM_COUNT - 1, map_vr, period,
+               cycle, &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
+    CHECK(warm(&api, plant, 1, warm_vr, WARM_COUNT, scratch, 10, map_vr, NAN, cycle,
                &settings, &result, &failure) == SLEIGH_SHOOTING_BAD_ARGUMENT);
     /* The instance still shoots after all that. */
     CHECK(run(&api, plant, 1, start_vr, START_COUNT, starts, 1, NULL, period, 2, uw_vr, 2, 0,
