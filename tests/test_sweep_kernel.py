@@ -1,7 +1,7 @@
 """The shooting kernel (harness/native/shooting.c, harness/native/shooting.py): the FMU's
 period maps and sampled periods of the limit-cycle shooting in one C call each.
 
-* the warm Newton of a point (Broyden, the forward-difference monodromy, the stopping
+* the warm Newton of a point (Newton with the FMU's variational monodromy, the stopping
   tests) in one C call gives the pure-Python loop's bits, along grid lines of warm starts,
   and within 1e-6 of scipy; a guess the FMU fails on falls back to the path from rest;
 * kernel vs the pure-Python path (the library missing) vs an independent scipy DOP853
@@ -125,7 +125,7 @@ def _raw_run(kernel, **changes):
 
 def test_bad_arguments_are_an_error_status_not_a_crash(plant):
     kernel = shooting_kernel(plant)
-    assert kernel._run is not None and ABI == 2
+    assert kernel._run is not None and ABI == 3
     status, _, rows = _raw_run(kernel)
     assert status == 0 and np.all(np.isfinite(rows))
     nan_times = (c_double * 2)(0.0, math.nan)
@@ -269,12 +269,12 @@ def test_a_warm_guess_the_fmu_fails_on_falls_back_and_bad_arguments_are_refused(
     period_map = _PeriodMap(plant, 2.0, 1.0)
     settings = _warm_settings(period_map, 1e-10)
     result = kernel.warm_newton(period_map._template, period_map.period, np.array([1e300, 1e300]),
-                                np.array(good.monodromy), settings)
+                                settings)
     assert not result.reached_tol and result.iterations == 0 and result.periods == 1
     assert math.isnan(result.image[0]) and math.isinf(result.residual)
     with pytest.raises(PlantError, match="refused the warm Newton"):
         kernel.warm_newton(period_map._template, math.nan, np.array(good.initial_state),
-                           np.array(good.monodromy), settings)
+                           settings)
     # a guess the FMU fails on: the warm attempt's period, then the path from rest
     bad = replace(good, initial_state=(1e300, 1e300))
     cycle = find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False, guess=bad)

@@ -115,22 +115,27 @@ def test_a_tasks_rows_do_not_depend_on_what_the_worker_did_before(fmu_path):
 
 
 def test_a_guess_newton_cannot_use_falls_back_to_the_path_from_rest(plant):
-    """A guess Newton cannot use (its monodromy is I: M - I singular; or a state that sends
-    Newton away): the warm attempt gives up, the point is shot from rest as without a guess,
-    and ``periods`` counts the warm attempt's periods too."""
+    """A guess whose monodromy has a multiplier at 1 (M = I) starts the finite-difference
+    Newton from the guess (the transient skipped) and reaches the same cycle, as a far state
+    does; a state the FMU fails on: the warm attempt gives up, the point is shot from rest as
+    without a guess, and ``periods`` counts the warm attempt's periods too."""
     cold = _cold(plant, 5.0, 2.0)
     near = _cold(plant, 5.0, 2.5)
     singular = replace(near, monodromy=((1.0, 0.0), (0.0, 1.0)))
-    fallen = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=singular)
-    assert (fallen.u0, fallen.vnet_signed, fallen.initial_state) == (cold.u0, cold.vnet_signed,
-                                                                      cold.initial_state)
-    assert fallen.periods == cold.periods + 1        # the guess's own P(x), then from rest
+    slow = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=singular)
+    assert slow.converged and slow.periods < cold.periods
+    assert slow.u0 == pytest.approx(cold.u0, rel=1e-9)
+    assert slow.initial_state == pytest.approx(cold.initial_state, rel=1e-9)
+    # Far from the cycle (Newton with the FMU's monodromy reaches it from there too)
     far = replace(near, initial_state=(40.0, -40.0))
-    fallen = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=far)
-    assert fallen.converged
+    reached = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=far)
+    assert reached.converged and reached.u0 == pytest.approx(cold.u0, rel=1e-9)
+    # A state the FMU fails on: the warm attempt's one period, then the path from rest
+    failing = replace(near, initial_state=(1e300, 1e300))
+    fallen = find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=failing)
     assert (fallen.u0, fallen.vnet_signed, fallen.initial_state) == (cold.u0, cold.vnet_signed,
                                                                       cold.initial_state)
-    assert fallen.periods > cold.periods
+    assert fallen.periods == cold.periods + 1
     # A not-converged or rest-point guess is no guess at all.
     rest = _cold(plant, 0.0, 2.0)
     assert find_limit_cycle(5.0, 2.0, plant=plant, with_hb_error=False, guess=rest).periods == cold.periods
