@@ -15,13 +15,11 @@ period-``T`` limit cycle is a fixed point of the stroboscopic map::
 
 1. a short transient from ``(u, w) = (0, 0)`` through the FMU, one ``fmi2DoStep``
    per period (the FMU's integrator picks its own internal steps);
-2. Newton's method on ``P(x) - x = 0``, the Jacobian ``M = dP/dx`` (the monodromy
-   matrix) by finite differences of ``P`` through the FMU (reset, set ``(u, w)``, one
-   period), with a backtracking line search: forward differences (2 periods, reusing
-   ``P(x)``) while the residual is above ``tol``, central differences (4 periods) once it
-   is at ``tol``; that central ``M`` serves the polishing iterations and the multipliers
-   while the state stays within ``MONODROMY_REUSE_DISTANCE`` of where it was computed
-   (issue 13: 22.8 instead of 32.7 periods per Fig. 9 point, the same cycles);
+2. Newton's method on ``P(x) - x = 0``, the Jacobian ``M - I`` with ``M = dP/dx`` (the
+   monodromy matrix) from the FMU's variational equations of (u, w), integrated in the same
+   period as ``P(x)`` (the plant's sensitivities; an FMU without them: forward differences,
+   2 periods more), with a backtracking line search; the ``M`` of the last state gives the
+   multipliers;
 3. if Newton stalls or lands on an unstable cycle (one not reached from rest), more
    transient periods and Newton again; after the last fallback the result is marked
    ``converged=False`` and its measures are NaN -- never a guessed value.
@@ -127,13 +125,6 @@ POLISH_FLOOR = 1e-14
 RESIDUAL_SCALE_FLOOR = 1e-300
 #: Finite-difference step of the monodromy matrix, relative to max(1, max|x|).
 FD_RELATIVE_STEP = 1e-6
-#: Newton's Jacobian is a forward difference (2 periods, reusing ``P(x)``) while the
-#: residual is above ``tol``; once it is at ``tol`` (the polishing iterations) it is the
-#: central difference (4 periods) that also gives the multipliers (issue 13).
-#: A central monodromy is reused (by the next polishing iterations and for the multipliers)
-#: while the state has moved by at most this, relative to max(1, max|x|), since it was
-#: computed (far below the central difference's own error, ~1e-7 relative).
-MONODROMY_REUSE_DISTANCE = 1e-9
 #: Iterations of the warm Newton from a neighbour's cycle before it gives up (and the point
 #: falls back to the path from rest).
 WARM_NEWTON_ITERATIONS = 12
@@ -335,6 +326,8 @@ class _PeriodMap:
             image = self(state)
             return image, self.forward_monodromy(state, image)
         self.periods += 1
+        if self.kernel is not None:
+            return self.kernel.map_with_monodromy(self._template, state, self.period)
         try:
             self.plant.reset(initial_state=(float(state[0]), float(state[1])),
                              forcing=self.forcing, start_time=0.0, sensitivities=True)
@@ -440,21 +433,15 @@ class _NewtonOutcome:
     residual: float
     reached_tol: bool
     iterations: int
-    #: The last central-difference monodromy and the state it was computed at (or None).
-    central: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+    #: The monodromy at ``state`` from its own period map (or None).
+    at_state: NDArray[np.float64] | None = None
 
     def monodromy(self, period_map: "_PeriodMap") -> NDArray[np.float64]:
-        """The central monodromy at ``state``: the last one Newton computed when the state
-        has not moved since (beyond ``MONODROMY_REUSE_DISTANCE``), else a fresh one."""
-        if self.central is not None and _near(self.central[0], self.state):
-            return self.central[1]
+        """The monodromy at ``state``: the one of its period map where finite, else central
+        differences (4 periods)."""
+        if self.at_state is not None and np.all(np.isfinite(self.at_state)):
+            return self.at_state
         return period_map.monodromy(self.state)
-
-
-def _near(at: NDArray[np.float64], state: NDArray[np.float64]) -> bool:
-    """Whether ``state`` is within ``MONODROMY_REUSE_DISTANCE`` (relative) of ``at``."""
-    scale = max(1.0, float(np.max(np.abs(state))))
-    return float(np.max(np.abs(state - at))) <= MONODROMY_REUSE_DISTANCE * scale
 
 
 def _polished(residual: float, trial_residual: float, tol: float, polish: int) -> tuple[int, bool]:
@@ -468,25 +455,23 @@ def _polished(residual: float, trial_residual: float, tol: float, polish: int) -
 
 
 def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _NewtonOutcome:
-    """Damped Newton on ``P(x) - x = 0`` from ``start``; polishes past ``tol`` while it pays."""
+    """Damped Newton on ``P(x) - x = 0`` from ``start``; polishes past ``tol`` while it pays.
+    Its Jacobian is ``M(x) - I``, the monodromy from the same period as ``P(x)``
+    (:meth:`_PeriodMap.with_monodromy`), which at the last state also serves the
+    multipliers."""
     state = np.array(start, dtype=float)
-    image = period_map(state)
+    image, monodromy = period_map.with_monodromy(state)
     residual = _scaled_residual(state, image)
     iterations = 0
     polish = 0
-    central: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
     while iterations < MAX_NEWTON_ITERATIONS and math.isfinite(residual):
         if _below_resolution(period_map, state, image):
             break  # nothing the integrator resolves is left to solve for
         if residual <= tol:
             if polish >= POLISH_ITERATIONS or residual <= POLISH_FLOOR:
                 break
-        if residual <= tol:
-            if central is None or not _near(central[0], state):
-                central = (state, period_map.monodromy(state))
-            monodromy = central[1]
-        else:
-            monodromy = period_map.forward_monodromy(state, image)
+        if not np.all(np.isfinite(monodromy)):
+            break
         jacobian = monodromy - np.eye(2)
         try:
             step = np.linalg.solve(jacobian, state - image)
@@ -503,7 +488,7 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
         accepted = False
         while factor >= MIN_LINE_SEARCH_FACTOR:
             trial = state + factor * step
-            trial_image = period_map(trial)
+            trial_image, trial_monodromy = period_map.with_monodromy(trial)
             trial_residual = _scaled_residual(trial, trial_image)
             if trial_residual < (1.0 - 1e-4 * factor) * residual:
                 accepted = True
@@ -512,12 +497,12 @@ def _newton(period_map: _PeriodMap, start: NDArray[np.float64], tol: float) -> _
         if not accepted:
             break
         polish, settled = _polished(residual, trial_residual, tol, polish)
-        state, image, residual = trial, trial_image, trial_residual
+        state, image, residual, monodromy = trial, trial_image, trial_residual, trial_monodromy
         if settled:
             break
     reached = residual <= tol or _below_resolution(period_map, state, image)
     return _NewtonOutcome(state=state, residual=residual, reached_tol=reached,
-                          iterations=iterations, central=central)
+                          iterations=iterations, at_state=monodromy)
 
 
 # -----------------------------------------------------------------------------------------

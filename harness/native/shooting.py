@@ -130,12 +130,13 @@ class ShootingKernel:
 
     def _call(self, starts: NDArray[np.float64], runs: int, times: NDArray[np.float64] | None,
               step: float, count: int, read_vr: Any, record_all: bool,
-              rows: NDArray[np.float64]) -> _Failure:
+              rows: NDArray[np.float64], start_vr: Any = None) -> _Failure:
         plant = self.plant
         plant._check_open()
         failure = self._failure
+        start_vr = self._start_vr if start_vr is None else start_vr
         status = self._run(self._api, self._component, 1 if plant._initialized else 0,
-                           self._start_vr, self._start_count, starts.ctypes.data, runs,
+                           start_vr, len(start_vr), starts.ctypes.data, runs,
                            None if times is None else times.ctypes.data, step, count,
                            read_vr, len(read_vr), 1 if record_all else 0, rows.ctypes.data,
                            failure)
@@ -190,6 +191,22 @@ class ShootingKernel:
             self.plant._failure_message = None
             completed[int(failure.run)] = int(failure.completed_steps)
         return images, completed
+
+    def map_with_monodromy(self, template: NDArray[np.float64], state: NDArray[np.float64],
+                           period: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(P(state), dP/dx at state)``: one period as :meth:`period_maps` makes it, with the
+        FMU's sensitivities on (NaN when an FMI call fails, its message dropped).  Only for a
+        plant with sensitivities (:attr:`has_sensitivities`)."""
+        if not self.has_sensitivities:
+            raise PlantError(f"{self.plant.path} has no sensitivities")
+        starts = np.append(np.asarray(template, dtype=np.float64), 1.0)  # sensitivities = 1
+        starts[_U_START:_U_START + 2] = np.asarray(state, dtype=np.float64).reshape(2)
+        read = np.empty(6)
+        failure = self._call(starts, 1, None, float(period), 2, self._map_vr, False, read,
+                             start_vr=self._warm_start_vr)
+        if failure.failed_runs:
+            self.plant._failure_message = None
+        return read[:2].copy(), read[2:].reshape(2, 2).copy()
 
     def warm_newton(self, template: NDArray[np.float64], period: float,
                     guess_state: NDArray[np.float64], settings: WarmSettings) -> WarmResult:
