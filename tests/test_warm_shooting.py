@@ -78,8 +78,9 @@ def test_a_real_sweep_needs_at_most_8_periods_a_point_in_the_median(tmp_path):
     periods = [int(r["periods"]) for r in rows]
     assert statistics.median(periods) <= 8, periods
     # The first point of the sweep has no converged neighbour: it starts from rest, as every
-    # point did before.
-    assert periods[0] == find_limit_cycle(4.0, 1.0, with_hb_error=False).periods > 8
+    # point did before (its transient of 4 periods, then Newton: more than the warm points).
+    assert periods[0] == find_limit_cycle(4.0, 1.0, with_hb_error=False).periods
+    assert periods[0] > statistics.median(periods[1:])
 
 
 def test_a_guess_comes_from_the_grid_line_extrapolated(plant):
