@@ -47,15 +47,14 @@ def test_fig9_grid_integrates_fewer_periods_than_main(fig9_rows):
     assert differences["periods_mean"] < 24.0            # now: 22.8
 
 
-def test_the_multipliers_monodromy_is_central_and_reused_only_nearby(plant):
-    """The reused central monodromy is the one a fresh central difference gives (1e-7)."""
+def test_the_multipliers_monodromy_is_the_central_difference_of_the_period_map(plant):
+    """The cycle's monodromy (the FMU's variational one, from the fixed point's own period
+    map) is the one a fresh central difference of the FMU's period map gives (1e-7)."""
     cycle = limit_cycle.find_limit_cycle(20.0, 1.0, plant=plant, with_hb_error=False)
     period_map = limit_cycle._PeriodMap(plant, 20.0, 1.0)
 
     fresh = period_map.monodromy(np.array(cycle.initial_state))
     assert np.max(np.abs(fresh - np.array(cycle.monodromy))) < 1e-7
-    assert limit_cycle._near(np.zeros(2), np.full(2, 1e-10))
-    assert not limit_cycle._near(np.zeros(2), np.full(2, 1e-8))
 
 
 def test_c_shooting_loop_runs_the_same_algorithm(fmu_path):

@@ -86,7 +86,8 @@ def shooting_against_c(fmu_path: str | Path, points: Sequence[tuple[float, float
                        repeats: int = 5) -> dict[str, Any]:
     """Per-point cost of the shooting, harness vs C over the same .so, interleaved medians."""
     from ..analysis.limit_cycle import find_limit_cycle
-    from ..fmu.plant import START_NAMES, STATE_NAMES, open_plant
+    from ..fmu.plant import (SENSITIVITY_NAMES, SENSITIVITY_SWITCH, START_NAMES, STATE_NAMES,
+                             open_plant)
 
     with tempfile.TemporaryDirectory(prefix="sleigh-sweep-speed-") as tmp, \
             open_plant(fmu_path) as plant:
@@ -94,7 +95,8 @@ def shooting_against_c(fmu_path: str | Path, points: Sequence[tuple[float, float
         binary = compile_reference_loop(C_SOURCE, folder)
         np.asarray(points, dtype="<f8").tofile(folder / "points.bin")
         p, tol = plant.params, plant.tolerances
-        vrs = ",".join(str(plant.vr[n]) for n in START_NAMES + STATE_NAMES)
+        vrs = ",".join(str(plant.vr[n]) for n in START_NAMES + STATE_NAMES
+                       + (SENSITIVITY_SWITCH,) + SENSITIVITY_NAMES)
         parameters = ",".join(repr(float(v)) for v in (p.mass, p.inertia, p.rotor_inertia,
                                                         p.wheel_offset, p.damping,
                                                         tol.rel_tol, tol.abs_tol))

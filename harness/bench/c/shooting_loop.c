@@ -5,9 +5,9 @@
  *   1. 4 periods from rest, one fmi2DoStep per period;
  *   2. damped Newton on P(x) - x = 0, x = (u, w) at forcing phase 0, each period map P an
  *      fmi2Reset + setup + initialisation with the start values + one fmi2DoStep of T;
- *      the Jacobian is the forward difference (2 periods, reusing P(x)) above tol and the
- *      central difference (4 periods) at tol, reused while the state moves <= 1e-9
- *      (relative) and for the multipliers; step capped at 2 max(1, |x|), backtracking line
+ *      with the plant's sensitivities on, so the map's period also gives the monodromy
+ *      M = dP/dx (the outputs du_du0 .. domega_domega0); the Jacobian is M - I at every
+ *      iterate, and M at the last state gives the multipliers; step capped at 2 max(1, |x|), backtracking line
  *      search down to 1/256, polishing while the residual falls 10x (at most 3 times,
  *      floor 1e-14); the residual max|P(x) - x| / max|x|; below the integrator's abs_tol
  *      the cycle is the rest point; fallbacks of 28, 224, 1792 more settling periods when
@@ -19,7 +19,8 @@
  * usage: shooting_loop LIBRARY GUID POINTS_FILE OUT_FILE REPEATS START_VRS PARAMETERS
  *   POINTS_FILE: (A, Omega) pairs as little-endian doubles (written by the harness);
  *   START_VRS: comma-separated value references of m, I, I_r, b, c, forcing_amplitude,
- *     forcing_frequency, forcing_phase, rel_tol, abs_tol, u, omega, theta, x, y, phi, phi_dot;
+ *     forcing_frequency, forcing_phase, rel_tol, abs_tol, u, omega, theta, x, y, phi, phi_dot,
+ *     sensitivities, then du_du0, du_domega0, domega_du0, domega_domega0;
  *   PARAMETERS: comma-separated m, I, I_r, b, c, rel_tol, abs_tol.
  *   OUT_FILE: per point converged, u0, vnet, vnet_signed, periods (doubles), last repeat.
  * prints one JSON line: points, median and all wall times per point (ms), periods per point.
@@ -39,10 +40,11 @@
 #include "bench_common.h"
 
 #define MAX_REPEATS 64
-#define N_START 17
+#define N_START 18 /* START_NAMES + STATE_NAMES + sensitivities */
+#define N_VRS (N_START + 4)
 #define SAMPLES 256
 
-static const double TOL = 1e-10, FD_STEP = 1e-6, REUSE = 1e-9, MIN_FACTOR = 1.0 / 256.0;
+static const double TOL = 1e-10, MIN_FACTOR = 1.0 / 256.0;
 static const double MAX_STEP = 2.0, POLISH_FACTOR = 10.0, POLISH_FLOOR = 1e-14, SLACK = 1e-6;
 static const int MAX_ITERATIONS = 40, POLISH_ITERATIONS = 3, TRANSIENT = 4;
 static const int FALLBACKS[3] = {28, 224, 1792};
@@ -50,7 +52,7 @@ static const int FALLBACKS[3] = {28, 224, 1792};
 typedef struct {
     Api api;
     fmi2Component c;
-    fmi2ValueReference start_vr[N_START], state_vr[5];
+    fmi2ValueReference start_vr[N_START], state_vr[5], map_vr[6];
     double start[N_START];
     double period, time, abs_tol, forced;
     int initialized, periods;
@@ -64,12 +66,14 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 static double max2(double a, double b) { return a > b ? a : b; }
 static double maxabs(const double x[2]) { return max2(fabs(x[0]), fabs(x[1])); }
 
-/* Reset and initialise at t = 0 with (u, w); 0 on success. */
-static int reset_to(Shooter *s, const double x[2]) {
+/* Reset and initialise at t = 0 with (u, w), the sensitivities on when `sensitive`; 0 on
+ * success. */
+static int reset_to(Shooter *s, const double x[2], int sensitive) {
     if (s->initialized && s->api.reset(s->c) > fmi2Warning) return -1;
     s->initialized = 1;
     s->start[10] = x[0]; s->start[11] = x[1];
-    for (int k = 12; k < N_START; k++) s->start[k] = 0.0;
+    for (int k = 12; k < N_START - 1; k++) s->start[k] = 0.0;
+    s->start[N_START - 1] = sensitive ? 1.0 : 0.0;
     if (s->api.setup_experiment(s->c, fmi2False, 0.0, 0.0, fmi2False, 0.0) > fmi2Warning) return -1;
     if (s->api.enter_init(s->c) > fmi2Warning) return -1;
     if (s->api.set_real(s->c, s->start_vr, N_START, s->start) > fmi2Warning) return -1;
@@ -88,11 +92,17 @@ static void read_uw(Shooter *s, double out[2]) {
     if (s->api.get_real(s->c, s->state_vr, 2, out) > fmi2Warning) out[0] = out[1] = NAN;
 }
 
-/* P(x): one period from (u, w) = x; NaN if the FMU fails. */
-static void period_map(Shooter *s, const double x[2], double out[2]) {
+/* P(x) and M = dP/dx at x (column-major, m[j][i] = dP_i/dx_j): one period from (u, w) = x
+ * with the sensitivities on; NaN if the FMU fails. */
+static void period_map(Shooter *s, const double x[2], double out[2], double m[2][2]) {
+    double read[6];
     s->periods++;
-    if (reset_to(s, x) || advance(s, s->period)) { out[0] = out[1] = NAN; return; }
-    read_uw(s, out);
+    if (reset_to(s, x, 1) || advance(s, s->period)
+        || s->api.get_real(s->c, s->map_vr, 6, read) > fmi2Warning) {
+        for (int k = 0; k < 6; k++) read[k] = NAN;
+    }
+    out[0] = read[0]; out[1] = read[1];
+    m[0][0] = read[2]; m[1][0] = read[3]; m[0][1] = read[4]; m[1][1] = read[5];
 }
 
 static int run_periods(Shooter *s, int n, double out[2]) {
@@ -114,49 +124,18 @@ static int below_resolution(const Shooter *s, const double x[2], const double p[
     return s->forced <= s->abs_tol && maxabs(x) <= s->abs_tol && maxabs(p) <= s->abs_tol;
 }
 
-/* dP/dx, column-major in m[j][i] = dP_i/dx_j; forward differences from p = P(x) or central. */
-static void jacobian(Shooter *s, const double x[2], const double p[2], int central, double m[2][2]) {
-    double h = FD_STEP * max2(1.0, maxabs(x));
-    for (int j = 0; j < 2; j++) {
-        double plus[2] = {x[0], x[1]}, minus[2] = {x[0], x[1]}, pp[2], pm[2];
-        plus[j] += h;
-        period_map(s, plus, pp);
-        if (central) {
-            minus[j] -= h;
-            period_map(s, minus, pm);
-            for (int i = 0; i < 2; i++) m[j][i] = (pp[i] - pm[i]) / (2.0 * h);
-        } else {
-            for (int i = 0; i < 2; i++) m[j][i] = (pp[i] - p[i]) / h;
-        }
-    }
-}
-
-static int near(const double at[2], const double x[2]) {
-    return max2(fabs(x[0] - at[0]), fabs(x[1] - at[1])) <= REUSE * max2(1.0, maxabs(x));
-}
-
-typedef struct { double x[2], residual, central_at[2], central[2][2]; int reached, has_central; } Outcome;
+typedef struct { double x[2], residual, m[2][2]; int reached; } Outcome;
 
 static Outcome newton(Shooter *s, const double start[2]) {
     Outcome o;
-    double x[2] = {start[0], start[1]}, p[2];
-    period_map(s, x, p);
+    double x[2] = {start[0], start[1]}, p[2], m[2][2], tm[2][2];
+    period_map(s, x, p, m);
     double r = residual_of(x, p);
     int iterations = 0, polish = 0;
-    o.has_central = 0;
     while (iterations < MAX_ITERATIONS && isfinite(r)) {
         if (below_resolution(s, x, p)) break;
         if (r <= TOL && (polish >= POLISH_ITERATIONS || r <= POLISH_FLOOR)) break;
-        double m[2][2];
-        if (r <= TOL) {
-            if (!o.has_central || !near(o.central_at, x)) {
-                jacobian(s, x, p, 1, o.central);
-                o.central_at[0] = x[0]; o.central_at[1] = x[1]; o.has_central = 1;
-            }
-            memcpy(m, o.central, sizeof m);
-        } else {
-            jacobian(s, x, p, 0, m);
-        }
+        if (!(isfinite(m[0][0]) && isfinite(m[0][1]) && isfinite(m[1][0]) && isfinite(m[1][1]))) break;
         /* (M - I) step = x - P(x) */
         double a = m[0][0] - 1.0, b = m[1][0], c = m[0][1], d = m[1][1] - 1.0;
         double f0 = x[0] - p[0], f1 = x[1] - p[1], det = a * d - b * c;
@@ -169,7 +148,7 @@ static Outcome newton(Shooter *s, const double start[2]) {
         int accepted = 0;
         while (factor >= MIN_FACTOR) {
             trial[0] = x[0] + factor * step[0]; trial[1] = x[1] + factor * step[1];
-            period_map(s, trial, tp);
+            period_map(s, trial, tp, tm);
             tr = residual_of(trial, tp);
             if (tr < (1.0 - 1e-4 * factor) * r) { accepted = 1; break; }
             factor *= 0.5;
@@ -178,9 +157,11 @@ static Outcome newton(Shooter *s, const double start[2]) {
         double improvement = tr > 0 ? r / tr : INFINITY;
         int was_converged = r <= TOL;
         x[0] = trial[0]; x[1] = trial[1]; p[0] = tp[0]; p[1] = tp[1]; r = tr;
+        memcpy(m, tm, sizeof m);
         if (was_converged) { polish++; if (improvement < POLISH_FACTOR) break; }
     }
     o.x[0] = x[0]; o.x[1] = x[1]; o.residual = r;
+    memcpy(o.m, m, sizeof m);
     o.reached = r <= TOL || below_resolution(s, x, p);
     return o;
 }
@@ -202,20 +183,17 @@ static void shoot(Shooter *s, double amplitude, double omega, double out[5]) {
     out[0] = 0.0; out[1] = out[2] = out[3] = NAN;
     if (amplitude == 0.0) { out[0] = 1.0; out[1] = out[2] = out[3] = 0.0; out[4] = 0; return; }
     double zero[2] = {0.0, 0.0}, settled[2];
-    reset_to(s, zero);
+    reset_to(s, zero, 0);
     run_periods(s, TRANSIENT, settled);
     for (int attempt = 0; attempt < 4; attempt++) {
-        if (attempt) { reset_to(s, settled); run_periods(s, FALLBACKS[attempt - 1], settled); }
+        if (attempt) { reset_to(s, settled, 0); run_periods(s, FALLBACKS[attempt - 1], settled); }
         if (!(isfinite(settled[0]) && isfinite(settled[1]))) break;
         Outcome o = newton(s, settled);
         if (!o.reached) continue;
-        double m[2][2];
-        if (o.has_central && near(o.central_at, o.x)) memcpy(m, o.central, sizeof m);
-        else { double p[2] = {0, 0}; jacobian(s, o.x, p, 1, m); }
-        if (largest_multiplier(m) > 1.0 + SLACK) continue;
+        if (!(largest_multiplier(o.m) <= 1.0 + SLACK)) continue;
         /* the sampled period */
         double values[5], u_sum = 0.0, theta_sum = 0.0, theta0 = 0.0, x0 = 0.0, y0 = 0.0;
-        reset_to(s, o.x);
+        reset_to(s, o.x, 0);
         s->periods++;
         double dt = s->period / SAMPLES;
         for (int k = 0; k <= SAMPLES; k++) {
@@ -262,11 +240,13 @@ int main(int argc, char **argv) {
 
     Shooter s;
     memset(&s, 0, sizeof s);
-    double vrs[N_START], parameters[7];
-    parse_list(argv[6], vrs, N_START, "START_VRS needs 17 value references");
+    double vrs[N_VRS], parameters[7];
+    parse_list(argv[6], vrs, N_VRS, "START_VRS needs 22 value references");
     parse_list(argv[7], parameters, 7, "PARAMETERS needs m, I, I_r, b, c, rel_tol, abs_tol");
     for (int k = 0; k < N_START; k++) s.start_vr[k] = (fmi2ValueReference)vrs[k];
     for (int k = 0; k < 5; k++) s.state_vr[k] = s.start_vr[10 + k];  /* u, omega, theta, x, y */
+    s.map_vr[0] = s.start_vr[10]; s.map_vr[1] = s.start_vr[11];
+    for (int k = 0; k < 4; k++) s.map_vr[2 + k] = (fmi2ValueReference)vrs[N_START + k];
     for (int k = 0; k < 5; k++) s.start[k] = parameters[k];
     s.start[8] = parameters[5]; s.start[9] = parameters[6];
     s.abs_tol = parameters[6];
