@@ -37,14 +37,14 @@ def test_fig9_grid_results_unchanged_against_main(fig9_rows):
     assert differences["converged_mismatch"] == 0
     for key in ("u0", "vnet", "vnet_signed"):
         assert differences[key] <= 1e-9, (key, differences)
-    # The multipliers come from the same central monodromy (at most 1e-9 away).
+    # The multipliers: the FMU's variational monodromy, within 1e-7 of the central one.
     assert differences["max_multiplier"] <= 1e-7, differences
 
 
 def test_fig9_grid_integrates_fewer_periods_than_main(fig9_rows):
     differences = fig9_shooting.max_differences(fig9_rows, fig9_shooting.read(REFERENCE))
     assert differences["reference_periods_mean"] > 32.0  # main: 32.7 periods per point
-    assert differences["periods_mean"] < 24.0            # now: 22.8
+    assert differences["periods_mean"] < 24.0            # 22.8 with finite differences
 
 
 def test_the_multipliers_monodromy_is_the_central_difference_of_the_period_map(plant):
