@@ -2,10 +2,10 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="ChaplyginSleigh"
-  guid="{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
+  guid="{0ec39fe8-26c5-4675-a9f0-72b7e14e3145}"
   description="Dissipative Chaplygin sleigh with a balanced rotor (Fedonyuk and Tallapragada), eqs. (1)-(8)"
   generationTool="hand-written C"
-  version="1.0.0"
+  version="1.1.0"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
 

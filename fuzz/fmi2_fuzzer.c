@@ -34,7 +34,7 @@
 
 #include "fmi2Functions.h"
 
-#define GUID "{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
+#define GUID "{0ec39fe8-26c5-4675-a9f0-72b7e14e3145}"
 #define N_SLOTS 2
 #define MAX_DO_STEPS 4 /* per input: a DoStep can legitimately take ~1e6 RK steps */
 

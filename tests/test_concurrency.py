@@ -21,7 +21,7 @@ from fmpy.fmi3 import fmi3LogMessageCallback
 
 from helpers.paths import FMU3_PATH
 
-GUID = b"{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
+GUID = b"{0ec39fe8-26c5-4675-a9f0-72b7e14e3145}"
 N_INSTANCES, N_THREADS, N_STEPS, STEP = 64, 8, 80, 0.5
 STATE_VRS = (c_uint32 * 9)(1, 2, 3, 4, 5, 6, 7, 15, 16)
 PARAM_VRS = (c_uint32 * 4)(25, 26, 1, 2)  # forcing amplitude, frequency, u, omega

@@ -50,11 +50,12 @@ CASES = _cases()
 
 
 def test_the_bounds_under_test():
-    """Seven bounded parameters in each plant, sixteen (twenty bounds: law, seed,
+    """Seven bounded parameters in each plant and the sensitivities switch (nine bounds: the
+    switch has a min and a max), sixteen in each controller (twenty bounds: law, seed,
     schedule_count and waypoint_count have a min and a max) in each controller."""
     per_fmu = {label: {(name, which) for (l, name, _, which, _) in CASES if l == label}
                for label in FMUS}
-    assert {len(bounds) for label, bounds in per_fmu.items() if "plant" in label} == {7}
+    assert {len(bounds) for label, bounds in per_fmu.items() if "plant" in label} == {9}
     assert {len(bounds) for label, bounds in per_fmu.items() if "controller" in label} == {20}
     assert ("forcing_frequency", "min") in per_fmu["controller-fmi3"]
 

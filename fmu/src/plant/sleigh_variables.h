@@ -57,7 +57,7 @@ typedef enum { OUTPUT_KINETIC_ENERGY, OUTPUT_CONSTRAINT_FORCE, OUTPUT_SENSITIVIT
                                   variability, rule, description)                           \
     X(vr, name, VAR_PARAMETER, SLEIGH_PARAMETER_SLOT(field))
 
-#define SLEIGH_GUID "{8c4e2a36-5f0b-4d7a-9e61-3b2f1c0d9a47}"
+#define SLEIGH_GUID "{0ec39fe8-26c5-4675-a9f0-72b7e14e3145}"
 #define SLEIGH_MODEL_IDENTIFIER "ChaplyginSleigh"
 
 #endif
