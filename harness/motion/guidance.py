@@ -25,14 +25,13 @@ amplitude in force: fixed, or scheduled along the path (a speed per segment) by
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Mapping, Sequence
 
 from ..control.base import TorqueCommand
 from ..control.feedforward import SinusoidalFeedforward
 from ..control.pd import check_gains, pd_torque, saturate
-from ..control.schedule import PeriodMeans
+from ..control.schedule import MeanState, PeriodMeans
 from ..errors import ControllerError
 from .paths import ReferencePath
 from .turning import AveragedModel
@@ -109,7 +108,8 @@ class PathFollower:
         los = projection.heading + crab - math.atan(projection.cross_track / self.lookahead)
         # the branch of theta_r nearest theta_bar (the path's heading is known mod 2 pi)
         theta_r = los + 2.0 * math.pi * round((mean.theta - los) / (2.0 * math.pi))
-        shifted = dataclasses.replace(mean, omega=mean.omega - omega_ff)
+        shifted = MeanState(mean.theta, mean.omega - omega_ff, mean.omega_rate, mean.x, mean.y,
+                            mean.x_rate, mean.y_rate)
         feedback = pd_torque(shifted, theta_r, self.kp, self.kd)
         command = saturate(bias + feedback.value, feedback.rate, feedback.accel, self.torque_limit)
         self._last = {"theta_mean": mean.theta, "theta_reference": theta_r,

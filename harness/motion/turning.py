@@ -49,6 +49,7 @@ find's question asked of the interpolant); split, they would share every private
 """
 from __future__ import annotations
 
+import bisect
 import hashlib
 import json
 import math
@@ -280,8 +281,8 @@ class AveragedModel:
             from scipy.interpolate import CubicSpline, RectBivariateSpline
 
             if self.amplitudes.size == 1:
-                one = CubicSpline(self.biases, table[0])
-                spline = self._splines[key] = lambda a, b: float(one(b))
+                spline = self._splines[key] = _cubic_in_bias(
+                    CubicSpline(self.biases, table[0]))
             else:
                 two = RectBivariateSpline(self.amplitudes, self.biases, table,
                                           kx=min(3, self.amplitudes.size - 1), ky=3)
@@ -318,9 +319,60 @@ class AveragedModel:
             if not np.all(np.diff(values) > 0.0):
                 raise PathError(f"the averaged model's curvature is not increasing in T_b at "
                                 f"A = {amplitude!r} N m on [{self.biases[0]:g}, {self.biases[-1]:g}] N m")
-            table = self._inverse[key] = (values, fine)
-        values, fine = table
-        return float(np.interp(curvature, values, fine))
+            table = self._inverse[key] = _linear(values, fine)
+        return table(curvature)
+
+
+def _cubic_in_bias(spline):
+    """``lambda a, b: spline(b)`` in plain floats (the follower asks at every step, and a
+    scipy call costs ~10 us): the piece holding ``b`` (the end pieces extended beyond the
+    knots, as scipy extrapolates), its local cubic summed as scipy's ``PPoly`` does
+    (``c3 + c2 s + c1 s^2 + c0 s^3``, powers by repeated products), so the value is
+    scipy's bit for bit (``tests/test_turning.py``)."""
+    knots = spline.x.tolist()
+    pieces = [tuple(spline.c[:, k].tolist()) for k in range(spline.c.shape[1])]
+    last = len(pieces) - 1
+    bisect_right = bisect.bisect_right
+
+    def value(amplitude: float, bias: float) -> float:
+        k = bisect_right(knots, bias) - 1
+        k = 0 if k < 0 else (last if k > last else k)
+        s = bias - knots[k]
+        c0, c1, c2, c3 = pieces[k]
+        z = s * s
+        return (((0.0 + c3) + c2 * s) + c1 * z) + c0 * (z * s)
+
+    return value
+
+
+def _linear(nodes: NDArray[np.float64], values: NDArray[np.float64]):
+    """``lambda x: np.interp(x, nodes, values)`` in plain floats, numpy's arithmetic (the
+    slope of the interval times the offset from its left node; held ends), bit for bit."""
+    xs, ys = nodes.tolist(), values.tolist()
+    last = len(xs) - 1
+    bisect_right = bisect.bisect_right
+
+    def value(x: float) -> float:
+        if x > xs[last]:
+            return ys[last]
+        if x < xs[0]:
+            return ys[0]
+        if x != x:
+            return x
+        j = bisect_right(xs, x) - 1
+        if j >= last:
+            return ys[last]
+        if xs[j] == x:
+            return ys[j]
+        slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+        result = slope * (x - xs[j]) + ys[j]
+        if result != result:
+            result = slope * (x - xs[j + 1]) + ys[j + 1]
+            if result != result and ys[j] == ys[j + 1]:
+                result = ys[j]
+        return result
+
+    return value
 
 
 def cache_folder() -> Path:
