@@ -221,22 +221,74 @@ class PolylinePath(ReferencePath):
         self._unit = delta / self._lengths[:, None]
         #: arc lengths where the segments begin [m]
         self.segment_starts = tuple(self._starts[:-1].tolist())
+        # the pieces' columns, contiguous (the projection's arrays) and as lists (_inside)
+        middle = 0.5 * (self.points[:-1] + self.points[1:])
+        self._middle_x, self._middle_y = (np.ascontiguousarray(middle[:, i]) for i in (0, 1))
+        self._half_length = 0.5 * float(np.max(self._lengths))
+        self._scale = 1.0 + float(np.max(np.abs(self.points)))
+        self._starts_list, self._length_list = self._starts.tolist(), self._lengths.tolist()
+        self._piece_list = list(zip(self.points[:-1, 0].tolist(), self.points[:-1, 1].tolist(),
+                                    self._unit[:, 0].tolist(), self._unit[:, 1].tolist(),
+                                    self._headings.tolist()))
+
+    def _piece(self, s: float) -> int:
+        """Index of the piece holding ``s`` (the first/last piece before/after the ends)."""
+        k = bisect.bisect_right(self._starts_list, s) - 1
+        last = len(self._piece_list) - 1
+        return 0 if k < 0 else (last if k > last else k)
 
     def _inside(self, s: float) -> tuple[float, float, float, float]:
-        k = min(int(np.searchsorted(self._starts, s, side="right")) - 1, self._lengths.size - 1)
-        k = max(k, 0)
-        offset = s - self._starts[k]
-        x, y = self.points[k] + offset * self._unit[k]
-        return float(x), float(y), float(self._headings[k]), 0.0
+        k = self._piece(s)
+        offset = s - self._starts_list[k]
+        px, py, ux, uy, heading = self._piece_list[k]
+        return px + offset * ux, py + offset * uy, heading, 0.0
 
     def _candidates(self, x: float, y: float, near: float | None = None,
                     window: float | None = None) -> list[tuple[float, float]]:
-        relative = np.array([x, y]) - self.points[:-1]
-        t = np.clip(np.einsum("ij,ij->i", relative, self._unit), 0.0, self._lengths)
-        foot = self.points[:-1] + t[:, None] * self._unit
-        distance = np.hypot(x - foot[:, 0], y - foot[:, 1])
-        s = self._starts[:-1] + t
-        return list(zip(s.tolist(), distance.tolist()))
+        """The one candidate :meth:`project` would choose among all the pieces' closest
+        points: the nearest (the first of equals), among those within ``window`` of ``near``
+        when given (none if no piece's is, and :meth:`project` takes the window's ends).
+
+        Per piece ``k``: the foot ``t`` of the perpendicular clipped to ``[0, L_k]``, its arc
+        length ``s = start_k + t`` and its distance (``np.hypot``).  A plan has thousands of
+        pieces and the follower projects at every step, so only the pieces that can win are
+        measured: those that can reach the window (an open path's, from the piece holding
+        ``near - window`` to the one holding ``near + window``), and among them those whose
+        lower bound ``|p - midpoint_k| - max_j L_j / 2`` is within the distance of the piece
+        with the nearest midpoint (if that piece's closest point is in the window; else all
+        of them are measured)."""
+        lo, hi = 0, len(self._piece_list)
+        windowed = near is not None and window is not None
+        if windowed and not self.closed:
+            lo = max(self._piece(near - window) - 1, 0)
+            hi = min(self._piece(near + window) + 2, hi)
+        dx = x - self._middle_x[lo:hi]
+        dy = y - self._middle_y[lo:hi]
+        dx *= dx
+        dy *= dy
+        dx += dy   # squared distances of the midpoints
+        nearest = lo + int(dx.argmin())
+        s, fx, fy = self._foot(nearest, x, y)
+        if windowed and abs(self._distance_along(s, near)) > window:
+            pieces: Sequence[int] = range(lo, hi)
+        else:   # + a margin for the rounding of the bounds and the distances
+            bound = math.hypot(fx, fy) * (1.0 + 1e-9) + 1e-9 * self._scale + self._half_length
+            pieces = (lo + (dx <= bound * bound).nonzero()[0]).tolist()
+        feet = [self._foot(k, x, y) for k in pieces]
+        best: tuple[float, float] | None = None
+        for (s, _, _), d in zip(feet, np.hypot([f[1] for f in feet], [f[2] for f in feet]).tolist()):
+            if (best is None or d < best[1]) and (
+                    not windowed or abs(self._distance_along(s, near)) <= window):
+                best = (s, d)
+        return [] if best is None or not math.isfinite(best[1]) else [best]
+
+    def _foot(self, k: int, x: float, y: float) -> tuple[float, float, float]:
+        """(s, x - foot_x, y - foot_y) of the closest point of piece ``k`` to ``(x, y)``."""
+        px, py, ux, uy, _ = self._piece_list[k]
+        t = (x - px) * ux + (y - py) * uy
+        length = self._length_list[k]
+        t = 0.0 if t < 0.0 else (length if t > length else t)
+        return self._starts_list[k] + t, x - (px + t * ux), y - (py + t * uy)
 
 
 class CirclePath(ReferencePath):

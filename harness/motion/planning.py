@@ -123,26 +123,8 @@ class PlannedPolyline(PolylinePath):
                             f"{self.points.shape[0] - 1} pieces")
         self._max_curvature = (float(np.max(np.abs(self._curvatures)))
                                if self._curvatures.size else 0.0)
+        self._curvature_list = self._curvatures.tolist()
         self.segment_starts = (0.0,)   # one segment: a plan has one speed
-
-    def _candidates(self, x: float, y: float, near: float | None = None,
-                    window: float | None = None) -> list[tuple[float, float]]:
-        """The one candidate :meth:`project` would choose among all the pieces' closest
-        points (the nearest, among those within ``window`` of ``near`` when given; none if
-        no piece's is, and :meth:`project` takes the window's ends), found with arrays: a
-        plan has thousands of pieces, and the follower projects at every step."""
-        relative = np.array([x, y]) - self.points[:-1]
-        t = np.clip(np.einsum("ij,ij->i", relative, self._unit), 0.0, self._lengths)
-        foot = self.points[:-1] + t[:, None] * self._unit
-        distance = np.hypot(x - foot[:, 0], y - foot[:, 1])
-        s = self._starts[:-1] + t
-        if near is not None and window is not None:
-            along = s - near
-            if self.closed:
-                along = (along + 0.5 * self.length) % self.length - 0.5 * self.length
-            distance = np.where(np.abs(along) <= window, distance, np.inf)
-        k = int(np.argmin(distance))
-        return [] if not math.isfinite(distance[k]) else [(float(s[k]), float(distance[k]))]
 
     def max_curvature(self) -> float:
         """The largest |curvature| of the plan's pieces [1/m] (the follower's averaged model
@@ -151,9 +133,7 @@ class PlannedPolyline(PolylinePath):
 
     def _inside(self, s: float) -> tuple[float, float, float, float]:
         x, y, heading, _ = super()._inside(s)
-        k = min(max(int(np.searchsorted(self._starts, s, side="right")) - 1, 0),
-                self._lengths.size - 1)
-        return x, y, heading, float(self._curvatures[k])
+        return x, y, heading, self._curvature_list[self._piece(s)]
 
 
 def minimum_turning_radius(amplitude: float, forcing_frequency: float, torque_limit: float,
