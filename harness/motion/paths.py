@@ -358,7 +358,9 @@ class SplinePath(ReferencePath):
                         for k in range(knots.size - 1)]
         pieces = knots.size - 1
         self._u = np.linspace(0.0, knots[-1], pieces * SPLINE_SAMPLES + 1)
-        self._xy = spline(self._u)
+        xy = spline(self._u)
+        self._table_x, self._table_y = (np.ascontiguousarray(xy[:, i]) for i in (0, 1))
+        self._scale = 1.0 + float(np.max(np.abs(xy)))
         # arc length of each table interval by 5-point Gauss-Legendre
         a, b = self._u[:-1], self._u[1:]
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
@@ -368,6 +370,8 @@ class SplinePath(ReferencePath):
         self._s = np.concatenate([[0.0], np.cumsum(pieces_length)])
         self._s_list = self._s.tolist()
         self._u_list = self._u.tolist()
+        #: the longest table interval [m] (how far a refinement can move from its sample)
+        self._table_step = float(np.max(np.diff(self._s)))
         self.length = float(self._s[-1])
         #: arc lengths of the points (where the spline's pieces begin) [m]
         self.segment_starts = tuple(self._s[:-1:SPLINE_SAMPLES].tolist())
@@ -384,16 +388,26 @@ class SplinePath(ReferencePath):
                 6.0 * a3 * t + 2.0 * a2, 6.0 * b3 * t + 2.0 * b2)
 
     def _speed(self, u: float) -> float:
-        e = self._eval(u)
-        return math.hypot(e[2], e[3])
+        """|r'(u)| (the same arithmetic as :meth:`_eval`'s derivatives)."""
+        knots = self._knots
+        k = min(max(bisect.bisect_right(knots, u) - 1, 0), len(self._pieces) - 1)
+        t = u - knots[k]
+        a3, a2, a1, _, b3, b2, b1, _ = self._pieces[k]
+        return math.hypot((3.0 * a3 * t + 2.0 * a2) * t + a1, (3.0 * b3 * t + 2.0 * b2) * t + b1)
 
     def _s_of_u(self, u: float) -> float:
         k = min(max(bisect.bisect_right(self._u_list, u) - 1, 0), len(self._u_list) - 2)
         a = self._u_list[k]
         half = 0.5 * (u - a)
         total = 0.0
-        for node, weight in zip(_GAUSS_X_LIST, _GAUSS_W_LIST):
-            total += weight * self._speed(a + half + half * node)
+        knots, pieces, last, hypot = self._knots, self._pieces, len(self._pieces) - 1, math.hypot
+        for node, weight in zip(_GAUSS_X_LIST, _GAUSS_W_LIST):   # weight * self._speed(v)
+            v = a + half + half * node
+            j = min(max(bisect.bisect_right(knots, v) - 1, 0), last)
+            t = v - knots[j]
+            a3, a2, a1, _, b3, b2, b1, _ = pieces[j]
+            total += weight * hypot((3.0 * a3 * t + 2.0 * a2) * t + a1,
+                                    (3.0 * b3 * t + 2.0 * b2) * t + b1)
         return self._s_list[k] + half * total
 
     def _u_of_s(self, s: float) -> float:
@@ -414,7 +428,15 @@ class SplinePath(ReferencePath):
 
     def _candidates(self, x: float, y: float, near: float | None = None,
                     window: float | None = None) -> list[tuple[float, float]]:
+        """The table's local minima of the distance (inside the window when given), the two
+        nearest refined by Newton's method within their neighbouring samples.
+
+        The second is not refined when it cannot be chosen: the first (the nearest sample)
+        is inside the window and is the only local minimum among the samples within the
+        first's refined distance plus the longest table interval (how far a refinement can
+        move from its sample).  Else every local minimum is found (:meth:`_two_minima`)."""
         n = len(self._u_list)
+        runs = [(0, n)]
         if near is not None and window is not None and 2.0 * window < self.length:
             # only the table inside the window (two runs where a closed path wraps)
             lo, hi = near - window, near + window
@@ -424,39 +446,64 @@ class SplinePath(ReferencePath):
                 i = max(bisect.bisect_left(self._s_list, a), 0)
                 j = min(bisect.bisect_right(self._s_list, b), n)
                 if i < j:
-                    runs.append(np.arange(i, j))
-            index = np.concatenate(runs) if runs else np.arange(n)
+                    runs.append((i, j))
+            runs = runs or [(0, n)]
+        if len(runs) == 1:
+            i, j = runs[0]
+            index = range(i, j)
+            distance = np.hypot(self._table_x[i:j] - x, self._table_y[i:j] - y)
         else:
-            index = np.arange(n)
-        table = self._xy[index]
-        distance = np.hypot(table[:, 0] - x, table[:, 1] - y)
-        # local minima of the table distance (among the searched indices), the two nearest refined
+            index = np.concatenate([np.arange(i, j) for i, j in runs]).tolist()
+            distance = np.hypot(self._table_x[index] - x, self._table_y[index] - y)
+        self._u_of = {}
+        first = int(distance.argmin())
+        s, d = self._refined(index[first], x, y)
+        if near is None or window is None or abs(self._distance_along(s, near)) <= window:
+            bound = d * (1.0 + 1e-9) + 1e-9 * self._scale + self._table_step
+            close = (distance <= bound).nonzero()[0].tolist()
+            if close and close[-1] - close[0] == len(close) - 1 and close[0] <= first <= close[-1]:
+                values = distance[close[0]:close[-1] + 1].tolist()   # one run of samples
+                at = first - close[0]
+                if (all(a > b for a, b in zip(values[:at], values[1:at + 1]))
+                        and all(a < b for a, b in zip(values[at:], values[at + 1:]))):
+                    # strictly down to the first, strictly up after: no other minimum there
+                    return [(s, d)]
+        order = self._two_minima(distance).tolist()
+        if order[0] != first:   # a tie for the nearest sample: measure both afresh
+            self._u_of = {}
+            return [self._refined(index[k], x, y) for k in order]
+        return [(s, d)] + [self._refined(index[k], x, y) for k in order[1:]]
+
+    @staticmethod
+    def _two_minima(distance: NDArray[np.float64]) -> NDArray[np.intp]:
+        """Positions of the two smallest local minima of ``distance`` (the nearest first)."""
         left = np.concatenate([[np.inf], distance[:-1]])
         right = np.concatenate([distance[1:], [np.inf]])
         minima = np.flatnonzero((distance <= left) & (distance <= right))
-        minima = index[minima[np.argsort(distance[minima])[:2]]]
-        result = []
-        self._u_of = {}
-        for k in minima.tolist():
-            u = self._u_list[k]
-            lo, hi = self._u_list[max(k - 1, 0)], self._u_list[min(k + 1, n - 1)]
-            for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0
-                px, py, dx, dy, ddx, ddy = self._eval(u)
-                rx, ry = px - x, py - y
-                f = rx * dx + ry * dy
-                df = dx * dx + dy * dy + rx * ddx + ry * ddy
-                if df <= 0.0:
-                    break
-                u_new = min(max(u - f / df, lo), hi)
-                done = abs(u_new - u) <= 1e-13 * max(1.0, abs(u))
-                u = u_new
-                if done:
-                    break
-            px, py = self._eval(u)[:2]
-            s = self._s_of_u(u)
-            self._u_of[s] = u
-            result.append((s, math.hypot(px - x, py - y)))
-        return result
+        return minima[np.argsort(distance[minima])[:2]]
+
+    def _refined(self, k: int, x: float, y: float) -> tuple[float, float]:
+        """(s, distance) of the closest point to ``(x, y)`` by Newton's method from table
+        sample ``k``, kept within its neighbouring samples."""
+        n = len(self._u_list)
+        u = self._u_list[k]
+        lo, hi = self._u_list[max(k - 1, 0)], self._u_list[min(k + 1, n - 1)]
+        for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0
+            px, py, dx, dy, ddx, ddy = self._eval(u)
+            rx, ry = px - x, py - y
+            f = rx * dx + ry * dy
+            df = dx * dx + dy * dy + rx * ddx + ry * ddy
+            if df <= 0.0:
+                break
+            u_new = min(max(u - f / df, lo), hi)
+            done = abs(u_new - u) <= 1e-13 * max(1.0, abs(u))
+            u = u_new
+            if done:
+                break
+        px, py = self._eval(u)[:2]
+        s = self._s_of_u(u)
+        self._u_of[s] = u
+        return s, math.hypot(px - x, py - y)
 
 
 def line_path(start: Sequence[float], end: Sequence[float]) -> PolylinePath:
