@@ -85,6 +85,91 @@ def test_tracking_keeps_its_branch_where_a_figure_eight_crosses_itself():
     assert unwrapped[-1] * path.length / (2 * math.pi) == pytest.approx(2 * path.length, abs=1e-6)
 
 
+def _nearest_piece(points, x, y, near=None, window=None, closed=False):
+    """Brute force over every piece of a polyline: the closest point of each (the foot of
+    the perpendicular clipped to the piece), kept if its arc length is within ``window`` of
+    ``near``; the nearest kept one's (s, distance), or None."""
+    best = None
+    start = 0.0
+    length = sum(math.dist(a, b) for a, b in zip(points, points[1:]))
+    for a, b in zip(points, points[1:]):
+        piece = math.dist(a, b)
+        t = min(max(((x - a[0]) * (b[0] - a[0]) + (y - a[1]) * (b[1] - a[1])) / piece, 0.0), piece)
+        fx, fy = a[0] + t * (b[0] - a[0]) / piece, a[1] + t * (b[1] - a[1]) / piece
+        s, d = start + t, math.hypot(x - fx, y - fy)
+        start += piece
+        if near is not None:
+            along = s - near
+            if closed:
+                along = (along + 0.5 * length) % length - 0.5 * length
+            if abs(along) > window:
+                continue
+        if best is None or d < best[1] - 1e-12:
+            best = (s, d)
+    return best
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_a_dense_polyline_projects_on_its_nearest_piece_within_the_window(closed):
+    """A planned path's polyline (thousands of pieces: the projection measures only the pieces
+    that can win) against the brute force over every piece, at points near and far from it,
+    with and without a window; a spiral, so a far point has many nearly equal pieces."""
+    turns = np.linspace(0.0, 5.0 * math.pi, 1500)
+    points = np.column_stack([(3.0 + turns) * np.cos(turns), (3.0 + turns) * np.sin(turns)])
+    if closed:
+        points = np.vstack([points, points[:1]])
+    path = polyline_path(points)
+    listed = points.tolist()
+    rng = np.random.default_rng(7)
+    checked = 0
+    for k in rng.integers(0, len(listed) - 1, 300).tolist():
+        x, y = (np.array(listed[k]) + rng.normal(scale=rng.choice([0.05, 1.0, 6.0]), size=2)).tolist()
+        near = float(rng.uniform(0.0, path.length))
+        window = float(rng.choice([0.5, 5.0, 40.0]))
+        for args in ((None, None), (near, window)):
+            truth = _nearest_piece(listed, x, y, *args, closed=closed)
+            p = path.project(x, y, *args)
+            if truth is None:   # no piece's closest point in the window: the window's nearer end
+                ends = [path.wrap(near - window), path.wrap(near + window)]
+                ends = ends if closed else [min(max(e, 0.0), path.length) for e in ends]
+                assert p.s in ends
+                continue
+            assert p.s == pytest.approx(truth[0], abs=1e-9)
+            assert math.hypot(x - p.x, y - p.y) == pytest.approx(truth[1], abs=1e-9)
+            checked += 1
+    assert checked > 400
+
+
+def test_spline_projection_is_the_nearest_point_within_the_window():
+    """The figure-eight's spline against a dense brute force (every 1 mm of arc): the
+    projection's distance is the least in the window (refined every 1 um about the nearest
+    sample) and its arc length within the samples' spacing of it, at points on both branches near the
+    crossing and away from the path."""
+    import tomllib
+    from helpers.paths import ROOT
+
+    points = tomllib.loads((ROOT / "scenarios" / "figure-eight.toml").read_text())["path"]["points"]
+    path = spline_path(points)
+    s_dense = np.arange(0.0, path.length, 1e-3)
+    dense = np.array([path.point(float(v)) for v in s_dense])
+    rng = np.random.default_rng(11)
+    for s0 in rng.uniform(0.0, path.length, 60).tolist():
+        x0, y0, heading, _ = path.pose(s0)
+        offset = float(rng.uniform(-4.0, 4.0))
+        x, y = x0 - offset * math.sin(heading), y0 + offset * math.cos(heading)
+        near, window = path.wrap(s0 + float(rng.uniform(-2.0, 2.0))), 12.0
+        along = (s_dense - near + 0.5 * path.length) % path.length - 0.5 * path.length
+        inside = np.abs(along) <= window
+        distance = np.hypot(dense[:, 0] - x, dense[:, 1] - y)
+        k = int(np.flatnonzero(inside)[np.argmin(distance[inside])])
+        fine = s_dense[k] + np.linspace(-1e-3, 1e-3, 2001)   # every 1 um about the nearest
+        least = min(math.hypot(x - px, y - py) for px, py in (path.point(float(v)) for v in fine))
+        p = path.project(x, y, near, window)
+        assert math.hypot(x - p.x, y - p.y) == pytest.approx(least, abs=1e-9)
+        gap = abs((p.s - s_dense[k] + 0.5 * path.length) % path.length - 0.5 * path.length)
+        assert gap <= 1.1e-3
+
+
 @pytest.mark.parametrize("build, words", [
     (lambda: polyline_path([[0, 0]]), "needs at least 2 points"),
     (lambda: polyline_path([[0, 0], [1, 1], [1, 1]]), "point 2 repeats point 1"),

@@ -180,25 +180,44 @@ class TrailingWindow:
         """Index k of the interval holding the window's start (-1: before the first sample).
 
         Brings the running sum up to date with the history's samples (call after each
-        ``history.append``)."""
+        ``history.append``).  The Neumaier steps of :meth:`_add` are written out here (one
+        call a sample: the path follower updates three windows at every step)."""
         history = self.history
         integrals = history._interval_integrals
-        while self._counted < len(integrals):
-            self._add(integrals[self._counted])
-            self._counted += 1
-            self._since_anchor += 1
+        total, compensation = self._sum, self._compensation
+        count = len(integrals)
+        if self._counted < count:
+            for x in integrals[self._counted:]:   # self._add(x)
+                new = total + x
+                if abs(total) >= abs(x):
+                    compensation += (total - new) + x
+                else:
+                    compensation += (x - new) + total
+                total = new
+            self._since_anchor += count - self._counted
+            self._counted = count
         times = history._times
         start = times[-1] - self.window
         if start < times[0]:
+            self._sum, self._compensation = total, compensation
             return -1
         # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
         last_interval = len(times) - 2
-        while self._first <= last_interval and times[self._first] <= start:
-            self._add(-integrals[self._first])
-            self._first += 1
+        first = self._first
+        while first <= last_interval and times[first] <= start:
+            x = -integrals[first]   # self._add(-integrals[first])
+            new = total + x
+            if abs(total) >= abs(x):
+                compensation += (total - new) + x
+            else:
+                compensation += (x - new) + total
+            total = new
+            first += 1
+        self._first = first
+        self._sum, self._compensation = total, compensation
         if self._since_anchor >= self.REANCHOR_INTERVAL:
             self._reanchor()
-        return self._first - 1
+        return first - 1
 
     def integral(self) -> tuple[float, int]:
         """(``int_{t-W}^{t} f ds``, the start interval index), t the last sample time."""
@@ -327,25 +346,26 @@ class PeriodMeans:
         """Store the sample at ``time`` [s] and return the means at ``time``."""
         u, w, th = outputs["u"], outputs["omega"], outputs["theta"]
         b = self.wheel_offset
-        self.theta.append(time, th, w)
-        self.x.append(time, outputs["x"], u * math.cos(th) - w * b * math.sin(th))   # (4)
-        self.y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
+        theta, x, y = self.theta, self.x, self.y
+        theta.append(time, th, w)
+        x.append(time, outputs["x"], u * math.cos(th) - w * b * math.sin(th))   # (4)
+        y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
         T = self.window
         start = time - T
-        (theta_integral, k), (x_integral, _), (y_integral, _) = (
-            window.integral() for window in self._windows)
+        theta_window, x_window, y_window = self._windows
+        theta_integral, k = theta_window.integral()
+        x_integral, _ = x_window.integral()
+        y_integral, _ = y_window.integral()
         # the interpolants at the window's start: on interval k (the three share the times),
         # or before the first sample (held values, slope 0); at ``time``, the sample itself
-        theta, x, y = self.theta, self.x, self.y
         if k < 0:
             theta_then, omega_then, x_then, y_then = theta._values[0], 0.0, x._values[0], y._values[0]
         else:
             theta_then, omega_then = theta._value_on(k, start), theta._slope_on(k, start)
             x_then, y_then = x._value_on(k, start), y._value_on(k, start)
-        return MeanState(
-            theta=theta_integral / T, omega=(th - theta_then) / T, omega_rate=(w - omega_then) / T,
-            x=x_integral / T, y=y_integral / T,
-            x_rate=(x._values[-1] - x_then) / T, y_rate=(y._values[-1] - y_then) / T)
+        return MeanState(theta_integral / T, (th - theta_then) / T, (w - omega_then) / T,
+                         x_integral / T, y_integral / T,
+                         (x._values[-1] - x_then) / T, (y._values[-1] - y_then) / T)
 
     def at(self, time: float) -> MeanState:
         """The means at any ``time`` up to the last sample (recomputed from the samples; the
