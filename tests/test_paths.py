@@ -141,19 +141,19 @@ def test_a_dense_polyline_projects_on_its_nearest_piece_within_the_window(closed
 
 
 def test_spline_projection_is_the_nearest_point_within_the_window():
-    """The figure-eight's spline against a dense brute force (every 1 mm of arc): the
-    projection's distance is the least in the window (refined every 1 um about the nearest
-    sample) and its arc length within the samples' spacing of it, at points on both branches near the
+    """The figure-eight's spline against a brute force (every 2 cm of arc, then golden
+    sections about the nearest sample in the window): the projection's distance is the least
+    in the window and its arc length the brute force's, at points on both branches near the
     crossing and away from the path."""
     import tomllib
     from helpers.paths import ROOT
 
     points = tomllib.loads((ROOT / "scenarios" / "figure-eight.toml").read_text())["path"]["points"]
     path = spline_path(points)
-    s_dense = np.arange(0.0, path.length, 1e-3)
+    s_dense = np.arange(0.0, path.length, 2e-2)
     dense = np.array([path.point(float(v)) for v in s_dense])
     rng = np.random.default_rng(11)
-    for s0 in rng.uniform(0.0, path.length, 60).tolist():
+    for s0 in rng.uniform(0.0, path.length, 40).tolist():
         x0, y0, heading, _ = path.pose(s0)
         offset = float(rng.uniform(-4.0, 4.0))
         x, y = x0 - offset * math.sin(heading), y0 + offset * math.cos(heading)
@@ -162,12 +162,17 @@ def test_spline_projection_is_the_nearest_point_within_the_window():
         inside = np.abs(along) <= window
         distance = np.hypot(dense[:, 0] - x, dense[:, 1] - y)
         k = int(np.flatnonzero(inside)[np.argmin(distance[inside])])
-        fine = s_dense[k] + np.linspace(-1e-3, 1e-3, 2001)   # every 1 um about the nearest
-        least = min(math.hypot(x - px, y - py) for px, py in (path.point(float(v)) for v in fine))
+        def gap(s):
+            return math.hypot(x - path.point(s)[0], y - path.point(s)[1])
+
+        lo, hi = s_dense[k] - 2e-2, s_dense[k] + 2e-2   # golden sections about the nearest
+        for _ in range(60):
+            a, b = hi - 0.618 * (hi - lo), lo + 0.618 * (hi - lo)
+            lo, hi = (lo, b) if gap(a) < gap(b) else (a, hi)
         p = path.project(x, y, near, window)
-        assert math.hypot(x - p.x, y - p.y) == pytest.approx(least, abs=1e-9)
-        gap = abs((p.s - s_dense[k] + 0.5 * path.length) % path.length - 0.5 * path.length)
-        assert gap <= 1.1e-3
+        assert math.hypot(x - p.x, y - p.y) == pytest.approx(gap(0.5 * (lo + hi)), abs=1e-9)
+        assert abs((p.s - 0.5 * (lo + hi) + 0.5 * path.length) % path.length
+                   - 0.5 * path.length) <= 1e-6
 
 
 @pytest.mark.parametrize("build, words", [
