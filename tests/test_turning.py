@@ -135,3 +135,70 @@ def test_fmi3_plant_holds_the_bias_exactly(tmp_path):
     fmi3 = json.loads(done.stdout)
     assert fmi3["radius"] == pytest.approx(fmi2["radius"], rel=1e-12)
     assert fmi3["yaw_rate_mean"] == pytest.approx(fmi2["yaw_rate_mean"], rel=1e-12)
+
+
+def test_the_averaged_models_lookups_are_scipys_spline_and_numpys_interp():
+    """A one-amplitude map's lookups, evaluated in plain floats, are scipy's CubicSpline over
+    the biases and numpy's interp of the inverse table bit for bit: at the nodes, between
+    them and beyond the ends (the end pieces extended, the inverse held)."""
+    from scipy.interpolate import CubicSpline
+
+    from harness.motion import AveragedModel
+
+    biases = np.linspace(-0.006, 0.006, 17)
+    speed = 0.2 + 3.0 * biases ** 2 + 0.01 * np.sin(300.0 * biases)
+    yaw_rate = 1.7 * biases + 40.0 * biases ** 3
+    crab = 0.05 * np.cos(200.0 * biases)
+    model = AveragedModel(1.0, np.array([-1.14]), biases, speed[None, :], yaw_rate[None, :],
+                          (yaw_rate / speed)[None, :], crab[None, :])
+    rng = np.random.default_rng(3)
+    points = np.concatenate([biases, rng.uniform(-0.008, 0.008, 2000), [-0.0061, 0.0061]])
+    for table, lookup in ((speed, model.speed_at), (yaw_rate, model.yaw_rate_at),
+                          (crab, model.crab_angle_at)):
+        spline = CubicSpline(biases, table)
+        got = np.array([lookup(-1.14, b) for b in points.tolist()])
+        np.testing.assert_array_equal(got, spline(points))
+    fine = np.linspace(biases[0], biases[-1], 16 * 16 + 1)
+    values = (CubicSpline(biases, yaw_rate)(fine) / CubicSpline(biases, speed)(fine))
+    curvatures = np.concatenate([values, rng.uniform(values[0] * 1.2, values[-1] * 1.2, 2000)])
+    got = np.array([model.bias_for_curvature(-1.14, k) for k in curvatures.tolist()])
+    np.testing.assert_array_equal(got, np.interp(curvatures, values, fine))
+
+
+_SOLVE = """
+import json, sys
+from harness.fmu.plant import open_plant
+from harness.motion import solve_bias
+with open_plant(sys.argv[1]) as plant:
+    orbit = solve_bias(-1.1403253331508474, 1.0, radius=-10.0, torque_limit=0.1, plant=plant)
+print(json.dumps({"bias": orbit.bias.hex(), "mean_radius": orbit.mean_radius.hex(),
+                  "crab_angle": orbit.crab_angle.hex(), "radius": orbit.radius,
+                  "searched": "scipy.optimize" in sys.modules}))
+"""
+
+
+def test_a_solved_bias_is_kept_in_the_cache_and_its_orbit_is_the_same(tmp_path):
+    """solve_bias writes its root to the cache; the next process shoots that orbit once,
+    without the search (scipy.optimize is not imported), and gets the same orbit bit for
+    bit; a damaged cache file is searched again."""
+    import subprocess
+    import sys
+
+    env = environment(tmp_path, SLEIGH_CACHE=str(tmp_path / "cache"))
+
+    def solve() -> dict:
+        done = subprocess.run([sys.executable, "-c", _SOLVE, str(FMU_PATH)], env=env, text=True,
+                              capture_output=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout)
+
+    first = solve()
+    assert first["searched"] and first["radius"] == pytest.approx(10.0, rel=1e-9)
+    files = list((tmp_path / "cache").glob("solve-bias-*.json"))
+    assert len(files) == 1
+    second = solve()
+    assert not second["searched"]
+    assert {**second, "searched": True} == first
+    files[0].write_text("{not json")
+    third = solve()
+    assert third == first

@@ -196,14 +196,14 @@ def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | No
 
     A root of ``f(T_b) = 1/radius(T_b) - 1/radius`` (signed) or ``yaw_rate_mean(T_b) -
     yaw_rate`` on ``[0, +-torque_limit]`` (``f(0) = 0`` side: the straight orbit), by Brent's
-    method on the shooting.
+    method on the shooting.  The root is kept in the cache (:func:`cache_folder`, a file keyed
+    as the averaged model's, with the target and the limit): a second call shoots its orbit
+    once, without the search (or scipy.optimize's import, ~1 s).
 
     Raises:
         PathError: neither or both targets, a bad limit, or no bias within the limit
             reaches the target (one line naming the target and what the limit reaches).
     """
-    from scipy.optimize import brentq
-
     if (radius is None) == (yaw_rate is None):
         raise PathError("give exactly one of radius and yaw_rate")
     limit = validation.positive(torque_limit, "torque_limit", PathError, " N m")
@@ -223,6 +223,42 @@ def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | No
         with open_plant(fmu_path) as own:
             return solve_bias(amplitude, forcing_frequency, radius=radius, yaw_rate=yaw_rate,
                               torque_limit=limit, plant=own)
+    file = cache_folder() / "solve-bias-{}.json".format(_cache_key(
+        plant, forcing_frequency, np.array([float(amplitude)]), np.array([]),
+        solve=name, target=float(target).hex(), torque_limit=float(limit).hex()))
+    known = _cached_bias(file, limit)
+    if known is not None:   # the root found before: its orbit, without the search
+        orbit = turning_orbit(amplitude, forcing_frequency, known, plant=plant)
+        if orbit.converged:
+            return orbit
+    orbit = _solve_bias(amplitude, forcing_frequency, radius, yaw_rate, target, name, unit, limit,
+                        plant)
+    try:
+        from ..fileio import atomic_write_text
+
+        file.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(file, json.dumps({"bias": float(orbit.bias).hex()}))
+    except OSError:
+        pass   # a cache that cannot be written is skipped
+    return orbit
+
+
+def _cached_bias(file: Path, limit: float) -> float | None:
+    """The bias [N m] a :func:`solve_bias` cache file holds, or None (missing, unreadable,
+    or not a finite number within the limit)."""
+    try:
+        if file.stat().st_size > 1000:
+            return None
+        bias = float.fromhex(json.loads(file.read_text())["bias"])
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+    return bias if math.isfinite(bias) and abs(bias) <= limit else None
+
+
+def _solve_bias(amplitude: float, forcing_frequency: float, radius: float | None,
+                yaw_rate: float | None, target: float, name: str, unit: str, limit: float,
+                plant: Plant) -> TurningOrbit:
+    """The root find of :func:`solve_bias` (Brent's method on the shooting)."""
     orbits: dict[float, TurningOrbit] = {}
 
     def measure(bias: float) -> float:
@@ -243,6 +279,8 @@ def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | No
         raise PathError(f"no bias within the torque limit {limit:g} N m reaches {name} = "
                         f"{_given(radius, yaw_rate)!r} {unit} at A = {amplitude!r} N m, "
                         f"Omega = {forcing_frequency!r} rad/s (T_b = {edge:g} N m gives {reached})")
+    from scipy.optimize import brentq
+
     bias = brentq(measure, 0.0, edge, xtol=BIAS_TOLERANCE * limit, rtol=4 * np.finfo(float).eps,
                   maxiter=100)
     return orbits[bias] if bias in orbits else turning_orbit(amplitude, forcing_frequency, bias,
@@ -385,7 +423,7 @@ def cache_folder() -> Path:
 
 
 def _cache_key(plant: Plant, forcing_frequency: float, amplitudes: NDArray[np.float64],
-               biases: NDArray[np.float64]) -> str:
+               biases: NDArray[np.float64], **extra: str) -> str:
     from .. import __version__
 
     digest = hashlib.sha256(Path(plant.path).read_bytes()).hexdigest()
@@ -396,7 +434,7 @@ def _cache_key(plant: Plant, forcing_frequency: float, amplitudes: NDArray[np.fl
                        "tolerances": [float(t.rel_tol).hex(), float(t.abs_tol).hex()],
                        "amplitudes": [float(a).hex() for a in amplitudes],
                        "biases": [float(b).hex() for b in biases],
-                       "samples": TURNING_SAMPLES}, sort_keys=True)
+                       "samples": TURNING_SAMPLES, **extra}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
