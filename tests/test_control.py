@@ -280,6 +280,44 @@ def test_trailing_window_equals_the_full_recomputation(window):
     assert worst <= 1e-13, worst
 
 
+@pytest.mark.parametrize("window", [2 * math.pi, 0.37])
+def test_period_means_at_every_step_are_the_exact_trailing_means(window):
+    """PeriodMeans.update (its three running windows advanced together) at every sample of a
+    long irregular run: theta_bar and omega_bar against the closed-form trailing mean of a
+    cubic heading (its Hermite interpolant is exact; the heading held at theta(0) before
+    t = 0), x_bar, y_bar and their rates against the full recomputation (PeriodMeans.at,
+    math.fsum over the stored samples), to 1e-12."""
+    from harness.control import PeriodMeans
+
+    c = (0.3, -0.02, 4e-4, -2e-6)
+
+    def theta(t):
+        return c[0] + c[1] * t + c[2] * t * t + c[3] * t ** 3
+
+    def primitive(t):
+        return c[0] * t + c[1] * t * t / 2 + c[2] * t ** 3 / 3 + c[3] * t ** 4 / 4
+
+    means = PeriodMeans(window, 0.35)
+    rng = np.random.default_rng(5)
+    t, worst = 0.0, 0.0
+    for k in range(3000):
+        if k:
+            t += float(rng.uniform(0.01, 0.08))
+        outputs = {"u": 0.2 + 0.1 * math.sin(t), "omega": c[1] + 2 * c[2] * t + 3 * c[3] * t * t,
+                   "theta": theta(t), "x": 0.2 * t + 0.1 * math.sin(2 * t), "y": math.cos(t)}
+        mean = means.update(t, outputs)
+        start = max(t - window, 0.0)
+        exact = (primitive(t) - primitive(start) + c[0] * max(window - t, 0.0)) / window
+        slope_then = c[1] + 2 * c[2] * start + 3 * c[3] * start * start if t > window else 0.0
+        full = means.at(t)
+        errors = (mean.theta - exact, mean.omega - (theta(t) - theta(start)) / window,
+                  mean.omega_rate - (outputs["omega"] - slope_then) / window,
+                  mean.x - full.x, mean.y - full.y, mean.x_rate - full.x_rate,
+                  mean.y_rate - full.y_rate)
+        worst = max(worst, max(abs(e) for e in errors))
+    assert worst <= 1e-12, worst
+
+
 def test_the_integral_law_is_the_c_core_and_the_written_out_law_reproduces_it():
     """harness.control.IntegralHeadingController is the controller FMU's C core (law
     integral); in the closed loop with the FMU it gives the heading of the law written out

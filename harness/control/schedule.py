@@ -180,44 +180,51 @@ class TrailingWindow:
         """Index k of the interval holding the window's start (-1: before the first sample).
 
         Brings the running sum up to date with the history's samples (call after each
-        ``history.append``).  The Neumaier steps of :meth:`_add` are written out here (one
-        call a sample: the path follower updates three windows at every step)."""
-        history = self.history
-        integrals = history._interval_integrals
-        total, compensation = self._sum, self._compensation
-        count = len(integrals)
-        if self._counted < count:
-            for x in integrals[self._counted:]:   # self._add(x)
+        ``history.append``)."""
+        return TrailingWindow.advance((self,))
+
+    @staticmethod
+    def advance(windows: Sequence["TrailingWindow"]) -> int:
+        """:meth:`start_interval` of several windows of one length over histories of the same
+        sample times (the period means' theta, x and y): the window's start is found once,
+        and each running sum takes its intervals in the same order as alone (the Neumaier
+        steps of :meth:`_add` written out: the path follower advances three windows at every
+        step)."""
+        lead = windows[0]
+        times = lead.history._times
+        count = len(times) - 1          # interval integrals stored
+        counted, first = lead._counted, lead._first
+        start = times[-1] - lead.window
+        before = start < times[0]
+        passed = first
+        if not before:
+            # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
+            while passed < count and times[passed] <= start:
+                passed += 1
+        for window in windows:
+            integrals = window.history._interval_integrals
+            total, compensation = window._sum, window._compensation
+            for x in integrals[counted:count]:   # window._add(x)
                 new = total + x
                 if abs(total) >= abs(x):
                     compensation += (total - new) + x
                 else:
                     compensation += (x - new) + total
                 total = new
-            self._since_anchor += count - self._counted
-            self._counted = count
-        times = history._times
-        start = times[-1] - self.window
-        if start < times[0]:
-            self._sum, self._compensation = total, compensation
-            return -1
-        # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
-        last_interval = len(times) - 2
-        first = self._first
-        while first <= last_interval and times[first] <= start:
-            x = -integrals[first]   # self._add(-integrals[first])
-            new = total + x
-            if abs(total) >= abs(x):
-                compensation += (total - new) + x
-            else:
-                compensation += (x - new) + total
-            total = new
-            first += 1
-        self._first = first
-        self._sum, self._compensation = total, compensation
-        if self._since_anchor >= self.REANCHOR_INTERVAL:
-            self._reanchor()
-        return first - 1
+            for k in range(first, passed):       # window._add(-integrals[k])
+                x = -integrals[k]
+                new = total + x
+                if abs(total) >= abs(x):
+                    compensation += (total - new) + x
+                else:
+                    compensation += (x - new) + total
+                total = new
+            window._sum, window._compensation = total, compensation
+            window._counted, window._first = count, passed
+            window._since_anchor += count - counted
+            if not before and window._since_anchor >= window.REANCHOR_INTERVAL:
+                window._reanchor()
+        return -1 if before else passed - 1
 
     def integral(self) -> tuple[float, int]:
         """(``int_{t-W}^{t} f ds``, the start interval index), t the last sample time."""
@@ -352,10 +359,18 @@ class PeriodMeans:
         y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
         T = self.window
         start = time - T
-        theta_window, x_window, y_window = self._windows
-        theta_integral, k = theta_window.integral()
-        x_integral, _ = x_window.integral()
-        y_integral, _ = y_window.integral()
+        k = TrailingWindow.advance(self._windows)
+        if k < 0:   # TrailingWindow.integral() of each, with k found once
+            theta_integral, x_integral, y_integral = (
+                window.history._values[0] * (window.history._times[0] - (
+                    window.history._times[-1] - window.window))
+                + (window._sum + window._compensation) for window in self._windows)
+        else:
+            window_start = theta._times[-1] - T
+            theta_integral, x_integral, y_integral = (
+                (window.history._interval_integrals[k]
+                 - window.history._partial_integral(k, window_start))
+                + (window._sum + window._compensation) for window in self._windows)
         # the interpolants at the window's start: on interval k (the three share the times),
         # or before the first sample (held values, slope 0); at ``time``, the sample itself
         if k < 0:
