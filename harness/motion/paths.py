@@ -456,18 +456,24 @@ class SplinePath(ReferencePath):
             index = np.concatenate([np.arange(i, j) for i, j in runs]).tolist()
             distance = np.hypot(self._table_x[index] - x, self._table_y[index] - y)
         self._u_of = {}
+        count = distance.size
         first = int(distance.argmin())
         s, d = self._refined(index[first], x, y)
         if near is None or window is None or abs(self._distance_along(s, near)) <= window:
             bound = d * (1.0 + 1e-9) + 1e-9 * self._scale + self._table_step
-            close = (distance <= bound).nonzero()[0].tolist()
-            if close and close[-1] - close[0] == len(close) - 1 and close[0] <= first <= close[-1]:
-                values = distance[close[0]:close[-1] + 1].tolist()   # one run of samples
-                at = first - close[0]
-                if (all(a > b for a, b in zip(values[:at], values[1:at + 1]))
-                        and all(a < b for a, b in zip(values[at:], values[at + 1:]))):
-                    # strictly down to the first, strictly up after: no other minimum there
-                    return [(s, d)]
+            values = distance.tolist()
+            lo = hi = first   # the run of samples within the bound about the first
+            while lo > 0 and values[lo - 1] <= bound and values[lo - 1] > values[lo]:
+                lo -= 1
+            while hi < count - 1 and values[hi + 1] <= bound and values[hi + 1] > values[hi]:
+                hi += 1
+            if (values[first] <= bound and (lo == 0 or values[lo - 1] > bound)
+                    and (hi == count - 1 or values[hi + 1] > bound)
+                    and min(values[:lo], default=math.inf) > bound
+                    and min(values[hi + 1:], default=math.inf) > bound):
+                # strictly down to the first, strictly up after, every other sample beyond
+                # the bound: no other minimum there
+                return [(s, d)]
         order = self._two_minima(distance).tolist()
         if order[0] != first:   # a tie for the nearest sample: measure both afresh
             self._u_of = {}
