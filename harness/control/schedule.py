@@ -181,24 +181,50 @@ class TrailingWindow:
 
         Brings the running sum up to date with the history's samples (call after each
         ``history.append``)."""
-        history = self.history
-        integrals = history._interval_integrals
-        while self._counted < len(integrals):
-            self._add(integrals[self._counted])
-            self._counted += 1
-            self._since_anchor += 1
-        times = history._times
-        start = times[-1] - self.window
-        if start < times[0]:
-            return -1
-        # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
-        last_interval = len(times) - 2
-        while self._first <= last_interval and times[self._first] <= start:
-            self._add(-integrals[self._first])
-            self._first += 1
-        if self._since_anchor >= self.REANCHOR_INTERVAL:
-            self._reanchor()
-        return self._first - 1
+        return TrailingWindow.advance((self,))
+
+    @staticmethod
+    def advance(windows: Sequence["TrailingWindow"]) -> int:
+        """:meth:`start_interval` of several windows of one length over histories of the same
+        sample times (the period means' theta, x and y): the window's start is found once,
+        and each running sum takes its intervals in the same order as alone (the Neumaier
+        steps of :meth:`_add` written out: the path follower advances three windows at every
+        step)."""
+        lead = windows[0]
+        times = lead.history._times
+        count = len(times) - 1          # interval integrals stored
+        counted, first = lead._counted, lead._first
+        start = times[-1] - lead.window
+        before = start < times[0]
+        passed = first
+        if not before:
+            # Interval k = first - 1 must satisfy t_k <= start < t_{k+1} (or k = n - 2).
+            while passed < count and times[passed] <= start:
+                passed += 1
+        for window in windows:
+            integrals = window.history._interval_integrals
+            total, compensation = window._sum, window._compensation
+            for x in integrals[counted:count]:   # window._add(x)
+                new = total + x
+                if abs(total) >= abs(x):
+                    compensation += (total - new) + x
+                else:
+                    compensation += (x - new) + total
+                total = new
+            for k in range(first, passed):       # window._add(-integrals[k])
+                x = -integrals[k]
+                new = total + x
+                if abs(total) >= abs(x):
+                    compensation += (total - new) + x
+                else:
+                    compensation += (x - new) + total
+                total = new
+            window._sum, window._compensation = total, compensation
+            window._counted, window._first = count, passed
+            window._since_anchor += count - counted
+            if not before and window._since_anchor >= window.REANCHOR_INTERVAL:
+                window._reanchor()
+        return -1 if before else passed - 1
 
     def integral(self) -> tuple[float, int]:
         """(``int_{t-W}^{t} f ds``, the start interval index), t the last sample time."""
@@ -327,25 +353,34 @@ class PeriodMeans:
         """Store the sample at ``time`` [s] and return the means at ``time``."""
         u, w, th = outputs["u"], outputs["omega"], outputs["theta"]
         b = self.wheel_offset
-        self.theta.append(time, th, w)
-        self.x.append(time, outputs["x"], u * math.cos(th) - w * b * math.sin(th))   # (4)
-        self.y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
+        theta, x, y = self.theta, self.x, self.y
+        theta.append(time, th, w)
+        x.append(time, outputs["x"], u * math.cos(th) - w * b * math.sin(th))   # (4)
+        y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
         T = self.window
         start = time - T
-        (theta_integral, k), (x_integral, _), (y_integral, _) = (
-            window.integral() for window in self._windows)
+        k = TrailingWindow.advance(self._windows)
+        if k < 0:   # TrailingWindow.integral() of each, with k found once
+            theta_integral, x_integral, y_integral = (
+                window.history._values[0] * (window.history._times[0] - (
+                    window.history._times[-1] - window.window))
+                + (window._sum + window._compensation) for window in self._windows)
+        else:
+            window_start = theta._times[-1] - T
+            theta_integral, x_integral, y_integral = (
+                (window.history._interval_integrals[k]
+                 - window.history._partial_integral(k, window_start))
+                + (window._sum + window._compensation) for window in self._windows)
         # the interpolants at the window's start: on interval k (the three share the times),
         # or before the first sample (held values, slope 0); at ``time``, the sample itself
-        theta, x, y = self.theta, self.x, self.y
         if k < 0:
             theta_then, omega_then, x_then, y_then = theta._values[0], 0.0, x._values[0], y._values[0]
         else:
             theta_then, omega_then = theta._value_on(k, start), theta._slope_on(k, start)
             x_then, y_then = x._value_on(k, start), y._value_on(k, start)
-        return MeanState(
-            theta=theta_integral / T, omega=(th - theta_then) / T, omega_rate=(w - omega_then) / T,
-            x=x_integral / T, y=y_integral / T,
-            x_rate=(x._values[-1] - x_then) / T, y_rate=(y._values[-1] - y_then) / T)
+        return MeanState(theta_integral / T, (th - theta_then) / T, (w - omega_then) / T,
+                         x_integral / T, y_integral / T,
+                         (x._values[-1] - x_then) / T, (y._values[-1] - y_then) / T)
 
     def at(self, time: float) -> MeanState:
         """The means at any ``time`` up to the last sample (recomputed from the samples; the

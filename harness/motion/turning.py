@@ -49,6 +49,7 @@ find's question asked of the interpolant); split, they would share every private
 """
 from __future__ import annotations
 
+import bisect
 import hashlib
 import json
 import math
@@ -195,14 +196,14 @@ def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | No
 
     A root of ``f(T_b) = 1/radius(T_b) - 1/radius`` (signed) or ``yaw_rate_mean(T_b) -
     yaw_rate`` on ``[0, +-torque_limit]`` (``f(0) = 0`` side: the straight orbit), by Brent's
-    method on the shooting.
+    method on the shooting.  The root is kept in the cache (:func:`cache_folder`, a file keyed
+    as the averaged model's, with the target and the limit): a second call shoots its orbit
+    once, without the search (or scipy.optimize's import, ~1 s).
 
     Raises:
         PathError: neither or both targets, a bad limit, or no bias within the limit
             reaches the target (one line naming the target and what the limit reaches).
     """
-    from scipy.optimize import brentq
-
     if (radius is None) == (yaw_rate is None):
         raise PathError("give exactly one of radius and yaw_rate")
     limit = validation.positive(torque_limit, "torque_limit", PathError, " N m")
@@ -222,6 +223,42 @@ def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | No
         with open_plant(fmu_path) as own:
             return solve_bias(amplitude, forcing_frequency, radius=radius, yaw_rate=yaw_rate,
                               torque_limit=limit, plant=own)
+    file = cache_folder() / "solve-bias-{}.json".format(_cache_key(
+        plant, forcing_frequency, np.array([float(amplitude)]), np.array([]),
+        solve=name, target=float(target).hex(), torque_limit=float(limit).hex()))
+    known = _cached_bias(file, limit)
+    if known is not None:   # the root found before: its orbit, without the search
+        orbit = turning_orbit(amplitude, forcing_frequency, known, plant=plant)
+        if orbit.converged:
+            return orbit
+    orbit = _solve_bias(amplitude, forcing_frequency, radius, yaw_rate, target, name, unit, limit,
+                        plant)
+    try:
+        from ..fileio import atomic_write_text
+
+        file.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(file, json.dumps({"bias": float(orbit.bias).hex()}))
+    except OSError:
+        pass   # a cache that cannot be written is skipped
+    return orbit
+
+
+def _cached_bias(file: Path, limit: float) -> float | None:
+    """The bias [N m] a :func:`solve_bias` cache file holds, or None (missing, unreadable,
+    or not a finite number within the limit)."""
+    try:
+        if file.stat().st_size > 1000:
+            return None
+        bias = float.fromhex(json.loads(file.read_text())["bias"])
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+    return bias if math.isfinite(bias) and abs(bias) <= limit else None
+
+
+def _solve_bias(amplitude: float, forcing_frequency: float, radius: float | None,
+                yaw_rate: float | None, target: float, name: str, unit: str, limit: float,
+                plant: Plant) -> TurningOrbit:
+    """The root find of :func:`solve_bias` (Brent's method on the shooting)."""
     orbits: dict[float, TurningOrbit] = {}
 
     def measure(bias: float) -> float:
@@ -242,6 +279,8 @@ def solve_bias(amplitude: float, forcing_frequency: float, *, radius: float | No
         raise PathError(f"no bias within the torque limit {limit:g} N m reaches {name} = "
                         f"{_given(radius, yaw_rate)!r} {unit} at A = {amplitude!r} N m, "
                         f"Omega = {forcing_frequency!r} rad/s (T_b = {edge:g} N m gives {reached})")
+    from scipy.optimize import brentq
+
     bias = brentq(measure, 0.0, edge, xtol=BIAS_TOLERANCE * limit, rtol=4 * np.finfo(float).eps,
                   maxiter=100)
     return orbits[bias] if bias in orbits else turning_orbit(amplitude, forcing_frequency, bias,
@@ -280,8 +319,8 @@ class AveragedModel:
             from scipy.interpolate import CubicSpline, RectBivariateSpline
 
             if self.amplitudes.size == 1:
-                one = CubicSpline(self.biases, table[0])
-                spline = self._splines[key] = lambda a, b: float(one(b))
+                spline = self._splines[key] = _cubic_in_bias(
+                    CubicSpline(self.biases, table[0]))
             else:
                 two = RectBivariateSpline(self.amplitudes, self.biases, table,
                                           kx=min(3, self.amplitudes.size - 1), ky=3)
@@ -318,9 +357,60 @@ class AveragedModel:
             if not np.all(np.diff(values) > 0.0):
                 raise PathError(f"the averaged model's curvature is not increasing in T_b at "
                                 f"A = {amplitude!r} N m on [{self.biases[0]:g}, {self.biases[-1]:g}] N m")
-            table = self._inverse[key] = (values, fine)
-        values, fine = table
-        return float(np.interp(curvature, values, fine))
+            table = self._inverse[key] = _linear(values, fine)
+        return table(curvature)
+
+
+def _cubic_in_bias(spline):
+    """``lambda a, b: spline(b)`` in plain floats (the follower asks at every step, and a
+    scipy call costs ~10 us): the piece holding ``b`` (the end pieces extended beyond the
+    knots, as scipy extrapolates), its local cubic summed as scipy's ``PPoly`` does
+    (``c3 + c2 s + c1 s^2 + c0 s^3``, powers by repeated products), so the value is
+    scipy's bit for bit (``tests/test_turning.py``)."""
+    knots = spline.x.tolist()
+    pieces = [tuple(spline.c[:, k].tolist()) for k in range(spline.c.shape[1])]
+    last = len(pieces) - 1
+    bisect_right = bisect.bisect_right
+
+    def value(amplitude: float, bias: float) -> float:
+        k = bisect_right(knots, bias) - 1
+        k = 0 if k < 0 else (last if k > last else k)
+        s = bias - knots[k]
+        c0, c1, c2, c3 = pieces[k]
+        z = s * s
+        return (((0.0 + c3) + c2 * s) + c1 * z) + c0 * (z * s)
+
+    return value
+
+
+def _linear(nodes: NDArray[np.float64], values: NDArray[np.float64]):
+    """``lambda x: np.interp(x, nodes, values)`` in plain floats, numpy's arithmetic (the
+    slope of the interval times the offset from its left node; held ends), bit for bit."""
+    xs, ys = nodes.tolist(), values.tolist()
+    last = len(xs) - 1
+    bisect_right = bisect.bisect_right
+
+    def value(x: float) -> float:
+        if x > xs[last]:
+            return ys[last]
+        if x < xs[0]:
+            return ys[0]
+        if x != x:
+            return x
+        j = bisect_right(xs, x) - 1
+        if j >= last:
+            return ys[last]
+        if xs[j] == x:
+            return ys[j]
+        slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+        result = slope * (x - xs[j]) + ys[j]
+        if result != result:
+            result = slope * (x - xs[j + 1]) + ys[j + 1]
+            if result != result and ys[j] == ys[j + 1]:
+                result = ys[j]
+        return result
+
+    return value
 
 
 def cache_folder() -> Path:
@@ -333,7 +423,7 @@ def cache_folder() -> Path:
 
 
 def _cache_key(plant: Plant, forcing_frequency: float, amplitudes: NDArray[np.float64],
-               biases: NDArray[np.float64]) -> str:
+               biases: NDArray[np.float64], **extra: str) -> str:
     from .. import __version__
 
     digest = hashlib.sha256(Path(plant.path).read_bytes()).hexdigest()
@@ -344,7 +434,7 @@ def _cache_key(plant: Plant, forcing_frequency: float, amplitudes: NDArray[np.fl
                        "tolerances": [float(t.rel_tol).hex(), float(t.abs_tol).hex()],
                        "amplitudes": [float(a).hex() for a in amplitudes],
                        "biases": [float(b).hex() for b in biases],
-                       "samples": TURNING_SAMPLES}, sort_keys=True)
+                       "samples": TURNING_SAMPLES, **extra}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
