@@ -62,34 +62,30 @@ def _reference_monodromy(t_end: float) -> tuple[np.ndarray, np.ndarray]:
     return phi, np.array(columns).T.ravel()
 
 
-def _run2(unzipped, model_description, on: float, steps: int, t_end: float):
-    host = make_host(unzipped, model_description, start={**START, "sensitivities": on})
+def _steps(host, get, free, steps: int, t_end: float):
+    """(states, sensitivities) after each of ``steps`` equal doSteps to ``t_end``, read with
+    ``get`` (getReal or getFloat64); the instance is freed by ``free``."""
     try:
         states, sensitivities = [], []
         t, h = 0.0, t_end / steps
         for k in range(steps):
             host.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             t = (k + 1) * h
-            states.append(host.fmu.getReal(STATE_VRS))
-            sensitivities.append(host.fmu.getReal(SENSITIVITY_VRS))
+            states.append(get(host.fmu)(STATE_VRS))
+            sensitivities.append(get(host.fmu)(SENSITIVITY_VRS))
         return np.array(states), np.array(sensitivities)
     finally:
-        host.free()
+        free(host)
+
+
+def _run2(unzipped, model_description, on: float, steps: int, t_end: float):
+    host = make_host(unzipped, model_description, start={**START, "sensitivities": on})
+    return _steps(host, lambda fmu: fmu.getReal, lambda h: h.free(), steps, t_end)
 
 
 def _run3(unzipped3, md3, on: float, steps: int, t_end: float):
     host = make_host3(unzipped3, md3, start={**START, "sensitivities": on})
-    try:
-        states, sensitivities = [], []
-        t, h = 0.0, t_end / steps
-        for k in range(steps):
-            host.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            t = (k + 1) * h
-            states.append(host.fmu.getFloat64(STATE_VRS))
-            sensitivities.append(host.fmu.getFloat64(SENSITIVITY_VRS))
-        return np.array(states), np.array(sensitivities)
-    finally:
-        host.fmu.freeInstance()
+    return _steps(host, lambda fmu: fmu.getFloat64, lambda h: h.fmu.freeInstance(), steps, t_end)
 
 
 @pytest.mark.parametrize("steps", [1, 16])

@@ -15,6 +15,7 @@ in Python (the ``[path]`` follower, the gym environment); every built-in law run
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
@@ -204,15 +205,9 @@ class TrailingWindow:
         for window in windows:
             integrals = window.history._interval_integrals
             total, compensation = window._sum, window._compensation
-            for x in integrals[counted:count]:   # window._add(x)
-                new = total + x
-                if abs(total) >= abs(x):
-                    compensation += (total - new) + x
-                else:
-                    compensation += (x - new) + total
-                total = new
-            for k in range(first, passed):       # window._add(-integrals[k])
-                x = -integrals[k]
+            # window._add(x) for the new intervals, then window._add(-x) for those passed
+            for x in itertools.chain(integrals[counted:count],
+                                     [-x for x in integrals[first:passed]]):
                 new = total + x
                 if abs(total) >= abs(x):
                     compensation += (total - new) + x
