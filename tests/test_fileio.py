@@ -10,7 +10,7 @@ import sys
 
 from harness.fileio import atomic_write_text, is_temporary
 from helpers.paths import ROOT
-from helpers.processes import environment
+from helpers.processes import environment, foreground_signals
 
 LOOP = ROOT / "tests" / "helpers" / "atomic_writer_loop.py"
 
@@ -21,8 +21,10 @@ def test_signals_at_random_moments_leave_one_complete_set_and_no_temporary(tmp_p
     for attempt in range(24):
         folder = tmp_path / f"run{attempt}"
         folder.mkdir()
+        # SIGINT as in a terminal's foreground job, even when the suite runs in a background one
         child = subprocess.Popen([sys.executable, str(LOOP), str(folder)], env=env, text=True,
-                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 preexec_fn=foreground_signals)
         try:
             assert child.stdout.readline() == "ready\n"
             # A few hundred commits in at most 30 ms: the signal lands anywhere in the cycle.

@@ -31,7 +31,7 @@ def sleigh(*args: str, cwd: Path, env: dict[str, str] | None = None,
                           capture_output=True, timeout=timeout)
 
 
-def _foreground_signals() -> None:
+def foreground_signals() -> None:
     """SIGINT as in a terminal's foreground job (a test run in a background job, e.g.
     ``pytest &`` in a script, inherits SIGINT ignored, and Python keeps it ignored)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
@@ -42,7 +42,7 @@ def start(*args: str, cwd: Path, env: dict[str, str] | None = None,
     """Start ``sleigh ARGS`` as the leader of a new session (its own process group)."""
     return subprocess.Popen([*SLEIGH, *args], cwd=cwd, env=env or environment(cwd), text=True,
                             stdout=subprocess.PIPE, stderr=stderr, start_new_session=True,
-                            preexec_fn=_foreground_signals)
+                            preexec_fn=foreground_signals)
 
 
 def session_processes(sid: int) -> list[str]:
