@@ -13,7 +13,7 @@ from .main import positive_int
 
 def _run(args: argparse.Namespace) -> None:
     from ..scenarios.batch import default_jobs, run_scenarios, stderr_progress
-    from ..scenarios.output import METRIC_COLUMNS, INDEX_NAME, commit_outputs, existing_output
+    from ..scenarios.output import METRIC_COLUMNS, INDEX_NAME, existing_output
     from ..scenarios.spec import load_scenario, shown_path
     from ..errors import ScenarioError
 
@@ -44,7 +44,7 @@ def _run(args: argparse.Namespace) -> None:
                          on_warning=lambda w: sys.stderr.write(f"sleigh run: warning: {w}\n"),
                          progress=stderr_progress)
     for outputs in runs:
-        commit_outputs(out, outputs)
+        outputs.commit(out)
         if args.json:
             print(outputs.line, flush=True)
         else:

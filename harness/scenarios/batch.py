@@ -12,15 +12,36 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
 from ..errors import ScenarioError
 from ..workers import default_workers, run_pool
-from .output import RenderedOutputs, render_outputs
-from .run import prepare, run_scenario
+from .output import RenderedOutputs, metrics_line, render_outputs, write_outputs
+from .run import ScenarioResult, prepare, run_scenario
 from .spec import Scenario
 
-__all__ = ["ScenarioOutcome", "run_scenarios", "default_jobs"]
+__all__ = ["FinishedRun", "ScenarioOutcome", "run_scenarios", "default_jobs"]
+
+
+@dataclass(frozen=True)
+class FinishedRun:
+    """A run of this process, its files not made yet: :meth:`commit` writes them straight
+    into their temporaries (:func:`~harness.scenarios.output.write_outputs`)."""
+
+    result: ScenarioResult
+    animate: bool
+
+    @property
+    def name(self) -> str:
+        return self.result.scenario.name
+
+    @property
+    def line(self) -> str:
+        return metrics_line(self.result.metrics)
+
+    def commit(self, directory: Path) -> list[Path]:
+        return write_outputs(directory, self.result, animate=self.animate)
 
 
 @dataclass(frozen=True)
@@ -46,9 +67,11 @@ def run_scenarios(scenarios: Sequence[Scenario], *, engine: str | None = None,
                   animate: bool = False, jobs: int = 1,
                   on_warning: Callable[[str], None] = lambda message: None,
                   progress: Callable[[int, int, str, float], None] | None = None
-                  ) -> Iterator[RenderedOutputs]:
-    """The files of each scenario's run (:class:`~harness.scenarios.output.RenderedOutputs`),
-    in the order of ``scenarios``.
+                  ) -> Iterator[FinishedRun | RenderedOutputs]:
+    """Each scenario's run, in the order of ``scenarios``, as something with a ``name``, a
+    metrics ``line`` and ``commit(directory)`` that writes its files: a :class:`FinishedRun`
+    with one job (the files written straight to disk), the files made in the worker
+    (:class:`~harness.scenarios.output.RenderedOutputs`) with more.
 
     ``jobs`` processes run them (1: this process).  ``on_warning`` gets every warning of the
     preparation (with one job, all of them before the first run); ``progress(done, total,
@@ -62,7 +85,7 @@ def run_scenarios(scenarios: Sequence[Scenario], *, engine: str | None = None,
             for warning in setup.warnings:
                 on_warning(warning)
         for scenario, setup in zip(scenarios, setups):
-            yield render_outputs(run_scenario(scenario, setup, engine=engine), animate=animate)
+            yield FinishedRun(run_scenario(scenario, setup, engine=engine), animate)
         return
     started = time.monotonic()
     finished: dict[int, ScenarioOutcome] = {}

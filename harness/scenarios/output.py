@@ -22,7 +22,7 @@ import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO, Iterable, Mapping, Sequence
+from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
 from urllib.parse import quote
 
 import numpy as np
@@ -263,9 +263,9 @@ class RenderedOutputs:
     line: str
     files: dict[str, bytes]
 
-    @property
-    def animated(self) -> bool:
-        return ANIMATION_SUFFIX in self.files
+    def commit(self, directory: Path) -> list[Path]:
+        """:func:`commit_outputs` into ``directory``."""
+        return commit_outputs(directory, self)
 
 
 @reports_os_errors
@@ -285,34 +285,56 @@ def render_outputs(result: ScenarioResult, *, animate: bool = False) -> Rendered
     return RenderedOutputs(result.scenario.name, line, files)
 
 
-@reports_os_errors
-def commit_outputs(directory: Path, rendered: RenderedOutputs) -> list[Path]:
-    """Write one scenario's :class:`RenderedOutputs` and ``index.html`` rebuilt for the
-    folder, committed together (:func:`harness.fileio.atomic_paths`): an interrupted or
-    failed write leaves the folder's earlier complete files as they were.  Without an
-    animation, an earlier NAME.gif (of the run replaced) is removed after the commit."""
+def _commit(directory: Path, name: str, line: str,
+            writers: Mapping[str, Callable[[Path], Any]]) -> list[Path]:
+    """Each file of one scenario written by its writer (by suffix) into a temporary, and
+    ``index.html`` rebuilt for the folder, committed together
+    (:func:`harness.fileio.atomic_paths`): an interrupted or failed write leaves the folder's
+    earlier complete files as they were.  Without an animation, an earlier NAME.gif (of the
+    run replaced) is removed after the commit."""
     directory.mkdir(parents=True, exist_ok=True)
-    name = rendered.name
     paths = output_paths(directory, name)
     gif = animation_path(directory, name)
-    files = paths + ([gif] if rendered.animated else [])
+    animated = ANIMATION_SUFFIX in writers
+    files = paths + ([gif] if animated else [])
     with atomic_paths(files + [directory / INDEX_NAME]) as temporaries:
         for path, temporary in zip(files, temporaries):
-            temporary.write_bytes(rendered.files[path.suffix])
+            writers[path.suffix](temporary)
         runs = folder_runs(directory)
-        runs[name] = json.loads(rendered.line)
-        animated = _animated(directory, runs) - {name} | ({name} if rendered.animated else set())
-        temporaries[-1].write_text(index_page(runs.values(), animated))
-    if not rendered.animated:
+        runs[name] = json.loads(line)
+        shown = _animated(directory, runs) - {name} | ({name} if animated else set())
+        temporaries[-1].write_text(index_page(runs.values(), shown))
+    if not animated:
         gif.unlink(missing_ok=True)
     return files
 
 
+@reports_os_errors
+def commit_outputs(directory: Path, rendered: RenderedOutputs) -> list[Path]:
+    """Write one scenario's :class:`RenderedOutputs` and ``index.html`` rebuilt for the
+    folder, committed together (see :func:`write_outputs`)."""
+    return _commit(directory, rendered.name, rendered.line,
+                   {suffix: (lambda path, data=data: path.write_bytes(data))
+                    for suffix, data in rendered.files.items()})
+
+
+@reports_os_errors
 def write_outputs(directory: Path, result: ScenarioResult, *, animate: bool = False) -> list[Path]:
-    """NAME.csv, NAME.png and NAME.json of one scenario (and NAME.gif if ``animate``), and
-    ``index.html`` rebuilt for the folder: :func:`render_outputs` then
-    :func:`commit_outputs`."""
-    return commit_outputs(directory, render_outputs(result, animate=animate))
+    """NAME.csv, NAME.png and NAME.json of one scenario (and NAME.gif if ``animate``), each
+    written straight into its temporary (nothing is held in memory), and ``index.html``
+    rebuilt for the folder, committed together (:func:`harness.fileio.atomic_paths`): an
+    interrupted or failed write leaves the folder's earlier complete files as they were.
+    Without ``animate``, an earlier NAME.gif (of the run replaced) is removed after the
+    commit.  The files are byte for byte those of :func:`render_outputs`."""
+    line = metrics_line(result.metrics)
+    writers: dict[str, Callable[[Path], Any]] = {
+        ".csv": lambda path: write_csv(path, result),
+        ".png": lambda path: write_plot(path, result),
+        ".json": lambda path: path.write_text(line + "\n"),
+    }
+    if animate:
+        writers[ANIMATION_SUFFIX] = lambda path: write_animation(path, result)
+    return _commit(directory, result.scenario.name, line, writers)
 
 
 def _animated(directory: Path, runs: Iterable[str]) -> set[str]:
