@@ -12,6 +12,10 @@ A scenario's files and the index are written to temporary names and renamed toge
 (:func:`harness.fileio.atomic_paths`), so an interrupted run leaves the earlier complete set.
 A run without ``--animate`` that replaces an earlier animated run (``--overwrite``) removes
 its ``NAME.gif``, which showed the earlier run.
+
+Why this module is long: the figure, the files' one commit (from a run of this process or
+from a worker's bytes) and the index page share the metric table and the file names, which
+must not drift apart.
 """
 from __future__ import annotations
 
