@@ -18,13 +18,27 @@ import bisect
 import itertools
 import math
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Iterable, Mapping, Sequence
 
 from .. import defaults
 from ..errors import ControllerError
 
 __all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState", "HermiteHistory", "TrailingWindow"]
 
+
+
+def neumaier_add(total: float, compensation: float, values: Iterable[float]) -> tuple[float, float]:
+    """``(total, compensation)`` after adding each of ``values`` in order by Neumaier's
+    compensated summation (the sum is ``total + compensation``): the one summation step of
+    the running windows and the schedules."""
+    for x in values:
+        new = total + x
+        if abs(total) >= abs(x):
+            compensation += (total - new) + x
+        else:
+            compensation += (x - new) + total
+        total = new
+    return total, compensation
 
 class HermiteHistory:
     """Samples ``(t_k, f_k, f'_k)`` of a signal and exact integrals of their cubic Hermite interpolant.
@@ -165,12 +179,7 @@ class TrailingWindow:
         self._since_anchor = 0
 
     def _add(self, x: float) -> None:
-        total = self._sum + x
-        if abs(self._sum) >= abs(x):
-            self._compensation += (self._sum - total) + x
-        else:
-            self._compensation += (x - total) + self._sum
-        self._sum = total
+        self._sum, self._compensation = neumaier_add(self._sum, self._compensation, (x,))
 
     def _reanchor(self) -> None:
         self._sum = math.fsum(self.history._interval_integrals[self._first:])
@@ -204,17 +213,10 @@ class TrailingWindow:
                 passed += 1
         for window in windows:
             integrals = window.history._interval_integrals
-            total, compensation = window._sum, window._compensation
             # window._add(x) for the new intervals, then window._add(-x) for those passed
-            for x in itertools.chain(integrals[counted:count],
-                                     [-x for x in integrals[first:passed]]):
-                new = total + x
-                if abs(total) >= abs(x):
-                    compensation += (total - new) + x
-                else:
-                    compensation += (x - new) + total
-                total = new
-            window._sum, window._compensation = total, compensation
+            window._sum, window._compensation = neumaier_add(
+                window._sum, window._compensation,
+                itertools.chain(integrals[counted:count], [-x for x in integrals[first:passed]]))
             window._counted, window._first = count, passed
             window._since_anchor += count - counted
             if not before and window._since_anchor >= window.REANCHOR_INTERVAL:
@@ -259,12 +261,7 @@ class ReferenceSchedule:
         cumulative, running, compensation = [0.0], 0.0, 0.0
         for j in range(1, len(times)):
             piece = values[j - 1] * (times[j] - times[j - 1])
-            new = running + piece
-            if abs(running) >= abs(piece):
-                compensation += (running - new) + piece
-            else:
-                compensation += (piece - new) + running
-            running = new
+            running, compensation = neumaier_add(running, compensation, (piece,))
             cumulative.append(running + compensation)
         self._cumulative = tuple(cumulative)
 
