@@ -85,6 +85,32 @@ def test_tracking_keeps_its_branch_where_a_figure_eight_crosses_itself():
     assert unwrapped[-1] * path.length / (2 * math.pi) == pytest.approx(2 * path.length, abs=1e-6)
 
 
+@pytest.mark.parametrize("side", [-1.0, 1.0])
+def test_a_closed_spline_projects_across_its_seam(side):
+    """Points just before and just after the seam of a closed spline (where its first and
+    last table samples are one point): the projection is no farther than the nearest of
+    40,001 points of the seam's neighbourhood (brute force), on the right side of the seam,
+    with or without a window about the last projection (which lies on either side)."""
+    import tomllib
+    from helpers.paths import ROOT
+
+    points = tomllib.loads((ROOT / "scenarios" / "figure-eight.toml").read_text())["path"]["points"]
+    path = spline_path(points)
+    fine = np.linspace(-0.3, 0.3, 40_001)
+    curve = np.array([path.point(float(v)) for v in fine])
+    for along in (1e-6, 1e-4, 1e-3, 0.05, 0.2):
+        for offset in (-3e-3, -1e-4, 1e-4, 3e-3):
+            x0, y0, heading, _ = path.pose(side * along)
+            x = x0 - offset * math.sin(heading)
+            y = y0 + offset * math.cos(heading)
+            best = float(np.min(np.hypot(curve[:, 0] - x, curve[:, 1] - y)))
+            for near in (None, path.wrap(-side * 0.01), path.wrap(side * 0.01)):
+                p = path.project(x, y, near, None if near is None else 6.0)
+                assert math.hypot(p.x - x, p.y - y) <= best + 1e-12
+                assert abs(path._distance_along(p.s, side * along)) < 1e-6
+                assert 0.0 <= p.s < path.length
+
+
 def _nearest_piece(points, x, y, near=None, window=None, closed=False):
     """Brute force over every piece of a polyline: the closest point of each (the foot of
     the perpendicular clipped to the piece), kept if its arc length is within ``window`` of

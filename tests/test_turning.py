@@ -137,13 +137,15 @@ def test_fmi3_plant_holds_the_bias_exactly(tmp_path):
     assert fmi3["yaw_rate_mean"] == pytest.approx(fmi2["yaw_rate_mean"], rel=1e-12)
 
 
-def test_the_averaged_models_lookups_are_scipys_spline_and_numpys_interp():
-    """A one-amplitude map's lookups, evaluated in plain floats, are scipy's CubicSpline over
-    the biases and numpy's interp of the inverse table bit for bit: at the nodes, between
-    them and beyond the ends (the end pieces extended, the inverse held)."""
+def test_the_averaged_models_lookups_are_its_spline_and_numpys_interp():
+    """A one-amplitude map's lookups, evaluated in plain floats, are the not-a-knot cubic over
+    the biases (harness.motion.splines, evaluated by numpy) bit for bit and scipy's
+    CubicSpline to rounding, and the inverse table is numpy's interp bit for bit: at the
+    nodes, between them and beyond the ends (the end pieces extended, the inverse held)."""
     from scipy.interpolate import CubicSpline
 
     from harness.motion import AveragedModel
+    from harness.motion.splines import cubic_spline
 
     biases = np.linspace(-0.006, 0.006, 17)
     speed = 0.2 + 3.0 * biases ** 2 + 0.01 * np.sin(300.0 * biases)
@@ -155,11 +157,12 @@ def test_the_averaged_models_lookups_are_scipys_spline_and_numpys_interp():
     points = np.concatenate([biases, rng.uniform(-0.008, 0.008, 2000), [-0.0061, 0.0061]])
     for table, lookup in ((speed, model.speed_at), (yaw_rate, model.yaw_rate_at),
                           (crab, model.crab_angle_at)):
-        spline = CubicSpline(biases, table)
         got = np.array([lookup(-1.14, b) for b in points.tolist()])
-        np.testing.assert_array_equal(got, spline(points))
+        np.testing.assert_array_equal(got, cubic_spline(biases, table)(points))
+        np.testing.assert_allclose(got, CubicSpline(biases, table)(points), rtol=0,
+                                   atol=1e-13 * np.max(np.abs(table)))
     fine = np.linspace(biases[0], biases[-1], 16 * 16 + 1)
-    values = (CubicSpline(biases, yaw_rate)(fine) / CubicSpline(biases, speed)(fine))
+    values = cubic_spline(biases, yaw_rate)(fine) / cubic_spline(biases, speed)(fine)
     curvatures = np.concatenate([values, rng.uniform(values[0] * 1.2, values[-1] * 1.2, 2000)])
     got = np.array([model.bias_for_curvature(-1.14, k) for k in curvatures.tolist()])
     np.testing.assert_array_equal(got, np.interp(curvatures, values, fine))

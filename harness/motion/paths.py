@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import PathError
+from .splines import cubic_spline
 
 __all__ = ["Projection", "ReferencePath", "PolylinePath", "CirclePath", "SplinePath",
            "line_path", "circle_path", "polyline_path", "spline_path", "MAX_PATH_POINTS"]
@@ -162,7 +163,8 @@ class ReferencePath:
                     ends = [min(max(e, 0.0), self.length) for e in ends]
                 candidates = [(e, math.hypot(x - self.point(e)[0], y - self.point(e)[1]))
                               for e in ends]
-        s = min(candidates, key=lambda c: c[1])[0]
+        # the closing point of a closed path is s = 0, never s = length
+        s = self.wrap(min(candidates, key=lambda c: c[1])[0])
         px, py, heading, curvature = self._inside(s)
         dx, dy = x - px, y - py
         along = dx * math.cos(heading) + dy * math.sin(heading)
@@ -343,15 +345,13 @@ class SplinePath(ReferencePath):
     kind = "spline"
 
     def __init__(self, points: Sequence[Sequence[float]]) -> None:
-        from scipy.interpolate import CubicSpline
-
         self.points = _checked_points(points, 3, "spline")
         self.closed = bool(np.all(self.points[0] == self.points[-1]))
         if self.closed and self.points.shape[0] < 4:
             raise PathError("spline: a closed spline needs at least 3 distinct points")
         chords = np.hypot(*np.diff(self.points, axis=0).T)
         knots = np.concatenate([[0.0], np.cumsum(chords)])
-        spline = CubicSpline(knots, self.points, bc_type="periodic" if self.closed else "natural")
+        spline = cubic_spline(knots, self.points, "periodic" if self.closed else "natural")
         self._knots = knots.tolist()
         # per piece: (cx3, cx2, cx1, cx0, cy3, cy2, cy1, cy0), value = ((c3 t + c2) t + c1) t + c0
         self._pieces = [tuple(float(v) for v in (*spline.c[:, k, 0], *spline.c[:, k, 1]))
@@ -365,7 +365,7 @@ class SplinePath(ReferencePath):
         a, b = self._u[:-1], self._u[1:]
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
         nodes = mid[:, None] + half[:, None] * _GAUSS_X[None, :]
-        speed = np.hypot(*np.moveaxis(spline.derivative(1)(nodes), -1, 0))
+        speed = np.hypot(*np.moveaxis(spline.derivative()(nodes), -1, 0))
         pieces_length = half * (speed @ _GAUSS_W)
         self._s = np.concatenate([[0.0], np.cumsum(pieces_length)])
         self._s_list = self._s.tolist()
@@ -490,7 +490,17 @@ class SplinePath(ReferencePath):
 
     def _refined(self, k: int, x: float, y: float) -> tuple[float, float]:
         """(s, distance) of the closest point to ``(x, y)`` by Newton's method from table
-        sample ``k``, kept within its neighbouring samples."""
+        sample ``k``, kept within its neighbouring samples.  On a closed spline the first and
+        the last sample are one point, whose neighbours lie on both sides of the seam: both
+        sides are refined and the nearer kept (else a point just before the seam would be
+        projected onto the seam itself)."""
+        last = len(self._u_list) - 1
+        if self.closed and k in (0, last):
+            before, after = self._refined_from(last, x, y), self._refined_from(0, x, y)
+            return before if before[1] < after[1] else after
+        return self._refined_from(k, x, y)
+
+    def _refined_from(self, k: int, x: float, y: float) -> tuple[float, float]:
         n = len(self._u_list)
         u = self._u_list[k]
         lo, hi = self._u_list[max(k - 1, 0)], self._u_list[min(k + 1, n - 1)]

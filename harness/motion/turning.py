@@ -64,6 +64,7 @@ from numpy.typing import NDArray
 from .. import validation
 from ..errors import LimitCycleError, PathError
 from ..fmu.plant import Plant, open_plant
+from .splines import cubic_spline
 
 __all__ = ["TurningOrbit", "turning_orbit", "solve_bias", "AveragedModel", "averaged_model",
            "cache_folder"]
@@ -316,12 +317,11 @@ class AveragedModel:
         key = id(table)
         spline = self._splines.get(key)
         if spline is None:
-            from scipy.interpolate import CubicSpline, RectBivariateSpline
-
             if self.amplitudes.size == 1:
-                spline = self._splines[key] = _cubic_in_bias(
-                    CubicSpline(self.biases, table[0]))
+                spline = self._splines[key] = _cubic_in_bias(cubic_spline(self.biases, table[0]))
             else:
+                from scipy.interpolate import RectBivariateSpline
+
                 two = RectBivariateSpline(self.amplitudes, self.biases, table,
                                           kx=min(3, self.amplitudes.size - 1), ky=3)
                 spline = self._splines[key] = lambda a, b: float(two(a, b)[0, 0])
@@ -362,11 +362,12 @@ class AveragedModel:
 
 
 def _cubic_in_bias(spline):
-    """``lambda a, b: spline(b)`` in plain floats (the follower asks at every step, and a
-    scipy call costs ~10 us): the piece holding ``b`` (the end pieces extended beyond the
-    knots, as scipy extrapolates), its local cubic summed as scipy's ``PPoly`` does
-    (``c3 + c2 s + c1 s^2 + c0 s^3``, powers by repeated products), so the value is
-    scipy's bit for bit (``tests/test_turning.py``)."""
+    """``lambda a, b: spline(b)`` in plain floats for a
+    :class:`~harness.motion.splines.PiecewiseCubic` (the follower asks at every step, and a
+    numpy call costs ~10 us): the piece holding ``b`` (the end pieces extended beyond the
+    knots), its local cubic summed in the order of ``PiecewiseCubic.__call__`` (``c3 + c2 s
+    + c1 s^2 + c0 s^3``, powers by repeated products), so the value is its bit for bit
+    (``tests/test_turning.py``)."""
     knots = spline.x.tolist()
     pieces = [tuple(spline.c[:, k].tolist()) for k in range(spline.c.shape[1])]
     last = len(pieces) - 1
