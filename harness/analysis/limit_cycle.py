@@ -634,13 +634,20 @@ def _measure(samples: CycleSamples, period: float) -> _Measures:
     dx = float(samples.x[-1] - samples.x[0])
     dy = float(samples.y[-1] - samples.y[0])
     c_u, c_w = _half_peaks_to_peaks(np.vstack([u, w]))
+    return _measures_of(float(np.mean(u)), c_u, c_w, mean_heading, dx, dy,
+                        float(theta[-1] - theta[0]), period=period)
+
+
+def _measures_of(u0: float, c_u: float, c_w: float, mean_heading: float, dx: float, dy: float,
+                 heading_change: float, *, period: float) -> _Measures:
+    """The measures from a sampled period's u_0, C*, period-mean heading and displacements
+    (:func:`_measure`'s, or the shooting kernel's ``sleigh_cycle_measures``, in that order):
+    v_net (12) and the signed v_net along the mean heading."""
     return _Measures(
-        u0=float(np.mean(u)),
-        C_u=c_u, C_w=c_w,
+        u0=u0, C_u=c_u, C_w=c_w,
         vnet=math.hypot(dx, dy) / period,
         vnet_signed=(dx * math.cos(mean_heading) + dy * math.sin(mean_heading)) / period,
-        mean_heading=mean_heading,
-        heading_change=float(theta[-1] - theta[0]),
+        mean_heading=mean_heading, heading_change=heading_change,
         displacement_x=dx, displacement_y=dy,
     )
 
@@ -715,16 +722,25 @@ def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy:
     if multipliers is None:
         multipliers = _multipliers(monodromy)
     largest = max(abs(m) for m in multipliers)
+    measures = None
     if period_map.kernel is not None:  # sample_cycle's kernel call, its checks and template done
         times = np.arange(samples_per_period + 1, dtype=float) * (period_map.period / samples_per_period)
-        states = period_map.kernel.sample(period_map._template, outcome.state, times)
-        samples = CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
-                               x=states[:, 3], y=states[:, 4])
+        # The sampled period and its measures in one C call (samples_per_period a power of
+        # two), else the samples from C and the measures in numpy.
+        values = period_map.kernel.measured_period(period_map._template, outcome.state, times,
+                                                   INTERPOLATION_FACTOR, RESOLVED_SPECTRUM_FRACTION)
+        if values is not None:
+            measures = _measures_of(*(float(v) for v in values), period=period_map.period)
+        else:
+            states = period_map.kernel.sample(period_map._template, outcome.state, times)
+            samples = CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
+                                   x=states[:, 3], y=states[:, 4])
     else:
         samples = sample_cycle(plant, amplitude, forcing_frequency, outcome.state, samples_per_period,
                                bias=bias)
     period_map.periods += 1
-    measures = _measure(samples, period_map.period)
+    if measures is None:
+        measures = _measure(samples, period_map.period)
     hb = (_hb_error(amplitude, forcing_frequency, plant.params, measures)
           if with_hb_error and bias == 0.0 else None)
     return LimitCycle(

@@ -359,3 +359,249 @@ SLEIGH_SHOOTING_EXPORT int sleigh_shooting_warm_newton(
     if (failure != NULL) failure->time = map.t;
     return map.result;
 }
+
+/* ---------------------------------------------------------------------------------------
+ * The measures of one sampled period (harness/analysis/limit_cycle.py, _measure and
+ * _half_peaks_to_peaks): the same steps, with a radix-2 FFT in place of numpy's pocketfft
+ * (so C_u and C_w agree with the Python path to rounding, not bit for bit) and numpy's
+ * pairwise summation for the means (so u_0 and the heading are the Python path's bits).
+ * ------------------------------------------------------------------------------------- */
+
+static int power_of_two(size_t n) { return n != 0 && (n & (n - 1)) == 0; }
+
+SLEIGH_SHOOTING_EXPORT size_t sleigh_cycle_measures_workspace(size_t count, size_t factor) {
+    const size_t n = count > 0 ? count - 1 : 0;
+    if (n < 8 || n > MAX_COUNT || factor == 0 || factor > 64) return 0;
+    return 1 + 3 * factor * n + 2 * n;
+}
+
+/* numpy's pairwise sum of a[0 .. n) (float64 add.reduce: 8 accumulators in blocks of at most
+ * 128, halves above that; checked bit for bit against numpy in tests/test_sweep_kernel.py). */
+static double pairwise_rest(const double *a, size_t n) {
+    size_t i, j;
+    if (n < 8) {
+        double res = 0.;
+        for (i = 0; i < n; ++i) res += a[i];
+        return res;
+    }
+    if (n <= 128) {
+        double r[8], res;
+        for (j = 0; j < 8; ++j) r[j] = a[j];
+        for (i = 8; i < n - (n % 8); i += 8) {
+            for (j = 0; j < 8; ++j) r[j] += a[i + j];
+        }
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for (; i < n; ++i) res += a[i];
+        return res;
+    } else {
+        size_t n2 = n / 2;
+        n2 -= n2 % 8;
+        return pairwise_rest(a, n2) + pairwise_rest(a + n2, n - n2);
+    }
+}
+
+static double numpy_sum(const double *a, size_t n) { return pairwise_rest(a, n); }
+
+/* In-place forward DFT (sum x_k e^{-2 pi i j k / n}) of the interleaved complex x[0 .. 2n),
+ * n a power of two dividing the table's size (tw: e^{-2 pi i k / size}, k < size / 2). */
+static void fft(double *x, size_t n, const double *tw, size_t size) {
+    size_t i, j, k, len;
+    for (i = 1, j = 0; i < n; ++i) {  /* bit reversal */
+        size_t bit = n >> 1;
+        for (; j & bit; bit >>= 1) j ^= bit;
+        j ^= bit;
+        if (i < j) {
+            double t;
+            t = x[2 * i]; x[2 * i] = x[2 * j]; x[2 * j] = t;
+            t = x[2 * i + 1]; x[2 * i + 1] = x[2 * j + 1]; x[2 * j + 1] = t;
+        }
+    }
+    for (len = 2; len <= n; len <<= 1) {
+        const size_t half = len / 2, stride = size / len;
+        for (i = 0; i < n; i += len) {
+            for (k = 0; k < half; ++k) {
+                double *a = x + 2 * (i + k), *b = x + 2 * (i + k + half);
+                const double wr = tw[2 * k * stride], wi = tw[2 * k * stride + 1];
+                const double vr = b[0] * wr - b[1] * wi, vi = b[0] * wi + b[1] * wr;
+                const double ur = a[0], ui = a[1];
+                a[0] = ur + vr; a[1] = ui + vi;
+                b[0] = ur - vr; b[1] = ui - vi;
+            }
+        }
+    }
+}
+
+/* The vertex of the parabola through the periodic values[index - 1 .. index + 1] (as
+ * _parabolic_extremum). */
+static double parabolic_extremum(const double *values, size_t stride, size_t n, size_t index) {
+    const double left = values[((index + n - 1) % n) * stride], centre = values[index * stride];
+    const double right = values[((index + 1) % n) * stride];
+    const double curvature = left - 2.0 * centre + right;
+    double offset;
+    if (curvature == 0.0) return centre;
+    offset = 0.5 * (left - right) / curvature;
+    if (fabs(offset) > 1.0) return centre;
+    return centre - 0.25 * (left - right) * offset;
+}
+
+/* (max - min) / 2 of `grid` (n values at `stride`; the extrema by their first index and a
+ * parabolic vertex), each extremum no smaller than the samples' own (as
+ * _half_peaks_to_peaks: max(vertex, max(values)), min(vertex, min(values))). */
+static double half_peak(const double *grid, size_t stride, size_t n, double raw_max, double raw_min) {
+    size_t k, high_at = 0, low_at = 0;
+    double high, low;
+    for (k = 1; k < n; ++k) {
+        if (grid[k * stride] > grid[high_at * stride]) high_at = k;
+        if (grid[k * stride] < grid[low_at * stride]) low_at = k;
+    }
+    high = parabolic_extremum(grid, stride, n, high_at);
+    low = parabolic_extremum(grid, stride, n, low_at);
+    if (raw_max > high) high = raw_max;
+    if (raw_min < low) low = raw_min;
+    return 0.5 * (high - low);
+}
+
+SLEIGH_SHOOTING_EXPORT int sleigh_cycle_measures(const double *rows, size_t count, size_t width,
+                                                 size_t factor, double resolved_fraction,
+                                                 double *workspace, size_t workspace_size,
+                                                 double *out) {
+    const size_t n = count > 0 ? count - 1 : 0, size = factor * n, half = n / 2;
+    double *tw, *z, *dense, spectrum[2][2], raw_max[2], raw_min[2];
+    int resolved[2], constant[2];
+    size_t j, k, s;
+    const double pi = 3.14159265358979323846;
+    if (rows == NULL || workspace == NULL || out == NULL || width < 5 || width > MAX_WIDTH
+        || !power_of_two(n) || !power_of_two(factor)
+        || sleigh_cycle_measures_workspace(count, factor) == 0
+        || workspace_size < sleigh_cycle_measures_workspace(count, factor))
+        return SLEIGH_SHOOTING_BAD_ARGUMENT;
+    for (k = 0; k < count * width; ++k) {
+        if (!isfinite(rows[k])) {  /* measures of samples that are not numbers: NaN */
+            fill_nan(out, SLEIGH_CYCLE_MEASURES);
+            return 0;
+        }
+    }
+    tw = workspace + 1;
+    z = tw + size;
+    dense = z + 2 * n;
+    if (workspace[0] != (double)size) {  /* the twiddles e^{-2 pi i k / size}, made once */
+        for (k = 0; k < size / 2; ++k) {
+            const double angle = 2.0 * pi * (double)k / (double)size;
+            tw[2 * k] = cos(angle);
+            tw[2 * k + 1] = -sin(angle);
+        }
+        workspace[0] = (double)size;
+    }
+    /* u and w (columns 0 and 1 of the first n rows) as one complex signal u + i w */
+    for (k = 0; k < n; ++k) {
+        z[2 * k] = rows[k * width];
+        z[2 * k + 1] = rows[k * width + 1];
+    }
+    fft(z, n, tw, size);
+    for (s = 0; s < 2; ++s) {
+        double peak = 0.0, top = 0.0;
+        raw_max[s] = raw_min[s] = rows[s];
+        for (k = 1; k < n; ++k) {
+            const double v = rows[k * width + s];
+            if (v > raw_max[s]) raw_max[s] = v;
+            if (v < raw_min[s]) raw_min[s] = v;
+        }
+        for (k = 1; k <= half; ++k) {
+            const size_t m = n - k;
+            const double zr = z[2 * k], zi = z[2 * k + 1], mr = z[2 * m], mi = z[2 * m + 1];
+            const double re = s == 0 ? 0.5 * (zr + mr) : 0.5 * (zi + mi);
+            const double im = s == 0 ? 0.5 * (zi - mi) : 0.5 * (mr - zr);
+            const double magnitude = hypot(re, im);
+            if (magnitude > peak) peak = magnitude;
+            if (k - 1 >= half / 2 && magnitude > top) top = magnitude;
+        }
+        constant[s] = peak == 0.0;
+        resolved[s] = !constant[s] && !(top > resolved_fraction * peak);
+    }
+    spectrum[0][0] = z[0]; spectrum[0][1] = 0.0; /* the means (the imaginary parts dropped) */
+    spectrum[1][0] = z[1]; spectrum[1][1] = 0.0;
+    if (resolved[0] || resolved[1]) {
+        /* the dense spectrum Y = A + i B of the two hermitian spectra (A of u, B of w, each
+         * with its Nyquist term split between +- frequencies; zero for a signal not
+         * interpolated), conjugated: its forward FFT, conjugated back, is the dense sum */
+        for (k = 0; k < 2 * size; ++k) dense[k] = 0.0;
+        for (k = 0; k <= half; ++k) {
+            double ar = 0.0, ai = 0.0, br = 0.0, bi = 0.0;
+            if (k == 0) {
+                if (resolved[0]) ar = spectrum[0][0];
+                if (resolved[1]) br = spectrum[1][0];
+            } else {
+                const size_t m = n - k;
+                const double zr = z[2 * k], zi = z[2 * k + 1], mr = z[2 * m], mi = z[2 * m + 1];
+                const double scale = k == half ? 0.5 : 1.0;
+                if (resolved[0]) { ar = 0.5 * (zr + mr) * scale; ai = 0.5 * (zi - mi) * scale; }
+                if (resolved[1]) { br = 0.5 * (zi + mi) * scale; bi = 0.5 * (mr - zr) * scale; }
+            }
+            /* Y_k = A_k + i B_k, Y_{size-k} = conj(A_k) + i conj(B_k); stored conjugated */
+            dense[2 * k] = ar - bi;
+            dense[2 * k + 1] = -(ai + br);
+            if (k > 0) {
+                dense[2 * (size - k)] = ar + bi;
+                dense[2 * (size - k) + 1] = -(br - ai);
+            }
+        }
+        fft(dense, size, tw, size);
+        for (j = 0; j < size; ++j) {
+            dense[2 * j] = dense[2 * j] / (double)n;
+            dense[2 * j + 1] = -dense[2 * j + 1] / (double)n;
+        }
+    }
+    for (s = 0; s < 2; ++s) {
+        double value;
+        if (constant[s]) value = half_peak(rows + s, width, 1, raw_max[s], raw_min[s]);
+        else if (resolved[s]) value = half_peak(dense + s, 2, size, raw_max[s], raw_min[s]);
+        else value = half_peak(rows + s, width, n, raw_max[s], raw_min[s]);
+        out[1 + s] = value;
+    }
+    {
+        const double *first = rows, *last = rows + n * width;
+        double theta_sum;
+        /* u_0: numpy's mean of u over the first n samples (a strided copy summed pairwise) */
+        double *u = dense; /* free again: the dense values are used */
+        for (k = 0; k < n; ++k) u[k] = rows[k * width];
+        out[0] = numpy_sum(u, n) / (double)n;
+        for (k = 1; k < n; ++k) u[k - 1] = rows[k * width + 2];
+        theta_sum = numpy_sum(u, n - 1);
+        out[3] = (theta_sum + 0.5 * (first[2] + last[2])) / (double)n;
+        out[4] = last[3] - first[3];
+        out[5] = last[4] - first[4];
+        out[6] = last[2] - first[2];
+    }
+    return 0;
+}
+
+SLEIGH_SHOOTING_EXPORT int sleigh_shooting_measured_period(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
+    const double *times, size_t count, const fmi2ValueReference *read_vr, size_t read_count,
+    size_t factor, double resolved_fraction, double *workspace, size_t workspace_size,
+    double *out, SleighShootingFailure *failure) {
+    const size_t own = sleigh_cycle_measures_workspace(count, factor);
+    double *rows;
+    int status;
+    clear_failure(failure);
+    if (times == NULL || workspace == NULL || out == NULL || own == 0 || read_count < 5
+        || read_count > MAX_WIDTH || workspace_size < own + count * read_count) {
+        if (failure != NULL) failure->status = SLEIGH_SHOOTING_BAD_ARGUMENT;
+        return SLEIGH_SHOOTING_BAD_ARGUMENT;
+    }
+    rows = workspace + own;
+    status = sleigh_shooting_run(api, component, initialized, start_vr, start_count, start_values, 1,
+                                 times, NAN, count, read_vr, read_count, 1, rows, failure);
+    if (status != (int)fmi2OK && status != (int)fmi2Warning) {
+        fill_nan(out, SLEIGH_CYCLE_MEASURES);
+        return status;
+    }
+    status = sleigh_cycle_measures(rows, count, read_count, factor, resolved_fraction, workspace,
+                                   own, out);
+    if (status != 0) {
+        fill_nan(out, SLEIGH_CYCLE_MEASURES);
+        if (failure != NULL) failure->status = status;
+    }
+    return status;
+}

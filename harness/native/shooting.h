@@ -16,7 +16,7 @@
 #endif
 
 /* Bumped whenever a structure or signature below changes (checked by the binding). */
-#define SLEIGH_SHOOTING_ABI 3
+#define SLEIGH_SHOOTING_ABI 4
 
 /* Returned (and put in failure->status) for arguments the kernel refuses (no FMI call made). */
 #define SLEIGH_SHOOTING_BAD_ARGUMENT (-1)
@@ -110,5 +110,35 @@ typedef int SleighShootingWarmNewtonTYPE(
     const fmi2ValueReference *map_vr, double period, const double guess_state[2],
     const SleighWarmSettings *settings, SleighWarmResult *result, SleighShootingFailure *failure);
 SLEIGH_SHOOTING_EXPORT SleighShootingWarmNewtonTYPE sleigh_shooting_warm_newton;
+
+/* The measures of one sampled period (harness/analysis/limit_cycle.py, _measure), from
+ * `count` = n + 1 uniform samples (rows of `width` values: u, omega, theta, x, y first), n a
+ * power of two >= 8: out = u_0 (the mean of u over the first n), C_u, C_w (half peak to peak
+ * on the trigonometric interpolant `factor` times denser, a power of two, where the spectrum
+ * is resolved to `resolved_fraction`; else on the samples), the period-mean heading
+ * (trapezoid), the displacements x(T) - x(0), y(T) - y(0) and theta(T) - theta(0).
+ * `workspace`: at least sleigh_cycle_measures_workspace(count, factor) doubles, kept between
+ * calls by the caller (it caches the FFT's twiddle factors).  0 (out NaN where a sample is
+ * not finite), or SLEIGH_SHOOTING_BAD_ARGUMENT (nothing written). */
+#define SLEIGH_CYCLE_MEASURES 7
+typedef size_t SleighCycleMeasuresWorkspaceTYPE(size_t count, size_t factor);
+SLEIGH_SHOOTING_EXPORT SleighCycleMeasuresWorkspaceTYPE sleigh_cycle_measures_workspace;
+typedef int SleighCycleMeasuresTYPE(const double *rows, size_t count, size_t width, size_t factor,
+                                    double resolved_fraction, double *workspace,
+                                    size_t workspace_size, double *out);
+SLEIGH_SHOOTING_EXPORT SleighCycleMeasuresTYPE sleigh_cycle_measures;
+
+/* One sampled period as sleigh_shooting_run makes it (one run at `times`, reading read_vr:
+ * u, omega, theta, x, y first), then its measures as sleigh_cycle_measures makes them, in one
+ * call; the samples are kept in the workspace (after the measures' own part, `count` rows of
+ * read_count).  fmi2OK, the failing FMI status (*failure as sleigh_shooting_run's; out NaN)
+ * or SLEIGH_SHOOTING_BAD_ARGUMENT. */
+typedef int SleighShootingMeasuredPeriodTYPE(
+    const SleighShootingApi *api, fmi2Component component, int initialized,
+    const fmi2ValueReference *start_vr, size_t start_count, const double *start_values,
+    const double *times, size_t count, const fmi2ValueReference *read_vr, size_t read_count,
+    size_t factor, double resolved_fraction, double *workspace, size_t workspace_size,
+    double *out, SleighShootingFailure *failure);
+SLEIGH_SHOOTING_EXPORT SleighShootingMeasuredPeriodTYPE sleigh_shooting_measured_period;
 
 #endif

@@ -1,6 +1,8 @@
 """The ctypes binding of the shooting kernel (``shooting.c``): the limit cycle's period maps
 and sampled periods through the FMU in one C call each, and a grid point's whole warm Newton
-(:meth:`ShootingKernel.warm_newton`, ``sleigh_shooting_warm_newton``) in one call.
+(:meth:`ShootingKernel.warm_newton`, ``sleigh_shooting_warm_newton``) in one call, and the
+converged cycle's sampled period with its measures (:meth:`ShootingKernel.measured_period`,
+``sleigh_shooting_measured_period``) in one call.
 
 :func:`shooting_kernel` gives the :class:`ShootingKernel` of an FMI 2.0
 :class:`~harness.fmu.plant.Plant` (one per plant, made on first use), or None when the
@@ -30,9 +32,9 @@ from ..errors import PlantError
 from ..fmu.plant import SENSITIVITY_NAMES, STATE_NAMES, ForcingSpec, Plant
 
 __all__ = ["ShootingKernel", "shooting_kernel", "default_shooting_library", "ABI", "WarmSettings",
-           "WarmResult"]
+           "WarmResult", "CYCLE_MEASURES", "cycle_measures"]
 
-ABI = 3
+ABI = 4
 BAD_ARGUMENT = -1
 CALL_NAMES = ("fmi2Reset", "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2SetReal",
               "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2GetReal")
@@ -83,7 +85,10 @@ def default_shooting_library() -> Path:
 
 def _load(path: Path) -> Any:
     library, new = load_checked(path, "the shooting kernel", "sleigh_shooting_abi", ABI,
-                                PlantError, ("sleigh_shooting_run", "sleigh_shooting_warm_newton"))
+                                PlantError, ("sleigh_shooting_run", "sleigh_shooting_warm_newton",
+                                             "sleigh_shooting_measured_period",
+                                             "sleigh_cycle_measures",
+                                             "sleigh_cycle_measures_workspace"))
     if new:
         run, warm = library.sleigh_shooting_run, library.sleigh_shooting_warm_newton
         run.restype = c_int
@@ -94,7 +99,49 @@ def _load(path: Path) -> Any:
         warm.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p, c_size_t,
                          c_void_p, c_double, c_void_p, POINTER(WarmSettings),
                          POINTER(WarmResult), POINTER(_Failure)]
+        measured = library.sleigh_shooting_measured_period
+        measured.restype = c_int
+        measured.argtypes = [POINTER(_Api), c_void_p, c_int, c_void_p, c_size_t, c_void_p,
+                             c_void_p, c_size_t, c_void_p, c_size_t, c_size_t, c_double,
+                             c_void_p, c_size_t, c_void_p, POINTER(_Failure)]
+        measures = library.sleigh_cycle_measures
+        measures.restype = c_int
+        measures.argtypes = [c_void_p, c_size_t, c_size_t, c_size_t, c_double, c_void_p,
+                             c_size_t, c_void_p]
+        library.sleigh_cycle_measures_workspace.restype = c_size_t
+        library.sleigh_cycle_measures_workspace.argtypes = [c_size_t, c_size_t]
     return library
+
+
+#: The values of sleigh_cycle_measures, in order (SLEIGH_CYCLE_MEASURES).
+CYCLE_MEASURES = ("u0", "C_u", "C_w", "mean_heading", "displacement_x", "displacement_y",
+                  "heading_change")
+
+
+def _power_of_two(n: int) -> bool:
+    return n > 0 and n & (n - 1) == 0
+
+
+def cycle_measures(library: Any, rows: NDArray[np.float64], factor: int,
+                   resolved_fraction: float,
+                   workspace: NDArray[np.float64] | None = None) -> NDArray[np.float64] | None:
+    """``sleigh_cycle_measures`` of the samples ``rows`` (``(n + 1, width)``: u, omega,
+    theta, x, y first): the values of :data:`CYCLE_MEASURES`; None where the kernel does not
+    measure (``n`` or ``factor`` not a power of two, ``n < 8``: the caller's numpy path)."""
+    rows = np.ascontiguousarray(rows, dtype=np.float64)
+    count, width = rows.shape
+    if not (_power_of_two(count - 1) and _power_of_two(factor)):
+        return None
+    size = int(library.sleigh_cycle_measures_workspace(count, factor))
+    if size == 0:
+        return None
+    if workspace is None or workspace.size < size:
+        workspace = np.zeros(size)
+    out = np.empty(len(CYCLE_MEASURES))
+    status = library.sleigh_cycle_measures(rows.ctypes.data, count, width, factor,
+                                           float(resolved_fraction), workspace.ctypes.data,
+                                           workspace.size, out.ctypes.data)
+    return None if status != 0 else out
 
 
 class ShootingKernel:
@@ -109,6 +156,11 @@ class ShootingKernel:
             raise PlantError(f"the FMU's binary lacks an FMI 2.0 function: {exc}") from None
         self._run = library.sleigh_shooting_run
         self._warm = library.sleigh_shooting_warm_newton
+        self._library = library
+        self._measured = library.sleigh_shooting_measured_period
+        #: sleigh_shooting_measured_period's workspace (its FFT twiddles kept between calls).
+        self._workspace = np.zeros(0)
+        self._measures = np.empty(len(CYCLE_MEASURES))
         self._warm_result = WarmResult()
         self._component = plant._fmu.component
         self._start_vr = plant._start_vr
@@ -232,6 +284,44 @@ class ShootingKernel:
         if failure.failed_runs:
             plant._failure_message = None
         return result
+
+    def measured_period(self, template: NDArray[np.float64], state: Sequence[float],
+                        times: NDArray[np.float64], factor: int,
+                        resolved_fraction: float) -> NDArray[np.float64] | None:
+        """:meth:`sample` at ``times`` and the measures of those samples (the values of
+        :data:`CYCLE_MEASURES`, as :func:`cycle_measures` gives them) in one C call; None,
+        with no FMI call, where the kernel does not measure (``len(times) - 1`` or ``factor``
+        not a power of two: the caller samples and measures in numpy).  A failing FMI call
+        raises the PlantError :meth:`sample` raises."""
+        count = int(times.size)
+        if not (_power_of_two(count - 1) and _power_of_two(factor)):
+            return None
+        own = int(self._library.sleigh_cycle_measures_workspace(count, factor))
+        if own == 0:
+            return None
+        need = own + count * len(STATE_NAMES)
+        if self._workspace.size < need:
+            self._workspace = np.zeros(need)
+        plant = self.plant
+        plant._check_open()
+        starts = np.array(template, dtype=np.float64)
+        starts[_U_START] = float(state[0])
+        starts[_U_START + 1] = float(state[1])
+        times = np.ascontiguousarray(times, dtype=np.float64)
+        failure, out = self._failure, self._measures
+        status = self._measured(self._api, self._component, 1 if plant._initialized else 0,
+                                self._start_vr, self._start_count, starts.ctypes.data,
+                                times.ctypes.data, count, self._state_vr, len(STATE_NAMES),
+                                factor, float(resolved_fraction), self._workspace.ctypes.data,
+                                self._workspace.size, out.ctypes.data, failure)
+        if status == BAD_ARGUMENT and not failure.failed_runs:
+            raise PlantError(f"the shooting kernel refused the sampled period's arguments "
+                             f"({count} samples, factor {factor})")
+        plant._initialized = True
+        plant.time = float(failure.time)
+        if failure.failed_runs:
+            raise self._error(failure, times, math.nan)
+        return out.copy()
 
     def sample(self, template: NDArray[np.float64], state: Sequence[float],
                times: NDArray[np.float64]) -> NDArray[np.float64]:
