@@ -7,7 +7,9 @@ period maps and sampled periods of the limit-cycle shooting in one C call each.
 * kernel vs the pure-Python path (the library missing) vs an independent scipy DOP853
   shooting (tests/helpers/shooting.py) at hard points: large A, small Omega, A ~ 1e-3 --
   the two paths give the same numbers, both within 1e-6 of scipy;
-* a small sweep's CSV is byte for byte the same on both paths;
+* a small sweep's CSV is byte for byte the same on both paths but C_u and C_w, which the
+  kernel measures with its own FFT (sleigh_cycle_measures): those agree to rounding, and
+  the kernel's measures of known signals are their exact extrema and numpy's means;
 * bad input to C is an error status (no FMI call, no crash); a failing FMI call inside a
   run is NaN (period maps) or one PlantError (the sampled period), and the plant stays
   usable; a library that is not the kernel is one line, exit 2.
@@ -29,6 +31,7 @@ import pytest
 from harness.analysis.limit_cycle import find_limit_cycle
 from harness.errors import PlantError
 from harness.fmu.plant import ForcingSpec, open_plant
+from harness.sweeps.rows import CSV_COLUMNS
 from harness.native.shooting import (ABI, BAD_ARGUMENT, _Failure, default_shooting_library,
                                      shooting_kernel)
 from helpers.native_runs import sleigh
@@ -68,7 +71,11 @@ def test_kernel_python_and_scipy_agree_at_hard_points(tmp_path, amplitude, forci
     kernel = _limit_cycle(amplitude, forcing_frequency)
     python = _limit_cycle(amplitude, forcing_frequency,
                           SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
-    assert kernel == python  # the same FMI calls with the same arguments: the same numbers
+    # The same FMI calls with the same arguments: the same numbers, but C_u and C_w (and the
+    # hb_error made of them), whose interpolant the kernel transforms with its own radix-2
+    # FFT and the Python path with numpy's: those agree to rounding.
+    _assert_same_but_fft(kernel, python)
+    assert kernel["hb_error"] == pytest.approx(python["hb_error"], rel=0, abs=1e-14)
     reference = scipy_limit_cycle(amplitude, forcing_frequency, relative=amplitude < 1e-2)
     assert kernel["converged"] and kernel["residual"] <= 1e-10
     # At A ~ 1e-3 the unsigned v_net holds the FMU's lateral drift over a period (~2e-9 m,
@@ -81,16 +88,40 @@ def test_kernel_python_and_scipy_agree_at_hard_points(tmp_path, amplitude, forci
         assert kernel["initial_state"] == pytest.approx(reference["initial_state"], rel=1e-6)
 
 
+#: |C (kernel) - C (numpy)| <= FFT_AGREEMENT * (|u_0| + |C_u|), or that of w: the two FFTs'
+#: rounding (an FFT's error is ~eps log2(N) of the signal's 2-norm; N = 4096 here). Measured:
+#: <= 2.5e-13 of the signal's size (A = 1e-3, whose samples sit at the FMU's abs_tol).
+FFT_AGREEMENT = 1e-12
+
+
+def _assert_same_but_fft(kernel: dict, python: dict) -> None:
+    """Every field equal, but C_u and C_w within the FFTs' rounding (and hb_error, checked
+    by the caller)."""
+    ignored = ("C_u", "C_w", "hb_error")
+    assert {k: v for k, v in kernel.items() if k not in ignored} == \
+        {k: v for k, v in python.items() if k not in ignored}
+    assert abs(kernel["C_u"] - python["C_u"]) <= FFT_AGREEMENT * (abs(python["u0"]) + python["C_u"])
+    assert abs(kernel["C_w"] - python["C_w"]) <= FFT_AGREEMENT * python["C_w"] + 1e-300
+
+
+def _csv_rows(path) -> list[list[str]]:
+    return [line.split(",") for line in path.read_text().strip().splitlines()[1:]]
+
+
 def test_a_sweep_csv_is_the_same_on_both_paths(tmp_path):
     grid = ("--amplitude", "0:40:5", "--omega", "0.5:20:5", "--fmu", str(FMU_PATH))
     kernel = sleigh("sweep", *grid, "--workers", "1", "--out", str(tmp_path / "kernel"))
     python = sleigh("sweep", *grid, "--workers", "2", "--out", str(tmp_path / "python"),
                     SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
     assert kernel.returncode == 0 and python.returncode == 0, kernel.stderr + python.stderr
-    ours = (tmp_path / "kernel" / "sweep.csv").read_bytes()
-    assert ours == (tmp_path / "python" / "sweep.csv").read_bytes()
-    rows = ours.decode().strip().splitlines()[1:]
-    assert len(rows) == 25 and all(row.endswith(",true") for row in rows)
+    ours, theirs = _csv_rows(tmp_path / "kernel" / "sweep.csv"), _csv_rows(tmp_path / "python" / "sweep.csv")
+    assert len(ours) == 25 and all(row[-1] == "true" for row in ours)
+    columns = CSV_COLUMNS
+    for mine, other in zip(ours, theirs):  # the same bytes, but C_u and C_w to rounding
+        record = {name: value for name, value in zip(columns, mine)}
+        reference = {name: value for name, value in zip(columns, other)}
+        _assert_same_but_fft({k: float(v) if k in ("u0", "C_u", "C_w") else v for k, v in record.items()},
+                             {k: float(v) if k in ("u0", "C_u", "C_w") else v for k, v in reference.items()})
 
 
 def test_one_period_map_is_one_fmu_period(plant):
@@ -125,7 +156,7 @@ def _raw_run(kernel, **changes):
 
 def test_bad_arguments_are_an_error_status_not_a_crash(plant):
     kernel = shooting_kernel(plant)
-    assert kernel._run is not None and ABI == 3
+    assert kernel._run is not None and ABI == 4
     status, _, rows = _raw_run(kernel)
     assert status == 0 and np.all(np.isfinite(rows))
     nan_times = (c_double * 2)(0.0, math.nan)
@@ -206,6 +237,7 @@ def test_a_failing_fmu_call_is_the_same_plant_error_on_both_paths(tmp_path):
 
 
 _WARM_CHAIN = """
+import dataclasses
 import sys
 from harness.fmu.plant import open_plant
 from harness.sweeps.blocks import Neighbours
@@ -219,7 +251,8 @@ with open_plant(sys.argv[1]) as plant:
             cycle = find_limit_cycle(amplitude, forcing_frequency, plant=plant, with_hb_error=False,
                                      guess=neighbours.guess(amplitude, forcing_frequency))
             neighbours.add(cycle)
-            print(repr(cycle))
+            print(repr(dataclasses.replace(cycle, C_u=None, C_w=None)))
+            print(repr(cycle.u0), repr(cycle.C_u), repr(cycle.C_w))
 """
 
 
@@ -234,10 +267,15 @@ def test_the_warm_newton_in_one_c_call_gives_the_python_loops_bits(tmp_path):
     """Warm starts along an Omega line at A = 40 (large, slow cycles), an A line at
     Omega = 0.5 and tiny amplitudes (a multiplier near 1: the finite-difference Newton):
     every field of every cycle (fixed point, residual, iterations, periods, monodromy,
-    measures) is the same from the kernel's warm Newton and from the Python loop."""
-    kernel = _warm_chain()
-    python = _warm_chain(SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
+    measures but C_u and C_w, which agree to the FFTs' rounding) is the same from the kernel's
+    warm Newton and from the Python loop."""
+    kernel_lines = _warm_chain()
+    python_lines = _warm_chain(SLEIGH_SHOOTING_LIB=str(tmp_path / "no_kernel.so"))
+    kernel, python = kernel_lines[0::2], python_lines[0::2]
     assert len(kernel) == 20 and kernel == python
+    for mine, other in zip(kernel_lines[1::2], python_lines[1::2]):  # C_u, C_w: to rounding
+        _assert_same_but_fft(dict(zip(("u0", "C_u", "C_w"), map(float, mine.split()))),
+                             dict(zip(("u0", "C_u", "C_w"), map(float, other.split()))))
     assert all("converged=True" in line for line in kernel)
     # the warm path did the work (no fall-back to the transient from rest: <= 8 periods)
     periods = [int(line.split("periods=")[1].split(",")[0]) for line in kernel]
@@ -280,3 +318,68 @@ def test_a_warm_guess_the_fmu_fails_on_falls_back_and_bad_arguments_are_refused(
     cycle = find_limit_cycle(2.0, 1.0, plant=plant, with_hb_error=False, guess=bad)
     assert cycle.converged and cycle.u0 == pytest.approx(good.u0, rel=1e-9)
     assert cycle.periods == good.periods + 1
+
+
+def _signal_rows(n: int, u, w) -> np.ndarray:
+    t = np.arange(n + 1) * (2.0 * math.pi / n)
+    rows = np.zeros((n + 1, 7))
+    rows[:, 0], rows[:, 1] = u(t), w(t)
+    rows[:, 2] = 0.3 * t + 0.1 * np.sin(t)  # theta, x, y: a drift and a loop
+    rows[:, 3], rows[:, 4] = np.sin(2 * t) + 0.5 * t, 1.0 - np.cos(t)
+    return rows
+
+
+def _exact_half_peak(signal) -> float:
+    """(max - min) / 2 of a smooth 2 pi-periodic signal: a dense scan, each extremum then
+    polished by a bounded scalar minimisation (independent of any FFT)."""
+    from scipy.optimize import minimize_scalar
+
+    t = np.linspace(0.0, 2.0 * math.pi, 20001)
+    values = signal(t)
+    extrema = []
+    for sign, k in ((-1.0, int(np.argmax(values))), (1.0, int(np.argmin(values)))):
+        found = minimize_scalar(lambda s: sign * signal(np.array([s]))[0],
+                                bounds=(t[max(k - 1, 0)], t[min(k + 1, t.size - 1)]),
+                                method="bounded", options={"xatol": 1e-13})
+        extrema.append(sign * found.fun)
+    return 0.5 * (extrema[0] - extrema[1])
+
+
+def test_the_kernels_measures_are_the_exact_extrema_and_numpys_means(plant):
+    """sleigh_cycle_measures on known signals: C_u, C_w their exact half peak-to-peak (a
+    resolved trigonometric polynomial; a constant: 0), within the FFTs' rounding of numpy's
+    interpolant, the same bits as numpy on unresolved samples; u_0, the mean heading and the
+    displacements numpy's bits; and no measure where n is not a power of two."""
+    from harness.analysis import limit_cycle as lc
+    from harness.native.shooting import CYCLE_MEASURES, cycle_measures
+
+    library = shooting_kernel(plant)._library
+    u = lambda t: 1.3 + 0.4 * np.sin(t + 0.3) + 0.05 * np.cos(3 * t - 1.0) + 0.01 * np.sin(7 * t)
+    w = lambda t: 0.8 * np.cos(t) - 0.2 * np.sin(2 * t + 0.5)
+    noisy = np.random.default_rng(3).normal(size=257)
+    cases = [(u, w, "resolved"), (w, lambda t: np.full_like(t, 0.25), "constant w"),
+             (lambda t: u(t) + 1e-3 * noisy, w, "unresolved u")]
+    for first, second, label in cases:
+        rows = _signal_rows(256, first, second)
+        ours = dict(zip(CYCLE_MEASURES, cycle_measures(library, rows, lc.INTERPOLATION_FACTOR,
+                                                       lc.RESOLVED_SPECTRUM_FRACTION)))
+        samples = lc.CycleSamples(t=rows[:, 0] * 0, u=rows[:, 0], w=rows[:, 1], theta=rows[:, 2],
+                                  x=rows[:, 3], y=rows[:, 4])
+        numpy_ = lc._measure(samples, 1.0)
+        for name in ("u0", "mean_heading", "displacement_x", "displacement_y", "heading_change"):
+            assert ours[name] == getattr(numpy_, name), (label, name)
+        for name, signal in (("C_u", first), ("C_w", second)):
+            scale = float(np.max(np.abs(rows[:, 0 if name == "C_u" else 1])))
+            assert abs(ours[name] - getattr(numpy_, name)) <= FFT_AGREEMENT * scale, (label, name)
+            if label == "unresolved u" and name == "C_u":
+                assert ours[name] == numpy_.C_u  # the raw samples' extrema: the same steps
+            elif label == "constant w" and name == "C_w":
+                assert ours[name] == 0.0
+            else:  # the interpolant's extrema (16 x denser + a parabolic vertex: that
+                # method's own error, measured 2.6e-10 here) are the exact ones
+                assert ours[name] == pytest.approx(_exact_half_peak(signal), rel=1e-9), (label, name)
+    assert cycle_measures(library, _signal_rows(200, u, w), 16, 1e-9) is None
+    assert cycle_measures(library, _signal_rows(256, u, w), 12, 1e-9) is None
+    nan_rows = _signal_rows(256, u, w)
+    nan_rows[5, 0] = math.nan
+    assert np.all(np.isnan(cycle_measures(library, nan_rows, 16, 1e-9)))
