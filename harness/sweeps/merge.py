@@ -41,6 +41,10 @@ class RowIndex:
         #: True while every row is from the CSV, in grid order and written as the sweep
         #: writes it (then a resumed, complete CSV needs no rewrite).
         self.csv_canonical = True
+        #: Rows this process wrote to the journal (:meth:`add_written`): their line is the
+        #: canonical one and its digest is known, so :meth:`write_csv` copies them as they are.
+        self.written = np.zeros(grid.size, dtype=bool)
+        self.digests = np.zeros((grid.size, storage.DIGEST_SIZE), dtype=np.uint8)
 
     @property
     def count(self) -> int:
@@ -125,6 +129,21 @@ class RowIndex:
             self.source[index], self.offset[index], self.length[index] = source, at, len(raw)
             self.converged[index] = row.converged
 
+    def add_written(self, path: Path, rows, placed: list[tuple[int, int, bytes]]) -> None:
+        """Index ``rows`` that this process has just written to the journal ``path``
+        (:meth:`storage.Journal.append`'s ``placed``: each row's byte offset, length and
+        digest), without reading them back."""
+        self.paths[JOURNAL_SOURCE] = path
+        for row, (at, length, digest) in zip(rows, placed):
+            index = self.grid.index(row.key)
+            if index is None or self.source[index] >= 0:  # never: the sweep's own points, once
+                raise SweepError(f"{path}: the sweep wrote A = {row.A!r}, Omega = "
+                                 f"{row.forcing_frequency!r} twice or off its grid")
+            self.source[index], self.offset[index], self.length[index] = JOURNAL_SOURCE, at, length
+            self.converged[index] = row.converged
+            self.written[index] = True
+            self.digests[index] = np.frombuffer(digest, dtype=np.uint8)
+
     def complete_csv(self) -> bool:
         """True if the CSV alone holds every point, in grid order, as a sweep writes it."""
         return self.csv_canonical and bool(np.all(self.source == CSV_SOURCE))
@@ -144,6 +163,10 @@ class RowIndex:
             with out:
                 out.write(CSV_HEADER.encode())
                 for index in np.flatnonzero(self.source >= 0):
+                    if self.written[index]:  # this process's own canonical line
+                        out.write(self._line(int(index), descriptors))
+                        digests[index] = self.digests[index]
+                        continue
                     row = SweepRow.parse(self._line(int(index), descriptors).decode("ascii", "replace"))
                     if row is None:  # the file changed under the sweep
                         raise SweepError(f"{self.paths[int(self.source[index])]} changed while "

@@ -182,6 +182,10 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
             # traceback at exit); _run_dask closes it too, once it has run.
             with contextlib.closing(client) if client is not None else contextlib.nullcontext():
                 journal = storage.Journal(journal_file, record, fresh=not resume)
+                # A fresh sweep that ends normally writes its CSV from the rows' places as it
+                # journalled them (no reading the journal back); any other from the files.
+                live = None if resume else RowIndex(grid)
+                finished = False
                 try:
                     # made one at a time; a local pool takes them last to first (cheapest last)
                     pooled = client is None and n_workers > 1
@@ -204,17 +208,21 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                             # not leave rows in the journal while the save below thinks there is
                             # nothing to save (it would then remove the journal and lose them).
                             computed += len(batch)
-                            journal.append(batch)
+                            placed = journal.append(batch)
+                            if live is not None:
+                                live.add_written(journal_file, batch, placed)
                             bar.update(len(batch))
                             if on_rows is not None:
                                 on_rows(batch)
+                    finished = True
                 finally:
                     # Saved on success, failure and interrupt alike, from the files (the journal
                     # holds every counted row: see Journal.close); a run that computed nothing
                     # leaves the existing files as they were.
                     journal.close()
                     if computed or (resume and resumed):
-                        failed = _save(csv_path, grid, record, resume)
+                        failed = _save(csv_path, grid, record, resume,
+                                       live if finished else None)
                         journal.remove()
                     elif not resume:
                         journal.remove()  # a fresh journal that holds no row
@@ -225,16 +233,21 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                        wall_time=time.perf_counter() - start, failed=failed)
 
 
-def _save(csv_path: Path, grid: SweepGrid, record: dict, with_csv: bool) -> int:
+def _save(csv_path: Path, grid: SweepGrid, record: dict, with_csv: bool,
+          live: RowIndex | None = None) -> int:
     """The CSV (grid order: the rows of the journal and, when ``with_csv``, of the CSV
     continued) and its provenance with the rows' digests, each written to a temporary file
-    and renamed (the provenance first); returns the number of failed points."""
-    index = RowIndex(grid)
-    if with_csv and csv_path.exists():
-        index.read_csv(csv_path)
-    journal = storage.journal_path(csv_path)
-    if journal.exists():
-        index.read_journal(journal)
+    and renamed (the provenance first); returns the number of failed points.  ``live``: the
+    index of a fresh sweep's rows as it journalled them, in place of reading the journal."""
+    if live is not None:
+        index = live
+    else:
+        index = RowIndex(grid)
+        if with_csv and csv_path.exists():
+            index.read_csv(csv_path)
+        journal = storage.journal_path(csv_path)
+        if journal.exists():
+            index.read_journal(journal)
 
     def write_provenance(digests: np.ndarray) -> None:
         # Before the CSV is renamed: a kill between the two renames leaves digests of a

@@ -321,10 +321,20 @@ class Journal:
             written += os.pwrite(self._fd, view[written:], self._good + written)
         self._good += len(data)
 
-    def append(self, rows: Iterable[SweepRow]) -> None:
-        self._pending = "".join(journal_line(row) for row in rows).encode()
+    def append(self, rows: Iterable[SweepRow]) -> list[tuple[int, int, bytes]]:
+        """Write ``rows``; returns each one's place: the byte offset and length of its CSV
+        line in the journal (after its digest and comma), and its digest."""
+        lines = [row.csv_line().encode() for row in rows]
+        digests = [row_digest(line) for line in lines]
+        placed, at = [], self._good
+        for line, digest in zip(lines, digests):
+            placed.append((at + DIGEST_HEX + 1, len(line), digest))
+            at += DIGEST_HEX + 1 + len(line)
+        self._pending = b"".join(digest.hex().encode() + b"," + line
+                                 for line, digest in zip(lines, digests))
         self._rewrite(self._pending)
         self._pending = None
+        return placed
 
     def close(self) -> None:
         if self._fd is None:
