@@ -914,14 +914,15 @@ def extrapolated_guess(nearest: LimitCycle, second: LimitCycle | None, amplitude
     if p1 == p2 or second.initial_state == (0.0, 0.0):
         return nearest
     weight = (p - p1) / (p1 - p2)
-    x1, x2 = np.array(nearest.initial_state), np.array(second.initial_state)
-    m1, m2 = np.array(nearest.monodromy), np.array(second.monodromy)
-    state = x1 + weight * (x1 - x2)
-    monodromy = m1 + weight * (m1 - m2)
-    if not (np.all(np.isfinite(state)) and np.all(np.isfinite(monodromy))):
+    # x1 + weight (x1 - x2) per entry, in scalar IEEE arithmetic (numpy's float64 bits)
+    state = tuple(float(a) + weight * (float(a) - float(b))
+                  for a, b in zip(nearest.initial_state, second.initial_state))
+    monodromy = tuple(tuple(float(a) + weight * (float(a) - float(b)) for a, b in zip(r1, r2))
+                      for r1, r2 in zip(nearest.monodromy, second.monodromy))
+    if not (all(math.isfinite(v) for v in state)
+            and all(math.isfinite(v) for row in monodromy for v in row)):
         return nearest
-    return replace(nearest, initial_state=(float(state[0]), float(state[1])),
-                   monodromy=tuple(tuple(float(v) for v in row) for row in monodromy))
+    return replace(nearest, initial_state=state, monodromy=monodromy)
 
 
 def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess: LimitCycle, *,

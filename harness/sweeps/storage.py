@@ -301,6 +301,8 @@ class Journal:
         self.path = path
         head = (JOURNAL_MARK + json.dumps(record, sort_keys=True) + "\n" + CSV_HEADER).encode()
         self._fd: int | None = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        #: Whether the file may extend past the last whole batch (opened, or a write cut).
+        self._cut = True
         size = os.fstat(self._fd).st_size
         if fresh or size == 0:
             self._good = 0
@@ -314,12 +316,16 @@ class Journal:
         self._pending: bytes | None = None
 
     def _rewrite(self, data: bytes) -> None:
-        """Cut the file at the last whole batch and write ``data`` after it."""
-        os.ftruncate(self._fd, self._good)
+        """Cut the file at the last whole batch (when a write may have gone past it) and
+        write ``data`` after it."""
+        if self._cut:
+            os.ftruncate(self._fd, self._good)
+        self._cut = True
         view, written = memoryview(data), 0
         while written < len(data):
             written += os.pwrite(self._fd, view[written:], self._good + written)
         self._good += len(data)
+        self._cut = False
 
     def append(self, rows: Iterable[SweepRow]) -> list[tuple[int, int, bytes]]:
         """Write ``rows``; returns each one's place: the byte offset and length of its CSV

@@ -3,7 +3,8 @@
  * (8 periods), period maps of 3 states in one call (the second repeating the first bit for
  * bit), a sampled period (257 points), runs whose FMU call fails (a state of 1e300: NaN
  * rows, the next run fine), and refused arguments (NULL pointers, no points, a NaN step or
- * time, absurd sizes: SLEIGH_SHOOTING_BAD_ARGUMENT, no FMI call), and the warm Newton
+ * time, absurd sizes: SLEIGH_SHOOTING_BAD_ARGUMENT, no FMI call), the sampled period with
+ * its measures (sleigh_shooting_measured_period), and the warm Newton
  * (sleigh_shooting_warm_newton) from a perturbed cycle, from a state the FMU fails on, and with
  * refused arguments.  Exit 0 when every check holds.
  *
@@ -54,6 +55,8 @@ int main(int argc, char **argv) {
     int (*abi)(void);
     SleighShootingRunTYPE *run;
     SleighShootingWarmNewtonTYPE *warm;
+    SleighShootingMeasuredPeriodTYPE *measured;
+    SleighCycleMeasuresWorkspaceTYPE *workspace_size;
     SleighWarmSettings settings;
     SleighWarmResult result;
     double cycle[2], scratch[WARM_COUNT];
@@ -80,6 +83,8 @@ int main(int argc, char **argv) {
     load(kernel_library, "sleigh_shooting_abi", &abi);
     load(kernel_library, "sleigh_shooting_run", &run);
     load(kernel_library, "sleigh_shooting_warm_newton", &warm);
+    load(kernel_library, "sleigh_shooting_measured_period", &measured);
+    load(kernel_library, "sleigh_cycle_measures_workspace", &workspace_size);
     CHECK(abi() == SLEIGH_SHOOTING_ABI);
 
     fmi2Component plant = instantiate("plant", fmi2CoSimulation, SLEIGH_GUID, "", &callbacks,
@@ -109,6 +114,27 @@ int main(int argc, char **argv) {
     /* u(T) of 256 steps against the one-step period map: the same to the FMU's tolerance. */
     CHECK(samples[0] == starts[10]
           && fabs(samples[(SAMPLES - 1) * 7] - images[0]) < 1e-8 * fabs(images[0]));
+    /* The same sampled period with its measures in one call (sleigh_shooting_measured_period):
+     * u_0 is the mean of the samples' u, theta(T) - theta(0) theirs; a workspace too small, a
+     * count that is not a power of two plus one: refused. */
+    {
+        static double workspace[1 + 3 * 16 * 256 + 2 * 256 + SAMPLES * 7];
+        const size_t size = sizeof workspace / sizeof workspace[0];
+        double measures[SLEIGH_CYCLE_MEASURES], mean = 0.0;
+        CHECK(workspace_size(SAMPLES, 16) + SAMPLES * 7 == size);
+        CHECK(measured(&api, plant, 1, start_vr, START_COUNT, starts, times, SAMPLES, state_vr, 7,
+                       16, 1e-9, workspace, size, measures, &failure) == fmi2OK);
+        for (k = 0; k + 1 < SAMPLES; ++k) mean += samples[k * 7];
+        mean /= (double)(SAMPLES - 1);
+        CHECK(fabs(measures[0] - mean) <= 1e-14 * fabs(mean) && measures[1] > 0.0
+              && measures[2] > 0.0 && measures[6] == samples[(SAMPLES - 1) * 7 + 2] - samples[2]);
+        CHECK(measured(&api, plant, 1, start_vr, START_COUNT, starts, times, SAMPLES, state_vr, 7,
+                       16, 1e-9, workspace, size - 1, measures, &failure)
+              == SLEIGH_SHOOTING_BAD_ARGUMENT);
+        CHECK(measured(&api, plant, 1, start_vr, START_COUNT, starts, times, SAMPLES - 1, state_vr,
+                       7, 16, 1e-9, workspace, size, measures, &failure)
+              == SLEIGH_SHOOTING_BAD_ARGUMENT);
+    }
     /* A failing run (u = w = 1e300) between two good ones: NaN rows, the next run fine. */
     starts[START_COUNT + 10] = 1e300;
     starts[START_COUNT + 11] = 1e300;
@@ -187,6 +213,6 @@ int main(int argc, char **argv) {
     free_instance(plant);
     dlclose(kernel_library);
     dlclose(plant_library);
-    return CHECKS_DONE("shooting kernel: settling, period maps, a sampled period, failing runs, "
-                       "refused arguments, the warm Newton\n");
+    return CHECKS_DONE("shooting kernel: settling, period maps, a sampled period and its "
+                       "measures, failing runs, refused arguments, the warm Newton\n");
 }
