@@ -167,6 +167,8 @@ class ShootingKernel:
         self._start_count = len(plant._start_vr)
         self._state_vr = plant._state_vr
         self._uw_vr = (c_uint * 2)(plant.vr["u"], plant.vr["omega"])
+        #: What the measures read of each sample: u, omega, theta, x, y (no phi, phi_dot).
+        self._measured_vr = (c_uint * 5)(*[plant.vr[n] for n in STATE_NAMES[:5]])
         #: The warm Newton's period maps: the start values with the FMU's sensitivities on,
         #: reading u, omega and the monodromy (None: the FMU has no sensitivities).
         self.has_sensitivities = bool(plant.has_sensitivities)
@@ -299,7 +301,7 @@ class ShootingKernel:
         own = int(self._library.sleigh_cycle_measures_workspace(count, factor))
         if own == 0:
             return None
-        need = own + count * len(STATE_NAMES)
+        need = own + count * len(self._measured_vr)
         if self._workspace.size < need:
             self._workspace = np.zeros(need)
         plant = self.plant
@@ -311,7 +313,8 @@ class ShootingKernel:
         failure, out = self._failure, self._measures
         status = self._measured(self._api, self._component, 1 if plant._initialized else 0,
                                 self._start_vr, self._start_count, starts.ctypes.data,
-                                times.ctypes.data, count, self._state_vr, len(STATE_NAMES),
+                                times.ctypes.data, count, self._measured_vr,
+                                len(self._measured_vr),
                                 factor, float(resolved_fraction), self._workspace.ctypes.data,
                                 self._workspace.size, out.ctypes.data, failure)
         if status == BAD_ARGUMENT and not failure.failed_runs:
