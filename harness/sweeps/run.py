@@ -217,8 +217,9 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                     finished = True
                 finally:
                     # Saved on success, failure and interrupt alike, from the files (the journal
-                    # holds every counted row: see Journal.close); a run that computed nothing
-                    # leaves the existing files as they were.
+                    # holds every counted row: see Journal.close) or, a fresh sweep that ended
+                    # normally, from where it wrote them; a run that computed nothing leaves the
+                    # existing files as they were.
                     journal.close()
                     if computed or (resume and resumed):
                         failed = _save(csv_path, grid, record, resume,
