@@ -233,6 +233,28 @@ ensure_libclang_for_cargo() {
     fi
 }
 
+# The Rust fmi crate's checker (tests/helpers/fmi_crate_check), built once by cargo into
+# build/fmi-crate-check: started here in the background, at the lowest priority, while the
+# suite runs (the first build is ~7 CPU-min, ~160 crates; later ones are no-ops). The test's
+# own `cargo build` (tests/helpers/fmi_crate.py) waits for cargo's lock on that folder, so it
+# uses what this built; a build still running when pytest ends is stopped (cargo resumes it).
+FMI_CRATE_BUILD=
+start_fmi_crate_build() {
+    local cargo
+    cargo=$(command -v cargo || echo "$HOME/.cargo/bin/cargo")
+    [ -x "$cargo" ] || return 0
+    mkdir -p build
+    setsid nice -n 19 "$cargo" build --release --locked --quiet \
+        --manifest-path tests/helpers/fmi_crate_check/Cargo.toml \
+        --target-dir build/fmi-crate-check >build/fmi-crate-check.log 2>&1 &
+    FMI_CRATE_BUILD=$!
+    trap 'stop_fmi_crate_build' EXIT
+}
+stop_fmi_crate_build() {
+    [ -n "$FMI_CRATE_BUILD" ] || return 0
+    kill -- "-$FMI_CRATE_BUILD" 2>/dev/null || true
+}
+
 # Ecos (the ecospy wheel, tests/test_ecos.py) links Debian's oneTBB runtime.
 ensure_libtbb_for_ecos() {
     ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12' && return 0
@@ -593,11 +615,11 @@ main() {
     case "$command" in
         build) setup_venv; build_fmu ;;
         reproduce) setup_venv; build_fmu; shift || true; .venv/bin/sleigh reproduce "$@" ;;
-        test) setup_venv; build_fmu; ensure_libclang_for_cargo; ensure_libtbb_for_ecos; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
+        test) setup_venv; build_fmu; ensure_libclang_for_cargo; start_fmi_crate_build; ensure_libtbb_for_ecos; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
         wheel) setup_venv; build_fmu; build_wheel ;;
         docs) setup_venv; build_docs ;;
-        sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; shift || true; run_sanitized_tests "$@" ;;
+        sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; start_fmi_crate_build; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
         cross) setup_venv; build_fmu; run_cross ;;

@@ -1,6 +1,9 @@
 """The Rust ``fmi`` crate 0.8.0 as a reader of model descriptions: tests/helpers/
 fmi_crate_check (a small binary over the crate), built by cargo once into
 build/fmi-crate-check (cargo's own cache: later builds take a fraction of a second).
+``./build.sh test`` starts that build in the background before the suite; :func:`checker`'s
+own ``cargo build`` waits for cargo's lock on the folder, then finds it done (a no-op), and
+builds it here when nothing did (a run without ./build.sh).
 :func:`checker` is None without cargo, or when the crate does not build here (its fmi-sys
 runs bindgen, which needs libclang: ./build.sh installs it when cargo is there)."""
 from __future__ import annotations
