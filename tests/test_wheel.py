@@ -21,16 +21,20 @@ pytestmark = pytest.mark.skipif(os.environ.get("SLEIGH_SANITIZED") == "1",
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Path:
-    """bin/ of a fresh venv with the wheel installed (dependencies from pip's cache/registry)."""
+    """bin/ of a fresh venv with the wheel installed (dependencies from pip's cache/registry).
+
+    Installed by this interpreter's pip into the venv (``--python``: no pip of its own to
+    bootstrap) without byte-compiling the ~540 MB of dependencies (``--no-compile``: Python
+    compiles what the tests import when they import it); half the set-up time."""
     folder = tmp_path_factory.mktemp("wheel")
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "-w",
                     str(folder / "dist"), str(ROOT)], check=True, capture_output=True)
     wheels = list((folder / "dist").glob("chaplygin_sleigh-*.whl"))
     assert len(wheels) == 1
-    venv.create(folder / "venv", with_pip=True)
+    venv.create(folder / "venv", with_pip=False)
     bin_dir = folder / "venv" / "bin"
-    subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "--quiet", str(wheels[0])],
-                   check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(bin_dir / "python"), "install",
+                    "--quiet", "--no-compile", str(wheels[0])], check=True, capture_output=True)
     return bin_dir
 
 
