@@ -3,11 +3,19 @@ loop and the scipy loop it is compared with reach the accuracy claimed
 against the tight reference, and every reported time is a positive median."""
 from __future__ import annotations
 
+import pytest
+
 from harness.bench import BenchConfig, format_table, run_benchmarks
 
 
-def test_bench_measures_matched_accuracy_side_by_side(fmu_path):
-    result = run_benchmarks(BenchConfig(repeats=1, sweep=False, fmu_path=fmu_path))
+@pytest.fixture(scope="module")
+def benchmarks(fmu_path):
+    """One run of the benchmarks (one timed repeat, no sweep) for the tests of this file."""
+    return run_benchmarks(BenchConfig(repeats=1, sweep=False, fmu_path=fmu_path))
+
+
+def test_bench_measures_matched_accuracy_side_by_side(benchmarks):
+    result = benchmarks
     turn, step = result["turn"], result["step"]
     # The FMU loop is within the controller's sampling error of the
     # continuous-time loop; the scipy loop was tuned to be at least as good.
@@ -20,14 +28,11 @@ def test_bench_measures_matched_accuracy_side_by_side(fmu_path):
     assert "bare fmpy doStep at h = 0.01 s" in format_table(result)
 
 
-def test_c_turn_loop_agrees_with_the_harness(fmu_path):
+def test_c_turn_loop_agrees_with_the_harness(benchmarks):
     """The C reference loop of the speed comparison computes the same turn (final period-mean
-    heading to 1e-12 rad), so its per-step cost is a like-for-like comparison."""
-    from harness.simulation import TurnConfig
-    from harness.bench.closed_loop import closed_loop_against_c
-
-    amplitude = TurnConfig().resolved_amplitude()
-    result = closed_loop_against_c(fmu_path, amplitude, repeats=1)
+    heading to 1e-12 rad), so its per-step cost is a like-for-like comparison: the bench's own
+    ``closed_loop_against_c(fmu_path, TurnConfig().resolved_amplitude(), repeats=1)``."""
+    result = benchmarks["closed_loop_vs_c"]
     assert result["theta_mean_difference_rad"] <= 1e-12
     assert result["c_us"] > 0.0 and result["harness_us"] > 0.0
     # The native engine (issue 13) measured in the same interleaved runs, same turn.
