@@ -222,13 +222,20 @@ build_docs() {
     log "wrote build/site/index.html (API reference: build/site/api.html)"
 }
 
+# apt-get update once per ./build.sh run (the test stage may install three packages).
+APT_UPDATED=
+apt_update_once() {
+    [ -n "$APT_UPDATED" ] && return 0
+    apt-get update -qq && APT_UPDATED=1
+}
+
 # The Rust fmi crate's check of every model description (tests/helpers/fmi_crate.py) runs
 # when cargo is installed; its fmi-sys runs bindgen, which loads libclang.
 ensure_libclang_for_cargo() {
     command -v cargo >/dev/null || [ -x "$HOME/.cargo/bin/cargo" ] || return 0
     if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so'; then
         log "installing libclang from Debian's packages (for the Rust fmi crate's check)"
-        { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
             --no-install-recommends libclang1 >/dev/null; } || log "libclang not installed: that check is skipped"
     fi
 }
@@ -259,7 +266,7 @@ stop_fmi_crate_build() {
 ensure_libtbb_for_ecos() {
     ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12' && return 0
     log "installing libtbb12 from Debian's packages (for Ecos's check of the SSP archives)"
-    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+    { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
         --no-install-recommends libtbb12 >/dev/null; } || log "libtbb12 not installed: the Ecos check is skipped"
 }
 
@@ -268,7 +275,7 @@ ensure_libtbb_for_ecos() {
 ensure_chromium() {
     [ -x /usr/bin/chromium ] && return 0
     log "installing chromium from Debian's packages (the report pages' browser test)"
-    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+    { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
         --no-install-recommends chromium >/dev/null; } || log "chromium not installed: the browser test is skipped"
 }
 
