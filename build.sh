@@ -222,22 +222,51 @@ build_docs() {
     log "wrote build/site/index.html (API reference: build/site/api.html)"
 }
 
+# apt-get update once per ./build.sh run (the test stage may install three packages).
+APT_UPDATED=
+apt_update_once() {
+    [ -n "$APT_UPDATED" ] && return 0
+    apt-get update -qq && APT_UPDATED=1
+}
+
 # The Rust fmi crate's check of every model description (tests/helpers/fmi_crate.py) runs
 # when cargo is installed; its fmi-sys runs bindgen, which loads libclang.
 ensure_libclang_for_cargo() {
     command -v cargo >/dev/null || [ -x "$HOME/.cargo/bin/cargo" ] || return 0
     if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so'; then
         log "installing libclang from Debian's packages (for the Rust fmi crate's check)"
-        { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
             --no-install-recommends libclang1 >/dev/null; } || log "libclang not installed: that check is skipped"
     fi
+}
+
+# The Rust fmi crate's checker (tests/helpers/fmi_crate_check), built once by cargo into
+# build/fmi-crate-check: started here in the background, at the lowest priority, while the
+# suite runs (the first build is ~7 CPU-min, ~160 crates; later ones are no-ops). The test's
+# own `cargo build` (tests/helpers/fmi_crate.py) waits for cargo's lock on that folder, so it
+# uses what this built; a build still running when pytest ends is stopped (cargo resumes it).
+FMI_CRATE_BUILD=
+start_fmi_crate_build() {
+    local cargo
+    cargo=$(command -v cargo || echo "$HOME/.cargo/bin/cargo")
+    [ -x "$cargo" ] || return 0
+    mkdir -p build
+    setsid nice -n 19 "$cargo" build --release --locked --quiet \
+        --manifest-path tests/helpers/fmi_crate_check/Cargo.toml \
+        --target-dir build/fmi-crate-check >build/fmi-crate-check.log 2>&1 &
+    FMI_CRATE_BUILD=$!
+    trap 'stop_fmi_crate_build' EXIT
+}
+stop_fmi_crate_build() {
+    [ -n "$FMI_CRATE_BUILD" ] || return 0
+    kill -- "-$FMI_CRATE_BUILD" 2>/dev/null || true
 }
 
 # Ecos (the ecospy wheel, tests/test_ecos.py) links Debian's oneTBB runtime.
 ensure_libtbb_for_ecos() {
     ldconfig -p 2>/dev/null | grep -q 'libtbb\.so\.12' && return 0
     log "installing libtbb12 from Debian's packages (for Ecos's check of the SSP archives)"
-    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+    { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
         --no-install-recommends libtbb12 >/dev/null; } || log "libtbb12 not installed: the Ecos check is skipped"
 }
 
@@ -246,7 +275,7 @@ ensure_libtbb_for_ecos() {
 ensure_chromium() {
     [ -x /usr/bin/chromium ] && return 0
     log "installing chromium from Debian's packages (the report pages' browser test)"
-    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+    { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
         --no-install-recommends chromium >/dev/null; } || log "chromium not installed: the browser test is skipped"
 }
 
@@ -593,11 +622,11 @@ main() {
     case "$command" in
         build) setup_venv; build_fmu ;;
         reproduce) setup_venv; build_fmu; shift || true; .venv/bin/sleigh reproduce "$@" ;;
-        test) setup_venv; build_fmu; ensure_libclang_for_cargo; ensure_libtbb_for_ecos; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
+        test) setup_venv; build_fmu; ensure_libclang_for_cargo; start_fmi_crate_build; ensure_libtbb_for_ecos; ensure_chromium; shift || true; .venv/bin/python -m pytest tests "$@" ;;
         bench) setup_venv; build_fmu; shift || true; .venv/bin/sleigh bench "$@" ;;
         wheel) setup_venv; build_fmu; build_wheel ;;
         docs) setup_venv; build_docs ;;
-        sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; shift || true; run_sanitized_tests "$@" ;;
+        sanitize) setup_venv; build_sanitized; ensure_libclang_for_cargo; start_fmi_crate_build; shift || true; run_sanitized_tests "$@" ;;
         valgrind) setup_venv; run_valgrind ;;
         fuzz) setup_venv; shift || true; run_fuzz "$@" ;;
         cross) setup_venv; build_fmu; run_cross ;;
