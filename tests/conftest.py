@@ -44,17 +44,3 @@ def md3(fmu3_path):
 @pytest.fixture(scope="session")
 def unzipped3(fmu3_path, tmp_path_factory) -> str:
     return extract(str(fmu3_path), unzipdir=str(tmp_path_factory.mktemp("fmu3")))
-
-
-def pytest_configure(config):
-    """docs/robustness.md's check reads this session's reports of the bad-input tests
-    (tests/helpers/robustness_session.py) instead of running them a second time."""
-    from helpers.robustness_session import SessionRows
-
-    config.pluginmanager.register(SessionRows(config), "sleigh-robustness-rows")
-
-
-@pytest.fixture
-def robustness_rows(request):
-    """make_robustness's Collector of this session's bad-input tests, or None (not all ran)."""
-    return request.config.pluginmanager.get_plugin("sleigh-robustness-rows").collector_if_complete()

@@ -13,19 +13,7 @@ from helpers.paths import ROOT
 
 @pytest.mark.skipif(bool(os.environ.get("SLEIGH_SANITIZED")),
                     reason="the same tests run in this session already")
-def test_robustness_tables_are_up_to_date(robustness_rows):
-    """Regenerated from this session's reports of those tests when it ran all of them before
-    (the whole suite; tests/helpers/robustness_session.py), else by make_robustness.py's own
-    run of them."""
-    if robustness_rows is not None:
-        from helpers.robustness_session import make_robustness
-
-        module = make_robustness()
-        current = module.DOC.read_text()
-        wanted = module.render(current, module.tables(robustness_rows))
-        assert wanted == current, ("docs/robustness.md is out of date: run .venv/bin/python "
-                                   "docs/make_robustness.py")
-        return
+def test_robustness_tables_are_up_to_date():
     run = subprocess.run([sys.executable, str(ROOT / "docs" / "make_robustness.py"), "--check"],
                          capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert run.returncode == 0, run.stdout[-5000:] + run.stderr[-2000:]
