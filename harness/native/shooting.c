@@ -27,6 +27,8 @@
 
 #include <math.h>
 
+#include "../../fmu/src/common/sleigh_glibc.h" /* after <math.h>: hypot of every glibc */
+
 /* Far above any use (the harness caps samples and periods well below); guards overflow. */
 #define MAX_COUNT ((size_t)1 << 28)
 #define MAX_WIDTH ((size_t)1 << 10)
