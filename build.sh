@@ -75,6 +75,11 @@ setup_venv() {
         .venv/bin/python -m pip install --quiet -e '.[test]'
         touch .venv/.installed
     fi
+    # The harness's bytecode, written here because an environment with PYTHONDONTWRITEBYTECODE
+    # (this project's CI has it) would compile every module from source in every process:
+    # ~0.1 s a `sleigh` command and again in each worker.  Only stale files are rewritten; a
+    # stale one is never used (Python checks each source's mtime and size).
+    .venv/bin/python -m compileall -q -j 0 harness > /dev/null
 }
 
 fmi_headers() {

@@ -27,6 +27,7 @@ between them, so a split would need a fourth module only to avoid an import cycl
 """
 from __future__ import annotations
 
+import hashlib
 import logging
 import os
 import shutil
@@ -221,19 +222,43 @@ def remove_stale_unpacked() -> None:
             pass
 
 
+#: The model descriptions read in this process, by the sha256 of the FMU's bytes: one
+#: command opens the same FMU several times (the feedforward's design, the controllers, the
+#: run), and fmpy's parse of its XML costs ~7 ms each time, hashing a 0.5 MB FMU ~0.3 ms.
+#: The newest :data:`DESCRIPTION_CACHE_SIZE` are kept (nothing mutates them); FMUs above
+#: :data:`DESCRIPTION_CACHE_BYTES` are parsed every time.
+_DESCRIPTIONS: dict[bytes, tuple[str, Any]] = {}
+DESCRIPTION_CACHE_SIZE = 16
+DESCRIPTION_CACHE_BYTES = 16 * 2**20
+
+
 def _fmi_version(path: Path) -> tuple[str, Any]:
     """(fmiVersion, model description) of the FMU at ``path``, or PlantError."""
     from fmpy import read_model_description
 
     if not path.is_file():
         raise PlantError(f"FMU not found: {path} (run ./build.sh to build it, or pass --fmu)")
+    key = None
+    try:
+        if path.stat().st_size <= DESCRIPTION_CACHE_BYTES:
+            key = hashlib.sha256(path.read_bytes()).digest()
+    except OSError as exc:
+        raise PlantError(f"cannot read {path}: {exc.strerror or exc}") from None
+    known = _DESCRIPTIONS.get(key) if key is not None else None
+    if known is not None:
+        return known
     check_archive(path, PlantError, verify=False)  # safe_extract enforces while inflating
     try:
         description = read_model_description(str(path))
     except Exception as exc:  # fmpy raises bare Exceptions on bad archives and XML
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise PlantError(f"cannot read {path}: {message}") from None
-    return str(description.fmiVersion), description
+    known = (str(description.fmiVersion), description)
+    if key is not None:
+        while len(_DESCRIPTIONS) >= DESCRIPTION_CACHE_SIZE:
+            _DESCRIPTIONS.pop(next(iter(_DESCRIPTIONS)), None)
+        _DESCRIPTIONS[key] = known
+    return known
 
 
 def open_plant(path: str | Path | None = None,

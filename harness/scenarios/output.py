@@ -158,6 +158,12 @@ PLOT_MARGINS = {"left": 0.07, "right": 0.98, "bottom": 0.07, "top": 0.95, "wspac
                 "hspace": 0.3}
 
 
+#: The titles' height (axes fraction): where matplotlib's automatic placement puts them when
+#: no tick label sits above a panel, as here; given, it skips that placement's layout of every
+#: tick label (the same pixels, about a sixth of the figure's time).
+TITLE_Y = 1.0
+
+
 def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | BinaryIO:
     """NAME.png into ``destination`` (a path or a binary stream)."""
     import matplotlib
@@ -172,14 +178,16 @@ def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | B
     a.plot(t, s["theta_mean"], lw=1.4, label=r"$\bar\theta$ (period mean)")
     if np.any(np.isfinite(s["theta_reference"])):
         a.plot(t, s["theta_reference"], "--", lw=1.2, label=r"$\theta_r$")
-    a.set(xlabel="t (s)", ylabel="heading (rad)", title=f"{result.scenario.name}: heading")
+    a.set(xlabel="t (s)", ylabel="heading (rad)")
+    a.set_title(f"{result.scenario.name}: heading", y=TITLE_Y)
     a.legend(fontsize=8)
     b.plot(t, window_vnet(t, s["x"], s["y"], result.scenario.period), lw=1.2)
     target = result.metrics.get("vnet_target")
     if target is not None:
         b.axhline(target, ls="--", color="0.4", lw=1, label="target")
         b.legend(fontsize=8)
-    b.set(xlabel="t (s)", ylabel=r"$v_{net}$ over [t-T, t] (m/s)", title="net speed (12)")
+    b.set(xlabel="t (s)", ylabel=r"$v_{net}$ over [t-T, t] (m/s)")
+    b.set_title("net speed (12)", y=TITLE_Y)
     reference_path = result.scenario.reference_path
     if reference_path is not None:
         px, py = reference_path.path.samples()
@@ -209,7 +217,8 @@ def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | B
     if result.waypoints:
         wx, wy = zip(*result.waypoints)
         c.plot(wx, wy, "s", ms=7, mfc="none", color="C1", label="waypoints")
-    c.set(xlabel="x (m)", ylabel="y (m)", title="path")
+    c.set(xlabel="x (m)", ylabel="y (m)")
+    c.set_title("path", y=TITLE_Y)
     if view is not None:
         c.set(xlim=view[0], ylim=view[1])
     c.set_aspect("equal", adjustable="datalim" if view is None else "box")
@@ -217,7 +226,8 @@ def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | B
     c.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     d.plot(t, s["torque"], lw=0.5, color="0.6", label=r"$\tau$ (total)")
     d.plot(t, s["heading_torque"], lw=1.2, label=r"$T_I$ (heading)")
-    d.set(xlabel="t (s)", ylabel="torque (N m)", title="torques")
+    d.set(xlabel="t (s)", ylabel="torque (N m)")
+    d.set_title("torques", y=TITLE_Y)
     d.legend(fontsize=8)
     # Fixed margins, not tight_layout: the same room for every run (the path legend beside its
     # panel included), without tight_layout's extra draw of every text (40 % of the figure).
