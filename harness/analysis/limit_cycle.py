@@ -681,7 +681,8 @@ def _multipliers(monodromy: NDArray[np.float64]) -> tuple[complex, ...]:
     ``mu^2 - tr M mu + det M``, the discriminant as ``((a - d) / 2)^2 + b c`` (no cancellation
     of ``tr^2 / 4`` against ``det``), the smaller real root as ``det / larger`` (NaN entries:
     NaN multipliers, which no stability test passes)."""
-    (a, b), (c, d) = ((float(v) for v in row) for row in monodromy)
+    rows = monodromy.tolist() if isinstance(monodromy, np.ndarray) else monodromy
+    (a, b), (c, d) = ((float(v) for v in row) for row in rows)
     half_trace = 0.5 * (a + d)
     discriminant = 0.25 * (a - d) * (a - d) + b * c
     if discriminant >= 0.0:
@@ -730,7 +731,7 @@ def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy:
         values = period_map.kernel.measured_period(period_map._template, outcome.state, times,
                                                    INTERPOLATION_FACTOR, RESOLVED_SPECTRUM_FRACTION)
         if values is not None:
-            measures = _measures_of(*(float(v) for v in values), period=period_map.period)
+            measures = _measures_of(*values.tolist(), period=period_map.period)
         else:
             states = period_map.kernel.sample(period_map._template, outcome.state, times)
             samples = CycleSamples(t=times, u=states[:, 0], w=states[:, 1], theta=states[:, 2],
@@ -749,7 +750,8 @@ def _converged_cycle(period_map: _PeriodMap, outcome: _NewtonOutcome, monodromy:
         residual=outcome.residual,
         initial_state=(float(outcome.state[0]), float(outcome.state[1])),
         hb_error=hb, newton_iterations=iterations,
-        monodromy=tuple(tuple(float(v) for v in row) for row in monodromy), bias=bias)
+        monodromy=tuple(tuple(row) for row in np.asarray(monodromy, dtype=float).tolist()),
+        bias=bias)
 
 
 def _usable_guess(guess: LimitCycle | None, bias: float) -> bool:
@@ -943,7 +945,7 @@ def _solve_warm(plant: Plant, amplitude: float, forcing_frequency: float, guess:
         # period map (error ~3e-10, tests/test_plant_sensitivities.py: far below
         # STABILITY_SLACK, so it decides stability near |mu| = 1 too).
         monodromy = at_state if outcome.reached_tol else None
-    if monodromy is not None and np.all(np.isfinite(monodromy)):
+    if monodromy is not None and all(math.isfinite(v) for v in np.ravel(monodromy).tolist()):
         if multipliers is None:
             multipliers = _multipliers(monodromy)
         largest = max(abs(m) for m in multipliers)

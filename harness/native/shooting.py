@@ -160,7 +160,18 @@ class ShootingKernel:
         self._measured = library.sleigh_shooting_measured_period
         #: sleigh_shooting_measured_period's workspace (its FFT twiddles kept between calls).
         self._workspace = np.zeros(0)
+        #: sleigh_cycle_measures_workspace's sizes, by (samples + 1, factor).
+        self._workspace_sizes: dict[tuple[int, int], int] = {}
+        # The buffers a sweep point passes (reused, their addresses kept: a numpy array's
+        # .ctypes costs ~2 us, a few percent of a point's Python): the warm Newton's start
+        # values (the template and the sensitivities' switch) and guess, the sampled
+        # period's start values and measures.
+        self._warm_starts = np.empty(0)
+        self._guess_state = np.empty(2)
+        self._guess_state_at = self._guess_state.ctypes.data
+        self._measured_starts = np.empty(0)
         self._measures = np.empty(len(CYCLE_MEASURES))
+        self._measures_at = self._measures.ctypes.data
         self._warm_result = WarmResult()
         self._component = plant._fmu.component
         self._start_vr = plant._start_vr
@@ -272,12 +283,18 @@ class ShootingKernel:
         plant._check_open()
         if not self.has_sensitivities:
             raise PlantError(f"{plant.path} has no sensitivities: no warm Newton in the kernel")
-        starts = np.append(np.asarray(template, dtype=np.float64), 1.0)  # sensitivities = 1
-        state = np.ascontiguousarray(guess_state, dtype=np.float64)
+        starts = self._warm_starts
+        if starts.size != len(template) + 1:
+            starts = self._warm_starts = np.empty(len(template) + 1)
+            self._warm_starts_at = starts.ctypes.data
+        starts[:-1] = template
+        starts[-1] = 1.0  # sensitivities = 1
+        state = self._guess_state
+        state[0], state[1] = guess_state[0], guess_state[1]
         result, failure = self._warm_result, self._failure
         status = self._warm(self._api, self._component, 1 if plant._initialized else 0,
-                            self._warm_start_vr, len(self._warm_start_vr), starts.ctypes.data,
-                            _U_START, self._map_vr, float(period), state.ctypes.data,
+                            self._warm_start_vr, len(self._warm_start_vr), self._warm_starts_at,
+                            _U_START, self._map_vr, float(period), self._guess_state_at,
                             settings, result, failure)
         if status == BAD_ARGUMENT:
             raise PlantError(f"the shooting kernel refused the warm Newton's arguments (period {period!r})")
@@ -298,25 +315,33 @@ class ShootingKernel:
         count = int(times.size)
         if not (_power_of_two(count - 1) and _power_of_two(factor)):
             return None
-        own = int(self._library.sleigh_cycle_measures_workspace(count, factor))
+        own = self._workspace_sizes.get((count, factor))
+        if own is None:
+            own = self._workspace_sizes[count, factor] = int(
+                self._library.sleigh_cycle_measures_workspace(count, factor))
         if own == 0:
             return None
         need = own + count * len(self._measured_vr)
         if self._workspace.size < need:
             self._workspace = np.zeros(need)
+            self._workspace_at = self._workspace.ctypes.data
         plant = self.plant
         plant._check_open()
-        starts = np.array(template, dtype=np.float64)
+        starts = self._measured_starts
+        if starts.size != len(template):
+            starts = self._measured_starts = np.empty(len(template))
+            self._measured_starts_at = starts.ctypes.data
+        starts[:] = template
         starts[_U_START] = float(state[0])
         starts[_U_START + 1] = float(state[1])
         times = np.ascontiguousarray(times, dtype=np.float64)
         failure, out = self._failure, self._measures
         status = self._measured(self._api, self._component, 1 if plant._initialized else 0,
-                                self._start_vr, self._start_count, starts.ctypes.data,
+                                self._start_vr, self._start_count, self._measured_starts_at,
                                 times.ctypes.data, count, self._measured_vr,
                                 len(self._measured_vr),
-                                factor, float(resolved_fraction), self._workspace.ctypes.data,
-                                self._workspace.size, out.ctypes.data, failure)
+                                factor, float(resolved_fraction), self._workspace_at,
+                                self._workspace.size, self._measures_at, failure)
         if status == BAD_ARGUMENT and not failure.failed_runs:
             raise PlantError(f"the shooting kernel refused the sampled period's arguments "
                              f"({count} samples, factor {factor})")

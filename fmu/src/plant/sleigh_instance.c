@@ -21,6 +21,9 @@ static const VariableInfo VARIABLES[] = {
 const VariableInfo *sleigh_find_variable(unsigned vr)
 {
     size_t i;
+    /* The table starts with value references 0, 1, 2, ... (the input, states, derivatives):
+     * those, a shooting's every sample reads, without the search. */
+    if (vr < N_VARIABLES && VARIABLES[vr].vr == vr) return &VARIABLES[vr];
     for (i = 0; i < N_VARIABLES; ++i)
         if (VARIABLES[i].vr == vr) return &VARIABLES[i];
     return NULL;
