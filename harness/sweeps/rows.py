@@ -45,10 +45,12 @@ class SweepRow:
         return (self.A, self.forcing_frequency)
 
     def csv_line(self) -> str:
-        floats = (self.A, self.forcing_frequency, self.u0, self.vnet, self.C_u, self.C_w)
-        return ",".join([*(repr(float(v)) for v in floats), str(int(self.periods)),
-                         repr(float(self.max_multiplier)),
-                         "true" if self.converged else "false"]) + "\n"
+        # repr: the shortest text that reads back as the same float (one f-string: the
+        # sweep's parent formats every row it journals)
+        return (f"{float(self.A)!r},{float(self.forcing_frequency)!r},{float(self.u0)!r},"
+                f"{float(self.vnet)!r},{float(self.C_u)!r},{float(self.C_w)!r},"
+                f"{int(self.periods)},{float(self.max_multiplier)!r},"
+                f"{'true' if self.converged else 'false'}\n")
 
     @classmethod
     def parse(cls, line: str) -> "SweepRow | None":
