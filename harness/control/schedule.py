@@ -11,6 +11,11 @@ The window integrals are exact integrals of the cubic Hermite interpolant of the
 (:class:`HermiteHistory`) kept as O(1) running sums (:class:`TrailingWindow`), the same rule
 as the controller FMU's C core (the paper's integral law (25)).  They serve the laws that run
 in Python (the ``[path]`` follower, the gym environment); every built-in law runs in C.
+
+Why this module is long: the histories, their running windows, the step schedules and the
+period means are one computation (the means read the windows' and the histories' state), and
+:meth:`PeriodMeans.update_values`, the path follower's step, writes out the appends, the
+windows' advance and the Hermite formulas for the three histories at once.
 """
 from __future__ import annotations
 
@@ -30,7 +35,8 @@ __all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState", "HermiteHistory", "T
 def neumaier_add(total: float, compensation: float, values: Iterable[float]) -> tuple[float, float]:
     """``(total, compensation)`` after adding each of ``values`` in order by Neumaier's
     compensated summation (the sum is ``total + compensation``): the one summation step of
-    the running windows and the schedules."""
+    the running windows and the schedules (:meth:`PeriodMeans.update_values` writes the
+    same steps out)."""
     for x in values:
         new = total + x
         if abs(total) >= abs(x):
@@ -343,36 +349,117 @@ class PeriodMeans:
 
     def update(self, time: float, outputs: Mapping[str, float]) -> MeanState:
         """Store the sample at ``time`` [s] and return the means at ``time``."""
+        return MeanState(*self.update_values(time, outputs))
+
+    def update_values(self, time: float, outputs: Mapping[str, float]) -> tuple[float, ...]:
+        """:meth:`update` as the tuple ``(theta, omega, omega_rate, x, y, x_rate, y_rate)``
+        of the :class:`MeanState` fields (the path follower's step needs no MeanState).
+
+        The three histories share their sample times, so their appends, the window's start
+        and the Hermite basis at the start are computed once; every value is the arithmetic
+        of :meth:`HermiteHistory.append`, :meth:`TrailingWindow.advance`,
+        :meth:`HermiteHistory._partial_integral`, ``_value_on`` and ``_slope_on``, in their
+        order (so the same bits)."""
         u, w, th = outputs["u"], outputs["omega"], outputs["theta"]
         b = self.wheel_offset
         theta, x, y = self.theta, self.x, self.y
-        theta.append(time, th, w)
-        x.append(time, outputs["x"], u * math.cos(th) - w * b * math.sin(th))   # (4)
-        y.append(time, outputs["y"], u * math.sin(th) + w * b * math.cos(th))   # (5)
+        x_value, y_value = outputs["x"], outputs["y"]
+        sin_th, cos_th = math.sin(th), math.cos(th)
+        x_slope = u * cos_th - w * b * sin_th   # (4)
+        y_slope = u * sin_th + w * b * cos_th   # (5)
+        times = theta._times
+        if times:   # HermiteHistory.append of the three
+            last = times[-1]
+            if not time > last:
+                raise ControllerError(f"sample times must increase: {time!r} after {last!r}")
+            h = time - last
+            for history, value, slope in ((theta, th, w), (x, x_value, x_slope),
+                                          (y, y_value, y_slope)):
+                history._interval_integrals.append(
+                    h * (0.5 * (history._values[-1] + value)
+                         + h * (history._slopes[-1] - slope) / 12.0))
+        time = float(time)
+        for history, value, slope in ((theta, th, w), (x, x_value, x_slope),
+                                      (y, y_value, y_slope)):
+            history._times.append(time)
+            history._values.append(float(value))
+            history._slopes.append(float(slope))
         T = self.window
-        start = time - T
-        k = TrailingWindow.advance(self._windows)
-        if k < 0:   # TrailingWindow.integral() of each, with k found once
-            theta_integral, x_integral, y_integral = (
-                window.history._values[0] * (window.history._times[0] - (
-                    window.history._times[-1] - window.window))
-                + (window._sum + window._compensation) for window in self._windows)
-        else:
-            window_start = theta._times[-1] - T
-            theta_integral, x_integral, y_integral = (
-                (window.history._interval_integrals[k]
-                 - window.history._partial_integral(k, window_start))
-                + (window._sum + window._compensation) for window in self._windows)
-        # the interpolants at the window's start: on interval k (the three share the times),
-        # or before the first sample (held values, slope 0); at ``time``, the sample itself
-        if k < 0:
+        # TrailingWindow.advance(self._windows), the Neumaier steps written out
+        windows = self._windows
+        lead = windows[0]
+        count = len(times) - 1
+        counted, first = lead._counted, lead._first
+        start = times[-1] - T
+        before = start < times[0]
+        passed = first
+        if not before:
+            while passed < count and times[passed] <= start:
+                passed += 1
+        integral = []
+        for window in windows:
+            integrals = window.history._interval_integrals
+            total, compensation = window._sum, window._compensation
+            for j in range(counted, count):
+                value = integrals[j]
+                new = total + value
+                if abs(total) >= abs(value):
+                    compensation += (total - new) + value
+                else:
+                    compensation += (value - new) + total
+                total = new
+            for j in range(first, passed):
+                value = -integrals[j]
+                new = total + value
+                if abs(total) >= abs(value):
+                    compensation += (total - new) + value
+                else:
+                    compensation += (value - new) + total
+                total = new
+            window._sum, window._compensation = total, compensation
+            window._counted, window._first = count, passed
+            window._since_anchor += count - counted
+            if not before and window._since_anchor >= window.REANCHOR_INTERVAL:
+                window._reanchor()
+        k = -1 if before else passed - 1
+        if k < 0:   # TrailingWindow.integral() of each, before the first sample
+            for window in windows:
+                integral.append(window.history._values[0] * (times[0] - start)
+                                + (window._sum + window._compensation))
             theta_then, omega_then, x_then, y_then = theta._values[0], 0.0, x._values[0], y._values[0]
         else:
-            theta_then, omega_then = theta._value_on(k, start), theta._slope_on(k, start)
-            x_then, y_then = x._value_on(k, start), y._value_on(k, start)
-        return MeanState(theta_integral / T, (th - theta_then) / T, (w - omega_then) / T,
-                         x_integral / T, y_integral / T,
-                         (x._values[-1] - x_then) / T, (y._values[-1] - y_then) / T)
+            # on interval k (the three share the times): the partial integral, the value
+            # and the slope at the window's start
+            t0 = times[k]
+            h = times[k + 1] - t0
+            s = (start - t0) / h
+            s2, s3, s4 = s * s, s * s * s, s * s * s * s
+            p0, p1 = 0.5 * s4 - s3 + s, 0.25 * s4 - 2.0 * s3 / 3.0 + 0.5 * s2
+            p2, p3 = s3 - 0.5 * s4, 0.25 * s4 - s3 / 3.0
+            for window in windows:
+                history = window.history
+                values, slopes = history._values, history._slopes
+                partial = h * (values[k] * p0 + h * slopes[k] * p1
+                               + values[k + 1] * p2 + h * slopes[k + 1] * p3)
+                integral.append((history._interval_integrals[k] - partial)
+                                + (window._sum + window._compensation))
+            v0, v1 = 2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s
+            v2, v3 = 3.0 * s2 - 2.0 * s3, s3 - s2
+            values, slopes = theta._values, theta._slopes
+            theta_then = (values[k] * v0 + h * slopes[k] * v1
+                          + values[k + 1] * v2 + h * slopes[k + 1] * v3)
+            omega_then = ((values[k] - values[k + 1]) * (6.0 * s2 - 6.0 * s) / h
+                          + slopes[k] * (3.0 * s2 - 4.0 * s + 1.0)
+                          + slopes[k + 1] * (3.0 * s2 - 2.0 * s))
+            values, slopes = x._values, x._slopes
+            x_then = (values[k] * v0 + h * slopes[k] * v1
+                      + values[k + 1] * v2 + h * slopes[k + 1] * v3)
+            values, slopes = y._values, y._slopes
+            y_then = (values[k] * v0 + h * slopes[k] * v1
+                      + values[k + 1] * v2 + h * slopes[k + 1] * v3)
+        return (integral[0] / T, (th - theta_then) / T, (w - omega_then) / T,
+                integral[1] / T, integral[2] / T,
+                (x._values[-1] - x_then) / T, (y._values[-1] - y_then) / T)
 
     def at(self, time: float) -> MeanState:
         """The means at any ``time`` up to the last sample (recomputed from the samples; the

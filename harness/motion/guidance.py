@@ -17,8 +17,9 @@ error ``e``, > 0 left; :mod:`harness.motion.paths`, searched near the last ``s``
     T         = clip(T_ff - kp (theta_bar - theta_r) - kd (omega_bar - omega_ff), +-torque_limit)
 
 The feedback is the PD formula :func:`~harness.control.pd.pd_torque` (the Python form of
-the C core's PD law; why it stays in Python: its notes), with ``omega_bar - omega_ff`` for
-``omega_bar``, on the period means of :class:`~harness.control.PeriodMeans`; with ``curvature_feedforward = False`` both
+the C core's PD law; why it stays in Python: its notes; :meth:`PathFollower.command` writes
+it and :func:`~harness.control.pd.saturate` out, the same arithmetic), with
+``omega_bar - omega_ff`` for ``omega_bar``, on the period means of :class:`~harness.control.PeriodMeans`; with ``curvature_feedforward = False`` both
 ``T_ff``, ``omega_ff`` and ``delta_ff`` are 0 (the LOS + PD law alone).  ``A`` is the feedforward
 amplitude in force: fixed, or scheduled along the path (a speed per segment) by
 :class:`ScheduledFeedforward`, which changes it only at ``t = kT`` (``sin = 0``).
@@ -30,8 +31,8 @@ from typing import Mapping, Sequence
 
 from ..control.base import TorqueCommand
 from ..control.feedforward import SinusoidalFeedforward
-from ..control.pd import check_gains, pd_torque, saturate
-from ..control.schedule import MeanState, PeriodMeans
+from ..control.pd import check_gains
+from ..control.schedule import PeriodMeans
 from ..errors import ControllerError
 from .paths import ReferencePath
 from .turning import AveragedModel
@@ -44,6 +45,7 @@ SEARCH_LOOKAHEADS = 4.0
 SEARCH_MINIMUM = 2.0
 #: A communication point within this relative distance of kT counts as the boundary.
 BOUNDARY_TOLERANCE = 1e-9
+_TWO_PI = 2.0 * math.pi
 
 
 class PathFollower:
@@ -81,6 +83,8 @@ class PathFollower:
         self.s: float | None = None
         self.amplitude = self.initial_amplitude
         self._last: dict[str, float] = {}
+        #: (amplitude, AveragedModel.feedforward_lookups(amplitude)) of the last step
+        self._lookups: tuple | None = None
 
     def amplitude_for(self, s: float | None) -> float:
         """The scheduled amplitude [N m] of the segment holding arc length ``s``."""
@@ -93,30 +97,41 @@ class PathFollower:
         return self.segment_amplitudes[k]
 
     def command(self, t: float, outputs: Mapping[str, float], step: float) -> TorqueCommand:
-        mean = self.means.update(t, outputs)
-        projection = self.path.project(mean.x, mean.y, self.s,
-                                       None if self.s is None else self.window)
-        self.s = projection.s
-        kappa = projection.curvature
+        theta_bar, omega_bar, omega_rate, x_bar, y_bar, _, _ = self.means.update_values(t, outputs)
+        near = self.s
+        s, px, py, heading, kappa, cross, _ = self.path.project_values(
+            x_bar, y_bar, near, None if near is None else self.window)
+        self.s = s
+        amplitude = self.amplitude
         if self.curvature_feedforward:
-            assert self.model is not None
-            bias = self.model.bias_for_curvature(self.amplitude, kappa)
-            omega_ff = self.model.speed_at(self.amplitude, bias) * kappa
-            crab = self.model.crab_angle_at(self.amplitude, bias)
+            lookups = self._lookups
+            if lookups is None or lookups[0] != amplitude:
+                assert self.model is not None
+                lookups = self._lookups = (amplitude, *self.model.feedforward_lookups(amplitude))
+            _, bias_of, speed_of, crab_of = lookups
+            bias = bias_of(kappa)
+            omega_ff = speed_of(amplitude, bias) * kappa
+            crab = crab_of(amplitude, bias)
         else:
             bias = omega_ff = crab = 0.0
-        los = projection.heading + crab - math.atan(projection.cross_track / self.lookahead)
+        los = heading + crab - math.atan(cross / self.lookahead)
         # the branch of theta_r nearest theta_bar (the path's heading is known mod 2 pi)
-        theta_r = los + 2.0 * math.pi * round((mean.theta - los) / (2.0 * math.pi))
-        shifted = MeanState(mean.theta, mean.omega - omega_ff, mean.omega_rate, mean.x, mean.y,
-                            mean.x_rate, mean.y_rate)
-        feedback = pd_torque(shifted, theta_r, self.kp, self.kd)
-        command = saturate(bias + feedback.value, feedback.rate, feedback.accel, self.torque_limit)
-        self._last = {"theta_mean": mean.theta, "theta_reference": theta_r,
-                      "heading_torque": command.value, "x_mean": mean.x, "y_mean": mean.y,
-                      "bias_torque": bias, "path_s": projection.s,
-                      "cross_track": projection.cross_track, "path_x": projection.x,
-                      "path_y": projection.y}
+        theta_r = los + _TWO_PI * round((theta_bar - los) / _TWO_PI)
+        # pd_torque of the means with omega_bar - omega_ff, then saturate (written out)
+        kp, kd = self.kp, self.kd
+        omega = omega_bar - omega_ff
+        value = bias + (-kp * (theta_bar - theta_r) - kd * omega)
+        limit = self.torque_limit
+        if value > limit:
+            command = TorqueCommand(limit)
+        elif value < -limit:
+            command = TorqueCommand(-limit)
+        else:
+            command = TorqueCommand(value, -kp * omega - kd * omega_rate, -kp * omega_rate)
+        self._last = {"theta_mean": theta_bar, "theta_reference": theta_r,
+                      "heading_torque": command.value, "x_mean": x_bar, "y_mean": y_bar,
+                      "bias_torque": bias, "path_s": s, "cross_track": cross, "path_x": px,
+                      "path_y": py}
         return command
 
     def observations(self) -> dict[str, float]:

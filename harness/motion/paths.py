@@ -152,28 +152,49 @@ class ReferencePath:
     def project(self, x: float, y: float, near: float | None = None,
                 window: float | None = None) -> Projection:
         """The closest point to ``(x, y)`` (within ``window`` of ``near`` when given)."""
+        s, px, py, heading, curvature, cross, beyond = self.project_values(x, y, near, window)
+        return Projection(s=s, x=px, y=py, heading=heading, curvature=curvature,
+                          cross_track=cross, along=beyond)
+
+    def project_values(self, x: float, y: float, near: float | None = None,
+                       window: float | None = None) -> tuple[float, ...]:
+        """:meth:`project` as the tuple ``(s, x, y, heading, curvature, cross_track, along)``
+        of the :class:`Projection` fields (the follower's step needs no Projection)."""
         candidates = self._candidates(float(x), float(y), near, window)
+        length, closed = self.length, self.closed
         if near is not None and window is not None:
-            inside = [c for c in candidates if abs(self._distance_along(c[0], near)) <= window]
+            inside = []
+            for c in candidates:   # abs(self._distance_along(c[0], near)) <= window
+                d = c[0] - near
+                if closed:
+                    d = (d + 0.5 * length) % length - 0.5 * length
+                if abs(d) <= window:
+                    inside.append(c)
             if inside:
                 candidates = inside
             else:   # the nearest point of the window's ends
                 ends = [self.wrap(near - window), self.wrap(near + window)]
-                if not self.closed:
-                    ends = [min(max(e, 0.0), self.length) for e in ends]
+                if not closed:
+                    ends = [min(max(e, 0.0), length) for e in ends]
                 candidates = [(e, math.hypot(x - self.point(e)[0], y - self.point(e)[1]))
                               for e in ends]
+        if not candidates:
+            raise ValueError("min() arg is an empty sequence")   # as min() of none
+        best = candidates[0]   # min(candidates, key=distance): the first of the nearest
+        for c in candidates[1:]:
+            if c[1] < best[1]:
+                best = c
         # the closing point of a closed path is s = 0, never s = length
-        s = self.wrap(min(candidates, key=lambda c: c[1])[0])
+        s = best[0] % length if closed else best[0]
         px, py, heading, curvature = self._inside(s)
         dx, dy = x - px, y - py
-        along = dx * math.cos(heading) + dy * math.sin(heading)
+        cos_h, sin_h = math.cos(heading), math.sin(heading)
+        along = dx * cos_h + dy * sin_h
         beyond = 0.0
-        if not self.closed and ((s <= 0.0 and along < 0.0) or (s >= self.length and along > 0.0)):
+        if not closed and ((s <= 0.0 and along < 0.0) or (s >= length and along > 0.0)):
             beyond, curvature = along, 0.0
-        cross = -dx * math.sin(heading) + dy * math.cos(heading)
-        return Projection(s=s, x=px, y=py, heading=heading, curvature=curvature,
-                          cross_track=cross, along=beyond)
+        cross = -dx * sin_h + dy * cos_h
+        return s, px, py, heading, curvature, cross, beyond
 
     def track(self, x: Sequence[float], y: Sequence[float],
               window: float) -> list[Projection]:
@@ -259,11 +280,16 @@ class PolylinePath(ReferencePath):
         lower bound ``|p - midpoint_k| - max_j L_j / 2`` is within the distance of the piece
         with the nearest midpoint (if that piece's closest point is in the window; else all
         of them are measured)."""
-        lo, hi = 0, len(self._piece_list)
+        piece_list, starts, lengths = self._piece_list, self._starts_list, self._length_list
+        closed, total = self.closed, self.length
+        lo, hi = 0, len(piece_list)
         windowed = near is not None and window is not None
-        if windowed and not self.closed:
-            lo = max(self._piece(near - window) - 1, 0)
-            hi = min(self._piece(near + window) + 2, hi)
+        if windowed and not closed:   # self._piece(near -+ window), written out
+            last = hi - 1
+            k = bisect.bisect_right(starts, near - window) - 1
+            lo = max((0 if k < 0 else (last if k > last else k)) - 1, 0)
+            k = bisect.bisect_right(starts, near + window) - 1
+            hi = min((0 if k < 0 else (last if k > last else k)) + 2, hi)
         dx = x - self._middle_x[lo:hi]
         dy = y - self._middle_y[lo:hi]
         dx *= dx
@@ -271,16 +297,33 @@ class PolylinePath(ReferencePath):
         dx += dy   # squared distances of the midpoints
         nearest = lo + int(dx.argmin())
         s, fx, fy = self._foot(nearest, x, y)
-        if windowed and abs(self._distance_along(s, near)) > window:
+        if windowed:
+            along = s - near   # self._distance_along(s, near)
+            if closed:
+                along = (along + 0.5 * total) % total - 0.5 * total
+        if windowed and abs(along) > window:
             pieces: Sequence[int] = range(lo, hi)
         else:   # + a margin for the rounding of the bounds and the distances
             bound = math.hypot(fx, fy) * (1.0 + 1e-9) + 1e-9 * self._scale + self._half_length
             pieces = (lo + (dx <= bound * bound).nonzero()[0]).tolist()
-        feet = [self._foot(k, x, y) for k in pieces]
+        arcs, gaps_x, gaps_y = [], [], []   # self._foot(k, x, y) of each, written out
+        for k in pieces:
+            px, py, ux, uy, _ = piece_list[k]
+            t = (x - px) * ux + (y - py) * uy
+            length = lengths[k]
+            t = 0.0 if t < 0.0 else (length if t > length else t)
+            arcs.append(starts[k] + t)
+            gaps_x.append(x - (px + t * ux))
+            gaps_y.append(y - (py + t * uy))
         best: tuple[float, float] | None = None
-        for (s, _, _), d in zip(feet, np.hypot([f[1] for f in feet], [f[2] for f in feet]).tolist()):
-            if (best is None or d < best[1]) and (
-                    not windowed or abs(self._distance_along(s, near)) <= window):
+        for s, d in zip(arcs, np.hypot(gaps_x, gaps_y).tolist()):
+            if best is None or d < best[1]:
+                if windowed:
+                    along = s - near
+                    if closed:
+                        along = (along + 0.5 * total) % total - 0.5 * total
+                    if not abs(along) <= window:
+                        continue
                 best = (s, d)
         return [] if best is None or not math.isfinite(best[1]) else [best]
 
@@ -435,7 +478,8 @@ class SplinePath(ReferencePath):
         is inside the window and is the only local minimum among the samples within the
         first's refined distance plus the longest table interval (how far a refinement can
         move from its sample).  Else every local minimum is found (:meth:`_two_minima`)."""
-        n = len(self._u_list)
+        s_list = self._s_list
+        n = len(s_list)
         runs = [(0, n)]
         if near is not None and window is not None and 2.0 * window < self.length:
             # only the table inside the window (two runs where a closed path wraps)
@@ -443,18 +487,19 @@ class SplinePath(ReferencePath):
             runs = []
             for a, b in ([(lo, hi)] if not self.closed else
                          [(lo, hi)] + [(lo + k * self.length, hi + k * self.length) for k in (-1, 1)]):
-                i = max(bisect.bisect_left(self._s_list, a), 0)
-                j = min(bisect.bisect_right(self._s_list, b), n)
+                i = max(bisect.bisect_left(s_list, a), 0)
+                j = min(bisect.bisect_right(s_list, b), n)
                 if i < j:
                     runs.append((i, j))
             runs = runs or [(0, n)]
         if len(runs) == 1:
             i, j = runs[0]
-            index = range(i, j)
+            index: Sequence[int] = range(i, j)
             distance = np.hypot(self._table_x[i:j] - x, self._table_y[i:j] - y)
-        else:
-            index = np.concatenate([np.arange(i, j) for i, j in runs]).tolist()
-            distance = np.hypot(self._table_x[index] - x, self._table_y[index] - y)
+        else:   # the runs' samples in order (as the table indexed by their indices)
+            index = [k for i, j in runs for k in range(i, j)]
+            distance = np.hypot(np.concatenate([self._table_x[i:j] for i, j in runs]) - x,
+                                np.concatenate([self._table_y[i:j] for i, j in runs]) - y)
         self._u_of = {}
         count = distance.size
         first = int(distance.argmin())
@@ -501,14 +546,21 @@ class SplinePath(ReferencePath):
         return self._refined_from(k, x, y)
 
     def _refined_from(self, k: int, x: float, y: float) -> tuple[float, float]:
-        n = len(self._u_list)
-        u = self._u_list[k]
-        lo, hi = self._u_list[max(k - 1, 0)], self._u_list[min(k + 1, n - 1)]
-        for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0
-            px, py, dx, dy, ddx, ddy = self._eval(u)
-            rx, ry = px - x, py - y
+        u_list, knots, pieces = self._u_list, self._knots, self._pieces
+        n, last = len(u_list), len(self._pieces) - 1
+        bisect_right = bisect.bisect_right
+        u = u_list[k]
+        lo, hi = u_list[max(k - 1, 0)], u_list[min(k + 1, n - 1)]
+        for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0 (self._eval written out)
+            j = bisect_right(knots, u) - 1
+            j = 0 if j < 0 else (last if j > last else j)
+            t = u - knots[j]
+            a3, a2, a1, a0, b3, b2, b1, b0 = pieces[j]
+            rx = (((a3 * t + a2) * t + a1) * t + a0) - x
+            ry = (((b3 * t + b2) * t + b1) * t + b0) - y
+            dx, dy = (3.0 * a3 * t + 2.0 * a2) * t + a1, (3.0 * b3 * t + 2.0 * b2) * t + b1
             f = rx * dx + ry * dy
-            df = dx * dx + dy * dy + rx * ddx + ry * ddy
+            df = dx * dx + dy * dy + rx * (6.0 * a3 * t + 2.0 * a2) + ry * (6.0 * b3 * t + 2.0 * b2)
             if df <= 0.0:
                 break
             u_new = min(max(u - f / df, lo), hi)
@@ -516,7 +568,11 @@ class SplinePath(ReferencePath):
             u = u_new
             if done:
                 break
-        px, py = self._eval(u)[:2]
+        j = bisect_right(knots, u) - 1
+        j = 0 if j < 0 else (last if j > last else j)
+        t = u - knots[j]
+        a3, a2, a1, a0, b3, b2, b1, b0 = pieces[j]
+        px, py = ((a3 * t + a2) * t + a1) * t + a0, ((b3 * t + b2) * t + b1) * t + b0
         s = self._s_of_u(u)
         self._u_of[s] = u
         return s, math.hypot(px - x, py - y)

@@ -314,6 +314,10 @@ class AveragedModel:
     _splines: dict = field(default_factory=dict, repr=False)
 
     def _interpolate(self, table: NDArray[np.float64], amplitude: float, bias: float) -> float:
+        return self._spline(table)(amplitude, bias)
+
+    def _spline(self, table: NDArray[np.float64]):
+        """The interpolant ``(amplitude, bias) -> value`` of ``table`` (built once)."""
         key = id(table)
         spline = self._splines.get(key)
         if spline is None:
@@ -325,7 +329,7 @@ class AveragedModel:
                 two = RectBivariateSpline(self.amplitudes, self.biases, table,
                                           kx=min(3, self.amplitudes.size - 1), ky=3)
                 spline = self._splines[key] = lambda a, b: float(two(a, b)[0, 0])
-        return spline(amplitude, bias)
+        return spline
 
     def speed_at(self, amplitude: float, bias: float) -> float:
         """Mean speed [m/s] of the period-mean position."""
@@ -349,6 +353,10 @@ class AveragedModel:
         """``T_b`` [N m] whose orbit's mean path has ``curvature`` [1/m] at ``amplitude``,
         clipped to the map's bias range (the curvature is monotonic in ``T_b`` on it;
         checked when the table is built)."""
+        return self._inverse_table(amplitude)(curvature)
+
+    def _inverse_table(self, amplitude: float):
+        """``curvature -> T_b`` at ``amplitude`` (of :meth:`bias_for_curvature`, built once)."""
         key = round(float(amplitude), 12)
         table = self._inverse.get(key)
         if table is None:
@@ -358,7 +366,15 @@ class AveragedModel:
                 raise PathError(f"the averaged model's curvature is not increasing in T_b at "
                                 f"A = {amplitude!r} N m on [{self.biases[0]:g}, {self.biases[-1]:g}] N m")
             table = self._inverse[key] = _linear(values, fine)
-        return table(curvature)
+        return table
+
+    def feedforward_lookups(self, amplitude: float):
+        """``(bias_of, speed_of, crab_of)`` at ``amplitude``: ``bias_of(kappa)`` is
+        :meth:`bias_for_curvature`, ``speed_of(A, T_b)`` :meth:`speed_at` and ``crab_of(A,
+        T_b)`` :meth:`crab_angle_at` (the same functions, without the caches' look-ups the
+        path follower would repeat at every step)."""
+        return (self._inverse_table(amplitude), self._spline(self.mean_speed),
+                self._spline(self.crab_angle))
 
 
 def _cubic_in_bias(spline):
