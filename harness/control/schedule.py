@@ -373,17 +373,22 @@ class PeriodMeans:
             if not time > last:
                 raise ControllerError(f"sample times must increase: {time!r} after {last!r}")
             h = time - last
-            for history, value, slope in ((theta, th, w), (x, x_value, x_slope),
-                                          (y, y_value, y_slope)):
-                history._interval_integrals.append(
-                    h * (0.5 * (history._values[-1] + value)
-                         + h * (history._slopes[-1] - slope) / 12.0))
+            theta._interval_integrals.append(
+                h * (0.5 * (theta._values[-1] + th) + h * (theta._slopes[-1] - w) / 12.0))
+            x._interval_integrals.append(
+                h * (0.5 * (x._values[-1] + x_value) + h * (x._slopes[-1] - x_slope) / 12.0))
+            y._interval_integrals.append(
+                h * (0.5 * (y._values[-1] + y_value) + h * (y._slopes[-1] - y_slope) / 12.0))
         time = float(time)
-        for history, value, slope in ((theta, th, w), (x, x_value, x_slope),
-                                      (y, y_value, y_slope)):
-            history._times.append(time)
-            history._values.append(float(value))
-            history._slopes.append(float(slope))
+        times.append(time)
+        theta._values.append(float(th))
+        theta._slopes.append(float(w))
+        x._times.append(time)
+        x._values.append(float(x_value))
+        x._slopes.append(float(x_slope))
+        y._times.append(time)
+        y._values.append(float(y_value))
+        y._slopes.append(float(y_slope))
         T = self.window
         # TrailingWindow.advance(self._windows), the Neumaier steps written out
         windows = self._windows
@@ -400,16 +405,15 @@ class PeriodMeans:
         for window in windows:
             integrals = window.history._interval_integrals
             total, compensation = window._sum, window._compensation
-            for j in range(counted, count):
-                value = integrals[j]
+            for value in integrals[counted:count]:
                 new = total + value
                 if abs(total) >= abs(value):
                     compensation += (total - new) + value
                 else:
                     compensation += (value - new) + total
                 total = new
-            for j in range(first, passed):
-                value = -integrals[j]
+            for value in integrals[first:passed]:
+                value = -value
                 new = total + value
                 if abs(total) >= abs(value):
                     compensation += (total - new) + value

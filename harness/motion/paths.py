@@ -439,14 +439,18 @@ class SplinePath(ReferencePath):
         return math.hypot((3.0 * a3 * t + 2.0 * a2) * t + a1, (3.0 * b3 * t + 2.0 * b2) * t + b1)
 
     def _s_of_u(self, u: float) -> float:
-        k = min(max(bisect.bisect_right(self._u_list, u) - 1, 0), len(self._u_list) - 2)
-        a = self._u_list[k]
+        u_list = self._u_list
+        k, last = bisect.bisect_right(u_list, u) - 1, len(u_list) - 2
+        k = 0 if k < 0 else (last if k > last else k)
+        a = u_list[k]
         half = 0.5 * (u - a)
         total = 0.0
         knots, pieces, last, hypot = self._knots, self._pieces, len(self._pieces) - 1, math.hypot
+        bisect_right = bisect.bisect_right
         for node, weight in zip(_GAUSS_X_LIST, _GAUSS_W_LIST):   # weight * self._speed(v)
             v = a + half + half * node
-            j = min(max(bisect.bisect_right(knots, v) - 1, 0), last)
+            j = bisect_right(knots, v) - 1
+            j = 0 if j < 0 else (last if j > last else j)
             t = v - knots[j]
             a3, a2, a1, _, b3, b2, b1, _ = pieces[j]
             total += weight * hypot((3.0 * a3 * t + 2.0 * a2) * t + a1,
@@ -512,10 +516,9 @@ class SplinePath(ReferencePath):
                 lo -= 1
             while hi < count - 1 and values[hi + 1] <= bound and values[hi + 1] > values[hi]:
                 hi += 1
-            if (values[first] <= bound and (lo == 0 or values[lo - 1] > bound)
-                    and (hi == count - 1 or values[hi + 1] > bound)
-                    and min(values[:lo], default=math.inf) > bound
-                    and min(values[hi + 1:], default=math.inf) > bound):
+            # (the run's samples are within the bound when the first is, so every other
+            # sample is beyond it when the run holds all those within: the neighbours too)
+            if values[first] <= bound and int(np.count_nonzero(distance <= bound)) == hi - lo + 1:
                 # strictly down to the first, strictly up after, every other sample beyond
                 # the bound: no other minimum there
                 return [(s, d)]
@@ -563,8 +566,11 @@ class SplinePath(ReferencePath):
             df = dx * dx + dy * dy + rx * (6.0 * a3 * t + 2.0 * a2) + ry * (6.0 * b3 * t + 2.0 * b2)
             if df <= 0.0:
                 break
-            u_new = min(max(u - f / df, lo), hi)
-            done = abs(u_new - u) <= 1e-13 * max(1.0, abs(u))
+            u_new = u - f / df   # min(max(u - f / df, lo), hi)
+            u_new = lo if lo > u_new else u_new
+            u_new = hi if hi < u_new else u_new
+            size = abs(u)
+            done = abs(u_new - u) <= 1e-13 * (size if size > 1.0 else 1.0)
             u = u_new
             if done:
                 break
