@@ -419,6 +419,8 @@ class SplinePath(ReferencePath):
         #: arc lengths of the points (where the spline's pieces begin) [m]
         self.segment_starts = tuple(self._s[:-1:SPLINE_SAMPLES].tolist())
         self._u_of = {}   # s -> u of the last projections (saves the inversion of s(u))
+        #: (runs, their table indices, x, y) of the last window that wrapped (_candidates)
+        self._joined: tuple = ((), [], None, None)
 
     def _eval(self, u: float) -> tuple[float, float, float, float, float, float]:
         """(x, y, x', y', x'', y'') at ``u`` (d/du), in plain floats."""
@@ -485,14 +487,15 @@ class SplinePath(ReferencePath):
         s_list = self._s_list
         n = len(s_list)
         runs = [(0, n)]
-        if near is not None and window is not None and 2.0 * window < self.length:
+        length = self.length
+        if near is not None and window is not None and 2.0 * window < length:
             # only the table inside the window (two runs where a closed path wraps)
             lo, hi = near - window, near + window
             runs = []
-            for a, b in ([(lo, hi)] if not self.closed else
-                         [(lo, hi)] + [(lo + k * self.length, hi + k * self.length) for k in (-1, 1)]):
-                i = max(bisect.bisect_left(s_list, a), 0)
-                j = min(bisect.bisect_right(s_list, b), n)
+            for a, b in (((lo, hi),) if not self.closed else
+                         ((lo, hi), (lo - length, hi - length), (lo + length, hi + length))):
+                i = bisect.bisect_left(s_list, a)
+                j = bisect.bisect_right(s_list, b)
                 if i < j:
                     runs.append((i, j))
             runs = runs or [(0, n)]
@@ -501,9 +504,13 @@ class SplinePath(ReferencePath):
             index: Sequence[int] = range(i, j)
             distance = np.hypot(self._table_x[i:j] - x, self._table_y[i:j] - y)
         else:   # the runs' samples in order (as the table indexed by their indices)
-            index = [k for i, j in runs for k in range(i, j)]
-            distance = np.hypot(np.concatenate([self._table_x[i:j] for i, j in runs]) - x,
-                                np.concatenate([self._table_y[i:j] for i, j in runs]) - y)
+            key = tuple(runs)
+            if self._joined[0] != key:   # the window wraps for many steps in a row
+                self._joined = (key, [k for i, j in runs for k in range(i, j)],
+                                np.concatenate([self._table_x[i:j] for i, j in runs]),
+                                np.concatenate([self._table_y[i:j] for i, j in runs]))
+            _, index, joined_x, joined_y = self._joined
+            distance = np.hypot(joined_x - x, joined_y - y)
         self._u_of = {}
         count = distance.size
         first = int(distance.argmin())
