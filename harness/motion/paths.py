@@ -399,6 +399,11 @@ class SplinePath(ReferencePath):
         # per piece: (cx3, cx2, cx1, cx0, cy3, cy2, cy1, cy0), value = ((c3 t + c2) t + c1) t + c0
         self._pieces = [tuple(float(v) for v in (*spline.c[:, k, 0], *spline.c[:, k, 1]))
                         for k in range(knots.size - 1)]
+        # per piece: its value's and derivatives' factors (3 c3, 2 c2, 6 c3 for x, then y):
+        # the products _eval forms first, so x' = (3 c3 t + 2 c2) t + c1 to the bit
+        self._factors = [(a3, a2, a1, a0, 3.0 * a3, 2.0 * a2, 6.0 * a3,
+                          b3, b2, b1, b0, 3.0 * b3, 2.0 * b2, 6.0 * b3)
+                         for a3, a2, a1, a0, b3, b2, b1, b0 in self._pieces]
         pieces = knots.size - 1
         self._u = np.linspace(0.0, knots[-1], pieces * SPLINE_SAMPLES + 1)
         xy = spline(self._u)
@@ -447,16 +452,15 @@ class SplinePath(ReferencePath):
         a = u_list[k]
         half = 0.5 * (u - a)
         total = 0.0
-        knots, pieces, last, hypot = self._knots, self._pieces, len(self._pieces) - 1, math.hypot
+        knots, factors, last, hypot = self._knots, self._factors, len(self._pieces) - 1, math.hypot
         bisect_right = bisect.bisect_right
         for node, weight in zip(_GAUSS_X_LIST, _GAUSS_W_LIST):   # weight * self._speed(v)
             v = a + half + half * node
             j = bisect_right(knots, v) - 1
             j = 0 if j < 0 else (last if j > last else j)
             t = v - knots[j]
-            a3, a2, a1, _, b3, b2, b1, _ = pieces[j]
-            total += weight * hypot((3.0 * a3 * t + 2.0 * a2) * t + a1,
-                                    (3.0 * b3 * t + 2.0 * b2) * t + b1)
+            _, _, a1, _, a3, a2, _, _, _, b1, _, b3, b2, _ = factors[j]   # 3 c3, 2 c2
+            total += weight * hypot((a3 * t + a2) * t + a1, (b3 * t + b2) * t + b1)
         return self._s_list[k] + half * total
 
     def _u_of_s(self, s: float) -> float:
@@ -556,7 +560,7 @@ class SplinePath(ReferencePath):
         return self._refined_from(k, x, y)
 
     def _refined_from(self, k: int, x: float, y: float) -> tuple[float, float]:
-        u_list, knots, pieces = self._u_list, self._knots, self._pieces
+        u_list, knots, factors = self._u_list, self._knots, self._factors
         n, last = len(u_list), len(self._pieces) - 1
         bisect_right = bisect.bisect_right
         u = u_list[k]
@@ -565,12 +569,12 @@ class SplinePath(ReferencePath):
             j = bisect_right(knots, u) - 1
             j = 0 if j < 0 else (last if j > last else j)
             t = u - knots[j]
-            a3, a2, a1, a0, b3, b2, b1, b0 = pieces[j]
+            a3, a2, a1, a0, a3x3, a2x2, a3x6, b3, b2, b1, b0, b3x3, b2x2, b3x6 = factors[j]
             rx = (((a3 * t + a2) * t + a1) * t + a0) - x
             ry = (((b3 * t + b2) * t + b1) * t + b0) - y
-            dx, dy = (3.0 * a3 * t + 2.0 * a2) * t + a1, (3.0 * b3 * t + 2.0 * b2) * t + b1
+            dx, dy = (a3x3 * t + a2x2) * t + a1, (b3x3 * t + b2x2) * t + b1
             f = rx * dx + ry * dy
-            df = dx * dx + dy * dy + rx * (6.0 * a3 * t + 2.0 * a2) + ry * (6.0 * b3 * t + 2.0 * b2)
+            df = dx * dx + dy * dy + rx * (a3x6 * t + a2x2) + ry * (b3x6 * t + b2x2)
             if df <= 0.0:
                 break
             u_new = u - f / df   # min(max(u - f / df, lo), hi)
@@ -584,7 +588,7 @@ class SplinePath(ReferencePath):
         j = bisect_right(knots, u) - 1
         j = 0 if j < 0 else (last if j > last else j)
         t = u - knots[j]
-        a3, a2, a1, a0, b3, b2, b1, b0 = pieces[j]
+        a3, a2, a1, a0, _, _, _, b3, b2, b1, b0, _, _, _ = factors[j]
         px, py = ((a3 * t + a2) * t + a1) * t + a0, ((b3 * t + b2) * t + b1) * t + b0
         s = self._s_of_u(u)
         self._u_of[s] = u
