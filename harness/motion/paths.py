@@ -152,28 +152,49 @@ class ReferencePath:
     def project(self, x: float, y: float, near: float | None = None,
                 window: float | None = None) -> Projection:
         """The closest point to ``(x, y)`` (within ``window`` of ``near`` when given)."""
+        s, px, py, heading, curvature, cross, beyond = self.project_values(x, y, near, window)
+        return Projection(s=s, x=px, y=py, heading=heading, curvature=curvature,
+                          cross_track=cross, along=beyond)
+
+    def project_values(self, x: float, y: float, near: float | None = None,
+                       window: float | None = None) -> tuple[float, ...]:
+        """:meth:`project` as the tuple ``(s, x, y, heading, curvature, cross_track, along)``
+        of the :class:`Projection` fields (the follower's step needs no Projection)."""
         candidates = self._candidates(float(x), float(y), near, window)
+        length, closed = self.length, self.closed
         if near is not None and window is not None:
-            inside = [c for c in candidates if abs(self._distance_along(c[0], near)) <= window]
+            inside = []
+            for c in candidates:   # abs(self._distance_along(c[0], near)) <= window
+                d = c[0] - near
+                if closed:
+                    d = (d + 0.5 * length) % length - 0.5 * length
+                if abs(d) <= window:
+                    inside.append(c)
             if inside:
                 candidates = inside
             else:   # the nearest point of the window's ends
                 ends = [self.wrap(near - window), self.wrap(near + window)]
-                if not self.closed:
-                    ends = [min(max(e, 0.0), self.length) for e in ends]
+                if not closed:
+                    ends = [min(max(e, 0.0), length) for e in ends]
                 candidates = [(e, math.hypot(x - self.point(e)[0], y - self.point(e)[1]))
                               for e in ends]
+        if not candidates:
+            raise ValueError("min() arg is an empty sequence")   # as min() of none
+        best = candidates[0]   # min(candidates, key=distance): the first of the nearest
+        for c in candidates[1:]:
+            if c[1] < best[1]:
+                best = c
         # the closing point of a closed path is s = 0, never s = length
-        s = self.wrap(min(candidates, key=lambda c: c[1])[0])
+        s = best[0] % length if closed else best[0]
         px, py, heading, curvature = self._inside(s)
         dx, dy = x - px, y - py
-        along = dx * math.cos(heading) + dy * math.sin(heading)
+        cos_h, sin_h = math.cos(heading), math.sin(heading)
+        along = dx * cos_h + dy * sin_h
         beyond = 0.0
-        if not self.closed and ((s <= 0.0 and along < 0.0) or (s >= self.length and along > 0.0)):
+        if not closed and ((s <= 0.0 and along < 0.0) or (s >= length and along > 0.0)):
             beyond, curvature = along, 0.0
-        cross = -dx * math.sin(heading) + dy * math.cos(heading)
-        return Projection(s=s, x=px, y=py, heading=heading, curvature=curvature,
-                          cross_track=cross, along=beyond)
+        cross = -dx * sin_h + dy * cos_h
+        return s, px, py, heading, curvature, cross, beyond
 
     def track(self, x: Sequence[float], y: Sequence[float],
               window: float) -> list[Projection]:
@@ -259,11 +280,16 @@ class PolylinePath(ReferencePath):
         lower bound ``|p - midpoint_k| - max_j L_j / 2`` is within the distance of the piece
         with the nearest midpoint (if that piece's closest point is in the window; else all
         of them are measured)."""
-        lo, hi = 0, len(self._piece_list)
+        piece_list, starts, lengths = self._piece_list, self._starts_list, self._length_list
+        closed, total = self.closed, self.length
+        lo, hi = 0, len(piece_list)
         windowed = near is not None and window is not None
-        if windowed and not self.closed:
-            lo = max(self._piece(near - window) - 1, 0)
-            hi = min(self._piece(near + window) + 2, hi)
+        if windowed and not closed:   # self._piece(near -+ window), written out
+            last = hi - 1
+            k = bisect.bisect_right(starts, near - window) - 1
+            lo = max((0 if k < 0 else (last if k > last else k)) - 1, 0)
+            k = bisect.bisect_right(starts, near + window) - 1
+            hi = min((0 if k < 0 else (last if k > last else k)) + 2, hi)
         dx = x - self._middle_x[lo:hi]
         dy = y - self._middle_y[lo:hi]
         dx *= dx
@@ -271,16 +297,33 @@ class PolylinePath(ReferencePath):
         dx += dy   # squared distances of the midpoints
         nearest = lo + int(dx.argmin())
         s, fx, fy = self._foot(nearest, x, y)
-        if windowed and abs(self._distance_along(s, near)) > window:
+        if windowed:
+            along = s - near   # self._distance_along(s, near)
+            if closed:
+                along = (along + 0.5 * total) % total - 0.5 * total
+        if windowed and abs(along) > window:
             pieces: Sequence[int] = range(lo, hi)
         else:   # + a margin for the rounding of the bounds and the distances
             bound = math.hypot(fx, fy) * (1.0 + 1e-9) + 1e-9 * self._scale + self._half_length
             pieces = (lo + (dx <= bound * bound).nonzero()[0]).tolist()
-        feet = [self._foot(k, x, y) for k in pieces]
+        arcs, gaps_x, gaps_y = [], [], []   # self._foot(k, x, y) of each, written out
+        for k in pieces:
+            px, py, ux, uy, _ = piece_list[k]
+            t = (x - px) * ux + (y - py) * uy
+            length = lengths[k]
+            t = 0.0 if t < 0.0 else (length if t > length else t)
+            arcs.append(starts[k] + t)
+            gaps_x.append(x - (px + t * ux))
+            gaps_y.append(y - (py + t * uy))
         best: tuple[float, float] | None = None
-        for (s, _, _), d in zip(feet, np.hypot([f[1] for f in feet], [f[2] for f in feet]).tolist()):
-            if (best is None or d < best[1]) and (
-                    not windowed or abs(self._distance_along(s, near)) <= window):
+        for s, d in zip(arcs, np.hypot(gaps_x, gaps_y).tolist()):
+            if best is None or d < best[1]:
+                if windowed:
+                    along = s - near
+                    if closed:
+                        along = (along + 0.5 * total) % total - 0.5 * total
+                    if not abs(along) <= window:
+                        continue
                 best = (s, d)
         return [] if best is None or not math.isfinite(best[1]) else [best]
 
@@ -356,6 +399,11 @@ class SplinePath(ReferencePath):
         # per piece: (cx3, cx2, cx1, cx0, cy3, cy2, cy1, cy0), value = ((c3 t + c2) t + c1) t + c0
         self._pieces = [tuple(float(v) for v in (*spline.c[:, k, 0], *spline.c[:, k, 1]))
                         for k in range(knots.size - 1)]
+        # per piece: its value's and derivatives' factors (3 c3, 2 c2, 6 c3 for x, then y):
+        # the products _eval forms first, so x' = (3 c3 t + 2 c2) t + c1 to the bit
+        self._factors = [(a3, a2, a1, a0, 3.0 * a3, 2.0 * a2, 6.0 * a3,
+                          b3, b2, b1, b0, 3.0 * b3, 2.0 * b2, 6.0 * b3)
+                         for a3, a2, a1, a0, b3, b2, b1, b0 in self._pieces]
         pieces = knots.size - 1
         self._u = np.linspace(0.0, knots[-1], pieces * SPLINE_SAMPLES + 1)
         xy = spline(self._u)
@@ -376,6 +424,8 @@ class SplinePath(ReferencePath):
         #: arc lengths of the points (where the spline's pieces begin) [m]
         self.segment_starts = tuple(self._s[:-1:SPLINE_SAMPLES].tolist())
         self._u_of = {}   # s -> u of the last projections (saves the inversion of s(u))
+        #: (runs, their table indices, x, y) of the last window that wrapped (_candidates)
+        self._joined: tuple = ((), [], None, None)
 
     def _eval(self, u: float) -> tuple[float, float, float, float, float, float]:
         """(x, y, x', y', x'', y'') at ``u`` (d/du), in plain floats."""
@@ -396,18 +446,21 @@ class SplinePath(ReferencePath):
         return math.hypot((3.0 * a3 * t + 2.0 * a2) * t + a1, (3.0 * b3 * t + 2.0 * b2) * t + b1)
 
     def _s_of_u(self, u: float) -> float:
-        k = min(max(bisect.bisect_right(self._u_list, u) - 1, 0), len(self._u_list) - 2)
-        a = self._u_list[k]
+        u_list = self._u_list
+        k, last = bisect.bisect_right(u_list, u) - 1, len(u_list) - 2
+        k = 0 if k < 0 else (last if k > last else k)
+        a = u_list[k]
         half = 0.5 * (u - a)
         total = 0.0
-        knots, pieces, last, hypot = self._knots, self._pieces, len(self._pieces) - 1, math.hypot
+        knots, factors, last, hypot = self._knots, self._factors, len(self._pieces) - 1, math.hypot
+        bisect_right = bisect.bisect_right
         for node, weight in zip(_GAUSS_X_LIST, _GAUSS_W_LIST):   # weight * self._speed(v)
             v = a + half + half * node
-            j = min(max(bisect.bisect_right(knots, v) - 1, 0), last)
+            j = bisect_right(knots, v) - 1
+            j = 0 if j < 0 else (last if j > last else j)
             t = v - knots[j]
-            a3, a2, a1, _, b3, b2, b1, _ = pieces[j]
-            total += weight * hypot((3.0 * a3 * t + 2.0 * a2) * t + a1,
-                                    (3.0 * b3 * t + 2.0 * b2) * t + b1)
+            _, _, a1, _, a3, a2, _, _, _, b1, _, b3, b2, _ = factors[j]   # 3 c3, 2 c2
+            total += weight * hypot((a3 * t + a2) * t + a1, (b3 * t + b2) * t + b1)
         return self._s_list[k] + half * total
 
     def _u_of_s(self, s: float) -> float:
@@ -435,26 +488,33 @@ class SplinePath(ReferencePath):
         is inside the window and is the only local minimum among the samples within the
         first's refined distance plus the longest table interval (how far a refinement can
         move from its sample).  Else every local minimum is found (:meth:`_two_minima`)."""
-        n = len(self._u_list)
+        s_list = self._s_list
+        n = len(s_list)
         runs = [(0, n)]
-        if near is not None and window is not None and 2.0 * window < self.length:
+        length = self.length
+        if near is not None and window is not None and 2.0 * window < length:
             # only the table inside the window (two runs where a closed path wraps)
             lo, hi = near - window, near + window
             runs = []
-            for a, b in ([(lo, hi)] if not self.closed else
-                         [(lo, hi)] + [(lo + k * self.length, hi + k * self.length) for k in (-1, 1)]):
-                i = max(bisect.bisect_left(self._s_list, a), 0)
-                j = min(bisect.bisect_right(self._s_list, b), n)
+            for a, b in (((lo, hi),) if not self.closed else
+                         ((lo, hi), (lo - length, hi - length), (lo + length, hi + length))):
+                i = bisect.bisect_left(s_list, a)
+                j = bisect.bisect_right(s_list, b)
                 if i < j:
                     runs.append((i, j))
             runs = runs or [(0, n)]
         if len(runs) == 1:
             i, j = runs[0]
-            index = range(i, j)
+            index: Sequence[int] = range(i, j)
             distance = np.hypot(self._table_x[i:j] - x, self._table_y[i:j] - y)
-        else:
-            index = np.concatenate([np.arange(i, j) for i, j in runs]).tolist()
-            distance = np.hypot(self._table_x[index] - x, self._table_y[index] - y)
+        else:   # the runs' samples in order (as the table indexed by their indices)
+            key = tuple(runs)
+            if self._joined[0] != key:   # the window wraps for many steps in a row
+                self._joined = (key, [k for i, j in runs for k in range(i, j)],
+                                np.concatenate([self._table_x[i:j] for i, j in runs]),
+                                np.concatenate([self._table_y[i:j] for i, j in runs]))
+            _, index, joined_x, joined_y = self._joined
+            distance = np.hypot(joined_x - x, joined_y - y)
         self._u_of = {}
         count = distance.size
         first = int(distance.argmin())
@@ -467,10 +527,9 @@ class SplinePath(ReferencePath):
                 lo -= 1
             while hi < count - 1 and values[hi + 1] <= bound and values[hi + 1] > values[hi]:
                 hi += 1
-            if (values[first] <= bound and (lo == 0 or values[lo - 1] > bound)
-                    and (hi == count - 1 or values[hi + 1] > bound)
-                    and min(values[:lo], default=math.inf) > bound
-                    and min(values[hi + 1:], default=math.inf) > bound):
+            # (the run's samples are within the bound when the first is, so every other
+            # sample is beyond it when the run holds all those within: the neighbours too)
+            if values[first] <= bound and int(np.count_nonzero(distance <= bound)) == hi - lo + 1:
                 # strictly down to the first, strictly up after, every other sample beyond
                 # the bound: no other minimum there
                 return [(s, d)]
@@ -501,22 +560,36 @@ class SplinePath(ReferencePath):
         return self._refined_from(k, x, y)
 
     def _refined_from(self, k: int, x: float, y: float) -> tuple[float, float]:
-        n = len(self._u_list)
-        u = self._u_list[k]
-        lo, hi = self._u_list[max(k - 1, 0)], self._u_list[min(k + 1, n - 1)]
-        for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0
-            px, py, dx, dy, ddx, ddy = self._eval(u)
-            rx, ry = px - x, py - y
+        u_list, knots, factors = self._u_list, self._knots, self._factors
+        n, last = len(u_list), len(self._pieces) - 1
+        bisect_right = bisect.bisect_right
+        u = u_list[k]
+        lo, hi = u_list[max(k - 1, 0)], u_list[min(k + 1, n - 1)]
+        for _ in range(8):   # Newton on f(u) = (r(u) - p) . r'(u) = 0 (self._eval written out)
+            j = bisect_right(knots, u) - 1
+            j = 0 if j < 0 else (last if j > last else j)
+            t = u - knots[j]
+            a3, a2, a1, a0, a3x3, a2x2, a3x6, b3, b2, b1, b0, b3x3, b2x2, b3x6 = factors[j]
+            rx = (((a3 * t + a2) * t + a1) * t + a0) - x
+            ry = (((b3 * t + b2) * t + b1) * t + b0) - y
+            dx, dy = (a3x3 * t + a2x2) * t + a1, (b3x3 * t + b2x2) * t + b1
             f = rx * dx + ry * dy
-            df = dx * dx + dy * dy + rx * ddx + ry * ddy
+            df = dx * dx + dy * dy + rx * (a3x6 * t + a2x2) + ry * (b3x6 * t + b2x2)
             if df <= 0.0:
                 break
-            u_new = min(max(u - f / df, lo), hi)
-            done = abs(u_new - u) <= 1e-13 * max(1.0, abs(u))
+            u_new = u - f / df   # min(max(u - f / df, lo), hi)
+            u_new = lo if lo > u_new else u_new
+            u_new = hi if hi < u_new else u_new
+            size = abs(u)
+            done = abs(u_new - u) <= 1e-13 * (size if size > 1.0 else 1.0)
             u = u_new
             if done:
                 break
-        px, py = self._eval(u)[:2]
+        j = bisect_right(knots, u) - 1
+        j = 0 if j < 0 else (last if j > last else j)
+        t = u - knots[j]
+        a3, a2, a1, a0, _, _, _, b3, b2, b1, b0, _, _, _ = factors[j]
+        px, py = ((a3 * t + a2) * t + a1) * t + a0, ((b3 * t + b2) * t + b1) * t + b0
         s = self._s_of_u(u)
         self._u_of[s] = u
         return s, math.hypot(px - x, py - y)
