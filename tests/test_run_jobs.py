@@ -96,3 +96,17 @@ def test_a_signal_ends_the_run_and_its_workers_and_writes_nothing(tmp_path, sign
     assert wait_for_no_orphans(proc.pid) == []
     assert _snapshot(out) == {"earlier.txt": b"kept\n"}
     assert list((tmp_path / "scratch").iterdir()) == []  # no unpacked FMU left
+
+
+def test_the_pool_takes_the_dearest_scenarios_first():
+    # Longest processing time first: a [plan] (OMPL's search, the Python follower) before a
+    # [path] (the follower) before a run of the native master, a longer run before a shorter.
+    from harness.scenarios.batch import expected_cost
+    from harness.scenarios.spec import load_scenario
+
+    folder = Path(__file__).resolve().parents[1] / "scenarios"
+    cost = {name: expected_cost(load_scenario(folder / f"{name}.toml"))
+            for name in ("around-obstacle", "figure-eight", "paper-turn")}
+    assert cost["around-obstacle"] > cost["figure-eight"] > cost["paper-turn"] > 0.0
+    native = load_scenario(folder / "paper-turn.toml")
+    assert expected_cost(native, "python") > cost["paper-turn"]  # --engine python: dearer

@@ -21,7 +21,7 @@ from .output import RenderedOutputs, metrics_line, render_outputs, write_outputs
 from .run import ScenarioResult, prepare, run_scenario
 from .spec import Scenario
 
-__all__ = ["FinishedRun", "ScenarioOutcome", "run_scenarios", "default_jobs"]
+__all__ = ["FinishedRun", "ScenarioOutcome", "run_scenarios", "default_jobs", "expected_cost"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +57,22 @@ def default_jobs(files: int) -> int:
     return max(1, min(default_workers(), files))
 
 
+#: Rough seconds of one scenario on the pool (only their order matters): its figure and
+#: files, a control step of the Python engine / of the native master, and a [plan]'s search.
+COST_FILES, COST_PYTHON_STEP, COST_NATIVE_STEP, COST_PLAN = 0.5, 60e-6, 5e-6, 1.0
+
+
+def expected_cost(scenario: Scenario, engine: str | None = None) -> float:
+    """The rough cost of running ``scenario`` (see :data:`COST_FILES`): its steps on the
+    engine it will likely run on (Python for a [path], a [plan] or a ``module:Class`` law),
+    its files, its plan."""
+    python = (engine == "python" or scenario.reference_path is not None
+              or scenario.plan is not None or ":" in str(scenario.heading.law))
+    steps = scenario.duration / scenario.step
+    return (COST_FILES + steps * (COST_PYTHON_STEP if python else COST_NATIVE_STEP)
+            + (COST_PLAN if scenario.plan is not None else 0.0))
+
+
 def _prepare_run_render(scenario: Scenario, engine: str | None, animate: bool) -> ScenarioOutcome:
     setup = prepare(scenario)
     result = run_scenario(scenario, setup, engine=engine)
@@ -89,11 +105,16 @@ def run_scenarios(scenarios: Sequence[Scenario], *, engine: str | None = None,
         return
     started = time.monotonic()
     finished: dict[int, ScenarioOutcome] = {}
-    for k, outcome in run_pool(
-            _prepare_run_render, ((s, engine, animate) for s in scenarios),
+    # The dearest first (longest processing time first): each worker's last run is then a
+    # cheap one, so the workers end close together (in file order, the shipped files' last
+    # runs left one worker idle for ~15 % of the wall time).
+    order = sorted(range(len(scenarios)), key=lambda k: -expected_cost(scenarios[k], engine))
+    for j, outcome in run_pool(
+            _prepare_run_render, ((scenarios[k], engine, animate) for k in order),
             min(jobs, len(scenarios)), preload=["harness.scenarios"],
             broken=lambda: ScenarioError("a worker process of the run died (killed, or out of "
                                          "memory?); nothing was written")):
+        k = order[j]
         finished[k] = outcome
         if progress is not None:
             progress(len(finished), len(scenarios), outcome.outputs.name,
