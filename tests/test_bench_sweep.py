@@ -88,7 +88,7 @@ def test_bench_sweep_prints_the_rows_side_by_side():
     for label in ("harness run_sweep, 1 worker", "harness run_sweep, 2 workers",
                   "C floor, from rest", "C floor, warm neighbour",
                   "ratio harness 1 worker / best floor", "harness median periods a point",
-                  "2-worker efficiency t1 / (2 t2)"):
+                  "2-worker efficiency t1 / (2 t2)", "the C floor in 2 processes (control)"):
         assert label in text, label
     assert "turn scenario" not in text  # --sweep measures the sweep alone
 
@@ -109,6 +109,8 @@ def test_bench_sweep_json_keys_and_agreement():
         assert row["ratio"] == pytest.approx(result["harness"][0]["ms"] / row["ms"])
     t1, t2 = (row["wall_s"] for row in result["harness"])
     assert result["efficiency"] == pytest.approx(t1 / (2 * t2))
+    # the machine's own 2-process efficiency: the floor over the two amplitude rows at once
+    assert 0.0 < result["floor_pair_efficiency"] < 2.0
     assert result["identical_csv"] is True and result["converged_mismatch"] == 0
     # the harness's CSV and the floor: two algorithms, the same FMU model and tolerances
     assert result["max_abs_u0_difference"] < 1e-8

@@ -417,6 +417,52 @@ class ShootingFloor:
                         mean_rhs_evaluations=float(summary["mean_rhs_evaluations"]), rows=rows)
 
 
+    def pair_efficiency(self, points: Sequence[tuple[float, float]], row_length: int,
+                        mode: str = "warm") -> float | None:
+        """This machine's own 2-process efficiency ``t_1 / (2 t_2)`` for the floor: one
+        process over ``points``, then two at once over its halves (whole amplitude rows, each
+        started warm from its own first point), wall clock around the processes (one pass
+        each); None for a grid of one amplitude row.  The harness's 2-worker efficiency is
+        read against it: no pool of single-threaded workers does better than the cores it
+        shares."""
+        from ..fmu.plant import Tolerances
+        from ..parameters import SleighParameters
+
+        p, tol = SleighParameters(), Tolerances()
+        parameters = ",".join(repr(float(v)) for v in (p.mass, p.inertia, p.rotor_inertia,
+                                                        p.wheel_offset, p.damping,
+                                                        tol.rel_tol, tol.abs_tol))
+        grid = np.asarray(points, dtype="<f8").reshape(-1, 2)
+        rows = grid.shape[0] // int(row_length)
+        if rows < 2:
+            return None
+        cut = (rows // 2) * int(row_length)
+        parts = {"all": grid, "first": grid[:cut], "second": grid[cut:]}
+        for name, part in parts.items():
+            part.tofile(self.folder / f"pair_{name}.bin")
+
+        def start(name: str) -> subprocess.Popen:
+            return subprocess.Popen([str(self.binary), str(self.folder / f"pair_{name}.bin"),
+                                     str(self.folder / f"pair_{name}.out"), "1", mode,
+                                     str(int(row_length)), parameters],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+        def finish(process: subprocess.Popen) -> None:
+            _, err = process.communicate()
+            if process.returncode != 0:
+                raise HarnessError(f"the C floor failed: {err.decode(errors='replace').strip()}")
+
+        began = time.perf_counter()
+        finish(start("all"))
+        single = time.perf_counter() - began
+        began = time.perf_counter()
+        pair = [start("first"), start("second")]
+        for process in pair:
+            finish(process)
+        double = time.perf_counter() - began
+        return single / (2.0 * double)
+
+
 def _unpack_sources(fmu_path: Path, folder: Path) -> Path:
     """The ``sources/*.c|h`` of the FMU (checked archive; flat names only) into ``folder``."""
     import re
@@ -468,6 +514,7 @@ def sweep_against_floor(amplitudes: Sequence[float], omegas: Sequence[float], *,
     harness_s: dict[int, list[float]] = {int(n): [] for n in workers}
     floor_ms: dict[str, list[float]] = {mode: [] for mode in FLOOR_MODES}
     floor_runs: dict[str, FloorRun] = {}
+    floor_pairs: list[float] = []
     failed: dict[int, int] = {}
     loads = [os.getloadavg()]
     texts: dict[int, str] = {}
@@ -485,6 +532,9 @@ def sweep_against_floor(amplitudes: Sequence[float], omegas: Sequence[float], *,
             for mode in FLOOR_MODES:
                 floor_runs[mode] = floor.run(points, len(grid.omegas), mode)
                 floor_ms[mode].append(floor_runs[mode].ms)
+            pair = floor.pair_efficiency(points, len(grid.omegas)) if len(harness_s) > 1 else None
+            if pair is not None:
+                floor_pairs.append(pair)
             loads.append(os.getloadavg())
     size = grid.size
     periods = [int(v) for v in columns["periods"]]
@@ -525,7 +575,9 @@ def sweep_against_floor(amplitudes: Sequence[float], omegas: Sequence[float], *,
                      "omegas": [min(grid.omegas), max(grid.omegas), len(grid.omegas)]},
             "harness": harness_rows, "harness_rhs_note": HARNESS_RHS_NOTE,
             "floor": floors, "best_floor": best, "ratio": t1 / floors[best]["ms"],
-            "efficiency": efficiency, "identical_csv": len(set(texts.values())) == 1,
+            "efficiency": efficiency,
+            "floor_pair_efficiency": statistics.median(floor_pairs) if floor_pairs else None,
+            "identical_csv": len(set(texts.values())) == 1,
             "converged_mismatch": int(np.sum(harness_ok != (rest[:, 0] == 1.0))),
             "max_abs_u0_difference": float(np.max(np.abs(u0[both] - rest[both, 3]), initial=0.0)),
             "max_abs_vnet_difference": float(np.max(np.abs(vnet[both] - rest[both, 5]),
@@ -566,6 +618,10 @@ def sweep_floor_table(result: dict[str, Any]) -> list[str]:
         lines.append(f"  {'2-worker efficiency t1 / (2 t2)':<36}{result['efficiency']:9.0%}"
                      f"{_met(result['efficiency'] >= targets['efficiency'])} (target >= "
                      f"{targets['efficiency']:.0%})")
+    if result.get("floor_pair_efficiency") is not None:
+        lines.append(f"  {'  the C floor in 2 processes (control)':<36}"
+                     f"{result['floor_pair_efficiency']:9.0%}  (this machine's own, the same "
+                     "t1 / (2 t2): the cores' share, not the harness)")
     lines += [f"  {'max |u0|, |v_net| harness - floor':<36}{result['max_abs_u0_difference']:9.1e}, "
               f"{result['max_abs_vnet_difference']:.1e} m/s; converged mismatch "
               f"{result['converged_mismatch']}; CSVs identical across workers: "
