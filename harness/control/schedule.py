@@ -14,8 +14,9 @@ in Python (the ``[path]`` follower, the gym environment); every built-in law run
 
 Why this module is long: the histories, their running windows, the step schedules and the
 period means are one computation (the means read the windows' and the histories' state), and
-:meth:`PeriodMeans.update_values`, the path follower's step, writes out the appends, the
-windows' advance and the Hermite formulas for the three histories at once.
+:meth:`PeriodMeans.update_values`, the path follower's step, writes out the appends and
+the Hermite formulas for the three histories at once (their windows advance together,
+:meth:`TrailingWindow.advance`).
 """
 from __future__ import annotations
 
@@ -35,8 +36,7 @@ __all__ = ["ReferenceSchedule", "PeriodMeans", "MeanState", "HermiteHistory", "T
 def neumaier_add(total: float, compensation: float, values: Iterable[float]) -> tuple[float, float]:
     """``(total, compensation)`` after adding each of ``values`` in order by Neumaier's
     compensated summation (the sum is ``total + compensation``): the one summation step of
-    the running windows and the schedules (:meth:`PeriodMeans.update_values` writes the
-    same steps out)."""
+    the running windows and the schedules."""
     for x in values:
         new = total + x
         if abs(total) >= abs(x):
@@ -390,42 +390,10 @@ class PeriodMeans:
         y._values.append(float(y_value))
         y._slopes.append(float(y_slope))
         T = self.window
-        # TrailingWindow.advance(self._windows), the Neumaier steps written out
         windows = self._windows
-        lead = windows[0]
-        count = len(times) - 1
-        counted, first = lead._counted, lead._first
+        k = TrailingWindow.advance(windows)  # the interval holding the window's start, or -1
         start = times[-1] - T
-        before = start < times[0]
-        passed = first
-        if not before:
-            while passed < count and times[passed] <= start:
-                passed += 1
         integral = []
-        for window in windows:
-            integrals = window.history._interval_integrals
-            total, compensation = window._sum, window._compensation
-            for value in integrals[counted:count]:
-                new = total + value
-                if abs(total) >= abs(value):
-                    compensation += (total - new) + value
-                else:
-                    compensation += (value - new) + total
-                total = new
-            for value in integrals[first:passed]:
-                value = -value
-                new = total + value
-                if abs(total) >= abs(value):
-                    compensation += (total - new) + value
-                else:
-                    compensation += (value - new) + total
-                total = new
-            window._sum, window._compensation = total, compensation
-            window._counted, window._first = count, passed
-            window._since_anchor += count - counted
-            if not before and window._since_anchor >= window.REANCHOR_INTERVAL:
-                window._reanchor()
-        k = -1 if before else passed - 1
         if k < 0:   # TrailingWindow.integral() of each, before the first sample
             for window in windows:
                 integral.append(window.history._values[0] * (times[0] - start)
