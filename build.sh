@@ -235,13 +235,17 @@ apt_update_once() {
 }
 
 # The Rust fmi crate's check of every model description (tests/helpers/fmi_crate.py) runs
-# when cargo is installed; its fmi-sys runs bindgen, which loads libclang.
+# when cargo is installed; its fmi-sys runs bindgen, which loads libclang and needs clang's
+# own headers (stddef.h, from libclang-common-N-dev: libclang1 alone does not bring them, and
+# the check was then skipped with "'stddef.h' file not found").  The clang package brings
+# both; ./build.sh fuzz installs it anyway.
 ensure_libclang_for_cargo() {
     command -v cargo >/dev/null || [ -x "$HOME/.cargo/bin/cargo" ] || return 0
-    if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so'; then
-        log "installing libclang from Debian's packages (for the Rust fmi crate's check)"
+    if ! ldconfig -p 2>/dev/null | grep -q 'libclang\(-[0-9.]*\)\?\.so' \
+            || ! compgen -G '/usr/lib/llvm-*/lib/clang/*/include/stddef.h' >/dev/null; then
+        log "installing clang from Debian's packages (libclang and its headers, for the Rust fmi crate's check)"
         { apt_update_once && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
-            --no-install-recommends libclang1 >/dev/null; } || log "libclang not installed: that check is skipped"
+            --no-install-recommends clang libclang1 >/dev/null; } || log "clang not installed: that check is skipped"
     fi
 }
 
