@@ -257,3 +257,45 @@ def test_a_planned_animated_run_in_a_browser(tmp_path):
     assert len(page.images) == 2  # the PNG and the GIF
     assert on_disk == {"around-obstacle.csv", "around-obstacle.png", "around-obstacle.json",
                        "around-obstacle.gif"}
+
+
+class _FullDisk:
+    """A binary stream that refuses every write, as a full disk does."""
+
+    def write(self, data) -> int:
+        raise OSError(28, "No space left on device")
+
+
+def test_the_plot_figure_is_reused_without_leftovers(tmp_path):
+    """The plots of a process share one figure (write_plot): a plot after another
+    scenario's, after a failed write, or in another thread has the bytes of the first."""
+    import io
+    import threading
+
+    from harness.scenarios.output import write_plot
+    from harness.scenarios.run import prepare, run_scenario
+    from harness.scenarios.spec import load_scenario
+
+    def result(path: Path):
+        spec = load_scenario(path)
+        return run_scenario(spec, prepare(spec))
+
+    def png(run) -> bytes:
+        stream = io.BytesIO()
+        write_plot(stream, run)
+        return stream.getvalue()
+
+    turn = result(_scenario(tmp_path, "short turn"))
+    first = png(turn)
+    assert first.startswith(b"\x89PNG")
+    (tmp_path / "past-waypoint.toml").write_text(ONE_WAYPOINT)
+    other = png(result(tmp_path / "past-waypoint.toml"))
+    assert other != first
+    with pytest.raises(OSError):
+        write_plot(_FullDisk(), turn)
+    assert png(turn) == first
+    elsewhere: list[bytes] = []
+    thread = threading.Thread(target=lambda: elsewhere.append(png(turn)))
+    thread.start()
+    thread.join()
+    assert elsewhere == [first]

@@ -25,6 +25,7 @@ import io
 import json
 import math
 import tempfile
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
@@ -164,16 +165,46 @@ PLOT_MARGINS = {"left": 0.07, "right": 0.98, "bottom": 0.07, "top": 0.95, "wspac
 TITLE_Y = 1.0
 
 
+_FIGURES = threading.local()
+
+
+def _scenario_figure():
+    """This thread's figure for the scenarios' plots, emptied after each plot.
+
+    One figure, so one Agg canvas and renderer: matplotlib caches text metrics and parsed
+    mathtext per renderer, and a new figure a plot would lay them out again (a new figure a
+    plot, emptied by ``clear()``, cost about 10 % more; the same bytes).  A plain
+    ``Figure``, not pyplot's: no global figure manager to register with and close."""
+    figure = getattr(_FIGURES, "figure", None)
+    if figure is None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        figure = Figure(figsize=(11, 7.5))
+        FigureCanvasAgg(figure)
+        _FIGURES.figure = figure
+    return figure
+
+
 def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | BinaryIO:
     """NAME.png into ``destination`` (a path or a binary stream)."""
-    import matplotlib
+    fig = _scenario_figure()
+    try:
+        _draw_panels(fig, result)
+        # PNG compression level 1: the same pixels, a third of the encoder's time of the
+        # default 6
+        fig.savefig(destination, dpi=100, format="png", pil_kwargs={"compress_level": 1})
+    finally:
+        # the panels go unemptied: clear() would first empty each (a fifth of a plot)
+        for axes in tuple(fig.axes):
+            fig.delaxes(axes)
+    return destination
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
+def _draw_panels(fig, result: ScenarioResult) -> None:
+    """The four panels of a scenario's plot on the empty figure ``fig``."""
     s, t = result.signals, result.run.time
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
-    a, b, c, d = axes.ravel()
+    a, b, c, d = fig.subplots(2, 2).ravel()
     a.plot(t, s["theta"], lw=0.6, color="0.6", label=r"$\theta$")
     a.plot(t, s["theta_mean"], lw=1.4, label=r"$\bar\theta$ (period mean)")
     if np.any(np.isfinite(s["theta_reference"])):
@@ -232,10 +263,6 @@ def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | B
     # Fixed margins, not tight_layout: the same room for every run (the path legend beside its
     # panel included), without tight_layout's extra draw of every text (40 % of the figure).
     fig.subplots_adjust(**PLOT_MARGINS)
-    # PNG compression level 1: the same pixels, a third of the encoder's time of the default 6
-    fig.savefig(destination, dpi=100, format="png", pil_kwargs={"compress_level": 1})
-    plt.close(fig)
-    return destination
 
 
 INDEX_NAME = "index.html"
