@@ -259,6 +259,7 @@ def test_a_planned_animated_run_in_a_browser(tmp_path):
                        "around-obstacle.gif"}
 
 
+
 class _FullDisk:
     """A binary stream that refuses every write, as a full disk does."""
 
@@ -266,36 +267,42 @@ class _FullDisk:
         raise OSError(28, "No space left on device")
 
 
-def test_the_plot_figure_is_reused_without_leftovers(tmp_path):
-    """The plots of a process share one figure (write_plot): a plot after another
-    scenario's, after a failed write, or in another thread has the bytes of the first."""
+def _png_in_new_thread(run) -> bytes:
+    """The plot of ``run`` drawn by a thread of its own: the first of a new figure."""
     import io
     import threading
+
+    from harness.scenarios.output import write_plot
+
+    found: list[bytes] = []
+    stream = io.BytesIO()
+    thread = threading.Thread(target=lambda: found.append(write_plot(stream, run).getvalue()))
+    thread.start()
+    thread.join()
+    assert len(found) == 1
+    return found[0]
+
+
+def test_the_plot_figure_is_drawn_again_without_leftovers(tmp_path):
+    """The plots of a thread share one figure and its panels (write_plot): the shipped
+    scenarios' plots (a plan's discs, views limited to the waypoints, reference paths, a
+    v_net target...), drawn one after another, the first twice, and after a failed write,
+    each have the bytes of their plot on a new figure."""
+    import io
 
     from harness.scenarios.output import write_plot
     from harness.scenarios.run import prepare, run_scenario
     from harness.scenarios.spec import load_scenario
 
-    def result(path: Path):
+    runs = []
+    for path in sorted((ROOT / "scenarios").glob("*.toml")):
         spec = load_scenario(path)
-        return run_scenario(spec, prepare(spec))
-
-    def png(run) -> bytes:
-        stream = io.BytesIO()
-        write_plot(stream, run)
-        return stream.getvalue()
-
-    turn = result(_scenario(tmp_path, "short turn"))
-    first = png(turn)
-    assert first.startswith(b"\x89PNG")
-    (tmp_path / "past-waypoint.toml").write_text(ONE_WAYPOINT)
-    other = png(result(tmp_path / "past-waypoint.toml"))
-    assert other != first
+        runs.append(run_scenario(spec, prepare(spec)))
+    fresh = [_png_in_new_thread(run) for run in runs]
+    assert all(png.startswith(b"\x89PNG") for png in fresh)
+    assert len(set(fresh)) == len(fresh)
+    for k in [*range(len(runs) - 1, -1, -1), 0]:
+        assert write_plot(io.BytesIO(), runs[k]).getvalue() == fresh[k], runs[k].scenario.name
     with pytest.raises(OSError):
-        write_plot(_FullDisk(), turn)
-    assert png(turn) == first
-    elsewhere: list[bytes] = []
-    thread = threading.Thread(target=lambda: elsewhere.append(png(turn)))
-    thread.start()
-    thread.join()
-    assert elsewhere == [first]
+        write_plot(_FullDisk(), runs[-1])
+    assert write_plot(io.BytesIO(), runs[1]).getvalue() == fresh[1]

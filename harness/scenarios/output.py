@@ -165,46 +165,67 @@ PLOT_MARGINS = {"left": 0.07, "right": 0.98, "bottom": 0.07, "top": 0.95, "wspac
 TITLE_Y = 1.0
 
 
-_FIGURES = threading.local()
+_PANELS = threading.local()
 
 
-def _scenario_figure():
-    """This thread's figure for the scenarios' plots, emptied after each plot.
+def _scenario_panels():
+    """This thread's figure for the scenarios' plots and its four panels, emptied after
+    each plot (:func:`_empty_panel`).
 
-    One figure, so one Agg canvas and renderer: matplotlib caches text metrics and parsed
-    mathtext per renderer, and a new figure a plot would lay them out again (a new figure a
-    plot, emptied by ``clear()``, cost about 10 % more; the same bytes).  A plain
-    ``Figure``, not pyplot's: no global figure manager to register with and close."""
-    figure = getattr(_FIGURES, "figure", None)
-    if figure is None:
+    Drawn again rather than made anew a plot: one Agg canvas and renderer, whose caches of
+    text metrics and parsed mathtext then hit, and panels that keep their tick objects
+    (making ticks, text and lines was a third of a plot).  The bytes are those of a new
+    figure a plot (a test holds them).  A plain ``Figure``, not pyplot's: no global figure
+    manager to register with and close."""
+    panels = getattr(_PANELS, "panels", None)
+    if panels is None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
         figure = Figure(figsize=(11, 7.5))
         FigureCanvasAgg(figure)
-        _FIGURES.figure = figure
-    return figure
+        panels = _PANELS.panels = (figure, tuple(figure.subplots(2, 2).ravel()))
+    return panels
+
+
+def _empty_panel(ax) -> None:
+    """``ax`` as :meth:`Figure.subplots` made it, for what :func:`_draw_panels` changes:
+    no lines, patches, texts, legend, titles or axis labels; automatic limits, aspect and
+    colour cycle.  It keeps its ticks (their number and text are set again at each draw)."""
+    for artist in (*ax.lines, *ax.patches, *ax.collections, *ax.texts):
+        artist.remove()
+    legend = ax.get_legend()
+    if legend is not None:
+        legend.remove()
+    ax.set_title("", y=TITLE_Y)
+    ax.set_xlabel("")
+    ax.set_ylabel("")
+    ax.set_aspect("auto", adjustable="box")
+    ax.set_autoscale_on(True)
+    ax.relim()   # the data limits of no artist
+    ax.set_prop_cycle(None)
 
 
 def write_plot(destination: Path | BinaryIO, result: ScenarioResult) -> Path | BinaryIO:
     """NAME.png into ``destination`` (a path or a binary stream)."""
-    fig = _scenario_figure()
+    figure, panels = _scenario_panels()
     try:
-        _draw_panels(fig, result)
+        _draw_panels(figure, panels, result)
         # PNG compression level 1: the same pixels, a third of the encoder's time of the
         # default 6
-        fig.savefig(destination, dpi=100, format="png", pil_kwargs={"compress_level": 1})
-    finally:
-        # the panels go unemptied: clear() would first empty each (a fifth of a plot)
-        for axes in tuple(fig.axes):
-            fig.delaxes(axes)
+        figure.savefig(destination, dpi=100, format="png", pil_kwargs={"compress_level": 1})
+    except BaseException:
+        del _PANELS.panels   # a plot cut short, in whatever state: the next gets a new figure
+        raise
+    for ax in panels:
+        _empty_panel(ax)
     return destination
 
 
-def _draw_panels(fig, result: ScenarioResult) -> None:
-    """The four panels of a scenario's plot on the empty figure ``fig``."""
+def _draw_panels(fig, panels, result: ScenarioResult) -> None:
+    """A scenario's plot on the figure ``fig`` and its four empty ``panels``."""
     s, t = result.signals, result.run.time
-    a, b, c, d = fig.subplots(2, 2).ravel()
+    a, b, c, d = panels
     a.plot(t, s["theta"], lw=0.6, color="0.6", label=r"$\theta$")
     a.plot(t, s["theta_mean"], lw=1.4, label=r"$\bar\theta$ (period mean)")
     if np.any(np.isfinite(s["theta_reference"])):
