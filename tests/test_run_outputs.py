@@ -15,6 +15,7 @@ import pytest
 
 from harness.cli.main import main
 from harness.regression import SignalTable, read_table, write_table
+from harness.workers import fork_pools
 from helpers.paths import ROOT
 from helpers.processes import environment, sleigh, start
 from helpers.scenario_texts import replaced, scenario
@@ -306,3 +307,38 @@ def test_the_plot_figure_is_drawn_again_without_leftovers(tmp_path):
     with pytest.raises(OSError):
         write_plot(_FullDisk(), runs[-1])
     assert write_plot(io.BytesIO(), runs[1]).getvalue() == fresh[1]
+
+
+def _plot_bytes(run) -> tuple[bytes, int]:
+    """The plot of ``run``, and the id of the canvas it was drawn on."""
+    import io
+
+    from harness.scenarios.output import _scenario_panels, write_plot
+
+    data = write_plot(io.BytesIO(), run).getvalue()
+    return data, id(_scenario_panels()[0].canvas)
+
+
+@pytest.mark.skipif(not fork_pools(), reason="pools fork on Linux only")
+def test_workers_forked_after_a_plot_draw_their_own_glyphs(tmp_path):
+    """Workers forked from a process that has drawn a plot (its fonts open) plot side by
+    side the bytes it plots, each on a canvas (a renderer, a mathtext parser) of its own:
+    never through the parent's FreeType faces, whose font files the processes would read
+    at one shared file offset ("FT_Load_Glyph failed: invalid outline", or wrong glyphs,
+    now and then: the canvas is checked too)."""
+    from harness.errors import HarnessError
+    from harness.scenarios.run import prepare, run_scenario
+    from harness.scenarios.spec import load_scenario
+    from harness.workers import run_pool
+
+    runs = []
+    for name in ("paper-turn", "pd-turn", "square"):
+        spec = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+        runs.append(run_scenario(spec, prepare(spec)))
+    expected = [_plot_bytes(run) for run in runs]
+    canvas = expected[0][1]
+    plots = 12
+    found = dict(run_pool(_plot_bytes, [(runs[k % 3],) for k in range(plots)], 2,
+                          broken=lambda: HarnessError("a worker died")))
+    assert [found[k][0] == expected[k % 3][0] for k in range(plots)] == [True] * plots
+    assert canvas not in {found[k][1] for k in range(plots)}

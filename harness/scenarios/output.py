@@ -24,6 +24,7 @@ import html
 import io
 import json
 import math
+import os
 import tempfile
 import threading
 from dataclasses import dataclass
@@ -44,7 +45,8 @@ from .spec import ANIMATION_SUFFIX, OUTPUT_SUFFIXES
 __all__ = ["write_csv", "write_plot", "write_outputs", "render_outputs", "commit_outputs",
            "RenderedOutputs", "write_index", "index_page", "folder_runs",
            "output_paths", "existing_output", "metrics_line", "window_vnet", "path_view", "METRICS",
-           "METRIC_COLUMNS", "OUTPUT_SUFFIXES", "INDEX_NAME", "write_animation", "animation_path"]
+           "METRIC_COLUMNS", "OUTPUT_SUFFIXES", "INDEX_NAME", "write_animation", "animation_path",
+           "load_plotting"]
 
 #: Every key of a metrics line (but ``name``) with its label and SI unit: the one table
 #: index.html's column heads come from (``1``: a ratio; ``count``: a number of things;
@@ -186,6 +188,29 @@ def _scenario_panels():
         FigureCanvasAgg(figure)
         panels = _PANELS.panels = (figure, tuple(figure.subplots(2, 2).ravel()))
     return panels
+
+
+def load_plotting() -> None:
+    """Import matplotlib and make this thread's plot figure ahead of the first plot: a
+    process forked later starts with both (see :func:`_new_canvas_after_fork`)."""
+    _scenario_panels()
+
+
+def _new_canvas_after_fork() -> None:
+    """In a forked child: the inherited plot figure gets a canvas of its own, hence a
+    renderer and mathtext parser of its own.  The parent's hold FreeType faces reading
+    their font files through file descriptors the processes share (one file offset: two
+    processes drawing glyphs at once read each other's bytes, "FT_Load_Glyph failed:
+    invalid outline"); matplotlib itself empties its font cache in a forked child."""
+    panels = getattr(_PANELS, "panels", None)
+    if panels is not None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(panels[0])
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_new_canvas_after_fork)
 
 
 def _empty_panel(ax) -> None:
