@@ -58,9 +58,9 @@ def test_a_pool_reads_its_arguments_again_after_pending():
 
 
 def test_the_serial_worker_sends_each_result_in_order():
-    before = threading.active_count()
+    before = set(threading.enumerate())
     with SerialWorker(_square, [(x,) for x in range(6)], broken=Died) as worker:
-        assert threading.active_count() == before   # no thread here: a later fork is safe
+        assert set(threading.enumerate()) - before == set()   # none here: a later fork is safe
         found = []
         deadline = time.monotonic() + 30
         while not worker.finished and time.monotonic() < deadline:
