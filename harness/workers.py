@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import ctypes
+import itertools
 import multiprocessing
 import os
 import signal
@@ -25,8 +26,7 @@ from .errors import HarnessError
 from .fileio import signals_held
 from .fmu.plant import _pid_alive, remove_stale_unpacked, remove_unpacked_fmus
 
-__all__ = ["run_pool", "SerialWorker", "PENDING", "default_workers", "fork_pools",
-           "IN_FLIGHT_PER_WORKER", "WATCHDOG_INTERVAL"]
+__all__ = ["run_pool", "default_workers", "IN_FLIGHT_PER_WORKER", "WATCHDOG_INTERVAL"]
 
 #: Tasks queued or running per worker at any time (the rest are submitted as tasks finish).
 IN_FLIGHT_PER_WORKER = 4
@@ -167,12 +167,6 @@ def _is_alive(process) -> bool:
         return False
 
 
-def fork_pools() -> bool:
-    """Whether pools fork from this process (Linux): their workers then start with what
-    this process has loaded and made (see :func:`_pool_context`)."""
-    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-
-
 def _pool_context(preload: Sequence[str]) -> tuple[multiprocessing.context.BaseContext, int | None]:
     """The pool's start method and the workers' parent pid.
 
@@ -182,26 +176,19 @@ def _pool_context(preload: Sequence[str]) -> tuple[multiprocessing.context.BaseC
     first fork (serial: it was most of a 2-worker sweep's start-up).  Elsewhere (macOS,
     where forking a process that loaded system frameworks is unsafe): the forkserver,
     preloaded with the modules ``preload``."""
-    if fork_pools():
+    if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context("fork"), os.getpid()
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload(list(preload))
     return context, _forkserver_pid()
 
 
-#: An item of :func:`run_pool`'s arguments: nothing to submit yet (the next task depends on
-#: work elsewhere); the arguments are read again after the next task ends or SIGNAL_POLL.
-PENDING = object()
-
-
-def run_pool(function: Callable[..., Any], arguments: Iterable[Any], workers: int, *,
+def run_pool(function: Callable[..., Any], arguments: Iterable[tuple], workers: int, *,
              preload: Sequence[str] = ("harness",),
              broken: Callable[[], HarnessError]) -> Iterator[tuple[int, Any]]:
     """``(k, function(*arguments[k]))`` for every task, in the order they finish, from a pool
     of ``workers`` processes (at most :data:`IN_FLIGHT_PER_WORKER` tasks a worker submitted
-    at a time: ``arguments`` is read lazily).  An item :data:`PENDING` of ``arguments`` is
-    no task (``k`` counts tasks only): reading stops there until a task ends or
-    :data:`SIGNAL_POLL` passes, and the iterator must not wait for its next task itself.
+    at a time: ``arguments`` is read lazily).
 
     A task's exception is raised here, and the pool is killed; so is it when the caller
     stops iterating (an interrupt, an error of its own).  A worker that died (killed, out of
@@ -212,8 +199,7 @@ def run_pool(function: Callable[..., Any], arguments: Iterable[Any], workers: in
     pool = concurrent.futures.ProcessPoolExecutor(
         max_workers=workers, mp_context=context, initializer=_worker_init,
         initargs=(os.getpid(), parent))
-    tasks = iter(arguments)
-    submitted, exhausted = 0, False
+    tasks = enumerate(arguments)
     finished = False
     try:
         running: dict[concurrent.futures.Future, int] = {}
@@ -224,20 +210,11 @@ def run_pool(function: Callable[..., Any], arguments: Iterable[Any], workers: in
             # and the pool's manager thread then blocks on one for ever (the interpreter joins it
             # at exit: a command that said "interrupted" and never ended).
             with signals_held():
-                while not exhausted and len(running) < IN_FLIGHT_PER_WORKER * workers:
-                    args = next(tasks, _NO_MORE)
-                    if args is _NO_MORE:
-                        exhausted = True
-                    elif args is PENDING:
-                        break
-                    else:
-                        running[pool.submit(function, *args)] = submitted
-                        submitted += 1
+                for k, args in itertools.islice(
+                        tasks, max(0, IN_FLIGHT_PER_WORKER * workers - len(running))):
+                    running[pool.submit(function, *args)] = k
                 if not running:
-                    if exhausted:
-                        break
-                    time.sleep(SIGNAL_POLL)  # every task submitted has ended: PENDING
-                    continue
+                    break
                 done, _ = concurrent.futures.wait(
                     running, timeout=SIGNAL_POLL, return_when=concurrent.futures.FIRST_COMPLETED)
             for future in done:
@@ -253,91 +230,6 @@ def run_pool(function: Callable[..., Any], arguments: Iterable[Any], workers: in
             pool.shutdown(wait=True)
         else:
             _kill_pool(pool)
-
-
-_NO_MORE = object()
-
-
-class SerialWorker:
-    """One worker process, forked from this one (Linux), that runs ``function(*args)`` for
-    each of ``arguments`` in order and sends each result back as it ends; :meth:`results`
-    takes those arrived.  Its signals and its end with this process are a pool worker's
-    (:func:`_worker_init`).  It runs beside a pool forked later, from this process as it is
-    then (see :func:`harness.scenarios.batch.run_scenarios`); unlike a pool it leaves no
-    thread in this process, so that later fork is safe.
-
-    A task's exception is raised by :meth:`results` (the worker stops there; results taken
-    in the same call are dropped with it: the caller abandons the run), and the process
-    dead before its last result raises ``broken()``.  Use it as a context manager: leaving
-    stops the process if it still runs."""
-
-    def __init__(self, function: Callable[..., Any], arguments: Sequence[tuple], *,
-                 broken: Callable[[], HarnessError]) -> None:
-        context = multiprocessing.get_context("fork")
-        self._reader, writer = context.Pipe(duplex=False)
-        self._broken = broken
-        self._left = len(arguments)
-        self._process = context.Process(
-            target=_serial_worker, args=(function, list(arguments), writer, os.getpid()),
-            name="sleigh-serial-worker", daemon=True)
-        self._process.start()
-        writer.close()   # only the worker writes: its death is then the pipe's end of file
-
-    @property
-    def finished(self) -> bool:
-        """Whether every result has been taken."""
-        return self._left == 0
-
-    def results(self, timeout: float = 0.0) -> list[tuple[int, Any]]:
-        """``(k, function(*arguments[k]))`` of the tasks that ended since the last call,
-        waiting up to ``timeout`` seconds for the first (none: never waits)."""
-        found: list[tuple[int, Any]] = []
-        while self._left and self._reader.poll(0.0 if found else timeout):
-            try:
-                k, ok, value = self._reader.recv()
-            except (EOFError, OSError):
-                raise self._broken() from None
-            if not ok:
-                raise value
-            found.append((k, value))
-            self._left -= 1
-        return found
-
-    def close(self) -> None:
-        """Stop the process now if it still runs (SIGTERM, then SIGKILL), and reap it."""
-        process = self._process
-        for stop in ("terminate", "kill"):
-            if not _is_alive(process):
-                break
-            getattr(process, stop)()
-            process.join(timeout=POOL_STOP_TIMEOUT)
-        process.join(timeout=POOL_STOP_TIMEOUT)
-        self._reader.close()
-        remove_stale_unpacked()
-
-    def __enter__(self) -> "SerialWorker":
-        return self
-
-    def __exit__(self, *exc_info) -> None:
-        self.close()
-
-
-def _serial_worker(function: Callable[..., Any], arguments: list[tuple], writer,
-                   owner_pid: int) -> None:
-    _worker_init(owner_pid, None)
-    for k, args in enumerate(arguments):
-        try:
-            message = (k, True, function(*args))
-        except BaseException as exc:  # sent back and raised there, as a pool's would be
-            message = (k, False, exc)
-        try:
-            writer.send(message)
-        except Exception as exc:  # noqa: BLE001 - any pickling failure
-            writer.send((k, False, HarnessError(f"internal: a task's result does not pickle: "
-                                                f"{exc}")))
-        if not message[1]:
-            break
-    writer.close()
 
 
 def default_workers() -> int:

@@ -27,26 +27,12 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())} if folder.exists() else {}
 
 
-def _serial_share(files: list[str], engine: str | None) -> list[str]:
-    from harness.scenarios.batch import _serial_share
-    from harness.scenarios.spec import load_scenario
-
-    scenarios = [load_scenario(path) for path in files]
-    return [scenarios[k].name for k in _serial_share(scenarios, engine, 2)]
-
-
-# --engine python: the runs are long, and a serial worker makes some of them beside the pool
-@pytest.mark.parametrize("engine", [None, "python"], ids=["default", "python"])
-def test_two_jobs_write_what_one_writes(tmp_path, engine):
+def test_two_jobs_write_what_one_writes(tmp_path):
     files = _files(tmp_path, [("first", 30.0), ("second", 20.0), ("third", 25.0)])
-    # (short runs: the serial worker makes them all, dearest first; the pool their files)
-    assert _serial_share(files, engine) == ([] if engine is None else ["first", "third", "second"])
-    chosen = [] if engine is None else ["--engine", engine]
     outputs = {}
     for jobs in ("1", "2"):
         out = tmp_path / f"out{jobs}"
-        done = sleigh("run", *files, "--out", str(out), "--json", "--jobs", jobs, *chosen,
-                      cwd=tmp_path)
+        done = sleigh("run", *files, "--out", str(out), "--json", "--jobs", jobs, cwd=tmp_path)
         assert done.returncode == 0, done.stderr
         outputs[jobs] = (done.stdout, _snapshot(out))
     (lines1, files1), (lines2, files2) = outputs["1"], outputs["2"]
@@ -60,18 +46,12 @@ def test_two_jobs_write_what_one_writes(tmp_path, engine):
         assert files2[name] == data, f"{name} differs between --jobs 1 and --jobs 2"
 
 
-@pytest.mark.parametrize("engine", [None, "python"], ids=["default", "python"])
-def test_a_failing_scenario_among_jobs_writes_nothing(tmp_path, engine):
+def test_a_failing_scenario_among_jobs_writes_nothing(tmp_path):
     files = _files(tmp_path, [("good", 20.0)])
     bad = tmp_path / "bad.toml"
-    bad.write_text(replaced("vnet = 0.2", "vnet = 40.0", scenario("bad", 30.0)))
-    # on the Python engine the bad one, the dearest, fails first in the serial worker
-    assert _serial_share([*files, str(bad)], engine) == ([] if engine is None
-                                                         else ["bad", "good"])
-    chosen = [] if engine is None else ["--engine", engine]
+    bad.write_text(replaced("vnet = 0.2", "vnet = 40.0", scenario("bad", 20.0)))
     out = tmp_path / "out"
-    done = sleigh("run", *files, str(bad), "--out", str(out), "--jobs", "2", *chosen,
-                  cwd=tmp_path)
+    done = sleigh("run", *files, str(bad), "--out", str(out), "--jobs", "2", cwd=tmp_path)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "bad.toml" in lines[0] and "vnet" in lines[0], done.stderr
@@ -88,22 +68,19 @@ def test_a_bad_number_of_jobs_is_refused_in_one_line(tmp_path, jobs):
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("engine", [None, "python"], ids=["default", "python"])
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_ends_the_run_and_its_workers_and_writes_nothing(tmp_path, signum, engine):
-    # Long enough that both workers (and the serial worker) are still running when the
-    # signal comes.
+def test_a_signal_ends_the_run_and_its_workers_and_writes_nothing(tmp_path, signum):
+    # Long enough that both workers are still running when the signal comes.
     files = _files(tmp_path, [("long1", 4000.0), ("long2", 4000.0), ("long3", 4000.0)])
     out = tmp_path / "out"
     out.mkdir()
     (out / "earlier.txt").write_text("kept\n")
-    chosen = [] if engine is None else ["--engine", engine]
-    proc = start("run", *files, "--out", str(out), "--jobs", "2", *chosen, cwd=tmp_path,
+    proc = start("run", *files, "--out", str(out), "--jobs", "2", cwd=tmp_path,
                  env=environment(tmp_path))
     try:
-        # the leader, its two workers and, on the Python engine, the serial worker
-        assert wait_until(lambda: len(session_processes(proc.pid)) >= 3 + (engine is not None),
-                          timeout=60), session_processes(proc.pid)
+        # the leader and its two workers
+        assert wait_until(lambda: len(session_processes(proc.pid)) >= 3, timeout=60), \
+            session_processes(proc.pid)
         time.sleep(0.5)  # the workers are inside their runs
         assert proc.poll() is None, "the run ended before the signal"
         sent = time.monotonic()

@@ -7,6 +7,7 @@ import json
 import math
 import os
 import signal
+import sys
 import time
 from pathlib import Path
 
@@ -15,7 +16,6 @@ import pytest
 
 from harness.cli.main import main
 from harness.regression import SignalTable, read_table, write_table
-from harness.workers import fork_pools
 from helpers.paths import ROOT
 from helpers.processes import environment, sleigh, start
 from helpers.scenario_texts import replaced, scenario
@@ -319,7 +319,7 @@ def _plot_bytes(run) -> tuple[bytes, int]:
     return data, id(_scenario_panels()[0].canvas)
 
 
-@pytest.mark.skipif(not fork_pools(), reason="pools fork on Linux only")
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="pools fork on Linux only")
 def test_workers_forked_after_a_plot_draw_their_own_glyphs(tmp_path):
     """Workers forked from a process that has drawn a plot (its fonts open) plot side by
     side the bytes it plots, each on a canvas (a renderer, a mathtext parser) of its own:

@@ -45,8 +45,7 @@ from .spec import ANIMATION_SUFFIX, OUTPUT_SUFFIXES
 __all__ = ["write_csv", "write_plot", "write_outputs", "render_outputs", "commit_outputs",
            "RenderedOutputs", "write_index", "index_page", "folder_runs",
            "output_paths", "existing_output", "metrics_line", "window_vnet", "path_view", "METRICS",
-           "METRIC_COLUMNS", "OUTPUT_SUFFIXES", "INDEX_NAME", "write_animation", "animation_path",
-           "load_plotting"]
+           "METRIC_COLUMNS", "OUTPUT_SUFFIXES", "INDEX_NAME", "write_animation", "animation_path"]
 
 #: Every key of a metrics line (but ``name``) with its label and SI unit: the one table
 #: index.html's column heads come from (``1``: a ratio; ``count``: a number of things;
@@ -188,12 +187,6 @@ def _scenario_panels():
         FigureCanvasAgg(figure)
         panels = _PANELS.panels = (figure, tuple(figure.subplots(2, 2).ravel()))
     return panels
-
-
-def load_plotting() -> None:
-    """Import matplotlib and make this thread's plot figure ahead of the first plot: a
-    process forked later starts with both (see :func:`_new_canvas_after_fork`)."""
-    _scenario_panels()
 
 
 def _new_canvas_after_fork() -> None:
