@@ -71,7 +71,7 @@ _EXPORTS = {
 }
 
 #: The version of the harness and its FMUs (also the distribution's: pyproject.toml reads it).
-__version__ = "1.7.2"
+__version__ = "1.7.3"
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
 

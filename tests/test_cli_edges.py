@@ -92,6 +92,43 @@ def test_an_interrupted_reproduce_leaves_the_previous_output_whole(tmp_path):
     assert sorted(_snapshot(tmp_path / "results")) == sorted(before)
 
 
+SWALLOWED = [sys.executable, str(ROOT / "tests" / "helpers" / "swallowed_interrupt.py")]
+
+
+def test_a_ctrl_c_swallowed_by_a_finaliser_still_stops_reproduce(tmp_path):
+    """The CI failure of stop 28: Ctrl-C came while the collector ran a weakref callback,
+    Python dropped the KeyboardInterrupt there ("Exception ignored in ..."), and reproduce
+    swapped its new folder in and exited 0."""
+    first = sleigh("reproduce", "--out", "results", "--no-sweeps", "--quiet", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    before = _snapshot(tmp_path / "results")
+    proc = subprocess.run([*SWALLOWED, ".results.new-*/figure_3.png", "reproduce", "--out",
+                           "results", "--no-sweeps", "--quiet", "--json"], cwd=tmp_path,
+                          env=environment(tmp_path), capture_output=True, text=True, timeout=120)
+    assert "Exception ignored in" in proc.stderr and "KeyboardInterrupt" in proc.stderr
+    assert proc.returncode == 130, proc.stderr  # was: 0
+    assert proc.stderr.endswith("sleigh reproduce: interrupted\n") and proc.stdout == ""
+    assert _snapshot(tmp_path / "results") == before  # was: the new folder swapped in
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "scratch"]
+
+
+def test_a_ctrl_c_swallowed_while_run_writes_is_no_success(tmp_path):
+    """Swallowed while the outputs were being written: they are committed whole (the
+    interrupt was not raised there) and the scenario's line is printed, as for each scenario
+    that ends, but the command does not end as a success: exit 130."""
+    scenario = ROOT / "scenarios" / "paper-turn.toml"
+    proc = subprocess.run([*SWALLOWED, "out/.paper-turn.csv.*.tmp", "run", str(scenario),
+                           "--out", "out", "--json"], cwd=tmp_path, env=environment(tmp_path),
+                          capture_output=True, text=True, timeout=120)
+    assert "Exception ignored in" in proc.stderr
+    assert proc.returncode == 130, proc.stderr  # was: 0
+    assert proc.stderr.endswith("sleigh run: interrupted\n")
+    assert [json.loads(line)["name"] for line in proc.stdout.splitlines()] == ["paper-turn"]
+    written = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert written == ["index.html", "paper-turn.csv", "paper-turn.json", "paper-turn.png"], written
+    assert json.loads((tmp_path / "out" / "paper-turn.json").read_text())["name"] == "paper-turn"
+
+
 # -- 14: negative SPECs ----------------------------------------------------------------------------
 
 def test_a_spec_may_start_with_a_minus_sign(tmp_path):

@@ -13,12 +13,12 @@ import importlib
 import json
 import logging
 import re
-import signal
 import sys
 from typing import Any, Callable
 
 from .. import defaults, validation
 from ..errors import HarnessError, InputError, Terminated
+from ..interrupts import handlers_installed, raise_pending
 from ..validation import finite_json, json_default
 
 COMMAND_MODULES = (
@@ -170,10 +170,6 @@ def _configure_logging() -> None:
         logger.propagate = False
 
 
-def _on_sigterm(signum: int, frame: Any) -> None:
-    raise Terminated()
-
-
 class ExitStatus(HarnessError):
     """A handler's request to print its result and exit with ``status`` (e.g. a limit cycle
     that did not converge: the JSON is printed, the exit status is 2)."""
@@ -193,12 +189,11 @@ def main(argv: list[str] | None = None) -> int:
     _configure_logging()
     parser = build_parser()
     args = parser.parse_args(argv)
-    previous = None
-    if threading_is_main():
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        result = args.handler(args)
-        emit(result, getattr(args, "json", False), getattr(args, "text", None))
+        with handlers_installed():
+            result = args.handler(args)
+            raise_pending()  # a Ctrl-C that a finaliser swallowed: not a success
+            emit(result, getattr(args, "json", False), getattr(args, "text", None))
     except ExitStatus as exc:
         emit(exc.result, getattr(args, "json", False), getattr(args, "text", None))
         sys.stderr.write(f"sleigh {args.command}: error: {exc}\n")
@@ -213,13 +208,5 @@ def main(argv: list[str] | None = None) -> int:
     except Terminated:
         sys.stderr.write(f"sleigh {args.command}: terminated\n")
         return 143
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
     return 0
 
-
-def threading_is_main() -> bool:
-    import threading
-
-    return threading.current_thread() is threading.main_thread()

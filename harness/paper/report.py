@@ -23,6 +23,7 @@ from ..analysis.feedforward import solve_feedforward
 from ..analysis.harmonic_balance import energy_balance, solve_harmonic_balance
 from ..errors import InputError, OutputError, reports_os_errors
 from ..fileio import atomic_write_text
+from ..interrupts import raise_pending
 from ..simulation.open_loop import Trajectory, simulate_open_loop
 from ..validation import json_default
 from . import plots
@@ -313,6 +314,7 @@ def reproduce(out_dir: str | Path = defaults.REPRODUCE_OUT, fmu_path: str | Path
     os.chmod(staging, 0o777 & ~umask)
     try:
         report = _reproduce_into(staging, fmu_path, include_sweeps, quiet)
+        raise_pending()  # an interrupt a finaliser swallowed: the previous output stays
         _swap_in(staging, out)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
