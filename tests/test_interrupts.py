@@ -13,7 +13,7 @@ from harness.sweeps import SweepGrid, storage
 from helpers.processes import (communicate_or_explain, data_lines, environment, kill_session, start,
                                wait_for_no_orphans, wait_until)
 
-SPECS = ("0.5:40:100", "0.5:20:40")  # 4000 points: ~10 s on 2 workers, never finished here
+SPECS = ("0.5:40:400", "0.5:20:40")  # 16000 points: ~8 s on 2 workers, never finished here
 LIMIT = 5.0
 
 

@@ -13,7 +13,7 @@ import pytest
 from helpers.processes import data_lines, environment, kill_session, sleigh, start, wait_until
 
 GRID = ["--amplitude", "1:3:3", "--omega", "1,2"]
-LONG_GRID = ["--amplitude", "0.5:30:60", "--omega", "0.5:10:20"]  # 1200 points, a few s
+LONG_GRID = ["--amplitude", "0.5:30:120", "--omega", "0.5:10:40"]  # 4800 points: ~5 s, never finished
 
 
 def _one_error_line(proc) -> str:
