@@ -6,9 +6,11 @@ callback, a ``__del__``), the exception is printed as "Exception ignored in ..."
 the command goes on as if no key was pressed, and commits its output.  (Seen in CI: an
 interrupted ``sleigh reproduce`` under AddressSanitizer swapped its new folder in and exited 0.)
 
-So the CLI's handlers (:func:`handlers_installed`) record the signal before raising, and a
-command calls :func:`raise_pending` before it commits a whole result and before it reports
-success: an interrupt that a finaliser swallowed is raised again there.  Outside the CLI
+So the CLI's handlers (:func:`handlers_installed`) record the signal before raising, and
+:func:`raise_pending` raises a swallowed one again: before a command commits a whole result
+(``reproduce``'s folder swap) and before it reports success (``main``), and at every turn of
+the long loops (a sweep's batches, the process pool, ``sleigh run``'s scenarios,
+``reproduce``'s tasks), so that it acts within one batch as a Ctrl-C does.  Outside the CLI
 (library use, other threads) nothing is installed and :func:`raise_pending` does nothing.
 """
 from __future__ import annotations

@@ -24,6 +24,7 @@ from typing import Any, Callable, Iterable, Iterator, Sequence
 
 from .errors import HarnessError
 from .fileio import signals_held
+from .interrupts import raise_pending
 from .fmu.plant import _pid_alive, remove_stale_unpacked, remove_unpacked_fmus
 
 __all__ = ["run_pool", "default_workers", "IN_FLIGHT_PER_WORKER", "WATCHDOG_INTERVAL"]
@@ -217,6 +218,7 @@ def run_pool(function: Callable[..., Any], arguments: Iterable[tuple], workers: 
                     break
                 done, _ = concurrent.futures.wait(
                     running, timeout=SIGNAL_POLL, return_when=concurrent.futures.FIRST_COMPLETED)
+            raise_pending()  # a Ctrl-C a finaliser swallowed: the pool is killed below
             for future in done:
                 k = running.pop(future)
                 try:

@@ -112,7 +112,7 @@ def test_losing_every_worker_ends_the_sweep_with_its_rows_saved(tmp_path, schedu
     sweep = None
     try:
         _wait_for_workers(scheduler, 1)
-        specs = ("0.5:40:100", "0.5:20:40")  # 4000 points: far more than finish here
+        specs = ("0.5:40:400", "0.5:20:40")  # 16000 points: far more than finish here
         sweep = start("sweep", "--amplitude", specs[0], "--omega", specs[1], "--out", "out",
                       "--scheduler", scheduler, "--worker-timeout", "2", cwd=tmp_path)
         journal = tmp_path / "out" / "sweep.csv.partial"

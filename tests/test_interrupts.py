@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 import time
 
 import pytest
 
 from harness.sweeps import SweepGrid, storage
+from helpers.paths import ROOT
 from helpers.processes import (communicate_or_explain, data_lines, environment, kill_session, start,
                                wait_for_no_orphans, wait_until)
 
@@ -59,3 +62,26 @@ def test_signals_end_the_sweep_with_rows_saved_and_no_orphans(tmp_path, signum, 
     # sweep: its workers get SIGTERM from the kernel when the forkserver goes.
     left = lambda: list((tmp_path / "scratch").glob("sleigh-fmu-*"))  # noqa: E731
     assert wait_until(lambda: not left(), LIMIT), left()
+
+
+def test_a_ctrl_c_swallowed_by_a_finaliser_stops_the_sweep_within_a_batch(tmp_path):
+    """SIGINT sent from inside a ``__del__`` the cycle collector runs (Python drops the
+    KeyboardInterrupt there) once the journal holds some rows: the sweep stops as for a Ctrl-C, its
+    finished rows saved, instead of running the grid to its end and only then exiting 130.
+    One worker: the sweep's own process then computes, so its collector runs all along (a
+    pool's parent mostly waits, and collects only at the start and the end)."""
+    helper = ROOT / "tests" / "helpers" / "swallowed_interrupt.py"
+    started = time.monotonic()
+    proc = subprocess.run([sys.executable, str(helper), "out/sweep.csv.partial@40", "sweep",
+                           "--amplitude", SPECS[0], "--omega", SPECS[1], "--out", "out",
+                           "--workers", "1"], cwd=tmp_path, env=environment(tmp_path),
+                          capture_output=True, text=True, timeout=120)
+    took = time.monotonic() - started
+    assert "Exception ignored in" in proc.stderr
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.endswith("sleigh sweep: interrupted\n")
+    grid = SweepGrid.from_specs(*SPECS)
+    rows = storage.read_csv_rows(tmp_path / "out" / "sweep.csv", set(grid.points))
+    assert 1 <= len(rows) < grid.size // 4, len(rows)  # was: every row, the grid run to its end
+    assert not (tmp_path / "out" / "sweep.csv.partial").exists()
+    assert took < 60, took

@@ -358,5 +358,6 @@ def _progress(tasks, quiet: bool):
     bar = tqdm(tasks, desc="reproduce", unit="task", file=sys.stderr,
                disable=quiet or not sys.stderr.isatty())
     for label, task in bar:
+        raise_pending()  # a Ctrl-C a finaliser swallowed: no further task
         bar.set_postfix_str(label)
         yield label, task

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
 from ..errors import ScenarioError
+from ..interrupts import raise_pending
 from ..workers import default_workers, run_pool
 from .output import RenderedOutputs, metrics_line, render_outputs, write_outputs
 from .run import ScenarioResult, prepare, run_scenario
@@ -101,6 +102,7 @@ def run_scenarios(scenarios: Sequence[Scenario], *, engine: str | None = None,
             for warning in setup.warnings:
                 on_warning(warning)
         for scenario, setup in zip(scenarios, setups):
+            raise_pending()  # a Ctrl-C a finaliser swallowed: no further scenario
             yield FinishedRun(run_scenario(scenario, setup, engine=engine), animate)
         return
     started = time.monotonic()

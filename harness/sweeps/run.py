@@ -36,6 +36,7 @@ import numpy as np
 
 from .. import defaults, validation
 from ..errors import SweepError, reports_os_errors
+from ..interrupts import raise_pending
 from .backends import _run_pool, _run_serial, default_workers
 from .blocks import warm_block_count, warm_tasks
 from .cluster import _check_address, _connect, _run_dask
@@ -214,6 +215,7 @@ def run_sweep(grid: SweepGrid, csv_path: str | Path, *, workers: int | None = No
                             bar.update(len(batch))
                             if on_rows is not None:
                                 on_rows(batch)
+                            raise_pending()  # a Ctrl-C a finaliser swallowed: stop here
                     finished = True
                 finally:
                     # Saved on success, failure and interrupt alike, from the files (the journal
